@@ -1,0 +1,46 @@
+//! Subcommands of the `climb` binary (the only user of clap and anyhow).
+
+mod args;
+mod kinematics;
+mod robot;
+
+use clap::{Parser, Subcommand};
+
+/// Multi-limb climbing robots from URDF: limbs, kinematics, stances, control.
+#[derive(Parser, Debug)]
+#[command(name = "climb", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Describe a robot: base, limbs and their joints, end effectors, mass, warnings.
+    Robot(robot::RobotArgs),
+    /// Contact positions, Jacobians, CoM and gravity torques at one configuration.
+    Kinematics(kinematics::KinematicsArgs),
+}
+
+/// Runs the CLI and returns the process exit code.
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Robot(a) => robot::run(a),
+        Command::Kinematics(a) => kinematics::run(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("climb: error: {e:#}");
+            2
+        }
+    }
+}

@@ -1,0 +1,94 @@
+//! [`Data`]: every buffer the algorithms write, allocated once by [`Data::new`] from a
+//! [`Model`] (Pinocchio's Model/Data split). One model can serve many threads, each with its
+//! own `Data`; no algorithm allocates after `Data::new`.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::math::{Force, Inertia, Iso3, Motion, Vec3};
+use crate::model::Model;
+
+/// Results and scratch of the kinematics and dynamics algorithms for one [`Model`].
+///
+/// Each field says which algorithm fills it; all quantities are in world axes and SI units.
+#[derive(Clone, Debug)]
+pub struct Data {
+    /// `world_from_base` of the last [`forward_kinematics`](crate::forward_kinematics).
+    pub world_from_base: Iso3,
+    /// `world_from_body` per body (forward kinematics).
+    pub world_from_body: Vec<Iso3>,
+    /// Position of every 1-DoF joint, mimics included (rad or m; forward kinematics).
+    pub joint_position: Vec<f64>,
+    /// Each joint's unit axis in world axes (forward kinematics).
+    pub joint_axis: Vec<Vec3>,
+    /// Each joint's motion subspace as a world spatial vector (forward kinematics).
+    pub joint_motion: Vec<Motion>,
+    /// World position of each end effector's contact point (m; contact kinematics).
+    pub contact_positions: Vec<Vec3>,
+    /// Per end effector, the 3 × nv translational Jacobian `ṗ = J·v` (contact kinematics).
+    pub contact_jacobians: Vec<DMatrix<f64>>,
+    /// Whole-body centre of mass (m; [`center_of_mass`](crate::center_of_mass)).
+    pub com: Vec3,
+    /// 3 × nv Jacobian of the centre of mass ([`com_jacobian`](crate::com_jacobian)).
+    pub com_jacobian: DMatrix<f64>,
+    /// Generalized gravity `g = ∂V/∂q`, length nv ([`gravity`](crate::gravity)).
+    pub gravity: DVector<f64>,
+    /// Joint-space mass matrix, nv × nv ([`mass_matrix`](crate::mass_matrix)).
+    pub mass_matrix: DMatrix<f64>,
+    /// Bias forces `h(q, v)` (Coriolis, centrifugal, gravity), length nv
+    /// ([`bias_forces`](crate::bias_forces)).
+    pub bias: DVector<f64>,
+    /// Generalized forces of the last [`rnea`](crate::rnea) call, length nv.
+    pub tau: DVector<f64>,
+    /// Mass of each body's subtree (kg; centre of mass).
+    pub subtree_mass: Vec<f64>,
+    /// First moment `Σ m·c` of each body's subtree (kg·m, world; centre of mass).
+    pub subtree_moment: Vec<Vec3>,
+    /// World spatial inertia of each body (dynamics).
+    pub body_inertia: Vec<Inertia>,
+    /// Composite (subtree) spatial inertia of each body (mass matrix).
+    pub composite: Vec<Inertia>,
+    /// Spatial velocity of each body (RNEA).
+    pub velocity: Vec<Motion>,
+    /// Spatial acceleration of each body (RNEA).
+    pub acceleration: Vec<Motion>,
+    /// Spatial force transmitted by each body's joint (RNEA).
+    pub force: Vec<Force>,
+}
+
+impl Data {
+    /// Allocates every buffer for `model`.
+    ///
+    /// ```
+    /// let model = climb::Model::from_urdf_file("robots/lemur.urdf").unwrap();
+    /// let data = climb::Data::new(&model);
+    /// assert_eq!(data.contact_jacobians[0].ncols(), model.nv());
+    /// ```
+    pub fn new(model: &Model) -> Data {
+        let nb = model.bodies.len();
+        let nj = model.joints.len();
+        let nv = model.nv();
+        let ne = model.end_effectors.len();
+        Data {
+            world_from_base: model.default_base_pose,
+            world_from_body: vec![Iso3::identity(); nb],
+            joint_position: vec![0.0; nj],
+            joint_axis: vec![Vec3::zeros(); nj],
+            joint_motion: vec![Motion::ZERO; nj],
+            contact_positions: vec![Vec3::zeros(); ne],
+            contact_jacobians: vec![DMatrix::zeros(3, nv); ne],
+            com: Vec3::zeros(),
+            com_jacobian: DMatrix::zeros(3, nv),
+            gravity: DVector::zeros(nv),
+            mass_matrix: DMatrix::zeros(nv, nv),
+            bias: DVector::zeros(nv),
+            tau: DVector::zeros(nv),
+            subtree_mass: vec![0.0; nb],
+            subtree_moment: vec![Vec3::zeros(); nb],
+            body_inertia: vec![Inertia::zero(); nb],
+            composite: vec![Inertia::zero(); nb],
+            velocity: vec![Motion::ZERO; nb],
+            acceleration: vec![Motion::ZERO; nb],
+            force: vec![Force::ZERO; nb],
+        }
+    }
+}

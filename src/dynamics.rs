@@ -1,0 +1,223 @@
+//! Joint-space dynamics for the simulator: the mass matrix by the composite-rigid-body
+//! algorithm (CRBA) and generalized forces by recursive Newton–Euler (RNEA), both in world
+//! spatial coordinates (see [`crate::math`]), so that `M·v̇ + h = Sᵀτ + Σ Jᵢᵀfᵢ` in the
+//! velocity coordinates of conventions.md. Written by hand: no maintained Rust crate does
+//! floating-base rigid-body dynamics from a URDF tree without allocating.
+
+use nalgebra::Point3;
+
+use crate::data::Data;
+use crate::error::Result;
+use crate::kinematics::check_vec;
+use crate::math::{Force, Inertia, Motion, Vec3};
+use crate::model::{Base, Model};
+
+/// The base's motion subspace: column `k` is the world spatial twist of base coordinate `k`
+/// (only the first `model.base.nv()` entries are meaningful).
+fn base_subspace(model: &Model, p: &Vec3) -> [Motion; 6] {
+    let mut s = [Motion::ZERO; 6];
+    match &model.base {
+        Base::Floating => {
+            for (k, col) in s.iter_mut().take(3).enumerate() {
+                col.lin = Vec3::ith(k, 1.0);
+            }
+            for k in 0..3 {
+                let e = Vec3::ith(k, 1.0);
+                s[3 + k] = Motion {
+                    ang: e,
+                    lin: p.cross(&e),
+                };
+            }
+        }
+        Base::Planar { normal, tangents } => {
+            s[0].lin = tangents[0];
+            s[1].lin = tangents[1];
+            s[2] = Motion {
+                ang: *normal,
+                lin: p.cross(normal),
+            };
+        }
+        Base::Fixed => {}
+    }
+    s
+}
+
+/// World spatial inertia of every body into `data.body_inertia`. Requires forward kinematics.
+pub fn body_inertias(model: &Model, data: &mut Data) {
+    for (b, body) in model.bodies.iter().enumerate() {
+        let w = &data.world_from_body[b];
+        let c = (w * Point3::from(body.com)).coords;
+        let r = w.rotation.to_rotation_matrix().into_inner();
+        data.body_inertia[b] = Inertia::from_com(body.mass, &c, &(r * body.inertia * r.transpose()));
+    }
+}
+
+/// The joint-space mass matrix (nv × nv, symmetric positive definite for a floating base
+/// with positive mass) into `data.mass_matrix`, by CRBA. Requires
+/// [`forward_kinematics`](crate::forward_kinematics).
+pub fn mass_matrix(model: &Model, data: &mut Data) {
+    body_inertias(model, data);
+    let nb = model.bodies.len();
+    for b in 0..nb {
+        data.composite[b] = data.body_inertia[b];
+    }
+    for b in (1..nb).rev() {
+        let p = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        let c = data.composite[b];
+        data.composite[p].add(&c);
+    }
+    let m = &mut data.mass_matrix;
+    m.fill(0.0);
+    let off = model.joint_offset();
+    let nbase = model.base.nv();
+    let s0 = base_subspace(model, &data.world_from_base.translation.vector);
+    for (ji, j) in model.joints.iter().enumerate() {
+        let b = j.body;
+        let f = data.composite[b.idx()].apply(&data.joint_motion[ji]);
+        let ci = off + j.coordinate.index();
+        let mi = j.coordinate.multiplier();
+        // Ancestor-or-self joints.
+        let mut k = Some(b);
+        while let Some(kb) = k {
+            let Some(jk) = model.bodies[kb.idx()].joint else {
+                break;
+            };
+            let jkj = &model.joints[jk.idx()];
+            let ck = off + jkj.coordinate.index();
+            let val = mi * jkj.coordinate.multiplier() * data.joint_motion[jk.idx()].dot(&f);
+            if jk.idx() == ji {
+                m[(ci, ci)] += val;
+            } else {
+                m[(ci, ck)] += val;
+                m[(ck, ci)] += val;
+            }
+            k = model.bodies[kb.idx()].parent;
+        }
+        for (r, s) in s0.iter().enumerate().take(nbase) {
+            let val = mi * s.dot(&f);
+            m[(r, ci)] += val;
+            m[(ci, r)] += val;
+        }
+    }
+    for i in 0..nbase {
+        let f = data.composite[0].apply(&s0[i]);
+        for (k, s) in s0.iter().enumerate().take(nbase) {
+            m[(k, i)] = s.dot(&f);
+        }
+    }
+}
+
+/// Recursive Newton–Euler: the generalized forces `τ = M(q)·a + h(q, v)` (length nv) for
+/// velocity `v` and acceleration `a` (both length nv, conventions.md coordinates) under the
+/// gravity acceleration `g_acc`, into `data.tau`. Requires
+/// [`forward_kinematics`](crate::forward_kinematics).
+///
+/// # Errors
+/// [`crate::Error::InvalidInput`] when `v` or `a` has the wrong length or a non-finite entry.
+pub fn rnea(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) -> Result<()> {
+    let nv = model.nv();
+    check_vec("velocity v", v, nv)?;
+    check_vec("acceleration a", a, nv)?;
+    body_inertias(model, data);
+    let nbase = model.base.nv();
+    let p = data.world_from_base.translation.vector;
+    let s0 = base_subspace(model, &p);
+    // Base twist and spatial acceleration (world origin), gravity as a fictitious upward
+    // acceleration of the base.
+    let mut v0 = Motion::ZERO;
+    let mut a0 = Motion::ZERO;
+    for k in 0..nbase {
+        v0 = v0.add_scaled(&s0[k], v[k]);
+        a0 = a0.add_scaled(&s0[k], a[k]);
+    }
+    // d/dt of the base subspace columns: the point p moves with the base-origin velocity.
+    if nbase > 0 {
+        let vp = v0.lin + v0.ang.cross(&p); // base-origin velocity (world)
+        a0.lin += vp.cross(&v0.ang);
+    }
+    a0.lin -= g_acc;
+    data.velocity[0] = v0;
+    data.acceleration[0] = a0;
+    let off = model.joint_offset();
+    for (ji, j) in model.joints.iter().enumerate() {
+        let b = j.body.idx();
+        let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        let c = off + j.coordinate.index();
+        let mu = j.coordinate.multiplier();
+        let s = data.joint_motion[ji];
+        let vb = data.velocity[parent].add_scaled(&s, mu * v[c]);
+        let sq = Motion {
+            ang: s.ang * (mu * v[c]),
+            lin: s.lin * (mu * v[c]),
+        };
+        let ab = data.acceleration[parent]
+            .add_scaled(&s, mu * a[c])
+            .add_scaled(&vb.cross_motion(&sq), 1.0);
+        data.velocity[b] = vb;
+        data.acceleration[b] = ab;
+    }
+    for b in 0..model.bodies.len() {
+        let i = &data.body_inertia[b];
+        let vb = data.velocity[b];
+        let mut f = i.apply(&data.acceleration[b]);
+        f += vb.cross_force(&i.apply(&vb));
+        data.force[b] = f;
+    }
+    data.tau.fill(0.0);
+    for ji in (0..model.joints.len()).rev() {
+        let j = &model.joints[ji];
+        let b = j.body.idx();
+        let f = data.force[b];
+        data.tau[off + j.coordinate.index()] += j.coordinate.multiplier() * data.joint_motion[ji].dot(&f);
+        let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        data.force[parent] += f;
+    }
+    // Bodies without a joint other than the base do not exist (body i > 0 has a joint), so
+    // force[0] now holds the whole tree's wrench.
+    let f0: Force = data.force[0];
+    for k in 0..nbase {
+        data.tau[k] = s0[k].dot(&f0);
+    }
+    Ok(())
+}
+
+/// Bias forces `h(q, v)` (Coriolis, centrifugal and gravity; length nv) into `data.bias`:
+/// RNEA with zero acceleration. Requires [`forward_kinematics`](crate::forward_kinematics).
+///
+/// # Errors
+/// As [`rnea`].
+pub fn bias_forces(model: &Model, data: &mut Data, v: &[f64], g_acc: &Vec3) -> Result<()> {
+    let nv = model.nv();
+    check_vec("velocity v", v, nv)?;
+    // Zero acceleration without allocating: reuse `bias` as the zero vector.
+    let mut zero = std::mem::take(&mut data.bias);
+    zero.fill(0.0);
+    let r = rnea(model, data, v, zero.as_slice(), g_acc);
+    zero.copy_from(&data.tau);
+    data.bias = zero;
+    r
+}
+
+/// Kinetic energy `½ Σ (m|v_c|² + ωᵀI_cω)` of the bodies for velocity `v` (J), computed
+/// body by body (independent of the mass matrix; used to check it). Requires
+/// [`forward_kinematics`](crate::forward_kinematics).
+///
+/// # Errors
+/// As [`rnea`].
+pub fn kinetic_energy(model: &Model, data: &mut Data, v: &[f64]) -> Result<f64> {
+    let nv = model.nv();
+    check_vec("velocity v", v, nv)?;
+    let zeros = std::mem::take(&mut data.bias);
+    let mut zero = zeros;
+    zero.fill(0.0);
+    let r = rnea(model, data, v, zero.as_slice(), &Vec3::zeros());
+    data.bias = zero;
+    r?;
+    let mut e = 0.0;
+    for b in 0..model.bodies.len() {
+        let i = &data.body_inertia[b];
+        let vb = data.velocity[b];
+        e += 0.5 * vb.dot(&i.apply(&vb));
+    }
+    Ok(e)
+}

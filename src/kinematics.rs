@@ -1,0 +1,351 @@
+//! Forward kinematics, contact points and their Jacobians, centre of mass, generalized
+//! gravity: free functions over `(&Model, &mut Data, …)` that never allocate.
+//!
+//! Velocity coordinates follow conventions.md: base `[v; ω]` (base-origin velocity and
+//! angular velocity, world axes; 3 in-plane ones for a planar base; none for a fixed base),
+//! then one coordinate per independent joint. A mimic joint's column is added, times its
+//! multiplier, to its source's column.
+
+use nalgebra::{DMatrix, Point3, Translation3, Unit, UnitQuaternion};
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::math::{Iso3, Motion, Vec3};
+use crate::model::{Base, Coordinate, JointKind, LinkId, Model};
+
+fn check_finite(what: &str, v: &[f64]) -> Result<()> {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::invalid(what, format!("element {i} is {x}")));
+    }
+    Ok(())
+}
+
+/// Checks that `v` has length `n` and is finite.
+pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::invalid(
+            what,
+            format!("length {} where the model needs {n}", v.len()),
+        ));
+    }
+    check_finite(what, v)
+}
+
+/// Forward kinematics: places every body for base pose `world_from_base` and joint
+/// coordinates `q` (length [`Model::nq`], rad or m). Fills `world_from_body`,
+/// `joint_position`, `joint_axis`, `joint_motion`.
+///
+/// ```
+/// use climb::{Model, Data, forward_kinematics};
+/// let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = vec![0.0; model.nq()];
+/// forward_kinematics(&model, &mut data, &model.default_base_pose, &q).unwrap();
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidInput`] when `q` has the wrong length or a non-finite entry, or the base
+/// pose is not finite.
+pub fn forward_kinematics(model: &Model, data: &mut Data, world_from_base: &Iso3, q: &[f64]) -> Result<()> {
+    check_vec("joint coordinates q", q, model.nq())?;
+    let t = world_from_base.translation.vector;
+    let r = world_from_base.rotation.coords;
+    if !(t.iter().all(|x| x.is_finite()) && r.iter().all(|x| x.is_finite())) {
+        return Err(Error::invalid("base pose", "not finite"));
+    }
+    data.world_from_base = *world_from_base;
+    data.world_from_body[0] = *world_from_base;
+    for (ji, j) in model.joints.iter().enumerate() {
+        let qj = match j.coordinate {
+            Coordinate::Independent(i) => q[i],
+            Coordinate::Mimic {
+                index,
+                multiplier,
+                offset,
+                ..
+            } => multiplier * q[index] + offset,
+        };
+        data.joint_position[ji] = qj;
+        let b = j.body.idx();
+        let body = &model.bodies[b];
+        let parent = body.parent.map(|p| p.idx()).unwrap_or(0);
+        let motion = match j.kind {
+            JointKind::Prismatic => Iso3::from_parts(
+                Translation3::from(j.axis * qj),
+                UnitQuaternion::identity(),
+            ),
+            _ => Iso3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&Unit::new_unchecked(j.axis), qj),
+            ),
+        };
+        let w = data.world_from_body[parent] * body.parent_from_joint * motion;
+        data.world_from_body[b] = w;
+        let z = w.rotation * j.axis;
+        data.joint_axis[ji] = z;
+        let o = w.translation.vector;
+        data.joint_motion[ji] = if j.kind.rotates() {
+            Motion {
+                ang: z,
+                lin: o.cross(&z),
+            }
+        } else {
+            Motion {
+                ang: Vec3::zeros(),
+                lin: z,
+            }
+        };
+    }
+    Ok(())
+}
+
+/// `world_from_link` after [`forward_kinematics`].
+#[inline]
+pub fn world_from_link(model: &Model, data: &Data, link: LinkId) -> Iso3 {
+    let l = &model.links[link.idx()];
+    data.world_from_body[l.body.idx()] * l.body_from_link
+}
+
+/// Fills `out` (3 × nv) with the Jacobian of the world point `p` fixed to body `body`:
+/// `ṗ = out·v`. Requires [`forward_kinematics`].
+///
+/// # Panics
+/// If `out` is not 3 × nv (a programming error, not an input error).
+pub fn point_jacobian(model: &Model, data: &Data, body: crate::model::BodyId, p: &Vec3, out: &mut DMatrix<f64>) {
+    assert_eq!(out.shape(), (3, model.nv()), "point_jacobian: out must be 3 × nv");
+    out.fill(0.0);
+    let o_base = data.world_from_base.translation.vector;
+    let r = p - o_base;
+    match &model.base {
+        Base::Floating => {
+            for k in 0..3 {
+                out[(k, k)] = 1.0;
+                let col = Vec3::ith(k, 1.0).cross(&r);
+                out.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
+            }
+        }
+        Base::Planar { normal, tangents } => {
+            out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
+            out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
+            out.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
+        }
+        Base::Fixed => {}
+    }
+    let off = model.joint_offset();
+    let mut b = body;
+    while let Some(ji) = model.bodies[b.idx()].joint {
+        let j = &model.joints[ji.idx()];
+        let z = data.joint_axis[ji.idx()];
+        let col = if j.kind.rotates() {
+            let o = data.world_from_body[b.idx()].translation.vector;
+            z.cross(&(p - o))
+        } else {
+            z
+        };
+        let c = off + j.coordinate.index();
+        let m = j.coordinate.multiplier();
+        for k in 0..3 {
+            out[(k, c)] += m * col[k];
+        }
+        b = model.bodies[b.idx()].parent.expect("non-base bodies have parents");
+    }
+}
+
+/// Fills `out` (6 × nv) with the frame Jacobian of `link`: rows 0–2 the world velocity of
+/// the link origin, rows 3–5 its angular velocity (world axes; Pinocchio's
+/// `LOCAL_WORLD_ALIGNED`). Requires [`forward_kinematics`].
+///
+/// # Panics
+/// If `out` is not 6 × nv.
+pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatrix<f64>) {
+    assert_eq!(out.shape(), (6, model.nv()), "frame_jacobian: out must be 6 × nv");
+    out.fill(0.0);
+    let l = &model.links[link.idx()];
+    let p = world_from_link(model, data, link).translation.vector;
+    let o_base = data.world_from_base.translation.vector;
+    let r = p - o_base;
+    match &model.base {
+        Base::Floating => {
+            for k in 0..3 {
+                out[(k, k)] = 1.0;
+                out[(3 + k, 3 + k)] = 1.0;
+                let col = Vec3::ith(k, 1.0).cross(&r);
+                out.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
+            }
+        }
+        Base::Planar { normal, tangents } => {
+            out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
+            out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
+            out.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
+            out.fixed_view_mut::<3, 1>(3, 2).copy_from(normal);
+        }
+        Base::Fixed => {}
+    }
+    let off = model.joint_offset();
+    let mut b = l.body;
+    while let Some(ji) = model.bodies[b.idx()].joint {
+        let j = &model.joints[ji.idx()];
+        let z = data.joint_axis[ji.idx()];
+        let c = off + j.coordinate.index();
+        let m = j.coordinate.multiplier();
+        let (lin, ang) = if j.kind.rotates() {
+            let o = data.world_from_body[b.idx()].translation.vector;
+            (z.cross(&(p - o)), z)
+        } else {
+            (z, Vec3::zeros())
+        };
+        for k in 0..3 {
+            out[(k, c)] += m * lin[k];
+            out[(3 + k, c)] += m * ang[k];
+        }
+        b = model.bodies[b.idx()].parent.expect("non-base bodies have parents");
+    }
+}
+
+/// World positions of every end effector's contact point into `data.contact_positions`.
+/// Requires [`forward_kinematics`].
+pub fn contact_positions(model: &Model, data: &mut Data) {
+    for (i, e) in model.end_effectors.iter().enumerate() {
+        data.contact_positions[i] =
+            (data.world_from_body[e.body.idx()] * Point3::from(e.body_point)).coords;
+    }
+}
+
+/// Contact positions and their 3 × nv Jacobians into `data.contact_positions` and
+/// `data.contact_jacobians`. Requires [`forward_kinematics`].
+pub fn contact_jacobians(model: &Model, data: &mut Data) {
+    contact_positions(model, data);
+    // Take the buffers out for the borrow checker; an empty Vec does not allocate.
+    let mut jacobians = std::mem::take(&mut data.contact_jacobians);
+    for (i, (e, j)) in model.end_effectors.iter().zip(jacobians.iter_mut()).enumerate() {
+        point_jacobian(model, data, e.body, &data.contact_positions[i], j);
+    }
+    data.contact_jacobians = jacobians;
+}
+
+/// Whole-body centre of mass into `data.com`, with each body's subtree mass and first
+/// moment (`data.subtree_mass`, `data.subtree_moment`). Requires [`forward_kinematics`].
+pub fn center_of_mass(model: &Model, data: &mut Data) {
+    for (b, body) in model.bodies.iter().enumerate() {
+        let c = data.world_from_body[b] * Point3::from(body.com);
+        data.subtree_mass[b] = body.mass;
+        data.subtree_moment[b] = c.coords * body.mass;
+    }
+    for b in (1..model.bodies.len()).rev() {
+        let p = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        data.subtree_mass[p] += data.subtree_mass[b];
+        let m = data.subtree_moment[b];
+        data.subtree_moment[p] += m;
+    }
+    let m = data.subtree_mass[0];
+    data.com = if m > 0.0 {
+        data.subtree_moment[0] / m
+    } else {
+        data.world_from_base.translation.vector
+    };
+}
+
+/// Jacobian of the whole-body centre of mass into `data.com_jacobian` (3 × nv).
+/// Requires [`center_of_mass`].
+pub fn com_jacobian(model: &Model, data: &mut Data) {
+    let total = data.subtree_mass[0];
+    let jc = &mut data.com_jacobian;
+    jc.fill(0.0);
+    if total <= 0.0 {
+        return;
+    }
+    let r = data.com - data.world_from_base.translation.vector;
+    match &model.base {
+        Base::Floating => {
+            for k in 0..3 {
+                jc[(k, k)] = 1.0;
+                let col = Vec3::ith(k, 1.0).cross(&r);
+                jc.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
+            }
+        }
+        Base::Planar { normal, tangents } => {
+            jc.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
+            jc.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
+            jc.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
+        }
+        Base::Fixed => {}
+    }
+    let off = model.joint_offset();
+    for (ji, j) in model.joints.iter().enumerate() {
+        let b = j.body.idx();
+        let z = data.joint_axis[ji];
+        let ms = data.subtree_mass[b];
+        let col = if j.kind.rotates() {
+            let o = data.world_from_body[b].translation.vector;
+            z.cross(&(data.subtree_moment[b] - o * ms)) / total
+        } else {
+            z * (ms / total)
+        };
+        let c = off + j.coordinate.index();
+        let m = j.coordinate.multiplier();
+        for k in 0..3 {
+            jc[(k, c)] += m * col[k];
+        }
+    }
+}
+
+/// Generalized gravity `g = ∂V/∂q` (length nv) into `data.gravity` for the gravity
+/// acceleration `g_acc` (m/s², world; usually `[0, 0, -9.81]`). Base rows: the force then
+/// the moment about the base origin that hold the robot up (`+m·9.81` upward at rest).
+/// Requires [`center_of_mass`].
+pub fn gravity(model: &Model, data: &mut Data, g_acc: &Vec3) {
+    let total = data.subtree_mass[0];
+    let f = -g_acc * total;
+    let r = data.com - data.world_from_base.translation.vector;
+    let moment = r.cross(&f);
+    data.gravity.fill(0.0);
+    match &model.base {
+        Base::Floating => {
+            for k in 0..3 {
+                data.gravity[k] = f[k];
+                data.gravity[3 + k] = moment[k];
+            }
+        }
+        Base::Planar { normal, tangents } => {
+            data.gravity[0] = tangents[0].dot(&f);
+            data.gravity[1] = tangents[1].dot(&f);
+            data.gravity[2] = normal.dot(&moment);
+        }
+        Base::Fixed => {}
+    }
+    let off = model.joint_offset();
+    for (ji, j) in model.joints.iter().enumerate() {
+        let b = j.body.idx();
+        let z = data.joint_axis[ji];
+        let ms = data.subtree_mass[b];
+        let val = if j.kind.rotates() {
+            let o = data.world_from_body[b].translation.vector;
+            -z.cross(&(data.subtree_moment[b] - o * ms)).dot(g_acc)
+        } else {
+            -ms * z.dot(g_acc)
+        };
+        data.gravity[off + j.coordinate.index()] += j.coordinate.multiplier() * val;
+    }
+}
+
+/// Everything a statics query needs, in one call: forward kinematics, contact points and
+/// Jacobians, centre of mass and generalized gravity.
+///
+/// ```
+/// use climb::{Model, Data, update_kinematics, Vec3};
+/// let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+/// let mut data = Data::new(&model);
+/// let q = vec![0.0; model.nq()];
+/// update_kinematics(&model, &mut data, &model.default_base_pose, &q, &Vec3::new(0.0, 0.0, -9.81)).unwrap();
+/// assert!((data.gravity[2] - 7.0 * 9.81).abs() < 1e-9);
+/// ```
+///
+/// # Errors
+/// As [`forward_kinematics`].
+pub fn update_kinematics(model: &Model, data: &mut Data, world_from_base: &Iso3, q: &[f64], g_acc: &Vec3) -> Result<()> {
+    forward_kinematics(model, data, world_from_base, q)?;
+    contact_jacobians(model, data);
+    center_of_mass(model, data);
+    gravity(model, data, g_acc);
+    Ok(())
+}

@@ -1,0 +1,214 @@
+//! Small `f64` geometry shared by every module: aliases over nalgebra, URDF's roll–pitch–yaw
+//! convention, and the world-frame spatial algebra the dynamics uses.
+//!
+//! Spatial vectors here are Plücker coordinates **about the world origin, in world axes**
+//! (Featherstone's notation, angular part first). Working in one frame makes composite
+//! inertias plain sums and keeps the floating-base coordinates of conventions.md (base-origin
+//! velocity and angular velocity, both in world axes) a fixed linear map. The handful of
+//! operations needed is written out here rather than pulled from a crate: nalgebra has no
+//! spatial algebra, and the available spatial crates allocate or use other conventions.
+
+use nalgebra as na;
+
+/// 3-vector in metres, newtons, … (the frame is said where it is used).
+pub type Vec3 = na::Vector3<f64>;
+/// 3 × 3 matrix (rotations, inertia tensors).
+pub type Mat3 = na::Matrix3<f64>;
+/// Rigid transform (rotation + translation); `a_from_b` maps coordinates in frame b to frame a.
+pub type Iso3 = na::Isometry3<f64>;
+/// Unit quaternion rotation.
+pub type Rot3 = na::UnitQuaternion<f64>;
+
+/// The skew-symmetric matrix `[v]×` with `[v]× w = v × w`.
+#[inline]
+pub fn skew(v: &Vec3) -> Mat3 {
+    Mat3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// Rotation `R = Rz(yaw)·Ry(pitch)·Rx(roll)` (URDF's `rpy`).
+#[inline]
+pub fn rot_from_rpy(roll: f64, pitch: f64, yaw: f64) -> Rot3 {
+    Rot3::from_euler_angles(roll, pitch, yaw)
+}
+
+/// Roll, pitch, yaw of a rotation, inverse of [`rot_from_rpy`] (pitch in `[-π/2, π/2]`).
+#[inline]
+pub fn rpy_from_rot(r: &Rot3) -> [f64; 3] {
+    let (roll, pitch, yaw) = r.euler_angles();
+    [roll, pitch, yaw]
+}
+
+/// A pose `[x, y, z, roll, pitch, yaw]` (conventions.md) as a transform `world_from_frame`.
+#[inline]
+pub fn iso_from_pose(p: &[f64; 6]) -> Iso3 {
+    Iso3::from_parts(
+        na::Translation3::new(p[0], p[1], p[2]),
+        rot_from_rpy(p[3], p[4], p[5]),
+    )
+}
+
+/// The pose `[x, y, z, roll, pitch, yaw]` of a transform.
+#[inline]
+pub fn pose_from_iso(t: &Iso3) -> [f64; 6] {
+    let [r, p, y] = rpy_from_rot(&t.rotation);
+    [t.translation.x, t.translation.y, t.translation.z, r, p, y]
+}
+
+/// A spatial motion vector (twist or spatial acceleration) about the world origin, world
+/// axes: `ang` = angular velocity (rad/s), `lin` = velocity of the body point that currently
+/// coincides with the world origin (m/s).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    /// Angular part.
+    pub ang: Vec3,
+    /// Linear part (at the world origin).
+    pub lin: Vec3,
+}
+
+/// A spatial force (wrench) about the world origin, world axes: `ang` = moment about the
+/// world origin (N·m), `lin` = force (N).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Force {
+    /// Moment about the world origin.
+    pub ang: Vec3,
+    /// Force.
+    pub lin: Vec3,
+}
+
+impl Motion {
+    /// The zero motion.
+    pub const ZERO: Motion = Motion {
+        ang: Vec3::new(0.0, 0.0, 0.0),
+        lin: Vec3::new(0.0, 0.0, 0.0),
+    };
+    /// `self × m` (spatial motion cross product).
+    #[inline]
+    pub fn cross_motion(&self, m: &Motion) -> Motion {
+        Motion {
+            ang: self.ang.cross(&m.ang),
+            lin: self.ang.cross(&m.lin) + self.lin.cross(&m.ang),
+        }
+    }
+    /// `self ×* f` (spatial force cross product).
+    #[inline]
+    pub fn cross_force(&self, f: &Force) -> Force {
+        Force {
+            ang: self.ang.cross(&f.ang) + self.lin.cross(&f.lin),
+            lin: self.ang.cross(&f.lin),
+        }
+    }
+    /// The pairing `mᵀ f` (power).
+    #[inline]
+    pub fn dot(&self, f: &Force) -> f64 {
+        self.ang.dot(&f.ang) + self.lin.dot(&f.lin)
+    }
+    /// `self + k·m`.
+    #[inline]
+    pub fn add_scaled(&self, m: &Motion, k: f64) -> Motion {
+        Motion {
+            ang: self.ang + m.ang * k,
+            lin: self.lin + m.lin * k,
+        }
+    }
+}
+
+impl Force {
+    /// The zero force.
+    pub const ZERO: Force = Force {
+        ang: Vec3::new(0.0, 0.0, 0.0),
+        lin: Vec3::new(0.0, 0.0, 0.0),
+    };
+}
+
+impl std::ops::AddAssign for Force {
+    #[inline]
+    fn add_assign(&mut self, o: Force) {
+        self.ang += o.ang;
+        self.lin += o.lin;
+    }
+}
+
+/// A rigid-body spatial inertia about the world origin, world axes: mass `m` (kg), first
+/// moment `h = m·c` (kg·m, c = centre of mass) and rotational inertia `i_o` about the world
+/// origin (kg·m²). Composite inertias are sums of these.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inertia {
+    /// Mass.
+    pub m: f64,
+    /// First moment of mass `m·c`.
+    pub h: Vec3,
+    /// Rotational inertia about the world origin.
+    pub i_o: Mat3,
+}
+
+impl Inertia {
+    /// The zero inertia.
+    pub fn zero() -> Inertia {
+        Inertia {
+            m: 0.0,
+            h: Vec3::zeros(),
+            i_o: Mat3::zeros(),
+        }
+    }
+    /// From mass, centre of mass and inertia about the centre of mass (all world axes).
+    #[inline]
+    pub fn from_com(m: f64, c: &Vec3, i_c: &Mat3) -> Inertia {
+        let cx = skew(c);
+        Inertia {
+            m,
+            h: c * m,
+            i_o: i_c - cx * cx * m,
+        }
+    }
+    /// `I·v` (momentum of motion v).
+    #[inline]
+    pub fn apply(&self, v: &Motion) -> Force {
+        Force {
+            ang: self.i_o * v.ang + self.h.cross(&v.lin),
+            lin: v.lin * self.m - self.h.cross(&v.ang),
+        }
+    }
+    /// `self += o`.
+    #[inline]
+    pub fn add(&mut self, o: &Inertia) {
+        self.m += o.m;
+        self.h += o.h;
+        self.i_o += o.i_o;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn rpy_is_rz_ry_rx() {
+        let (r, p, y) = (0.3, -0.7, 1.9);
+        let expect = na::Rotation3::from_axis_angle(&Vec3::z_axis(), y)
+            * na::Rotation3::from_axis_angle(&Vec3::y_axis(), p)
+            * na::Rotation3::from_axis_angle(&Vec3::x_axis(), r);
+        let got = rot_from_rpy(r, p, y).to_rotation_matrix();
+        assert_relative_eq!(got.matrix(), expect.matrix(), epsilon = 1e-14);
+        let back = rpy_from_rot(&rot_from_rpy(r, p, y));
+        assert_relative_eq!(back[0], r, epsilon = 1e-12);
+        assert_relative_eq!(back[1], p, epsilon = 1e-12);
+        assert_relative_eq!(back[2], y, epsilon = 1e-12);
+    }
+
+    #[test]
+    fn inertia_apply_matches_point_mass_momentum() {
+        // A point mass m at c moving with twist (ω, v_O): linear momentum m·(v_O + ω × c),
+        // angular momentum about O: c × p.
+        let m = 2.5;
+        let c = Vec3::new(0.3, -0.2, 1.1);
+        let v = Motion {
+            ang: Vec3::new(0.4, 0.1, -0.3),
+            lin: Vec3::new(-1.0, 0.5, 0.2),
+        };
+        let f = Inertia::from_com(m, &c, &Mat3::zeros()).apply(&v);
+        let p = (v.lin + v.ang.cross(&c)) * m;
+        assert_relative_eq!(f.lin, p, epsilon = 1e-12);
+        assert_relative_eq!(f.ang, c.cross(&p), epsilon = 1e-12);
+    }
+}

@@ -1,0 +1,225 @@
+//! End effectors and limbs, found automatically from the tree, and the robot sidecar YAML
+//! (`robots/NAME.yaml` next to `NAME.urdf`) that overrides them.
+//!
+//! Rule (issue 2): a leaf link is an end effector when its path from the base holds a
+//! movable joint that no longer limb's path holds. Sensor frames, rotor links and other
+//! cosmetic leaves hang off a longer limb and so are not limbs. When one body carries several
+//! such leaves (a foot and a foot sensor fixed to the same shank), the one farthest from the
+//! body origin is kept. The limb is the joints on the path.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::types::*;
+use crate::error::{Error, Result};
+use crate::math::Vec3;
+
+/// The robot sidecar: overrides of what the URDF does not say.
+///
+/// ```yaml
+/// base_link: chassis            # re-root a floating-base robot at another link
+/// end_effectors:                # replaces automatic detection
+///   - link: fl_finger
+///     offset: [0, 0, -0.01]     # contact point in the link frame (default: origin)
+/// torque_limits: {fl_shoulder: 3.0}
+/// ```
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sidecar {
+    /// The base link (floating-base robots only).
+    #[serde(default)]
+    pub base_link: Option<String>,
+    /// End effectors, replacing the automatic ones.
+    #[serde(default)]
+    pub end_effectors: Option<Vec<SidecarEndEffector>>,
+    /// Torque (or force) limits per joint, overriding URDF `effort`.
+    #[serde(default)]
+    pub torque_limits: BTreeMap<String, f64>,
+    /// The file it was read from (not a YAML field).
+    #[serde(skip)]
+    pub file: PathBuf,
+}
+
+/// One end effector of the sidecar.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SidecarEndEffector {
+    /// The link.
+    pub link: String,
+    /// Contact point in the link frame (m).
+    #[serde(default)]
+    pub offset: Option<[f64; 3]>,
+}
+
+impl Sidecar {
+    /// Reads a sidecar file.
+    ///
+    /// # Errors
+    /// [`Error::Io`], or [`Error::Yaml`] with line and column.
+    pub fn from_file(path: &Path) -> Result<Sidecar> {
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_yaml(&text, path)
+    }
+
+    /// Parses a sidecar; `file` names it in errors.
+    ///
+    /// # Errors
+    /// [`Error::Yaml`] with line and column.
+    pub fn from_yaml(text: &str, file: &Path) -> Result<Sidecar> {
+        let mut s: Sidecar = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
+            file: file.to_path_buf(),
+            location: e.location().map(|l| (l.line(), l.column())),
+            message: e.to_string(),
+        })?;
+        s.file = file.to_path_buf();
+        for (j, v) in &s.torque_limits {
+            if !(v.is_finite() && *v >= 0.0) {
+                return Err(Error::Yaml {
+                    file: file.to_path_buf(),
+                    location: None,
+                    message: format!("torque_limits.{j}: {v} is not a finite non-negative number"),
+                });
+            }
+        }
+        Ok(s)
+    }
+
+    pub(crate) fn apply_limits(&self, model: &mut Model) -> Result<()> {
+        for (name, v) in &self.torque_limits {
+            let id = model.joint_id(name).map_err(|e| Error::Yaml {
+                file: self.file.clone(),
+                location: None,
+                message: format!("torque_limits: {e}"),
+            })?;
+            model.joints[id.idx()].effort = Some(*v);
+        }
+        Ok(())
+    }
+}
+
+/// The joints on the path from the base to `body`, base side first.
+pub(crate) fn path_joints(model: &Model, body: BodyId) -> Vec<JointId> {
+    let mut out = Vec::new();
+    let mut b = Some(body);
+    while let Some(bb) = b {
+        let body = &model.bodies[bb.idx()];
+        if let Some(j) = body.joint {
+            out.push(j);
+        }
+        b = body.parent;
+    }
+    out.reverse();
+    out
+}
+
+fn make(model: &Model, link: LinkId, offset: Vec3) -> EndEffector {
+    let l = &model.links[link.idx()];
+    let body_point = (l.body_from_link * nalgebra::Point3::from(offset)).coords;
+    EndEffector {
+        link,
+        body: l.body,
+        offset,
+        body_point,
+        limb: path_joints(model, l.body),
+    }
+}
+
+pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<Vec<EndEffector>> {
+    if let Some(list) = sidecar.and_then(|s| s.end_effectors.as_ref()) {
+        let file = sidecar.map(|s| s.file.clone()).unwrap_or_default();
+        let mut out = Vec::new();
+        for (i, e) in list.iter().enumerate() {
+            let link = model.link_id(&e.link).map_err(|err| Error::Yaml {
+                file: file.clone(),
+                location: None,
+                message: format!("end_effectors[{i}]: {err}"),
+            })?;
+            let off = e.offset.unwrap_or([0.0; 3]);
+            if off.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Yaml {
+                    file,
+                    location: None,
+                    message: format!("end_effectors[{i}].offset: {off:?} is not finite"),
+                });
+            }
+            out.push(make(model, link, Vec3::from(off)));
+        }
+        return Ok(out);
+    }
+    Ok(detect(model)
+        .into_iter()
+        .map(|l| make(model, l, Vec3::zeros()))
+        .collect())
+}
+
+/// Automatic detection; returns end-effector links in model order.
+fn detect(model: &Model) -> Vec<LinkId> {
+    let nb = model.bodies.len();
+    let leaves = leaf_links(model);
+    // Movable-joint depth of each body.
+    let depth: Vec<u32> = model.bodies.iter().map(|b| b.depth).collect();
+    // Longest leaf depth in each body's subtree.
+    let mut longest = vec![0u32; nb];
+    for &l in &leaves {
+        let b = model.links[l.idx()].body.idx();
+        longest[b] = longest[b].max(depth[b]);
+    }
+    for b in (1..nb).rev() {
+        if let Some(p) = model.bodies[b].parent {
+            longest[p.idx()] = longest[p.idx()].max(longest[b]);
+        }
+    }
+    // Leaf L (at depth d) qualifies when some body on its path (below the base) has no
+    // longer leaf in its subtree: that body's joint is held by no longer limb.
+    let mut best: Vec<Option<(LinkId, f64)>> = vec![None; nb];
+    for &l in &leaves {
+        let b0 = model.links[l.idx()].body;
+        let d = depth[b0.idx()];
+        if d == 0 {
+            continue;
+        }
+        let mut b = Some(b0);
+        let mut ok = false;
+        while let Some(bb) = b {
+            if bb.idx() == 0 {
+                break;
+            }
+            if longest[bb.idx()] == d {
+                ok = true;
+                break;
+            }
+            b = model.bodies[bb.idx()].parent;
+        }
+        if !ok {
+            continue;
+        }
+        let reach = model.links[l.idx()].body_from_link.translation.vector.norm();
+        match best[b0.idx()] {
+            Some((_, r)) if r >= reach - 1e-12 => {}
+            _ => best[b0.idx()] = Some((l, reach)),
+        }
+    }
+    let mut out: Vec<LinkId> = best.into_iter().flatten().map(|(l, _)| l).collect();
+    out.sort();
+    out
+}
+
+/// Links with no link attached below them in the model's tree.
+fn leaf_links(model: &Model) -> Vec<LinkId> {
+    let n = model.links.len();
+    let mut has_child = vec![false; n];
+    for l in &model.links {
+        if let Some(p) = l.parent {
+            has_child[p.idx()] = true;
+        }
+    }
+    (0..n)
+        .filter(|&i| !has_child[i])
+        .map(|i| LinkId(i as u32))
+        .collect()
+}

@@ -1,0 +1,19 @@
+//! The immutable robot [`Model`], built once from a URDF (and its optional sidecar YAML).
+//!
+//! Submodules: `types` (the model's plain data), `urdf` (URDF → Model, validation), `scan`
+//! (a streaming pre-pass over the XML that urdf-rs cannot do), `limbs` (end-effector and limb
+//! detection, the sidecar), `paths` (`package://` resolution).
+
+mod limbs;
+mod paths;
+mod scan;
+mod types;
+mod urdf;
+
+pub use limbs::Sidecar;
+pub use paths::{resolve_resource, ResourcePaths};
+pub use types::{
+    Base, Body, BodyId, Coordinate, EndEffector, Geometry, Inertial, Joint, JointId, JointKind,
+    Link, LinkId, Model, Shape,
+};
+pub use urdf::LoadOptions;

@@ -1,0 +1,458 @@
+//! The model's plain data: bodies, links, joints, base, end effectors, in flat topologically
+//! ordered vectors indexed by typed ids (Pinocchio's layout, without its C++).
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+use crate::math::{Iso3, Mat3, Vec3};
+
+/// Index of a moving body in [`Model::bodies`]; body 0 is the base.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct BodyId(pub u32);
+/// Index of a 1-DoF joint (independent or mimic) in [`Model::joints`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct JointId(pub u32);
+/// Index of a URDF link in [`Model::links`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LinkId(pub u32);
+
+impl BodyId {
+    /// As a `usize` index.
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+impl JointId {
+    /// As a `usize` index.
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+impl LinkId {
+    /// As a `usize` index.
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+
+/// How the base (root link) moves.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Base {
+    /// 6-DoF floating base: velocity coordinates `[v; ω]`, the base-origin velocity and the
+    /// angular velocity, both in world axes.
+    Floating,
+    /// Planar base: translation in the plane ⊥ `normal` and rotation about it; velocity
+    /// coordinates `[v·t1, v·t2, ω·n]` (world axes).
+    Planar {
+        /// Unit plane normal in world axes (the URDF planar joint's axis).
+        normal: Vec3,
+        /// In-plane unit directions of the two translational coordinates.
+        tangents: [Vec3; 2],
+    },
+    /// Bolted to the world (the URDF root link is `world`, fixed to the robot).
+    Fixed,
+}
+
+impl Base {
+    /// Number of base velocity coordinates (6, 3 or 0).
+    pub fn nv(&self) -> usize {
+        match self {
+            Base::Floating => 6,
+            Base::Planar { .. } => 3,
+            Base::Fixed => 0,
+        }
+    }
+    /// `floating`, `planar` or `fixed`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Base::Floating => "floating",
+            Base::Planar { .. } => "planar",
+            Base::Fixed => "fixed",
+        }
+    }
+    /// Names of the base velocity coordinates (conventions.md).
+    pub fn coordinate_names(&self) -> &'static [&'static str] {
+        match self {
+            Base::Floating => &[
+                "base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz",
+            ],
+            Base::Planar { normal, .. } if normal.z.abs() > 1.0 - 1e-12 => {
+                &["base_vx", "base_vy", "base_wz"]
+            }
+            Base::Planar { .. } => &["base_v1", "base_v2", "base_wn"],
+            Base::Fixed => &[],
+        }
+    }
+}
+
+/// Kind of a 1-DoF joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis with position limits.
+    Revolute,
+    /// Rotation about the axis without position limits.
+    Continuous,
+    /// Translation along the axis.
+    Prismatic,
+}
+
+impl JointKind {
+    /// URDF's name for it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+    /// Whether the joint rotates.
+    pub fn rotates(self) -> bool {
+        !matches!(self, JointKind::Prismatic)
+    }
+}
+
+/// Where a joint's position comes from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Coordinate {
+    /// Its own coordinate: index into the joint-coordinate vector `q` (0-based, without base).
+    Independent(usize),
+    /// `q = multiplier·q_source + offset`; it adds no coordinate and its torque folds into the
+    /// source's.
+    Mimic {
+        /// The joint it follows (always independent).
+        source: JointId,
+        /// Index of the source's coordinate.
+        index: usize,
+        /// Multiplier.
+        multiplier: f64,
+        /// Offset (rad or m).
+        offset: f64,
+    },
+}
+
+impl Coordinate {
+    /// The coordinate index this joint's motion is driven by.
+    #[inline]
+    pub fn index(&self) -> usize {
+        match *self {
+            Coordinate::Independent(i) => i,
+            Coordinate::Mimic { index, .. } => index,
+        }
+    }
+    /// `∂q_joint/∂q_index` (1 for an independent joint).
+    #[inline]
+    pub fn multiplier(&self) -> f64 {
+        match *self {
+            Coordinate::Independent(_) => 1.0,
+            Coordinate::Mimic { multiplier, .. } => multiplier,
+        }
+    }
+}
+
+/// A 1-DoF URDF joint (revolute, continuous or prismatic), possibly a mimic.
+#[derive(Clone, Debug)]
+pub struct Joint {
+    /// URDF name.
+    pub name: String,
+    /// Kind.
+    pub kind: JointKind,
+    /// The body this joint moves (its child side in the model's tree).
+    pub body: BodyId,
+    /// Unit axis in the joint (= body) frame. Negated when the joint is traversed from child
+    /// to parent (a re-rooted tree) so that `q` keeps its URDF meaning.
+    pub axis: Vec3,
+    /// Whether the model's tree runs this joint from URDF child to URDF parent.
+    pub reversed: bool,
+    /// Independent or mimic.
+    pub coordinate: Coordinate,
+    /// Lower position limit (rad or m), `-∞` when none.
+    pub lower: f64,
+    /// Upper position limit (rad or m), `+∞` when none.
+    pub upper: f64,
+    /// Velocity limit (rad/s or m/s), `+∞` when none.
+    pub velocity: f64,
+    /// Effort limit (N·m or N); `None` = unlimited. Sidecar overrides are applied.
+    pub effort: Option<f64>,
+    /// 1-based line of the joint in the URDF, where known.
+    pub line: Option<usize>,
+}
+
+/// A moving rigid body: a joint frame and every link fixed to it.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Parent body (`None` for the base, body 0).
+    pub parent: Option<BodyId>,
+    /// The joint that moves this body relative to its parent (`None` for the base).
+    pub joint: Option<JointId>,
+    /// `parent_body_from_joint` at zero joint position (the joint's placement, m).
+    pub parent_from_joint: Iso3,
+    /// Mass of every link folded into the body (kg).
+    pub mass: f64,
+    /// Centre of mass in the body frame (m).
+    pub com: Vec3,
+    /// Rotational inertia about the centre of mass, body axes (kg·m²).
+    pub inertia: Mat3,
+    /// The first link of the body: the joint's child side (the base link for body 0).
+    pub link: LinkId,
+    /// Depth in the tree (base = 0).
+    pub depth: u32,
+}
+
+/// A URDF `<inertial>`: mass, centre of mass in the link frame, inertia about the centre of
+/// mass in link axes (the URDF `rpy` already applied: `I_link = R·I·Rᵀ`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Inertial {
+    /// Mass (kg).
+    pub mass: f64,
+    /// Centre of mass in the link frame (m).
+    pub com: Vec3,
+    /// Inertia about the CoM, link axes (kg·m²).
+    pub inertia: Mat3,
+}
+
+/// A primitive or mesh shape of a link's `<collision>` element.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// Box with full side lengths (m).
+    Box {
+        /// Side lengths x, y, z.
+        size: Vec3,
+    },
+    /// Cylinder along the element's z axis.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// Capsule along the element's z axis (`length` between the cap centres).
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A mesh file.
+    Mesh {
+        /// The URI as written in the URDF.
+        uri: String,
+        /// The resolved file, when it was found.
+        path: Option<PathBuf>,
+        /// Scale per axis.
+        scale: Vec3,
+    },
+}
+
+/// A `<collision>` element: shape and its pose in the link frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Geometry {
+    /// `link_from_geometry`.
+    pub origin: Iso3,
+    /// The shape.
+    pub shape: Shape,
+}
+
+/// A URDF link: a frame fixed to one body.
+#[derive(Clone, Debug)]
+pub struct Link {
+    /// URDF name.
+    pub name: String,
+    /// The body it is fixed to.
+    pub body: BodyId,
+    /// `body_from_link`.
+    pub body_from_link: Iso3,
+    /// The link above it in the model's tree (`None` for the base link).
+    pub parent: Option<LinkId>,
+    /// Its `<inertial>`, if it had one.
+    pub inertial: Option<Inertial>,
+    /// Its `<collision>` elements.
+    pub collisions: Vec<Geometry>,
+    /// 1-based line in the URDF, where known.
+    pub line: Option<usize>,
+}
+
+/// An end effector: a contact point and the limb of joints that moves it.
+#[derive(Clone, Debug)]
+pub struct EndEffector {
+    /// The end-effector link.
+    pub link: LinkId,
+    /// The body the link is fixed to.
+    pub body: BodyId,
+    /// The contact point in the link frame (m; the link origin unless the sidecar says).
+    pub offset: Vec3,
+    /// The contact point in the body frame (m).
+    pub body_point: Vec3,
+    /// The joints on the path from the base to the link (base side first), mimics included.
+    pub limb: Vec<JointId>,
+}
+
+/// The robot: immutable after loading. Every algorithm reads it and writes a
+/// [`Data`](crate::Data).
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// URDF robot name.
+    pub name: String,
+    /// The file it came from (`<string>` for in-memory URDF).
+    pub source: PathBuf,
+    /// How the base moves.
+    pub base: Base,
+    /// `world_from_base` when no base pose is given (identity, or the planar/fixed root
+    /// joint's origin).
+    pub default_base_pose: Iso3,
+    /// Bodies in topological order (`parent < child`); body 0 is the base.
+    pub bodies: Vec<Body>,
+    /// 1-DoF joints in topological order; joint `i` moves `bodies[joints[i].body]`.
+    pub joints: Vec<Joint>,
+    /// Every URDF link.
+    pub links: Vec<Link>,
+    /// Independent joints, by coordinate index.
+    pub coordinates: Vec<JointId>,
+    /// End effectors, detected or from the sidecar.
+    pub end_effectors: Vec<EndEffector>,
+    /// Non-fatal findings while loading (missing inertials, missing effort limits, …).
+    pub warnings: Vec<String>,
+    /// Total mass (kg).
+    pub mass: f64,
+    pub(crate) link_index: HashMap<String, LinkId>,
+    pub(crate) joint_index: HashMap<String, JointId>,
+    /// Names of fixed URDF joints (addressable, but without a coordinate).
+    pub fixed_joints: Vec<String>,
+}
+
+impl Model {
+    /// Number of joint coordinates (independent 1-DoF joints; the length of `q`).
+    #[inline]
+    pub fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+    /// Number of velocity coordinates: base (6, 3 or 0) plus joint coordinates.
+    #[inline]
+    pub fn nv(&self) -> usize {
+        self.base.nv() + self.coordinates.len()
+    }
+    /// Index of the first joint coordinate in a velocity vector (`= base.nv()`).
+    #[inline]
+    pub fn joint_offset(&self) -> usize {
+        self.base.nv()
+    }
+    /// The link named `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when there is no such link.
+    pub fn link_id(&self, name: &str) -> Result<LinkId> {
+        self.link_index.get(name).copied().ok_or_else(|| Error::UnknownName {
+            kind: "link",
+            name: name.to_string(),
+            known: list_some(self.links.iter().map(|l| l.name.as_str())),
+        })
+    }
+    /// The 1-DoF joint named `name` (independent or mimic).
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when there is no such movable joint.
+    pub fn joint_id(&self, name: &str) -> Result<JointId> {
+        self.joint_index.get(name).copied().ok_or_else(|| Error::UnknownName {
+            kind: if self.fixed_joints.iter().any(|f| f == name) {
+                "movable joint (it is fixed)"
+            } else {
+                "joint"
+            },
+            name: name.to_string(),
+            known: list_some(self.joints.iter().map(|j| j.name.as_str())),
+        })
+    }
+    /// The joint-coordinate index of the independent joint `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when there is no such joint; [`Error::InvalidInput`] for a mimic.
+    pub fn coordinate_index(&self, name: &str) -> Result<usize> {
+        let j = &self.joints[self.joint_id(name)?.idx()];
+        match j.coordinate {
+            Coordinate::Independent(i) => Ok(i),
+            Coordinate::Mimic { source, .. } => Err(Error::invalid(
+                format!("joint '{name}'"),
+                format!(
+                    "it mimics '{}' and has no coordinate of its own",
+                    self.joints[source.idx()].name
+                ),
+            )),
+        }
+    }
+    /// The end effector whose link is named `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when the link is not an end effector.
+    pub fn end_effector(&self, name: &str) -> Result<usize> {
+        self.end_effectors
+            .iter()
+            .position(|e| self.links[e.link.idx()].name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "end effector",
+                name: name.to_string(),
+                known: list_some(
+                    self.end_effectors
+                        .iter()
+                        .map(|e| self.links[e.link.idx()].name.as_str()),
+                ),
+            })
+    }
+    /// Name of end effector `i`'s link.
+    pub fn end_effector_name(&self, i: usize) -> &str {
+        &self.links[self.end_effectors[i].link.idx()].name
+    }
+    /// Names of the velocity coordinates, in order (base ones, then joint names).
+    pub fn coordinate_names(&self) -> Vec<String> {
+        self.base
+            .coordinate_names()
+            .iter()
+            .map(|s| s.to_string())
+            .chain(
+                self.coordinates
+                    .iter()
+                    .map(|j| self.joints[j.idx()].name.clone()),
+            )
+            .collect()
+    }
+    /// Builds a joint-coordinate vector from `(name, value)` pairs; unnamed joints are 0.
+    ///
+    /// # Errors
+    /// Unknown or mimic joint names, non-finite values, a name given twice.
+    pub fn q_from_named<'a>(
+        &self,
+        pairs: impl IntoIterator<Item = (&'a str, f64)>,
+    ) -> Result<Vec<f64>> {
+        let mut q = vec![0.0; self.nq()];
+        let mut seen = vec![false; self.nq()];
+        for (name, v) in pairs {
+            let i = self.coordinate_index(name)?;
+            if !v.is_finite() {
+                return Err(Error::invalid(format!("value of joint '{name}'"), v.to_string()));
+            }
+            if seen[i] {
+                return Err(Error::invalid(format!("joint '{name}'"), "given twice"));
+            }
+            seen[i] = true;
+            q[i] = v;
+        }
+        Ok(q)
+    }
+}
+
+/// Up to 12 names, comma separated (for error messages).
+pub(crate) fn list_some<'a>(names: impl Iterator<Item = &'a str>) -> String {
+    let v: Vec<&str> = names.collect();
+    let mut s = v.iter().take(12).copied().collect::<Vec<_>>().join(", ");
+    if v.len() > 12 {
+        s.push_str(&format!(", … ({} in all)", v.len()));
+    }
+    s
+}
