@@ -48,7 +48,8 @@ pub fn body_inertias(model: &Model, data: &mut Data) {
         let w = &data.world_from_body[b];
         let c = (w * Point3::from(body.com)).coords;
         let r = w.rotation.to_rotation_matrix().into_inner();
-        data.body_inertia[b] = Inertia::from_com(body.mass, &c, &(r * body.inertia * r.transpose()));
+        data.body_inertia[b] =
+            Inertia::from_com(body.mass, &c, &(r * body.inertia * r.transpose()));
     }
 }
 
@@ -168,7 +169,8 @@ pub fn rnea(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) 
         let j = &model.joints[ji];
         let b = j.body.idx();
         let f = data.force[b];
-        data.tau[off + j.coordinate.index()] += j.coordinate.multiplier() * data.joint_motion[ji].dot(&f);
+        data.tau[off + j.coordinate.index()] +=
+            j.coordinate.multiplier() * data.joint_motion[ji].dot(&f);
         let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
         data.force[parent] += f;
     }

@@ -68,7 +68,9 @@ pub enum UrdfError {
     #[error("malformed XML: {0}")]
     Xml(String),
     /// The file is xacro, not URDF.
-    #[error("this is a xacro file, not URDF: expand it first (`xacro robot.urdf.xacro > robot.urdf`)")]
+    #[error(
+        "this is a xacro file, not URDF: expand it first (`xacro robot.urdf.xacro > robot.urdf`)"
+    )]
     Xacro,
     /// urdf-rs rejected the document (a required element or attribute is missing or wrong).
     #[error("invalid URDF: {0}")]

@@ -46,7 +46,12 @@ pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
 /// # Errors
 /// [`Error::InvalidInput`] when `q` has the wrong length or a non-finite entry, or the base
 /// pose is not finite.
-pub fn forward_kinematics(model: &Model, data: &mut Data, world_from_base: &Iso3, q: &[f64]) -> Result<()> {
+pub fn forward_kinematics(
+    model: &Model,
+    data: &mut Data,
+    world_from_base: &Iso3,
+    q: &[f64],
+) -> Result<()> {
     check_vec("joint coordinates q", q, model.nq())?;
     let t = world_from_base.translation.vector;
     let r = world_from_base.rotation.coords;
@@ -70,10 +75,9 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, world_from_base: &Iso3
         let body = &model.bodies[b];
         let parent = body.parent.map(|p| p.idx()).unwrap_or(0);
         let motion = match j.kind {
-            JointKind::Prismatic => Iso3::from_parts(
-                Translation3::from(j.axis * qj),
-                UnitQuaternion::identity(),
-            ),
+            JointKind::Prismatic => {
+                Iso3::from_parts(Translation3::from(j.axis * qj), UnitQuaternion::identity())
+            }
             _ => Iso3::from_parts(
                 Translation3::identity(),
                 UnitQuaternion::from_axis_angle(&Unit::new_unchecked(j.axis), qj),
@@ -111,8 +115,18 @@ pub fn world_from_link(model: &Model, data: &Data, link: LinkId) -> Iso3 {
 ///
 /// # Panics
 /// If `out` is not 3 × nv (a programming error, not an input error).
-pub fn point_jacobian(model: &Model, data: &Data, body: crate::model::BodyId, p: &Vec3, out: &mut DMatrix<f64>) {
-    assert_eq!(out.shape(), (3, model.nv()), "point_jacobian: out must be 3 × nv");
+pub fn point_jacobian(
+    model: &Model,
+    data: &Data,
+    body: crate::model::BodyId,
+    p: &Vec3,
+    out: &mut DMatrix<f64>,
+) {
+    assert_eq!(
+        out.shape(),
+        (3, model.nv()),
+        "point_jacobian: out must be 3 × nv"
+    );
     out.fill(0.0);
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
@@ -127,7 +141,8 @@ pub fn point_jacobian(model: &Model, data: &Data, body: crate::model::BodyId, p:
         Base::Planar { normal, tangents } => {
             out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
             out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
-            out.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
+            out.fixed_view_mut::<3, 1>(0, 2)
+                .copy_from(&normal.cross(&r));
         }
         Base::Fixed => {}
     }
@@ -147,7 +162,9 @@ pub fn point_jacobian(model: &Model, data: &Data, body: crate::model::BodyId, p:
         for k in 0..3 {
             out[(k, c)] += m * col[k];
         }
-        b = model.bodies[b.idx()].parent.expect("non-base bodies have parents");
+        b = model.bodies[b.idx()]
+            .parent
+            .expect("non-base bodies have parents");
     }
 }
 
@@ -158,7 +175,11 @@ pub fn point_jacobian(model: &Model, data: &Data, body: crate::model::BodyId, p:
 /// # Panics
 /// If `out` is not 6 × nv.
 pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatrix<f64>) {
-    assert_eq!(out.shape(), (6, model.nv()), "frame_jacobian: out must be 6 × nv");
+    assert_eq!(
+        out.shape(),
+        (6, model.nv()),
+        "frame_jacobian: out must be 6 × nv"
+    );
     out.fill(0.0);
     let l = &model.links[link.idx()];
     let p = world_from_link(model, data, link).translation.vector;
@@ -176,7 +197,8 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
         Base::Planar { normal, tangents } => {
             out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
             out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
-            out.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
+            out.fixed_view_mut::<3, 1>(0, 2)
+                .copy_from(&normal.cross(&r));
             out.fixed_view_mut::<3, 1>(3, 2).copy_from(normal);
         }
         Base::Fixed => {}
@@ -198,7 +220,9 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
             out[(k, c)] += m * lin[k];
             out[(3 + k, c)] += m * ang[k];
         }
-        b = model.bodies[b.idx()].parent.expect("non-base bodies have parents");
+        b = model.bodies[b.idx()]
+            .parent
+            .expect("non-base bodies have parents");
     }
 }
 
@@ -217,7 +241,12 @@ pub fn contact_jacobians(model: &Model, data: &mut Data) {
     contact_positions(model, data);
     // Take the buffers out for the borrow checker; an empty Vec does not allocate.
     let mut jacobians = std::mem::take(&mut data.contact_jacobians);
-    for (i, (e, j)) in model.end_effectors.iter().zip(jacobians.iter_mut()).enumerate() {
+    for (i, (e, j)) in model
+        .end_effectors
+        .iter()
+        .zip(jacobians.iter_mut())
+        .enumerate()
+    {
         point_jacobian(model, data, e.body, &data.contact_positions[i], j);
     }
     data.contact_jacobians = jacobians;
@@ -342,7 +371,13 @@ pub fn gravity(model: &Model, data: &mut Data, g_acc: &Vec3) {
 ///
 /// # Errors
 /// As [`forward_kinematics`].
-pub fn update_kinematics(model: &Model, data: &mut Data, world_from_base: &Iso3, q: &[f64], g_acc: &Vec3) -> Result<()> {
+pub fn update_kinematics(
+    model: &Model,
+    data: &mut Data,
+    world_from_base: &Iso3,
+    q: &[f64],
+    g_acc: &Vec3,
+) -> Result<()> {
     forward_kinematics(model, data, world_from_base, q)?;
     contact_jacobians(model, data);
     center_of_mass(model, data);

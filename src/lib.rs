@@ -19,6 +19,8 @@
 //! ```
 
 #![warn(missing_docs)]
+// Index loops read closer to the maths in numerical code.
+#![allow(clippy::needless_range_loop)]
 
 pub mod data;
 pub mod dynamics;
@@ -36,3 +38,8 @@ pub use kinematics::{
 };
 pub use math::{iso_from_pose, pose_from_iso, Iso3, Vec3};
 pub use model::{Base, LoadOptions, Model};
+
+/// The README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -53,7 +53,10 @@ pub fn parse_list(flag: &str, s: &str, n: usize) -> Result<Vec<f64>> {
         })
         .collect::<Result<_>>()?;
     if vals.len() != n {
-        bail!("{flag}: expected {n} comma-separated numbers, got {} (\"{s}\")", vals.len());
+        bail!(
+            "{flag}: expected {n} comma-separated numbers, got {} (\"{s}\")",
+            vals.len()
+        );
     }
     Ok(vals)
 }

@@ -25,11 +25,20 @@ pub struct KinematicsArgs {
     #[arg(long)]
     dynamics: bool,
     /// Joint velocities NAME=VALUE,… (with --dynamics).
-    #[arg(long, allow_hyphen_values = true, value_name = "NAME=VALUE,...", requires = "dynamics")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "NAME=VALUE,...",
+        requires = "dynamics"
+    )]
     v: Option<String>,
     /// Base velocity vx,vy,vz,wx,wy,wz (world axes; 3 in-plane values also accepted for a
     /// planar base).
-    #[arg(long = "base-velocity", allow_hyphen_values = true, requires = "dynamics")]
+    #[arg(
+        long = "base-velocity",
+        allow_hyphen_values = true,
+        requires = "dynamics"
+    )]
     base_velocity: Option<String>,
     /// Print one JSON document on stdout.
     #[arg(long)]
@@ -97,7 +106,9 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
         if let Some(s) = &a.base_velocity {
             let n = s.split(',').count();
             match (&model.base, n) {
-                (Base::Fixed, _) => bail!("--base-velocity: robot '{}' has a fixed base", model.name),
+                (Base::Fixed, _) => {
+                    bail!("--base-velocity: robot '{}' has a fixed base", model.name)
+                }
                 (Base::Planar { .. }, 3) => {
                     let bv = parse_list("--base-velocity", s, 3)?;
                     v[..3].copy_from_slice(&bv);
@@ -106,7 +117,11 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
                     let bv = parse_list("--base-velocity", s, 6)?;
                     let lin = Vec3::new(bv[0], bv[1], bv[2]);
                     let ang = Vec3::new(bv[3], bv[4], bv[5]);
-                    let proj = [tangents[0].dot(&lin), tangents[1].dot(&lin), normal.dot(&ang)];
+                    let proj = [
+                        tangents[0].dot(&lin),
+                        tangents[1].dot(&lin),
+                        normal.dot(&ang),
+                    ];
                     let back = tangents[0] * proj[0] + tangents[1] * proj[1];
                     if (lin - back).norm() > 1e-12 || (ang - normal * proj[2]).norm() > 1e-12 {
                         bail!("--base-velocity: \"{s}\" leaves the plane of the planar base");

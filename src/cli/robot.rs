@@ -109,7 +109,10 @@ pub fn run(a: RobotArgs) -> Result<i32> {
         } else {
             String::new()
         };
-        println!("    end effector '{}' (contact at the link origin{off})", l.name);
+        println!(
+            "    end effector '{}' (contact at the link origin{off})",
+            l.name
+        );
         for j in &e.limb {
             in_limb[j.idx()] = true;
             println!("      {}", describe(&model, &model.joints[j.idx()]));
@@ -132,7 +135,11 @@ pub fn run(a: RobotArgs) -> Result<i32> {
 }
 
 fn describe(model: &Model, j: &climb::model::Joint) -> String {
-    let unit = if j.kind == JointKind::Prismatic { ("m", "N") } else { ("rad", "N·m") };
+    let unit = if j.kind == JointKind::Prismatic {
+        ("m", "N")
+    } else {
+        ("rad", "N·m")
+    };
     let range = if j.lower.is_finite() || j.upper.is_finite() {
         format!("[{:.3}, {:.3}] {}", j.lower, j.upper, unit.0)
     } else {

@@ -198,7 +198,11 @@ fn detect(model: &Model) -> Vec<LinkId> {
         if !ok {
             continue;
         }
-        let reach = model.links[l.idx()].body_from_link.translation.vector.norm();
+        let reach = model.links[l.idx()]
+            .body_from_link
+            .translation
+            .vector
+            .norm();
         match best[b0.idx()] {
             Some((_, r)) if r >= reach - 1e-12 => {}
             _ => best[b0.idx()] = Some((l, reach)),

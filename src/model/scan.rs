@@ -106,7 +106,18 @@ pub(crate) fn scan(text: &str) -> Result<Scan, ScanError> {
                 let pos = lines.line(reader.error_position() as usize);
                 return Err((UrdfError::Xml(e.to_string()), Some(pos)));
             }
-            Ok(Event::Eof) => break,
+            Ok(Event::Eof) => {
+                if let Some(open) = stack.last() {
+                    return Err((
+                        UrdfError::Xml(format!(
+                            "unexpected end of file: <{}> is not closed",
+                            String::from_utf8_lossy(open)
+                        )),
+                        Some(line),
+                    ));
+                }
+                break;
+            }
             Ok(Event::DocType(d)) => {
                 let d = String::from_utf8_lossy(d.as_ref()).to_string();
                 if d.contains("ENTITY") {
@@ -281,7 +292,10 @@ mod tests {
         assert!(sc.links["a"].has_inertial);
         assert!(!sc.links["b"].has_inertial);
         assert_eq!(sc.links["b"].line, 3);
-        assert_eq!(sc.joints["j"].limit_attrs, vec!["velocity", "lower", "upper"]);
+        assert_eq!(
+            sc.joints["j"].limit_attrs,
+            vec!["velocity", "lower", "upper"]
+        );
     }
 
     #[test]

@@ -349,26 +349,32 @@ impl Model {
     /// # Errors
     /// [`Error::UnknownName`] when there is no such link.
     pub fn link_id(&self, name: &str) -> Result<LinkId> {
-        self.link_index.get(name).copied().ok_or_else(|| Error::UnknownName {
-            kind: "link",
-            name: name.to_string(),
-            known: list_some(self.links.iter().map(|l| l.name.as_str())),
-        })
+        self.link_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownName {
+                kind: "link",
+                name: name.to_string(),
+                known: list_some(self.links.iter().map(|l| l.name.as_str())),
+            })
     }
     /// The 1-DoF joint named `name` (independent or mimic).
     ///
     /// # Errors
     /// [`Error::UnknownName`] when there is no such movable joint.
     pub fn joint_id(&self, name: &str) -> Result<JointId> {
-        self.joint_index.get(name).copied().ok_or_else(|| Error::UnknownName {
-            kind: if self.fixed_joints.iter().any(|f| f == name) {
-                "movable joint (it is fixed)"
-            } else {
-                "joint"
-            },
-            name: name.to_string(),
-            known: list_some(self.joints.iter().map(|j| j.name.as_str())),
-        })
+        self.joint_index
+            .get(name)
+            .copied()
+            .ok_or_else(|| Error::UnknownName {
+                kind: if self.fixed_joints.iter().any(|f| f == name) {
+                    "movable joint (it is fixed)"
+                } else {
+                    "joint"
+                },
+                name: name.to_string(),
+                known: list_some(self.joints.iter().map(|j| j.name.as_str())),
+            })
     }
     /// The joint-coordinate index of the independent joint `name`.
     ///
@@ -435,7 +441,10 @@ impl Model {
         for (name, v) in pairs {
             let i = self.coordinate_index(name)?;
             if !v.is_finite() {
-                return Err(Error::invalid(format!("value of joint '{name}'"), v.to_string()));
+                return Err(Error::invalid(
+                    format!("value of joint '{name}'"),
+                    v.to_string(),
+                ));
             }
             if seen[i] {
                 return Err(Error::invalid(format!("joint '{name}'"), "given twice"));

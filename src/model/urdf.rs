@@ -270,7 +270,10 @@ fn build(
     for j in &robot.joints {
         let line = ctx.joint_line(&j.name);
         use urdf_rs::JointType as T;
-        if matches!(j.joint_type, T::Revolute | T::Continuous | T::Prismatic | T::Planar) {
+        if matches!(
+            j.joint_type,
+            T::Revolute | T::Continuous | T::Prismatic | T::Planar
+        ) {
             let a = Vec3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
             if a.norm() < 1e-12 {
                 return Err(ctx.err(
@@ -412,17 +415,97 @@ fn build(
         link: LinkId(u32::MAX), // set when the base link is visited
         depth: 0,
     });
-    // (URDF link, body, body_from_link, URDF joint we came through, parent link)
-    let mut stack: Vec<(usize, BodyId, Iso3, Option<usize>, Option<LinkId>)> =
-        vec![(base_link, BodyId(0), Iso3::identity(), root_joint, None)];
-    while let Some((l, b, x, came, parent)) = stack.pop() {
+    // Depth-first from the base link, children in document order; a body and its joint are
+    // created when the walk enters the joint's far link, so bodies and joints come in
+    // depth-first preorder (Pinocchio's order).
+    struct Step {
+        link: usize,
+        parent_body: BodyId,
+        parent_x: Iso3,             // body_from_link of the link we came from
+        via: Option<(usize, bool)>, // URDF joint, traversed backwards
+        parent: Option<LinkId>,
+    }
+    let mut stack = vec![Step {
+        link: base_link,
+        parent_body: BodyId(0),
+        parent_x: Iso3::identity(),
+        via: None,
+        parent: None,
+    }];
+    while let Some(st) = stack.pop() {
+        let (b, x) = match st.via {
+            None => (BodyId(0), Iso3::identity()),
+            Some((ji, reversed)) => {
+                let j = &robot.joints[ji];
+                let t = iso_of(&j.origin);
+                use urdf_rs::JointType as T;
+                match j.joint_type {
+                    T::Fixed => {
+                        fixed_joints.push(j.name.clone());
+                        let x = if reversed {
+                            st.parent_x * t.inverse()
+                        } else {
+                            st.parent_x * t
+                        };
+                        (st.parent_body, x)
+                    }
+                    T::Revolute | T::Continuous | T::Prismatic => {
+                        let a = Vec3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]).normalize();
+                        let nb = BodyId(bodies.len() as u32);
+                        let jid = JointId(joints.len() as u32);
+                        // Backwards: parent = child · motion(−q about a) · T⁻¹, so the joint
+                        // sits at the child link with axis −a and the old parent at T⁻¹.
+                        let (placement, axis, x) = if reversed {
+                            (st.parent_x, -a, t.inverse())
+                        } else {
+                            (st.parent_x * t, a, Iso3::identity())
+                        };
+                        let kind = match j.joint_type {
+                            T::Revolute => JointKind::Revolute,
+                            T::Continuous => JointKind::Continuous,
+                            _ => JointKind::Prismatic,
+                        };
+                        let (lower, upper, velocity, effort) =
+                            limits(&ctx, j, kind, &mut warnings)?;
+                        joints.push(Joint {
+                            name: j.name.clone(),
+                            kind,
+                            body: nb,
+                            axis,
+                            reversed,
+                            coordinate: Coordinate::Independent(usize::MAX),
+                            lower,
+                            upper,
+                            velocity,
+                            effort,
+                            line: ctx.joint_line(&j.name),
+                        });
+                        urdf_joint_of.push(ji);
+                        let depth = bodies[st.parent_body.idx()].depth + 1;
+                        bodies.push(Body {
+                            parent: Some(st.parent_body),
+                            joint: Some(jid),
+                            parent_from_joint: placement,
+                            mass: 0.0,
+                            com: Vec3::zeros(),
+                            inertia: Mat3::zeros(),
+                            link: LinkId(u32::MAX),
+                            depth,
+                        });
+                        (nb, x)
+                    }
+                    _ => unreachable!("floating/planar/spherical rejected above"),
+                }
+            }
+        };
+        let l = st.link;
         let lid = LinkId(links.len() as u32);
         model_link_of[l] = Some(lid);
         links.push(Link {
             name: robot.links[l].name.clone(),
             body: b,
             body_from_link: x,
-            parent,
+            parent: st.parent,
             inertial: None,
             collisions: Vec::new(),
             line: ctx.link_line(&robot.links[l].name),
@@ -431,76 +514,27 @@ fn build(
             bodies[b.idx()].link = lid;
         }
         // Incident joints: children forward, the URDF parent backward (re-rooted trees).
-        let mut incident: Vec<(usize, bool)> = child_joints[l].iter().map(|&j| (j, false)).collect();
+        let came = st.via.map(|v| v.0);
+        let mut incident: Vec<(usize, bool)> = Vec::with_capacity(child_joints[l].len() + 1);
         if let Some(pj) = parent_joint[l] {
             if Some(pj) != came && Some(pj) != root_joint {
-                incident.insert(0, (pj, true));
+                incident.push((pj, true));
             }
         }
-        let mut next = Vec::with_capacity(incident.len());
-        for (ji, reversed) in incident {
-            if Some(ji) == came {
-                continue;
-            }
-            let j = &robot.joints[ji];
-            let other = if reversed { jparent[ji] } else { jchild[ji] };
-            let t = iso_of(&j.origin);
-            use urdf_rs::JointType as T;
-            match j.joint_type {
-                T::Fixed => {
-                    fixed_joints.push(j.name.clone());
-                    let xo = if reversed { x * t.inverse() } else { x * t };
-                    next.push((other, b, xo, Some(ji), Some(lid)));
-                }
-                T::Revolute | T::Continuous | T::Prismatic => {
-                    let a = Vec3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]).normalize();
-                    let nb = BodyId(bodies.len() as u32);
-                    let jid = JointId(joints.len() as u32);
-                    let (placement, axis, xo) = if reversed {
-                        (x, -a, t.inverse())
-                    } else {
-                        (x * t, a, Iso3::identity())
-                    };
-                    let kind = match j.joint_type {
-                        T::Revolute => JointKind::Revolute,
-                        T::Continuous => JointKind::Continuous,
-                        _ => JointKind::Prismatic,
-                    };
-                    let (lower, upper, velocity, effort) =
-                        limits(&ctx, j, kind, &mut warnings)?;
-                    joints.push(Joint {
-                        name: j.name.clone(),
-                        kind,
-                        body: nb,
-                        axis,
-                        reversed,
-                        coordinate: Coordinate::Independent(usize::MAX),
-                        lower,
-                        upper,
-                        velocity,
-                        effort,
-                        line: ctx.joint_line(&j.name),
-                    });
-                    urdf_joint_of.push(ji);
-                    let depth = bodies[b.idx()].depth + 1;
-                    bodies.push(Body {
-                        parent: Some(b),
-                        joint: Some(jid),
-                        parent_from_joint: placement,
-                        mass: 0.0,
-                        com: Vec3::zeros(),
-                        inertia: Mat3::zeros(),
-                        link: LinkId(u32::MAX), // set when the link is visited
-                        depth,
-                    });
-                    next.push((other, nb, xo, Some(ji), Some(lid)));
-                }
-                _ => unreachable!("floating/planar/spherical rejected above"),
-            }
-        }
-        // Depth-first, children in document order.
-        for n in next.into_iter().rev() {
-            stack.push(n);
+        incident.extend(
+            child_joints[l]
+                .iter()
+                .filter(|&&j| Some(j) != came)
+                .map(|&j| (j, false)),
+        );
+        for &(ji, reversed) in incident.iter().rev() {
+            stack.push(Step {
+                link: if reversed { jparent[ji] } else { jchild[ji] },
+                parent_body: b,
+                parent_x: x,
+                via: Some((ji, reversed)),
+                parent: Some(lid),
+            });
         }
     }
     // The world link of a planar/floating root joint is not part of the model tree.
@@ -555,28 +589,35 @@ fn build(
         ));
     }
     // Fold every link's inertia into its body (parallel-axis theorem).
-    for b in 0..bodies.len() {
-        let mut m = 0.0;
-        let mut mc = Vec3::zeros();
-        for l in links.iter().filter(|l| l.body.idx() == b) {
-            if let Some(inr) = &l.inertial {
-                m += inr.mass;
-                mc += (l.body_from_link * nalgebra::Point3::from(inr.com)).coords * inr.mass;
-            }
+    let mut by_body: Vec<Vec<usize>> = vec![Vec::new(); bodies.len()];
+    for (li, l) in links.iter().enumerate() {
+        if l.inertial.is_some() {
+            by_body[l.body.idx()].push(li);
         }
-        let c = if m > 0.0 { mc / m } else { Vec3::zeros() };
-        let mut inertia = Mat3::zeros();
-        for l in links.iter().filter(|l| l.body.idx() == b) {
-            if let Some(inr) = &l.inertial {
+    }
+    for (body, members) in bodies.iter_mut().zip(&by_body) {
+        let parts = members.iter().filter_map(|&li| {
+            let l = &links[li];
+            l.inertial.as_ref().map(|inr| {
+                let c = (l.body_from_link * nalgebra::Point3::from(inr.com)).coords;
                 let r = l.body_from_link.rotation.to_rotation_matrix().into_inner();
-                let d = (l.body_from_link * nalgebra::Point3::from(inr.com)).coords - c;
-                let dx = skew(&d);
-                inertia += r * inr.inertia * r.transpose() - dx * dx * inr.mass;
-            }
+                (inr.mass, c, r * inr.inertia * r.transpose())
+            })
+        });
+        let (mut m, mut mc) = (0.0, Vec3::zeros());
+        for (mi, c, _) in parts.clone() {
+            m += mi;
+            mc += c * mi;
         }
-        bodies[b].mass = m;
-        bodies[b].com = c;
-        bodies[b].inertia = inertia;
+        let com = if m > 0.0 { mc / m } else { Vec3::zeros() };
+        let mut inertia = Mat3::zeros();
+        for (mi, c, i) in parts {
+            let dx = skew(&(c - com));
+            inertia += i - dx * dx * mi;
+        }
+        body.mass = m;
+        body.com = com;
+        body.inertia = inertia;
     }
 
     // --- collision geometry ------------------------------------------------------------------
@@ -607,7 +648,9 @@ fn build(
                             None
                         }
                     };
-                    let s = scale.map(|s| Vec3::new(s[0], s[1], s[2])).unwrap_or(Vec3::repeat(1.0));
+                    let s = scale
+                        .map(|s| Vec3::new(s[0], s[1], s[2]))
+                        .unwrap_or(Vec3::repeat(1.0));
                     Shape::Mesh {
                         uri: filename.clone(),
                         path,
@@ -635,6 +678,8 @@ fn build(
         .enumerate()
         .map(|(i, j)| (j.name.clone(), JointId(i as u32)))
         .collect();
+    let fixed_set: std::collections::HashSet<&str> =
+        fixed_joints.iter().map(String::as_str).collect();
     let mut coordinates = Vec::new();
     for (i, j) in joints.iter_mut().enumerate() {
         if robot.joints[urdf_joint_of[i]].mimic.is_none() {
@@ -662,7 +707,7 @@ fn build(
         let mut steps = 0;
         let source = loop {
             let Some(&t) = joint_index.get(&target) else {
-                if fixed_joints.contains(&target) {
+                if fixed_set.contains(target.as_str()) {
                     return Err(bad("is fixed"));
                 }
                 return Err(bad("does not exist"));
@@ -731,7 +776,11 @@ fn build(
 /// In-plane directions for a plane with unit normal `n`: conventions.md's tangent basis
 /// (`t1` from `e_x`, or `e_y` when `|n·e_x| > 0.9`; `t2 = n × t1`).
 pub(crate) fn plane_tangents(n: &Vec3) -> [Vec3; 2] {
-    let a = if n.x.abs() > 0.9 { Vec3::y() } else { Vec3::x() };
+    let a = if n.x.abs() > 0.9 {
+        Vec3::y()
+    } else {
+        Vec3::x()
+    };
     let t1 = (a - n * a.dot(n)).normalize();
     [t1, n.cross(&t1)]
 }
@@ -760,10 +809,16 @@ fn limits(
     };
     let (mut lower, mut upper) = (f64::NEG_INFINITY, f64::INFINITY);
     if kind != JointKind::Continuous && (has("lower") || has("upper")) {
-        lower = if has("lower") { l.lower } else { f64::NEG_INFINITY };
+        lower = if has("lower") {
+            l.lower
+        } else {
+            f64::NEG_INFINITY
+        };
         upper = if has("upper") { l.upper } else { f64::INFINITY };
         if lower > upper {
-            return Err(bad(format!("lower limit {lower} is above upper limit {upper}")));
+            return Err(bad(format!(
+                "lower limit {lower} is above upper limit {upper}"
+            )));
         }
     } else if kind != JointKind::Continuous {
         warnings.push(format!(

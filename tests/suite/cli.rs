@@ -1,0 +1,193 @@
+//! The `climb` binary: exit codes, JSON contracts of conventions.md, one clear message on
+//! stderr for bad input.
+
+use std::process::{Command, Output};
+
+use approx::assert_relative_eq;
+use serde_json::Value;
+
+use crate::common::repo;
+
+fn climb(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_climb"))
+        .args(args)
+        .current_dir(repo(""))
+        .output()
+        .unwrap()
+}
+
+fn json_of(o: &Output) -> Value {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).expect("stdout is one JSON document")
+}
+
+fn error_of(args: &[&str]) -> String {
+    let o = climb(args);
+    assert_eq!(o.status.code(), Some(2), "{args:?} should exit 2");
+    assert!(o.stdout.is_empty(), "nothing on stdout for an error");
+    let e = String::from_utf8_lossy(&o.stderr).to_string();
+    assert_eq!(e.trim().lines().count(), 1, "one message: {e}");
+    e
+}
+
+#[test]
+fn robot_json_lists_limbs() {
+    let v = json_of(&climb(&["robot", "robots/lemur.urdf", "--json"]));
+    assert_eq!(v["base"]["type"], "floating");
+    assert_eq!(v["base"]["link"], "chassis");
+    assert_relative_eq!(v["mass"].as_f64().unwrap(), 7.0, epsilon = 1e-12);
+    let ees = v["end_effectors"].as_array().unwrap();
+    assert_eq!(ees.len(), 4);
+    assert_eq!(ees[0]["link"], "fl_finger");
+    assert_eq!(ees[0]["limb"][1], "fl_elbow");
+    let j = &v["joints"][0];
+    assert_eq!(j["type"], "revolute");
+    assert_eq!(j["effort"], 3.0);
+    let human = climb(&["robot", "robots/free_flyer.urdf"]);
+    assert_eq!(human.status.code(), Some(0));
+    let s = String::from_utf8_lossy(&human.stdout);
+    assert!(
+        s.contains("planar") && s.contains("left_wheel") && s.contains("right_elbow"),
+        "{s}"
+    );
+}
+
+#[test]
+fn kinematics_json_follows_the_contract_and_matches_the_library() {
+    let o = climb(&[
+        "kinematics",
+        "robots/lemur.urdf",
+        "--base",
+        "-0.1,0.2,0.3,0.1,-0.2,0.3",
+        "--q",
+        "fl_shoulder=0.3,fl_elbow=-0.4,rr_wrist=0.25",
+        "--json",
+    ]);
+    let v = json_of(&o);
+    let model = climb::Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let mut data = climb::Data::new(&model);
+    let q = model
+        .q_from_named([("fl_shoulder", 0.3), ("fl_elbow", -0.4), ("rr_wrist", 0.25)])
+        .unwrap();
+    let base = climb::iso_from_pose(&[-0.1, 0.2, 0.3, 0.1, -0.2, 0.3]);
+    climb::update_kinematics(
+        &model,
+        &mut data,
+        &base,
+        &q,
+        &climb::Vec3::new(0.0, 0.0, -9.81),
+    )
+    .unwrap();
+    assert_relative_eq!(v["mass"].as_f64().unwrap(), 7.0, epsilon = 1e-12);
+    for k in 0..3 {
+        assert_eq!(v["com"][k].as_f64().unwrap(), data.com[k]);
+    }
+    let ee = &v["end_effectors"][0];
+    assert_eq!(ee["link"], "fl_finger");
+    for k in 0..3 {
+        assert_eq!(
+            ee["position"][k].as_f64().unwrap(),
+            data.contact_positions[0][k]
+        );
+    }
+    let col = model.joint_offset() + model.coordinate_index("fl_elbow").unwrap();
+    for k in 0..3 {
+        assert_eq!(
+            ee["jacobian"]["fl_elbow"][k].as_f64().unwrap(),
+            data.contact_jacobians[0][(k, col)]
+        );
+    }
+    assert_eq!(
+        ee["jacobian"].as_object().unwrap().len(),
+        12,
+        "one column per joint coordinate"
+    );
+    let g = v["gravity"]["joints"]["fl_shoulder"].as_f64().unwrap();
+    let gc = model.joint_offset() + model.coordinate_index("fl_shoulder").unwrap();
+    assert_eq!(g, data.gravity[gc]);
+    assert!(v.get("mass_matrix").is_none());
+}
+
+#[test]
+fn kinematics_dynamics_adds_coordinates_mass_matrix_and_bias() {
+    let v = json_of(&climb(&[
+        "kinematics",
+        "robots/free_flyer.urdf",
+        "--dynamics",
+        "--v",
+        "left_elbow=0.5",
+        "--base-velocity",
+        "0.1,-0.2,0.3",
+        "--gravity",
+        "0,-1.635,0",
+        "--json",
+    ]));
+    let names: Vec<&str> = v["coordinates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "base_vx",
+            "base_vy",
+            "base_wz",
+            "left_shoulder",
+            "left_elbow",
+            "right_shoulder",
+            "right_elbow"
+        ]
+    );
+    let m = v["mass_matrix"].as_array().unwrap();
+    assert_eq!(m.len(), 7);
+    assert_relative_eq!(m[0][0].as_f64().unwrap(), 12.0, epsilon = 1e-12);
+    assert_eq!(v["bias"].as_array().unwrap().len(), 7);
+    // The in-plane weight: bias base_vy = m·1.635 plus the centripetal terms.
+    assert!(v["bias"][1].as_f64().unwrap().is_finite());
+}
+
+#[test]
+fn bad_input_exits_2_with_one_message_naming_it() {
+    let e = error_of(&[
+        "kinematics",
+        "robots/lemur.urdf",
+        "--q",
+        "fl_nope=0.1",
+        "--json",
+    ]);
+    assert!(e.contains("fl_nope") && e.contains("joint"), "{e}");
+    let e = error_of(&[
+        "kinematics",
+        "robots/lemur.urdf",
+        "--q",
+        "fl_elbow=abc",
+        "--json",
+    ]);
+    assert!(e.contains("fl_elbow") && e.contains("abc"), "{e}");
+    let e = error_of(&["kinematics", "robots/lemur.urdf", "--q", "fl_elbow=NaN"]);
+    assert!(e.contains("NaN"), "{e}");
+    let e = error_of(&["kinematics", "robots/lemur.urdf", "--base", "0,0,0"]);
+    assert!(e.contains("--base") && e.contains('6'), "{e}");
+    let e = error_of(&[
+        "kinematics",
+        "robots/lemur.urdf",
+        "--q",
+        "fl_finger_joint=0.1",
+    ]);
+    assert!(e.contains("fixed"), "{e}");
+    let e = error_of(&["robot", "tests/corpus/urdf/zero_axis.urdf"]);
+    assert!(e.contains("zero_axis.urdf:5") && e.contains("'j'"), "{e}");
+    let e = error_of(&["robot", "tests/corpus/urdf/xacro.urdf", "--json"]);
+    assert!(e.contains("xacro"), "{e}");
+    let e = error_of(&["robot", "no/such.urdf"]);
+    assert!(e.contains("no/such.urdf"), "{e}");
+    let o = climb(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -1,0 +1,232 @@
+//! Mass matrix and bias forces: symmetry, positive definiteness, consistency with RNEA and
+//! with a body-by-body kinetic energy, and conservation of energy and momentum in free
+//! motion integrated from them.
+
+use approx::assert_relative_eq;
+use climb::model::Base;
+use climb::{Data, Iso3, Model, Vec3};
+use nalgebra::{DMatrix, DVector, Translation3, Unit, UnitQuaternion};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::common::gen::{random_urdf, Root};
+use crate::common::{random_config, repo};
+
+const G: Vec3 = Vec3::new(0.0, 0.0, -9.81);
+
+fn models() -> Vec<Model> {
+    let mut v = vec![
+        Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap(),
+        Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap(),
+    ];
+    for seed in 0..24u64 {
+        let root = [Root::Free, Root::FloatingJoint, Root::Planar, Root::Fixed][seed as usize % 4];
+        let text = random_urdf(1000 + seed, 4 + seed as usize % 9, root);
+        v.push(Model::from_urdf_str(&text, &Default::default()).unwrap());
+    }
+    v
+}
+
+fn random_v(model: &Model, rng: &mut ChaCha8Rng) -> Vec<f64> {
+    (0..model.nv())
+        .map(|_| rng.random_range(-1.5..1.5))
+        .collect()
+}
+
+#[test]
+fn mass_matrix_is_symmetric_positive_definite_and_matches_kinetic_energy() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for model in models() {
+        let mut data = Data::new(&model);
+        for _ in 0..3 {
+            let (b, q) = random_config(&model, &mut rng);
+            climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
+            climb::mass_matrix(&model, &mut data);
+            let m = data.mass_matrix.clone();
+            let asym = (&m - m.transpose()).abs().max();
+            assert!(
+                asym < 1e-12 * (1.0 + m.abs().max()),
+                "{}: asymmetry {asym}",
+                model.name
+            );
+            if model.nv() > 0 {
+                let eig = m.clone().symmetric_eigen().eigenvalues;
+                assert!(eig.min() > 0.0, "{}: not PD, eigenvalues {eig}", model.name);
+            }
+            let v = random_v(&model, &mut rng);
+            let vv = DVector::from_column_slice(&v);
+            let t_m = 0.5 * vv.dot(&(&m * &vv));
+            let t_b = climb::kinetic_energy(&model, &mut data, &v).unwrap();
+            assert_relative_eq!(t_m, t_b, epsilon = 1e-10, max_relative = 1e-10);
+        }
+    }
+}
+
+#[test]
+fn rnea_minus_bias_is_mass_matrix_times_acceleration() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    for model in models() {
+        let mut data = Data::new(&model);
+        let (b, q) = random_config(&model, &mut rng);
+        let v = random_v(&model, &mut rng);
+        let a = random_v(&model, &mut rng);
+        climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
+        climb::mass_matrix(&model, &mut data);
+        climb::bias_forces(&model, &mut data, &v, &G).unwrap();
+        let h = data.bias.clone();
+        climb::rnea(&model, &mut data, &v, &a, &G).unwrap();
+        let ma = &data.mass_matrix * DVector::from_column_slice(&a);
+        let got = &data.tau - &h;
+        for i in 0..model.nv() {
+            assert_relative_eq!(got[i], ma[i], epsilon = 1e-9, max_relative = 1e-9);
+        }
+        // With v = 0 the bias is the generalized gravity.
+        let zero = vec![0.0; model.nv()];
+        climb::update_kinematics(&model, &mut data, &b, &q, &G).unwrap();
+        climb::bias_forces(&model, &mut data, &zero, &G).unwrap();
+        for i in 0..model.nv() {
+            assert_relative_eq!(
+                data.bias[i],
+                data.gravity[i],
+                epsilon = 1e-9,
+                max_relative = 1e-9
+            );
+        }
+    }
+}
+
+/// State of a free (unactuated, contact-free) robot.
+#[derive(Clone)]
+struct State {
+    base: Iso3,
+    q: Vec<f64>,
+    v: Vec<f64>,
+}
+
+fn accel(model: &Model, data: &mut Data, s: &State, g: &Vec3) -> Vec<f64> {
+    climb::forward_kinematics(model, data, &s.base, &s.q).unwrap();
+    climb::mass_matrix(model, data);
+    climb::bias_forces(model, data, &s.v, g).unwrap();
+    let m: DMatrix<f64> = data.mass_matrix.clone();
+    let rhs = -data.bias.clone();
+    m.cholesky().unwrap().solve(&rhs).iter().copied().collect()
+}
+
+/// Moves a state by `dt` along velocity `v` (base velocity in world axes).
+fn integrate(model: &Model, s: &State, v: &[f64], dt: f64) -> State {
+    let mut n = s.clone();
+    let nb = model.base.nv();
+    let (lin, ang) = match &model.base {
+        Base::Floating => (Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5])),
+        Base::Planar { normal, tangents } => {
+            (tangents[0] * v[0] + tangents[1] * v[1], normal * v[2])
+        }
+        Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
+    };
+    n.base.translation = Translation3::from(s.base.translation.vector + lin * dt);
+    if ang.norm() > 0.0 {
+        let r = UnitQuaternion::from_axis_angle(&Unit::new_normalize(ang), ang.norm() * dt);
+        n.base.rotation = r * s.base.rotation;
+    }
+    for i in 0..model.nq() {
+        n.q[i] = s.q[i] + v[nb + i] * dt;
+    }
+    n
+}
+
+fn energy(model: &Model, data: &mut Data, s: &State, g: &Vec3) -> f64 {
+    climb::forward_kinematics(model, data, &s.base, &s.q).unwrap();
+    climb::center_of_mass(model, data);
+    let t = climb::kinetic_energy(model, data, &s.v).unwrap();
+    t - model.mass * g.dot(&data.com)
+}
+
+/// RK4 on (configuration, velocity); the base-velocity coordinates are world-frame, so the
+/// configuration update composes rotations on the left.
+fn rk4(model: &Model, data: &mut Data, s: &State, dt: f64, g: &Vec3) -> State {
+    let add = |a: &[f64], b: &[f64], k: f64| -> Vec<f64> {
+        a.iter().zip(b).map(|(x, y)| x + k * y).collect()
+    };
+    let k1v = s.v.clone();
+    let k1a = accel(model, data, s, g);
+    let s2 = State {
+        v: add(&s.v, &k1a, dt / 2.0),
+        ..integrate(model, s, &k1v, dt / 2.0)
+    };
+    let k2v = s2.v.clone();
+    let k2a = accel(model, data, &s2, g);
+    let s3 = State {
+        v: add(&s.v, &k2a, dt / 2.0),
+        ..integrate(model, s, &k2v, dt / 2.0)
+    };
+    let k3v = s3.v.clone();
+    let k3a = accel(model, data, &s3, g);
+    let s4 = State {
+        v: add(&s.v, &k3a, dt),
+        ..integrate(model, s, &k3v, dt)
+    };
+    let k4v = s4.v.clone();
+    let k4a = accel(model, data, &s4, g);
+    let vbar: Vec<f64> = (0..model.nv())
+        .map(|i| (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]) / 6.0)
+        .collect();
+    let abar: Vec<f64> = (0..model.nv())
+        .map(|i| (k1a[i] + 2.0 * k2a[i] + 2.0 * k3a[i] + k4a[i]) / 6.0)
+        .collect();
+    State {
+        v: add(&s.v, &abar, dt),
+        ..integrate(model, s, &vbar, dt)
+    }
+}
+
+#[test]
+fn free_motion_conserves_energy_and_momentum() {
+    // Unactuated, contact-free motion from the model's M and h: total energy is conserved
+    // (with gravity), and for a floating base without gravity so is linear momentum. A wrong
+    // Coriolis term breaks both within a few steps.
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut list = models();
+    list.truncate(10);
+    for model in list {
+        if model.nv() == 0 {
+            continue;
+        }
+        let mut data = Data::new(&model);
+        let (base, q) = random_config(&model, &mut rng);
+        let v = random_v(&model, &mut rng);
+        let mut s = State { base, q, v };
+        let g = if matches!(model.base, Base::Floating) {
+            Vec3::zeros()
+        } else {
+            G
+        };
+        let e0 = energy(&model, &mut data, &s, &g);
+        let p0 = momentum(&model, &mut data, &s);
+        let dt = 1e-3;
+        for _ in 0..300 {
+            s = rk4(&model, &mut data, &s, dt, &g);
+        }
+        let e1 = energy(&model, &mut data, &s, &g);
+        assert!(
+            (e1 - e0).abs() < 1e-6 * (1.0 + e0.abs()),
+            "{}: energy drifted {e0} -> {e1}",
+            model.name
+        );
+        if matches!(model.base, Base::Floating) {
+            let p1 = momentum(&model, &mut data, &s);
+            assert!(
+                (p1 - p0).norm() < 1e-6 * (1.0 + p0.norm()),
+                "{}: momentum {p0} -> {p1}",
+                model.name
+            );
+        }
+    }
+}
+
+fn momentum(model: &Model, data: &mut Data, s: &State) -> Vec3 {
+    climb::forward_kinematics(model, data, &s.base, &s.q).unwrap();
+    climb::center_of_mass(model, data);
+    climb::com_jacobian(model, data);
+    let p = &data.com_jacobian * DVector::from_column_slice(&s.v) * model.mass;
+    Vec3::new(p[0], p[1], p[2])
+}

@@ -1,0 +1,173 @@
+//! The bundled robots load as documented: limbs, joints, masses, limits, bases; and end
+//! effectors are found on robots with sensor frames, rotor links and shared joints.
+
+use approx::assert_relative_eq;
+use climb::model::{Base, LoadOptions, Sidecar};
+use climb::Model;
+
+use crate::common::repo;
+
+#[test]
+fn lemur_has_four_three_joint_limbs_and_weighs_seven_kilograms() {
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    assert_eq!(m.base, Base::Floating);
+    assert_eq!(m.links[0].name, "chassis");
+    assert_relative_eq!(m.mass, 7.0, epsilon = 1e-12);
+    assert_eq!(m.nq(), 12);
+    assert_eq!(m.nv(), 18);
+    let ees: Vec<&str> = (0..m.end_effectors.len())
+        .map(|i| m.end_effector_name(i))
+        .collect();
+    assert_eq!(ees, ["fl_finger", "fr_finger", "rl_finger", "rr_finger"]);
+    for (i, e) in m.end_effectors.iter().enumerate() {
+        let l = &ees[i][..2];
+        let names: Vec<&str> = e
+            .limb
+            .iter()
+            .map(|j| m.joints[j.idx()].name.as_str())
+            .collect();
+        assert_eq!(
+            names,
+            [
+                format!("{l}_shoulder"),
+                format!("{l}_elbow"),
+                format!("{l}_wrist")
+            ]
+        );
+        for j in &e.limb {
+            assert_eq!(m.joints[j.idx()].effort, Some(3.0));
+        }
+    }
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+}
+
+#[test]
+fn free_flyer_is_planar_with_two_two_link_arms() {
+    let m = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
+    assert!(matches!(m.base, Base::Planar { normal, .. } if (normal.z - 1.0).abs() < 1e-12));
+    assert_eq!(m.nv(), 3 + 4);
+    assert_eq!(m.base.coordinate_names(), ["base_vx", "base_vy", "base_wz"]);
+    let ees: Vec<&str> = (0..m.end_effectors.len())
+        .map(|i| m.end_effector_name(i))
+        .collect();
+    assert_eq!(ees, ["left_wheel", "right_wheel"]);
+    for e in &m.end_effectors {
+        assert_eq!(e.limb.len(), 2);
+    }
+    assert_relative_eq!(m.mass, 12.0, epsilon = 1e-12);
+}
+
+const QUADRUPED_WITH_CLUTTER: &str = r#"<robot name="q">
+  <link name="base"/>
+  <joint name="base_fixed" type="fixed"><parent link="base"/><child link="trunk"/></joint>
+  <link name="trunk"><inertial><mass value="5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+  <link name="imu"/>
+  <joint name="imu_joint" type="fixed"><parent link="trunk"/><child link="imu"/></joint>
+  <link name="hip"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="hip_j" type="revolute"><parent link="trunk"/><child link="hip"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="20" velocity="10"/></joint>
+  <link name="rotor"><inertial><mass value="0.1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="rotor_j" type="fixed"><parent link="hip"/><child link="rotor"/></joint>
+  <link name="thigh"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="thigh_j" type="revolute"><parent link="hip"/><child link="thigh"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="20" velocity="10"/></joint>
+  <link name="calf"><inertial><mass value="0.5"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <joint name="calf_j" type="revolute"><origin xyz="0 0 -0.2"/><parent link="thigh"/><child link="calf"/><axis xyz="0 1 0"/><limit lower="-2" upper="0" effort="30" velocity="10"/></joint>
+  <link name="foot"/>
+  <joint name="foot_j" type="fixed"><origin xyz="0 0 -0.2"/><parent link="calf"/><child link="foot"/></joint>
+  <link name="calf_sensor"/>
+  <joint name="calf_sensor_j" type="fixed"><origin xyz="0 0 -0.05"/><parent link="calf"/><child link="calf_sensor"/></joint>
+  <link name="thigh_cam"/>
+  <joint name="thigh_cam_j" type="fixed"><parent link="thigh"/><child link="thigh_cam"/></joint>
+</robot>"#;
+
+#[test]
+fn sensor_frames_and_rotors_are_not_limbs() {
+    let m = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &LoadOptions::default()).unwrap();
+    assert_eq!(
+        m.links[0].name, "base",
+        "the massless dummy root stays the root"
+    );
+    assert_eq!(m.end_effectors.len(), 1);
+    assert_eq!(m.end_effector_name(0), "foot");
+    assert_eq!(m.end_effectors[0].limb.len(), 3);
+    assert!(m
+        .warnings
+        .iter()
+        .any(|w| w.contains("massless") && w.contains("imu")));
+}
+
+#[test]
+fn sidecar_overrides_end_effectors_offsets_and_torque_limits() {
+    let side = Sidecar::from_yaml(
+        "end_effectors:\n  - link: calf\n    offset: [0, 0, -0.21]\ntorque_limits: {calf_j: 12.5}\n",
+        std::path::Path::new("q.yaml"),
+    )
+    .unwrap();
+    let opts = LoadOptions {
+        sidecar: Some(side),
+        ..Default::default()
+    };
+    let m = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &opts).unwrap();
+    assert_eq!(m.end_effector_name(0), "calf");
+    assert_relative_eq!(m.end_effectors[0].body_point.z, -0.21, epsilon = 1e-15);
+    assert_eq!(
+        m.joints[m.joint_id("calf_j").unwrap().idx()].effort,
+        Some(12.5)
+    );
+}
+
+#[test]
+fn sidecar_errors_name_the_file_and_field() {
+    let e = Sidecar::from_yaml(
+        "torque_limts: {a: 1}\n",
+        std::path::Path::new("robots/x.yaml"),
+    )
+    .unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("robots/x.yaml:1:1") && msg.contains("torque_limts"),
+        "{msg}"
+    );
+    let side =
+        Sidecar::from_yaml("torque_limits: {nope: 1}\n", std::path::Path::new("x.yaml")).unwrap();
+    let opts = LoadOptions {
+        sidecar: Some(side),
+        ..Default::default()
+    };
+    let e = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &opts).unwrap_err();
+    assert!(e.to_string().contains("nope"), "{e}");
+}
+
+#[test]
+fn missing_effort_is_unlimited_and_zero_effort_is_kept_both_with_warnings() {
+    let text = r#"<robot name="r"><link name="a"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="b"/><link name="c"/>
+      <joint name="free" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/></joint>
+      <joint name="zero" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="0" velocity="1"/></joint>
+    </robot>"#;
+    let m = Model::from_urdf_str(text, &LoadOptions::default()).unwrap();
+    assert_eq!(m.joints[m.joint_id("free").unwrap().idx()].effort, None);
+    assert_eq!(
+        m.joints[m.joint_id("zero").unwrap().idx()].effort,
+        Some(0.0)
+    );
+    assert!(m
+        .warnings
+        .iter()
+        .any(|w| w.contains("'free'") && w.contains("unlimited")));
+    assert!(m
+        .warnings
+        .iter()
+        .any(|w| w.contains("'zero'") && w.contains("zero torque")));
+}
+
+#[test]
+fn inertial_rpy_rotates_the_tensor_only() {
+    // A slender rod along x (Ixx small) rotated by yaw 90° has its small moment along y.
+    let text = r#"<robot name="r"><link name="a"><inertial><origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/><mass value="2"/>
+      <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link></robot>"#;
+    let m = Model::from_urdf_str(text, &LoadOptions::default()).unwrap();
+    let b = &m.bodies[0];
+    assert_relative_eq!(b.com, climb::Vec3::new(0.1, 0.2, 0.3), epsilon = 1e-15);
+    assert_relative_eq!(b.inertia[(1, 1)], 0.001, epsilon = 1e-12);
+    assert_relative_eq!(b.inertia[(0, 0)], 0.5, epsilon = 1e-12);
+}
