@@ -50,6 +50,18 @@ pub enum Error {
         /// Some valid names, comma separated (may be empty).
         known: String,
     },
+    /// An end effector cannot reach its hold within the joint limits.
+    #[error("stance '{stance}': end effector '{end_effector}' cannot reach hold '{hold}': {distance:.4} m short (best inverse-kinematics solution within the joint limits)")]
+    Unreachable {
+        /// The stance.
+        stance: String,
+        /// The end-effector link.
+        end_effector: String,
+        /// The hold.
+        hold: String,
+        /// Distance left between contact point and hold (m).
+        distance: f64,
+    },
     /// A numeric input is malformed, non-finite or of the wrong size.
     #[error("invalid {what}: {value}")]
     InvalidInput {

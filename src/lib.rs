@@ -22,12 +22,18 @@
 // Index loops read closer to the maths in numerical code.
 #![allow(clippy::needless_range_loop)]
 
+pub mod check;
 pub mod data;
 pub mod dynamics;
 pub mod error;
 pub mod kinematics;
 pub mod math;
+pub mod holds;
 pub mod model;
+pub mod report;
+pub mod solve;
+pub mod stance;
+pub mod statics;
 
 pub use data::Data;
 pub use dynamics::{bias_forces, kinetic_energy, mass_matrix, rnea};
@@ -37,7 +43,9 @@ pub use kinematics::{
     frame_jacobian, gravity, point_jacobian, update_kinematics, world_from_link,
 };
 pub use math::{iso_from_pose, pose_from_iso, Iso3, Vec3};
+pub use holds::HoldSet;
 pub use model::{Base, LoadOptions, Model};
+pub use stance::Stance;
 
 /// The README's Rust examples, compiled and run as doctests.
 #[cfg(doctest)]

@@ -1,6 +1,7 @@
 //! Subcommands of the `climb` binary (the only user of clap and anyhow).
 
 mod args;
+mod check;
 mod kinematics;
 mod robot;
 
@@ -20,6 +21,8 @@ enum Command {
     Robot(robot::RobotArgs),
     /// Contact positions, Jacobians, CoM and gravity torques at one configuration.
     Kinematics(kinematics::KinematicsArgs),
+    /// Can the robot hold this stance? Forces, torques, margins, and why not.
+    Check(check::CheckArgs),
 }
 
 /// Runs the CLI and returns the process exit code.
@@ -35,6 +38,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Robot(a) => robot::run(a),
         Command::Kinematics(a) => kinematics::run(a),
+        Command::Check(a) => check::run(a),
     };
     match result {
         Ok(code) => code,

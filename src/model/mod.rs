@@ -12,8 +12,10 @@ mod urdf;
 
 pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
+pub(crate) use types::list_names;
 pub use types::{
     Base, Body, BodyId, Coordinate, EndEffector, Geometry, Inertial, Joint, JointId, JointKind,
     Link, LinkId, Model, Shape,
 };
+pub(crate) use urdf::plane_tangents;
 pub use urdf::LoadOptions;

@@ -355,7 +355,7 @@ impl Model {
             .ok_or_else(|| Error::UnknownName {
                 kind: "link",
                 name: name.to_string(),
-                known: list_some(self.links.iter().map(|l| l.name.as_str())),
+                known: list_names(self.links.iter().map(|l| l.name.as_str())),
             })
     }
     /// The 1-DoF joint named `name` (independent or mimic).
@@ -373,7 +373,7 @@ impl Model {
                     "joint"
                 },
                 name: name.to_string(),
-                known: list_some(self.joints.iter().map(|j| j.name.as_str())),
+                known: list_names(self.joints.iter().map(|j| j.name.as_str())),
             })
     }
     /// The joint-coordinate index of the independent joint `name`.
@@ -404,7 +404,7 @@ impl Model {
             .ok_or_else(|| Error::UnknownName {
                 kind: "end effector",
                 name: name.to_string(),
-                known: list_some(
+                known: list_names(
                     self.end_effectors
                         .iter()
                         .map(|e| self.links[e.link.idx()].name.as_str()),
@@ -457,7 +457,7 @@ impl Model {
 }
 
 /// Up to 12 names, comma separated (for error messages).
-pub(crate) fn list_some<'a>(names: impl Iterator<Item = &'a str>) -> String {
+pub(crate) fn list_names<'a>(names: impl Iterator<Item = &'a str>) -> String {
     let v: Vec<&str> = names.collect();
     let mut s = v.iter().take(12).copied().collect::<Vec<_>>().join(", ");
     if v.len() > 12 {

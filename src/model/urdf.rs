@@ -251,7 +251,7 @@ fn build(
             .collect();
         return Err(ctx.err(
             UrdfError::SeveralRoots {
-                roots: list_some(names.into_iter()),
+                roots: list_names(names.into_iter()),
             },
             ctx.link_line(&robot.links[roots[1]].name),
         ));
@@ -585,7 +585,7 @@ fn build(
         warnings.push(format!(
             "{} link(s) have no <inertial> and are taken as massless: {}",
             massless.len(),
-            list_some(massless.iter().map(String::as_str))
+            list_names(massless.iter().map(String::as_str))
         ));
     }
     // Fold every link's inertia into its body (parallel-axis theorem).
@@ -668,7 +668,7 @@ fn build(
         warnings.push(format!(
             "{} collision mesh(es) not found (give --package-path): {}",
             unresolved.len(),
-            list_some(unresolved.iter().map(String::as_str))
+            list_names(unresolved.iter().map(String::as_str))
         ));
     }
 

@@ -1,0 +1,153 @@
+//! `climb check URDF HOLDS --stance NAME | --contacts LINK=HOLD,… [...]`: can the robot hold
+//! the stance? Exit 0 feasible, 1 infeasible, 2 bad input, 3 solver failure.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+
+use super::args::{parse_list, parse_named, RobotSource};
+use climb::check::{check, CheckSettings, Objective, Verdict};
+use climb::holds::StanceSpec;
+use climb::stance::IkSettings;
+use climb::statics::{ConeMode, ForceProgram, Variant};
+use climb::{HoldSet, Stance};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum ConeArg {
+    Pyramid,
+    Exact,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+#[value(rename_all = "snake_case")]
+enum ObjectiveArg {
+    Torque,
+    MinMaxTorqueRatio,
+    MaxFrictionMargin,
+}
+
+/// Arguments of `climb check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    source: RobotSource,
+    /// The hold set (YAML).
+    holds: PathBuf,
+    /// A named stance of the hold set.
+    #[arg(long, conflicts_with = "contacts")]
+    stance: Option<String>,
+    /// Contacts LINK=HOLD,… (end-effector link on hold id).
+    #[arg(long, value_name = "LINK=HOLD,...")]
+    contacts: Option<String>,
+    /// Base pose x,y,z,roll,pitch,yaw (overrides the stance's).
+    #[arg(long, allow_hyphen_values = true, value_name = "POSE")]
+    base: Option<String>,
+    /// Joint positions NAME=VALUE,… (override or add to the stance's; the rest of the contact
+    /// limbs are solved by inverse kinematics).
+    #[arg(long, allow_hyphen_values = true, value_name = "NAME=VALUE,...")]
+    q: Option<String>,
+    /// Torque limit for every joint (N·m), overriding URDF effort and sidecar.
+    #[arg(long = "torque-limit", value_name = "V")]
+    torque_limit: Option<f64>,
+    /// Weight W of the friction-cone centering term J2 (0: J1 alone).
+    #[arg(long, default_value_t = 0.0, value_name = "W")]
+    centering: f64,
+    /// Friction cones: the holds' pyramids (default as written) or exact circular cones.
+    #[arg(long, value_enum)]
+    cone: Option<ConeArg>,
+    /// What to optimise among the force distributions that hold the stance.
+    #[arg(long, value_enum, default_value = "torque")]
+    objective: ObjectiveArg,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Write the force program (J1 + W·J2) in CPLEX LP format to FILE (for GLPK, HiGHS).
+    #[arg(long = "export-lp", value_name = "FILE")]
+    export_lp: Option<PathBuf>,
+    /// Draw the stance (front and side views) as SVG to FILE.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+}
+
+/// Runs `climb check`.
+pub fn run(a: CheckArgs) -> Result<i32> {
+    let model = a.source.load()?;
+    for w in &model.warnings {
+        eprintln!("climb: warning: {w}");
+    }
+    let holds = HoldSet::from_file(&a.holds)?;
+    for w in &holds.warnings {
+        eprintln!("climb: warning: {}: {w}", a.holds.display());
+    }
+    let mut spec = match (&a.stance, &a.contacts) {
+        (Some(n), _) => holds.stance(n)?.clone(),
+        (None, Some(c)) => {
+            let mut contacts = Vec::new();
+            for item in c.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                let (l, h) = item
+                    .split_once('=')
+                    .with_context(|| format!("--contacts: '{item}' is not LINK=HOLD"))?;
+                contacts.push((l.trim().to_string(), h.trim().to_string()));
+            }
+            StanceSpec {
+                name: "cli".into(),
+                base: None,
+                contacts,
+                joints: Vec::new(),
+            }
+        }
+        (None, None) => bail!("give --stance NAME or --contacts LINK=HOLD,..."),
+    };
+    if let Some(b) = &a.base {
+        let v = parse_list("--base", b, 6)?;
+        spec.base = Some([v[0], v[1], v[2], v[3], v[4], v[5]]);
+    }
+    if let Some(q) = &a.q {
+        for (n, v) in parse_named("--q", q)? {
+            spec.joints.retain(|(m, _)| *m != n);
+            spec.joints.push((n, v));
+        }
+    }
+    let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;
+    let mut settings = CheckSettings {
+        objective: match a.objective {
+            ObjectiveArg::Torque => Objective::Torque,
+            ObjectiveArg::MinMaxTorqueRatio => Objective::MinMaxTorqueRatio,
+            ObjectiveArg::MaxFrictionMargin => Objective::MaxFrictionMargin,
+        },
+        centering: a.centering,
+        ..Default::default()
+    };
+    settings.program.torque_limit = a.torque_limit;
+    settings.program.cone = match a.cone {
+        None => ConeMode::AsWritten,
+        Some(ConeArg::Pyramid) => ConeMode::Pyramid,
+        Some(ConeArg::Exact) => ConeMode::Exact,
+    };
+    let report = check(&model, &holds, &stance, &settings)?;
+    if let Some(path) = &a.export_lp {
+        let mut data = climb::Data::new(&model);
+        climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity)?;
+        let mut p = ForceProgram::new(&model, &holds, &stance.contacts, Variant::Torque { centering: a.centering }, &settings.program)?;
+        p.update(&data, &vec![0.0; model.base.nv()])?;
+        let mut buf = Vec::new();
+        p.write_lp(&mut buf, &format!("climb force program (J1 + W*J2, W = {}) of stance '{}' of {} for robot '{}'", a.centering, stance.name, a.holds.display(), model.name))?;
+        std::fs::write(path, buf).with_context(|| format!("--export-lp: cannot write {}", path.display()))?;
+    }
+    if let Some(path) = &a.svg {
+        let svg = climb::report::stance_svg(&model, &holds, &stance, &report);
+        std::fs::write(path, svg).with_context(|| format!("--svg: cannot write {}", path.display()))?;
+    }
+    if a.json {
+        let doc = climb::report::check_json(&model, &holds, &stance, &settings, &report);
+        println!("{}", serde_json::to_string(&doc)?);
+    } else {
+        print!("{}", climb::report::check_text(&model, &holds, &stance, &settings, &report));
+    }
+    Ok(match report.verdict {
+        Verdict::Feasible => 0,
+        Verdict::Infeasible => 1,
+        Verdict::SolverFailure(_) => 3,
+    })
+}

@@ -1,0 +1,395 @@
+//! Hold sets from YAML: holds with their friction cones and limits, gravity, an external
+//! wrench on the base, named stances, and (for collision) the environment.
+//!
+//! Schema (conventions.md, extended):
+//! ```yaml
+//! gravity: [0, 0, -9.81]            # optional
+//! cone_edges: 4                     # optional: k of the default pyramid for every hold
+//! external_wrench: [0, -19.6, 0, 0, 0, 0]   # optional: force and moment about the base
+//!                                   # origin (world axes) applied to the base, e.g. a weight
+//! holds:
+//!   - id: h1
+//!     position: [0.30, 0.10, 0.0]
+//!     normal: [0, 0, 1]             # unit, from the hold into free space
+//!     friction: 0.6                 # μ > 0
+//!     cone_edges: 8                 # optional: k for this hold
+//!     cone: exact                   # optional: `pyramid` (default), `exact`, or edge vectors
+//!     max_normal_force: 150         # optional (N): the hold breaks above it
+//!     max_pull_force: 5             # optional (N): adhesion, the cone's apex moves to −5·n
+//! stances:
+//!   - name: start
+//!     base: [0, 0, 0.12, 0, 0, 0]
+//!     contacts: {fl_finger: h1}
+//!     joints: {fl_shoulder: 0.1}    # optional; missing limb joints are found by IK
+//! ```
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+use crate::math::Vec3;
+
+/// How a hold's friction cone is represented.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ConeSpec {
+    /// The inscribed k-edge pyramid `n + μ(cos θ_j t1 + sin θ_j t2)`, `θ_j = 2πj/k`.
+    Pyramid {
+        /// Number of edges (≥ 3).
+        edges: usize,
+    },
+    /// The exact circular cone `‖f_t‖ ≤ μ·f_n` (second-order cone).
+    Exact,
+    /// An explicit polyhedral cone: nonnegative combinations of these edge vectors.
+    Edges(Vec<Vec3>),
+}
+
+/// One hold.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hold {
+    /// Identifier used by stances.
+    pub id: String,
+    /// Contact point in world (m).
+    pub position: Vec3,
+    /// Unit normal, from the hold into free space (the direction the hold pushes).
+    pub normal: Vec3,
+    /// Coulomb friction coefficient μ (`None` only with explicit edges).
+    pub friction: Option<f64>,
+    /// Cone representation.
+    pub cone: ConeSpec,
+    /// Largest normal force the hold bears (N), if limited.
+    pub max_normal_force: Option<f64>,
+    /// Adhesion: largest pull-out force (N); the cone's apex is at `−max_pull_force·n`.
+    pub max_pull_force: f64,
+    /// 1-based line of the hold in its file, where known.
+    pub line: Option<usize>,
+}
+
+/// A stance as written in a hold set: contacts, base pose and some joints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StanceSpec {
+    /// Name.
+    pub name: String,
+    /// Base pose `[x, y, z, roll, pitch, yaw]`, if given.
+    pub base: Option<[f64; 6]>,
+    /// End-effector link → hold id.
+    pub contacts: Vec<(String, String)>,
+    /// Given joint angles (others: IK for contact limbs, 0 for the rest).
+    pub joints: Vec<(String, f64)>,
+}
+
+/// A hold set: holds, gravity, external base wrench, named stances, environment.
+#[derive(Clone, Debug)]
+pub struct HoldSet {
+    /// The file it came from.
+    pub file: PathBuf,
+    /// Gravity acceleration (m/s², world).
+    pub gravity: Vec3,
+    /// External wrench on the base `[fx, fy, fz, mx, my, mz]` (N, N·m about the base origin,
+    /// world axes).
+    pub external_wrench: [f64; 6],
+    /// Holds, in file order.
+    pub holds: Vec<Hold>,
+    /// Named stances.
+    pub stances: Vec<StanceSpec>,
+    /// The `environment:` section, kept raw for collision queries.
+    pub environment: Option<serde_yaml::Value>,
+    /// Non-fatal findings (normalised normals, …).
+    pub warnings: Vec<String>,
+    index: HashMap<String, usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSet {
+    #[serde(default)]
+    gravity: Option<[f64; 3]>,
+    #[serde(default)]
+    cone_edges: Option<usize>,
+    #[serde(default)]
+    external_wrench: Option<[f64; 6]>,
+    #[serde(default)]
+    holds: Vec<RawHold>,
+    #[serde(default)]
+    stances: Vec<RawStance>,
+    #[serde(default)]
+    environment: Option<serde_yaml::Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawCone {
+    Kind(String),
+    Edges(Vec<[f64; 3]>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHold {
+    id: String,
+    position: [f64; 3],
+    normal: [f64; 3],
+    #[serde(default)]
+    friction: Option<f64>,
+    #[serde(default)]
+    cone_edges: Option<usize>,
+    #[serde(default)]
+    cone: Option<RawCone>,
+    #[serde(default)]
+    max_normal_force: Option<f64>,
+    #[serde(default)]
+    max_pull_force: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStance {
+    name: String,
+    #[serde(default)]
+    base: Option<[f64; 6]>,
+    contacts: BTreeMap<String, String>,
+    #[serde(default)]
+    joints: BTreeMap<String, f64>,
+}
+
+/// Line of the first line containing `needle` at or after line `from` (1-based).
+fn find_line(text: &str, needle: &str) -> Option<usize> {
+    text.lines().position(|l| l.contains(needle)).map(|i| i + 1)
+}
+
+impl HoldSet {
+    /// Reads a hold set file.
+    ///
+    /// ```
+    /// let set = climb::HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+    /// assert!(set.hold("fl_jug").is_ok());
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Io`]; [`Error::Yaml`] naming the file, line, column and field for malformed
+    /// YAML, duplicate ids, zero or non-finite normals, μ ≤ 0 or NaN, bad cones or limits.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<HoldSet> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_yaml(&text, path)
+    }
+
+    /// Parses a hold set; `file` names it in errors.
+    ///
+    /// # Errors
+    /// As [`HoldSet::from_file`].
+    pub fn from_yaml(text: &str, file: &Path) -> Result<HoldSet> {
+        let raw: RawSet = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
+            file: file.to_path_buf(),
+            location: e.location().map(|l| (l.line(), l.column())),
+            message: e.to_string(),
+        })?;
+        let err = |line: Option<usize>, message: String| Error::Yaml {
+            file: file.to_path_buf(),
+            location: line.map(|l| (l, 1)),
+            message,
+        };
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let gravity = raw.gravity.unwrap_or([0.0, 0.0, -9.81]);
+        if !finite(&gravity) {
+            return Err(err(find_line(text, "gravity"), format!("gravity: {gravity:?} is not finite")));
+        }
+        let external_wrench = raw.external_wrench.unwrap_or([0.0; 6]);
+        if !finite(&external_wrench) {
+            return Err(err(
+                find_line(text, "external_wrench"),
+                format!("external_wrench: {external_wrench:?} is not finite"),
+            ));
+        }
+        let default_k = raw.cone_edges.unwrap_or(4);
+        let mut warnings = Vec::new();
+        let mut holds = Vec::new();
+        let mut index = HashMap::new();
+        for (i, h) in raw.holds.into_iter().enumerate() {
+            let line = find_line(text, &format!("id: {}", h.id));
+            let at = |field: &str| format!("holds[{i}] (id '{}').{field}", h.id);
+            if index.insert(h.id.clone(), i).is_some() {
+                return Err(err(line, format!("{}: duplicate hold id '{}'", at("id"), h.id)));
+            }
+            if !finite(&h.position) {
+                return Err(err(line, format!("{}: {:?} is not finite", at("position"), h.position)));
+            }
+            let n = Vec3::from(h.normal);
+            let len = n.norm();
+            if !len.is_finite() || len < 1e-9 {
+                return Err(err(line, format!("{}: {:?} is zero or not finite", at("normal"), h.normal)));
+            }
+            if (len - 1.0).abs() > 1e-6 {
+                warnings.push(format!(
+                    "{}: {:?} has length {len:.6}; normalised",
+                    at("normal"),
+                    h.normal
+                ));
+            }
+            let normal = n / len;
+            if let Some(mu) = h.friction {
+                if !(mu.is_finite() && mu > 0.0) {
+                    return Err(err(line, format!("{}: μ = {mu} must be a finite number > 0", at("friction"))));
+                }
+            }
+            let k = h.cone_edges.unwrap_or(default_k);
+            let cone = match h.cone {
+                None => ConeSpec::Pyramid { edges: k },
+                Some(RawCone::Kind(s)) if s == "pyramid" => ConeSpec::Pyramid { edges: k },
+                Some(RawCone::Kind(s)) if s == "exact" => ConeSpec::Exact,
+                Some(RawCone::Kind(s)) => {
+                    return Err(err(
+                        line,
+                        format!("{}: '{s}' is not `pyramid`, `exact` or a list of edge vectors", at("cone")),
+                    ))
+                }
+                Some(RawCone::Edges(e)) => {
+                    if e.is_empty() {
+                        return Err(err(line, format!("{}: no edge vectors", at("cone"))));
+                    }
+                    let mut edges = Vec::new();
+                    for (j, v) in e.iter().enumerate() {
+                        let v = Vec3::from(*v);
+                        if !finite(v.as_slice()) || v.norm() < 1e-12 {
+                            return Err(err(line, format!("{}[{j}]: {v:?} is zero or not finite", at("cone"))));
+                        }
+                        if v.dot(&normal) <= 0.0 {
+                            return Err(err(
+                                line,
+                                format!("{}[{j}]: edge [{}, {}, {}] does not point into free space (edge·normal ≤ 0)", at("cone"), v.x, v.y, v.z),
+                            ));
+                        }
+                        edges.push(v);
+                    }
+                    ConeSpec::Edges(edges)
+                }
+            };
+            if let ConeSpec::Pyramid { edges } = cone {
+                if !(3..=64).contains(&edges) {
+                    return Err(err(line, format!("{}: {edges} edges (use 3 to 64)", at("cone_edges"))));
+                }
+            }
+            if !matches!(cone, ConeSpec::Edges(_)) && h.friction.is_none() {
+                return Err(err(line, format!("{}: missing (μ, or give `cone` as edge vectors)", at("friction"))));
+            }
+            if let Some(f) = h.max_normal_force {
+                if !(f.is_finite() && f > 0.0) {
+                    return Err(err(line, format!("{}: {f} must be a finite number > 0", at("max_normal_force"))));
+                }
+            }
+            let pull = h.max_pull_force.unwrap_or(0.0);
+            if !(pull.is_finite() && pull >= 0.0) {
+                return Err(err(line, format!("{}: {pull} must be a finite number ≥ 0", at("max_pull_force"))));
+            }
+            holds.push(Hold {
+                id: h.id,
+                position: Vec3::from(h.position),
+                normal,
+                friction: h.friction,
+                cone,
+                max_normal_force: h.max_normal_force,
+                max_pull_force: pull,
+                line,
+            });
+        }
+        let mut stances = Vec::new();
+        for (i, s) in raw.stances.into_iter().enumerate() {
+            let line = find_line(text, &format!("name: {}", s.name));
+            if stances.iter().any(|x: &StanceSpec| x.name == s.name) {
+                return Err(err(line, format!("stances[{i}].name: duplicate stance '{}'", s.name)));
+            }
+            if let Some(b) = &s.base {
+                if !finite(b) {
+                    return Err(err(line, format!("stances[{i}] ('{}').base: {b:?} is not finite", s.name)));
+                }
+            }
+            for (j, v) in &s.joints {
+                if !v.is_finite() {
+                    return Err(err(line, format!("stances[{i}] ('{}').joints.{j}: {v} is not finite", s.name)));
+                }
+            }
+            for (ee, h) in &s.contacts {
+                if !index.contains_key(h) {
+                    return Err(err(
+                        line,
+                        format!("stances[{i}] ('{}').contacts.{ee}: unknown hold '{h}'", s.name),
+                    ));
+                }
+            }
+            stances.push(StanceSpec {
+                name: s.name,
+                base: s.base,
+                contacts: s.contacts.into_iter().collect(),
+                joints: s.joints.into_iter().collect(),
+            });
+        }
+        Ok(HoldSet {
+            file: file.to_path_buf(),
+            gravity: Vec3::from(gravity),
+            external_wrench,
+            holds,
+            stances,
+            environment: raw.environment,
+            warnings,
+            index,
+        })
+    }
+
+    /// The index of hold `id`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when there is no such hold.
+    pub fn hold(&self, id: &str) -> Result<usize> {
+        self.index.get(id).copied().ok_or_else(|| Error::UnknownName {
+            kind: "hold",
+            name: id.to_string(),
+            known: crate::model::list_names(self.holds.iter().map(|h| h.id.as_str())),
+        })
+    }
+
+    /// The stance named `name`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] when there is no such stance.
+    pub fn stance(&self, name: &str) -> Result<&StanceSpec> {
+        self.stances.iter().find(|s| s.name == name).ok_or_else(|| Error::UnknownName {
+            kind: "stance",
+            name: name.to_string(),
+            known: crate::model::list_names(self.stances.iter().map(|s| s.name.as_str())),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Result<HoldSet> {
+        HoldSet::from_yaml(s, Path::new("t.yaml"))
+    }
+
+    #[test]
+    fn bad_holds_are_named_with_their_line() {
+        let e = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 0]\n    friction: 0.5\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("t.yaml:2:1") && e.contains("normal"), "{e}");
+        let e = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    friction: -1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("friction") && e.contains("-1"), "{e}");
+        let e = parse("holds:\n  - id: a\n    position: [0, 0]\n").unwrap_err().to_string();
+        assert!(e.starts_with("t.yaml:3:"), "{e}");
+    }
+
+    #[test]
+    fn scaled_normal_is_normalised_with_a_warning() {
+        let s = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 2]\n    friction: 0.5\n").unwrap();
+        assert_eq!(s.holds[0].normal, Vec3::z());
+        assert_eq!(s.warnings.len(), 1);
+    }
+}

@@ -1,0 +1,304 @@
+//! A [`Stance`]: which end effector is on which hold, the base pose and every joint angle,
+//! with the angles a stance leaves out found by inverse kinematics (damped least squares,
+//! within joint limits, restarted from seeded random guesses when it stalls).
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::holds::{HoldSet, StanceSpec};
+use crate::math::{Iso3, Vec3};
+use crate::model::Model;
+
+/// One contact of a stance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Contact {
+    /// Index into [`Model::end_effectors`].
+    pub end_effector: usize,
+    /// Index into [`HoldSet::holds`].
+    pub hold: usize,
+}
+
+/// A complete stance: contacts, base pose, joint coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stance {
+    /// Name (`--contacts` stances are named `cli`).
+    pub name: String,
+    /// `world_from_base`.
+    pub base: Iso3,
+    /// Joint coordinates (length [`Model::nq`]).
+    pub q: Vec<f64>,
+    /// Contacts.
+    pub contacts: Vec<Contact>,
+    /// Distance of each contact point from its hold at `q` (m).
+    pub residuals: Vec<f64>,
+    /// Coordinates that inverse kinematics chose.
+    pub solved: Vec<usize>,
+}
+
+/// Inverse-kinematics settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkSettings {
+    /// A contact point this close to its hold is on it (m; default: 1e-4).
+    pub contact_tolerance: f64,
+    /// Damping λ of the least-squares step (m; default: 1e-3).
+    pub damping: f64,
+    /// Iterations per attempt (default: 200).
+    pub max_iterations: usize,
+    /// Attempts from random starting angles after the first (default: 24).
+    pub restarts: usize,
+    /// Seed of the restarts (default: 1).
+    pub seed: u64,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        IkSettings {
+            contact_tolerance: 1e-4,
+            damping: 1e-3,
+            max_iterations: 200,
+            restarts: 24,
+            seed: 1,
+        }
+    }
+}
+
+/// Small deterministic generator for restarts (xorshift64*).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+impl Stance {
+    /// Resolves a named stance of a hold set.
+    ///
+    /// ```
+    /// let model = climb::Model::from_urdf_file("robots/lemur.urdf").unwrap();
+    /// let holds = climb::HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+    /// let spec = holds.stance("feasible").unwrap();
+    /// let stance = climb::Stance::from_spec(&model, &holds, spec, &Default::default()).unwrap();
+    /// assert!(stance.residuals.iter().all(|r| *r < 1e-6));
+    /// ```
+    ///
+    /// # Errors
+    /// Unknown end effectors, joints or holds; an end effector given twice; a hold out of
+    /// reach ([`Error::Unreachable`], with the residual distance).
+    pub fn from_spec(model: &Model, holds: &HoldSet, spec: &StanceSpec, ik: &IkSettings) -> Result<Stance> {
+        let base = match &spec.base {
+            Some(b) => {
+                if matches!(model.base, crate::model::Base::Fixed) {
+                    return Err(Error::invalid(
+                        format!("stance '{}' base", spec.name),
+                        format!("robot '{}' has a fixed base", model.name),
+                    ));
+                }
+                crate::math::iso_from_pose(b)
+            }
+            None => model.default_base_pose,
+        };
+        let contacts: Vec<(&str, &str)> = spec.contacts.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+        let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
+        Self::new(model, holds, &spec.name, base, &contacts, &joints, ik)
+    }
+
+    /// Builds a stance from contacts `(end-effector link, hold id)`, a base pose and given
+    /// joints; the contact limbs' other joints are solved by inverse kinematics, every other
+    /// joint is 0.
+    ///
+    /// # Errors
+    /// As [`Stance::from_spec`].
+    pub fn new(
+        model: &Model,
+        holds: &HoldSet,
+        name: &str,
+        base: Iso3,
+        contacts: &[(&str, &str)],
+        joints: &[(&str, f64)],
+        ik: &IkSettings,
+    ) -> Result<Stance> {
+        let mut cs = Vec::new();
+        for (ee, h) in contacts {
+            let e = model.end_effector(ee)?;
+            let hold = holds.hold(h)?;
+            if cs.iter().any(|c: &Contact| c.end_effector == e) {
+                return Err(Error::invalid(format!("stance '{name}'"), format!("end effector '{ee}' is given twice")));
+            }
+            cs.push(Contact { end_effector: e, hold });
+        }
+        let mut q = model.q_from_named(joints.iter().copied())?;
+        let mut given = vec![false; model.nq()];
+        for (j, _) in joints {
+            given[model.coordinate_index(j)?] = true;
+        }
+        // Free coordinates of each contact limb.
+        let free: Vec<Vec<usize>> = cs
+            .iter()
+            .map(|c| {
+                let mut v: Vec<usize> = model.end_effectors[c.end_effector]
+                    .limb
+                    .iter()
+                    .map(|j| model.joints[j.idx()].coordinate.index())
+                    .filter(|&i| !given[i])
+                    .collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .collect();
+        // Group contacts that share free coordinates (a torso joint, say): solved together.
+        let mut group: Vec<usize> = (0..cs.len()).collect();
+        for a in 0..cs.len() {
+            for b in a + 1..cs.len() {
+                if free[a].iter().any(|i| free[b].contains(i)) {
+                    let (ga, gb) = (group[a], group[b]);
+                    for g in group.iter_mut() {
+                        if *g == gb {
+                            *g = ga;
+                        }
+                    }
+                }
+            }
+        }
+        let mut data = Data::new(model);
+        let mut solved = Vec::new();
+        let mut gids: Vec<usize> = group.clone();
+        gids.sort_unstable();
+        gids.dedup();
+        for g in gids {
+            let members: Vec<usize> = (0..cs.len()).filter(|&i| group[i] == g).collect();
+            let mut coords: Vec<usize> = members.iter().flat_map(|&i| free[i].iter().copied()).collect();
+            coords.sort_unstable();
+            coords.dedup();
+            if coords.is_empty() {
+                continue;
+            }
+            solve_group(model, holds, &cs, &members, &coords, &base, &mut q, &mut data, ik)?;
+            solved.extend(coords);
+        }
+        // Residuals at the final configuration.
+        crate::kinematics::forward_kinematics(model, &mut data, &base, &q)?;
+        crate::kinematics::contact_positions(model, &mut data);
+        let residuals: Vec<f64> = cs
+            .iter()
+            .map(|c| (data.contact_positions[c.end_effector] - holds.holds[c.hold].position).norm())
+            .collect();
+        for (c, r) in cs.iter().zip(&residuals) {
+            if *r > ik.contact_tolerance {
+                return Err(Error::Unreachable {
+                    end_effector: model.end_effector_name(c.end_effector).to_string(),
+                    hold: holds.holds[c.hold].id.clone(),
+                    distance: *r,
+                    stance: name.to_string(),
+                });
+            }
+        }
+        solved.sort_unstable();
+        Ok(Stance {
+            name: name.to_string(),
+            base,
+            q,
+            contacts: cs,
+            residuals,
+            solved,
+        })
+    }
+}
+
+/// Damped least squares on the free coordinates `coords` of the contacts `members`.
+#[allow(clippy::too_many_arguments)]
+fn solve_group(
+    model: &Model,
+    holds: &HoldSet,
+    cs: &[Contact],
+    members: &[usize],
+    coords: &[usize],
+    base: &Iso3,
+    q: &mut [f64],
+    data: &mut Data,
+    ik: &IkSettings,
+) -> Result<()> {
+    let off = model.joint_offset();
+    let limits: Vec<(f64, f64)> = coords
+        .iter()
+        .map(|&i| {
+            let j = &model.joints[model.coordinates[i].idx()];
+            (j.lower, j.upper)
+        })
+        .collect();
+    let start: Vec<f64> = coords.iter().map(|&i| q[i]).collect();
+    let mut rng = Rng(ik.seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    let m = 3 * members.len();
+    let mut jac = DMatrix::zeros(m, coords.len());
+    let mut err = DVector::zeros(m);
+    for attempt in 0..=ik.restarts {
+        for (k, &i) in coords.iter().enumerate() {
+            q[i] = if attempt == 0 {
+                start[k].clamp(limits[k].0, limits[k].1)
+            } else {
+                let (lo, hi) = (limits[k].0.max(-std::f64::consts::PI), limits[k].1.min(std::f64::consts::PI));
+                lo + (hi - lo) * rng.next()
+            };
+        }
+        let mut lambda = ik.damping;
+        let mut e_norm = f64::INFINITY;
+        for _ in 0..ik.max_iterations {
+            crate::kinematics::forward_kinematics(model, data, base, q)?;
+            crate::kinematics::contact_jacobians(model, data);
+            for (r, &ci) in members.iter().enumerate() {
+                let c = cs[ci];
+                let d: Vec3 = holds.holds[c.hold].position - data.contact_positions[c.end_effector];
+                for k in 0..3 {
+                    err[3 * r + k] = d[k];
+                    for (col, &i) in coords.iter().enumerate() {
+                        jac[(3 * r + k, col)] = data.contact_jacobians[c.end_effector][(k, off + i)];
+                    }
+                }
+            }
+            let n = err.norm();
+            if n < 1e-12 {
+                break;
+            }
+            if n > e_norm {
+                lambda *= 4.0; // the last step overshot: damp harder next time
+            } else {
+                lambda = (lambda * 0.5).max(1e-9);
+            }
+            e_norm = n;
+            // Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e, limited to 0.3 rad per step.
+            let jjt = &jac * jac.transpose() + DMatrix::identity(m, m) * (lambda * lambda);
+            let Some(ch) = jjt.cholesky() else { break };
+            let mut dq = jac.transpose() * ch.solve(&err);
+            let step = dq.amax();
+            if step > 0.3 {
+                dq *= 0.3 / step;
+            }
+            for (k, &i) in coords.iter().enumerate() {
+                q[i] = (q[i] + dq[k]).clamp(limits[k].0, limits[k].1);
+            }
+        }
+        crate::kinematics::forward_kinematics(model, data, base, q)?;
+        crate::kinematics::contact_positions(model, data);
+        let worst = members
+            .iter()
+            .map(|&ci| (data.contact_positions[cs[ci].end_effector] - holds.holds[cs[ci].hold].position).norm())
+            .fold(0.0, f64::max);
+        if best.as_ref().map(|(b, _)| worst < *b).unwrap_or(true) {
+            best = Some((worst, coords.iter().map(|&i| q[i]).collect()));
+        }
+        if worst < 1e-10 {
+            break;
+        }
+    }
+    if let Some((_, v)) = best {
+        for (k, &i) in coords.iter().enumerate() {
+            q[i] = v[k];
+        }
+    }
+    Ok(())
+}
