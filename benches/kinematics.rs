@@ -15,13 +15,26 @@ fn kinematics(c: &mut Criterion) {
     let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
     let mut data = Data::new(&model);
     let q = model
-        .q_from_named([("fl_shoulder", 0.3), ("fr_elbow", -0.5), ("rl_wrist", 0.4), ("rr_shoulder", -0.2)])
+        .q_from_named([
+            ("fl_shoulder", 0.3),
+            ("fr_elbow", -0.5),
+            ("rl_wrist", 0.4),
+            ("rr_shoulder", -0.2),
+        ])
         .unwrap();
-    let base = climb::iso_from_pose(&[0.07, 0.0, 0.5, 1.5707963, 0.0, 1.5707963]);
+    let base = climb::iso_from_pose(&[
+        0.07,
+        0.0,
+        0.5,
+        std::f64::consts::FRAC_PI_2,
+        0.0,
+        std::f64::consts::FRAC_PI_2,
+    ]);
     let g = Vec3::new(0.0, 0.0, -9.81);
     c.bench_function("lemur: FK + 4 contact Jacobians + CoM + gravity", |b| {
         b.iter(|| {
-            climb::update_kinematics(&model, &mut data, black_box(&base), black_box(&q), &g).unwrap();
+            climb::update_kinematics(&model, &mut data, black_box(&base), black_box(&q), &g)
+                .unwrap();
             black_box(data.gravity[0])
         })
     });

@@ -209,15 +209,32 @@ impl CheckReport {
 /// # Errors
 /// Only bad input (a hold out of a planar robot's plane, invalid settings); an infeasible
 /// stance is `Ok` with [`Verdict::Infeasible`].
-pub fn check(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSettings) -> Result<CheckReport> {
+pub fn check(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+) -> Result<CheckReport> {
     let mut data = Data::new(model);
-    crate::kinematics::update_kinematics(model, &mut data, &stance.base, &stance.q, &holds.gravity)?;
+    crate::kinematics::update_kinematics(
+        model,
+        &mut data,
+        &stance.base,
+        &stance.q,
+        &holds.gravity,
+    )?;
     let nb = model.base.nv();
     let zero = vec![0.0; nb];
     let ps = &settings.program;
 
     // The min-max torque ratio, always reported.
-    let mut ratio_prog = ForceProgram::new(model, holds, &stance.contacts, Variant::MinMaxTorqueRatio, ps)?;
+    let mut ratio_prog = ForceProgram::new(
+        model,
+        holds,
+        &stance.contacts,
+        Variant::MinMaxTorqueRatio,
+        ps,
+    )?;
     let ratio = if ratio_prog.limited.is_empty() {
         None
     } else {
@@ -229,14 +246,35 @@ pub fn check(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSe
     };
 
     let mut main = match settings.objective {
-        Objective::MinMaxTorqueRatio => ForceProgram::new(model, holds, &stance.contacts, Variant::MinMaxTorqueRatio, ps)?,
-        Objective::Torque => ForceProgram::new(model, holds, &stance.contacts, Variant::Torque { centering: settings.centering }, ps)?,
-        Objective::MaxFrictionMargin => ForceProgram::new(model, holds, &stance.contacts, Variant::Torque { centering: 0.0 }, ps)?,
+        Objective::MinMaxTorqueRatio => ForceProgram::new(
+            model,
+            holds,
+            &stance.contacts,
+            Variant::MinMaxTorqueRatio,
+            ps,
+        )?,
+        Objective::Torque => ForceProgram::new(
+            model,
+            holds,
+            &stance.contacts,
+            Variant::Torque {
+                centering: settings.centering,
+            },
+            ps,
+        )?,
+        Objective::MaxFrictionMargin => ForceProgram::new(
+            model,
+            holds,
+            &stance.contacts,
+            Variant::Torque { centering: 0.0 },
+            ps,
+        )?,
     };
     main.update(&data, &zero)?;
     let mut status = main.solve();
     let mut rho_star = None;
-    if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. }) {
+    if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. })
+    {
         // Bisection on the friction scale: the smallest ρ whose cones μ·ρ still hold the stance.
         let (mut lo, mut hi) = (0.0, 1.0);
         while hi - lo > 1e-7 {
@@ -279,7 +317,10 @@ pub fn check(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSe
         let q = stance.q[i];
         if q < j.lower - 1e-9 || q > j.upper + 1e-9 {
             report.diagnosis.push(Diagnosis {
-                message: format!("joint '{}' is at {q:.4}, outside its limits [{:.4}, {:.4}]", j.name, j.lower, j.upper),
+                message: format!(
+                    "joint '{}' is at {q:.4}, outside its limits [{:.4}, {:.4}]",
+                    j.name, j.lower, j.upper
+                ),
                 cause: Cause::JointRange {
                     joint: j.name.clone(),
                     q,
@@ -300,7 +341,11 @@ pub fn check(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSe
                 report.verdict = Verdict::SolverFailure(format!("the solution found violates {v}"));
             } else if report.diagnosis.is_empty() {
                 report.verdict = Verdict::Feasible;
-                let j1: f64 = report.joints.iter().filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l)).sum();
+                let j1: f64 = report
+                    .joints
+                    .iter()
+                    .filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l))
+                    .sum();
                 let j2 = centering_term(&main);
                 report.torque_term = Some(j1);
                 report.centering_term = Some(j2);
@@ -309,7 +354,11 @@ pub fn check(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSe
                     Objective::MinMaxTorqueRatio => main.objective(),
                     Objective::MaxFrictionMargin => rho_star.unwrap_or(f64::NAN),
                 });
-                let worst = report.contacts.iter().filter_map(|c| c.friction_usage).fold(0.0, f64::max);
+                let worst = report
+                    .contacts
+                    .iter()
+                    .filter_map(|c| c.friction_usage)
+                    .fold(0.0, f64::max);
                 report.friction_margin = Some(1.0 - worst);
             } else {
                 report.verdict = Verdict::Infeasible;
@@ -342,7 +391,10 @@ fn centering_term(p: &ForceProgram) -> f64 {
         } else {
             let k = c.ncone();
             let mean: f64 = x[yr.start..yr.start + k].iter().sum::<f64>() / k as f64;
-            j2 += x[yr.start..yr.start + k].iter().map(|v| (v - mean).abs()).sum::<f64>();
+            j2 += x[yr.start..yr.start + k]
+                .iter()
+                .map(|v| (v - mean).abs())
+                .sum::<f64>();
         }
     }
     j2
@@ -382,7 +434,15 @@ fn fill_results(
                 q: stance.q[i],
                 torque: tau,
                 limit,
-                usage: limit.map(|l| if l > 0.0 { tau.abs() / l } else if tau == 0.0 { 0.0 } else { f64::INFINITY }),
+                usage: limit.map(|l| {
+                    if l > 0.0 {
+                        tau.abs() / l
+                    } else if tau == 0.0 {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                }),
             }
         })
         .collect();
@@ -419,9 +479,17 @@ fn fill_results(
 
 /// Independent verification of a solution: balance, cones, hold and torque limits.
 fn verify(p: &ForceProgram, report: &CheckReport, limits: &[Option<f64>]) -> Option<String> {
-    let scale = 1.0 + report.contacts.iter().map(|c| c.force.norm()).fold(0.0, f64::max);
+    let scale = 1.0
+        + report
+            .contacts
+            .iter()
+            .map(|c| c.force.norm())
+            .fold(0.0, f64::max);
     if report.equilibrium_residual > 1e-7 * scale {
-        return Some(format!("the base balance by {:.3e}", report.equilibrium_residual));
+        return Some(format!(
+            "the base balance by {:.3e}",
+            report.equilibrium_residual
+        ));
     }
     let x = p.x();
     for (c, yr) in p.contacts.iter().zip(&p.y) {
@@ -432,14 +500,21 @@ fn verify(p: &ForceProgram, report: &CheckReport, limits: &[Option<f64>]) -> Opt
             if ft > c.mu.unwrap_or(0.0) * fnrm + 1e-7 * scale {
                 return Some("an exact friction cone".into());
             }
-        } else if x[yr.start..yr.start + c.ncone()].iter().any(|v| *v < -1e-7 * scale) {
+        } else if x[yr.start..yr.start + c.ncone()]
+            .iter()
+            .any(|v| *v < -1e-7 * scale)
+        {
             return Some("a friction cone".into());
         }
     }
     for (j, l) in report.joints.iter().zip(limits) {
         if let Some(l) = l {
             if j.torque.abs() > l * (1.0 + 1e-6) + 1e-7 {
-                return Some(format!("the torque limit of '{}' ({} > {l})", j.name, j.torque.abs()));
+                return Some(format!(
+                    "the torque limit of '{}' ({} > {l})",
+                    j.name,
+                    j.torque.abs()
+                ));
             }
         }
     }
@@ -461,8 +536,17 @@ fn diagnose(
         // Torque (and hold-force) limits block: the elastic relaxation says by how much.
         // Sparse excess (L1) among the distributions that need no more than the min-max
         // ratio anywhere, so the per-joint needs agree with the ratio reported.
-        let cap = report.min_max_torque_ratio.map(|r| r * (1.0 + 1e-7) + 1e-9).unwrap_or(f64::INFINITY);
-        let mut p = ForceProgram::new(model, holds, &stance.contacts, Variant::TorqueElastic { cap }, ps)?;
+        let cap = report
+            .min_max_torque_ratio
+            .map(|r| r * (1.0 + 1e-7) + 1e-9)
+            .unwrap_or(f64::INFINITY);
+        let mut p = ForceProgram::new(
+            model,
+            holds,
+            &stance.contacts,
+            Variant::TorqueElastic { cap },
+            ps,
+        )?;
         p.update(data, &zero)?;
         if matches!(p.solve(), Status::Solved { .. }) {
             for &(j, limit) in &p.limited.clone() {
@@ -486,7 +570,9 @@ fn diagnose(
             for (i, c) in stance.contacts.iter().enumerate() {
                 let h = &holds.holds[c.hold];
                 let link = model.end_effector_name(c.end_effector);
-                if let (Some(limit), Some(over)) = (h.max_normal_force, p.value(&format!("overload_{link}"))) {
+                if let (Some(limit), Some(over)) =
+                    (h.max_normal_force, p.value(&format!("overload_{link}")))
+                {
                     if over > 1e-6 * limit {
                         let _ = i;
                         report.diagnosis.push(Diagnosis {
@@ -526,7 +612,11 @@ fn diagnose(
                 let f = p.force(i);
                 let fnrm = f.dot(&h.normal);
                 let ft = (f - h.normal * fnrm).norm();
-                let needed = if fnrm + h.max_pull_force > 1e-9 { Some(ft / (fnrm + h.max_pull_force)) } else { None };
+                let needed = if fnrm + h.max_pull_force > 1e-9 {
+                    Some(ft / (fnrm + h.max_pull_force))
+                } else {
+                    None
+                };
                 let link = model.end_effector_name(c.end_effector).to_string();
                 let msg = match (needed, h.friction) {
                     (Some(n), Some(mu)) => format!(
@@ -557,11 +647,18 @@ fn diagnose(
     if matches!(p.solve(), Status::Solved { .. }) {
         let nb = model.base.nv();
         let e: Vec<f64> = (0..nb)
-            .map(|r| p.value(&format!("wrench_pos_{r}")).unwrap_or(0.0) - p.value(&format!("wrench_neg_{r}")).unwrap_or(0.0))
+            .map(|r| {
+                p.value(&format!("wrench_pos_{r}")).unwrap_or(0.0)
+                    - p.value(&format!("wrench_neg_{r}")).unwrap_or(0.0)
+            })
             .collect();
         let (force, moment) = match &model.base {
-            crate::model::Base::Floating => (Vec3::new(e[0], e[1], e[2]), Vec3::new(e[3], e[4], e[5])),
-            crate::model::Base::Planar { normal, tangents } => (tangents[0] * e[0] + tangents[1] * e[1], normal * e[2]),
+            crate::model::Base::Floating => {
+                (Vec3::new(e[0], e[1], e[2]), Vec3::new(e[3], e[4], e[5]))
+            }
+            crate::model::Base::Planar { normal, tangents } => {
+                (tangents[0] * e[0] + tangents[1] * e[1], normal * e[2])
+            }
             crate::model::Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
         };
         let com = data.com;

@@ -153,9 +153,20 @@ struct RawStance {
     joints: BTreeMap<String, f64>,
 }
 
-/// Line of the first line containing `needle` at or after line `from` (1-based).
+/// 1-based line of the first line containing `needle`.
 fn find_line(text: &str, needle: &str) -> Option<usize> {
-    text.lines().position(|l| l.contains(needle)).map(|i| i + 1)
+    find_line_after(text, needle, 0)
+}
+
+/// 1-based line of the first line after line `after` (1-based; 0 = from the top) that
+/// contains `needle` as a YAML value (the needle followed by the end of the line, a space
+/// or a comment).
+fn find_line_after(text: &str, needle: &str, after: usize) -> Option<usize> {
+    text.lines().enumerate().skip(after).find_map(|(i, l)| {
+        let at = l.find(needle)?;
+        let rest = l[at + needle.len()..].trim_start();
+        (rest.is_empty() || rest.starts_with('#')).then_some(i + 1)
+    })
 }
 
 impl HoldSet {
@@ -196,7 +207,10 @@ impl HoldSet {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         let gravity = raw.gravity.unwrap_or([0.0, 0.0, -9.81]);
         if !finite(&gravity) {
-            return Err(err(find_line(text, "gravity"), format!("gravity: {gravity:?} is not finite")));
+            return Err(err(
+                find_line(text, "gravity"),
+                format!("gravity: {gravity:?} is not finite"),
+            ));
         }
         let external_wrench = raw.external_wrench.unwrap_or([0.0; 6]);
         if !finite(&external_wrench) {
@@ -209,19 +223,30 @@ impl HoldSet {
         let mut warnings = Vec::new();
         let mut holds = Vec::new();
         let mut index = HashMap::new();
+        let mut cursor = 0;
         for (i, h) in raw.holds.into_iter().enumerate() {
-            let line = find_line(text, &format!("id: {}", h.id));
+            let line = find_line_after(text, &format!("id: {}", h.id), cursor);
+            cursor = line.unwrap_or(cursor);
             let at = |field: &str| format!("holds[{i}] (id '{}').{field}", h.id);
             if index.insert(h.id.clone(), i).is_some() {
-                return Err(err(line, format!("{}: duplicate hold id '{}'", at("id"), h.id)));
+                return Err(err(
+                    line,
+                    format!("{}: duplicate hold id '{}'", at("id"), h.id),
+                ));
             }
             if !finite(&h.position) {
-                return Err(err(line, format!("{}: {:?} is not finite", at("position"), h.position)));
+                return Err(err(
+                    line,
+                    format!("{}: {:?} is not finite", at("position"), h.position),
+                ));
             }
             let n = Vec3::from(h.normal);
             let len = n.norm();
             if !len.is_finite() || len < 1e-9 {
-                return Err(err(line, format!("{}: {:?} is zero or not finite", at("normal"), h.normal)));
+                return Err(err(
+                    line,
+                    format!("{}: {:?} is zero or not finite", at("normal"), h.normal),
+                ));
             }
             if (len - 1.0).abs() > 1e-6 {
                 warnings.push(format!(
@@ -233,7 +258,10 @@ impl HoldSet {
             let normal = n / len;
             if let Some(mu) = h.friction {
                 if !(mu.is_finite() && mu > 0.0) {
-                    return Err(err(line, format!("{}: μ = {mu} must be a finite number > 0", at("friction"))));
+                    return Err(err(
+                        line,
+                        format!("{}: μ = {mu} must be a finite number > 0", at("friction")),
+                    ));
                 }
             }
             let k = h.cone_edges.unwrap_or(default_k);
@@ -244,7 +272,10 @@ impl HoldSet {
                 Some(RawCone::Kind(s)) => {
                     return Err(err(
                         line,
-                        format!("{}: '{s}' is not `pyramid`, `exact` or a list of edge vectors", at("cone")),
+                        format!(
+                            "{}: '{s}' is not `pyramid`, `exact` or a list of edge vectors",
+                            at("cone")
+                        ),
                     ))
                 }
                 Some(RawCone::Edges(e)) => {
@@ -255,7 +286,10 @@ impl HoldSet {
                     for (j, v) in e.iter().enumerate() {
                         let v = Vec3::from(*v);
                         if !finite(v.as_slice()) || v.norm() < 1e-12 {
-                            return Err(err(line, format!("{}[{j}]: {v:?} is zero or not finite", at("cone"))));
+                            return Err(err(
+                                line,
+                                format!("{}[{j}]: {v:?} is zero or not finite", at("cone")),
+                            ));
                         }
                         if v.dot(&normal) <= 0.0 {
                             return Err(err(
@@ -270,20 +304,41 @@ impl HoldSet {
             };
             if let ConeSpec::Pyramid { edges } = cone {
                 if !(3..=64).contains(&edges) {
-                    return Err(err(line, format!("{}: {edges} edges (use 3 to 64)", at("cone_edges"))));
+                    return Err(err(
+                        line,
+                        format!("{}: {edges} edges (use 3 to 64)", at("cone_edges")),
+                    ));
                 }
             }
             if !matches!(cone, ConeSpec::Edges(_)) && h.friction.is_none() {
-                return Err(err(line, format!("{}: missing (μ, or give `cone` as edge vectors)", at("friction"))));
+                return Err(err(
+                    line,
+                    format!(
+                        "{}: missing (μ, or give `cone` as edge vectors)",
+                        at("friction")
+                    ),
+                ));
             }
             if let Some(f) = h.max_normal_force {
                 if !(f.is_finite() && f > 0.0) {
-                    return Err(err(line, format!("{}: {f} must be a finite number > 0", at("max_normal_force"))));
+                    return Err(err(
+                        line,
+                        format!(
+                            "{}: {f} must be a finite number > 0",
+                            at("max_normal_force")
+                        ),
+                    ));
                 }
             }
             let pull = h.max_pull_force.unwrap_or(0.0);
             if !(pull.is_finite() && pull >= 0.0) {
-                return Err(err(line, format!("{}: {pull} must be a finite number ≥ 0", at("max_pull_force"))));
+                return Err(err(
+                    line,
+                    format!(
+                        "{}: {pull} must be a finite number ≥ 0",
+                        at("max_pull_force")
+                    ),
+                ));
             }
             holds.push(Hold {
                 id: h.id,
@@ -297,26 +352,40 @@ impl HoldSet {
             });
         }
         let mut stances = Vec::new();
+        let mut cursor = 0;
         for (i, s) in raw.stances.into_iter().enumerate() {
-            let line = find_line(text, &format!("name: {}", s.name));
+            let line = find_line_after(text, &format!("name: {}", s.name), cursor);
+            cursor = line.unwrap_or(cursor);
             if stances.iter().any(|x: &StanceSpec| x.name == s.name) {
-                return Err(err(line, format!("stances[{i}].name: duplicate stance '{}'", s.name)));
+                return Err(err(
+                    line,
+                    format!("stances[{i}].name: duplicate stance '{}'", s.name),
+                ));
             }
             if let Some(b) = &s.base {
                 if !finite(b) {
-                    return Err(err(line, format!("stances[{i}] ('{}').base: {b:?} is not finite", s.name)));
+                    return Err(err(
+                        line,
+                        format!("stances[{i}] ('{}').base: {b:?} is not finite", s.name),
+                    ));
                 }
             }
             for (j, v) in &s.joints {
                 if !v.is_finite() {
-                    return Err(err(line, format!("stances[{i}] ('{}').joints.{j}: {v} is not finite", s.name)));
+                    return Err(err(
+                        line,
+                        format!("stances[{i}] ('{}').joints.{j}: {v} is not finite", s.name),
+                    ));
                 }
             }
             for (ee, h) in &s.contacts {
                 if !index.contains_key(h) {
                     return Err(err(
                         line,
-                        format!("stances[{i}] ('{}').contacts.{ee}: unknown hold '{h}'", s.name),
+                        format!(
+                            "stances[{i}] ('{}').contacts.{ee}: unknown hold '{h}'",
+                            s.name
+                        ),
                     ));
                 }
             }
@@ -344,11 +413,14 @@ impl HoldSet {
     /// # Errors
     /// [`Error::UnknownName`] when there is no such hold.
     pub fn hold(&self, id: &str) -> Result<usize> {
-        self.index.get(id).copied().ok_or_else(|| Error::UnknownName {
-            kind: "hold",
-            name: id.to_string(),
-            known: crate::model::list_names(self.holds.iter().map(|h| h.id.as_str())),
-        })
+        self.index
+            .get(id)
+            .copied()
+            .ok_or_else(|| Error::UnknownName {
+                kind: "hold",
+                name: id.to_string(),
+                known: crate::model::list_names(self.holds.iter().map(|h| h.id.as_str())),
+            })
     }
 
     /// The stance named `name`.
@@ -356,11 +428,14 @@ impl HoldSet {
     /// # Errors
     /// [`Error::UnknownName`] when there is no such stance.
     pub fn stance(&self, name: &str) -> Result<&StanceSpec> {
-        self.stances.iter().find(|s| s.name == name).ok_or_else(|| Error::UnknownName {
-            kind: "stance",
-            name: name.to_string(),
-            known: crate::model::list_names(self.stances.iter().map(|s| s.name.as_str())),
-        })
+        self.stances
+            .iter()
+            .find(|s| s.name == name)
+            .ok_or_else(|| Error::UnknownName {
+                kind: "stance",
+                name: name.to_string(),
+                known: crate::model::list_names(self.stances.iter().map(|s| s.name.as_str())),
+            })
     }
 }
 
@@ -378,11 +453,15 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("t.yaml:2:1") && e.contains("normal"), "{e}");
-        let e = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    friction: -1\n")
+        let e = parse(
+            "holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    friction: -1\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("friction") && e.contains("-1"), "{e}");
+        let e = parse("holds:\n  - id: a\n    position: [0, 0]\n")
             .unwrap_err()
             .to_string();
-        assert!(e.contains("friction") && e.contains("-1"), "{e}");
-        let e = parse("holds:\n  - id: a\n    position: [0, 0]\n").unwrap_err().to_string();
         assert!(e.starts_with("t.yaml:3:"), "{e}");
     }
 

@@ -26,9 +26,9 @@ pub mod check;
 pub mod data;
 pub mod dynamics;
 pub mod error;
+pub mod holds;
 pub mod kinematics;
 pub mod math;
-pub mod holds;
 pub mod model;
 pub mod report;
 pub mod solve;
@@ -38,12 +38,12 @@ pub mod statics;
 pub use data::Data;
 pub use dynamics::{bias_forces, kinetic_energy, mass_matrix, rnea};
 pub use error::{Error, Result, UrdfError};
+pub use holds::HoldSet;
 pub use kinematics::{
     center_of_mass, com_jacobian, contact_jacobians, contact_positions, forward_kinematics,
     frame_jacobian, gravity, point_jacobian, update_kinematics, world_from_link,
 };
 pub use math::{iso_from_pose, pose_from_iso, Iso3, Vec3};
-pub use holds::HoldSet;
 pub use model::{Base, LoadOptions, Model};
 pub use stance::Stance;
 

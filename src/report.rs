@@ -22,7 +22,13 @@ fn num(v: f64) -> Value {
 }
 
 /// The JSON document of `climb check --json` (conventions.md, extended).
-pub fn check_json(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSettings, r: &CheckReport) -> Value {
+pub fn check_json(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    r: &CheckReport,
+) -> Value {
     let mut joints = Map::new();
     let mut torques = Map::new();
     let mut usage = Map::new();
@@ -86,22 +92,45 @@ pub fn check_json(model: &Model, holds: &HoldSet, stance: &Stance, settings: &Ch
 
 fn diagnosis_json(d: &crate::check::Diagnosis) -> Value {
     let mut v = match &d.cause {
-        Cause::TorqueLimit { joint, needed, limit } if joint.is_empty() => {
+        Cause::TorqueLimit {
+            joint,
+            needed,
+            limit,
+        } if joint.is_empty() => {
             json!({"kind": "torque_ratio", "needed": needed, "limit": limit})
         }
-        Cause::TorqueLimit { joint, needed, limit } => {
+        Cause::TorqueLimit {
+            joint,
+            needed,
+            limit,
+        } => {
             json!({"kind": "torque_limit", "joint": joint, "needed": needed, "limit": limit, "excess": needed - limit})
         }
-        Cause::HoldOverload { hold, needed, limit } => {
+        Cause::HoldOverload {
+            hold,
+            needed,
+            limit,
+        } => {
             json!({"kind": "hold_overload", "hold": hold, "needed": needed, "limit": limit})
         }
-        Cause::Friction { hold, link, needed_mu, mu, missing } => {
+        Cause::Friction {
+            hold,
+            link,
+            needed_mu,
+            mu,
+            missing,
+        } => {
             json!({"kind": "friction", "hold": hold, "link": link, "needed_mu": needed_mu, "mu": mu, "missing_tangential_force": missing})
         }
         Cause::NoBalance { force, moment, com } => {
             json!({"kind": "no_balance", "missing_force": v3(force), "missing_moment": v3(moment), "com": v3(com)})
         }
-        Cause::JointRange { joint, q, lower, upper } => {
+        Cause::JointRange {
+            joint,
+            q,
+            lower,
+            upper,
+        } => {
             json!({"kind": "joint_range", "joint": joint, "q": q, "lower": lower, "upper": upper})
         }
     };
@@ -110,7 +139,13 @@ fn diagnosis_json(d: &crate::check::Diagnosis) -> Value {
 }
 
 /// The human report of `climb check`.
-pub fn check_text(model: &Model, holds: &HoldSet, stance: &Stance, settings: &CheckSettings, r: &CheckReport) -> String {
+pub fn check_text(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    r: &CheckReport,
+) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let verdict = match &r.verdict {
@@ -118,9 +153,19 @@ pub fn check_text(model: &Model, holds: &HoldSet, stance: &Stance, settings: &Ch
         Verdict::Infeasible => "INFEASIBLE".to_string(),
         Verdict::SolverFailure(m) => format!("UNKNOWN (solver failure: {m})"),
     };
-    let _ = writeln!(s, "stance '{}' of {} for robot '{}': {verdict}", stance.name, holds.file.display(), model.name);
+    let _ = writeln!(
+        s,
+        "stance '{}' of {} for robot '{}': {verdict}",
+        stance.name,
+        holds.file.display(),
+        model.name
+    );
     let b = r.base;
-    let _ = writeln!(s, "  base [{:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4}]", b[0], b[1], b[2], b[3], b[4], b[5]);
+    let _ = writeln!(
+        s,
+        "  base [{:.4}, {:.4}, {:.4}, {:.4}, {:.4}, {:.4}]",
+        b[0], b[1], b[2], b[3], b[4], b[5]
+    );
     if let Some(o) = r.objective {
         let _ = writeln!(
             s,
@@ -133,17 +178,31 @@ pub fn check_text(model: &Model, holds: &HoldSet, stance: &Stance, settings: &Ch
     }
     match r.min_max_torque_ratio {
         Some(x) => {
-            let _ = writeln!(s, "  min max torque ratio: {x:.4}{}", if x <= 1.0 { " (limits can be met)" } else { " (limits cannot be met)" });
+            let _ = writeln!(
+                s,
+                "  min max torque ratio: {x:.4}{}",
+                if x <= 1.0 {
+                    " (limits can be met)"
+                } else {
+                    " (limits cannot be met)"
+                }
+            );
         }
         None => {
-            let _ = writeln!(s, "  min max torque ratio: none (no balancing forces, or no torque limits)");
+            let _ = writeln!(
+                s,
+                "  min max torque ratio: none (no balancing forces, or no torque limits)"
+            );
         }
     }
     if let Some(m) = r.friction_margin {
         let _ = writeln!(s, "  friction margin: {m:.4} (1 − largest friction usage)");
     }
     if !r.contacts.is_empty() {
-        let _ = writeln!(s, "  contacts                          force (N)                    normal   usage");
+        let _ = writeln!(
+            s,
+            "  contacts                          force (N)                    normal   usage"
+        );
         for c in &r.contacts {
             let _ = writeln!(
                 s,
@@ -154,10 +213,15 @@ pub fn check_text(model: &Model, holds: &HoldSet, stance: &Stance, settings: &Ch
                 c.force.y,
                 c.force.z,
                 c.normal_force,
-                c.friction_usage.map(|u| format!("{:.0}%", 100.0 * u)).unwrap_or_else(|| "-".into())
+                c.friction_usage
+                    .map(|u| format!("{:.0}%", 100.0 * u))
+                    .unwrap_or_else(|| "-".into())
             );
         }
-        let _ = writeln!(s, "  joints                 q           τ          limit    usage");
+        let _ = writeln!(
+            s,
+            "  joints                 q           τ          limit    usage"
+        );
         for j in &r.joints {
             let _ = writeln!(
                 s,
@@ -165,8 +229,12 @@ pub fn check_text(model: &Model, holds: &HoldSet, stance: &Stance, settings: &Ch
                 j.name,
                 j.q,
                 j.torque,
-                j.limit.map(|l| format!("{l}")).unwrap_or_else(|| "none".into()),
-                j.usage.map(|u| format!("{:.0}%", 100.0 * u)).unwrap_or_else(|| "-".into())
+                j.limit
+                    .map(|l| format!("{l}"))
+                    .unwrap_or_else(|| "none".into()),
+                j.usage
+                    .map(|u| format!("{:.0}%", 100.0 * u))
+                    .unwrap_or_else(|| "-".into())
             );
         }
     }

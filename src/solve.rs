@@ -99,7 +99,9 @@ pub struct Solver {
 
 impl std::fmt::Debug for Solver {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Solver").field("status", &self.status).finish()
+        f.debug_struct("Solver")
+            .field("status", &self.status)
+            .finish()
     }
 }
 
@@ -147,7 +149,9 @@ impl Solver {
     // clarabel's update traits need sized arguments, hence `&Vec`.
     #[allow(clippy::ptr_arg)]
     pub fn update(&mut self, nzval: &Vec<f64>, b: &Vec<f64>, q: Option<&Vec<f64>>) -> Result<()> {
-        let bad = |e: clarabel::solver::DataUpdateError| Error::invalid("force program update", e.to_string());
+        let bad = |e: clarabel::solver::DataUpdateError| {
+            Error::invalid("force program update", e.to_string())
+        };
         self.inner.update_A(nzval).map_err(bad)?;
         self.inner.update_b(b).map_err(bad)?;
         if let Some(q) = q {
@@ -162,7 +166,9 @@ impl Solver {
         self.status = match self.inner.solution.status {
             SolverStatus::Solved => Status::Solved { almost: false },
             SolverStatus::AlmostSolved => Status::Solved { almost: true },
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Status::Infeasible,
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                Status::Infeasible
+            }
             _ => Status::Failed,
         };
         self.status

@@ -88,7 +88,12 @@ impl Stance {
     /// # Errors
     /// Unknown end effectors, joints or holds; an end effector given twice; a hold out of
     /// reach ([`Error::Unreachable`], with the residual distance).
-    pub fn from_spec(model: &Model, holds: &HoldSet, spec: &StanceSpec, ik: &IkSettings) -> Result<Stance> {
+    pub fn from_spec(
+        model: &Model,
+        holds: &HoldSet,
+        spec: &StanceSpec,
+        ik: &IkSettings,
+    ) -> Result<Stance> {
         let base = match &spec.base {
             Some(b) => {
                 if matches!(model.base, crate::model::Base::Fixed) {
@@ -101,7 +106,11 @@ impl Stance {
             }
             None => model.default_base_pose,
         };
-        let contacts: Vec<(&str, &str)> = spec.contacts.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+        let contacts: Vec<(&str, &str)> = spec
+            .contacts
+            .iter()
+            .map(|(a, b)| (a.as_str(), b.as_str()))
+            .collect();
         let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
         Self::new(model, holds, &spec.name, base, &contacts, &joints, ik)
     }
@@ -126,9 +135,15 @@ impl Stance {
             let e = model.end_effector(ee)?;
             let hold = holds.hold(h)?;
             if cs.iter().any(|c: &Contact| c.end_effector == e) {
-                return Err(Error::invalid(format!("stance '{name}'"), format!("end effector '{ee}' is given twice")));
+                return Err(Error::invalid(
+                    format!("stance '{name}'"),
+                    format!("end effector '{ee}' is given twice"),
+                ));
             }
-            cs.push(Contact { end_effector: e, hold });
+            cs.push(Contact {
+                end_effector: e,
+                hold,
+            });
         }
         let mut q = model.q_from_named(joints.iter().copied())?;
         let mut given = vec![false; model.nq()];
@@ -171,13 +186,18 @@ impl Stance {
         gids.dedup();
         for g in gids {
             let members: Vec<usize> = (0..cs.len()).filter(|&i| group[i] == g).collect();
-            let mut coords: Vec<usize> = members.iter().flat_map(|&i| free[i].iter().copied()).collect();
+            let mut coords: Vec<usize> = members
+                .iter()
+                .flat_map(|&i| free[i].iter().copied())
+                .collect();
             coords.sort_unstable();
             coords.dedup();
             if coords.is_empty() {
                 continue;
             }
-            solve_group(model, holds, &cs, &members, &coords, &base, &mut q, &mut data, ik)?;
+            solve_group(
+                model, holds, &cs, &members, &coords, &base, &mut q, &mut data, ik,
+            )?;
             solved.extend(coords);
         }
         // Residuals at the final configuration.
@@ -241,7 +261,10 @@ fn solve_group(
             q[i] = if attempt == 0 {
                 start[k].clamp(limits[k].0, limits[k].1)
             } else {
-                let (lo, hi) = (limits[k].0.max(-std::f64::consts::PI), limits[k].1.min(std::f64::consts::PI));
+                let (lo, hi) = (
+                    limits[k].0.max(-std::f64::consts::PI),
+                    limits[k].1.min(std::f64::consts::PI),
+                );
                 lo + (hi - lo) * rng.next()
             };
         }
@@ -256,7 +279,8 @@ fn solve_group(
                 for k in 0..3 {
                     err[3 * r + k] = d[k];
                     for (col, &i) in coords.iter().enumerate() {
-                        jac[(3 * r + k, col)] = data.contact_jacobians[c.end_effector][(k, off + i)];
+                        jac[(3 * r + k, col)] =
+                            data.contact_jacobians[c.end_effector][(k, off + i)];
                     }
                 }
             }
@@ -286,7 +310,10 @@ fn solve_group(
         crate::kinematics::contact_positions(model, data);
         let worst = members
             .iter()
-            .map(|&ci| (data.contact_positions[cs[ci].end_effector] - holds.holds[cs[ci].hold].position).norm())
+            .map(|&ci| {
+                (data.contact_positions[cs[ci].end_effector] - holds.holds[cs[ci].hold].position)
+                    .norm()
+            })
             .fold(0.0, f64::max);
         if best.as_ref().map(|(b, _)| worst < *b).unwrap_or(true) {
             best = Some((worst, coords.iter().map(|&i| q[i]).collect()));

@@ -88,9 +88,17 @@ impl Default for ProgramSettings {
 enum Coef {
     Const(f64),
     /// `scale · (Jᵢᵀ Fᵢ)[q, gen]`.
-    G { contact: usize, q: usize, gen: usize, scale: f64 },
+    G {
+        contact: usize,
+        q: usize,
+        gen: usize,
+        scale: f64,
+    },
     /// `−μ·ρ·n_k` of an exact cone's first row.
-    MuN { contact: usize, k: usize },
+    MuN {
+        contact: usize,
+        k: usize,
+    },
 }
 
 /// Where an entry of `b` takes its numbers from.
@@ -202,7 +210,14 @@ pub struct ForceProgram {
 struct Builder {
     names: Vec<String>,
     cost: Vec<f64>,
-    rows: Vec<(RowKind, String, Vec<(usize, Coef)>, Rhs)>,
+    rows: Vec<Row>,
+}
+
+struct Row {
+    kind: RowKind,
+    name: String,
+    entries: Vec<(usize, Coef)>,
+    rhs: Rhs,
 }
 
 impl Builder {
@@ -212,7 +227,12 @@ impl Builder {
         self.names.len() - 1
     }
     fn row(&mut self, kind: RowKind, name: String, entries: Vec<(usize, Coef)>, rhs: Rhs) {
-        self.rows.push((kind, name, entries, rhs));
+        self.rows.push(Row {
+            kind,
+            name,
+            entries,
+            rhs,
+        });
     }
 }
 
@@ -222,7 +242,14 @@ pub(crate) fn base_wrench(model: &Model, w: &[f64; 6]) -> [f64; 6] {
     let m = Vec3::new(w[3], w[4], w[5]);
     match &model.base {
         Base::Floating => *w,
-        Base::Planar { normal, tangents } => [tangents[0].dot(&f), tangents[1].dot(&f), normal.dot(&m), 0.0, 0.0, 0.0],
+        Base::Planar { normal, tangents } => [
+            tangents[0].dot(&f),
+            tangents[1].dot(&f),
+            normal.dot(&m),
+            0.0,
+            0.0,
+            0.0,
+        ],
         Base::Fixed => [0.0; 6],
     }
 }
@@ -269,7 +296,10 @@ impl ForceProgram {
                     if n.dot(&pn).abs() > 1e-6 {
                         return Err(Error::invalid(
                             format!("hold '{}' normal", h.id),
-                            format!("[{}, {}, {}] leaves the plane of robot '{}' (normal [{}, {}, {}])", n.x, n.y, n.z, model.name, pn.x, pn.y, pn.z),
+                            format!(
+                                "[{}, {}, {}] leaves the plane of robot '{}' (normal [{}, {}, {}])",
+                                n.x, n.y, n.z, model.name, pn.x, pn.y, pn.z
+                            ),
                         ));
                     }
                     ([pn.cross(&n).normalize(), Vec3::zeros()], true)
@@ -285,7 +315,11 @@ impl ForceProgram {
                 (ConeSpec::Exact, ConeMode::AsWritten | ConeMode::Exact, false)
                 | (ConeSpec::Pyramid { .. }, ConeMode::Exact, false) => (true, Vec::new()),
                 (ConeSpec::Pyramid { .. } | ConeSpec::Exact, _, false) => {
-                    let k = if let ConeSpec::Pyramid { edges } = h.cone { edges } else { 4 };
+                    let k = if let ConeSpec::Pyramid { edges } = h.cone {
+                        edges
+                    } else {
+                        4
+                    };
                     let mu = h.friction.unwrap_or(0.0);
                     let e = (0..k)
                         .map(|j| {
@@ -321,7 +355,12 @@ impl ForceProgram {
             .coordinates
             .iter()
             .enumerate()
-            .filter_map(|(i, j)| settings.torque_limit.or(model.joints[j.idx()].effort).map(|t| (i, t)))
+            .filter_map(|(i, j)| {
+                settings
+                    .torque_limit
+                    .or(model.joints[j.idx()].effort)
+                    .map(|t| (i, t))
+            })
             .collect();
 
         // ---- variables ----
@@ -343,7 +382,11 @@ impl ForceProgram {
                     bld.var(format!("lam_{ee}_{j}"), 0.0);
                 }
             }
-            let slack_cost = if variant == Variant::FrictionElastic { 1.0 } else { 0.0 };
+            let slack_cost = if variant == Variant::FrictionElastic {
+                1.0
+            } else {
+                0.0
+            };
             for j in 0..c.slack.len() {
                 bld.var(format!("slip_{ee}_{j}"), slack_cost);
             }
@@ -356,12 +399,24 @@ impl ForceProgram {
             let mut v = Vec::new();
             for (ci, c) in cones.iter().enumerate() {
                 for gen in 0..(c.ncone() + c.slack.len()) {
-                    v.push((y[ci].start + gen, Coef::G { contact: ci, q: off + j, gen, scale: -sign }));
+                    v.push((
+                        y[ci].start + gen,
+                        Coef::G {
+                            contact: ci,
+                            q: off + j,
+                            gen,
+                            scale: -sign,
+                        },
+                    ));
                 }
             }
             v
         };
-        let tau_rhs = |j: usize, sign: f64| Rhs::c(0.0).with(Src::Gq(off + j), sign).with(Src::F0q(off + j), -sign);
+        let tau_rhs = |j: usize, sign: f64| {
+            Rhs::c(0.0)
+                .with(Src::Gq(off + j), sign)
+                .with(Src::F0q(off + j), -sign)
+        };
 
         // ---- equality rows: base balance ----
         let mut wslack = Vec::new();
@@ -377,14 +432,25 @@ impl ForceProgram {
             let mut e = Vec::new();
             for (ci, c) in cones.iter().enumerate() {
                 for gen in 0..(c.ncone() + c.slack.len()) {
-                    e.push((y[ci].start + gen, Coef::G { contact: ci, q: r, gen, scale: 1.0 }));
+                    e.push((
+                        y[ci].start + gen,
+                        Coef::G {
+                            contact: ci,
+                            q: r,
+                            gen,
+                            scale: 1.0,
+                        },
+                    ));
                 }
             }
             if let Some(&(p, m)) = wslack.get(r) {
                 e.push((p, Coef::Const(1.0)));
                 e.push((m, Coef::Const(-1.0)));
             }
-            let rhs = Rhs::c(0.0).with(Src::Gq(r), 1.0).with(Src::Wdes(r), 1.0).with(Src::Wext(r), -1.0);
+            let rhs = Rhs::c(0.0)
+                .with(Src::Gq(r), 1.0)
+                .with(Src::Wdes(r), 1.0)
+                .with(Src::Wext(r), -1.0);
             // −Σ J_baseᵀ f0 (adhesion offsets) is subtracted in `update`.
             bld.row(RowKind::Eq, format!("balance_{}", base_names[r]), e, rhs);
         }
@@ -392,40 +458,84 @@ impl ForceProgram {
         // ---- inequality rows ----
         for (ci, c) in cones.iter().enumerate() {
             let ee = model.end_effector_name(c.contact.end_effector).to_string();
-            let nonneg = if c.exact { c.ncone()..c.ncone() + c.slack.len() } else { 0..c.ncone() + c.slack.len() };
+            let nonneg = if c.exact {
+                c.ncone()..c.ncone() + c.slack.len()
+            } else {
+                0..c.ncone() + c.slack.len()
+            };
             for gen in nonneg {
-                bld.row(RowKind::Le, format!("nonneg_{}", bld.names[y[ci].start + gen]), vec![(y[ci].start + gen, Coef::Const(-1.0))], Rhs::c(0.0));
+                bld.row(
+                    RowKind::Le,
+                    format!("nonneg_{}", bld.names[y[ci].start + gen]),
+                    vec![(y[ci].start + gen, Coef::Const(-1.0))],
+                    Rhs::c(0.0),
+                );
             }
             if let Some(fmax) = c.max_normal {
                 if variant != Variant::WrenchElastic {
                     let mut e: Vec<(usize, Coef)> = (0..c.ncone())
                         .map(|gen| {
-                            let v = if c.exact { c.normal[gen] } else { c.edges[gen].dot(&c.normal) };
+                            let v = if c.exact {
+                                c.normal[gen]
+                            } else {
+                                c.edges[gen].dot(&c.normal)
+                            };
                             (y[ci].start + gen, Coef::Const(v))
                         })
                         .collect();
-                    if matches!(variant, Variant::TorqueElastic { .. } | Variant::FrictionElastic) {
+                    if matches!(
+                        variant,
+                        Variant::TorqueElastic { .. } | Variant::FrictionElastic
+                    ) {
                         let s = bld.var(format!("overload_{ee}"), 1.0 / fmax);
                         e.push((s, Coef::Const(-1.0)));
-                        bld.row(RowKind::Le, format!("nonneg_overload_{ee}"), vec![(s, Coef::Const(-1.0))], Rhs::c(0.0));
+                        bld.row(
+                            RowKind::Le,
+                            format!("nonneg_overload_{ee}"),
+                            vec![(s, Coef::Const(-1.0))],
+                            Rhs::c(0.0),
+                        );
                     }
-                    bld.row(RowKind::Le, format!("max_normal_{ee}"), e, Rhs::c(fmax + c.adhesion));
+                    bld.row(
+                        RowKind::Le,
+                        format!("max_normal_{ee}"),
+                        e,
+                        Rhs::c(fmax + c.adhesion),
+                    );
                 }
             }
         }
         match variant {
             Variant::Torque { centering } => {
                 for &(j, tmax) in &limited {
-                    let t = bld.var(format!("abs_tau_{}", jname(j)), if tmax > 0.0 { 1.0 / tmax } else { 0.0 });
+                    let t = bld.var(
+                        format!("abs_tau_{}", jname(j)),
+                        if tmax > 0.0 { 1.0 / tmax } else { 0.0 },
+                    );
                     // τ − t ≤ 0  ⇔  −D y − t ≤ −c
                     let mut e = tau_terms(j, 1.0);
                     e.push((t, Coef::Const(-1.0)));
-                    bld.row(RowKind::Le, format!("tau_le_t_{}", jname(j)), e, tau_rhs(j, -1.0));
+                    bld.row(
+                        RowKind::Le,
+                        format!("tau_le_t_{}", jname(j)),
+                        e,
+                        tau_rhs(j, -1.0),
+                    );
                     // −τ − t ≤ 0  ⇔  D y − t ≤ c
                     let mut e = tau_terms(j, -1.0);
                     e.push((t, Coef::Const(-1.0)));
-                    bld.row(RowKind::Le, format!("neg_tau_le_t_{}", jname(j)), e, tau_rhs(j, 1.0));
-                    bld.row(RowKind::Le, format!("limit_{}", jname(j)), vec![(t, Coef::Const(1.0))], Rhs::c(tmax));
+                    bld.row(
+                        RowKind::Le,
+                        format!("neg_tau_le_t_{}", jname(j)),
+                        e,
+                        tau_rhs(j, 1.0),
+                    );
+                    bld.row(
+                        RowKind::Le,
+                        format!("limit_{}", jname(j)),
+                        vec![(t, Coef::Const(1.0))],
+                        Rhs::c(tmax),
+                    );
                 }
                 if centering > 0.0 {
                     for (ci, c) in cones.iter().enumerate() {
@@ -437,11 +547,20 @@ impl ForceProgram {
                         for j in 0..k {
                             let u = bld.var(format!("center_{ee}_{j}"), centering);
                             for sign in [1.0, -1.0] {
-                                let mut e: Vec<(usize, Coef)> =
-                                    (0..k).map(|l| (y[ci].start + l, Coef::Const(-sign / k as f64))).collect();
+                                let mut e: Vec<(usize, Coef)> = (0..k)
+                                    .map(|l| (y[ci].start + l, Coef::Const(-sign / k as f64)))
+                                    .collect();
                                 e.push((y[ci].start + j, Coef::Const(sign)));
                                 e.push((u, Coef::Const(-1.0)));
-                                bld.row(RowKind::Le, format!("center_{ee}_{j}_{}", if sign > 0.0 { "p" } else { "m" }), e, Rhs::c(0.0));
+                                bld.row(
+                                    RowKind::Le,
+                                    format!(
+                                        "center_{ee}_{j}_{}",
+                                        if sign > 0.0 { "p" } else { "m" }
+                                    ),
+                                    e,
+                                    Rhs::c(0.0),
+                                );
                             }
                         }
                     }
@@ -449,14 +568,29 @@ impl ForceProgram {
             }
             Variant::MinMaxTorqueRatio => {
                 let s = bld.var("max_torque_ratio".into(), 1.0);
-                bld.row(RowKind::Le, "nonneg_ratio".into(), vec![(s, Coef::Const(-1.0))], Rhs::c(0.0));
+                bld.row(
+                    RowKind::Le,
+                    "nonneg_ratio".into(),
+                    vec![(s, Coef::Const(-1.0))],
+                    Rhs::c(0.0),
+                );
                 for &(j, tmax) in &limited {
                     let mut e = tau_terms(j, 1.0);
                     e.push((s, Coef::Const(-tmax)));
-                    bld.row(RowKind::Le, format!("tau_le_s_{}", jname(j)), e, tau_rhs(j, -1.0));
+                    bld.row(
+                        RowKind::Le,
+                        format!("tau_le_s_{}", jname(j)),
+                        e,
+                        tau_rhs(j, -1.0),
+                    );
                     let mut e = tau_terms(j, -1.0);
                     e.push((s, Coef::Const(-tmax)));
-                    bld.row(RowKind::Le, format!("neg_tau_le_s_{}", jname(j)), e, tau_rhs(j, 1.0));
+                    bld.row(
+                        RowKind::Le,
+                        format!("neg_tau_le_s_{}", jname(j)),
+                        e,
+                        tau_rhs(j, 1.0),
+                    );
                 }
             }
             Variant::TorqueElastic { cap } => {
@@ -464,64 +598,126 @@ impl ForceProgram {
                     if cap.is_finite() {
                         let c = cap * tmax;
                         let r = tau_rhs(j, -1.0);
-                        bld.row(RowKind::Le, format!("tau_cap_{}", jname(j)), tau_terms(j, 1.0), Rhs { constant: c, ..r });
+                        bld.row(
+                            RowKind::Le,
+                            format!("tau_cap_{}", jname(j)),
+                            tau_terms(j, 1.0),
+                            Rhs { constant: c, ..r },
+                        );
                         let r = tau_rhs(j, 1.0);
-                        bld.row(RowKind::Le, format!("neg_tau_cap_{}", jname(j)), tau_terms(j, -1.0), Rhs { constant: c, ..r });
+                        bld.row(
+                            RowKind::Le,
+                            format!("neg_tau_cap_{}", jname(j)),
+                            tau_terms(j, -1.0),
+                            Rhs { constant: c, ..r },
+                        );
                     }
                     let sg = bld.var(format!("excess_{}", jname(j)), 1.0 / tmax.max(1e-3));
-                    bld.row(RowKind::Le, format!("nonneg_excess_{}", jname(j)), vec![(sg, Coef::Const(-1.0))], Rhs::c(0.0));
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_excess_{}", jname(j)),
+                        vec![(sg, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
                     // τ ≤ τmax + σ  ⇔  −D y − σ ≤ τmax − c
                     let mut e = tau_terms(j, 1.0);
                     e.push((sg, Coef::Const(-1.0)));
                     let r = tau_rhs(j, -1.0);
-                    bld.row(RowKind::Le, format!("tau_le_{}", jname(j)), e, Rhs { constant: tmax, ..r });
+                    bld.row(
+                        RowKind::Le,
+                        format!("tau_le_{}", jname(j)),
+                        e,
+                        Rhs {
+                            constant: tmax,
+                            ..r
+                        },
+                    );
                     let mut e = tau_terms(j, -1.0);
                     e.push((sg, Coef::Const(-1.0)));
                     let r = tau_rhs(j, 1.0);
-                    bld.row(RowKind::Le, format!("neg_tau_le_{}", jname(j)), e, Rhs { constant: tmax, ..r });
+                    bld.row(
+                        RowKind::Le,
+                        format!("neg_tau_le_{}", jname(j)),
+                        e,
+                        Rhs {
+                            constant: tmax,
+                            ..r
+                        },
+                    );
                 }
             }
             Variant::FrictionElastic => {}
             Variant::WrenchElastic => {
                 for &(p, m) in &wslack {
-                    bld.row(RowKind::Le, format!("nonneg_{}", bld.names[p]), vec![(p, Coef::Const(-1.0))], Rhs::c(0.0));
-                    bld.row(RowKind::Le, format!("nonneg_{}", bld.names[m]), vec![(m, Coef::Const(-1.0))], Rhs::c(0.0));
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_{}", bld.names[p]),
+                        vec![(p, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_{}", bld.names[m]),
+                        vec![(m, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
                 }
             }
         }
         // ---- second-order cones ----
-        let centering = if let Variant::Torque { centering } = variant { centering } else { 0.0 };
+        let centering = if let Variant::Torque { centering } = variant {
+            centering
+        } else {
+            0.0
+        };
         for (ci, c) in cones.iter().enumerate() {
             if !c.exact {
                 continue;
             }
             let ee = model.end_effector_name(c.contact.end_effector).to_string();
             let s = y[ci].start;
-            let row0: Vec<(usize, Coef)> = (0..3).map(|k| (s + k, Coef::MuN { contact: ci, k })).collect();
+            let row0: Vec<(usize, Coef)> = (0..3)
+                .map(|k| (s + k, Coef::MuN { contact: ci, k }))
+                .collect();
             bld.row(RowKind::Soc, format!("cone_{ee}_n"), row0, Rhs::c(0.0));
             for (a, t) in c.tangents.iter().enumerate() {
                 let e = (0..3).map(|k| (s + k, Coef::Const(-t[k]))).collect();
-                bld.row(RowKind::Soc, format!("cone_{ee}_t{}", a + 1), e, Rhs::c(0.0));
+                bld.row(
+                    RowKind::Soc,
+                    format!("cone_{ee}_t{}", a + 1),
+                    e,
+                    Rhs::c(0.0),
+                );
             }
             if centering > 0.0 {
                 let mu = c.mu.unwrap_or(1.0);
                 let u = bld.var(format!("center_{ee}"), centering);
-                bld.row(RowKind::Soc, format!("center_{ee}_u"), vec![(u, Coef::Const(-1.0))], Rhs::c(0.0));
+                bld.row(
+                    RowKind::Soc,
+                    format!("center_{ee}_u"),
+                    vec![(u, Coef::Const(-1.0))],
+                    Rhs::c(0.0),
+                );
                 for (a, t) in c.tangents.iter().enumerate() {
                     let e = (0..3).map(|k| (s + k, Coef::Const(-t[k] / mu))).collect();
-                    bld.row(RowKind::Soc, format!("center_{ee}_t{}", a + 1), e, Rhs::c(0.0));
+                    bld.row(
+                        RowKind::Soc,
+                        format!("center_{ee}_t{}", a + 1),
+                        e,
+                        Rhs::c(0.0),
+                    );
                 }
             }
         }
         // Order rows: equalities, inequalities, then SOC groups of 3 in order.
         let mut order: Vec<usize> = (0..bld.rows.len()).collect();
-        order.sort_by_key(|&r| match bld.rows[r].0 {
+        order.sort_by_key(|&r| match bld.rows[r].kind {
             RowKind::Eq => 0,
             RowKind::Le => 1,
             RowKind::Soc => 2,
         });
-        let neq = bld.rows.iter().filter(|r| r.0 == RowKind::Eq).count();
-        let nle = bld.rows.iter().filter(|r| r.0 == RowKind::Le).count();
+        let neq = bld.rows.iter().filter(|r| r.kind == RowKind::Eq).count();
+        let nle = bld.rows.iter().filter(|r| r.kind == RowKind::Le).count();
         let nsoc = bld.rows.len() - neq - nle;
         let mut cone_blocks = Vec::new();
         if neq > 0 {
@@ -541,13 +737,13 @@ impl ForceProgram {
         let mut row_names = Vec::with_capacity(m);
         let mut row_kinds = Vec::with_capacity(m);
         for (newr, &r) in order.iter().enumerate() {
-            let (kind, name, entries, b) = &bld.rows[r];
-            for &(col, coef) in entries {
+            let row = &bld.rows[r];
+            for &(col, coef) in &row.entries {
                 trip.push((col, newr, coef));
             }
-            rhs.push(*b);
-            row_names.push(name.clone());
-            row_kinds.push(*kind);
+            rhs.push(row.rhs);
+            row_names.push(row.name.clone());
+            row_kinds.push(row.kind);
         }
         trip.sort_by_key(|t| (t.0, t.1));
         let mut colptr = vec![0usize; n + 1];
@@ -566,8 +762,14 @@ impl ForceProgram {
             colptr[c + 1] += colptr[c];
         }
         let nnz = rowval.len();
-        let gens: Vec<DMatrix<f64>> = cones.iter().map(|c| DMatrix::zeros(3, c.ncone() + c.slack.len())).collect();
-        let g: Vec<DMatrix<f64>> = cones.iter().map(|c| DMatrix::zeros(nv, c.ncone() + c.slack.len())).collect();
+        let gens: Vec<DMatrix<f64>> = cones
+            .iter()
+            .map(|c| DMatrix::zeros(3, c.ncone() + c.slack.len()))
+            .collect();
+        let g: Vec<DMatrix<f64>> = cones
+            .iter()
+            .map(|c| DMatrix::zeros(nv, c.ncone() + c.slack.len()))
+            .collect();
         let mut p = ForceProgram {
             variant,
             contacts: cones,
@@ -671,7 +873,12 @@ impl ForceProgram {
         for &(k, coef) in &self.terms {
             self.nz[k] += match coef {
                 Coef::Const(v) => v,
-                Coef::G { contact, q, gen, scale } => scale * self.g[contact][(q, gen)],
+                Coef::G {
+                    contact,
+                    q,
+                    gen,
+                    scale,
+                } => scale * self.g[contact][(q, gen)],
                 Coef::MuN { contact, k } => {
                     let c = &self.contacts[contact];
                     -c.mu.unwrap_or(0.0) * self.friction_scale * c.normal[k]
@@ -855,9 +1062,23 @@ impl ForceProgram {
                 rows[self.rowval[k]].push((col, self.nz[k]));
             }
         }
-        let term = |c: f64, name: &str| format!("{} {:.17e} {}", if c < 0.0 { "-" } else { "+" }, c.abs(), name);
+        let term = |c: f64, name: &str| {
+            format!(
+                "{} {:.17e} {}",
+                if c < 0.0 { "-" } else { "+" },
+                c.abs(),
+                name
+            )
+        };
         writeln!(out, "\\ {title}").map_err(io)?;
-        writeln!(out, "\\ written by climb {}; variables: {}, rows: {}", env!("CARGO_PKG_VERSION"), self.var_names.len(), self.row_names.len()).map_err(io)?;
+        writeln!(
+            out,
+            "\\ written by climb {}; variables: {}, rows: {}",
+            env!("CARGO_PKG_VERSION"),
+            self.var_names.len(),
+            self.row_names.len()
+        )
+        .map_err(io)?;
         writeln!(out, "Minimize").map_err(io)?;
         let mut obj = String::from(" obj:");
         let mut any = false;
@@ -882,7 +1103,11 @@ impl ForceProgram {
                 line.push(' ');
                 line.push_str(&term(*v, &self.var_names[*col]));
             }
-            let op = if self.row_kinds[r] == RowKind::Eq { "=" } else { "<=" };
+            let op = if self.row_kinds[r] == RowKind::Eq {
+                "="
+            } else {
+                "<="
+            };
             line.push_str(&format!(" {op} {:.17e}", self.b[r]));
             writeln!(out, "{line}").map_err(io)?;
         }

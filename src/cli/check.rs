@@ -129,21 +129,43 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     if let Some(path) = &a.export_lp {
         let mut data = climb::Data::new(&model);
         climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity)?;
-        let mut p = ForceProgram::new(&model, &holds, &stance.contacts, Variant::Torque { centering: a.centering }, &settings.program)?;
+        let mut p = ForceProgram::new(
+            &model,
+            &holds,
+            &stance.contacts,
+            Variant::Torque {
+                centering: a.centering,
+            },
+            &settings.program,
+        )?;
         p.update(&data, &vec![0.0; model.base.nv()])?;
         let mut buf = Vec::new();
-        p.write_lp(&mut buf, &format!("climb force program (J1 + W*J2, W = {}) of stance '{}' of {} for robot '{}'", a.centering, stance.name, a.holds.display(), model.name))?;
-        std::fs::write(path, buf).with_context(|| format!("--export-lp: cannot write {}", path.display()))?;
+        p.write_lp(
+            &mut buf,
+            &format!(
+                "climb force program (J1 + W*J2, W = {}) of stance '{}' of {} for robot '{}'",
+                a.centering,
+                stance.name,
+                a.holds.display(),
+                model.name
+            ),
+        )?;
+        std::fs::write(path, buf)
+            .with_context(|| format!("--export-lp: cannot write {}", path.display()))?;
     }
     if let Some(path) = &a.svg {
         let svg = climb::report::stance_svg(&model, &holds, &stance, &report);
-        std::fs::write(path, svg).with_context(|| format!("--svg: cannot write {}", path.display()))?;
+        std::fs::write(path, svg)
+            .with_context(|| format!("--svg: cannot write {}", path.display()))?;
     }
     if a.json {
         let doc = climb::report::check_json(&model, &holds, &stance, &settings, &report);
         println!("{}", serde_json::to_string(&doc)?);
     } else {
-        print!("{}", climb::report::check_text(&model, &holds, &stance, &settings, &report));
+        print!(
+            "{}",
+            climb::report::check_text(&model, &holds, &stance, &settings, &report)
+        );
     }
     Ok(match report.verdict {
         Verdict::Feasible => 0,

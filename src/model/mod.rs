@@ -18,4 +18,10 @@ pub use types::{
     Link, LinkId, Model, Shape,
 };
 pub(crate) use urdf::plane_tangents;
+
+/// The tangent basis of conventions.md for a unit normal `n`: `t1 = normalise(a − (a·n)n)` with
+/// `a = e_x` (`e_y` when `|n·e_x| > 0.9`), `t2 = n × t1`.
+pub fn tangent_basis(n: &crate::math::Vec3) -> [crate::math::Vec3; 2] {
+    plane_tangents(n)
+}
 pub use urdf::LoadOptions;

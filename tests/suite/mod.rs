@@ -1,6 +1,7 @@
 //! Test modules, one concept each.
 
 mod allocation;
+mod check;
 mod cli;
 mod corpus;
 mod dynamics;

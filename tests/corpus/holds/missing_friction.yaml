@@ -1,0 +1,4 @@
+holds:
+  - id: a
+    position: [0, 0, 0]
+    normal: [0, 0, 1]

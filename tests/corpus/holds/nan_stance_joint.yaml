@@ -1,0 +1,9 @@
+holds:
+  - id: a
+    position: [0, 0, 0]
+    normal: [0, 0, 1]
+    friction: 0.5
+stances:
+  - name: s
+    contacts: {}
+    joints: {fl_elbow: .nan}

@@ -1,0 +1,6 @@
+holds:
+  - id: a
+    position: [0, 0, 0]
+    normal: [0, 0, 1]
+    friction: 0.5
+    frction: 0.4

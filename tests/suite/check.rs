@@ -1,0 +1,780 @@
+//! The stance check: verdicts and figures on the bundled stances against an independent
+//! Pinocchio + HiGHS computation; every solution balanced and inside every cone and limit;
+//! optimality against an independently written LP (τ as variables, solved by microlp's
+//! simplex) and against the exported LP file re-read and re-solved; cone orderings;
+//! diagnoses; the hold-set error corpus.
+
+use approx::assert_relative_eq;
+use climb::check::{check, Cause, CheckReport, CheckSettings, Objective, Verdict};
+use climb::statics::{ConeMode, ForceProgram, Variant};
+use climb::{Data, HoldSet, Model, Stance, Vec3};
+use microlp::{ComparisonOp, OptimizationDirection, Problem};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::common::repo;
+
+fn lemur() -> Model {
+    Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap()
+}
+
+fn holds(name: &str) -> HoldSet {
+    HoldSet::from_file(repo(&format!("holds/{name}.yaml"))).unwrap()
+}
+
+fn run(
+    model: &Model,
+    set: &HoldSet,
+    stance: &str,
+    settings: &CheckSettings,
+) -> (Stance, CheckReport) {
+    let s =
+        Stance::from_spec(model, set, set.stance(stance).unwrap(), &Default::default()).unwrap();
+    let r = check(model, set, &s, settings).unwrap();
+    (s, r)
+}
+
+/// Balance, cones, limits of a feasible report, checked from its forces alone.
+fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) {
+    assert!(
+        r.equilibrium_residual < 1e-9,
+        "residual {}",
+        r.equilibrium_residual
+    );
+    for (c, res) in stance.contacts.iter().zip(&r.contacts) {
+        let h = &set.holds[c.hold];
+        let f = res.force;
+        let fnrm = f.dot(&h.normal);
+        let t = climb::model::tangent_basis(&h.normal);
+        let mu = h.friction.unwrap();
+        // 4-edge pyramid: |f·t1| + |f·t2| ≤ μ f·n.
+        assert!(
+            f.dot(&t[0]).abs() + f.dot(&t[1]).abs() <= mu * fnrm + 1e-9,
+            "{}: force {f} outside its pyramid",
+            h.id
+        );
+    }
+    for j in &r.joints {
+        if let Some(l) = j.limit {
+            assert!(
+                j.torque.abs() <= l + 1e-7,
+                "{}: |τ| = {} > {l}",
+                j.name,
+                j.torque.abs()
+            );
+        }
+    }
+    let _ = model;
+}
+
+#[test]
+fn bundled_stances_match_pinocchio_and_highs() {
+    // References: scripts/design/check_designs.py (Pinocchio kinematics, SciPy/HiGHS LP).
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let cs = CheckSettings::default();
+    let (s, r) = run(&m, &wall, "feasible", &cs);
+    assert_eq!(r.verdict, Verdict::Feasible);
+    assert_relative_eq!(r.objective.unwrap(), 4.7673, epsilon = 1e-4);
+    assert_relative_eq!(r.min_max_torque_ratio.unwrap(), 0.7456, epsilon = 1e-4);
+    assert_valid(&m, &wall, &s, &r);
+    let (_, r) = run(&m, &wall, "overloaded", &cs);
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert_relative_eq!(r.min_max_torque_ratio.unwrap(), 1.6704, epsilon = 1e-4);
+    let (_, r) = run(&m, &wall, "three_limbs", &cs);
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert_relative_eq!(r.min_max_torque_ratio.unwrap(), 1.2538, epsilon = 1e-4);
+    let flat = holds("flat");
+    let (s, r) = run(&m, &flat, "stand", &cs);
+    assert_eq!(r.verdict, Verdict::Feasible);
+    assert_relative_eq!(r.objective.unwrap(), 0.8739, epsilon = 1e-4);
+    assert_relative_eq!(r.min_max_torque_ratio.unwrap(), 0.1331, epsilon = 1e-4);
+    assert_valid(&m, &flat, &s, &r);
+    let ff = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
+    let chimney = holds("chimney");
+    let (_, r) = run(&ff, &chimney, "start", &cs);
+    assert_eq!(r.verdict, Verdict::Feasible);
+    assert_relative_eq!(r.objective.unwrap(), 1.4248, epsilon = 1e-4);
+    assert_relative_eq!(r.min_max_torque_ratio.unwrap(), 0.3732, epsilon = 1e-4);
+    assert!(r.equilibrium_residual < 1e-9);
+}
+
+#[test]
+fn overloaded_stance_is_diagnosed_as_torque() {
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let (_, r) = run(&m, &wall, "overloaded", &CheckSettings::default());
+    let joints: Vec<(&str, f64)> = r
+        .diagnosis
+        .iter()
+        .filter_map(|d| match &d.cause {
+            Cause::TorqueLimit {
+                joint,
+                needed,
+                limit,
+            } if !joint.is_empty() => {
+                assert_eq!(*limit, 3.0);
+                Some((joint.as_str(), *needed))
+            }
+            _ => None,
+        })
+        .collect();
+    assert!(
+        joints.iter().any(|(j, _)| j.ends_with("_shoulder")),
+        "{:?}",
+        r.diagnosis
+    );
+    // No joint is said to need more than the min-max ratio allows.
+    let cap = 3.0 * r.min_max_torque_ratio.unwrap();
+    assert!(
+        joints.iter().all(|(_, n)| *n <= cap + 1e-6),
+        "{joints:?} vs {cap}"
+    );
+    assert!(
+        joints.iter().any(|(_, n)| (*n - cap).abs() < 1e-4),
+        "the worst joint needs the ratio: {joints:?}"
+    );
+}
+
+fn ground_holds(positions: &[Vec3], mus: &[f64], extra: &str) -> HoldSet {
+    let mut y = String::from("holds:\n");
+    for (i, (p, mu)) in positions.iter().zip(mus).enumerate() {
+        y.push_str(&format!(
+            "  - id: h{i}\n    position: [{}, {}, {}]\n    normal: [0, 0, 1]\n    friction: {mu}\n{extra}",
+            p.x, p.y, p.z
+        ));
+    }
+    HoldSet::from_yaml(&y, std::path::Path::new("random.yaml")).unwrap()
+}
+
+/// A random Lemur stance on rough ground: random joints and base, holds placed where the
+/// fingers are, with random friction; contacts on a random subset of 2–4 limbs.
+fn random_stance(m: &Model, rng: &mut ChaCha8Rng) -> (HoldSet, Stance) {
+    let base = climb::iso_from_pose(&[
+        rng.random_range(-0.1..0.1),
+        rng.random_range(-0.1..0.1),
+        rng.random_range(0.04..0.12),
+        rng.random_range(-0.2..0.2),
+        rng.random_range(-0.2..0.2),
+        rng.random_range(-3.0..3.0),
+    ]);
+    let q: Vec<f64> = m
+        .coordinates
+        .iter()
+        .map(|j| {
+            let j = &m.joints[j.idx()];
+            rng.random_range(j.lower * 0.6..j.upper * 0.6)
+        })
+        .collect();
+    let mut data = Data::new(m);
+    climb::forward_kinematics(m, &mut data, &base, &q).unwrap();
+    climb::contact_positions(m, &mut data);
+    let n = rng.random_range(2..=4);
+    let mut chosen: Vec<usize> = (0..4).collect();
+    for i in 0..4 {
+        let k = rng.random_range(i..4);
+        chosen.swap(i, k);
+    }
+    chosen.truncate(n);
+    chosen.sort();
+    let pos: Vec<Vec3> = chosen.iter().map(|&e| data.contact_positions[e]).collect();
+    let mus: Vec<f64> = chosen.iter().map(|_| rng.random_range(0.3..1.2)).collect();
+    let set = ground_holds(&pos, &mus, "");
+    let contacts: Vec<(String, String)> = chosen
+        .iter()
+        .enumerate()
+        .map(|(i, &e)| (m.end_effector_name(e).to_string(), format!("h{i}")))
+        .collect();
+    let cref: Vec<(&str, &str)> = contacts
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    let names: Vec<(String, f64)> = m
+        .coordinates
+        .iter()
+        .zip(&q)
+        .map(|(j, v)| (m.joints[j.idx()].name.clone(), *v))
+        .collect();
+    let jref: Vec<(&str, f64)> = names.iter().map(|(a, b)| (a.as_str(), *b)).collect();
+    let s = Stance::new(m, &set, "random", base, &cref, &jref, &Default::default()).unwrap();
+    (set, s)
+}
+
+/// The paper's LP written independently: τ as free variables, edge weights λ ≥ 0,
+/// t_j ≥ |τ_j|, t_j ≤ τmax, centering u ≥ |λ − λ̄|; solved by microlp's simplex.
+fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64) -> Option<f64> {
+    let mut data = Data::new(m);
+    climb::update_kinematics(m, &mut data, &s.base, &s.q, &set.gravity).unwrap();
+    let mut p = Problem::new(OptimizationDirection::Minimize);
+    let nb = m.base.nv();
+    let nq = m.nq();
+    let mut lam = Vec::new();
+    for c in &s.contacts {
+        let h = &set.holds[c.hold];
+        let t = climb::model::tangent_basis(&h.normal);
+        let mu = h.friction.unwrap();
+        let edges: Vec<Vec3> = (0..4)
+            .map(|j| {
+                let th = std::f64::consts::FRAC_PI_2 * j as f64;
+                h.normal + (t[0] * th.cos() + t[1] * th.sin()) * mu
+            })
+            .collect();
+        let vars: Vec<_> = edges
+            .iter()
+            .map(|_| p.add_var(0.0, (0.0, f64::INFINITY)))
+            .collect();
+        lam.push((c.end_effector, edges, vars));
+    }
+    let tau: Vec<_> = (0..nq)
+        .map(|_| p.add_var(0.0, (f64::NEG_INFINITY, f64::INFINITY)))
+        .collect();
+    let tv: Vec<_> = (0..nq)
+        .map(|_| p.add_var(1.0 / tmax, (0.0, tmax)))
+        .collect();
+    // J_colᵀ e for contact, column, edge.
+    let coef = |ee: usize, col: usize, e: &Vec3| {
+        let j = &data.contact_jacobians[ee];
+        let v = j[(0, col)] * e.x + j[(1, col)] * e.y + j[(2, col)] * e.z;
+        // Round-off zeros (1e-17) would wreck the simplex's scaling.
+        if v.abs() < 1e-12 {
+            0.0
+        } else {
+            v
+        }
+    };
+    for r in 0..nb {
+        let mut expr = Vec::new();
+        for (ee, edges, vars) in &lam {
+            for (e, v) in edges.iter().zip(vars) {
+                expr.push((*v, coef(*ee, r, e)));
+            }
+        }
+        p.add_constraint(expr, ComparisonOp::Eq, data.gravity[r]);
+    }
+    for j in 0..nq {
+        // τ_j + Σ Jᵀ E λ = g_j
+        let mut expr = vec![(tau[j], 1.0)];
+        for (ee, edges, vars) in &lam {
+            for (e, v) in edges.iter().zip(vars) {
+                expr.push((*v, coef(*ee, nb + j, e)));
+            }
+        }
+        p.add_constraint(expr, ComparisonOp::Eq, data.gravity[nb + j]);
+        p.add_constraint(vec![(tv[j], 1.0), (tau[j], -1.0)], ComparisonOp::Ge, 0.0);
+        p.add_constraint(vec![(tv[j], 1.0), (tau[j], 1.0)], ComparisonOp::Ge, 0.0);
+    }
+    if w > 0.0 {
+        for (_, _, vars) in &lam {
+            for (k, &vk) in vars.iter().enumerate() {
+                let u = p.add_var(w, (0.0, f64::INFINITY));
+                let mut plus: Vec<_> = vars.iter().map(|&v| (v, -0.25)).collect();
+                plus[k].1 += 1.0;
+                let minus: Vec<_> = plus.iter().map(|&(v, c)| (v, -c)).collect();
+                let _ = vk;
+                p.add_constraint(
+                    plus.into_iter().chain([(u, -1.0)]).collect::<Vec<_>>(),
+                    ComparisonOp::Le,
+                    0.0,
+                );
+                p.add_constraint(
+                    minus.into_iter().chain([(u, -1.0)]).collect::<Vec<_>>(),
+                    ComparisonOp::Le,
+                    0.0,
+                );
+            }
+        }
+    }
+    match p.solve() {
+        Ok(microlp::SolveOutcome::Solution(sol)) => Some(sol.objective()),
+        Err(microlp::Error::Infeasible) => None,
+        other => panic!("microlp: {other:?}"),
+    }
+}
+
+#[test]
+fn random_stances_are_optimal_balanced_and_inside_every_limit() {
+    let m = lemur();
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let (mut feasible, mut infeasible) = (0, 0);
+    for i in 0..40 {
+        let (set, s) = random_stance(&m, &mut rng);
+        let tmax = rng.random_range(0.5..3.0);
+        let w = if i % 2 == 0 { 0.0 } else { 0.02 };
+        let mut cs = CheckSettings {
+            centering: w,
+            ..Default::default()
+        };
+        cs.program.torque_limit = Some(tmax);
+        cs.program.cone = ConeMode::Pyramid;
+        let r = check(&m, &set, &s, &cs).unwrap();
+        let reference = independent_objective(&m, &set, &s, w, tmax);
+        match (&r.verdict, reference) {
+            (Verdict::Feasible, Some(obj)) => {
+                assert_valid(&m, &set, &s, &r);
+                assert_relative_eq!(
+                    r.objective.unwrap(),
+                    obj,
+                    max_relative = 1e-6,
+                    epsilon = 1e-7
+                );
+                assert!(r.min_max_torque_ratio.unwrap() <= 1.0 + 1e-7);
+                feasible += 1;
+            }
+            (Verdict::Infeasible, None) => {
+                assert!(!r.diagnosis.is_empty(), "an infeasible stance says why");
+                infeasible += 1;
+            }
+            (v, reference) => {
+                panic!("stance {i}: climb says {v:?}, the independent LP {reference:?}")
+            }
+        }
+    }
+    assert!(
+        feasible >= 8 && infeasible >= 8,
+        "both verdicts exercised: {feasible} feasible, {infeasible} infeasible"
+    );
+}
+
+/// Reads the subset of CPLEX LP that `write_lp` writes and solves it with microlp.
+fn solve_lp_file(text: &str) -> Option<f64> {
+    use std::collections::HashMap;
+    let mut p = Problem::new(OptimizationDirection::Minimize);
+    let mut vars: HashMap<String, microlp::Variable> = HashMap::new();
+    let mut section = "";
+    let mut objective: Vec<(String, f64)> = Vec::new();
+    type LpRow = (Vec<(String, f64)>, String, f64);
+    let mut rows: Vec<LpRow> = Vec::new();
+    let parse_terms = |toks: &[&str]| -> Vec<(String, f64)> {
+        toks.chunks(3)
+            .map(|c| {
+                (
+                    c[2].to_string(),
+                    if c[0] == "-" { -1.0 } else { 1.0 } * c[1].parse::<f64>().unwrap(),
+                )
+            })
+            .collect()
+    };
+    for line in text.lines() {
+        let l = line.trim();
+        if l.starts_with('\\') || l.is_empty() {
+            continue;
+        }
+        match l {
+            "Minimize" | "Subject To" | "Bounds" | "End" => {
+                section = match l {
+                    "Minimize" => "obj",
+                    "Subject To" => "st",
+                    "Bounds" => "bounds",
+                    _ => "end",
+                };
+                continue;
+            }
+            _ => {}
+        }
+        let toks: Vec<&str> = l.split_whitespace().collect();
+        match section {
+            "obj" => objective = parse_terms(&toks[1..]),
+            "st" => {
+                let n = toks.len();
+                let terms = parse_terms(&toks[1..n - 2]);
+                rows.push((terms, toks[n - 2].to_string(), toks[n - 1].parse().unwrap()));
+            }
+            "bounds" => assert_eq!(toks[1], "free"),
+            _ => {}
+        }
+    }
+    let cost: HashMap<String, f64> = objective.into_iter().collect();
+    let mut names: Vec<String> = rows
+        .iter()
+        .flat_map(|r| r.0.iter().map(|t| t.0.clone()))
+        .collect();
+    names.extend(cost.keys().cloned());
+    names.sort();
+    names.dedup();
+    for n in names {
+        let c = cost.get(&n).copied().unwrap_or(0.0);
+        vars.insert(n, p.add_var(c, (f64::NEG_INFINITY, f64::INFINITY)));
+    }
+    for (terms, op, rhs) in rows {
+        let e: Vec<_> = terms.iter().map(|(n, c)| (vars[n], *c)).collect();
+        let op = if op == "=" {
+            ComparisonOp::Eq
+        } else {
+            ComparisonOp::Le
+        };
+        p.add_constraint(e, op, rhs);
+    }
+    match p.solve() {
+        Ok(microlp::SolveOutcome::Solution(sol)) => Some(sol.objective()),
+        Err(microlp::Error::Infeasible) => None,
+        other => panic!("microlp: {other:?}"),
+    }
+}
+
+#[test]
+fn exported_lp_resolves_to_the_same_objective() {
+    let m = lemur();
+    for (file, stance, w) in [
+        ("lemur_wall", "feasible", 0.0),
+        ("lemur_wall", "feasible", 0.05),
+        ("flat", "stand", 0.01),
+        ("lemur_wall", "overloaded", 0.0),
+    ] {
+        let set = holds(file);
+        let cs = CheckSettings {
+            centering: w,
+            ..Default::default()
+        };
+        let (s, r) = run(&m, &set, stance, &cs);
+        let mut data = Data::new(&m);
+        climb::update_kinematics(&m, &mut data, &s.base, &s.q, &set.gravity).unwrap();
+        let mut p = ForceProgram::new(
+            &m,
+            &set,
+            &s.contacts,
+            Variant::Torque { centering: w },
+            &cs.program,
+        )
+        .unwrap();
+        p.update(&data, &[0.0; 6]).unwrap();
+        let mut buf = Vec::new();
+        p.write_lp(&mut buf, "test").unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let lp = solve_lp_file(&text);
+        match (r.objective, lp) {
+            (Some(a), Some(b)) => assert_relative_eq!(a, b, max_relative = 1e-6),
+            (None, None) => {}
+            (a, b) => panic!("{file}/{stance}: climb {a:?}, LP file {b:?}"),
+        }
+    }
+}
+
+#[test]
+fn exact_cones_are_never_worse_than_pyramids() {
+    let m = lemur();
+    let mut rng = ChaCha8Rng::seed_from_u64(22);
+    let mut compared = 0;
+    for _ in 0..20 {
+        let (set, s) = random_stance(&m, &mut rng);
+        let mut results = Vec::new();
+        for (cone, k) in [
+            (ConeMode::Pyramid, 4),
+            (ConeMode::Pyramid, 8),
+            (ConeMode::Exact, 0),
+        ] {
+            let mut set = set.clone();
+            for h in &mut set.holds {
+                h.cone = climb::holds::ConeSpec::Pyramid { edges: k.max(4) };
+            }
+            let mut cs = CheckSettings::default();
+            cs.program.cone = cone;
+            cs.program.torque_limit = Some(3.0);
+            let r = check(&m, &set, &s, &cs).unwrap();
+            results.push((r.objective, r.min_max_torque_ratio));
+        }
+        // 4-edge ⊂ 8-edge ⊂ exact: objectives and ratios never increase along the chain.
+        for w in results.windows(2) {
+            if let (Some(a), Some(b)) = (w[0].0, w[1].0) {
+                assert!(b <= a + 1e-6, "objective {b} after {a}");
+                compared += 1;
+            } else {
+                assert!(
+                    w[0].0.is_none() || w[1].0.is_some(),
+                    "a larger cone cannot lose feasibility"
+                );
+            }
+            if let (Some(a), Some(b)) = (w[0].1, w[1].1) {
+                assert!(b <= a + 1e-6, "ratio {b} after {a}");
+            }
+        }
+    }
+    assert!(compared >= 10);
+}
+
+#[test]
+fn a_slope_steeper_than_the_friction_is_diagnosed_as_friction() {
+    // Lemur standing on flat holds (μ = 0.8) with gravity tilted 45°: the contacts would
+    // need μ ≥ 1 on average, whatever the torques.
+    let m = lemur();
+    let mut set = holds("flat");
+    set.gravity = Vec3::new(0.0, 6.9367, -6.9367);
+    let (_, r) = run(&m, &set, "stand", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert!(
+        r.min_max_torque_ratio.is_none(),
+        "no balancing forces inside the cones"
+    );
+    let needs: Vec<f64> = r
+        .diagnosis
+        .iter()
+        .filter_map(|d| match &d.cause {
+            Cause::Friction { needed_mu, mu, .. } => {
+                assert_eq!(*mu, Some(0.8));
+                *needed_mu
+            }
+            _ => None,
+        })
+        .collect();
+    assert!(!needs.is_empty(), "{:?}", r.diagnosis);
+    assert!(needs.iter().all(|n| *n > 0.8), "{needs:?}");
+    assert!(
+        needs.iter().any(|n| *n >= 1.0 - 1e-6),
+        "some hold needs at least tan 45°: {needs:?}"
+    );
+}
+
+#[test]
+fn low_friction_chimney_needs_more_torque_not_more_friction() {
+    // Between vertical walls any μ > 0 can hold the weight by squeezing harder: with
+    // μ = 0.3 the forces exist and the elbows are what gives out.
+    let ff = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
+    let mut set = holds("chimney");
+    for h in &mut set.holds {
+        h.friction = Some(0.3);
+    }
+    let (_, r) = run(&ff, &set, "start", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert!(r.min_max_torque_ratio.unwrap() > 1.0);
+    assert!(
+        r.diagnosis.iter().any(
+            |d| matches!(&d.cause, Cause::TorqueLimit { joint, .. } if joint.ends_with("_elbow"))
+        ),
+        "{:?}",
+        r.diagnosis
+    );
+}
+
+#[test]
+fn centre_of_mass_outside_the_support_is_diagnosed_as_no_balance() {
+    // All four holds on the ground far in +x of the chassis: no normal forces can hold the
+    // moment of gravity, whatever the friction.
+    let m = lemur();
+    let set = ground_holds(
+        &[
+            Vec3::new(0.45, 0.05, 0.0),
+            Vec3::new(0.45, -0.05, 0.0),
+            Vec3::new(0.5, 0.1, 0.0),
+            Vec3::new(0.5, -0.1, 0.0),
+        ],
+        &[0.8; 4],
+        "",
+    );
+    let base = climb::iso_from_pose(&[0.0, 0.0, 0.07, 0.0, 0.0, 0.0]);
+    let s = Stance::new(
+        &m,
+        &set,
+        "lean",
+        base,
+        &[("fl_finger", "h0"), ("fr_finger", "h1")],
+        &[],
+        &Default::default(),
+    );
+    // The fingers may not all reach; two that do suffice for the diagnosis.
+    let s = s.unwrap();
+    let r = check(&m, &set, &s, &CheckSettings::default()).unwrap();
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert!(
+        r.diagnosis
+            .iter()
+            .any(|d| matches!(d.cause, Cause::NoBalance { .. })),
+        "{:?}",
+        r.diagnosis
+    );
+    assert!(r.min_max_torque_ratio.is_none());
+}
+
+#[test]
+fn a_flat_vertical_wall_cannot_be_held() {
+    // Every normal is +x: the normal forces must sum to zero, so every force vanishes.
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let mut set = wall.clone();
+    for h in &mut set.holds {
+        h.normal = Vec3::x();
+    }
+    let (_, r) = run(&m, &set, "feasible", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    assert!(
+        r.diagnosis
+            .iter()
+            .any(|d| matches!(d.cause, Cause::NoBalance { .. })),
+        "{:?}",
+        r.diagnosis
+    );
+}
+
+#[test]
+fn max_friction_margin_does_at_least_as_well_as_the_torque_objective() {
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let (_, a) = run(&m, &wall, "feasible", &CheckSettings::default());
+    let (s, b) = run(
+        &m,
+        &wall,
+        "feasible",
+        &CheckSettings {
+            objective: Objective::MaxFrictionMargin,
+            ..Default::default()
+        },
+    );
+    assert_eq!(b.verdict, Verdict::Feasible);
+    assert!(b.friction_margin.unwrap() >= a.friction_margin.unwrap() - 1e-9);
+    // The objective is the largest friction usage over the pyramids' own scale.
+    assert!(b.objective.unwrap() < 1.0 && b.objective.unwrap() > 0.0);
+    assert_valid(&m, &wall, &s, &b);
+    let (_, c) = run(
+        &m,
+        &wall,
+        "feasible",
+        &CheckSettings {
+            objective: Objective::MinMaxTorqueRatio,
+            ..Default::default()
+        },
+    );
+    assert_relative_eq!(c.objective.unwrap(), 0.7456, epsilon = 1e-4);
+}
+
+#[test]
+fn adhesion_and_hold_force_limits_enter_the_program() {
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    // A weak hold (10 N) under a limb that carries ~24 N: the diagnosis names it.
+    let mut weak = wall.clone();
+    let i = weak.hold("fl_jug").unwrap();
+    weak.holds[i].max_normal_force = Some(10.0);
+    let (_, r) = run(&m, &weak, "feasible", &CheckSettings::default());
+    if r.verdict == Verdict::Infeasible {
+        assert!(
+            r.diagnosis
+                .iter()
+                .any(|d| matches!(&d.cause, Cause::HoldOverload { hold, .. } if hold == "fl_jug")),
+            "{:?}",
+            r.diagnosis
+        );
+    } else {
+        assert!(r.contacts[0].normal_force <= 10.0 + 1e-7);
+    }
+    // Adhesion on a flat wall: pulling holds make the impossible possible.
+    let mut sticky = wall.clone();
+    for h in &mut sticky.holds {
+        h.normal = Vec3::x();
+        h.max_pull_force = 40.0;
+    }
+    let (s, r) = run(&m, &sticky, "feasible", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Feasible, "{:?}", r.diagnosis);
+    for (c, res) in s.contacts.iter().zip(&r.contacts) {
+        assert!(
+            res.normal_force >= -40.0 - 1e-7,
+            "{} pulls {}",
+            sticky.holds[c.hold].id,
+            res.normal_force
+        );
+    }
+}
+
+#[test]
+fn hold_set_errors_name_file_line_and_field() {
+    let cases: &[(&str, &[&str])] = &[
+        ("zero_normal", &[":2:", "normal", "zero"]),
+        ("nan_normal", &[":2:", "normal"]),
+        ("negative_friction", &["friction", "-0.5"]),
+        ("zero_friction", &["friction", "> 0"]),
+        ("nan_friction", &["friction", "NaN"]),
+        ("missing_friction", &["friction", "missing"]),
+        ("duplicate_id", &[":6:", "duplicate hold id 'a'"]),
+        ("unknown_hold_in_stance", &["unknown hold 'nowhere'"]),
+        ("unknown_field", &[":6:", "frction"]),
+        ("bad_cone_kind", &["cone", "round"]),
+        ("edge_into_wall", &["cone[1]", "free space"]),
+        ("too_few_edges", &["cone_edges", "2 edges"]),
+        ("short_position", &[":3:", "position"]),
+        ("not_yaml", &["not_yaml.yaml:"]),
+        ("nan_gravity", &["gravity"]),
+        ("negative_max_normal", &["max_normal_force", "-3"]),
+        ("duplicate_stance", &["duplicate stance 's'"]),
+        ("nan_stance_joint", &["fl_elbow", "NaN"]),
+    ];
+    let files = std::fs::read_dir(repo("tests/corpus/holds"))
+        .unwrap()
+        .count();
+    assert_eq!(files, cases.len());
+    for (name, needles) in cases {
+        let path = repo(&format!("tests/corpus/holds/{name}.yaml"));
+        let e = HoldSet::from_file(&path).expect_err(name).to_string();
+        assert!(e.contains(&format!("{name}.yaml")), "{name}: {e}");
+        for n in *needles {
+            assert!(e.contains(n), "{name}: '{n}' missing in: {e}");
+        }
+    }
+}
+
+#[test]
+fn stance_errors_name_what_is_wrong() {
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let b = m.default_base_pose;
+    let e = Stance::new(
+        &m,
+        &wall,
+        "s",
+        b,
+        &[("fl_upper", "fl_jug")],
+        &[],
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("end effector 'fl_upper'"), "{e}");
+    let e = Stance::new(
+        &m,
+        &wall,
+        "s",
+        b,
+        &[("fl_finger", "nope")],
+        &[],
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("hold 'nope'"), "{e}");
+    // A hold 3 m away: unreachable, with the residual.
+    let far = ground_holds(&[Vec3::new(3.0, 0.0, 0.0)], &[0.5], "");
+    let e = Stance::new(
+        &m,
+        &far,
+        "s",
+        b,
+        &[("fl_finger", "h0")],
+        &[],
+        &Default::default(),
+    )
+    .unwrap_err();
+    match &e {
+        climb::Error::Unreachable {
+            distance,
+            end_effector,
+            ..
+        } => {
+            assert_eq!(end_effector, "fl_finger");
+            assert!(*distance > 2.0 && *distance < 3.0, "{distance}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn inverse_kinematics_puts_every_finger_on_its_hold_within_limits() {
+    // The wall stances with their joints dropped: IK must find them again (or another
+    // solution) with the fingers on the holds.
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let mut spec = wall.stance("feasible").unwrap().clone();
+    spec.joints.clear();
+    let s = Stance::from_spec(&m, &wall, &spec, &Default::default()).unwrap();
+    assert_eq!(s.solved.len(), 12);
+    assert!(s.residuals.iter().all(|r| *r < 1e-9), "{:?}", s.residuals);
+    for (i, j) in m.coordinates.iter().enumerate() {
+        let j = &m.joints[j.idx()];
+        assert!(s.q[i] >= j.lower - 1e-12 && s.q[i] <= j.upper + 1e-12);
+    }
+}
