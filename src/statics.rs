@@ -2,9 +2,10 @@
 //! J1 + W·J2), generalised to 3D floating, planar and fixed bases.
 //!
 //! Variables: per contact the weights `λ ≥ 0` of its friction-cone edges (or, for an exact
-//! cone, the force itself), then auxiliaries of the chosen variant. Joint torques are
-//! eliminated: `τ = g − Σ Jᵢᵀ fᵢ` is affine in the contact variables, so torque limits and the
-//! 1-norm become rows on them (smaller than the paper's form with τ as variables).
+//! cone, the force itself), then auxiliaries of the chosen variant. Joint torques
+//! `τ = g − Σ Jᵢᵀ fᵢ` are affine in the contact variables: the J1 program keeps them as
+//! variables by default (faster with clarabel, see [`ProgramSettings::explicit_torques`]);
+//! the other variants eliminate them.
 //!
 //! Rows: base balance `Σ J_base,iᵀ fᵢ = g_base + w_des − w_ext` (6, 3 or 0 equalities);
 //! `λ ≥ 0`; hold normal-force limits; per torque-limited joint the epigraph of `|τ_j|` and its
@@ -69,6 +70,11 @@ pub struct ProgramSettings {
     pub cone: ConeMode,
     /// Torque limit for every joint, overriding URDF and sidecar (N·m or N; default: none).
     pub torque_limit: Option<f64>,
+    /// Keep joint torques as variables (the paper's form, `τ + Σ Jᵀf = g` as equality rows)
+    /// instead of eliminating them into the epigraph rows (default: true: on Lemur it solves
+    /// in 149 µs against 174 µs, because eliminated torques couple both epigraph rows of
+    /// every joint to the edge weights and fill the KKT factorisation).
+    pub explicit_torques: bool,
     /// Interior-point settings.
     pub solve: SolveSettings,
 }
@@ -78,6 +84,7 @@ impl Default for ProgramSettings {
         ProgramSettings {
             cone: ConeMode::AsWritten,
             torque_limit: None,
+            explicit_torques: true,
             solve: SolveSettings::default(),
         }
     }
@@ -286,6 +293,7 @@ impl ForceProgram {
             Base::Planar { normal, .. } => Some(*normal),
             _ => None,
         };
+        let explicit = settings.explicit_torques;
         let diag_slack = matches!(variant, Variant::FrictionElastic | Variant::WrenchElastic);
         let mut cones = Vec::new();
         for c in contacts {
@@ -512,6 +520,37 @@ impl ForceProgram {
                         format!("abs_tau_{}", jname(j)),
                         if tmax > 0.0 { 1.0 / tmax } else { 0.0 },
                     );
+                    if explicit {
+                        // τ_j as a variable: τ_j + D_j y = c_j, then |τ_j| ≤ t_j ≤ τmax.
+                        let tv = bld.var(format!("tau_{}", jname(j)), 0.0);
+                        let mut e = tau_terms(j, -1.0);
+                        e.push((tv, Coef::Const(1.0)));
+                        bld.row(
+                            RowKind::Eq,
+                            format!("torque_{}", jname(j)),
+                            e,
+                            tau_rhs(j, 1.0),
+                        );
+                        bld.row(
+                            RowKind::Le,
+                            format!("tau_le_t_{}", jname(j)),
+                            vec![(tv, Coef::Const(1.0)), (t, Coef::Const(-1.0))],
+                            Rhs::c(0.0),
+                        );
+                        bld.row(
+                            RowKind::Le,
+                            format!("neg_tau_le_t_{}", jname(j)),
+                            vec![(tv, Coef::Const(-1.0)), (t, Coef::Const(-1.0))],
+                            Rhs::c(0.0),
+                        );
+                        bld.row(
+                            RowKind::Le,
+                            format!("limit_{}", jname(j)),
+                            vec![(t, Coef::Const(1.0))],
+                            Rhs::c(tmax),
+                        );
+                        continue;
+                    }
                     // τ − t ≤ 0  ⇔  −D y − t ≤ −c
                     let mut e = tau_terms(j, 1.0);
                     e.push((t, Coef::Const(-1.0)));

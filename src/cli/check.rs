@@ -48,10 +48,15 @@ pub struct CheckArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "NAME=VALUE,...")]
     q: Option<String>,
     /// Torque limit for every joint (N·m), overriding URDF effort and sidecar.
-    #[arg(long = "torque-limit", value_name = "V")]
+    #[arg(long = "torque-limit", value_name = "V", allow_hyphen_values = true)]
     torque_limit: Option<f64>,
     /// Weight W of the friction-cone centering term J2 (0: J1 alone).
-    #[arg(long, default_value_t = 0.0, value_name = "W")]
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "W",
+        allow_hyphen_values = true
+    )]
     centering: f64,
     /// Friction cones: the holds' pyramids (default as written) or exact circular cones.
     #[arg(long, value_enum)]

@@ -191,3 +191,190 @@ fn bad_input_exits_2_with_one_message_naming_it() {
     let o = climb(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn check_exit_codes_and_json_contract() {
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--json",
+    ]);
+    let v = json_of(&o);
+    assert_eq!(v["feasible"], true);
+    for key in [
+        "objective",
+        "min_max_torque_ratio",
+        "joints",
+        "torques",
+        "contacts",
+        "collisions",
+        "diagnosis",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_relative_eq!(v["objective"].as_f64().unwrap(), 4.7673, epsilon = 1e-4);
+    let c = &v["contacts"][0];
+    assert_eq!(c["link"], "fl_finger");
+    assert_eq!(c["hold"], "fl_jug");
+    assert_eq!(c["force"].as_array().unwrap().len(), 3);
+    assert!(c["friction_usage"].as_f64().unwrap() <= 1.0 + 1e-9);
+    assert_eq!(v["joints"].as_object().unwrap().len(), 12);
+    assert!(v["torques"]["fl_elbow"].as_f64().unwrap().abs() <= 3.0 + 1e-7);
+
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "overloaded",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "infeasible is exit 1");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["feasible"], false);
+    assert!(v["objective"].is_null());
+    let d = v["diagnosis"].as_array().unwrap();
+    assert!(d
+        .iter()
+        .any(|x| x["kind"] == "torque_limit" && x["message"].as_str().unwrap().contains("N·m")));
+
+    // --torque-limit lifts the overloaded stance.
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "overloaded",
+        "--torque-limit",
+        "6",
+        "--json",
+    ]);
+    assert_eq!(json_of(&o)["feasible"], true);
+
+    // Human report names the verdict and the reason.
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "three_limbs",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("INFEASIBLE") && s.contains("rl_elbow"), "{s}");
+}
+
+#[test]
+fn check_with_contacts_solves_the_joints_and_exports_the_lp_and_svg() {
+    let dir = std::env::temp_dir().join(format!("climb-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let lp = dir.join("wall.lp");
+    let svg = dir.join("wall.svg");
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--contacts",
+        "fl_finger=fl_jug,rl_finger=rl_jug,fr_finger=fr_ledge,rr_finger=rr_ledge",
+        "--base",
+        "0.07,0,0.5,1.5707963268,0,1.5707963268",
+        "--centering",
+        "0.01",
+        "--export-lp",
+        lp.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
+    let v = json_of(&o);
+    assert_eq!(v["stance"], "cli");
+    let text = std::fs::read_to_string(&lp).unwrap();
+    assert!(
+        text.contains("Minimize")
+            && text.contains("Subject To")
+            && text.contains("balance_base_vz")
+            && text.trim_end().ends_with("End")
+    );
+    let pic = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        pic.starts_with("<svg") && pic.contains("fl_jug") && pic.trim_end().ends_with("</svg>")
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    // Exact cones cannot be exported as an LP.
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--cone",
+        "exact",
+        "--export-lp",
+        "/tmp/x.lp",
+    ]);
+    assert!(e.contains("--export-lp"), "{e}");
+}
+
+#[test]
+fn check_bad_input_exits_2_naming_it() {
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "nope",
+    ]);
+    assert!(e.contains("stance 'nope'") && e.contains("feasible"), "{e}");
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--contacts",
+        "fl_upper=fl_jug",
+    ]);
+    assert!(e.contains("end effector 'fl_upper'"), "{e}");
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--contacts",
+        "fl_finger=nowhere",
+    ]);
+    assert!(e.contains("hold 'nowhere'"), "{e}");
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "tests/corpus/holds/zero_normal.yaml",
+        "--contacts",
+        "fl_finger=a",
+    ]);
+    assert!(e.contains("zero_normal.yaml:2"), "{e}");
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--contacts",
+        "fl_finger=fl_jug",
+        "--base",
+        "3,0,0.5,0,0,0",
+    ]);
+    assert!(
+        e.contains("cannot reach") && e.contains("fl_jug") && e.contains(" m short"),
+        "{e}"
+    );
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--centering",
+        "-1",
+    ]);
+    assert!(e.contains("centering"), "{e}");
+    let e = error_of(&["check", "robots/lemur.urdf", "holds/lemur_wall.yaml"]);
+    assert!(e.contains("--stance"), "{e}");
+}

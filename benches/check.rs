@@ -1,0 +1,68 @@
+//! Stance check speed on the bundled Lemur wall stance: one full check (model loaded, joints
+//! given) and one re-solve of the built force program (update + solve).
+//!
+//! `cargo bench --bench check`; figures go in the README.
+
+use std::hint::black_box;
+
+use climb::check::{check, CheckSettings};
+use climb::statics::{ForceProgram, ProgramSettings, Variant};
+use climb::{Data, HoldSet, Model, Stance};
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn bench(c: &mut Criterion) {
+    let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+    let holds = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+    let stance = Stance::from_spec(
+        &model,
+        &holds,
+        holds.stance("feasible").unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
+    let settings = CheckSettings::default();
+    c.bench_function("lemur wall: full check (J1 program + min-max ratio)", |b| {
+        b.iter(|| check(&model, &holds, black_box(&stance), &settings).unwrap())
+    });
+    let mut data = Data::new(&model);
+    climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity).unwrap();
+    let mut p = ForceProgram::new(
+        &model,
+        &holds,
+        &stance.contacts,
+        Variant::Torque { centering: 0.0 },
+        &ProgramSettings::default(),
+    )
+    .unwrap();
+    let w = [0.0; 6];
+    p.update(&data, &w).unwrap();
+    c.bench_function(
+        "lemur wall: re-solve the built J1 program (update + solve)",
+        |b| {
+            b.iter(|| {
+                p.update(&data, black_box(&w)).unwrap();
+                black_box(p.solve())
+            })
+        },
+    );
+    let mut fast = ProgramSettings::default();
+    fast.solve.iterative_refinement = false;
+    let mut p = ForceProgram::new(
+        &model,
+        &holds,
+        &stance.contacts,
+        Variant::Torque { centering: 0.0 },
+        &fast,
+    )
+    .unwrap();
+    p.update(&data, &w).unwrap();
+    c.bench_function("lemur wall: re-solve, iterative refinement off", |b| {
+        b.iter(|| {
+            p.update(&data, black_box(&w)).unwrap();
+            black_box(p.solve())
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
