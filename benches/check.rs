@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
     let w = [0.0; 6];
     p.update(&data, &w).unwrap();
     c.bench_function(
-        "lemur wall: re-solve the built J1 program (update + solve)",
+        "lemur wall: re-solve the built J1 program (update + solve, defaults)",
         |b| {
             b.iter(|| {
                 p.update(&data, black_box(&w)).unwrap();
@@ -46,7 +46,7 @@ fn bench(c: &mut Criterion) {
         },
     );
     let mut fast = ProgramSettings::default();
-    fast.solve.iterative_refinement = false;
+    fast.solve.iterative_refinement = true;
     let mut p = ForceProgram::new(
         &model,
         &holds,
@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     p.update(&data, &w).unwrap();
-    c.bench_function("lemur wall: re-solve, iterative refinement off", |b| {
+    c.bench_function("lemur wall: re-solve, iterative refinement on", |b| {
         b.iter(|| {
             p.update(&data, black_box(&w)).unwrap();
             black_box(p.solve())

@@ -239,7 +239,7 @@ pub fn check(
         None
     } else {
         ratio_prog.update(&data, &zero)?;
-        match ratio_prog.solve() {
+        match ratio_prog.solve_robust() {
             Status::Solved { .. } => Some(ratio_prog.objective()),
             _ => None,
         }
@@ -271,7 +271,7 @@ pub fn check(
         )?,
     };
     main.update(&data, &zero)?;
-    let mut status = main.solve();
+    let mut status = main.solve_robust();
     let mut rho_star = None;
     if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. })
     {
@@ -286,10 +286,13 @@ pub fn check(
                 _ => lo = mid,
             }
         }
-        main.set_friction_scale(hi);
+        // At the optimum itself the feasible set is a point; solve a hair inside it, with
+        // iterative refinement, so the reported forces are accurate.
+        let rho = (hi + 1e-6).min(1.0);
+        main.set_friction_scale(rho);
         main.update(&data, &zero)?;
-        status = main.solve();
-        rho_star = Some(hi);
+        status = main.refine_and_resolve();
+        rho_star = Some(rho);
     }
     let iterations = main.solver().map(|s| s.iterations()).unwrap_or(0);
 
@@ -336,7 +339,17 @@ pub fn check(
             main.polish();
             let forces: Vec<Vec3> = (0..stance.contacts.len()).map(|i| main.force(i)).collect();
             fill_results(model, holds, stance, &data, &forces, &limits, &mut report);
-            let violation = verify(&main, &report, &limits);
+            let mut violation = verify(&main, &report, &limits);
+            if violation.is_some() {
+                // Once more with iterative refinement before calling it a failure.
+                if matches!(main.refine_and_resolve(), Status::Solved { .. }) {
+                    main.polish();
+                    let forces: Vec<Vec3> =
+                        (0..stance.contacts.len()).map(|i| main.force(i)).collect();
+                    fill_results(model, holds, stance, &data, &forces, &limits, &mut report);
+                    violation = verify(&main, &report, &limits);
+                }
+            }
             if let Some(v) = violation {
                 report.verdict = Verdict::SolverFailure(format!("the solution found violates {v}"));
             } else if report.diagnosis.is_empty() {
@@ -548,7 +561,7 @@ fn diagnose(
             ps,
         )?;
         p.update(data, &zero)?;
-        if matches!(p.solve(), Status::Solved { .. }) {
+        if matches!(p.solve_robust(), Status::Solved { .. }) {
             for &(j, limit) in &p.limited.clone() {
                 let excess = p.value(&format!("excess_{}", name_of(j))).unwrap_or(0.0);
                 if excess > 1e-6 * limit.max(1.0) {
@@ -604,7 +617,7 @@ fn diagnose(
     // Friction blocks: allow tangential force beyond the cones at a cost.
     let mut p = ForceProgram::new(model, holds, &stance.contacts, Variant::FrictionElastic, ps)?;
     p.update(data, &zero)?;
-    if matches!(p.solve(), Status::Solved { .. }) {
+    if matches!(p.solve_robust(), Status::Solved { .. }) {
         for (i, c) in stance.contacts.iter().enumerate() {
             let h = &holds.holds[c.hold];
             let slip = p.slip(i).norm();
@@ -644,7 +657,7 @@ fn diagnose(
     // Nothing balances the chassis, whatever the friction.
     let mut p = ForceProgram::new(model, holds, &stance.contacts, Variant::WrenchElastic, ps)?;
     p.update(data, &zero)?;
-    if matches!(p.solve(), Status::Solved { .. }) {
+    if matches!(p.solve_robust(), Status::Solved { .. }) {
         let nb = model.base.nv();
         let e: Vec<f64> = (0..nb)
             .map(|r| {

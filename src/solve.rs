@@ -16,8 +16,9 @@ pub struct SolveSettings {
     pub max_iterations: u32,
     /// Absolute and relative duality-gap and feasibility tolerance (default: 1e-8).
     pub tolerance: f64,
-    /// Iterative refinement of the KKT solves (default: true; off saves time when the
-    /// problem is well conditioned).
+    /// Iterative refinement of the KKT solves (default: false: it costs a third of a solve
+    /// and these programs are well conditioned; `check` re-solves with it on whenever a
+    /// solution fails verification or the solver stops short).
     pub iterative_refinement: bool,
     /// Ruiz equilibration at setup (default: true).
     pub equilibrate: bool,
@@ -28,7 +29,7 @@ impl Default for SolveSettings {
         SolveSettings {
             max_iterations: 100,
             tolerance: 1e-8,
-            iterative_refinement: true,
+            iterative_refinement: false,
             equilibrate: true,
         }
     }

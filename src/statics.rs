@@ -974,6 +974,37 @@ impl ForceProgram {
         self.status
     }
 
+    /// Solves; when the solver stops short of a clean answer (reduced accuracy or failure),
+    /// rebuilds it with iterative refinement on and solves again (allocates: for checks,
+    /// not for control ticks).
+    pub fn solve_robust(&mut self) -> Status {
+        let st = self.solve();
+        if matches!(st, Status::Solved { almost: false } | Status::Infeasible)
+            || self.settings.iterative_refinement
+        {
+            return st;
+        }
+        self.refine_and_resolve()
+    }
+
+    /// Rebuilds the solver with iterative refinement on and solves again.
+    pub fn refine_and_resolve(&mut self) -> Status {
+        self.settings.iterative_refinement = true;
+        if let Ok(s) = Solver::new(
+            self.b.len(),
+            self.colptr.clone(),
+            self.rowval.clone(),
+            self.nz.clone(),
+            &self.b,
+            &self.q,
+            &self.cones,
+            &self.settings,
+        ) {
+            self.solver = Some(s);
+        }
+        self.solve()
+    }
+
     /// The last solve's status.
     pub fn status(&self) -> Status {
         self.status
