@@ -228,19 +228,50 @@ pub fn check(
     let ps = &settings.program;
 
     // The min-max torque ratio, always reported.
+    // Solved tightly (1e-10, refined): it is a reported figure, not a tick.
+    let mut ratio_ps = ps.clone();
+    ratio_ps.solve.tolerance = 1e-10;
+    ratio_ps.solve.iterative_refinement = true;
     let mut ratio_prog = ForceProgram::new(
         model,
         holds,
         &stance.contacts,
         Variant::MinMaxTorqueRatio,
-        ps,
+        &ratio_ps,
     )?;
     let ratio = if ratio_prog.limited.is_empty() {
         None
     } else {
         ratio_prog.update(&data, &zero)?;
-        match ratio_prog.solve_robust() {
-            Status::Solved { .. } => Some(ratio_prog.objective()),
+        let mut st = ratio_prog.solve();
+        if matches!(st, Status::Failed | Status::Solved { almost: true }) {
+            // Tighter than the problem allows: once more at the default tolerance.
+            ratio_prog = ForceProgram::new(
+                model,
+                holds,
+                &stance.contacts,
+                Variant::MinMaxTorqueRatio,
+                ps,
+            )?;
+            ratio_prog.update(&data, &zero)?;
+            st = ratio_prog.solve_robust();
+        }
+        match st {
+            Status::Solved { .. } => {
+                // Report the ratio the (polished) forces achieve: an upper bound on the optimum
+                // within the solver's tolerance, and one a person can verify.
+                ratio_prog.polish();
+                let forces: Vec<Vec3> = (0..stance.contacts.len())
+                    .map(|i| ratio_prog.force(i))
+                    .collect();
+                Some(achieved_ratio(
+                    model,
+                    &data,
+                    stance,
+                    &forces,
+                    &ratio_prog.limited,
+                ))
+            }
             _ => None,
         }
     };
@@ -390,6 +421,35 @@ pub fn check(
         }
     }
     Ok(report)
+}
+
+/// max_j |τ_j|/τmax_j of the given contact forces.
+fn achieved_ratio(
+    model: &Model,
+    data: &Data,
+    stance: &Stance,
+    forces: &[Vec3],
+    limited: &[(usize, f64)],
+) -> f64 {
+    let off = model.joint_offset();
+    let mut worst: f64 = 0.0;
+    for &(j, tmax) in limited {
+        let col = off + j;
+        let mut tau = data.gravity[col];
+        for (c, f) in stance.contacts.iter().zip(forces) {
+            let jm = &data.contact_jacobians[c.end_effector];
+            tau -= jm[(0, col)] * f.x + jm[(1, col)] * f.y + jm[(2, col)] * f.z;
+        }
+        let r = if tmax > 0.0 {
+            tau.abs() / tmax
+        } else if tau.abs() < 1e-9 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        worst = worst.max(r);
+    }
+    worst
 }
 
 /// J2 at the solution: Σ_i Σ_j |λ_ij − λ̄_i| (polyhedral) + ‖f_t‖/μ (exact).

@@ -21,6 +21,15 @@
 //!     base: [0, 0, 0.12, 0, 0, 0]
 //!     contacts: {fl_finger: h1}
 //!     joints: {fl_shoulder: 0.1}    # optional; missing limb joints are found by IK
+//! environment:                      # obstacles for collision checks
+//!   - name: wall
+//!     half_space: {point: [0, 0, 0], normal: [1, 0, 0]}   # solid behind the plane
+//!   - name: block
+//!     box: {center: [0.2, 0, 0.1], size: [0.1, 0.1, 0.2], rpy: [0, 0, 0]}
+//!   - name: boulder
+//!     sphere: {center: [0, 1, 0], radius: 0.3}
+//!   - name: rock
+//!     mesh: {file: rock.stl, scale: [1, 1, 1], pose: [0, 0, 0, 0, 0, 0]}
 //! ```
 
 use std::collections::{BTreeMap, HashMap};
@@ -93,8 +102,8 @@ pub struct HoldSet {
     pub holds: Vec<Hold>,
     /// Named stances.
     pub stances: Vec<StanceSpec>,
-    /// The `environment:` section, kept raw for collision queries.
-    pub environment: Option<serde_yaml::Value>,
+    /// Obstacles for collision queries (the `environment:` section).
+    pub environment: Vec<EnvItem>,
     /// Non-fatal findings (normalised normals, …).
     pub warnings: Vec<String>,
     index: HashMap<String, usize>,
@@ -114,7 +123,101 @@ struct RawSet {
     #[serde(default)]
     stances: Vec<RawStance>,
     #[serde(default)]
-    environment: Option<serde_yaml::Value>,
+    environment: Vec<RawEnv>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnv {
+    name: String,
+    #[serde(default)]
+    half_space: Option<RawHalfSpace>,
+    #[serde(default, rename = "box")]
+    cuboid: Option<RawBox>,
+    #[serde(default)]
+    sphere: Option<RawSphere>,
+    #[serde(default)]
+    mesh: Option<RawMesh>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHalfSpace {
+    point: [f64; 3],
+    normal: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBox {
+    center: [f64; 3],
+    size: [f64; 3],
+    #[serde(default)]
+    rpy: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSphere {
+    center: [f64; 3],
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMesh {
+    file: String,
+    #[serde(default)]
+    scale: Option<[f64; 3]>,
+    #[serde(default)]
+    pose: Option<[f64; 6]>,
+}
+
+/// An obstacle of the environment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvItem {
+    /// Name (reported in collisions).
+    pub name: String,
+    /// Its shape.
+    pub shape: EnvShape,
+}
+
+/// Shape of an obstacle (world frame).
+#[derive(Clone, Debug, PartialEq)]
+pub enum EnvShape {
+    /// Solid on the side opposite to `normal` of the plane through `point` (a wall, the
+    /// ground).
+    HalfSpace {
+        /// A point of the plane (m).
+        point: Vec3,
+        /// Unit normal into free space.
+        normal: Vec3,
+    },
+    /// A box.
+    Box {
+        /// Centre (m).
+        center: Vec3,
+        /// Full side lengths (m).
+        size: Vec3,
+        /// Orientation `[roll, pitch, yaw]` (rad).
+        rpy: [f64; 3],
+    },
+    /// A sphere.
+    Sphere {
+        /// Centre (m).
+        center: Vec3,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A mesh file (its convex hull), relative paths from the hold set's folder.
+    Mesh {
+        /// The file.
+        file: PathBuf,
+        /// Scale per axis.
+        scale: Vec3,
+        /// Pose `[x, y, z, roll, pitch, yaw]`.
+        pose: [f64; 6],
+    },
 }
 
 #[derive(Deserialize)]
@@ -396,13 +499,119 @@ impl HoldSet {
                 joints: s.joints.into_iter().collect(),
             });
         }
+        let mut environment = Vec::new();
+        let mut cursor = 0;
+        for (i, e) in raw.environment.into_iter().enumerate() {
+            let line = find_line_after(text, &format!("name: {}", e.name), cursor);
+            cursor = line.unwrap_or(cursor);
+            let at = |f: &str| format!("environment[{i}] ('{}').{f}", e.name);
+            let given = [
+                e.half_space.is_some(),
+                e.cuboid.is_some(),
+                e.sphere.is_some(),
+                e.mesh.is_some(),
+            ]
+            .iter()
+            .filter(|x| **x)
+            .count();
+            if given != 1 {
+                return Err(err(
+                    line,
+                    format!(
+                        "{}: give exactly one of half_space, box, sphere, mesh",
+                        at("shape")
+                    ),
+                ));
+            }
+            let shape = if let Some(h) = e.half_space {
+                let n = Vec3::from(h.normal);
+                if !finite(&h.point) || !n.norm().is_finite() || n.norm() < 1e-9 {
+                    return Err(err(
+                        line,
+                        format!(
+                            "{}: point {:?} normal {:?} (finite, nonzero normal)",
+                            at("half_space"),
+                            h.point,
+                            h.normal
+                        ),
+                    ));
+                }
+                EnvShape::HalfSpace {
+                    point: Vec3::from(h.point),
+                    normal: n.normalize(),
+                }
+            } else if let Some(b) = e.cuboid {
+                let rpy = b.rpy.unwrap_or([0.0; 3]);
+                if !finite(&b.center)
+                    || !finite(&rpy)
+                    || b.size.iter().any(|v| !(v.is_finite() && *v > 0.0))
+                {
+                    return Err(err(
+                        line,
+                        format!(
+                            "{}: center {:?} size {:?} rpy {rpy:?} (sizes > 0)",
+                            at("box"),
+                            b.center,
+                            b.size
+                        ),
+                    ));
+                }
+                EnvShape::Box {
+                    center: Vec3::from(b.center),
+                    size: Vec3::from(b.size),
+                    rpy,
+                }
+            } else if let Some(sp) = e.sphere {
+                if !(finite(&sp.center) && sp.radius.is_finite() && sp.radius > 0.0) {
+                    return Err(err(
+                        line,
+                        format!(
+                            "{}: center {:?} radius {} (radius > 0)",
+                            at("sphere"),
+                            sp.center,
+                            sp.radius
+                        ),
+                    ));
+                }
+                EnvShape::Sphere {
+                    center: Vec3::from(sp.center),
+                    radius: sp.radius,
+                }
+            } else {
+                let m = e.mesh.expect("one shape given");
+                let scale = m.scale.unwrap_or([1.0; 3]);
+                let pose = m.pose.unwrap_or([0.0; 6]);
+                if !finite(&scale) || scale.contains(&0.0) || !finite(&pose) {
+                    return Err(err(
+                        line,
+                        format!("{}: scale {scale:?} pose {pose:?}", at("mesh")),
+                    ));
+                }
+                let dir = file.parent().unwrap_or(Path::new("."));
+                EnvShape::Mesh {
+                    file: dir.join(&m.file),
+                    scale: Vec3::from(scale),
+                    pose,
+                }
+            };
+            if environment.iter().any(|x: &EnvItem| x.name == e.name) {
+                return Err(err(
+                    line,
+                    format!("{}: duplicate environment name '{}'", at("name"), e.name),
+                ));
+            }
+            environment.push(EnvItem {
+                name: e.name,
+                shape,
+            });
+        }
         Ok(HoldSet {
             file: file.to_path_buf(),
             gravity: Vec3::from(gravity),
             external_wrench,
             holds,
             stances,
-            environment: raw.environment,
+            environment,
             warnings,
             index,
         })

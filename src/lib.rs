@@ -23,6 +23,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod check;
+pub mod collision;
 pub mod data;
 pub mod dynamics;
 pub mod error;

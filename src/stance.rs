@@ -115,6 +115,73 @@ impl Stance {
         Self::new(model, holds, &spec.name, base, &contacts, &joints, ik)
     }
 
+    /// As [`Stance::from_spec`], preferring a collision-free solution: when the first
+    /// inverse-kinematics solution collides (with itself or `env`), up to `tries` more are
+    /// sought from other starting angles and the first collision-free one is kept (else the
+    /// first).
+    ///
+    /// # Errors
+    /// As [`Stance::from_spec`].
+    pub fn from_spec_avoiding(
+        model: &Model,
+        holds: &HoldSet,
+        spec: &StanceSpec,
+        ik: &IkSettings,
+        cm: &crate::model::CollisionModel,
+        env: &crate::collision::Environment,
+        tries: usize,
+    ) -> Result<Stance> {
+        let first = Self::from_spec(model, holds, spec, ik)?;
+        if first.solved.is_empty() || !collides(model, holds, &first, cm, env)? {
+            return Ok(first);
+        }
+        for t in 0..tries {
+            let alt = IkSettings {
+                seed: ik.seed.wrapping_add(1 + t as u64),
+                ..ik.clone()
+            };
+            let mut spec2 = spec.clone();
+            spec2.name = spec.name.clone();
+            // Start from a random configuration rather than the given one.
+            let s = Self::build(model, holds, &spec2, &alt, true);
+            if let Ok(s) = s {
+                if !collides(model, holds, &s, cm, env)? {
+                    return Ok(s);
+                }
+            }
+        }
+        Ok(first)
+    }
+
+    fn build(
+        model: &Model,
+        holds: &HoldSet,
+        spec: &StanceSpec,
+        ik: &IkSettings,
+        random_start: bool,
+    ) -> Result<Stance> {
+        let base = match &spec.base {
+            Some(b) => crate::math::iso_from_pose(b),
+            None => model.default_base_pose,
+        };
+        let contacts: Vec<(&str, &str)> = spec
+            .contacts
+            .iter()
+            .map(|(a, b)| (a.as_str(), b.as_str()))
+            .collect();
+        let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
+        Self::new_inner(
+            model,
+            holds,
+            &spec.name,
+            base,
+            &contacts,
+            &joints,
+            ik,
+            random_start,
+        )
+    }
+
     /// Builds a stance from contacts `(end-effector link, hold id)`, a base pose and given
     /// joints; the contact limbs' other joints are solved by inverse kinematics, every other
     /// joint is 0.
@@ -129,6 +196,20 @@ impl Stance {
         contacts: &[(&str, &str)],
         joints: &[(&str, f64)],
         ik: &IkSettings,
+    ) -> Result<Stance> {
+        Self::new_inner(model, holds, name, base, contacts, joints, ik, false)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn new_inner(
+        model: &Model,
+        holds: &HoldSet,
+        name: &str,
+        base: Iso3,
+        contacts: &[(&str, &str)],
+        joints: &[(&str, f64)],
+        ik: &IkSettings,
+        random_start: bool,
     ) -> Result<Stance> {
         let mut cs = Vec::new();
         for (ee, h) in contacts {
@@ -196,7 +277,16 @@ impl Stance {
                 continue;
             }
             solve_group(
-                model, holds, &cs, &members, &coords, &base, &mut q, &mut data, ik,
+                model,
+                holds,
+                &cs,
+                &members,
+                &coords,
+                &base,
+                &mut q,
+                &mut data,
+                ik,
+                random_start,
             )?;
             solved.extend(coords);
         }
@@ -241,6 +331,7 @@ fn solve_group(
     q: &mut [f64],
     data: &mut Data,
     ik: &IkSettings,
+    random_start: bool,
 ) -> Result<()> {
     let off = model.joint_offset();
     let limits: Vec<(f64, f64)> = coords
@@ -258,7 +349,7 @@ fn solve_group(
     let mut err = DVector::zeros(m);
     for attempt in 0..=ik.restarts {
         for (k, &i) in coords.iter().enumerate() {
-            q[i] = if attempt == 0 {
+            q[i] = if attempt == 0 && !random_start {
                 start[k].clamp(limits[k].0, limits[k].1)
             } else {
                 let (lo, hi) = (
@@ -328,4 +419,22 @@ fn solve_group(
         }
     }
     Ok(())
+}
+
+/// Whether stance `s` collides (self or environment, its end effectors excused on their
+/// holds' surfaces).
+fn collides(
+    model: &Model,
+    holds: &HoldSet,
+    s: &Stance,
+    cm: &crate::model::CollisionModel,
+    env: &crate::collision::Environment,
+) -> Result<bool> {
+    let mut data = Data::new(model);
+    crate::kinematics::forward_kinematics(model, &mut data, &s.base, &s.q)?;
+    let settings = crate::collision::CollisionSettings::default();
+    let mut cd = crate::collision::CollisionData::new(cm, env);
+    cd.exclude_hold_surfaces(model, holds, env, s, settings.hold_surface_tolerance);
+    crate::collision::check_collisions(model, cm, env, &data, &settings, &mut cd)?;
+    Ok(!cd.hits.is_empty())
 }

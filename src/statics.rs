@@ -332,7 +332,11 @@ impl ForceProgram {
                     let e = (0..k)
                         .map(|j| {
                             let th = 2.0 * std::f64::consts::PI * j as f64 / k as f64;
-                            n + (tangents[0] * th.cos() + tangents[1] * th.sin()) * mu
+                            // Exact zeros where cos/sin vanish (multiples of π/2), so no
+                            // 1e-16 round-off coefficients reach the program (they derail
+                            // GLPK's simplex on the exported LP).
+                            let snap = |v: f64| if v.abs() < 1e-15 { 0.0 } else { v };
+                            n + (tangents[0] * snap(th.cos()) + tangents[1] * snap(th.sin())) * mu
                         })
                         .collect();
                     (false, e)
@@ -614,22 +618,91 @@ impl ForceProgram {
                     Rhs::c(0.0),
                 );
                 for &(j, tmax) in &limited {
-                    let mut e = tau_terms(j, 1.0);
-                    e.push((s, Coef::Const(-tmax)));
-                    bld.row(
-                        RowKind::Le,
-                        format!("tau_le_s_{}", jname(j)),
-                        e,
-                        tau_rhs(j, -1.0),
-                    );
-                    let mut e = tau_terms(j, -1.0);
-                    e.push((s, Coef::Const(-tmax)));
-                    bld.row(
-                        RowKind::Le,
-                        format!("neg_tau_le_s_{}", jname(j)),
-                        e,
-                        tau_rhs(j, 1.0),
-                    );
+                    // Rows scaled by 1/τmax (|τ_j|/τmax_j ≤ s), so joints of very different
+                    // limits stay well conditioned; a zero-authority joint keeps τ_j = 0.
+                    let (k, cs) = if tmax > 0.0 {
+                        (1.0 / tmax, -1.0)
+                    } else {
+                        (1.0, 0.0)
+                    };
+                    if explicit {
+                        // u_j = τ_j/τmax_j as a variable: u_j + D_j y/τmax = c_j/τmax, |u_j| ≤ s.
+                        let u = bld.var(format!("tau_ratio_{}", jname(j)), 0.0);
+                        let mut e: Vec<(usize, Coef)> = tau_terms(j, -1.0)
+                            .into_iter()
+                            .map(|(c, coef)| match coef {
+                                Coef::G {
+                                    contact,
+                                    q,
+                                    gen,
+                                    scale,
+                                } => (
+                                    c,
+                                    Coef::G {
+                                        contact,
+                                        q,
+                                        gen,
+                                        scale: scale * k,
+                                    },
+                                ),
+                                other => (c, other),
+                            })
+                            .collect();
+                        e.push((u, Coef::Const(1.0)));
+                        let r = tau_rhs(j, 1.0);
+                        let mut r2 = Rhs::c(r.constant * k);
+                        for &(src, w) in &r.terms[..r.len] {
+                            r2 = r2.with(src, w * k);
+                        }
+                        bld.row(RowKind::Eq, format!("torque_ratio_{}", jname(j)), e, r2);
+                        bld.row(
+                            RowKind::Le,
+                            format!("tau_le_s_{}", jname(j)),
+                            vec![(u, Coef::Const(1.0)), (s, Coef::Const(cs))],
+                            Rhs::c(0.0),
+                        );
+                        bld.row(
+                            RowKind::Le,
+                            format!("neg_tau_le_s_{}", jname(j)),
+                            vec![(u, Coef::Const(-1.0)), (s, Coef::Const(cs))],
+                            Rhs::c(0.0),
+                        );
+                        continue;
+                    }
+                    for sign in [1.0, -1.0] {
+                        let mut e: Vec<(usize, Coef)> = tau_terms(j, sign)
+                            .into_iter()
+                            .map(|(c, coef)| match coef {
+                                Coef::G {
+                                    contact,
+                                    q,
+                                    gen,
+                                    scale,
+                                } => (
+                                    c,
+                                    Coef::G {
+                                        contact,
+                                        q,
+                                        gen,
+                                        scale: scale * k,
+                                    },
+                                ),
+                                other => (c, other),
+                            })
+                            .collect();
+                        e.push((s, Coef::Const(cs)));
+                        let r = tau_rhs(j, -sign);
+                        let mut r2 = Rhs::c(r.constant * k);
+                        for &(src, w) in &r.terms[..r.len] {
+                            r2 = r2.with(src, w * k);
+                        }
+                        let name = if sign > 0.0 {
+                            "tau_le_s"
+                        } else {
+                            "neg_tau_le_s"
+                        };
+                        bld.row(RowKind::Le, format!("{name}_{}", jname(j)), e, r2);
+                    }
                 }
             }
             Variant::TorqueElastic { cap } => {
@@ -1129,7 +1202,11 @@ impl ForceProgram {
         let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); self.row_names.len()];
         for col in 0..self.var_names.len() {
             for k in self.colptr[col]..self.colptr[col + 1] {
-                rows[self.rowval[k]].push((col, self.nz[k]));
+                // Round-off terms (|c| < 1e-14, from Jacobian entries that are zero in exact
+                // arithmetic) are left out: simplex codes take them for real pivots.
+                if self.nz[k].abs() >= 1e-14 {
+                    rows[self.rowval[k]].push((col, self.nz[k]));
+                }
             }
         }
         let term = |c: f64, name: &str| {

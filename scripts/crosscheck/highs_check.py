@@ -29,6 +29,14 @@ anymal_c, hyq, a1, go1, go2; plus Lemur with its bundled wall stances) this scri
     and the min-max torque ratio LP (min s: |τ_j| ≤ s·T, balance, cones), solved by HiGHS
     (scipy.optimize.linprog(method="highs")); compares objective, verdict and
     `min_max_torque_ratio`;
+ 3b. re-solves min_max_torque_ratio from climb's OWN exported data (the LP file's balance,
+    cone and torque rows, abs_tau_J replaced by s·T_J, min s; HiGHS), which separates "climb's
+    data differ" from "climb's solver is inaccurate";
+ 2b. GLPK also on a cleaned copy of the LP file (terms with |a| <= 1e-14·row max dropped):
+    climb writes round-off coefficients (μ·sin π ≈ 1e-16 for 4-edge pyramids) that derail
+    GLPK's scaling (wrong optima, false verdicts, endless "numerical instability" loops:
+    glpsol runs with --tmlim 20).  Column d_glpk = raw file, d_glpkc = cleaned copy;
+    --glpk-raw-advisory turns raw-file GLPK disagreements into advisories;
  4. checks climb's reported solution in Pinocchio's world: joints equal to the ones given,
     contact positions equal to Pinocchio's, balance residual Σ J_base,iᵀ f_i − g_base, cone
     membership |f·t1| + |f·t2| ≤ μ f·n, reported torques equal g − Σ Jᵀ f, |τ| ≤ T, and the
@@ -41,7 +49,12 @@ every T (friction / balance).
 
 Usage:
     python3 scripts/crosscheck/highs_check.py [--climb /tmp/climb-bin] [--seed 1] [--workdir DIR]
-        [--tol 1e-6] [--only solo12,lemur] [-v]
+        [--tol 1e-6] [--ratio-tol 1e-6] [--glpk-raw-advisory] [--no-glpk]
+        [--only solo12,hyq/flat4_1,lemur/feasible] [-v]
+Table columns: d_highs / d_glpk / d_glpkc / d_pin = relative objective difference to climb
+(HiGHS on the LP file, GLPK on it, GLPK on the cleaned copy, the Pinocchio LP); ratio =
+climb's min_max_torque_ratio, d_ratio = |climb − Pinocchio LP|; resid = max |balance
+residual| of climb's forces in Pinocchio's world (N, N·m).
 Exit status: 0 when everything agrees, 1 on any disagreement, 2 on an error (a climb run
 exiting 2/3, missing tools, ...).  On a disagreement the exact climb command is printed; the
 hold sets and LP files stay in --workdir (default: a fresh directory under /tmp).
@@ -67,6 +80,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
 try:
     import pinocchio_kinematics as pk  # noqa: E402  (Pinocchio -> climb conventions)
@@ -320,7 +334,8 @@ def highs_lp(path):
 def lp_file_minmax(path):
     """min_max_torque_ratio from climb's OWN data: the exported J1 program (read by HiGHS)
     turned into  min s  s.t. its balance and cone rows, and its torque rows
-    (`tau_le_t_J`, `neg_tau_le_t_J`: ±τ_J − abs_tau_J ≤ ...) with abs_tau_J replaced by
+    (`tau_le_t_J`, `neg_tau_le_t_J`: ±τ_J − abs_tau_J ≤ ..., τ_J either eliminated into λ
+    terms or a column `tau_J` defined by an equality row `torque_J`) with abs_tau_J replaced by
     s·T_J (T_J = the upper bound of row `limit_J`).  Solved by scipy/HiGHS.
     Relies on climb's row and column names.  -> (status, s)"""
     h = _highs()
@@ -337,7 +352,9 @@ def lp_file_minmax(path):
     cols = list(lp.col_names_)
     rows = list(lp.row_names_)
     lo, up = np.array(lp.row_lower_), np.array(lp.row_upper_)
-    lam = [i for i, n in enumerate(cols) if n.startswith("lam_")]
+    # Edge weights, and the joint torques when climb keeps them as variables (its default:
+    # rows `torque_J`: tau_J + Σ a·λ = c).
+    lam = [i for i, n in enumerate(cols) if n.startswith("lam_") or n.startswith("tau_")]
     absn = {n[len("abs_tau_"):]: i for i, n in enumerate(cols) if n.startswith("abs_tau_")}
     limit = {rows[r][len("limit_"):]: up[r] for r in range(nr) if rows[r].startswith("limit_")}
     nx = len(lam) + 1
@@ -397,9 +414,24 @@ def clean_lp(path, out, rel_drop=1e-14):
 
 def glpk_lp(path):
     sol = path + ".glpk.sol"
-    r = subprocess.run(["glpsol", "--lp", path, "--nopresol", "-w", sol], capture_output=True, text=True)
-    txt = r.stdout
-    if r.returncode != 0 or not os.path.exists(sol):
+    log = path + ".glpk.out"
+    if os.path.exists(sol):
+        os.remove(sol)
+    # GLPK can loop for ever on climb's raw files ("numerical instability (primal simplex,
+    # phase II)" repeated): time limit, and the log goes to a file, not to memory.
+    try:
+        with open(log, "w") as lf:
+            r = subprocess.run(["glpsol", "--lp", path, "--nopresol", "--tmlim", "20", "-w", sol],
+                               stdout=lf, stderr=subprocess.STDOUT, timeout=60)
+        rc = r.returncode
+    except subprocess.TimeoutExpired:
+        return "other:glpsol timeout", None
+    with open(log, "rb") as lf:
+        lf.seek(max(0, os.path.getsize(log) - 20000))
+        txt = lf.read().decode("utf-8", "replace")
+    if "TIME LIMIT EXCEEDED" in txt:
+        return "other:glpsol time limit (20 s) exceeded", None
+    if rc != 0 or not os.path.exists(sol):
         return f"error:{txt.strip()[-200:]}", None
     sline = next((ln.split() for ln in open(sol) if ln.startswith("s ")), None)
     # s bas ROWS COLS PRIM DUAL OBJ   (PRIM: f feasible, n no feasible, i infeasible, u undefined)
@@ -644,7 +676,7 @@ def run_stance(args, idx, st, have_glpk):
             row["problems"].append(f"min_max_torque_ratio: climb {cr}, from the LP file {sl}")
         elif sl is not None:
             row["lpratio_rel"] = rel(sl, cr)
-            if row["lpratio_rel"] > args.tol:
+            if row["lpratio_rel"] > args.ratio_tol:
                 row["problems"].append(f"min_max_torque_ratio: climb {cr!r}, HiGHS on the LP file's data "
                                        f"{sl!r} (rel {row['lpratio_rel']:.2e})")
     # 3. the independent Pinocchio LP
@@ -661,7 +693,7 @@ def run_stance(args, idx, st, have_glpk):
         row["ratio_diff"] = abs(s - cr)
         row["ratio_signed"] = cr - s
         row["ratio_rel"] = rel(s, cr)
-        if row["ratio_rel"] > args.tol:
+        if row["ratio_rel"] > args.ratio_tol:
             row["problems"].append(f"min_max_torque_ratio: climb {cr!r}, pinocchio {s!r} (rel {row['ratio_rel']:.2e})")
         # consistency: ratio <= 1 <=> feasible
         if (s <= 1.0 + 1e-9) != (row["pin_verdict"] == "feasible"):
@@ -714,6 +746,8 @@ def main(argv=None):
                     "else target/release/climb)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--tol", type=float, default=1e-6, help="relative tolerance on objectives and ratios")
+    ap.add_argument("--ratio-tol", type=float, default=None,
+                    help="relative tolerance on min_max_torque_ratio (default: --tol)")
     ap.add_argument("--workdir", default=None, help="where hold sets and LP files go (kept)")
     ap.add_argument("--only", default=None, help="comma-separated robots or robot/stance (solo12,hyq/flat4_0,lemur/feasible,...)")
     ap.add_argument("--timeout", type=float, default=120)
@@ -723,6 +757,8 @@ def main(argv=None):
                          "(not failures); GLPK on the cleaned copy still counts")
     ap.add_argument("-v", "--verbose", action="store_true", help="print every climb command")
     args = ap.parse_args(argv)
+    if args.ratio_tol is None:
+        args.ratio_tol = args.tol
     if args.climb is None:
         args.climb = "/tmp/climb-bin" if os.path.isfile("/tmp/climb-bin") else os.path.join(REPO, "target", "release", "climb")
     if not os.path.isfile(args.climb):
@@ -783,7 +819,7 @@ def main(argv=None):
     nfeas = sum(1 for r in rows if r.get("climb_feasible") is True)
     ninf = sum(1 for r in rows if r.get("climb_feasible") is False)
     agree = {k: sum(1 for r in rows if r.get(k + "_verdict") is not None
-                    and (r[k + "_verdict"] == "feasible") == r.get("climb_feasible"))
+                    and r[k + "_verdict"] == ("feasible" if r.get("climb_feasible") else "infeasible"))
              for k in ("highs", "glpk", "glpkc", "pin")}
     ntried = {k: sum(1 for r in rows if r.get(k + "_verdict") is not None) for k in ("highs", "glpk", "glpkc", "pin")}
     nfric = sum(1 for r in rows if r.get("pin_ratio") is None and "climb_feasible" in r)

@@ -24,6 +24,7 @@ use crate::math::Vec3;
 ///   - link: fl_finger
 ///     offset: [0, 0, -0.01]     # contact point in the link frame (default: origin)
 /// torque_limits: {fl_shoulder: 3.0}
+/// allowed_collisions: [[fl_hand, fl_upper]]
 /// ```
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -37,6 +38,10 @@ pub struct Sidecar {
     /// Torque (or force) limits per joint, overriding URDF `effort`.
     #[serde(default)]
     pub torque_limits: BTreeMap<String, f64>,
+    /// Link pairs allowed to touch (never reported as self-collisions), like an SRDF's
+    /// disabled collisions.
+    #[serde(default)]
+    pub allowed_collisions: Vec<[String; 2]>,
     /// The file it was read from (not a YAML field).
     #[serde(skip)]
     pub file: PathBuf,
@@ -90,6 +95,16 @@ impl Sidecar {
     }
 
     pub(crate) fn apply_limits(&self, model: &mut Model) -> Result<()> {
+        for [a, b] in &self.allowed_collisions {
+            for l in [a, b] {
+                model.link_id(l).map_err(|e| Error::Yaml {
+                    file: self.file.clone(),
+                    location: None,
+                    message: format!("allowed_collisions: {e}"),
+                })?;
+            }
+            model.allowed_collisions.push((a.clone(), b.clone()));
+        }
         for (name, v) in &self.torque_limits {
             let id = model.joint_id(name).map_err(|e| Error::Yaml {
                 file: self.file.clone(),

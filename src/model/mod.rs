@@ -4,12 +4,15 @@
 //! (a streaming pre-pass over the XML that urdf-rs cannot do), `limbs` (end-effector and limb
 //! detection, the sidecar), `paths` (`package://` resolution).
 
+mod geometry;
 mod limbs;
 mod paths;
 mod scan;
 mod types;
 mod urdf;
 
+pub(crate) use geometry::mesh_hull;
+pub use geometry::{to_pose, CollisionModel, CollisionOptions, LinkShape, PairReason};
 pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;

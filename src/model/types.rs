@@ -326,6 +326,8 @@ pub struct Model {
     pub(crate) joint_index: HashMap<String, JointId>,
     /// Names of fixed URDF joints (addressable, but without a coordinate).
     pub fixed_joints: Vec<String>,
+    /// Link pairs the sidecar allows to touch.
+    pub allowed_collisions: Vec<(String, String)>,
 }
 
 impl Model {

@@ -760,6 +760,7 @@ fn build(
         link_index,
         joint_index,
         fixed_joints,
+        allowed_collisions: Vec::new(),
     };
     if let Some(s) = sidecar {
         s.apply_limits(&mut model)?;

@@ -1,0 +1,314 @@
+//! Self- and environment-collision queries over a [`Model`], its [`CollisionModel`] and a
+//! [`Data`] after forward kinematics: a broad phase on axis-aligned boxes, then parry's
+//! exact tests. Results give the pair, the signed distance (negative: penetration) and the
+//! witness points; the smallest distance over all checked pairs is exact (pairs whose boxes
+//! are farther apart than the best distance so far cannot beat it and are skipped).
+
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::shape::SharedShape;
+
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::holds::{EnvShape, HoldSet};
+use crate::math::{iso_from_pose, rot_from_rpy, Iso3, Vec3};
+use crate::model::{to_pose, CollisionModel, LinkId, Model};
+use crate::stance::Stance;
+
+/// Collision-query settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionSettings {
+    /// Safety margin (m): pairs closer than this count as colliding (default: 0, only
+    /// penetration counts).
+    pub margin: f64,
+    /// A contact's end effector may touch the environment within this distance of its hold
+    /// (m; default: 0.01): the hold's own surface.
+    pub hold_surface_tolerance: f64,
+}
+
+impl Default for CollisionSettings {
+    fn default() -> Self {
+        CollisionSettings {
+            margin: 0.0,
+            hold_surface_tolerance: 0.01,
+        }
+    }
+}
+
+/// An obstacle, posed in world.
+#[derive(Clone)]
+pub struct Obstacle {
+    /// Name from the hold set.
+    pub name: String,
+    /// `world_from_shape`.
+    pub pose: Pose,
+    /// The shape.
+    pub shape: SharedShape,
+    aabb: Aabb,
+}
+
+impl std::fmt::Debug for Obstacle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Obstacle")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+/// The environment of a hold set: its obstacles.
+#[derive(Clone, Debug, Default)]
+pub struct Environment {
+    /// Obstacles.
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl Environment {
+    /// The obstacles of `holds` (`environment:` section).
+    ///
+    /// # Errors
+    /// [`Error::Io`] or [`Error::InvalidInput`] for a mesh that cannot be read or is
+    /// degenerate.
+    pub fn from_holds(holds: &HoldSet) -> Result<Environment> {
+        let mut obstacles = Vec::new();
+        for e in &holds.environment {
+            let (pose, shape) = match &e.shape {
+                EnvShape::HalfSpace { point, normal } => (
+                    to_pose(&Iso3::translation(point.x, point.y, point.z)),
+                    SharedShape::halfspace(Vector::new(normal.x, normal.y, normal.z)),
+                ),
+                EnvShape::Box { center, size, rpy } => (
+                    to_pose(&Iso3::from_parts(
+                        nalgebra::Translation3::from(*center),
+                        rot_from_rpy(rpy[0], rpy[1], rpy[2]),
+                    )),
+                    SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                ),
+                EnvShape::Sphere { center, radius } => (
+                    to_pose(&Iso3::translation(center.x, center.y, center.z)),
+                    SharedShape::ball(*radius),
+                ),
+                EnvShape::Mesh { file, scale, pose } => {
+                    let (s, _) =
+                        crate::model::mesh_hull(&format!("environment '{}'", e.name), file, scale)?;
+                    (to_pose(&iso_from_pose(pose)), s)
+                }
+            };
+            let aabb = shape.compute_aabb(&pose);
+            obstacles.push(Obstacle {
+                name: e.name.clone(),
+                pose,
+                shape,
+                aabb,
+            });
+        }
+        Ok(Environment { obstacles })
+    }
+}
+
+/// What a link collides with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Other {
+    /// Another link of the robot.
+    Link(LinkId),
+    /// An obstacle (index into [`Environment::obstacles`]).
+    Obstacle(usize),
+}
+
+/// One colliding (or closest) pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// The robot link.
+    pub a: LinkId,
+    /// The other link or obstacle.
+    pub b: Other,
+    /// Signed distance (m): negative is penetration (`depth = −distance`).
+    pub distance: f64,
+    /// Witness point on `a` (world, m).
+    pub point_a: Vec3,
+    /// Witness point on `b` (world, m).
+    pub point_b: Vec3,
+}
+
+/// Buffers and results of a collision query, allocated once per (model, environment).
+#[derive(Clone, Debug)]
+pub struct CollisionData {
+    poses: Vec<Pose>,
+    aabbs: Vec<Aabb>,
+    order: Vec<(f64, u32)>,
+    /// Pairs in collision (distance below the margin), deepest first.
+    pub hits: Vec<Hit>,
+    /// Smallest signed distance over every checked pair (m; `+∞` when nothing is checked).
+    pub min_distance: f64,
+    /// The pair at `min_distance`.
+    pub closest: Option<Hit>,
+    /// Exact (narrow-phase) tests made by the last query.
+    pub exact_tests: usize,
+    /// Pairs considered by the last query.
+    pub pairs_checked: usize,
+    /// `(link, obstacle)` pairs excluded (end effectors on their holds' surfaces).
+    pub excluded: Vec<(LinkId, usize)>,
+}
+
+impl CollisionData {
+    /// Buffers for `cm` against `env`.
+    pub fn new(cm: &CollisionModel, env: &Environment) -> CollisionData {
+        let n = cm.pairs.len() + cm.shapes.len() * env.obstacles.len();
+        CollisionData {
+            poses: vec![Pose::IDENTITY; cm.shapes.len()],
+            aabbs: vec![Aabb::new_invalid(); cm.shapes.len()],
+            order: Vec::with_capacity(n),
+            hits: Vec::with_capacity(n),
+            min_distance: f64::INFINITY,
+            closest: None,
+            exact_tests: 0,
+            pairs_checked: 0,
+            excluded: Vec::new(),
+        }
+    }
+
+    /// Excludes each stance contact's end-effector link from the obstacles whose surface is
+    /// within `tol` of its hold (the hold's own surface, which the end effector touches).
+    pub fn exclude_hold_surfaces(
+        &mut self,
+        model: &Model,
+        holds: &HoldSet,
+        env: &Environment,
+        stance: &Stance,
+        tol: f64,
+    ) {
+        self.excluded.clear();
+        for c in &stance.contacts {
+            let link = model.end_effectors[c.end_effector].link;
+            let p = holds.holds[c.hold].position;
+            for (oi, o) in env.obstacles.iter().enumerate() {
+                let d = o
+                    .shape
+                    .distance_to_point(&o.pose, Vector::new(p.x, p.y, p.z), false);
+                if d <= tol {
+                    self.excluded.push((link, oi));
+                }
+            }
+        }
+    }
+}
+
+fn gap(a: &Aabb, b: &Aabb) -> f64 {
+    let d = (a.mins - b.maxs).max(b.mins - a.maxs).max(Vector::ZERO);
+    d.length()
+}
+
+fn v3(v: Vector) -> Vec3 {
+    Vec3::new(v.x, v.y, v.z)
+}
+
+/// Checks the configuration in `data` (after forward kinematics) for self-collision and
+/// collision with `env`; results in `out`.
+///
+/// # Errors
+/// [`Error::InvalidInput`] when parry does not support a shape pair (it supports every
+/// shape climb makes) or the margin is negative or not finite.
+pub fn check_collisions(
+    model: &Model,
+    cm: &CollisionModel,
+    env: &Environment,
+    data: &Data,
+    settings: &CollisionSettings,
+    out: &mut CollisionData,
+) -> Result<()> {
+    if !(settings.margin.is_finite() && settings.margin >= 0.0) {
+        return Err(Error::invalid("--margin", settings.margin.to_string()));
+    }
+    let _ = model;
+    for (i, s) in cm.shapes.iter().enumerate() {
+        let p = to_pose(&(data.world_from_body[s.body.idx()] * s.body_from_shape));
+        out.aabbs[i] = s.shape.compute_aabb(&p);
+        out.poses[i] = p;
+    }
+    out.order.clear();
+    out.hits.clear();
+    out.exact_tests = 0;
+    let np = cm.pairs.len();
+    for (k, &(i, j)) in cm.pairs.iter().enumerate() {
+        out.order
+            .push((gap(&out.aabbs[i], &out.aabbs[j]), k as u32));
+    }
+    for (oi, o) in env.obstacles.iter().enumerate() {
+        for (si, s) in cm.shapes.iter().enumerate() {
+            if out.excluded.contains(&(s.link, oi)) {
+                continue;
+            }
+            out.order.push((
+                gap(&out.aabbs[si], &o.aabb),
+                (np + oi * cm.shapes.len() + si) as u32,
+            ));
+        }
+    }
+    out.pairs_checked = out.order.len();
+    out.order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let margin = settings.margin;
+    let mut best = f64::INFINITY;
+    let mut closest = None;
+    for idx in 0..out.order.len() {
+        let (g, k) = out.order[idx];
+        if g > best && g > margin {
+            break;
+        }
+        let k = k as usize;
+        let (pa, sa, pb, sb, a, b) = if k < np {
+            let (i, j) = cm.pairs[k];
+            (
+                &out.poses[i],
+                &cm.shapes[i].shape,
+                &out.poses[j],
+                &cm.shapes[j].shape,
+                cm.shapes[i].link,
+                Other::Link(cm.shapes[j].link),
+            )
+        } else {
+            let oi = (k - np) / cm.shapes.len();
+            let si = (k - np) % cm.shapes.len();
+            let o = &env.obstacles[oi];
+            (
+                &out.poses[si],
+                &cm.shapes[si].shape,
+                &o.pose,
+                &o.shape,
+                cm.shapes[si].link,
+                Other::Obstacle(oi),
+            )
+        };
+        out.exact_tests += 1;
+        // Witnesses within reach of the best distance so far (or the margin).
+        let reach = best.min(1e3).max(margin).max(g) + 1e-9;
+        let c = parry3d_f64::query::contact(pa, &**sa, pb, &**sb, reach)
+            .map_err(|_| Error::invalid("collision query", "unsupported shape pair"))?;
+        let Some(c) = c else { continue };
+        let hit = Hit {
+            a,
+            b,
+            distance: c.dist,
+            point_a: v3(c.point1),
+            point_b: v3(c.point2),
+        };
+        if c.dist < best {
+            best = c.dist;
+            closest = Some(hit);
+        }
+        if c.dist < margin {
+            out.hits.push(hit);
+        }
+    }
+    out.hits
+        .sort_unstable_by(|x, y| x.distance.total_cmp(&y.distance));
+    out.min_distance = best;
+    out.closest = closest;
+    Ok(())
+}
+
+/// The name of what a link hit.
+pub fn other_name<'a>(model: &'a Model, env: &'a Environment, o: &Other) -> &'a str {
+    match o {
+        Other::Link(l) => &model.links[l.idx()].name,
+        Other::Obstacle(i) => &env.obstacles[*i].name,
+    }
+}

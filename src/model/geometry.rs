@@ -1,0 +1,366 @@
+//! Collision shapes per link, built once from the URDF's `<collision>` elements as parry
+//! shapes, and the filter of link pairs worth checking (an SRDF's disabled pairs, found
+//! automatically). This module and `collision.rs` are the only users of parry; poses cross
+//! from nalgebra to parry's glam types at [`to_pose`].
+//!
+//! Shapes: box, sphere, cylinder (URDF's axis is z, parry's is y: rotated here), capsule,
+//! and meshes (STL, OBJ, COLLADA through mesh-loader, with `scale`) made into convex hulls at
+//! load (a hollow triangle mesh reports no penetration). Degenerate shapes are errors naming
+//! the link; nothing degenerate reaches parry.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use parry3d_f64::math::{Pose, Rot3, Vector};
+use parry3d_f64::shape::SharedShape;
+
+use super::paths::{resolve_resource, ResourcePaths};
+use super::types::{BodyId, LinkId, Model, Shape};
+use crate::error::{Error, Result};
+use crate::math::{Iso3, Vec3};
+
+/// nalgebra pose → parry pose.
+#[inline]
+pub fn to_pose(t: &Iso3) -> Pose {
+    let q = t.rotation.coords; // (i, j, k, w)
+    Pose::from_parts(
+        Vector::new(t.translation.x, t.translation.y, t.translation.z),
+        Rot3::from_xyzw(q[0], q[1], q[2], q[3]),
+    )
+}
+
+/// One collision shape of a link.
+#[derive(Clone)]
+pub struct LinkShape {
+    /// The link.
+    pub link: LinkId,
+    /// The body it moves with.
+    pub body: BodyId,
+    /// `body_from_shape` (parry's shape frame, cylinder axis already turned).
+    pub body_from_shape: Iso3,
+    /// The parry shape.
+    pub shape: SharedShape,
+    /// What it is (`box 0.2×0.04×0.03`, `mesh meshes/a.stl (hull of 120 points)`).
+    pub description: String,
+}
+
+impl std::fmt::Debug for LinkShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LinkShape")
+            .field("link", &self.link)
+            .field("description", &self.description)
+            .finish()
+    }
+}
+
+/// Why a link pair is not checked.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PairReason {
+    /// Both links are fixed to the same body.
+    SameBody,
+    /// The links are parent and child across a joint.
+    Adjacent,
+    /// They touch in the URDF's zero configuration, by design.
+    TouchAtZero,
+    /// The sidecar allows them to touch.
+    Allowed,
+}
+
+impl PairReason {
+    /// Short name (SRDF's: `Adjacent`, `Default`, `User`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PairReason::SameBody => "same_body",
+            PairReason::Adjacent => "adjacent",
+            PairReason::TouchAtZero => "touch_at_zero",
+            PairReason::Allowed => "allowed",
+        }
+    }
+}
+
+/// The collision model of a robot: shapes and the shape pairs to check.
+#[derive(Clone, Debug)]
+pub struct CollisionModel {
+    /// Every collision shape.
+    pub shapes: Vec<LinkShape>,
+    /// Shape pairs checked for self-collision (`a < b`).
+    pub pairs: Vec<(usize, usize)>,
+    /// Link pairs not checked, with why (same-body pairs are not listed).
+    pub disabled: Vec<(LinkId, LinkId, PairReason)>,
+}
+
+/// Settings of the collision model.
+#[derive(Clone, Debug, Default)]
+pub struct CollisionOptions {
+    /// Where to find meshes.
+    pub resources: ResourcePaths,
+    /// Link pairs allowed to touch (from the sidecar or the caller).
+    pub allowed: Vec<(String, String)>,
+}
+
+fn positive(link: &str, what: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(
+            format!("link '{link}' collision {what}"),
+            format!("{v} (must be a finite number > 0)"),
+        ))
+    }
+}
+
+/// Convex hull of a mesh file (all its meshes), scaled.
+pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(SharedShape, usize)> {
+    let scene = mesh_loader::Loader::default()
+        .load(path)
+        .map_err(|e| Error::Io {
+            path: path.clone(),
+            source: e,
+        })?;
+    let pts: Vec<Vector> = scene
+        .meshes
+        .iter()
+        .flat_map(|m| m.vertices.iter())
+        .map(|v| {
+            Vector::new(
+                v[0] as f64 * scale.x,
+                v[1] as f64 * scale.y,
+                v[2] as f64 * scale.z,
+            )
+        })
+        .collect();
+    let bad =
+        |why: String| Error::invalid(format!("{link} collision mesh {}", path.display()), why);
+    if pts
+        .iter()
+        .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+    {
+        return Err(bad("has non-finite vertices".into()));
+    }
+    if pts.len() < 4 {
+        return Err(bad(format!(
+            "has {} vertices: no solid to make a hull of",
+            pts.len()
+        )));
+    }
+    // Volume check before parry: all points (nearly) coplanar or collinear is no solid.
+    let lo = pts
+        .iter()
+        .fold(Vector::splat(f64::INFINITY), |a, p| a.min(*p));
+    let hi = pts
+        .iter()
+        .fold(Vector::splat(f64::NEG_INFINITY), |a, p| a.max(*p));
+    let ext = hi - lo;
+    if ext.min_element() <= 1e-9 * ext.max_element().max(1e-12) {
+        return Err(bad(format!(
+            "is flat (extent {:.3e} × {:.3e} × {:.3e} m): no solid",
+            ext.x, ext.y, ext.z
+        )));
+    }
+    let n = pts.len();
+    let hull = std::panic::catch_unwind(|| SharedShape::convex_hull(&pts))
+        .ok()
+        .flatten();
+    hull.map(|h| (h, n))
+        .ok_or_else(|| bad("has no convex hull (degenerate points)".into()))
+}
+
+impl CollisionModel {
+    /// Builds the collision shapes of `model` and the pairs to check.
+    ///
+    /// ```
+    /// let model = climb::Model::from_urdf_file("robots/lemur.urdf").unwrap();
+    /// let cm = climb::model::CollisionModel::new(&model, &Default::default()).unwrap();
+    /// assert_eq!(cm.shapes.len(), 21);
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the link for a degenerate shape (zero or negative size,
+    /// an empty or flat mesh); [`Error::Io`] for a mesh that cannot be read; a missing mesh
+    /// names the URI and every path tried; unknown links in `allowed`.
+    pub fn new(model: &Model, opts: &CollisionOptions) -> Result<CollisionModel> {
+        let urdf_dir = model
+            .source
+            .parent()
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, usize)> = HashMap::new();
+        let mut shapes = Vec::new();
+        for (li, l) in model.links.iter().enumerate() {
+            for g in &l.collisions {
+                let body_from_geom = l.body_from_link * g.origin;
+                let (shape, turn, description) = match &g.shape {
+                    Shape::Box { size } => {
+                        for k in 0..3 {
+                            positive(&l.name, "box size", size[k])?;
+                        }
+                        (
+                            SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                            false,
+                            format!("box {}×{}×{}", size.x, size.y, size.z),
+                        )
+                    }
+                    Shape::Sphere { radius } => (
+                        SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
+                        false,
+                        format!("sphere r {radius}"),
+                    ),
+                    Shape::Cylinder { radius, length } => {
+                        let r = positive(&l.name, "cylinder radius", *radius)?;
+                        let h = positive(&l.name, "cylinder length", *length)?;
+                        (
+                            SharedShape::cylinder(h / 2.0, r),
+                            true,
+                            format!("cylinder r {r} l {h}"),
+                        )
+                    }
+                    Shape::Capsule { radius, length } => {
+                        let r = positive(&l.name, "capsule radius", *radius)?;
+                        let h = positive(&l.name, "capsule length", *length)?;
+                        (
+                            SharedShape::capsule_z(h / 2.0, r),
+                            false,
+                            format!("capsule r {r} l {h}"),
+                        )
+                    }
+                    Shape::Mesh { uri, path, scale } => {
+                        for k in 0..3 {
+                            if !(scale[k].is_finite() && scale[k] != 0.0) {
+                                return Err(Error::invalid(
+                                    format!("link '{}' mesh {uri} scale", l.name),
+                                    format!("{scale:?}"),
+                                ));
+                            }
+                        }
+                        let file = match path {
+                            Some(p) => p.clone(),
+                            None => {
+                                let tried = resolve_resource(uri, &urdf_dir, &opts.resources)
+                                    .err()
+                                    .unwrap_or_default();
+                                return Err(Error::invalid(
+                                    format!("link '{}' collision mesh '{uri}'", l.name),
+                                    format!(
+                                        "not found (tried {}; give --package-path DIR)",
+                                        tried
+                                            .iter()
+                                            .map(|p| p.display().to_string())
+                                            .collect::<Vec<_>>()
+                                            .join(", ")
+                                    ),
+                                ));
+                            }
+                        };
+                        let key = (
+                            file.clone(),
+                            [scale.x.to_bits(), scale.y.to_bits(), scale.z.to_bits()],
+                        );
+                        let (s, n) = match cache.get(&key) {
+                            Some(v) => v.clone(),
+                            None => {
+                                let v = mesh_hull(&format!("link '{}'", l.name), &file, scale)?;
+                                cache.insert(key, v.clone());
+                                v
+                            }
+                        };
+                        (
+                            s,
+                            false,
+                            format!("mesh {} (hull of {n} points)", file.display()),
+                        )
+                    }
+                };
+                let body_from_shape = if turn {
+                    // parry's cylinder axis is y; URDF's is z: Rx(π/2) maps y onto z.
+                    body_from_geom * Iso3::rotation(Vec3::x() * std::f64::consts::FRAC_PI_2)
+                } else {
+                    body_from_geom
+                };
+                shapes.push(LinkShape {
+                    link: LinkId(li as u32),
+                    body: l.body,
+                    body_from_shape,
+                    shape,
+                    description,
+                });
+            }
+        }
+        // Link-pair filter.
+        let nl = model.links.len();
+        let mut allowed = vec![];
+        for (a, b) in model.allowed_collisions.iter().chain(&opts.allowed) {
+            allowed.push((model.link_id(a)?, model.link_id(b)?));
+        }
+        let adjacent = |a: LinkId, b: LinkId| {
+            let (ba, bb) = (model.links[a.idx()].body, model.links[b.idx()].body);
+            model.bodies[ba.idx()].parent == Some(bb) || model.bodies[bb.idx()].parent == Some(ba)
+        };
+        let mut reason: HashMap<(u32, u32), PairReason> = HashMap::new();
+        let key = |a: LinkId, b: LinkId| if a.0 < b.0 { (a.0, b.0) } else { (b.0, a.0) };
+        for (a, b) in allowed {
+            reason.insert(key(a, b), PairReason::Allowed);
+        }
+        let with_shapes: Vec<LinkId> = {
+            let mut v: Vec<LinkId> = shapes.iter().map(|s| s.link).collect();
+            v.dedup();
+            v
+        };
+        for (i, &a) in with_shapes.iter().enumerate() {
+            for &b in &with_shapes[i + 1..] {
+                let k = key(a, b);
+                if reason.contains_key(&k) {
+                    continue;
+                }
+                if model.links[a.idx()].body == model.links[b.idx()].body {
+                    reason.insert(k, PairReason::SameBody);
+                } else if adjacent(a, b) {
+                    reason.insert(k, PairReason::Adjacent);
+                }
+            }
+        }
+        let _ = nl;
+        // Pairs that touch at the zero configuration, by design.
+        let mut cm = CollisionModel {
+            shapes,
+            pairs: Vec::new(),
+            disabled: Vec::new(),
+        };
+        let candidate = |cm: &CollisionModel, reason: &HashMap<(u32, u32), PairReason>| {
+            let mut pairs = Vec::new();
+            for i in 0..cm.shapes.len() {
+                for j in i + 1..cm.shapes.len() {
+                    if !reason.contains_key(&key(cm.shapes[i].link, cm.shapes[j].link)) {
+                        pairs.push((i, j));
+                    }
+                }
+            }
+            pairs
+        };
+        cm.pairs = candidate(&cm, &reason);
+        let mut data = crate::data::Data::new(model);
+        let q0 = vec![0.0; model.nq()];
+        crate::kinematics::forward_kinematics(model, &mut data, &Iso3::identity(), &q0)?;
+        for &(i, j) in &cm.pairs {
+            let (si, sj) = (&cm.shapes[i], &cm.shapes[j]);
+            let pi = to_pose(&(data.world_from_body[si.body.idx()] * si.body_from_shape));
+            let pj = to_pose(&(data.world_from_body[sj.body.idx()] * sj.body_from_shape));
+            if let Ok(Some(c)) = parry3d_f64::query::contact(&pi, &*si.shape, &pj, &*sj.shape, 0.0)
+            {
+                if c.dist <= 0.0 {
+                    reason
+                        .entry(key(si.link, sj.link))
+                        .or_insert(PairReason::TouchAtZero);
+                }
+            }
+        }
+        cm.pairs = candidate(&cm, &reason);
+        let mut disabled: Vec<(LinkId, LinkId, PairReason)> = reason
+            .into_iter()
+            .filter(|(_, r)| *r != PairReason::SameBody)
+            .map(|((a, b), r)| (LinkId(a), LinkId(b), r))
+            .collect();
+        disabled.sort_by_key(|d| (d.0, d.1));
+        cm.disabled = disabled;
+        Ok(cm)
+    }
+}
