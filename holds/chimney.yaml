@@ -23,3 +23,10 @@ stances:
     base: [0.0, 0.0, 0.0, 0.0, 0.0, 1.5707963268]
     contacts: {left_wheel: left_wall, right_wheel: right_wall}
     joints: {left_shoulder: -0.41968283, left_elbow: 1.55690699, right_shoulder: 0.41968283, right_elbow: -1.55690699}
+# Obstacles for collision checks: the chimney walls, 0.03 m (the wheel radius) beyond the
+# wheel centres, solid outside |x| = 0.68.
+environment:
+  - name: left_wall
+    half_space: {point: [-0.68, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}
+  - name: right_wall
+    half_space: {point: [0.68, 0.0, 0.0], normal: [-1.0, 0.0, 0.0]}

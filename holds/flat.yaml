@@ -25,3 +25,7 @@ stances:
     base: [0.0, 0.0, 0.07, 0.0, 0.0, 0.0]
     contacts: {fl_finger: g_fl, fr_finger: g_fr, rl_finger: g_rl, rr_finger: g_rr}
     joints: {fl_shoulder: -0.52243789, fl_elbow: 1.18969062, fl_wrist: 0.50536051, fr_shoulder: 0.52243789, fr_elbow: -1.18969062, fr_wrist: 0.50536051, rl_shoulder: -0.52243789, rl_elbow: 1.18969062, rl_wrist: 0.50536051, rr_shoulder: 0.52243789, rr_elbow: -1.18969062, rr_wrist: 0.50536051}
+# Obstacles for collision checks: the ground is solid below z = 0.
+environment:
+  - name: ground
+    half_space: {point: [0.0, 0.0, 0.0], normal: [0.0, 0.0, 1.0]}

@@ -56,3 +56,7 @@ stances:
     base: [0.07, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]
     contacts: {fl_finger: fl_jug, rl_finger: rl_jug, fr_finger: fr_ledge}
     joints: {fl_shoulder: 0.61691368, fl_elbow: -1.29816161, fl_wrist: 0.50536051, fr_shoulder: -0.44599824, fr_elbow: 1.01044872, fr_wrist: 0.50536051, rl_shoulder: -0.51892122, rl_elbow: 1.29816161, rl_wrist: 0.50536051, rr_shoulder: 0.0, rr_elbow: 0.0, rr_wrist: -1.20000000}
+# Obstacles for collision checks: the wall is solid behind the plane x = 0.
+environment:
+  - name: wall
+    half_space: {point: [0.0, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}

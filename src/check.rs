@@ -4,10 +4,14 @@
 //! relaxations: which joint needs how much torque over its limit, which hold needs how much
 //! more friction, or that no forces balance the chassis at all.
 
+use crate::collision::{
+    check_collisions, other_name, CollisionData, CollisionSettings, Environment, Other,
+};
 use crate::data::Data;
 use crate::error::Result;
 use crate::holds::HoldSet;
 use crate::math::{pose_from_iso, Vec3};
+use crate::model::CollisionModel;
 use crate::model::Model;
 use crate::solve::Status;
 use crate::stance::Stance;
@@ -37,7 +41,7 @@ impl Objective {
 }
 
 /// Settings of a stance check.
-#[derive(Clone, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CheckSettings {
     /// The objective (default: torque, J1 + W·J2).
     pub objective: Objective,
@@ -45,6 +49,32 @@ pub struct CheckSettings {
     pub centering: f64,
     /// Cones, torque limit override, solver settings.
     pub program: ProgramSettings,
+    /// Collision checking of the stance (default: on, margin 0); `None` skips it.
+    pub collision: Option<CollisionSettings>,
+}
+
+impl Default for CheckSettings {
+    fn default() -> Self {
+        CheckSettings {
+            objective: Objective::Torque,
+            centering: 0.0,
+            program: ProgramSettings::default(),
+            collision: Some(CollisionSettings::default()),
+        }
+    }
+}
+
+/// One collision of a stance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CollisionResult {
+    /// Robot link.
+    pub a: String,
+    /// Other link or obstacle.
+    pub b: String,
+    /// Penetration depth (m; negative: closer than the margin but apart).
+    pub depth: f64,
+    /// `self` or `environment`.
+    pub kind: &'static str,
 }
 
 /// The verdict.
@@ -100,6 +130,15 @@ pub enum Cause {
         moment: Vec3,
         /// Whole-body centre of mass (m, world).
         com: Vec3,
+    },
+    /// A link collides with another link or an obstacle.
+    Collision {
+        /// Robot link.
+        a: String,
+        /// Other link or obstacle.
+        b: String,
+        /// Penetration depth (m).
+        depth: f64,
     },
     /// A joint of the stance is outside its position limits.
     JointRange {
@@ -185,6 +224,12 @@ pub struct CheckReport {
     pub base: [f64; 6],
     /// Interior-point iterations of the main solve.
     pub iterations: u32,
+    /// Whether forces and torques alone can hold the stance (collisions aside).
+    pub statics_feasible: bool,
+    /// Collisions of the stance's configuration (empty when collision-free or unchecked).
+    pub collisions: Vec<CollisionResult>,
+    /// Smallest signed distance over the checked pairs (m), when collisions were checked.
+    pub min_distance: Option<f64>,
 }
 
 impl CheckReport {
@@ -214,6 +259,28 @@ pub fn check(
     holds: &HoldSet,
     stance: &Stance,
     settings: &CheckSettings,
+) -> Result<CheckReport> {
+    match &settings.collision {
+        Some(_) if model.links.iter().any(|l| !l.collisions.is_empty()) => {
+            let cm = CollisionModel::new(model, &Default::default())?;
+            let env = Environment::from_holds(holds)?;
+            check_with(model, holds, stance, settings, Some((&cm, &env)))
+        }
+        _ => check_with(model, holds, stance, settings, None),
+    }
+}
+
+/// [`check`] with a collision model and environment built by the caller (built once for
+/// many checks), or `None` to skip collisions.
+///
+/// # Errors
+/// As [`check`].
+pub fn check_with(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
 ) -> Result<CheckReport> {
     let mut data = Data::new(model);
     crate::kinematics::update_kinematics(
@@ -340,6 +407,9 @@ pub fn check(
         equilibrium_residual: f64::NAN,
         base: pose_from_iso(&stance.base),
         iterations,
+        statics_feasible: false,
+        collisions: Vec::new(),
+        min_distance: None,
     };
     let limits: Vec<Option<f64>> = (0..model.nq())
         .map(|i| main.limited.iter().find(|(j, _)| *j == i).map(|(_, t)| *t))
@@ -418,6 +488,53 @@ pub fn check(
         Status::Failed => {
             let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();
             report.verdict = Verdict::SolverFailure(format!("clarabel stopped with status {raw}"));
+        }
+    }
+    report.statics_feasible = report.verdict == Verdict::Feasible;
+    if let (Some((cm, env)), Some(cs)) = (collision, &settings.collision) {
+        crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
+        let mut cd = CollisionData::new(cm, env);
+        cd.exclude_hold_surfaces(model, cm, holds, env, stance, cs.hold_surface_tolerance);
+        check_collisions(model, cm, env, &data, cs, &mut cd)?;
+        report.min_distance = cd.min_distance.is_finite().then_some(cd.min_distance);
+        for h in &cd.hits {
+            let a = model.links[h.a.idx()].name.clone();
+            let b = other_name(model, env, &h.b).to_string();
+            let kind = if matches!(h.b, Other::Link(_)) {
+                "self"
+            } else {
+                "environment"
+            };
+            report.diagnosis.push(Diagnosis {
+                message: if h.distance < 0.0 && kind == "self" {
+                    format!(
+                        "links '{a}' and '{b}' interpenetrate by {:.1} mm",
+                        -1e3 * h.distance
+                    )
+                } else if h.distance < 0.0 {
+                    format!("link '{a}' penetrates '{b}' by {:.1} mm", -1e3 * h.distance)
+                } else {
+                    format!(
+                        "link '{a}' is {:.1} mm from '{b}', inside the {:.1} mm safety margin",
+                        1e3 * h.distance,
+                        1e3 * cs.margin
+                    )
+                },
+                cause: Cause::Collision {
+                    a: a.clone(),
+                    b: b.clone(),
+                    depth: -h.distance,
+                },
+            });
+            report.collisions.push(CollisionResult {
+                a,
+                b,
+                depth: -h.distance,
+                kind,
+            });
+        }
+        if !report.collisions.is_empty() && report.verdict == Verdict::Feasible {
+            report.verdict = Verdict::Infeasible;
         }
     }
     Ok(report)

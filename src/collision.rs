@@ -167,10 +167,13 @@ impl CollisionData {
     }
 
     /// Excludes each stance contact's end-effector link from the obstacles whose surface is
-    /// within `tol` of its hold (the hold's own surface, which the end effector touches).
+    /// within `tol` of the end effector's collision shapes around its hold (the hold's own
+    /// surface, which the end effector touches by design: a finger tip on a ledge, a wheel
+    /// in a notch).
     pub fn exclude_hold_surfaces(
         &mut self,
         model: &Model,
+        cm: &CollisionModel,
         holds: &HoldSet,
         env: &Environment,
         stance: &Stance,
@@ -178,14 +181,25 @@ impl CollisionData {
     ) {
         self.excluded.clear();
         for c in &stance.contacts {
-            let link = model.end_effectors[c.end_effector].link;
+            let ee = &model.end_effectors[c.end_effector];
+            // How far the end effector's shapes reach from its contact point.
+            let reach = cm
+                .shapes
+                .iter()
+                .filter(|s| s.link == ee.link)
+                .map(|s| {
+                    let aabb = s.shape.compute_local_aabb();
+                    let centre = s.body_from_shape * nalgebra::Point3::new(0.0, 0.0, 0.0);
+                    (centre.coords - ee.body_point).norm() + 0.5 * (aabb.maxs - aabb.mins).length()
+                })
+                .fold(0.0, f64::max);
             let p = holds.holds[c.hold].position;
             for (oi, o) in env.obstacles.iter().enumerate() {
                 let d = o
                     .shape
                     .distance_to_point(&o.pose, Vector::new(p.x, p.y, p.z), false);
-                if d <= tol {
-                    self.excluded.push((link, oi));
+                if d <= tol + reach {
+                    self.excluded.push((ee.link, oi));
                 }
             }
         }
@@ -254,7 +268,9 @@ pub fn check_collisions(
             break;
         }
         let k = k as usize;
-        let (pa, sa, pb, sb, a, b) = if k < np {
+        // Obstacles go first: parry 0.31's contact(shape, half-space) has the half-space's
+        // side flipped (contact(half-space, shape) is right; see tests/suite/collision.rs).
+        let (pa, sa, pb, sb, a, b, swapped) = if k < np {
             let (i, j) = cm.pairs[k];
             (
                 &out.poses[i],
@@ -263,18 +279,20 @@ pub fn check_collisions(
                 &cm.shapes[j].shape,
                 cm.shapes[i].link,
                 Other::Link(cm.shapes[j].link),
+                false,
             )
         } else {
             let oi = (k - np) / cm.shapes.len();
             let si = (k - np) % cm.shapes.len();
             let o = &env.obstacles[oi];
             (
-                &out.poses[si],
-                &cm.shapes[si].shape,
                 &o.pose,
                 &o.shape,
+                &out.poses[si],
+                &cm.shapes[si].shape,
                 cm.shapes[si].link,
                 Other::Obstacle(oi),
+                true,
             )
         };
         out.exact_tests += 1;
@@ -283,12 +301,17 @@ pub fn check_collisions(
         let c = parry3d_f64::query::contact(pa, &**sa, pb, &**sb, reach)
             .map_err(|_| Error::invalid("collision query", "unsupported shape pair"))?;
         let Some(c) = c else { continue };
+        let (wa, wb) = if swapped {
+            (c.point2, c.point1)
+        } else {
+            (c.point1, c.point2)
+        };
         let hit = Hit {
             a,
             b,
             distance: c.dist,
-            point_a: v3(c.point1),
-            point_b: v3(c.point2),
+            point_a: v3(wa),
+            point_b: v3(wb),
         };
         if c.dist < best {
             best = c.dist;
@@ -300,6 +323,16 @@ pub fn check_collisions(
     }
     out.hits
         .sort_unstable_by(|x, y| x.distance.total_cmp(&y.distance));
+    // One entry per link pair (the deepest), however many shapes each link has.
+    let mut k = 0;
+    while k < out.hits.len() {
+        let (a, b) = (out.hits[k].a, out.hits[k].b);
+        if out.hits[..k].iter().any(|h| h.a == a && h.b == b) {
+            out.hits.remove(k);
+        } else {
+            k += 1;
+        }
+    }
     out.min_distance = best;
     out.closest = closest;
     Ok(())

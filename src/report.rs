@@ -67,7 +67,7 @@ pub fn check_json(
         "joints": joints,
         "torques": torques,
         "contacts": contacts,
-        "collisions": [],
+        "collisions": r.collisions.iter().map(|c| json!({"a": c.a, "b": c.b, "depth": c.depth, "kind": c.kind})).collect::<Vec<_>>(),
         "diagnosis": diagnosis,
         "status": status,
         "robot": model.name,
@@ -82,6 +82,8 @@ pub fn check_json(
         "torque_usage": usage,
         "torque_limits": limits,
         "equilibrium_residual": num(r.equilibrium_residual),
+        "statics_feasible": r.statics_feasible,
+        "min_distance": r.min_distance.map(num).unwrap_or(Value::Null),
         "gravity": v3(&holds.gravity),
     });
     if let Verdict::SolverFailure(m) = &r.verdict {
@@ -124,6 +126,9 @@ fn diagnosis_json(d: &crate::check::Diagnosis) -> Value {
         }
         Cause::NoBalance { force, moment, com } => {
             json!({"kind": "no_balance", "missing_force": v3(force), "missing_moment": v3(moment), "com": v3(com)})
+        }
+        Cause::Collision { a, b, depth } => {
+            json!({"kind": "collision", "a": a, "b": b, "depth": depth})
         }
         Cause::JointRange {
             joint,

@@ -434,7 +434,7 @@ fn collides(
     crate::kinematics::forward_kinematics(model, &mut data, &s.base, &s.q)?;
     let settings = crate::collision::CollisionSettings::default();
     let mut cd = crate::collision::CollisionData::new(cm, env);
-    cd.exclude_hold_surfaces(model, holds, env, s, settings.hold_surface_tolerance);
+    cd.exclude_hold_surfaces(model, cm, holds, env, s, settings.hold_surface_tolerance);
     crate::collision::check_collisions(model, cm, env, &data, &settings, &mut cd)?;
     Ok(!cd.hits.is_empty())
 }

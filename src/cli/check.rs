@@ -7,8 +7,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
 use super::args::{parse_list, parse_named, RobotSource};
-use climb::check::{check, CheckSettings, Objective, Verdict};
+use climb::check::{check_with, CheckSettings, Objective, Verdict};
+use climb::collision::{CollisionSettings, Environment};
 use climb::holds::StanceSpec;
+use climb::model::{CollisionModel, CollisionOptions, ResourcePaths};
 use climb::stance::IkSettings;
 use climb::statics::{ConeMode, ForceProgram, Variant};
 use climb::{HoldSet, Stance};
@@ -64,6 +66,12 @@ pub struct CheckArgs {
     /// What to optimise among the force distributions that hold the stance.
     #[arg(long, value_enum, default_value = "torque")]
     objective: ObjectiveArg,
+    /// Skip the collision check of the stance.
+    #[arg(long)]
+    no_collision: bool,
+    /// Collision safety margin (m): closer than this counts as a collision.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    margin: f64,
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -114,7 +122,27 @@ pub fn run(a: CheckArgs) -> Result<i32> {
             spec.joints.push((n, v));
         }
     }
-    let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;
+    // Collision model and environment, built once: the inverse kinematics prefers
+    // collision-free solutions and the check reports what still collides.
+    let collision = if a.no_collision || model.links.iter().all(|l| l.collisions.is_empty()) {
+        None
+    } else {
+        let cm = CollisionModel::new(
+            &model,
+            &CollisionOptions {
+                resources: ResourcePaths::new(a.source.package_path.clone()),
+                allowed: Vec::new(),
+            },
+        )?;
+        let env = Environment::from_holds(&holds)?;
+        Some((cm, env))
+    };
+    let stance = match &collision {
+        Some((cm, env)) => {
+            Stance::from_spec_avoiding(&model, &holds, &spec, &IkSettings::default(), cm, env, 16)?
+        }
+        None => Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?,
+    };
     let mut settings = CheckSettings {
         objective: match a.objective {
             ObjectiveArg::Torque => Objective::Torque,
@@ -130,7 +158,17 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         Some(ConeArg::Pyramid) => ConeMode::Pyramid,
         Some(ConeArg::Exact) => ConeMode::Exact,
     };
-    let report = check(&model, &holds, &stance, &settings)?;
+    settings.collision = (!a.no_collision).then(|| CollisionSettings {
+        margin: a.margin,
+        ..Default::default()
+    });
+    let report = check_with(
+        &model,
+        &holds,
+        &stance,
+        &settings,
+        collision.as_ref().map(|(c, e)| (c, e)),
+    )?;
     if let Some(path) = &a.export_lp {
         let mut data = climb::Data::new(&model);
         climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity)?;

@@ -2,6 +2,7 @@
 
 mod args;
 mod check;
+mod collide;
 mod kinematics;
 mod robot;
 
@@ -23,6 +24,8 @@ enum Command {
     Kinematics(kinematics::KinematicsArgs),
     /// Can the robot hold this stance? Forces, torques, margins, and why not.
     Check(check::CheckArgs),
+    /// Self- and environment collisions of one configuration.
+    Collide(collide::CollideArgs),
 }
 
 /// Runs the CLI and returns the process exit code.
@@ -39,6 +42,7 @@ pub fn run() -> i32 {
         Command::Robot(a) => robot::run(a),
         Command::Kinematics(a) => kinematics::run(a),
         Command::Check(a) => check::run(a),
+        Command::Collide(a) => collide::run(a),
     };
     match result {
         Ok(code) => code,

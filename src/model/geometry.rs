@@ -329,7 +329,9 @@ impl CollisionModel {
             let mut pairs = Vec::new();
             for i in 0..cm.shapes.len() {
                 for j in i + 1..cm.shapes.len() {
-                    if !reason.contains_key(&key(cm.shapes[i].link, cm.shapes[j].link)) {
+                    if cm.shapes[i].body != cm.shapes[j].body
+                        && !reason.contains_key(&key(cm.shapes[i].link, cm.shapes[j].link))
+                    {
                         pairs.push((i, j));
                     }
                 }
