@@ -626,13 +626,18 @@ def run_stance(args, idx, st, have_glpk):
     except json.JSONDecodeError as e:
         row["errors"].append(f"climb stdout is not one JSON document: {e}")
         return row
-    climb_feas = r.returncode == 0
-    row["climb_feasible"] = climb_feas
-    if bool(js.get("feasible")) != climb_feas:
+    if bool(js.get("feasible")) != (r.returncode == 0):
         row["problems"].append(f"JSON feasible={js.get('feasible')} but exit code {r.returncode}")
+    row["collisions"] = js.get("collisions") or []
+    # The LPs compared here know nothing of collisions: compare climb's statics verdict
+    # (`statics_feasible`; a stance can balance and still collide, which climb reports as
+    # infeasible with the collisions listed).
+    climb_feas = bool(js.get("statics_feasible", r.returncode == 0))
+    row["climb_feasible"] = climb_feas
+    if row["collisions"] and r.returncode != 1:
+        row["problems"].append("collisions listed but not infeasible")
     row["climb_obj"] = js.get("objective")
     row["climb_ratio"] = js.get("min_max_torque_ratio")
-    row["collisions"] = js.get("collisions") or []
     if climb_feas and row["climb_obj"] is None:
         row["problems"].append("feasible but objective null")
     if not climb_feas and row["climb_obj"] is not None:

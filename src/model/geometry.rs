@@ -111,12 +111,31 @@ fn positive(link: &str, what: &str, v: f64) -> Result<f64> {
 
 /// Convex hull of a mesh file (all its meshes), scaled.
 pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(SharedShape, usize)> {
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| Error::Io {
-            path: path.clone(),
-            source: e,
-        })?;
+    let io = |e: std::io::Error| Error::Io {
+        path: path.clone(),
+        source: e,
+    };
+    let is_stl = path
+        .extension()
+        .map(|e| e.eq_ignore_ascii_case("stl"))
+        .unwrap_or(false);
+    let scene = if is_stl {
+        // A binary STL whose 80-byte header starts with "solid" (common in CAD exports, e.g.
+        // example-robot-data's solo_foot.stl) is taken for ASCII by mesh-loader: recognise it
+        // by its size (84 + 50 bytes per triangle) and blank the header's first word.
+        let mut bytes = std::fs::read(path).map_err(io)?;
+        if bytes.len() >= 84 && bytes.starts_with(b"solid") {
+            let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+            if bytes.len() == 84 + 50 * n {
+                bytes[..5].copy_from_slice(b"     ");
+            }
+        }
+        mesh_loader::Loader::default()
+            .load_stl_from_slice(&bytes, path)
+            .map_err(io)?
+    } else {
+        mesh_loader::Loader::default().load(path).map_err(io)?
+    };
     let pts: Vec<Vector> = scene
         .meshes
         .iter()
