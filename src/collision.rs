@@ -300,7 +300,27 @@ pub fn check_collisions(
         let reach = best.min(1e3).max(margin).max(g) + 1e-9;
         let c = parry3d_f64::query::contact(pa, &**sa, pb, &**sb, reach)
             .map_err(|_| Error::invalid("collision query", "unsupported shape pair"))?;
-        let Some(c) = c else { continue };
+        let Some(mut c) = c else { continue };
+        if c.dist.abs() < 1e-9 {
+            // parry's EPA gives up (returns 0) on some deep, face-aligned overlaps of convex
+            // hulls: confirm with an intersection test and measure the depth again a hair
+            // away from the degenerate alignment.
+            let hit = parry3d_f64::query::intersection_test(pa, &**sa, pb, &**sb)
+                .map(|i| i.intersecting)
+                .unwrap_or(false);
+            if hit {
+                let tilt = Pose::from_rotation(parry3d_f64::math::Rot3::from_scaled_axis(
+                    Vector::new(1e-6, 2e-6, 3e-6),
+                ));
+                let pb2 = *pb * tilt;
+                if let Ok(Some(c2)) = parry3d_f64::query::contact(pa, &**sa, &pb2, &**sb, reach) {
+                    if c2.dist < c.dist {
+                        c = c2;
+                    }
+                }
+                c.dist = c.dist.min(-1e-9);
+            }
+        }
         let (wa, wb) = if swapped {
             (c.point2, c.point1)
         } else {

@@ -378,3 +378,43 @@ fn check_bad_input_exits_2_naming_it() {
     let e = error_of(&["check", "robots/lemur.urdf", "holds/lemur_wall.yaml"]);
     assert!(e.contains("--stance"), "{e}");
 }
+
+#[test]
+fn collide_json_contract_and_exit_codes() {
+    let o = climb(&[
+        "collide",
+        "robots/lemur.urdf",
+        "--holds",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--json",
+    ]);
+    let v = json_of(&o);
+    assert_eq!(v["collisions"].as_array().unwrap().len(), 0);
+    assert!(v["min_distance"].as_f64().unwrap() > 0.0);
+    assert!(v["disabled_pairs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|p| p["reason"] == "adjacent"));
+    let o = climb(&[
+        "collide",
+        "robots/lemur.urdf",
+        "--q",
+        "fl_shoulder=1.2,fl_elbow=2.2",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "in collision is exit 1");
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["collisions"][0];
+    assert_eq!(c["a"], "chassis");
+    assert!(c["b"].as_str().unwrap().starts_with("fl_"));
+    assert!(c["depth"].as_f64().unwrap() > 0.0);
+    assert!(v["min_distance"].as_f64().unwrap() < 0.0);
+    let e = error_of(&[
+        "collide",
+        "tests/corpus/meshes/mesh_bot/urdf/mesh_bot_missing.urdf",
+    ]);
+    assert!(e.contains("nope.stl") && e.contains("tried"), "{e}");
+}

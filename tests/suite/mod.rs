@@ -3,6 +3,7 @@
 mod allocation;
 mod check;
 mod cli;
+mod collision;
 mod corpus;
 mod dynamics;
 mod kinematics;

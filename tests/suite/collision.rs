@@ -1,0 +1,333 @@
+//! Collision: each primitive pair against hand-computed distances, URDF's cylinder axis,
+//! environment obstacles on both sides, the Lemur stances (folded limb, finger through the
+//! wall, the bundled stances clean), mesh robots (STL, OBJ, binary STL with a "solid"
+//! header, scale), the pair filter and degenerate shapes.
+
+use approx::assert_relative_eq;
+use climb::check::{check, Cause, CheckSettings, Verdict};
+use climb::collision::{check_collisions, CollisionData, CollisionSettings, Environment, Other};
+use climb::model::{CollisionModel, PairReason};
+use climb::{Data, HoldSet, Model, Stance};
+
+use crate::common::repo;
+
+const INR: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+
+/// Two shapes on links that are not neighbours: `a` on the base, `b` on a tip that a
+/// prismatic joint `dx` moves along x and a second prismatic `dz` along z, from x = 2 m.
+fn two_shapes(a: &str, b: &str) -> Model {
+    let urdf = format!(
+        r#"<robot name="pair">
+  <link name="base">{INR}<collision><geometry>{a}</geometry></collision></link>
+  <link name="mid">{INR}</link>
+  <link name="tip">{INR}<collision><geometry>{b}</geometry></collision></link>
+  <joint name="dx" type="prismatic"><origin xyz="2 0 0"/><parent link="base"/><child link="mid"/><axis xyz="1 0 0"/><limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+  <joint name="dz" type="prismatic"><parent link="mid"/><child link="tip"/><axis xyz="0 0 1"/><limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+</robot>"#
+    );
+    Model::from_urdf_str(&urdf, &Default::default()).unwrap()
+}
+
+/// Signed distance between the two shapes with the tip at (x, 0, z).
+fn distance(m: &Model, x: f64, z: f64) -> f64 {
+    let cm = CollisionModel::new(m, &Default::default()).unwrap();
+    assert_eq!(cm.pairs.len(), 1, "one pair to check");
+    let env = Environment::default();
+    let mut cd = CollisionData::new(&cm, &env);
+    let mut data = Data::new(m);
+    let q = m.q_from_named([("dx", x - 2.0), ("dz", z)]).unwrap();
+    climb::forward_kinematics(m, &mut data, &m.default_base_pose, &q).unwrap();
+    check_collisions(m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+    cd.min_distance
+}
+
+#[test]
+fn primitive_pairs_match_hand_computed_distances() {
+    let sph = |r: f64| format!(r#"<sphere radius="{r}"/>"#);
+    // sphere–sphere: centres 1 m apart, radii 0.1 and 0.2.
+    let m = two_shapes(&sph(0.1), &sph(0.2));
+    assert_relative_eq!(distance(&m, 1.0, 0.0), 0.7, epsilon = 1e-9);
+    assert_relative_eq!(distance(&m, 0.2, 0.0), -0.1, epsilon = 1e-9);
+    // box–sphere: 0.2 m cube, sphere r 0.1 at x = 1 (face) and at the corner diagonal.
+    let m = two_shapes(r#"<box size="0.2 0.2 0.2"/>"#, &sph(0.1));
+    assert_relative_eq!(distance(&m, 1.0, 0.0), 0.8, epsilon = 1e-9);
+    let d = distance(&m, 1.1, 1.1);
+    assert_relative_eq!(d, (2.0f64 * 1.0 * 1.0).sqrt() - 0.1, epsilon = 1e-6);
+    // capsule–capsule (both along z, r 0.05, length 0.4): side by side 1 m apart.
+    let cap = r#"<capsule radius="0.05" length="0.4"/>"#;
+    let m = two_shapes(cap, cap);
+    assert_relative_eq!(distance(&m, 1.0, 0.0), 0.9, epsilon = 1e-6);
+    // Stacked along z: cap ends 0.2 + 0.05 from each centre.
+    assert_relative_eq!(distance(&m, 0.0, 1.0), 1.0 - 0.5, epsilon = 1e-6);
+}
+
+#[test]
+fn urdf_cylinders_stand_along_z_not_parrys_y() {
+    // Cylinder r 0.1, length 1.0 along URDF's z; a sphere r 0.1 above it and beside it.
+    let m = two_shapes(
+        r#"<cylinder radius="0.1" length="1.0"/>"#,
+        r#"<sphere radius="0.1"/>"#,
+    );
+    assert_relative_eq!(distance(&m, 0.0, 1.0), 1.0 - 0.5 - 0.1, epsilon = 1e-6);
+    assert_relative_eq!(distance(&m, 1.0, 0.0), 1.0 - 0.1 - 0.1, epsilon = 1e-6);
+    // Along y (where parry's own axis points) the cylinder is only 0.1 thick.
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    assert!(cm.shapes[0].description.starts_with("cylinder"));
+}
+
+fn ball_over_plane(z: f64, normal_first_is_ok: bool) -> f64 {
+    let _ = normal_first_is_ok;
+    let m = two_shapes(r#"<sphere radius="0.01"/>"#, r#"<sphere radius="0.1"/>"#);
+    let holds = HoldSet::from_yaml(
+        "environment:\n  - name: ground\n    half_space: {point: [0, 0, 0], normal: [0, 0, 1]}\n",
+        std::path::Path::new("ground.yaml"),
+    )
+    .unwrap();
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    let env = Environment::from_holds(&holds).unwrap();
+    let mut cd = CollisionData::new(&cm, &env);
+    let mut data = Data::new(&m);
+    // base sphere far above the ground; tip sphere at height z.
+    let base = climb::iso_from_pose(&[0.0, 0.0, 10.0, 0.0, 0.0, 0.0]);
+    let q = m.q_from_named([("dz", z - 10.0)]).unwrap();
+    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
+    check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+    let h = cd.closest.unwrap();
+    assert!(
+        matches!(h.b, Other::Obstacle(0)),
+        "the closest pair is the tip and the ground"
+    );
+    h.distance
+}
+
+#[test]
+fn regression_parry_half_space_side_is_not_flipped() {
+    // parry 0.31's contact(shape, half-space) puts the solid on the wrong side; climb asks
+    // contact(half-space, shape). A ball r 0.1 at height 0.5 is 0.4 above the ground; at
+    // −0.3 it is 0.4 deep.
+    assert_relative_eq!(ball_over_plane(0.5, true), 0.4, epsilon = 1e-9);
+    assert_relative_eq!(ball_over_plane(-0.3, true), -0.4, epsilon = 1e-9);
+}
+
+#[test]
+fn lemur_limb_folded_through_the_chassis_collides() {
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let wall = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let mut spec = wall.stance("three_limbs").unwrap().clone();
+    spec.joints.retain(|(j, _)| !j.starts_with("rr_"));
+    spec.joints.extend([
+        ("rr_shoulder".to_string(), 1.2),
+        ("rr_elbow".to_string(), 2.2),
+    ]);
+    let s = Stance::from_spec(&m, &wall, &spec, &Default::default()).unwrap();
+    let mut cs = CheckSettings::default();
+    cs.program.torque_limit = Some(5.0);
+    let r = check(&m, &wall, &s, &cs).unwrap();
+    assert!(r.statics_feasible, "the forces would hold it");
+    assert_eq!(
+        r.verdict,
+        Verdict::Infeasible,
+        "but the limb is inside the chassis"
+    );
+    assert!(
+        r.collisions.iter().any(|c| c.a == "chassis"
+            && c.b.starts_with("rr_")
+            && c.depth > 0.01
+            && c.kind == "self"),
+        "{:?}",
+        r.collisions
+    );
+    assert!(r
+        .diagnosis
+        .iter()
+        .any(|d| matches!(d.cause, Cause::Collision { .. })));
+}
+
+#[test]
+fn lemur_finger_through_the_wall_collides() {
+    // The lifted rr limb of `three_limbs` with its wrist straight: its finger (0.08 m,
+    // pointing at the wall) reaches 1 cm behind the wall plane.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let wall = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let mut spec = wall.stance("three_limbs").unwrap().clone();
+    for (j, v) in spec.joints.iter_mut() {
+        if j == "rr_wrist" {
+            *v = 0.0;
+        }
+    }
+    let s = Stance::from_spec(&m, &wall, &spec, &Default::default()).unwrap();
+    let r = check(&m, &wall, &s, &CheckSettings::default()).unwrap();
+    let hit = r
+        .collisions
+        .iter()
+        .find(|c| c.a == "rr_finger" && c.b == "wall")
+        .expect("finger in the wall");
+    assert_relative_eq!(hit.depth, 0.01, epsilon = 1e-9);
+    assert_eq!(hit.kind, "environment");
+}
+
+#[test]
+fn bundled_stances_are_collision_free() {
+    let lemur = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let ff = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
+    for (m, file, stance) in [
+        (&lemur, "lemur_wall", "feasible"),
+        (&lemur, "lemur_wall", "overloaded"),
+        (&lemur, "flat", "stand"),
+        (&ff, "chimney", "start"),
+    ] {
+        let set = HoldSet::from_file(repo(&format!("holds/{file}.yaml"))).unwrap();
+        let s =
+            Stance::from_spec(m, &set, set.stance(stance).unwrap(), &Default::default()).unwrap();
+        let r = check(m, &set, &s, &CheckSettings::default()).unwrap();
+        assert!(
+            r.collisions.is_empty(),
+            "{file}/{stance}: {:?}",
+            r.collisions
+        );
+        assert!(
+            r.min_distance.unwrap() > 0.01,
+            "{file}/{stance}: {:?}",
+            r.min_distance
+        );
+    }
+}
+
+#[test]
+fn lemur_pair_filter_lists_neighbours_and_nothing_touches_at_zero() {
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    assert_eq!(cm.shapes.len(), 21);
+    let adjacent = cm
+        .disabled
+        .iter()
+        .filter(|d| d.2 == PairReason::Adjacent)
+        .count();
+    assert_eq!(
+        adjacent, 16,
+        "chassis–upper, upper–fore, fore–hand, hand+finger–fore per limb"
+    );
+    assert!(cm.disabled.iter().all(|d| d.2 != PairReason::TouchAtZero));
+    // Shapes of one body (the finger rod and tip) are never paired.
+    for &(i, j) in &cm.pairs {
+        assert_ne!(cm.shapes[i].body, cm.shapes[j].body);
+    }
+}
+
+#[test]
+fn sidecar_allowed_pairs_are_not_checked() {
+    let side = climb::model::Sidecar::from_yaml(
+        "allowed_collisions: [[fl_fore, fr_fore]]\n",
+        std::path::Path::new("lemur.yaml"),
+    )
+    .unwrap();
+    let opts = climb::LoadOptions {
+        sidecar: Some(side),
+        ..Default::default()
+    };
+    let m = Model::from_urdf_file_with(repo("robots/lemur.urdf"), &opts).unwrap();
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    let (a, b) = (m.link_id("fl_fore").unwrap(), m.link_id("fr_fore").unwrap());
+    assert!(cm
+        .disabled
+        .iter()
+        .any(|d| d.2 == PairReason::Allowed && ((d.0, d.1) == (a, b) || (d.0, d.1) == (b, a))));
+    // The configuration that crosses the two forearms is then collision-free.
+    let mut data = Data::new(&m);
+    let q = m
+        .q_from_named([("fl_shoulder", -1.2), ("fr_shoulder", 1.2)])
+        .unwrap();
+    climb::forward_kinematics(&m, &mut data, &m.default_base_pose, &q).unwrap();
+    let env = Environment::default();
+    let mut cd = CollisionData::new(&cm, &env);
+    check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+    assert!(cd.hits.is_empty(), "{:?}", cd.hits);
+}
+
+#[test]
+fn mesh_robots_load_stl_obj_and_binary_stl_as_hulls() {
+    for (file, extent_b) in [("mesh_bot", 0.1), ("mesh_bot_binary", 0.2)] {
+        let m = Model::from_urdf_file(repo(&format!(
+            "tests/corpus/meshes/mesh_bot/urdf/{file}.urdf"
+        )))
+        .unwrap();
+        let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+        assert!(
+            cm.shapes.iter().all(|s| s.description.contains("hull of")),
+            "{:?}",
+            cm.shapes
+        );
+        // Cubes of half-size 0.1 (the second scaled ×2 along x in the binary fixture), 1 m apart.
+        let env = Environment::default();
+        let mut cd = CollisionData::new(&cm, &env);
+        let mut data = Data::new(&m);
+        let q = vec![0.0; m.nq()];
+        climb::forward_kinematics(&m, &mut data, &m.default_base_pose, &q).unwrap();
+        check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+        assert_relative_eq!(cd.min_distance, 1.0 - 0.1 - extent_b, epsilon = 1e-6);
+        // Pushed together by 0.9 m: overlap.
+        let q = m.q_from_named([("j1", -0.9)]).unwrap();
+        climb::forward_kinematics(&m, &mut data, &m.default_base_pose, &q).unwrap();
+        check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+        assert_eq!(cd.hits.len(), 1);
+        assert_relative_eq!(cd.hits[0].distance, 0.1 - 0.1 - extent_b, epsilon = 1e-6);
+    }
+}
+
+#[test]
+fn degenerate_and_missing_shapes_are_errors_naming_the_link() {
+    let m = two_shapes(r#"<box size="0.2 0 0.2"/>"#, r#"<sphere radius="0.1"/>"#);
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("link 'base'") && e.contains("box size"), "{e}");
+    let m = two_shapes(r#"<sphere radius="0.1"/>"#, r#"<sphere radius="-1"/>"#);
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("link 'tip'") && e.contains("-1"), "{e}");
+    let m = Model::from_urdf_file(repo("tests/corpus/meshes/mesh_bot/urdf/mesh_bot_flat.urdf"))
+        .unwrap();
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("link 'base'") && e.contains("flat"), "{e}");
+    let m = Model::from_urdf_file(repo(
+        "tests/corpus/meshes/mesh_bot/urdf/mesh_bot_missing.urdf",
+    ))
+    .unwrap();
+    assert!(
+        m.warnings.iter().any(|w| w.contains("nope.stl")),
+        "loading warns: {:?}",
+        m.warnings
+    );
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("package://mesh_bot/meshes/nope.stl")
+            && e.contains("tried")
+            && e.contains("mesh_bot/meshes/nope.stl"),
+        "{e}"
+    );
+}
+
+#[test]
+fn margin_counts_near_misses() {
+    let m = two_shapes(r#"<sphere radius="0.1"/>"#, r#"<sphere radius="0.1"/>"#);
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    let env = Environment::default();
+    let mut cd = CollisionData::new(&cm, &env);
+    let mut data = Data::new(&m);
+    let q = m.q_from_named([("dx", 0.25 - 2.0)]).unwrap();
+    climb::forward_kinematics(&m, &mut data, &m.default_base_pose, &q).unwrap();
+    let s = CollisionSettings {
+        margin: 0.1,
+        ..Default::default()
+    };
+    check_collisions(&m, &cm, &env, &data, &s, &mut cd).unwrap();
+    assert_eq!(cd.hits.len(), 1);
+    assert_relative_eq!(cd.hits[0].distance, 0.05, epsilon = 1e-9);
+    check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
+    assert!(cd.hits.is_empty());
+}
