@@ -46,17 +46,17 @@ pub fn resolve_resource(
         }
         roots.extend(paths.package_paths.iter().cloned());
         for root in roots {
-            let cand = root.join(pkg).join(rel);
-            if cand.is_file() {
-                return Ok(cand);
-            }
-            tried.push(cand);
+            let mut cands = vec![root.join(pkg).join(rel)];
             if root.file_name().map(|n| n == pkg).unwrap_or(false) {
-                let cand = root.join(rel);
+                cands.push(root.join(rel));
+            }
+            for cand in cands {
                 if cand.is_file() {
                     return Ok(cand);
                 }
-                tried.push(cand);
+                if !tried.contains(&cand) {
+                    tried.push(cand);
+                }
             }
         }
         return Err(tried);
