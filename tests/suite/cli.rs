@@ -412,9 +412,15 @@ fn collide_json_contract_and_exit_codes() {
     assert!(c["b"].as_str().unwrap().starts_with("fl_"));
     assert!(c["depth"].as_f64().unwrap() > 0.0);
     assert!(v["min_distance"].as_f64().unwrap() < 0.0);
-    let e = error_of(&[
+    let o = climb(&[
         "collide",
         "tests/corpus/meshes/mesh_bot/urdf/mesh_bot_missing.urdf",
     ]);
-    assert!(e.contains("nope.stl") && e.contains("tried"), "{e}");
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    let last = e.trim().lines().last().unwrap();
+    assert!(
+        last.starts_with("climb: error:") && last.contains("nope.stl") && last.contains("tried"),
+        "{e}"
+    );
 }
