@@ -14,16 +14,43 @@ use criterion::{criterion_group, criterion_main, Criterion};
 fn icosphere_stl() -> String {
     let t = (1.0 + 5f64.sqrt()) / 2.0;
     let mut v: Vec<Vec3> = [
-        [-1.0, t, 0.0], [1.0, t, 0.0], [-1.0, -t, 0.0], [1.0, -t, 0.0],
-        [0.0, -1.0, t], [0.0, 1.0, t], [0.0, -1.0, -t], [0.0, 1.0, -t],
-        [t, 0.0, -1.0], [t, 0.0, 1.0], [-t, 0.0, -1.0], [-t, 0.0, 1.0],
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
     ]
     .iter()
     .map(|p| Vec3::new(p[0], p[1], p[2]).normalize())
     .collect();
     let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8],
-        [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1],
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
     ];
     for _ in 0..3 {
         let mut cache = std::collections::HashMap::new();
@@ -55,7 +82,13 @@ fn icosphere_stl() -> String {
 fn bench(c: &mut Criterion) {
     let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
     let holds = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
-    let stance = Stance::from_spec(&model, &holds, holds.stance("feasible").unwrap(), &Default::default()).unwrap();
+    let stance = Stance::from_spec(
+        &model,
+        &holds,
+        holds.stance("feasible").unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
     let env = Environment::from_holds(&holds).unwrap();
     let mut data = Data::new(&model);
     climb::forward_kinematics(&model, &mut data, &stance.base, &stance.q).unwrap();
@@ -63,7 +96,14 @@ fn bench(c: &mut Criterion) {
 
     let cm = CollisionModel::new(&model, &Default::default()).unwrap();
     let mut cd = CollisionData::new(&cm, &env);
-    cd.exclude_hold_surfaces(&model, &cm, &holds, &env, &stance, settings.hold_surface_tolerance);
+    cd.exclude_hold_surfaces(
+        &model,
+        &cm,
+        &holds,
+        &env,
+        &stance,
+        settings.hold_surface_tolerance,
+    );
     c.bench_function("lemur wall stance: self + environment, primitives", |b| {
         b.iter(|| {
             check_collisions(&model, &cm, &env, black_box(&data), &settings, &mut cd).unwrap();
@@ -82,21 +122,38 @@ fn bench(c: &mut Criterion) {
             let scale = match g.shape {
                 Shape::Box { size } => size / 2.0,
                 Shape::Sphere { radius } => Vec3::repeat(radius),
-                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => Vec3::new(radius, radius, length / 2.0),
+                Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+                    Vec3::new(radius, radius, length / 2.0)
+                }
                 Shape::Mesh { scale, .. } => scale,
             };
-            g.shape = Shape::Mesh { uri: ico.display().to_string(), path: Some(ico.clone()), scale };
+            g.shape = Shape::Mesh {
+                uri: ico.display().to_string(),
+                path: Some(ico.clone()),
+                scale,
+            };
         }
     }
     let cm2 = CollisionModel::new(&meshy, &Default::default()).unwrap();
     let mut cd2 = CollisionData::new(&cm2, &env);
-    cd2.exclude_hold_surfaces(&meshy, &cm2, &holds, &env, &stance, settings.hold_surface_tolerance);
-    c.bench_function("lemur wall stance: self + environment, 642-vertex mesh hulls", |b| {
-        b.iter(|| {
-            check_collisions(&meshy, &cm2, &env, black_box(&data), &settings, &mut cd2).unwrap();
-            black_box(cd2.min_distance)
-        })
-    });
+    cd2.exclude_hold_surfaces(
+        &meshy,
+        &cm2,
+        &holds,
+        &env,
+        &stance,
+        settings.hold_surface_tolerance,
+    );
+    c.bench_function(
+        "lemur wall stance: self + environment, 642-vertex mesh hulls",
+        |b| {
+            b.iter(|| {
+                check_collisions(&meshy, &cm2, &env, black_box(&data), &settings, &mut cd2)
+                    .unwrap();
+                black_box(cd2.min_distance)
+            })
+        },
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -223,3 +223,37 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, v: &[f64]) -> Result<f64> 
     }
     Ok(e)
 }
+
+/// The velocity-product acceleration `J̇·v` of every end effector's contact point (world,
+/// m/s²) into `out`: the point's acceleration when `v̇ = 0` and gravity is off. Requires
+/// [`forward_kinematics`](crate::forward_kinematics). Does not allocate.
+///
+/// # Errors
+/// As [`rnea`]; [`crate::Error::InvalidInput`] when `out` is shorter than the end effectors.
+pub fn contact_bias_accelerations(
+    model: &Model,
+    data: &mut Data,
+    v: &[f64],
+    out: &mut [Vec3],
+) -> Result<()> {
+    if out.len() < model.end_effectors.len() {
+        return Err(crate::Error::invalid(
+            "contact_bias_accelerations out",
+            "too short",
+        ));
+    }
+    let mut zero = std::mem::take(&mut data.bias);
+    zero.fill(0.0);
+    let r = rnea(model, data, v, zero.as_slice(), &Vec3::zeros());
+    data.bias = zero;
+    r?;
+    for (i, e) in model.end_effectors.iter().enumerate() {
+        let b = e.body.idx();
+        let p = (data.world_from_body[b] * Point3::from(e.body_point)).coords;
+        let vb = data.velocity[b];
+        let ab = data.acceleration[b];
+        let vp = vb.lin + vb.ang.cross(&p);
+        out[i] = ab.lin + ab.ang.cross(&p) + vb.ang.cross(&vp);
+    }
+    Ok(())
+}

@@ -24,6 +24,7 @@
 
 pub mod check;
 pub mod collision;
+pub mod control;
 pub mod data;
 pub mod dynamics;
 pub mod error;
@@ -32,12 +33,13 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod report;
+pub mod sim;
 pub mod solve;
 pub mod stance;
 pub mod statics;
 
 pub use data::Data;
-pub use dynamics::{bias_forces, kinetic_energy, mass_matrix, rnea};
+pub use dynamics::{bias_forces, contact_bias_accelerations, kinetic_energy, mass_matrix, rnea};
 pub use error::{Error, Result, UrdfError};
 pub use holds::HoldSet;
 pub use kinematics::{

@@ -182,6 +182,66 @@ impl Stance {
         )
     }
 
+    /// Re-solves the contact limbs' joints for a new base pose, starting from `q_guess`
+    /// (every joint not on a contact limb keeps its value): the warm-started inverse
+    /// kinematics of a planned chassis path.
+    ///
+    /// # Errors
+    /// As [`Stance::from_spec`].
+    pub fn resolve_from(
+        model: &Model,
+        holds: &HoldSet,
+        name: &str,
+        base: Iso3,
+        contacts: &[(&str, &str)],
+        q_guess: &[f64],
+        ik: &IkSettings,
+    ) -> Result<Stance> {
+        // Give every joint off the contact limbs; the limbs start from the guess.
+        let mut on_limb = vec![false; model.nq()];
+        for (ee, _) in contacts {
+            let e = model.end_effector(ee)?;
+            for j in &model.end_effectors[e].limb {
+                on_limb[model.joints[j.idx()].coordinate.index()] = true;
+            }
+        }
+        let names: Vec<(String, f64)> = (0..model.nq())
+            .filter(|&i| !on_limb[i])
+            .map(|i| {
+                (
+                    model.joints[model.coordinates[i].idx()].name.clone(),
+                    q_guess[i],
+                )
+            })
+            .collect();
+        let given: Vec<(&str, f64)> = names.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+        Self::new_guessed(model, holds, name, base, contacts, &given, q_guess, ik)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn new_guessed(
+        model: &Model,
+        holds: &HoldSet,
+        name: &str,
+        base: Iso3,
+        contacts: &[(&str, &str)],
+        joints: &[(&str, f64)],
+        q_guess: &[f64],
+        ik: &IkSettings,
+    ) -> Result<Stance> {
+        Self::new_full(
+            model,
+            holds,
+            name,
+            base,
+            contacts,
+            joints,
+            ik,
+            false,
+            Some(q_guess),
+        )
+    }
+
     /// Builds a stance from contacts `(end-effector link, hold id)`, a base pose and given
     /// joints; the contact limbs' other joints are solved by inverse kinematics, every other
     /// joint is 0.
@@ -211,6 +271,31 @@ impl Stance {
         ik: &IkSettings,
         random_start: bool,
     ) -> Result<Stance> {
+        Self::new_full(
+            model,
+            holds,
+            name,
+            base,
+            contacts,
+            joints,
+            ik,
+            random_start,
+            None,
+        )
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn new_full(
+        model: &Model,
+        holds: &HoldSet,
+        name: &str,
+        base: Iso3,
+        contacts: &[(&str, &str)],
+        joints: &[(&str, f64)],
+        ik: &IkSettings,
+        random_start: bool,
+        q_guess: Option<&[f64]>,
+    ) -> Result<Stance> {
         let mut cs = Vec::new();
         for (ee, h) in contacts {
             let e = model.end_effector(ee)?;
@@ -227,6 +312,15 @@ impl Stance {
             });
         }
         let mut q = model.q_from_named(joints.iter().copied())?;
+        if let Some(g) = q_guess {
+            // Free joints start from the guess; given ones are overwritten below anyway.
+            for (i, v) in g.iter().enumerate().take(q.len()) {
+                q[i] = *v;
+            }
+            for (j, v) in joints {
+                q[model.coordinate_index(j)?] = *v;
+            }
+        }
         let mut given = vec![false; model.nq()];
         for (j, _) in joints {
             given[model.coordinate_index(j)?] = true;

@@ -61,6 +61,9 @@ pub enum Variant {
     FrictionElastic,
     /// Diagnosis: unlimited friction, no torque limits, base balance relaxed at a cost.
     WrenchElastic,
+    /// Control fallback: the achievable base wrench nearest (1-norm) to the desired one
+    /// under every cone and torque limit.
+    NearestWrench,
 }
 
 /// Settings of the force program.
@@ -432,7 +435,7 @@ impl ForceProgram {
 
         // ---- equality rows: base balance ----
         let mut wslack = Vec::new();
-        if variant == Variant::WrenchElastic {
+        if matches!(variant, Variant::WrenchElastic | Variant::NearestWrench) {
             for r in 0..nb {
                 let p = bld.var(format!("wrench_pos_{r}"), 1.0);
                 let m = bld.var(format!("wrench_neg_{r}"), 1.0);
@@ -759,6 +762,44 @@ impl ForceProgram {
                 }
             }
             Variant::FrictionElastic => {}
+            Variant::NearestWrench => {
+                for &(j, tmax) in &limited {
+                    let r = tau_rhs(j, -1.0);
+                    bld.row(
+                        RowKind::Le,
+                        format!("tau_le_{}", jname(j)),
+                        tau_terms(j, 1.0),
+                        Rhs {
+                            constant: tmax,
+                            ..r
+                        },
+                    );
+                    let r = tau_rhs(j, 1.0);
+                    bld.row(
+                        RowKind::Le,
+                        format!("neg_tau_le_{}", jname(j)),
+                        tau_terms(j, -1.0),
+                        Rhs {
+                            constant: tmax,
+                            ..r
+                        },
+                    );
+                }
+                for &(p, m) in &wslack {
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_{}", bld.names[p]),
+                        vec![(p, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_{}", bld.names[m]),
+                        vec![(m, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
+                }
+            }
             Variant::WrenchElastic => {
                 for &(p, m) in &wslack {
                     bld.row(
@@ -1114,6 +1155,23 @@ impl ForceProgram {
             f += self.gens[i].fixed_view::<3, 1>(0, gen).into_owned() * x[k];
         }
         f
+    }
+
+    /// Joint torques `τ = g − Σ Jᵢᵀ fᵢ` of the last solution into `out` (one per joint
+    /// coordinate), from the kinematics in `data`. Does not allocate.
+    pub fn joint_torques(&self, data: &Data, out: &mut [f64]) {
+        let off = self.nb;
+        for (j, o) in out.iter_mut().enumerate() {
+            *o = data.gravity[off + j];
+        }
+        for (i, c) in self.contacts.iter().enumerate() {
+            let f = self.force(i);
+            let jm = &data.contact_jacobians[c.contact.end_effector];
+            for (j, o) in out.iter_mut().enumerate() {
+                let col = off + j;
+                *o -= jm[(0, col)] * f.x + jm[(1, col)] * f.y + jm[(2, col)] * f.z;
+            }
+        }
     }
 
     /// Tangential force beyond the cone (diagnosis variants), world N.

@@ -5,6 +5,7 @@ mod check;
 mod collide;
 mod kinematics;
 mod robot;
+mod sim;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +27,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Self- and environment collisions of one configuration.
     Collide(collide::CollideArgs),
+    /// Simulate a scenario with the CFC or joint-angle controller.
+    Sim(sim::SimArgs),
 }
 
 /// Runs the CLI and returns the process exit code.
@@ -43,6 +46,7 @@ pub fn run() -> i32 {
         Command::Kinematics(a) => kinematics::run(a),
         Command::Check(a) => check::run(a),
         Command::Collide(a) => collide::run(a),
+        Command::Sim(a) => sim::run(a),
     };
     match result {
         Ok(code) => code,

@@ -1,0 +1,163 @@
+//! `climb sim SCENARIO [--controller cfc|joint] [--compare] [--csv FILE] [--svg FILE] [--json]`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use serde_json::{json, Value};
+
+use climb::sim::{simulate, ControllerKind, Scenario, SimResult};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum Which {
+    Cfc,
+    Joint,
+}
+
+/// Arguments of `climb sim`.
+#[derive(Args, Debug)]
+pub struct SimArgs {
+    /// The scenario (YAML).
+    scenario: PathBuf,
+    /// The controller to run.
+    #[arg(long, value_enum, default_value = "cfc")]
+    controller: Which,
+    /// Run both controllers and print the comparison.
+    #[arg(long)]
+    compare: bool,
+    /// Write the time series (CSV) to FILE (`--compare`: FILE with the controller's name
+    /// before the extension).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write plots (SVG): tracking error, torques with limits, friction usage.
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+fn json_of(r: &SimResult) -> Value {
+    json!({
+        "controller": r.controller.as_str(),
+        "completed": r.completed,
+        "fell": r.fell,
+        "duration": r.duration,
+        "progress": r.progress,
+        "max_tracking_error": r.max_tracking_error,
+        "rms_tracking_error": r.rms_tracking_error,
+        "peak_torque_ratio": r.peak_torque_ratio,
+        "peak_demand_ratio": r.peak_demand_ratio,
+        "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
+        "stopped": r.stopped,
+        "degraded_ticks": r.degraded_ticks,
+    })
+}
+
+/// Runs `climb sim`.
+pub fn run(a: SimArgs) -> Result<i32> {
+    let sc = Scenario::from_file(&a.scenario)?;
+    let kinds: Vec<ControllerKind> = if a.compare {
+        vec![ControllerKind::Cfc, ControllerKind::Joint]
+    } else {
+        vec![match a.controller {
+            Which::Cfc => ControllerKind::Cfc,
+            Which::Joint => ControllerKind::Joint,
+        }]
+    };
+    let show = !a.json && std::io::stderr().is_terminal();
+    let mut results = Vec::new();
+    for k in &kinds {
+        let bar = if show {
+            let b = indicatif::ProgressBar::new(1000);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{msg:>6} [{bar:40}] {percent:>3}% {elapsed_precise}",
+                )
+                .unwrap()
+                .progress_chars("=> "),
+            );
+            b.set_message(k.as_str());
+            Some(b)
+        } else {
+            None
+        };
+        let r = simulate(&sc, *k, &mut |f| {
+            if let Some(b) = &bar {
+                b.set_position((f * 1000.0) as u64);
+            }
+        })?;
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        results.push(r);
+    }
+    if let Some(path) = &a.csv {
+        for r in &results {
+            let p = if results.len() > 1 {
+                let stem = path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_default();
+                let ext = path
+                    .extension()
+                    .map(|s| s.to_string_lossy().to_string())
+                    .unwrap_or_else(|| "csv".into());
+                path.with_file_name(format!("{stem}_{}.{ext}", r.controller.as_str()))
+            } else {
+                path.clone()
+            };
+            std::fs::write(&p, climb::report::sim_csv(r))
+                .with_context(|| format!("--csv: cannot write {}", p.display()))?;
+        }
+    }
+    if let Some(path) = &a.svg {
+        std::fs::write(path, climb::report::sim_svg(&sc, &results))
+            .with_context(|| format!("--svg: cannot write {}", path.display()))?;
+    }
+    if a.json {
+        let doc = if results.len() == 1 {
+            json_of(&results[0])
+        } else {
+            let mut m = serde_json::Map::new();
+            for r in &results {
+                m.insert(r.controller.as_str().into(), json_of(r));
+            }
+            Value::Object(m)
+        };
+        println!("{}", serde_json::to_string(&doc)?);
+    } else {
+        println!("scenario {} ({})", sc.file.display(), sc.description);
+        println!(
+            "  {:<10} {:>9} {:>5} {:>8} {:>11} {:>11} {:>8} {:>8} {:>6}",
+            "controller",
+            "completed",
+            "fell",
+            "progress",
+            "max err mm",
+            "rms err mm",
+            "peak τ",
+            "peak ask",
+            "slips"
+        );
+        for r in &results {
+            println!(
+                "  {:<10} {:>9} {:>5} {:>7.1}% {:>11.2} {:>11.2} {:>7.0}% {:>7.0}% {:>6}",
+                r.controller.as_str(),
+                r.completed,
+                r.fell,
+                100.0 * r.progress,
+                1e3 * r.max_tracking_error,
+                1e3 * r.rms_tracking_error,
+                100.0 * r.peak_torque_ratio,
+                100.0 * r.peak_demand_ratio,
+                r.slips.len()
+            );
+            if let Some(s) = &r.stopped {
+                println!("    stopped: {s}");
+            }
+        }
+    }
+    Ok(0)
+}

@@ -1,0 +1,208 @@
+//! Cartesian Force Convex control (the paper's Fig. 4): a PD loop on the chassis pose gives
+//! a desired chassis wrench; the force program of `climb check` (J1 + W·J2 under cones and
+//! torque limits), built once for the stance and re-solved every tick, turns it into joint
+//! torques. When the desired wrench is out of reach it degrades to the nearest achievable
+//! one (a 1-norm relaxation solved the same way); when even that fails it holds the last
+//! good torques. Output torques are always finite and within the limits.
+
+use super::{clip, Command, Controller, State, Trajectory};
+use crate::data::Data;
+use crate::error::Result;
+use crate::holds::HoldSet;
+use crate::math::Vec3;
+use crate::model::{Base, Model};
+use crate::solve::Status;
+use crate::stance::Contact;
+use crate::statics::{ForceProgram, ProgramSettings, Variant};
+
+/// CFC gains: the chassis PD and the centering weight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CfcGains {
+    /// Proportional gains on `[x, y, z, roll, pitch, yaw]` error (N/m, N·m/rad).
+    pub kp: [f64; 6],
+    /// Derivative gains on the velocity error (N·s/m, N·m·s/rad).
+    pub kd: [f64; 6],
+    /// W of the force program (default 0.01).
+    pub centering: f64,
+    /// The controller plans with μ × this (default 0.8): the paper's margin for friction it
+    /// does not know exactly. 1 plans on the believed cones themselves — and the J1 optimum
+    /// sits on their edges, where any dynamic deviation slips.
+    pub friction_margin: f64,
+}
+
+impl Default for CfcGains {
+    fn default() -> Self {
+        CfcGains {
+            kp: [2000.0, 2000.0, 2000.0, 200.0, 200.0, 200.0],
+            kd: [100.0, 100.0, 100.0, 10.0, 10.0, 10.0],
+            centering: 0.01,
+            friction_margin: 0.8,
+        }
+    }
+}
+
+/// The CFC controller of one stance.
+pub struct CfcController {
+    model: Model,
+    data: Data,
+    program: ForceProgram,
+    fallback: ForceProgram,
+    trajectory: Trajectory,
+    gains: CfcGains,
+    gravity: Vec3,
+    tmax: Vec<Option<f64>>,
+    wdes: [f64; 6],
+    last: Vec<f64>,
+    /// Ticks that fell back to the nearest wrench (or to the last torques).
+    pub degraded_ticks: usize,
+}
+
+impl std::fmt::Debug for CfcController {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CfcController")
+            .field("gains", &self.gains)
+            .finish()
+    }
+}
+
+impl CfcController {
+    /// Sets up the controller for `contacts` on the holds it believes in.
+    ///
+    /// # Errors
+    /// As [`ForceProgram::new`].
+    pub fn new(
+        model: &Model,
+        holds: &HoldSet,
+        contacts: &[Contact],
+        trajectory: Trajectory,
+        gains: CfcGains,
+        settings: &ProgramSettings,
+    ) -> Result<CfcController> {
+        let mut planned = holds.clone();
+        for h in &mut planned.holds {
+            h.friction = h.friction.map(|m| m * gains.friction_margin);
+        }
+        let program = ForceProgram::new(
+            model,
+            &planned,
+            contacts,
+            Variant::Torque {
+                centering: gains.centering,
+            },
+            settings,
+        )?;
+        let fallback =
+            ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, settings)?;
+        let tmax = model
+            .coordinates
+            .iter()
+            .map(|j| settings.torque_limit.or(model.joints[j.idx()].effort))
+            .collect();
+        let mut c = CfcController {
+            model: model.clone(),
+            data: Data::new(model),
+            program,
+            fallback,
+            trajectory,
+            gains,
+            gravity: holds.gravity,
+            tmax,
+            wdes: [0.0; 6],
+            last: vec![0.0; model.nq()],
+            degraded_ticks: 0,
+        };
+        // Build both solvers now (their first update allocates).
+        let q = vec![0.0; model.nq()];
+        crate::kinematics::update_kinematics(
+            model,
+            &mut c.data,
+            c.trajectory.start(),
+            &q,
+            &c.gravity,
+        )?;
+        let nb = model.base.nv();
+        c.program.update(&c.data, &c.wdes[..nb])?;
+        c.fallback.update(&c.data, &c.wdes[..nb])?;
+        Ok(c)
+    }
+
+    /// The desired base wrench of the last tick (base coordinates).
+    pub fn desired_wrench(&self) -> &[f64] {
+        &self.wdes[..self.model.base.nv()]
+    }
+}
+
+impl Controller for CfcController {
+    fn name(&self) -> &'static str {
+        "cfc"
+    }
+
+    fn step(&mut self, state: &State, cmd: &mut Command) {
+        let (des, vdes) = self.trajectory.sample(state.time);
+        cmd.desired = des;
+        cmd.degraded = false;
+        let m = &self.model;
+        if crate::kinematics::update_kinematics(
+            m,
+            &mut self.data,
+            &state.base,
+            &state.q,
+            &self.gravity,
+        )
+        .is_err()
+        {
+            cmd.degraded = true;
+            clip(&self.last, &self.tmax, &mut cmd.tau);
+            cmd.demand.copy_from_slice(&cmd.tau);
+            return;
+        }
+        // Chassis PD → desired net wrench (force, moment about the base origin; world).
+        let ep = des.translation.vector - state.base.translation.vector;
+        let er = (des.rotation * state.base.rotation.inverse()).scaled_axis();
+        let v = &state.v;
+        let mut w6 = [0.0; 6];
+        for k in 0..3 {
+            let (vl, wl) = match m.base {
+                Base::Floating => (v[k], v[3 + k]),
+                _ => (0.0, 0.0),
+            };
+            w6[k] = self.gains.kp[k] * ep[k] + self.gains.kd[k] * (vdes[k] - vl);
+            w6[3 + k] = self.gains.kp[3 + k] * er[k] + self.gains.kd[3 + k] * (vdes[3 + k] - wl);
+        }
+        match &m.base {
+            Base::Floating => self.wdes = w6,
+            Base::Planar { normal, tangents } => {
+                let f = Vec3::new(w6[0], w6[1], w6[2]);
+                let mo = Vec3::new(w6[3], w6[4], w6[5]);
+                // In-plane velocity damping uses the planar coordinates directly.
+                let vt = [v[0], v[1]];
+                let mut fx = tangents[0].dot(&f);
+                let mut fy = tangents[1].dot(&f);
+                // Replace the floating-base damping (zero above) with the planar one.
+                fx -= self.gains.kd[0] * vt[0];
+                fy -= self.gains.kd[1] * vt[1];
+                let mz = normal.dot(&mo) - self.gains.kd[5] * v[2];
+                self.wdes = [fx, fy, mz, 0.0, 0.0, 0.0];
+            }
+            Base::Fixed => self.wdes = [0.0; 6],
+        }
+        let nb = m.base.nv();
+        let ok = self.program.update(&self.data, &self.wdes[..nb]).is_ok()
+            && matches!(self.program.solve(), Status::Solved { .. });
+        if ok {
+            self.program.joint_torques(&self.data, &mut cmd.demand);
+        } else {
+            cmd.degraded = true;
+            self.degraded_ticks += 1;
+            let ok2 = self.fallback.update(&self.data, &self.wdes[..nb]).is_ok()
+                && matches!(self.fallback.solve(), Status::Solved { .. });
+            if ok2 {
+                self.fallback.joint_torques(&self.data, &mut cmd.demand);
+            } else {
+                cmd.demand.copy_from_slice(&self.last);
+            }
+        }
+        clip(&cmd.demand, &self.tmax, &mut cmd.tau);
+        self.last.copy_from_slice(&cmd.tau);
+    }
+}

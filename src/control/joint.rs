@@ -1,0 +1,171 @@
+//! Joint-angle control, the paper's baseline (its Fig. 3): the planned chassis path turned
+//! into joint angles by inverse kinematics onto the holds the controller believes in
+//! (computed at set-up, one set per tick), tracked by per-joint PD around the static torques
+//! that hold the initial stance (a servo whose integrator has settled before the move
+//! starts: without it the robot would drop before the loops react); the motors clip the
+//! torques at their limits.
+
+use super::{clip, Command, Controller, State, Trajectory};
+use crate::error::Result;
+use crate::holds::HoldSet;
+use crate::model::Model;
+use crate::stance::{IkSettings, Stance};
+
+/// Per-joint PD gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointGains {
+    /// Proportional gain (N·m/rad).
+    pub kp: f64,
+    /// Derivative gain (N·m·s/rad).
+    pub kd: f64,
+    /// Friction margin of the holding torques' plan (default 0.8, as CFC's).
+    pub friction_margin: f64,
+}
+
+impl Default for JointGains {
+    fn default() -> Self {
+        JointGains {
+            kp: 60.0,
+            kd: 1.5,
+            friction_margin: 0.8,
+        }
+    }
+}
+
+/// The joint-angle controller of one stance and trajectory.
+#[derive(Debug)]
+pub struct JointController {
+    table: Vec<Vec<f64>>,
+    rate: f64,
+    gains: JointGains,
+    tmax: Vec<Option<f64>>,
+    off: usize,
+    trajectory: Trajectory,
+    hold: Vec<f64>,
+}
+
+impl JointController {
+    /// Plans the joint angles of `stance` along `trajectory` for `duration` seconds at
+    /// `rate` Hz (inverse kinematics warm-started tick to tick).
+    ///
+    /// # Errors
+    /// [`crate::Error::Unreachable`] when the planned chassis path takes a hold out of reach.
+    pub fn new(
+        model: &Model,
+        holds: &HoldSet,
+        stance: &Stance,
+        trajectory: Trajectory,
+        duration: f64,
+        rate: f64,
+        gains: JointGains,
+        torque_limit: Option<f64>,
+    ) -> Result<JointController> {
+        let n = (duration * rate).ceil() as usize + 2;
+        let mut table = Vec::with_capacity(n);
+        let mut q = stance.q.clone();
+        let contacts: Vec<(String, String)> = stance
+            .contacts
+            .iter()
+            .map(|c| {
+                (
+                    model.end_effector_name(c.end_effector).to_string(),
+                    holds.holds[c.hold].id.clone(),
+                )
+            })
+            .collect();
+        let cref: Vec<(&str, &str)> = contacts
+            .iter()
+            .map(|(a, b)| (a.as_str(), b.as_str()))
+            .collect();
+        let ik = IkSettings {
+            restarts: 4,
+            contact_tolerance: 1e-3,
+            ..Default::default()
+        };
+        for k in 0..n {
+            let (pose, _) = trajectory.sample(k as f64 / rate);
+            let s = Stance::resolve_from(model, holds, &stance.name, pose, &cref, &q, &ik)?;
+            q = s.q;
+            table.push(q.clone());
+        }
+        let tmax = model
+            .coordinates
+            .iter()
+            .map(|j| torque_limit.or(model.joints[j.idx()].effort))
+            .collect();
+        // The torques that hold the initial stance (J1 program; min-max if that fails).
+        let mut data = crate::data::Data::new(model);
+        crate::kinematics::update_kinematics(
+            model,
+            &mut data,
+            &stance.base,
+            &stance.q,
+            &holds.gravity,
+        )?;
+        let settings = crate::statics::ProgramSettings {
+            torque_limit,
+            ..Default::default()
+        };
+        let nb = model.base.nv();
+        let mut hold = vec![0.0; model.nq()];
+        // Planned with the same friction margin as CFC, so the initial forces are not on the
+        // cones' edges.
+        let mut planned = holds.clone();
+        for h in &mut planned.holds {
+            h.friction = h.friction.map(|m| m * gains.friction_margin);
+        }
+        for variant in [
+            crate::statics::Variant::Torque { centering: 0.01 },
+            crate::statics::Variant::MinMaxTorqueRatio,
+        ] {
+            let mut p = crate::statics::ForceProgram::new(
+                model,
+                &planned,
+                &stance.contacts,
+                variant,
+                &settings,
+            )?;
+            p.update(&data, &vec![0.0; nb])?;
+            if matches!(p.solve_robust(), crate::solve::Status::Solved { .. }) {
+                p.joint_torques(&data, &mut hold);
+                break;
+            }
+        }
+        Ok(JointController {
+            table,
+            rate,
+            gains,
+            tmax,
+            off: model.joint_offset(),
+            trajectory,
+            hold,
+        })
+    }
+
+    /// The planned joint angles at tick `k`.
+    pub fn planned(&self, k: usize) -> &[f64] {
+        &self.table[k.min(self.table.len() - 1)]
+    }
+}
+
+impl Controller for JointController {
+    fn name(&self) -> &'static str {
+        "joint"
+    }
+
+    fn step(&mut self, state: &State, cmd: &mut Command) {
+        let k = (state.time * self.rate).round().max(0.0) as usize;
+        let (des, _) = self.trajectory.sample(state.time);
+        cmd.desired = des;
+        cmd.degraded = false;
+        let q0 = self.planned(k);
+        let q1 = self.planned(k + 1);
+        for i in 0..cmd.tau.len() {
+            let qd_des = (q1[i] - q0[i]) * self.rate;
+            cmd.demand[i] = self.hold[i]
+                + self.gains.kp * (q0[i] - state.q[i])
+                + self.gains.kd * (qd_des - state.v[self.off + i]);
+        }
+        clip(&cmd.demand, &self.tmax, &mut cmd.tau);
+    }
+}

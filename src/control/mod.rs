@@ -1,0 +1,74 @@
+//! Controllers of a climbing robot: Cartesian Force Convex control (the paper's CFC) and the
+//! joint-angle baseline. A controller is set up once and then stepped at its rate with
+//! `step(&mut self, &State, &mut Command)`: no allocation, no I/O, no panic, bounded time.
+
+mod cfc;
+mod joint;
+mod trajectory;
+
+pub use cfc::{CfcController, CfcGains};
+pub use joint::{JointController, JointGains};
+pub use trajectory::Trajectory;
+
+use crate::math::Iso3;
+
+/// What a controller measures at a tick.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// Time (s).
+    pub time: f64,
+    /// `world_from_base`.
+    pub base: Iso3,
+    /// Joint coordinates (rad or m).
+    pub q: Vec<f64>,
+    /// Velocity coordinates (conventions.md: base then joints).
+    pub v: Vec<f64>,
+}
+
+/// What a controller commands.
+#[derive(Clone, Debug)]
+pub struct Command {
+    /// Joint torques, within the limits (N·m or N, one per joint coordinate).
+    pub tau: Vec<f64>,
+    /// The torques the controller asked for before clipping to the limits.
+    pub demand: Vec<f64>,
+    /// The desired chassis pose at this tick.
+    pub desired: Iso3,
+    /// Whether the controller degraded (desired wrench out of reach, solver trouble).
+    pub degraded: bool,
+}
+
+impl Command {
+    /// A zero command for `nq` joints.
+    pub fn new(nq: usize) -> Command {
+        Command {
+            tau: vec![0.0; nq],
+            demand: vec![0.0; nq],
+            desired: Iso3::identity(),
+            degraded: false,
+        }
+    }
+}
+
+/// A controller: stepped at its own rate by the simulator (or a robot).
+pub trait Controller {
+    /// Computes the command for `state` (no allocation after set-up).
+    fn step(&mut self, state: &State, cmd: &mut Command);
+    /// Short name (`cfc`, `joint`).
+    fn name(&self) -> &'static str;
+}
+
+/// Clips `demand` into `tau` with the limits `tmax` (`None`: unlimited); NaN becomes 0.
+pub(crate) fn clip(demand: &[f64], tmax: &[Option<f64>], tau: &mut [f64]) {
+    for i in 0..tau.len() {
+        let d = if demand[i].is_finite() {
+            demand[i]
+        } else {
+            0.0
+        };
+        tau[i] = match tmax[i] {
+            Some(l) => d.clamp(-l, l),
+            None => d,
+        };
+    }
+}

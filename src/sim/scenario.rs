@@ -1,0 +1,437 @@
+//! Scenarios (`scenarios/*.yaml`): robot, holds, initial stance, chassis trajectory,
+//! duration, rates, gains, and disturbances the controller is not told about.
+//!
+//! ```yaml
+//! robot: ../robots/lemur.urdf          # paths relative to the scenario file
+//! holds: ../holds/lemur_wall.yaml
+//! stance: feasible
+//! duration: 3.0                        # s
+//! physics_rate: 2000                   # Hz
+//! controller_rate: 200                 # Hz
+//! torque_limit: 3.0                    # optional, every joint (N·m)
+//! trajectory:
+//!   waypoints:                         # [t, dx, dy, dz, droll, dpitch, dyaw] chassis offsets
+//!     - [0.0, 0, 0, 0, 0, 0, 0]
+//!     - [2.5, 0, -0.04, 0.05, 0, 0, 0]
+//!   # or: sinusoid: {axis: [0, 1, 0], amplitude: 0.09, period: 6.0}
+//! cfc: {kp: [2000, 2000, 2000, 200, 200, 200], kd: [100, 100, 100, 10, 10, 10], centering: 0.01, friction_margin: 0.8}
+//! joint: {kp: 60, kd: 1.5}
+//! disturbances:
+//!   hold_offsets: {right_wall: [-0.025, 0, 0]}   # the true hold is elsewhere
+//!   friction_scale: 0.8                          # true μ = 0.8 × believed
+//!   sensor_noise: {q: 0.001, base: 0.0005, seed: 1}
+//!   push: {time: 1.0, duration: 0.1, force: [0, 0, 10]}
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::control::{CfcGains, JointGains, Trajectory};
+use crate::error::{Error, Result};
+use crate::holds::HoldSet;
+use crate::math::Vec3;
+use crate::model::Model;
+use crate::stance::{IkSettings, Stance};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    #[serde(default)]
+    description: Option<String>,
+    robot: String,
+    holds: String,
+    stance: String,
+    duration: f64,
+    physics_rate: f64,
+    controller_rate: f64,
+    #[serde(default)]
+    torque_limit: Option<f64>,
+    trajectory: RawTrajectory,
+    #[serde(default)]
+    cfc: Option<RawCfc>,
+    #[serde(default)]
+    joint: Option<RawJoint>,
+    #[serde(default)]
+    disturbances: Option<RawDisturbances>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTrajectory {
+    #[serde(default)]
+    waypoints: Option<Vec<[f64; 7]>>,
+    #[serde(default)]
+    sinusoid: Option<RawSinusoid>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSinusoid {
+    axis: [f64; 3],
+    amplitude: f64,
+    period: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCfc {
+    kp: [f64; 6],
+    kd: [f64; 6],
+    #[serde(default)]
+    centering: Option<f64>,
+    #[serde(default)]
+    friction_margin: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJoint {
+    kp: f64,
+    kd: f64,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct RawDisturbances {
+    #[serde(default)]
+    hold_offsets: BTreeMap<String, [f64; 3]>,
+    #[serde(default)]
+    friction_scale: Option<f64>,
+    #[serde(default)]
+    sensor_noise: Option<RawNoise>,
+    #[serde(default)]
+    push: Option<RawPush>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    #[serde(default)]
+    q: f64,
+    #[serde(default)]
+    base: f64,
+    #[serde(default)]
+    seed: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPush {
+    time: f64,
+    duration: f64,
+    force: [f64; 3],
+}
+
+/// A push on the chassis.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Push {
+    /// Start (s).
+    pub time: f64,
+    /// Length (s).
+    pub duration: f64,
+    /// Force at the base origin (world, N).
+    pub force: Vec3,
+}
+
+/// What the controller is not told.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Disturbances {
+    /// True hold position minus believed, per hold id (m).
+    pub hold_offsets: Vec<(String, Vec3)>,
+    /// True μ = this × believed μ (default 1).
+    pub friction_scale: f64,
+    /// Standard deviation of joint-angle noise (rad) and base-position noise (m).
+    pub sensor_noise: (f64, f64),
+    /// Seed of the noise.
+    pub noise_seed: u64,
+    /// A push.
+    pub push: Option<Push>,
+}
+
+/// A loaded, validated scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// File.
+    pub file: PathBuf,
+    /// Description.
+    pub description: String,
+    /// The robot.
+    pub model: Model,
+    /// The holds the controller believes in.
+    pub holds: HoldSet,
+    /// The holds as they are (offsets and friction scale applied).
+    pub true_holds: HoldSet,
+    /// The stance on the believed holds.
+    pub stance: Stance,
+    /// The stance on the true holds (where the robot starts).
+    pub true_stance: Stance,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Physics step rate (Hz).
+    pub physics_rate: f64,
+    /// Controller rate (Hz).
+    pub controller_rate: f64,
+    /// Torque limit override.
+    pub torque_limit: Option<f64>,
+    /// Planned chassis path.
+    pub trajectory: Trajectory,
+    /// CFC gains.
+    pub cfc: CfcGains,
+    /// Joint-control gains.
+    pub joint: JointGains,
+    /// Disturbances.
+    pub disturbances: Disturbances,
+}
+
+impl Scenario {
+    /// Loads a scenario and everything it names, and checks it before any simulation:
+    /// positive rates and duration, known robot, holds, stance and hold ids, and a planned
+    /// chassis path whose holds stay within reach.
+    ///
+    /// # Errors
+    /// [`Error::Yaml`] naming the file and field, or the errors of the files it names.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let raw: RawScenario = serde_yaml::from_str(&text).map_err(|e| Error::Yaml {
+            file: path.to_path_buf(),
+            location: e.location().map(|l| (l.line(), l.column())),
+            message: e.to_string(),
+        })?;
+        let err = |field: &str, msg: String| Error::Yaml {
+            file: path.to_path_buf(),
+            location: text
+                .lines()
+                .position(|l| l.trim_start().starts_with(field))
+                .map(|i| (i + 1, 1)),
+            message: format!("{field}: {msg}"),
+        };
+        for (f, v) in [
+            ("duration", raw.duration),
+            ("physics_rate", raw.physics_rate),
+            ("controller_rate", raw.controller_rate),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(err(f, format!("{v} must be a finite number > 0")));
+            }
+        }
+        if raw.controller_rate > raw.physics_rate {
+            return Err(err(
+                "controller_rate",
+                format!(
+                    "{} Hz is faster than physics_rate {} Hz",
+                    raw.controller_rate, raw.physics_rate
+                ),
+            ));
+        }
+        if let Some(t) = raw.torque_limit {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(err("torque_limit", format!("{t} must be > 0")));
+            }
+        }
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let model = Model::from_urdf_file(dir.join(&raw.robot))?;
+        let holds = HoldSet::from_file(dir.join(&raw.holds))?;
+        let spec = holds
+            .stance(&raw.stance)
+            .map_err(|e| err("stance", e.to_string()))?
+            .clone();
+        let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;
+        // Disturbances.
+        let rd = raw.disturbances.unwrap_or_default();
+        let mut d = Disturbances {
+            friction_scale: rd.friction_scale.unwrap_or(1.0),
+            ..Default::default()
+        };
+        if !(d.friction_scale.is_finite() && d.friction_scale > 0.0) {
+            return Err(err(
+                "friction_scale",
+                format!("{} must be > 0", d.friction_scale),
+            ));
+        }
+        let mut true_holds = holds.clone();
+        for (id, off) in &rd.hold_offsets {
+            let i = true_holds
+                .hold(id)
+                .map_err(|e| err("hold_offsets", e.to_string()))?;
+            if off.iter().any(|v| !v.is_finite()) {
+                return Err(err("hold_offsets", format!("{id}: {off:?} is not finite")));
+            }
+            true_holds.holds[i].position += Vec3::from(*off);
+            d.hold_offsets.push((id.clone(), Vec3::from(*off)));
+        }
+        for h in &mut true_holds.holds {
+            h.friction = h.friction.map(|m| m * d.friction_scale);
+        }
+        if let Some(n) = rd.sensor_noise {
+            if !(n.q >= 0.0 && n.base >= 0.0 && n.q.is_finite() && n.base.is_finite()) {
+                return Err(err(
+                    "sensor_noise",
+                    "standard deviations must be finite and ≥ 0".into(),
+                ));
+            }
+            d.sensor_noise = (n.q, n.base);
+            d.noise_seed = n.seed;
+        }
+        if let Some(p) = rd.push {
+            if !(p.time.is_finite()
+                && p.duration.is_finite()
+                && p.duration >= 0.0
+                && p.force.iter().all(|v| v.is_finite()))
+            {
+                return Err(err(
+                    "push",
+                    "time, duration ≥ 0 and force must be finite".into(),
+                ));
+            }
+            d.push = Some(Push {
+                time: p.time,
+                duration: p.duration,
+                force: Vec3::from(p.force),
+            });
+        }
+        // The robot starts on the TRUE holds: the contact limbs re-solved from the stance's
+        // angles.
+        let contacts: Vec<(String, String)> = stance
+            .contacts
+            .iter()
+            .map(|c| {
+                (
+                    model.end_effector_name(c.end_effector).to_string(),
+                    holds.holds[c.hold].id.clone(),
+                )
+            })
+            .collect();
+        let cref: Vec<(&str, &str)> = contacts
+            .iter()
+            .map(|(a, b)| (a.as_str(), b.as_str()))
+            .collect();
+        let true_stance = Stance::resolve_from(
+            &model,
+            &true_holds,
+            &spec.name,
+            stance.base,
+            &cref,
+            &stance.q,
+            &IkSettings::default(),
+        )?;
+        let trajectory = match (raw.trajectory.waypoints, raw.trajectory.sinusoid) {
+            (Some(w), None) => {
+                if w.is_empty() {
+                    return Err(err("waypoints", "no waypoints".into()));
+                }
+                for (i, p) in w.iter().enumerate() {
+                    if p.iter().any(|v| !v.is_finite()) || (i > 0 && p[0] <= w[i - 1][0]) {
+                        return Err(err(
+                            "waypoints",
+                            format!("waypoint {i} {p:?}: finite numbers, times increasing"),
+                        ));
+                    }
+                }
+                Trajectory::Waypoints {
+                    start: stance.base,
+                    points: w
+                        .iter()
+                        .map(|p| (p[0], [p[1], p[2], p[3], p[4], p[5], p[6]]))
+                        .collect(),
+                }
+            }
+            (None, Some(s)) => {
+                let axis = Vec3::from(s.axis);
+                if !(axis.norm() > 1e-9
+                    && s.amplitude.is_finite()
+                    && s.period.is_finite()
+                    && s.period > 0.0)
+                {
+                    return Err(err(
+                        "sinusoid",
+                        "axis nonzero, amplitude finite, period > 0".into(),
+                    ));
+                }
+                Trajectory::Sinusoid {
+                    start: stance.base,
+                    axis: axis.normalize(),
+                    amplitude: s.amplitude,
+                    period: s.period,
+                }
+            }
+            _ => {
+                return Err(err(
+                    "trajectory",
+                    "give exactly one of waypoints, sinusoid".into(),
+                ))
+            }
+        };
+        let cfc = match raw.cfc {
+            Some(c) => CfcGains {
+                kp: c.kp,
+                kd: c.kd,
+                centering: c.centering.unwrap_or(0.01),
+                friction_margin: c.friction_margin.unwrap_or(0.8),
+            },
+            None => CfcGains::default(),
+        };
+        let joint = match raw.joint {
+            Some(j) => JointGains {
+                kp: j.kp,
+                kd: j.kd,
+                friction_margin: 0.8,
+            },
+            None => JointGains::default(),
+        };
+        if cfc
+            .kp
+            .iter()
+            .chain(&cfc.kd)
+            .chain([&joint.kp, &joint.kd, &cfc.centering])
+            .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err(err("cfc", "gains must be finite and ≥ 0".into()));
+        }
+        if !(cfc.friction_margin > 0.0 && cfc.friction_margin <= 1.0) {
+            return Err(err(
+                "cfc",
+                format!("friction_margin {} must be in (0, 1]", cfc.friction_margin),
+            ));
+        }
+        let sc = Scenario {
+            file: path.to_path_buf(),
+            description: raw.description.unwrap_or_default(),
+            model,
+            holds,
+            true_holds,
+            stance,
+            true_stance,
+            duration: raw.duration,
+            physics_rate: raw.physics_rate,
+            controller_rate: raw.controller_rate,
+            torque_limit: raw.torque_limit,
+            trajectory,
+            cfc,
+            joint,
+            disturbances: d,
+        };
+        // The planned path must stay within reach: check it at the controller's times.
+        let n = (sc.duration * sc.controller_rate).ceil() as usize;
+        let ik = IkSettings {
+            restarts: 4,
+            contact_tolerance: 1e-3,
+            ..Default::default()
+        };
+        let mut q = sc.stance.q.clone();
+        for k in (0..=n).step_by(((sc.controller_rate / 20.0).ceil() as usize).max(1)) {
+            let t = k as f64 / sc.controller_rate;
+            let (pose, _) = sc.trajectory.sample(t);
+            let s = Stance::resolve_from(&sc.model, &sc.holds, &spec.name, pose, &cref, &q, &ik).map_err(|e| {
+                err("trajectory", format!("the planned chassis path leaves the reachable workspace at t = {t:.3} s: {e}"))
+            })?;
+            q = s.q;
+        }
+        Ok(sc)
+    }
+}
