@@ -518,7 +518,9 @@ pub fn sim_svg(sc: &crate::sim::Scenario, results: &[crate::sim::SimResult]) -> 
     for (ci, r) in results.iter().enumerate() {
         let ox = ci as f64 * w;
         let t1 = r.ticks.last().map(|t| t.time).unwrap_or(1.0).max(1e-6);
-        let panels: [(&str, Vec<Vec<(f64, f64)>>, Vec<bool>, f64, f64, Vec<f64>); 3] = {
+        // (title, series, dashed, y range, reference lines)
+        type Panel<'a> = (&'a str, Vec<Vec<(f64, f64)>>, Vec<bool>, f64, f64, Vec<f64>);
+        let panels: [Panel; 3] = {
             let err: Vec<(f64, f64)> = r.ticks.iter().map(|t| (t.time, 1e3 * t.error)).collect();
             let emax = err.iter().map(|p| p.1).fold(1.0, f64::max);
             let mut tq = Vec::new();

@@ -50,6 +50,7 @@ impl JointController {
     ///
     /// # Errors
     /// [`crate::Error::Unreachable`] when the planned chassis path takes a hold out of reach.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: &Model,
         holds: &HoldSet,

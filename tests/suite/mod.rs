@@ -8,3 +8,4 @@ mod corpus;
 mod dynamics;
 mod kinematics;
 mod robots;
+mod sim;

@@ -1,0 +1,384 @@
+//! The simulator and the controllers: the paper's four expectations on the shipped
+//! scenarios (earned by the physics and the controller), controller invariants under random
+//! states, no allocation in a tick, energy consistency without control, `J̇v` against finite
+//! differences, and the scenario error corpus.
+
+use approx::assert_relative_eq;
+use climb::control::{CfcController, Command, Controller, JointController, State};
+use climb::sim::{simulate, ControllerKind, Physics, Scenario};
+use climb::statics::ProgramSettings;
+use climb::{Data, Model, Vec3};
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::common::alloc::allocations;
+use crate::common::{repo, step};
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::from_file(repo(&format!("scenarios/{name}.yaml"))).unwrap()
+}
+
+#[test]
+fn lemur_maneuver_cfc_tracks_within_2mm_at_the_limit_joint_control_saturates_and_stalls() {
+    let sc = scenario("lemur_maneuver");
+    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    assert!(cfc.completed && !cfc.fell, "{:?}", cfc.stopped);
+    assert!(
+        cfc.max_tracking_error <= 0.002,
+        "CFC max error {} m",
+        cfc.max_tracking_error
+    );
+    assert!(
+        cfc.peak_torque_ratio <= 1.0 + 1e-9,
+        "CFC never above the limit: {}",
+        cfc.peak_torque_ratio
+    );
+    assert!(
+        cfc.peak_demand_ratio <= 1.0 + 1e-6,
+        "CFC never asks beyond it: {}",
+        cfc.peak_demand_ratio
+    );
+    assert!(
+        cfc.peak_torque_ratio >= 0.99,
+        "the move needs the limit: {}",
+        cfc.peak_torque_ratio
+    );
+    assert!(cfc.slips.is_empty(), "{:?}", cfc.slips);
+    let joint = simulate(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
+    assert!(
+        joint.peak_demand_ratio > 1.0,
+        "joint control asks for more than 3 N·m: {}",
+        joint.peak_demand_ratio
+    );
+    assert!(joint.peak_torque_ratio <= 1.0 + 1e-9, "the motors clip it");
+    assert!(
+        !joint.completed && joint.progress < 0.95,
+        "it stalls behind the plan: progress {}",
+        joint.progress
+    );
+    assert!(joint.max_tracking_error > 3.0 * cfc.max_tracking_error.max(0.001));
+}
+
+#[test]
+fn chimney_joint_control_slips_cfc_does_not() {
+    let sc = scenario("free_flyer_chimney");
+    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    assert!(cfc.completed, "{:?}", cfc.stopped);
+    assert!(cfc.slips.is_empty(), "CFC slipped: {:?}", cfc.slips);
+    let joint = simulate(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
+    assert!(
+        !joint.slips.is_empty(),
+        "joint-angle control slips in the chimney"
+    );
+    assert!(!joint.completed);
+}
+
+#[test]
+fn displaced_hold_cfc_still_does_not_slip() {
+    let sc = scenario("free_flyer_chimney_displaced");
+    assert!(
+        (sc.true_holds.holds[1].position
+            - sc.holds.holds[1].position
+            - Vec3::new(-0.025, 0.0, 0.0))
+        .norm()
+            < 1e-12
+    );
+    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    assert!(cfc.completed, "{:?}", cfc.stopped);
+    assert!(cfc.slips.is_empty(), "CFC slipped: {:?}", cfc.slips);
+}
+
+fn random_state(sc: &Scenario, rng: &mut ChaCha8Rng) -> State {
+    let m = &sc.model;
+    let (lo, hi) = (-1.0, 1.0);
+    let mut q = sc.stance.q.clone();
+    for v in &mut q {
+        *v += 0.05 * rng.random_range(lo..hi);
+    }
+    let mut base = sc.stance.base;
+    base.translation.vector += Vec3::new(
+        rng.random_range(lo..hi),
+        rng.random_range(lo..hi),
+        rng.random_range(lo..hi),
+    ) * 0.02;
+    let v = (0..m.nv())
+        .map(|_| 0.2 * rng.random_range(lo..hi))
+        .collect();
+    State {
+        time: rng.random_range(0.0..sc.duration),
+        base,
+        q,
+        v,
+    }
+}
+
+#[test]
+fn controllers_output_finite_torques_within_limits_under_random_states() {
+    for name in ["lemur_maneuver", "free_flyer_chimney"] {
+        let sc = scenario(name);
+        let m = &sc.model;
+        let ps = ProgramSettings {
+            torque_limit: sc.torque_limit,
+            ..Default::default()
+        };
+        let tmax: Vec<f64> = m
+            .coordinates
+            .iter()
+            .map(|j| sc.torque_limit.or(m.joints[j.idx()].effort).unwrap())
+            .collect();
+        let mut cfc = CfcController::new(
+            m,
+            &sc.holds,
+            &sc.stance.contacts,
+            sc.trajectory.clone(),
+            sc.cfc.clone(),
+            &ps,
+        )
+        .unwrap();
+        let mut joint = JointController::new(
+            m,
+            &sc.holds,
+            &sc.stance,
+            sc.trajectory.clone(),
+            sc.duration,
+            sc.controller_rate,
+            sc.joint.clone(),
+            sc.torque_limit,
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(31);
+        let mut cmd = Command::new(m.nq());
+        for k in 0..60 {
+            let mut s = random_state(&sc, &mut rng);
+            if k % 10 == 9 {
+                s.q[0] = f64::NAN; // a broken sensor
+            }
+            if k % 10 == 8 {
+                s.base.translation.vector.x += 0.5; // a wrench no forces can give
+            }
+            for c in [&mut cfc as &mut dyn Controller, &mut joint] {
+                c.step(&s, &mut cmd);
+                for (t, l) in cmd.tau.iter().zip(&tmax) {
+                    assert!(
+                        t.is_finite() && t.abs() <= l + 1e-9,
+                        "{name} {}: τ {t} (limit {l})",
+                        c.name()
+                    );
+                }
+            }
+        }
+        assert!(
+            cfc.degraded_ticks > 0,
+            "the unreachable wrenches degraded gracefully"
+        );
+    }
+}
+
+#[test]
+fn controller_ticks_do_not_allocate() {
+    let sc = scenario("lemur_maneuver");
+    let m = &sc.model;
+    let ps = ProgramSettings {
+        torque_limit: sc.torque_limit,
+        ..Default::default()
+    };
+    let mut cfc = CfcController::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    let mut joint = JointController::new(
+        m,
+        &sc.holds,
+        &sc.stance,
+        sc.trajectory.clone(),
+        sc.duration,
+        sc.controller_rate,
+        sc.joint.clone(),
+        sc.torque_limit,
+    )
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(32);
+    let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
+    let mut cmd = Command::new(m.nq());
+    cfc.step(&states[0], &mut cmd); // warm
+    let (n, _) = allocations(|| {
+        for s in &states {
+            joint.step(s, &mut cmd);
+        }
+    });
+    assert_eq!(n, 0, "joint-control ticks allocated {n} times");
+    // climb's own code allocates nothing in a CFC tick; clarabel 0.11 allocates exactly once
+    // per solve (its timers re-create a HashMap for the iteration's sub-timers every solve,
+    // and they cannot be turned off): one solve per tick, two when the tick degrades.
+    let degraded0 = cfc.degraded_ticks;
+    let (n, _) = allocations(|| {
+        for s in &states {
+            cfc.step(s, &mut cmd);
+        }
+    });
+    let solves = states.len() + (cfc.degraded_ticks - degraded0);
+    assert_eq!(
+        n, solves,
+        "CFC ticks allocated {n} times for {solves} clarabel solves"
+    );
+    let mut data = Data::new(m);
+    climb::update_kinematics(
+        m,
+        &mut data,
+        &sc.stance.base,
+        &sc.stance.q,
+        &sc.holds.gravity,
+    )
+    .unwrap();
+    let mut p = climb::statics::ForceProgram::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        climb::statics::Variant::Torque { centering: 0.01 },
+        &ps,
+    )
+    .unwrap();
+    p.update(&data, &[0.0; 6]).unwrap();
+    p.solve();
+    let (n, _) = allocations(|| p.update(&data, &[0.0; 6]).unwrap());
+    assert_eq!(n, 0, "program updates allocate nothing");
+    let (n, _) = allocations(|| p.solve());
+    assert_eq!(n, 1, "one allocation per clarabel solve (its timers)");
+}
+
+#[test]
+fn free_motion_without_control_conserves_energy_and_held_motion_does_not_gain_any() {
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    // Free flight under gravity: energy conserved (semi-implicit Euler, 0.2 ms steps).
+    let base = climb::iso_from_pose(&[0.0, 0.0, 1.0, 0.1, -0.2, 0.3]);
+    let q: Vec<f64> = (0..m.nq()).map(|_| rng.random_range(-0.5..0.5)).collect();
+    let tmax = vec![None; m.nq()];
+    let mut p = Physics::new(
+        &m,
+        base,
+        q,
+        Vec3::new(0.0, 0.0, -9.81),
+        vec![],
+        tmax.clone(),
+    )
+    .unwrap();
+    for v in &mut p.v {
+        *v = rng.random_range(-0.5..0.5);
+    }
+    let e0 = p.energy().unwrap();
+    let tau = vec![0.0; m.nq()];
+    for _ in 0..2500 {
+        p.step(&tau, 2e-4).unwrap();
+    }
+    let e1 = p.energy().unwrap();
+    assert!(
+        (e1 - e0).abs() < 2e-3 * e0.abs().max(1.0),
+        "energy {e0} -> {e1}"
+    );
+    // Hanging on the wall holds with the motors off: the contacts do no work, energy can
+    // only be lost (the robot sags on its joints), never gained.
+    let sc = scenario("lemur_maneuver");
+    let contacts = sc
+        .true_stance
+        .contacts
+        .iter()
+        .map(|c| (c.end_effector, sc.true_holds.holds[c.hold].clone(), c.hold))
+        .collect();
+    let mut p = Physics::new(
+        &m,
+        sc.true_stance.base,
+        sc.true_stance.q.clone(),
+        Vec3::new(0.0, 0.0, -9.81),
+        contacts,
+        tmax,
+    )
+    .unwrap();
+    let e0 = p.energy().unwrap();
+    let mut emax = e0;
+    for _ in 0..400 {
+        if p.step(&tau, 5e-4).is_err() {
+            break;
+        }
+        emax = emax.max(p.energy().unwrap());
+    }
+    assert!(emax <= e0 + 1e-3, "energy grew from {e0} to {emax}");
+}
+
+#[test]
+fn contact_bias_acceleration_matches_finite_differences() {
+    // J̇v = d/dt (J v) at constant v: central differences of J(q ± v·h)·v.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(34);
+    let (b, q) = crate::common::random_config(&m, &mut rng);
+    let v: Vec<f64> = (0..m.nv()).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut data = Data::new(&m);
+    climb::forward_kinematics(&m, &mut data, &b, &q).unwrap();
+    let mut dj = vec![Vec3::zeros(); m.end_effectors.len()];
+    climb::contact_bias_accelerations(&m, &mut data, &v, &mut dj).unwrap();
+    let h = 1e-6;
+    let jv = |bb: &climb::Iso3, qq: &[f64], data: &mut Data| -> Vec<Vec3> {
+        climb::forward_kinematics(&m, data, bb, qq).unwrap();
+        climb::contact_jacobians(&m, data);
+        data.contact_jacobians
+            .iter()
+            .map(|j| {
+                let p = j * DVector::from_column_slice(&v);
+                Vec3::new(p[0], p[1], p[2])
+            })
+            .collect()
+    };
+    // Move along v: every coordinate at once (the step helper moves one coordinate).
+    let mv = |sgn: f64| {
+        let (mut bb, mut qq) = (b, q.clone());
+        for k in 0..m.nv() {
+            let (b2, q2) = step(&m, &bb, &qq, k, sgn * h * v[k]);
+            bb = b2;
+            qq = q2;
+        }
+        (bb, qq)
+    };
+    let (bp, qp) = mv(1.0);
+    let (bm, qm) = mv(-1.0);
+    let a = jv(&bp, &qp, &mut data);
+    let c = jv(&bm, &qm, &mut data);
+    for i in 0..dj.len() {
+        let fd = (a[i] - c[i]) / (2.0 * h);
+        for k in 0..3 {
+            assert_relative_eq!(dj[i][k], fd[k], epsilon = 1e-5);
+        }
+    }
+}
+
+#[test]
+fn bad_scenarios_are_errors_before_simulating() {
+    let cases: &[(&str, &str)] = &[
+        ("unknown_stance", "nowhere"),
+        ("unknown_robot", "nobody.urdf"),
+        ("zero_rate", "controller_rate"),
+        ("negative_duration", "duration"),
+        ("controller_faster_than_physics", "faster"),
+        ("out_of_reach", "reachable workspace"),
+        ("unknown_hold_offset", "nowhere"),
+        ("no_trajectory", "trajectory"),
+        ("times_not_increasing", "increasing"),
+    ];
+    assert_eq!(
+        std::fs::read_dir(repo("tests/corpus/scenarios"))
+            .unwrap()
+            .count(),
+        cases.len()
+    );
+    for (name, needle) in cases {
+        let e = Scenario::from_file(repo(&format!("tests/corpus/scenarios/{name}.yaml")))
+            .expect_err(name)
+            .to_string();
+        assert!(e.contains(needle), "{name}: {e}");
+    }
+}
