@@ -143,7 +143,7 @@ pub fn run(a: SimArgs) -> Result<i32> {
         );
         for r in &results {
             println!(
-                "  {:<10} {:>9} {:>5} {:>7.1}% {:>11.2} {:>11.2} {:>7.0}% {:>7.0}% {:>6}",
+                "  {:<10} {:>9} {:>5} {:>7.1}% {:>11.2} {:>11.2} {:>7.0}% {:>7.0}% {:>6} {:>9}",
                 r.controller.as_str(),
                 r.completed,
                 r.fell,
@@ -152,7 +152,8 @@ pub fn run(a: SimArgs) -> Result<i32> {
                 1e3 * r.rms_tracking_error,
                 100.0 * r.peak_torque_ratio,
                 100.0 * r.peak_demand_ratio,
-                r.slips.len()
+                r.slips.len(),
+                r.degraded_ticks
             );
             if let Some(s) = &r.stopped {
                 println!("    stopped: {s}");

@@ -126,6 +126,16 @@ impl CfcController {
         Ok(c)
     }
 
+    /// Interior-point iterations of the last tick's main and fallback solves.
+    pub fn debug_iterations(&self) -> String {
+        format!(
+            "main {:?} {} iterations, fallback {} iterations",
+            self.program.status(),
+            self.program.solver().map(|s| s.iterations()).unwrap_or(0),
+            self.fallback.solver().map(|s| s.iterations()).unwrap_or(0)
+        )
+    }
+
     /// The desired base wrench of the last tick (base coordinates).
     pub fn desired_wrench(&self) -> &[f64] {
         &self.wdes[..self.model.base.nv()]

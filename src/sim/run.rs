@@ -124,10 +124,12 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimResult> {
     let m = &sc.model;
-    let settings = ProgramSettings {
+    let mut settings = ProgramSettings {
         torque_limit: sc.torque_limit,
         ..Default::default()
     };
+    // A control loop needs torques to 1e-6 N·m, not 1e-8: one interior-point iteration less.
+    settings.solve.tolerance = 1e-6;
     let tmax: Vec<Option<f64>> = m
         .coordinates
         .iter()

@@ -1,0 +1,97 @@
+//! Control and simulation speed: one CFC tick for Lemur (state → torques: kinematics,
+//! program update, solve) and simulated seconds per wall second for each scenario.
+//!
+//! `cargo bench --bench control`; figures go in the README.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use climb::control::{CfcController, Command, Controller, State};
+use climb::sim::{simulate, ControllerKind, Scenario};
+use climb::statics::ProgramSettings;
+use criterion::{criterion_group, criterion_main, Criterion};
+
+fn bench(c: &mut Criterion) {
+    let sc = Scenario::from_file("scenarios/lemur_maneuver.yaml").unwrap();
+    let m = &sc.model;
+    let mut ps = ProgramSettings {
+        torque_limit: sc.torque_limit,
+        ..Default::default()
+    };
+    ps.solve.tolerance = 1e-6; // as `climb sim` runs it
+    let mut cfc = CfcController::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    // A nominal tick: the chassis 1 mm off its plan (a small corrective wrench).
+    let mut base = sc.stance.base;
+    base.translation.vector.z -= 0.001;
+    let state = State {
+        time: 0.2,
+        base,
+        q: sc.stance.q.clone(),
+        v: vec![0.0; m.nv()],
+    };
+    let mut cmd = Command::new(m.nq());
+    c.bench_function(
+        "lemur: one CFC tick as lemur_maneuver runs it (W = 0, tolerance 1e-6)",
+        |b| {
+            b.iter(|| {
+                cfc.step(black_box(&state), &mut cmd);
+                black_box(cmd.tau[0])
+            })
+        },
+    );
+    for (w, tol) in [(0.0, 1e-8), (0.01, 1e-6)] {
+        let mut gains = sc.cfc.clone();
+        gains.centering = w;
+        let mut ps2 = ps.clone();
+        ps2.solve.tolerance = tol;
+        let mut c2 = CfcController::new(
+            m,
+            &sc.holds,
+            &sc.stance.contacts,
+            sc.trajectory.clone(),
+            gains,
+            &ps2,
+        )
+        .unwrap();
+        c.bench_function(
+            &format!("lemur: one CFC tick, W = {w}, tolerance {tol:e}"),
+            |b| {
+                b.iter(|| {
+                    c2.step(black_box(&state), &mut cmd);
+                    black_box(cmd.tau[0])
+                })
+            },
+        );
+    }
+    // Simulated seconds per wall second (one run each, printed).
+    for name in [
+        "lemur_maneuver",
+        "free_flyer_chimney",
+        "free_flyer_chimney_displaced",
+    ] {
+        let sc = Scenario::from_file(format!("scenarios/{name}.yaml")).unwrap();
+        for kind in [ControllerKind::Cfc, ControllerKind::Joint] {
+            let t = Instant::now();
+            let r = simulate(&sc, kind, &mut |_| {}).unwrap();
+            let wall = t.elapsed().as_secs_f64();
+            println!(
+                "{name} / {}: {:.2} simulated s in {:.3} wall s = {:.1} simulated s per wall s",
+                kind.as_str(),
+                r.duration,
+                wall,
+                r.duration / wall
+            );
+        }
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
