@@ -161,5 +161,9 @@ pub fn run(a: SimArgs) -> Result<i32> {
         }
     }
     // One controller: 0 when it completed the scenario, 1 when it did not (a result).
-    Ok(if results.len() == 1 && !results[0].completed { 1 } else { 0 })
+    Ok(if results.len() == 1 && !results[0].completed {
+        1
+    } else {
+        0
+    })
 }

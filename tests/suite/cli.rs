@@ -443,17 +443,37 @@ fn sim_json_contract_csv_and_svg() {
         svg.to_str().unwrap(),
     ]);
     let v = json_of(&o);
-    for key in ["controller", "completed", "fell", "duration", "progress", "max_tracking_error", "rms_tracking_error", "peak_torque_ratio", "peak_demand_ratio", "slips"] {
+    for key in [
+        "controller",
+        "completed",
+        "fell",
+        "duration",
+        "progress",
+        "max_tracking_error",
+        "rms_tracking_error",
+        "peak_torque_ratio",
+        "peak_demand_ratio",
+        "slips",
+    ] {
         assert!(v.get(key).is_some(), "missing {key}");
     }
     assert_eq!(v["controller"], "cfc");
     assert_eq!(v["completed"], true);
     assert_relative_eq!(v["duration"].as_f64().unwrap(), 8.0, epsilon = 1e-6);
     let text = std::fs::read_to_string(&csv).unwrap();
-    assert!(text.starts_with("time,x,y,z,x_des") && text.lines().count() > 900, "{} lines", text.lines().count());
+    assert!(
+        text.starts_with("time,x,y,z,x_des") && text.lines().count() > 900,
+        "{} lines",
+        text.lines().count()
+    );
     let pic = std::fs::read_to_string(&svg).unwrap();
     assert!(pic.starts_with("<svg") && pic.contains("friction usage"));
-    let o = climb(&["sim", "scenarios/free_flyer_chimney.yaml", "--compare", "--json"]);
+    let o = climb(&[
+        "sim",
+        "scenarios/free_flyer_chimney.yaml",
+        "--compare",
+        "--json",
+    ]);
     let v = json_of(&o);
     assert_eq!(v["cfc"]["slips"].as_array().unwrap().len(), 0);
     assert!(!v["joint"]["slips"].as_array().unwrap().is_empty());

@@ -387,14 +387,36 @@ fn bad_scenarios_are_errors_before_simulating() {
 fn disturbances_are_applied_and_cfc_holds_on() {
     let sc = Scenario::from_file(repo("tests/corpus/scenarios_ok/lemur_disturbed.yaml")).unwrap();
     assert_eq!(sc.disturbances.friction_scale, 0.9);
-    assert_relative_eq!(sc.true_holds.holds[0].friction.unwrap(), 0.81, epsilon = 1e-12);
+    assert_relative_eq!(
+        sc.true_holds.holds[0].friction.unwrap(),
+        0.81,
+        epsilon = 1e-12
+    );
     assert!(sc.disturbances.push.is_some());
     let r = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
-    assert!(r.completed && r.slips.is_empty(), "{:?} {:?}", r.stopped, r.slips);
+    assert!(
+        r.completed && r.slips.is_empty(),
+        "{:?} {:?}",
+        r.stopped,
+        r.slips
+    );
     // The push shows in the tracking error, the noise keeps it from being exactly zero.
-    let before = r.ticks.iter().filter(|t| t.time < 0.3).map(|t| t.error).fold(0.0, f64::max);
-    let during = r.ticks.iter().filter(|t| t.time >= 0.3 && t.time < 0.5).map(|t| t.error).fold(0.0, f64::max);
-    assert!(during > before, "the push moved the chassis: {before} then {during}");
+    let before = r
+        .ticks
+        .iter()
+        .filter(|t| t.time < 0.3)
+        .map(|t| t.error)
+        .fold(0.0, f64::max);
+    let during = r
+        .ticks
+        .iter()
+        .filter(|t| t.time >= 0.3 && t.time < 0.5)
+        .map(|t| t.error)
+        .fold(0.0, f64::max);
+    assert!(
+        during > before,
+        "the push moved the chassis: {before} then {during}"
+    );
     assert!(r.max_tracking_error < 0.005);
     // Deterministic: the same run twice gives the same numbers.
     let r2 = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
