@@ -94,25 +94,7 @@ impl Stance {
         spec: &StanceSpec,
         ik: &IkSettings,
     ) -> Result<Stance> {
-        let base = match &spec.base {
-            Some(b) => {
-                if matches!(model.base, crate::model::Base::Fixed) {
-                    return Err(Error::invalid(
-                        format!("stance '{}' base", spec.name),
-                        format!("robot '{}' has a fixed base", model.name),
-                    ));
-                }
-                crate::math::iso_from_pose(b)
-            }
-            None => model.default_base_pose,
-        };
-        let contacts: Vec<(&str, &str)> = spec
-            .contacts
-            .iter()
-            .map(|(a, b)| (a.as_str(), b.as_str()))
-            .collect();
-        let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
-        Self::new(model, holds, &spec.name, base, &contacts, &joints, ik)
+        Self::build(model, holds, spec, ik, false)
     }
 
     /// As [`Stance::from_spec`], preferring a collision-free solution: when the first
@@ -140,11 +122,8 @@ impl Stance {
                 seed: ik.seed.wrapping_add(1 + t as u64),
                 ..ik.clone()
             };
-            let mut spec2 = spec.clone();
-            spec2.name = spec.name.clone();
             // Start from a random configuration rather than the given one.
-            let s = Self::build(model, holds, &spec2, &alt, true);
-            if let Ok(s) = s {
+            if let Ok(s) = Self::build(model, holds, spec, &alt, true) {
                 if !collides(model, holds, &s, cm, env)? {
                     return Ok(s);
                 }
@@ -161,7 +140,15 @@ impl Stance {
         random_start: bool,
     ) -> Result<Stance> {
         let base = match &spec.base {
-            Some(b) => crate::math::iso_from_pose(b),
+            Some(b) => {
+                if matches!(model.base, crate::model::Base::Fixed) {
+                    return Err(Error::invalid(
+                        format!("stance '{}' base", spec.name),
+                        format!("robot '{}' has a fixed base", model.name),
+                    ));
+                }
+                crate::math::iso_from_pose(b)
+            }
             None => model.default_base_pose,
         };
         let contacts: Vec<(&str, &str)> = spec

@@ -408,7 +408,9 @@ impl ForceProgram {
             y.push(start..bld.names.len());
         }
         let jname = |i: usize| model.joints[model.coordinates[i].idx()].name.clone();
-        // Joint torque τ_j = c_j − D_j·y as (entries of −τ, rhs of τ) helpers.
+        // Joint torque τ_j = c_j − D_j·y: `tau_terms(j, k)` are the y-coefficients of k·τ_j
+        // (that is, of −k·D_j·y) and `tau_rhs(j, k)` is k·c_j; both linear in k (a sign, a
+        // scale).
         let tau_terms = |j: usize, sign: f64| -> Vec<(usize, Coef)> {
             // sign·(−D_j y): coefficients −sign·G
             let mut v = Vec::new();
@@ -631,33 +633,14 @@ impl ForceProgram {
                     if explicit {
                         // u_j = τ_j/τmax_j as a variable: u_j + D_j y/τmax = c_j/τmax, |u_j| ≤ s.
                         let u = bld.var(format!("tau_ratio_{}", jname(j)), 0.0);
-                        let mut e: Vec<(usize, Coef)> = tau_terms(j, -1.0)
-                            .into_iter()
-                            .map(|(c, coef)| match coef {
-                                Coef::G {
-                                    contact,
-                                    q,
-                                    gen,
-                                    scale,
-                                } => (
-                                    c,
-                                    Coef::G {
-                                        contact,
-                                        q,
-                                        gen,
-                                        scale: scale * k,
-                                    },
-                                ),
-                                other => (c, other),
-                            })
-                            .collect();
+                        let mut e: Vec<(usize, Coef)> = tau_terms(j, -k);
                         e.push((u, Coef::Const(1.0)));
-                        let r = tau_rhs(j, 1.0);
-                        let mut r2 = Rhs::c(r.constant * k);
-                        for &(src, w) in &r.terms[..r.len] {
-                            r2 = r2.with(src, w * k);
-                        }
-                        bld.row(RowKind::Eq, format!("torque_ratio_{}", jname(j)), e, r2);
+                        bld.row(
+                            RowKind::Eq,
+                            format!("torque_ratio_{}", jname(j)),
+                            e,
+                            tau_rhs(j, k),
+                        );
                         bld.row(
                             RowKind::Le,
                             format!("tau_le_s_{}", jname(j)),
@@ -673,32 +656,9 @@ impl ForceProgram {
                         continue;
                     }
                     for sign in [1.0, -1.0] {
-                        let mut e: Vec<(usize, Coef)> = tau_terms(j, sign)
-                            .into_iter()
-                            .map(|(c, coef)| match coef {
-                                Coef::G {
-                                    contact,
-                                    q,
-                                    gen,
-                                    scale,
-                                } => (
-                                    c,
-                                    Coef::G {
-                                        contact,
-                                        q,
-                                        gen,
-                                        scale: scale * k,
-                                    },
-                                ),
-                                other => (c, other),
-                            })
-                            .collect();
+                        let mut e: Vec<(usize, Coef)> = tau_terms(j, sign * k);
                         e.push((s, Coef::Const(cs)));
-                        let r = tau_rhs(j, -sign);
-                        let mut r2 = Rhs::c(r.constant * k);
-                        for &(src, w) in &r.terms[..r.len] {
-                            r2 = r2.with(src, w * k);
-                        }
+                        let r2 = tau_rhs(j, -sign * k);
                         let name = if sign > 0.0 {
                             "tau_le_s"
                         } else {

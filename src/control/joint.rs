@@ -11,6 +11,50 @@ use crate::holds::HoldSet;
 use crate::model::Model;
 use crate::stance::{IkSettings, Stance};
 
+/// The joint angles that keep `stance`'s contacts on their holds along the planned
+/// `trajectory`, at each of `times` (inverse kinematics warm-started from one time to the
+/// next, starting from the stance's angles).
+///
+/// # Errors
+/// The time at which a hold goes out of reach, with the error.
+pub fn plan_joint_path(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    trajectory: &Trajectory,
+    times: &[f64],
+) -> std::result::Result<Vec<Vec<f64>>, Box<(f64, crate::error::Error)>> {
+    let contacts: Vec<(String, String)> = stance
+        .contacts
+        .iter()
+        .map(|c| {
+            (
+                model.end_effector_name(c.end_effector).to_string(),
+                holds.holds[c.hold].id.clone(),
+            )
+        })
+        .collect();
+    let cref: Vec<(&str, &str)> = contacts
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    let ik = IkSettings {
+        restarts: 4,
+        contact_tolerance: 1e-3,
+        ..Default::default()
+    };
+    let mut q = stance.q.clone();
+    let mut out = Vec::with_capacity(times.len());
+    for &t in times {
+        let (pose, _) = trajectory.sample(t);
+        let s = Stance::resolve_from(model, holds, &stance.name, pose, &cref, &q, &ik)
+            .map_err(|e| Box::new((t, e)))?;
+        q = s.q;
+        out.push(q.clone());
+    }
+    Ok(out)
+}
+
 /// Per-joint PD gains.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointGains {
@@ -62,33 +106,8 @@ impl JointController {
         torque_limit: Option<f64>,
     ) -> Result<JointController> {
         let n = (duration * rate).ceil() as usize + 2;
-        let mut table = Vec::with_capacity(n);
-        let mut q = stance.q.clone();
-        let contacts: Vec<(String, String)> = stance
-            .contacts
-            .iter()
-            .map(|c| {
-                (
-                    model.end_effector_name(c.end_effector).to_string(),
-                    holds.holds[c.hold].id.clone(),
-                )
-            })
-            .collect();
-        let cref: Vec<(&str, &str)> = contacts
-            .iter()
-            .map(|(a, b)| (a.as_str(), b.as_str()))
-            .collect();
-        let ik = IkSettings {
-            restarts: 4,
-            contact_tolerance: 1e-3,
-            ..Default::default()
-        };
-        for k in 0..n {
-            let (pose, _) = trajectory.sample(k as f64 / rate);
-            let s = Stance::resolve_from(model, holds, &stance.name, pose, &cref, &q, &ik)?;
-            q = s.q;
-            table.push(q.clone());
-        }
+        let times: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
+        let table = plan_joint_path(model, holds, stance, &trajectory, &times).map_err(|b| b.1)?;
         let tmax = model
             .coordinates
             .iter()

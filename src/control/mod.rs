@@ -7,7 +7,7 @@ mod joint;
 mod trajectory;
 
 pub use cfc::{CfcController, CfcGains};
-pub use joint::{JointController, JointGains};
+pub use joint::{plan_joint_path, JointController, JointGains};
 pub use trajectory::Trajectory;
 
 use crate::math::Iso3;

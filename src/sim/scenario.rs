@@ -416,22 +416,21 @@ impl Scenario {
             joint,
             disturbances: d,
         };
-        // The planned path must stay within reach: check it at the controller's times.
-        let n = (sc.duration * sc.controller_rate).ceil() as usize;
-        let ik = IkSettings {
-            restarts: 4,
-            contact_tolerance: 1e-3,
-            ..Default::default()
-        };
-        let mut q = sc.stance.q.clone();
-        for k in (0..=n).step_by(((sc.controller_rate / 20.0).ceil() as usize).max(1)) {
-            let t = k as f64 / sc.controller_rate;
-            let (pose, _) = sc.trajectory.sample(t);
-            let s = Stance::resolve_from(&sc.model, &sc.holds, &spec.name, pose, &cref, &q, &ik).map_err(|e| {
-                err("trajectory", format!("the planned chassis path leaves the reachable workspace at t = {t:.3} s: {e}"))
-            })?;
-            q = s.q;
-        }
+        // The planned path must stay within reach: check it at 20 Hz over the duration.
+        let n = (sc.duration * 20.0).ceil() as usize;
+        let times: Vec<f64> = (0..=n)
+            .map(|k| (k as f64 / 20.0).min(sc.duration))
+            .collect();
+        crate::control::plan_joint_path(&sc.model, &sc.holds, &sc.stance, &sc.trajectory, &times)
+            .map_err(|b| {
+            let (t, e) = *b;
+            err(
+                "trajectory",
+                format!(
+                    "the planned chassis path leaves the reachable workspace at t = {t:.3} s: {e}"
+                ),
+            )
+        })?;
         Ok(sc)
     }
 }
