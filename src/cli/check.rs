@@ -133,7 +133,8 @@ pub fn run(a: CheckArgs) -> Result<i32> {
                 resources: ResourcePaths::new(a.source.package_path.clone()),
                 allowed: Vec::new(),
             },
-        )?;
+        )
+        .context("collision check of the stance (skip it with --no-collision)")?;
         let env = Environment::from_holds(&holds)?;
         Some((cm, env))
     };
