@@ -53,6 +53,7 @@ pub struct CfcController {
     tmax: Vec<Option<f64>>,
     wdes: [f64; 6],
     last: Vec<f64>,
+    last_degraded: bool,
     /// Ticks that fell back to the nearest wrench (or to the last torques).
     pub degraded_ticks: usize,
 }
@@ -109,6 +110,7 @@ impl CfcController {
             tmax,
             wdes: [0.0; 6],
             last: vec![0.0; model.nq()],
+            last_degraded: false,
             degraded_ticks: 0,
         };
         // Build both solvers now (their first update allocates).
@@ -124,6 +126,16 @@ impl CfcController {
         c.program.update(&c.data, &c.wdes[..nb])?;
         c.fallback.update(&c.data, &c.wdes[..nb])?;
         Ok(c)
+    }
+
+    /// The contact force the last tick planned for contact `i` (world, N): the main
+    /// program's, or the fallback's when the tick degraded.
+    pub fn planned_force(&self, i: usize) -> Vec3 {
+        if self.last_degraded {
+            self.fallback.force(i)
+        } else {
+            self.program.force(i)
+        }
     }
 
     /// Interior-point iterations of the last tick's main and fallback solves.
@@ -199,6 +211,7 @@ impl Controller for CfcController {
         let nb = m.base.nv();
         let ok = self.program.update(&self.data, &self.wdes[..nb]).is_ok()
             && matches!(self.program.solve(), Status::Solved { .. });
+        self.last_degraded = !ok;
         if ok {
             self.program.joint_torques(&self.data, &mut cmd.demand);
         } else {

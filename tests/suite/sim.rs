@@ -422,3 +422,32 @@ fn disturbances_are_applied_and_cfc_holds_on() {
     let r2 = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert_eq!(r.max_tracking_error, r2.max_tracking_error);
 }
+
+#[test]
+fn a_diverging_simulation_stops_and_says_when() {
+    // Unlimited motors and a huge wrist torque on a free-flying Lemur: the velocity runs away
+    // and the step reports it with the time instead of producing NaN.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let q = vec![0.0; m.nq()];
+    let mut p = Physics::new(
+        &m,
+        m.default_base_pose,
+        q,
+        Vec3::zeros(),
+        vec![],
+        vec![None; m.nq()],
+    )
+    .unwrap();
+    let mut tau = vec![0.0; m.nq()];
+    tau[2] = 1e9;
+    let mut err = None;
+    for _ in 0..10_000 {
+        if let Err(e) = p.step(&tau, 1e-3) {
+            err = Some(e.to_string());
+            break;
+        }
+    }
+    let e = err.expect("the run diverged");
+    assert!(e.contains("diverged at t ="), "{e}");
+    assert!(p.v.iter().all(|v| v.is_finite()) || e.contains("non-finite"));
+}
