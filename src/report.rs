@@ -58,7 +58,9 @@ pub fn check_json(
     let (feasible, status) = match &r.verdict {
         Verdict::Feasible => (json!(true), json!("feasible")),
         Verdict::Infeasible => (json!(false), json!("infeasible")),
-        Verdict::SolverFailure(_) => (Value::Null, json!("solver_failure")),
+        // `feasible` is a bool in the contract: a failure is not feasible, and `status` and exit
+        // code 3 say the answer is unknown.
+        Verdict::SolverFailure(_) => (json!(false), json!("solver_failure")),
     };
     let mut doc = json!({
         "feasible": feasible,

@@ -75,6 +75,19 @@ impl Rng {
 }
 
 impl Stance {
+    /// The contacts as `(end-effector link, hold id)` names.
+    pub fn contact_names(&self, model: &Model, holds: &HoldSet) -> Vec<(String, String)> {
+        self.contacts
+            .iter()
+            .map(|c| {
+                (
+                    model.end_effector_name(c.end_effector).to_string(),
+                    holds.holds[c.hold].id.clone(),
+                )
+            })
+            .collect()
+    }
+
     /// Resolves a named stance of a hold set.
     ///
     /// ```
@@ -157,7 +170,7 @@ impl Stance {
             .map(|(a, b)| (a.as_str(), b.as_str()))
             .collect();
         let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
-        Self::new_inner(
+        Self::new_full(
             model,
             holds,
             &spec.name,
@@ -166,6 +179,7 @@ impl Stance {
             &joints,
             ik,
             random_start,
+            None,
         )
     }
 
@@ -202,27 +216,13 @@ impl Stance {
             })
             .collect();
         let given: Vec<(&str, f64)> = names.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-        Self::new_guessed(model, holds, name, base, contacts, &given, q_guess, ik)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn new_guessed(
-        model: &Model,
-        holds: &HoldSet,
-        name: &str,
-        base: Iso3,
-        contacts: &[(&str, &str)],
-        joints: &[(&str, f64)],
-        q_guess: &[f64],
-        ik: &IkSettings,
-    ) -> Result<Stance> {
         Self::new_full(
             model,
             holds,
             name,
             base,
             contacts,
-            joints,
+            &given,
             ik,
             false,
             Some(q_guess),
@@ -244,31 +244,7 @@ impl Stance {
         joints: &[(&str, f64)],
         ik: &IkSettings,
     ) -> Result<Stance> {
-        Self::new_inner(model, holds, name, base, contacts, joints, ik, false)
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn new_inner(
-        model: &Model,
-        holds: &HoldSet,
-        name: &str,
-        base: Iso3,
-        contacts: &[(&str, &str)],
-        joints: &[(&str, f64)],
-        ik: &IkSettings,
-        random_start: bool,
-    ) -> Result<Stance> {
-        Self::new_full(
-            model,
-            holds,
-            name,
-            base,
-            contacts,
-            joints,
-            ik,
-            random_start,
-            None,
-        )
+        Self::new_full(model, holds, name, base, contacts, joints, ik, false, None)
     }
 
     #[allow(clippy::too_many_arguments)]

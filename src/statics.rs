@@ -442,6 +442,14 @@ impl ForceProgram {
                 let p = bld.var(format!("wrench_pos_{r}"), 1.0);
                 let m = bld.var(format!("wrench_neg_{r}"), 1.0);
                 wslack.push((p, m));
+                for v in [p, m] {
+                    bld.row(
+                        RowKind::Le,
+                        format!("nonneg_{}", bld.names[v]),
+                        vec![(v, Coef::Const(-1.0))],
+                        Rhs::c(0.0),
+                    );
+                }
             }
         }
         let base_names = model.base.coordinate_names();
@@ -721,7 +729,8 @@ impl ForceProgram {
                     );
                 }
             }
-            Variant::FrictionElastic => {}
+            // Their slack rows are made with their variables.
+            Variant::FrictionElastic | Variant::WrenchElastic => {}
             Variant::NearestWrench => {
                 for &(j, tmax) in &limited {
                     let r = tau_rhs(j, -1.0);
@@ -743,36 +752,6 @@ impl ForceProgram {
                             constant: tmax,
                             ..r
                         },
-                    );
-                }
-                for &(p, m) in &wslack {
-                    bld.row(
-                        RowKind::Le,
-                        format!("nonneg_{}", bld.names[p]),
-                        vec![(p, Coef::Const(-1.0))],
-                        Rhs::c(0.0),
-                    );
-                    bld.row(
-                        RowKind::Le,
-                        format!("nonneg_{}", bld.names[m]),
-                        vec![(m, Coef::Const(-1.0))],
-                        Rhs::c(0.0),
-                    );
-                }
-            }
-            Variant::WrenchElastic => {
-                for &(p, m) in &wslack {
-                    bld.row(
-                        RowKind::Le,
-                        format!("nonneg_{}", bld.names[p]),
-                        vec![(p, Coef::Const(-1.0))],
-                        Rhs::c(0.0),
-                    );
-                    bld.row(
-                        RowKind::Le,
-                        format!("nonneg_{}", bld.names[m]),
-                        vec![(m, Coef::Const(-1.0))],
-                        Rhs::c(0.0),
                     );
                 }
             }

@@ -24,16 +24,7 @@ pub fn plan_joint_path(
     trajectory: &Trajectory,
     times: &[f64],
 ) -> std::result::Result<Vec<Vec<f64>>, Box<(f64, crate::error::Error)>> {
-    let contacts: Vec<(String, String)> = stance
-        .contacts
-        .iter()
-        .map(|c| {
-            (
-                model.end_effector_name(c.end_effector).to_string(),
-                holds.holds[c.hold].id.clone(),
-            )
-        })
-        .collect();
+    let contacts = stance.contact_names(model, holds);
     let cref: Vec<(&str, &str)> = contacts
         .iter()
         .map(|(a, b)| (a.as_str(), b.as_str()))

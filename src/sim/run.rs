@@ -199,17 +199,7 @@ pub fn simulate(
             .iter()
             .map(|j| m.joints[j.idx()].name.clone())
             .collect(),
-        contacts: sc
-            .true_stance
-            .contacts
-            .iter()
-            .map(|c| {
-                (
-                    m.end_effector_name(c.end_effector).to_string(),
-                    sc.holds.holds[c.hold].id.clone(),
-                )
-            })
-            .collect(),
+        contacts: sc.true_stance.contact_names(m, &sc.holds),
         limits: tmax.clone(),
     };
     let mut sq = 0.0;

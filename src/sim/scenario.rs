@@ -297,16 +297,7 @@ impl Scenario {
         }
         // The robot starts on the TRUE holds: the contact limbs re-solved from the stance's
         // angles.
-        let contacts: Vec<(String, String)> = stance
-            .contacts
-            .iter()
-            .map(|c| {
-                (
-                    model.end_effector_name(c.end_effector).to_string(),
-                    holds.holds[c.hold].id.clone(),
-                )
-            })
-            .collect();
+        let contacts = stance.contact_names(&model, &holds);
         let cref: Vec<(&str, &str)> = contacts
             .iter()
             .map(|(a, b)| (a.as_str(), b.as_str()))
