@@ -392,7 +392,7 @@ pub fn check_with(
         status = main.refine_and_resolve();
         rho_star = Some(rho);
     }
-    let iterations = main.solver().map(|s| s.iterations()).unwrap_or(0);
+    let iterations = main.iterations();
 
     let mut report = CheckReport {
         verdict: Verdict::Infeasible,

@@ -1,6 +1,7 @@
 //! The only user of clarabel: a conic program `min qᵀx s.t. A·x + s = b, s ∈ K` with a fixed
 //! sparsity pattern, built once and then updated in place (`update_A`, `update_b`, `update_q`;
-//! presolve off so updates are allowed) and re-solved.
+//! presolve off so updates are allowed) and re-solved; and, for linear programs, the
+//! allocation-free warm-started simplex of the control tick ([`simplex`]).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -8,6 +9,8 @@ use clarabel::solver::{
 };
 
 use crate::error::{Error, Result};
+
+pub mod simplex;
 
 /// Interior-point settings (clarabel's, the few that matter here).
 #[derive(Clone, Debug, PartialEq)]

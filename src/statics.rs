@@ -26,6 +26,7 @@ use crate::error::{Error, Result};
 use crate::holds::{ConeSpec, HoldSet};
 use crate::math::Vec3;
 use crate::model::{Base, Model};
+use crate::solve::simplex::{Simplex, SimplexSettings};
 use crate::solve::{ConeBlock, SolveSettings, Solver, Status};
 use crate::stance::Contact;
 
@@ -66,6 +67,21 @@ pub enum Variant {
     NearestWrench,
 }
 
+/// Which solver a force program uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// clarabel's interior-point method (default): any program, exact cones included; on a
+    /// non-unique optimum it returns the centre of the optimal face.
+    #[default]
+    InteriorPoint,
+    /// The warm-started simplex of [`crate::solve::simplex`] (linear programs only: pyramid
+    /// or explicit-edge cones): allocation-free re-solves from the last basis, for control
+    /// ticks; returns a vertex of the optimal face. Torques are written as `τ = τ⁺ − τ⁻`
+    /// with `0 ≤ τ± ≤ τmax` (no epigraph rows), so the basis is as small as the equality
+    /// rows (Lemur: 18).
+    Simplex,
+}
+
 /// Settings of the force program.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProgramSettings {
@@ -77,9 +93,12 @@ pub struct ProgramSettings {
     /// instead of eliminating them into the epigraph rows (default: true: on Lemur it solves
     /// in 149 µs against 174 µs, because eliminated torques couple both epigraph rows of
     /// every joint to the edge weights and fill the KKT factorisation).
+    /// Interior point only: the simplex always eliminates them (or splits them, in J1).
     pub explicit_torques: bool,
     /// Interior-point settings.
     pub solve: SolveSettings,
+    /// The solver (default: interior point).
+    pub method: Method,
 }
 
 impl Default for ProgramSettings {
@@ -89,6 +108,7 @@ impl Default for ProgramSettings {
             torque_limit: None,
             explicit_torques: true,
             solve: SolveSettings::default(),
+            method: Method::InteriorPoint,
         }
     }
 }
@@ -212,6 +232,8 @@ pub struct ForceProgram {
     friction_scale: f64,
     settings: SolveSettings,
     solver: Option<Solver>,
+    simplex: Option<Simplex>,
+    used_simplex: bool,
     status: Status,
     xsol: Vec<f64>,
 }
@@ -296,7 +318,8 @@ impl ForceProgram {
             Base::Planar { normal, .. } => Some(*normal),
             _ => None,
         };
-        let explicit = settings.explicit_torques;
+        let use_simplex = settings.method == Method::Simplex;
+        let explicit = settings.explicit_torques && !use_simplex;
         let diag_slack = matches!(variant, Variant::FrictionElastic | Variant::WrenchElastic);
         let mut cones = Vec::new();
         for c in contacts {
@@ -533,6 +556,38 @@ impl ForceProgram {
         match variant {
             Variant::Torque { centering } => {
                 for &(j, tmax) in &limited {
+                    if use_simplex {
+                        // τ_j = τ⁺ − τ⁻, 0 ≤ τ± ≤ τmax, cost (τ⁺ + τ⁻)/τmax: at the optimum
+                        // one of them is zero, so the cost is |τ_j|/τmax and the bounds are
+                        // |τ_j| ≤ τmax; every row but the torque equality is a bound.
+                        let w = if tmax > 0.0 { 1.0 / tmax } else { 0.0 };
+                        let tp = bld.var(format!("tau_pos_{}", jname(j)), w);
+                        let tn = bld.var(format!("tau_neg_{}", jname(j)), w);
+                        let mut e = tau_terms(j, -1.0);
+                        e.push((tp, Coef::Const(1.0)));
+                        e.push((tn, Coef::Const(-1.0)));
+                        bld.row(
+                            RowKind::Eq,
+                            format!("torque_{}", jname(j)),
+                            e,
+                            tau_rhs(j, 1.0),
+                        );
+                        for v in [tp, tn] {
+                            bld.row(
+                                RowKind::Le,
+                                format!("nonneg_{}", bld.names[v]),
+                                vec![(v, Coef::Const(-1.0))],
+                                Rhs::c(0.0),
+                            );
+                            bld.row(
+                                RowKind::Le,
+                                format!("limit_{}", bld.names[v]),
+                                vec![(v, Coef::Const(1.0))],
+                                Rhs::c(tmax),
+                            );
+                        }
+                        continue;
+                    }
                     let t = bld.var(
                         format!("abs_tau_{}", jname(j)),
                         if tmax > 0.0 { 1.0 / tmax } else { 0.0 },
@@ -601,6 +656,33 @@ impl ForceProgram {
                         let k = c.edges.len();
                         let ee = model.end_effector_name(c.contact.end_effector).to_string();
                         for j in 0..k {
+                            if use_simplex {
+                                // λ_j − λ̄ = u⁺ − u⁻, u± ≥ 0 at cost W: one equality row and
+                                // two bounds instead of two general rows.
+                                let up = bld.var(format!("center_pos_{ee}_{j}"), centering);
+                                let un = bld.var(format!("center_neg_{ee}_{j}"), centering);
+                                let mut e: Vec<(usize, Coef)> = (0..k)
+                                    .map(|l| (y[ci].start + l, Coef::Const(-1.0 / k as f64)))
+                                    .collect();
+                                e.push((y[ci].start + j, Coef::Const(1.0)));
+                                e.push((up, Coef::Const(-1.0)));
+                                e.push((un, Coef::Const(1.0)));
+                                bld.row(
+                                    RowKind::Eq,
+                                    format!("center_{ee}_{j}"),
+                                    e,
+                                    Rhs::c(0.0),
+                                );
+                                for v in [up, un] {
+                                    bld.row(
+                                        RowKind::Le,
+                                        format!("nonneg_{}", bld.names[v]),
+                                        vec![(v, Coef::Const(-1.0))],
+                                        Rhs::c(0.0),
+                                    );
+                                }
+                                continue;
+                            }
                             let u = bld.var(format!("center_{ee}_{j}"), centering);
                             for sign in [1.0, -1.0] {
                                 let mut e: Vec<(usize, Coef)> = (0..k)
@@ -854,6 +936,30 @@ impl ForceProgram {
             colptr[c + 1] += colptr[c];
         }
         let nnz = rowval.len();
+        let simplex = if use_simplex {
+            if nsoc > 0 {
+                return Err(Error::invalid(
+                    "solver",
+                    "the simplex solves linear programs only: exact (second-order) friction cones need the interior-point method",
+                ));
+            }
+            let mut constant = vec![true; nnz];
+            for &(k, coef) in &terms {
+                if !matches!(coef, Coef::Const(_)) {
+                    constant[k] = false;
+                }
+            }
+            Some(Simplex::new(
+                m,
+                neq,
+                &colptr,
+                &rowval,
+                &constant,
+                SimplexSettings::default(),
+            ))
+        } else {
+            None
+        };
         let gens: Vec<DMatrix<f64>> = cones
             .iter()
             .map(|c| DMatrix::zeros(3, c.ncone() + c.slack.len()))
@@ -889,8 +995,10 @@ impl ForceProgram {
             friction_scale: 1.0,
             settings: settings.solve.clone(),
             solver: None,
+            simplex,
+            used_simplex: false,
             status: Status::Failed,
-            xsol: Vec::new(),
+            xsol: vec![0.0; n],
         };
         p.fill_generators();
         Ok(p)
@@ -987,14 +1095,16 @@ impl ForceProgram {
                     Src::Wext(i) => self.wext[i],
                 };
             }
-            // Base rows also carry −Σ J_baseᵀ f0.
-            if self.row_kinds[r] == RowKind::Eq {
+            // Base rows (the first `nb` rows) also carry −Σ J_baseᵀ f0; torque and
+            // centering equalities take theirs from their own terms.
+            if r < self.nb {
                 v -= self.f0q[r];
             }
             self.b[r] = v;
         }
         match &mut self.solver {
             Some(s) => s.update(&self.nz, &self.b, None)?,
+            None if self.simplex.is_some() => {}
             None => {
                 self.solver = Some(Solver::new(
                     self.b.len(),
@@ -1011,8 +1121,40 @@ impl ForceProgram {
         Ok(())
     }
 
-    /// Solves the program as last updated.
+    /// Solves the program as last updated, with the program's method. The simplex does not
+    /// allocate; clarabel allocates inside every solve (its timers).
     pub fn solve(&mut self) -> Status {
+        if let Some(lp) = &mut self.simplex {
+            self.used_simplex = true;
+            self.status = lp.solve(&self.nz, &self.b, &self.q);
+            if matches!(self.status, Status::Solved { .. }) {
+                self.xsol.copy_from_slice(lp.x());
+            }
+            return self.status;
+        }
+        self.solve_interior_point()
+    }
+
+    fn solve_interior_point(&mut self) -> Status {
+        self.used_simplex = false;
+        if self.solver.is_none() {
+            match Solver::new(
+                self.b.len(),
+                self.colptr.clone(),
+                self.rowval.clone(),
+                self.nz.clone(),
+                &self.b,
+                &self.q,
+                &self.cones,
+                &self.settings,
+            ) {
+                Ok(s) => self.solver = Some(s),
+                Err(_) => {
+                    self.status = Status::Failed;
+                    return self.status;
+                }
+            }
+        }
         self.status = match &mut self.solver {
             Some(s) => s.solve(),
             None => Status::Failed,
@@ -1028,19 +1170,20 @@ impl ForceProgram {
     }
 
     /// Solves; when the solver stops short of a clean answer (reduced accuracy or failure),
-    /// rebuilds it with iterative refinement on and solves again (allocates: for checks,
-    /// not for control ticks).
+    /// solves again with clarabel and iterative refinement on (allocates: for checks, not for
+    /// control ticks).
     pub fn solve_robust(&mut self) -> Status {
         let st = self.solve();
         if matches!(st, Status::Solved { almost: false } | Status::Infeasible)
-            || self.settings.iterative_refinement
+            || (self.settings.iterative_refinement && !self.used_simplex)
         {
             return st;
         }
         self.refine_and_resolve()
     }
 
-    /// Rebuilds the solver with iterative refinement on and solves again.
+    /// Rebuilds the interior-point solver with iterative refinement on and solves again
+    /// (whatever the program's method).
     pub fn refine_and_resolve(&mut self) -> Status {
         self.settings.iterative_refinement = true;
         if let Ok(s) = Solver::new(
@@ -1055,7 +1198,21 @@ impl ForceProgram {
         ) {
             self.solver = Some(s);
         }
-        self.solve()
+        self.solve_interior_point()
+    }
+
+    /// Iterations of the last solve: interior-point iterations, or simplex pivots.
+    pub fn iterations(&self) -> u32 {
+        if self.used_simplex {
+            self.simplex.as_ref().map_or(0, |s| s.iterations() as u32)
+        } else {
+            self.solver.as_ref().map_or(0, |s| s.iterations())
+        }
+    }
+
+    /// The simplex (method [`Method::Simplex`]).
+    pub fn simplex(&self) -> Option<&Simplex> {
+        self.simplex.as_ref()
     }
 
     /// The last solve's status.

@@ -4,6 +4,10 @@
 //! torques. When the desired wrench is out of reach it degrades to the nearest achievable
 //! one (a 1-norm relaxation solved the same way); when even that fails it holds the last
 //! good torques. Output torques are always finite and within the limits.
+//!
+//! Both programs are solved by the warm-started simplex of [`crate::solve::simplex`]
+//! (whatever `settings.method` says), so a tick does not allocate; with exact friction cones
+//! (second-order, not linear) they fall back to clarabel, which allocates in every solve.
 
 use super::{clip, Command, Controller, State, Trajectory};
 use crate::data::Data;
@@ -13,7 +17,7 @@ use crate::math::Vec3;
 use crate::model::{Base, Model};
 use crate::solve::Status;
 use crate::stance::Contact;
-use crate::statics::{ForceProgram, ProgramSettings, Variant};
+use crate::statics::{ForceProgram, Method, ProgramSettings, Variant};
 
 /// CFC gains: the chassis PD and the centering weight.
 #[derive(Clone, Debug, PartialEq)]
@@ -83,17 +87,30 @@ impl CfcController {
         for h in &mut planned.holds {
             h.friction = h.friction.map(|m| m * gains.friction_margin);
         }
-        let program = ForceProgram::new(
-            model,
-            &planned,
-            contacts,
-            Variant::Torque {
-                centering: gains.centering,
-            },
-            settings,
-        )?;
-        let fallback =
-            ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, settings)?;
+        let variant = Variant::Torque {
+            centering: gains.centering,
+        };
+        let simplex = ProgramSettings {
+            method: Method::Simplex,
+            ..settings.clone()
+        };
+        let (program, fallback) = match (
+            ForceProgram::new(model, &planned, contacts, variant, &simplex),
+            ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &simplex),
+        ) {
+            (Ok(p), Ok(f)) => (p, f),
+            // Exact cones: not a linear program.
+            _ => {
+                let ipm = ProgramSettings {
+                    method: Method::InteriorPoint,
+                    ..settings.clone()
+                };
+                (
+                    ForceProgram::new(model, &planned, contacts, variant, &ipm)?,
+                    ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &ipm)?,
+                )
+            }
+        };
         let tmax = model
             .coordinates
             .iter()
@@ -138,14 +155,19 @@ impl CfcController {
         }
     }
 
-    /// Interior-point iterations of the last tick's main and fallback solves.
+    /// Iterations (simplex pivots) of the last tick's main and fallback solves.
     pub fn debug_iterations(&self) -> String {
         format!(
             "main {:?} {} iterations, fallback {} iterations",
             self.program.status(),
-            self.program.solver().map(|s| s.iterations()).unwrap_or(0),
-            self.fallback.solver().map(|s| s.iterations()).unwrap_or(0)
+            self.program.iterations(),
+            self.fallback.iterations()
         )
+    }
+
+    /// The main force program (J1 + W·J2), as last solved.
+    pub fn program(&self) -> &ForceProgram {
+        &self.program
     }
 
     /// The desired base wrench of the last tick (base coordinates).

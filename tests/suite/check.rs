@@ -6,7 +6,7 @@
 
 use approx::assert_relative_eq;
 use climb::check::{check, Cause, CheckReport, CheckSettings, Objective, Verdict};
-use climb::statics::{ConeMode, ForceProgram, Variant};
+use climb::statics::{ConeMode, ForceProgram, Method, Variant};
 use climb::{Data, HoldSet, Model, Stance, Vec3};
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
 use rand::{Rng, SeedableRng};
@@ -44,10 +44,11 @@ fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) 
     for (c, res) in stance.contacts.iter().zip(&r.contacts) {
         let h = &set.holds[c.hold];
         let f = res.force;
-        let fnrm = f.dot(&h.normal);
+        // The cone holds the force plus the adhesion offset.
+        let fnrm = f.dot(&h.normal) + h.max_pull_force;
         let t = climb::model::tangent_basis(&h.normal);
         let mu = h.friction.unwrap();
-        // 4-edge pyramid: |f·t1| + |f·t2| ≤ μ f·n.
+        // 4-edge pyramid: |f·t1| + |f·t2| ≤ μ (f·n + adhesion).
         assert!(
             f.dot(&t[0]).abs() + f.dot(&t[1]).abs() <= mu * fnrm + 1e-9,
             "{}: force {f} outside its pyramid",
@@ -293,6 +294,12 @@ fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64
 
 #[test]
 fn random_stances_are_optimal_balanced_and_inside_every_limit() {
+    for method in [Method::InteriorPoint, Method::Simplex] {
+        random_stances_with(method);
+    }
+}
+
+fn random_stances_with(method: Method) {
     let m = lemur();
     let mut rng = ChaCha8Rng::seed_from_u64(21);
     let (mut feasible, mut infeasible) = (0, 0);
@@ -306,6 +313,7 @@ fn random_stances_are_optimal_balanced_and_inside_every_limit() {
         };
         cs.program.torque_limit = Some(tmax);
         cs.program.cone = ConeMode::Pyramid;
+        cs.program.method = method;
         let r = check(&m, &set, &s, &cs).unwrap();
         let reference = independent_objective(&m, &set, &s, w, tmax);
         match (&r.verdict, reference) {
@@ -325,7 +333,7 @@ fn random_stances_are_optimal_balanced_and_inside_every_limit() {
                 infeasible += 1;
             }
             (v, reference) => {
-                panic!("stance {i}: climb says {v:?}, the independent LP {reference:?}")
+                panic!("{method:?}, stance {i}: climb says {v:?}, the independent LP {reference:?}")
             }
         }
     }
@@ -669,6 +677,25 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
             sticky.holds[c.hold].id,
             res.normal_force
         );
+    }
+    // Every formulation of J1 takes the adhesion offsets into its torques alike: explicit
+    // torque rows, eliminated torques, the simplex's split torques; and within the limits.
+    let mut objectives = Vec::new();
+    for (method, explicit) in [
+        (Method::InteriorPoint, true),
+        (Method::InteriorPoint, false),
+        (Method::Simplex, true),
+    ] {
+        let mut cs = CheckSettings::default();
+        cs.program.method = method;
+        cs.program.explicit_torques = explicit;
+        let (s, r) = run(&m, &sticky, "feasible", &cs);
+        assert_eq!(r.verdict, Verdict::Feasible, "{method:?}");
+        assert_valid(&m, &sticky, &s, &r);
+        objectives.push(r.objective.unwrap());
+    }
+    for o in &objectives[1..] {
+        assert_relative_eq!(*o, objectives[0], max_relative = 1e-6);
     }
 }
 
