@@ -1,12 +1,13 @@
 //! Stance check speed on the bundled Lemur wall stance: one full check (model loaded, joints
-//! given) and one re-solve of the built force program (update + solve).
+//! given) and one re-solve of the built force program (update + solve): by clarabel, and by
+//! the simplex the controller uses (same numbers, changed numbers, and from scratch).
 //!
 //! `cargo bench --bench check`; figures go in the README.
 
 use std::hint::black_box;
 
 use climb::check::{check, CheckSettings};
-use climb::statics::{ForceProgram, ProgramSettings, Variant};
+use climb::statics::{ForceProgram, Method, ProgramSettings, Variant};
 use climb::{Data, HoldSet, Model, Stance};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -42,6 +43,66 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 p.update(&data, black_box(&w)).unwrap();
                 black_box(p.solve())
+            })
+        },
+    );
+    let simplex = ProgramSettings {
+        method: Method::Simplex,
+        ..Default::default()
+    };
+    let mut p = ForceProgram::new(
+        &model,
+        &holds,
+        &stance.contacts,
+        Variant::Torque { centering: 0.0 },
+        &simplex,
+    )
+    .unwrap();
+    p.update(&data, &w).unwrap();
+    p.solve();
+    c.bench_function(
+        "lemur wall: re-solve the built J1 program, simplex, same numbers (warm)",
+        |b| {
+            b.iter(|| {
+                p.update(&data, black_box(&w)).unwrap();
+                black_box(p.solve())
+            })
+        },
+    );
+    // A control tick's change: the desired wrench alternates between zero and a correction
+    // (a chassis ~5 mm and 0.05 rad off under the CFC gains), each solve warm from the other's
+    // optimal basis.
+    let w2 = [3.0, -2.0, 8.0, 0.2, -0.3, 0.1];
+    let mut flip = false;
+    c.bench_function(
+        "lemur wall: re-solve, simplex, desired wrench changed every solve (warm)",
+        |b| {
+            b.iter(|| {
+                flip = !flip;
+                p.update(&data, black_box(if flip { &w2 } else { &w }))
+                    .unwrap();
+                let st = p.solve();
+                assert!(matches!(st, climb::solve::Status::Solved { .. }));
+                black_box(st)
+            })
+        },
+    );
+    let mut cold = ForceProgram::new(
+        &model,
+        &holds,
+        &stance.contacts,
+        Variant::Torque { centering: 0.0 },
+        &simplex,
+    )
+    .unwrap();
+    cold.update(&data, &w).unwrap();
+    c.bench_function(
+        "lemur wall: re-solve, simplex from the logical basis (cold)",
+        |b| {
+            b.iter(|| {
+                cold.reset_warm_start();
+                cold.update(&data, black_box(&w)).unwrap();
+                black_box(cold.solve())
             })
         },
     );

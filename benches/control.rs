@@ -1,5 +1,5 @@
 //! Control and simulation speed: one CFC tick for Lemur (state → torques: kinematics,
-//! program update, solve) and simulated seconds per wall second for each scenario.
+//! program update, simplex re-solve) and simulated seconds per wall second for each scenario.
 //!
 //! `cargo bench --bench control`; figures go in the README.
 
@@ -14,11 +14,10 @@ use criterion::{criterion_group, criterion_main, Criterion};
 fn bench(c: &mut Criterion) {
     let sc = Scenario::from_file("scenarios/lemur_maneuver.yaml").unwrap();
     let m = &sc.model;
-    let mut ps = ProgramSettings {
+    let ps = ProgramSettings {
         torque_limit: sc.torque_limit,
         ..Default::default()
     };
-    ps.solve.tolerance = 1e-6; // as `climb sim` runs it
     let mut cfc = CfcController::new(
         m,
         &sc.holds,
@@ -38,8 +37,39 @@ fn bench(c: &mut Criterion) {
         v: vec![0.0; m.nv()],
     };
     let mut cmd = Command::new(m.nq());
+    // Ticks along the planned path: contact-consistent states 5 ms apart (the controller's
+    // rate), the chassis 1 mm below its plan; every tick's kinematics, program numbers and
+    // desired wrench differ from the last.
+    let times: Vec<f64> = (0..400).map(|k| k as f64 * 0.005).collect();
+    let path =
+        climb::control::plan_joint_path(m, &sc.holds, &sc.stance, &sc.trajectory, &times).unwrap();
+    let states: Vec<State> = times
+        .iter()
+        .zip(path)
+        .map(|(&t, q)| {
+            let (mut base, _) = sc.trajectory.sample(t);
+            base.translation.vector.z -= 0.001;
+            State {
+                time: t,
+                base,
+                q,
+                v: vec![0.0; m.nv()],
+            }
+        })
+        .collect();
+    let mut k = 0;
     c.bench_function(
-        "lemur: one CFC tick as lemur_maneuver runs it (W = 0, tolerance 1e-6)",
+        "lemur: one CFC tick along the planned path (each tick a new state)",
+        |b| {
+            b.iter(|| {
+                k = (k + 1) % states.len();
+                cfc.step(black_box(&states[k]), &mut cmd);
+                black_box(cmd.tau[0])
+            })
+        },
+    );
+    c.bench_function(
+        "lemur: one CFC tick, the same state every tick (W = 0)",
         |b| {
             b.iter(|| {
                 cfc.step(black_box(&state), &mut cmd);
@@ -47,25 +77,24 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
-    for (w, tol) in [(0.0, 1e-8), (0.01, 1e-6)] {
+    for w in [0.01, 0.05] {
         let mut gains = sc.cfc.clone();
         gains.centering = w;
-        let mut ps2 = ps.clone();
-        ps2.solve.tolerance = tol;
         let mut c2 = CfcController::new(
             m,
             &sc.holds,
             &sc.stance.contacts,
             sc.trajectory.clone(),
             gains,
-            &ps2,
+            &ps,
         )
         .unwrap();
         c.bench_function(
-            &format!("lemur: one CFC tick, W = {w}, tolerance {tol:e}"),
+            &format!("lemur: one CFC tick along the planned path, W = {w}"),
             |b| {
                 b.iter(|| {
-                    c2.step(black_box(&state), &mut cmd);
+                    k = (k + 1) % states.len();
+                    c2.step(black_box(&states[k]), &mut cmd);
                     black_box(cmd.tau[0])
                 })
             },

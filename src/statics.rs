@@ -667,12 +667,7 @@ impl ForceProgram {
                                 e.push((y[ci].start + j, Coef::Const(1.0)));
                                 e.push((up, Coef::Const(-1.0)));
                                 e.push((un, Coef::Const(1.0)));
-                                bld.row(
-                                    RowKind::Eq,
-                                    format!("center_{ee}_{j}"),
-                                    e,
-                                    Rhs::c(0.0),
-                                );
+                                bld.row(RowKind::Eq, format!("center_{ee}_{j}"), e, Rhs::c(0.0));
                                 for v in [up, un] {
                                     bld.row(
                                         RowKind::Le,
@@ -1207,6 +1202,13 @@ impl ForceProgram {
             self.simplex.as_ref().map_or(0, |s| s.iterations() as u32)
         } else {
             self.solver.as_ref().map_or(0, |s| s.iterations())
+        }
+    }
+
+    /// Forgets the simplex's warm basis (the next solve starts from scratch).
+    pub fn reset_warm_start(&mut self) {
+        if let Some(s) = &mut self.simplex {
+            s.reset();
         }
     }
 

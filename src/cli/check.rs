@@ -12,13 +12,22 @@ use climb::collision::{CollisionSettings, Environment};
 use climb::holds::StanceSpec;
 use climb::model::{CollisionModel, CollisionOptions, ResourcePaths};
 use climb::stance::IkSettings;
-use climb::statics::{ConeMode, ForceProgram, Variant};
+use climb::statics::{ConeMode, ForceProgram, Method, Variant};
 use climb::{HoldSet, Stance};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum ConeArg {
     Pyramid,
     Exact,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum SolverArg {
+    /// clarabel's interior-point method (any program; the centre of a non-unique optimum).
+    InteriorPoint,
+    /// climb's warm-started simplex (pyramid cones only; a vertex of the optimum), as the
+    /// controller solves it.
+    Simplex,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -63,6 +72,9 @@ pub struct CheckArgs {
     /// Friction cones: the holds' pyramids (default as written) or exact circular cones.
     #[arg(long, value_enum)]
     cone: Option<ConeArg>,
+    /// The solver of the force programs.
+    #[arg(long, value_enum, default_value = "interior-point")]
+    solver: SolverArg,
     /// What to optimise among the force distributions that hold the stance.
     #[arg(long, value_enum, default_value = "torque")]
     objective: ObjectiveArg,
@@ -158,6 +170,10 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         None => ConeMode::AsWritten,
         Some(ConeArg::Pyramid) => ConeMode::Pyramid,
         Some(ConeArg::Exact) => ConeMode::Exact,
+    };
+    settings.program.method = match a.solver {
+        SolverArg::InteriorPoint => Method::InteriorPoint,
+        SolverArg::Simplex => Method::Simplex,
     };
     settings.collision = (!a.no_collision).then(|| CollisionSettings {
         margin: a.margin,

@@ -128,7 +128,8 @@ pub fn simulate(
         torque_limit: sc.torque_limit,
         ..Default::default()
     };
-    // A control loop needs torques to 1e-6 N·m, not 1e-8: one interior-point iteration less.
+    // The CFC solves with the simplex; with exact cones it falls back to clarabel, and a
+    // control loop needs torques to 1e-6 N·m, not 1e-8: one interior-point iteration less.
     settings.solve.tolerance = 1e-6;
     let tmax: Vec<Option<f64>> = m
         .coordinates

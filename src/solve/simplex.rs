@@ -291,7 +291,8 @@ impl Simplex {
         let limit = self.settings.max_iterations.unwrap_or(50 * (m + n + 1));
         let mut since_refactor = 0;
         let mut degenerate = 0;
-        let mut fresh = false;
+        // Basic values straight from a fresh inverse (no pivot since).
+        let mut fresh = true;
         loop {
             if self.iterations >= limit {
                 return Status::Failed;

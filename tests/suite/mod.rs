@@ -9,3 +9,4 @@ mod dynamics;
 mod kinematics;
 mod robots;
 mod sim;
+mod simplex;

@@ -6,7 +6,7 @@
 use approx::assert_relative_eq;
 use climb::control::{CfcController, Command, Controller, JointController, State};
 use climb::sim::{simulate, ControllerKind, Physics, Scenario};
-use climb::statics::ProgramSettings;
+use climb::statics::{Method, ProgramSettings};
 use climb::{Data, Model, Vec3};
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
@@ -213,19 +213,19 @@ fn controller_ticks_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "joint-control ticks allocated {n} times");
-    // climb's own code allocates nothing in a CFC tick; clarabel 0.11 allocates exactly once
-    // per solve (its timers re-create a HashMap for the iteration's sub-timers every solve,
-    // and they cannot be turned off): one solve per tick, two when the tick degrades.
+    // CFC ticks, degraded ones (the nearest-wrench fallback) included: both programs are
+    // solved by the warm-started simplex.
     let degraded0 = cfc.degraded_ticks;
     let (n, _) = allocations(|| {
         for s in &states {
             cfc.step(s, &mut cmd);
         }
     });
-    let solves = states.len() + (cfc.degraded_ticks - degraded0);
-    assert_eq!(
-        n, solves,
-        "CFC ticks allocated {n} times for {solves} clarabel solves"
+    assert_eq!(n, 0, "CFC ticks allocated {n} times");
+    assert!(
+        cfc.degraded_ticks - degraded0 >= 5,
+        "the fallback ran too: {} degraded ticks",
+        cfc.degraded_ticks - degraded0
     );
     let mut data = Data::new(m);
     climb::update_kinematics(
@@ -236,20 +236,30 @@ fn controller_ticks_do_not_allocate() {
         &sc.holds.gravity,
     )
     .unwrap();
-    let mut p = climb::statics::ForceProgram::new(
-        m,
-        &sc.holds,
-        &sc.stance.contacts,
-        climb::statics::Variant::Torque { centering: 0.01 },
-        &ps,
-    )
-    .unwrap();
-    p.update(&data, &[0.0; 6]).unwrap();
-    p.solve();
-    let (n, _) = allocations(|| p.update(&data, &[0.0; 6]).unwrap());
-    assert_eq!(n, 0, "program updates allocate nothing");
-    let (n, _) = allocations(|| p.solve());
-    assert_eq!(n, 1, "one allocation per clarabel solve (its timers)");
+    for method in [Method::Simplex, Method::InteriorPoint] {
+        let ps = ProgramSettings {
+            method,
+            ..ps.clone()
+        };
+        let mut p = climb::statics::ForceProgram::new(
+            m,
+            &sc.holds,
+            &sc.stance.contacts,
+            climb::statics::Variant::Torque { centering: 0.01 },
+            &ps,
+        )
+        .unwrap();
+        p.update(&data, &[0.0; 6]).unwrap();
+        p.solve();
+        let (n, _) = allocations(|| p.update(&data, &[0.0; 6]).unwrap());
+        assert_eq!(n, 0, "{method:?}: program updates allocate nothing");
+        let (n, _) = allocations(|| p.solve());
+        // clarabel 0.11 allocates once per solve (its timers re-create a HashMap for the
+        // iteration's sub-timers every solve and cannot be turned off): the reason the
+        // controller does not use it.
+        let expected = if method == Method::Simplex { 0 } else { 1 };
+        assert_eq!(n, expected, "{method:?}: allocations in one solve");
+    }
 }
 
 #[test]
