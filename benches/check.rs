@@ -69,24 +69,27 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
-    // A control tick's change: the desired wrench alternates between zero and a correction
-    // (a chassis ~5 mm and 0.05 rad off under the CFC gains), each solve warm from the other's
-    // optimal basis.
-    let w2 = [3.0, -2.0, 8.0, 0.2, -0.3, 0.1];
-    let mut flip = false;
-    c.bench_function(
-        "lemur wall: re-solve, simplex, desired wrench changed every solve (warm)",
-        |b| {
-            b.iter(|| {
-                flip = !flip;
-                p.update(&data, black_box(if flip { &w2 } else { &w }))
-                    .unwrap();
-                let st = p.solve();
-                assert!(matches!(st, climb::solve::Status::Solved { .. }));
-                black_box(st)
-            })
-        },
-    );
+    // A control tick's change: the desired wrench alternates between zero and a correction,
+    // each solve warm from the other's optimal basis. The small one (a chassis ~5 mm and
+    // 0.05 rad off under the CFC gains) keeps the optimal basis (0 pivots: only its values
+    // move); the large one, twice that, changes it (1 and 11 pivots).
+    for (label, k) in [("small", 1.0), ("large", 2.0)] {
+        let w2 = [3.0 * k, -2.0 * k, 8.0 * k, 0.2 * k, -0.3 * k, 0.1 * k];
+        let mut flip = false;
+        c.bench_function(
+            &format!("lemur wall: re-solve, simplex, {label} wrench change every solve (warm)"),
+            |b| {
+                b.iter(|| {
+                    flip = !flip;
+                    p.update(&data, black_box(if flip { &w2 } else { &w }))
+                        .unwrap();
+                    let st = p.solve();
+                    assert!(matches!(st, climb::solve::Status::Solved { .. }));
+                    black_box(st)
+                })
+            },
+        );
+    }
     let mut cold = ForceProgram::new(
         &model,
         &holds,

@@ -12,7 +12,7 @@ use climb::collision::{CollisionSettings, Environment};
 use climb::holds::StanceSpec;
 use climb::model::{CollisionModel, CollisionOptions, ResourcePaths};
 use climb::stance::IkSettings;
-use climb::statics::{ConeMode, ForceProgram, Method, Variant};
+use climb::statics::{ConeMode, ForceProgram, Method, ProgramSettings, Variant};
 use climb::{HoldSet, Stance};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -196,7 +196,12 @@ pub fn run(a: CheckArgs) -> Result<i32> {
             Variant::Torque {
                 centering: a.centering,
             },
-            &settings.program,
+            // The file keeps one form (the interior-point one: τ and |τ| as variables)
+            // whatever `--solver` says, so scripts that read it need not know the solver.
+            &ProgramSettings {
+                method: Method::InteriorPoint,
+                ..settings.program.clone()
+            },
         )?;
         p.update(&data, &vec![0.0; model.base.nv()])?;
         let mut buf = Vec::new();

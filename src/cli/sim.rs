@@ -130,7 +130,7 @@ pub fn run(a: SimArgs) -> Result<i32> {
     } else {
         println!("scenario {} ({})", sc.file.display(), sc.description);
         println!(
-            "  {:<10} {:>9} {:>5} {:>8} {:>11} {:>11} {:>8} {:>8} {:>6}",
+            "  {:<10} {:>9} {:>5} {:>8} {:>11} {:>11} {:>8} {:>8} {:>6} {:>9}",
             "controller",
             "completed",
             "fell",
@@ -139,7 +139,8 @@ pub fn run(a: SimArgs) -> Result<i32> {
             "rms err mm",
             "peak τ",
             "peak ask",
-            "slips"
+            "slips",
+            "degraded"
         );
         for r in &results {
             println!(

@@ -6,6 +6,7 @@
 
 use approx::assert_relative_eq;
 use climb::check::{check, Cause, CheckReport, CheckSettings, Objective, Verdict};
+use climb::solve::Status;
 use climb::statics::{ConeMode, ForceProgram, Method, Variant};
 use climb::{Data, HoldSet, Model, Stance, Vec3};
 use microlp::{ComparisonOp, OptimizationDirection, Problem};
@@ -804,4 +805,60 @@ fn inverse_kinematics_puts_every_finger_on_its_hold_within_limits() {
         let j = &m.joints[j.idx()];
         assert!(s.q[i] >= j.lower - 1e-12 && s.q[i] <= j.upper + 1e-12);
     }
+}
+
+#[test]
+fn simplex_and_interior_point_agree_on_every_linear_variant() {
+    let m = lemur();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let variants = [
+        Variant::Torque { centering: 0.0 },
+        Variant::Torque { centering: 0.02 },
+        Variant::MinMaxTorqueRatio,
+        Variant::TorqueElastic { cap: 2.0 },
+        Variant::FrictionElastic,
+        Variant::WrenchElastic,
+        Variant::NearestWrench,
+    ];
+    let (mut solved, mut infeasible) = (0, 0);
+    for i in 0..30 {
+        let (set, s) = random_stance(&m, &mut rng);
+        let mut data = Data::new(&m);
+        climb::update_kinematics(&m, &mut data, &s.base, &s.q, &set.gravity).unwrap();
+        // A desired wrench, as a controller asks (the nearest-wrench variant needs one).
+        let w: Vec<f64> = (0..6).map(|_| rng.random_range(-2.0..2.0)).collect();
+        for variant in variants {
+            let mut results = Vec::new();
+            for method in [Method::InteriorPoint, Method::Simplex] {
+                let ps = climb::statics::ProgramSettings {
+                    torque_limit: Some(1.5),
+                    method,
+                    ..Default::default()
+                };
+                let mut p = ForceProgram::new(&m, &set, &s.contacts, variant, &ps).unwrap();
+                p.update(&data, &w).unwrap();
+                // The simplex alone (solve_robust would fall back to clarabel).
+                let st = match method {
+                    Method::Simplex => p.solve(),
+                    _ => p.solve_robust(),
+                };
+                results.push((st, p.objective()));
+            }
+            match (results[0], results[1]) {
+                ((Status::Solved { .. }, a), (Status::Solved { .. }, b)) => {
+                    assert!(
+                        (a - b).abs() <= 1e-6 * (1.0 + a.abs()),
+                        "stance {i} {variant:?}: interior point {a}, simplex {b}"
+                    );
+                    solved += 1;
+                }
+                ((Status::Infeasible, _), (Status::Infeasible, _)) => infeasible += 1,
+                (a, b) => panic!("stance {i} {variant:?}: interior point {a:?}, simplex {b:?}"),
+            }
+        }
+    }
+    assert!(
+        solved > 100 && infeasible > 10,
+        "{solved} solved, {infeasible} infeasible"
+    );
 }

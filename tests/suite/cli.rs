@@ -377,6 +377,53 @@ fn check_bad_input_exits_2_naming_it() {
     assert!(e.contains("centering"), "{e}");
     let e = error_of(&["check", "robots/lemur.urdf", "holds/lemur_wall.yaml"]);
     assert!(e.contains("--stance"), "{e}");
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--solver",
+        "simplex",
+        "--cone",
+        "exact",
+    ]);
+    assert!(e.contains("simplex") && e.contains("exact"), "{e}");
+}
+
+#[test]
+fn check_solvers_agree() {
+    let args = |solver| {
+        vec![
+            "check",
+            "robots/lemur.urdf",
+            "holds/lemur_wall.yaml",
+            "--stance",
+            "feasible",
+            "--json",
+            "--solver",
+            solver,
+        ]
+    };
+    let ipm = json_of(&climb(&args("interior-point")));
+    let lp = json_of(&climb(&args("simplex")));
+    assert_eq!(lp["feasible"], true);
+    let (a, b) = (
+        ipm["objective"].as_f64().unwrap(),
+        lp["objective"].as_f64().unwrap(),
+    );
+    assert!((a - 4.7673).abs() < 1e-4 && (a - b).abs() < 1e-7, "{a} {b}");
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "overloaded",
+        "--solver",
+        "simplex",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("rl_shoulder' needs 5.011 N·m"));
 }
 
 #[test]

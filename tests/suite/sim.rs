@@ -260,6 +260,30 @@ fn controller_ticks_do_not_allocate() {
         let expected = if method == Method::Simplex { 0 } else { 1 };
         assert_eq!(n, expected, "{method:?}: allocations in one solve");
     }
+    // The planar Free-Flyer in its chimney (2-edge cones, centering rows) too.
+    let sc = scenario("free_flyer_chimney");
+    let ps = ProgramSettings {
+        torque_limit: sc.torque_limit,
+        ..Default::default()
+    };
+    let mut cfc = CfcController::new(
+        &sc.model,
+        &sc.holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
+    let mut cmd = Command::new(sc.model.nq());
+    cfc.step(&states[0], &mut cmd);
+    let (n, _) = allocations(|| {
+        for s in &states {
+            cfc.step(s, &mut cmd);
+        }
+    });
+    assert_eq!(n, 0, "Free-Flyer CFC ticks allocated {n} times");
 }
 
 #[test]
