@@ -34,7 +34,8 @@ const DEGENERATE_RUN: usize = 30;
 /// Tolerances and limits of the simplex.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimplexSettings {
-    /// Largest bound violation of a basic variable still taken as feasible (default 1e-9).
+    /// Largest bound violation of a basic variable still taken as feasible, relative to
+    /// `1 + max |b|` (default 1e-9).
     pub primal_tolerance: f64,
     /// Smallest reduced cost taken as an improving direction (default 1e-9).
     pub dual_tolerance: f64,
@@ -236,10 +237,13 @@ impl Simplex {
 
     fn run(&mut self, values: &[f64], b: &[f64], c: &[f64]) -> Status {
         let (m, n) = (self.m, self.n);
-        let tol = self.settings.primal_tolerance;
         if values.iter().chain(b).chain(c).any(|v| !v.is_finite()) {
             return Status::Failed;
         }
+        // Feasibility relative to the size of the right-hand sides (forces of a 90 kg robot
+        // are held to the same relative accuracy as a 7 kg one's).
+        let scale = 1.0 + b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let tol = self.settings.primal_tolerance * scale;
         self.val.copy_from_slice(values);
         // Bounds.
         for j in 0..n {

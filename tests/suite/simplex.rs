@@ -97,10 +97,14 @@ impl Lp {
 /// Small integer-valued coefficients (exact zeros, ties and degenerate vertices are common,
 /// as in the force programs); right-hand sides from a point that satisfies every row, made
 /// tight (degenerate) half the time; or, for `feasible = false`, unrelated.
-fn random_lp(rng: &mut ChaCha8Rng, feasible: bool) -> Lp {
-    let n = rng.random_range(1..=10);
-    let n_eq = rng.random_range(0..=n.min(5));
-    let n_le = rng.random_range(0..=10);
+fn random_lp(rng: &mut ChaCha8Rng, feasible: bool, large: bool) -> Lp {
+    let (n, n_eq, n_le) = if large {
+        let n = rng.random_range(15..=40);
+        (n, rng.random_range(0..=n / 2), rng.random_range(10..=40))
+    } else {
+        let n = rng.random_range(1..=10);
+        (n, rng.random_range(0..=n.min(5)), rng.random_range(0..=10))
+    };
     let x0: Vec<f64> = (0..n).map(|_| rng.random_range(-3..=3) as f64).collect();
     let mut rows = Vec::new();
     for _ in 0..n_eq + n_le {
@@ -156,10 +160,13 @@ fn objective(lp: &Lp, x: &[f64]) -> f64 {
 fn random_lps_match_microlp() {
     let mut rng = ChaCha8Rng::seed_from_u64(41);
     let (mut solved, mut infeasible, mut unbounded) = (0, 0, 0);
-    for i in 0..1500 {
-        let lp = random_lp(&mut rng, i % 3 != 0);
+    let mut most_pivots = 0;
+    for i in 0..1700 {
+        // The last 200 are large (up to 80 rows): many pivots, refactorisations on the way.
+        let lp = random_lp(&mut rng, i % 3 != 0, i >= 1500);
         let (mut s, values) = lp.simplex();
         let st = s.solve(&values, &lp.b, &lp.c);
+        most_pivots = most_pivots.max(s.iterations());
         match (lp.reference(), st) {
             (Ok(obj), Status::Solved { .. }) => {
                 let x = s.x();
@@ -174,6 +181,21 @@ fn random_lps_match_microlp() {
                     (o - obj).abs() <= 1e-6 * (1.0 + obj.abs()),
                     "lp {i}: simplex {o}, microlp {obj}: {lp:?}"
                 );
+                // Scaled to kilonewtons the same program scales its optimum alike.
+                let b: Vec<f64> = lp.b.iter().map(|v| v * 1e3).collect();
+                let (mut big, _) = lp.simplex();
+                let sb = big.solve(&values, &b, &lp.c);
+                assert!(
+                    matches!(sb, Status::Solved { .. }),
+                    "lp {i} scaled: {sb:?} {} pivots, {lp:?}",
+                    big.iterations()
+                );
+                let ob = objective(&lp, big.x());
+                assert!(
+                    (ob - 1e3 * o).abs() <= 1e-9 * (1.0 + ob.abs()),
+                    "lp {i} scaled: {ob} against {}",
+                    1e3 * o
+                );
                 solved += 1;
             }
             (Err("infeasible"), Status::Infeasible) => infeasible += 1,
@@ -181,7 +203,14 @@ fn random_lps_match_microlp() {
             (r, st) => panic!("lp {i}: simplex {st:?}, microlp {r:?}: {lp:?}"),
         }
     }
-    eprintln!("random LPs: {solved} solved, {infeasible} infeasible, {unbounded} unbounded");
+    eprintln!(
+        "random LPs: {solved} solved, {infeasible} infeasible, {unbounded} unbounded; \
+         up to {most_pivots} pivots"
+    );
+    assert!(
+        most_pivots > 2 * climb::solve::simplex::REFACTOR,
+        "refactorisation exercised"
+    );
     assert!(
         solved > 600 && infeasible > 200 && unbounded > 50,
         "every verdict exercised: {solved} solved, {infeasible} infeasible, {unbounded} unbounded"
@@ -195,7 +224,7 @@ fn warm_starts_after_changed_numbers_agree_with_cold_solves() {
     let mut pivots_cold = 0;
     let mut checked = 0;
     for _ in 0..300 {
-        let base = random_lp(&mut rng, true);
+        let base = random_lp(&mut rng, true, false);
         if base.reference().is_err() {
             continue;
         }
