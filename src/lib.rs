@@ -3,10 +3,10 @@
 //! Multi-limb climbing robots from any URDF: the robot's limbs, contact points, Jacobians
 //! and gravity torques computed automatically ([`Model`], [`Data`] and free functions over
 //! them, Pinocchio style); hold sets and stances ([`holds`], [`stance`]); the force program
-//! of Cartesian Force Convex control ([`statics`], solved by clarabel in [`solve`]) and the
-//! stance check built on it ([`check`]); collision queries ([`collision`]); the CFC and
-//! joint-angle controllers ([`control`]) and a contact-dynamics simulator ([`sim`]); reports
-//! and pictures ([`report`]).
+//! of Cartesian Force Convex control ([`statics`], solved by clarabel or climb's own
+//! warm-started simplex in [`solve`]) and the stance check built on it ([`check`]);
+//! collision queries ([`collision`]); the CFC and joint-angle controllers ([`control`]) and a
+//! contact-dynamics simulator ([`sim`]); reports and pictures ([`report`]).
 //!
 //! Conventions (frames, units, signs, base coordinates) are those of the README's
 //! "Conventions" section; every quantity's frame and unit is stated where it is defined.

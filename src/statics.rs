@@ -201,7 +201,7 @@ enum RowKind {
 }
 
 /// The force program of one stance: structure fixed at construction, numbers refreshed by
-/// [`ForceProgram::update`], solved by clarabel.
+/// [`ForceProgram::update`], solved by clarabel or the simplex ([`Method`]).
 #[derive(Debug)]
 pub struct ForceProgram {
     /// The variant.
@@ -1222,7 +1222,7 @@ impl ForceProgram {
         self.status
     }
 
-    /// The solver (after an update).
+    /// The interior-point solver, once built (after an update, or a simplex fallback).
     pub fn solver(&self) -> Option<&Solver> {
         self.solver.as_ref()
     }
