@@ -27,14 +27,18 @@ fn bench(c: &mut Criterion) {
     });
     let mut data = Data::new(&model);
     climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity).unwrap();
-    let mut p = ForceProgram::new(
-        &model,
-        &holds,
-        &stance.contacts,
-        Variant::Torque { centering: 0.0 },
-        &ProgramSettings::default(),
-    )
-    .unwrap();
+    // The stance's J1 program (W = 0) with the given settings.
+    let j1 = |ps: &ProgramSettings| {
+        ForceProgram::new(
+            &model,
+            &holds,
+            &stance.contacts,
+            Variant::Torque { centering: 0.0 },
+            ps,
+        )
+        .unwrap()
+    };
+    let mut p = j1(&ProgramSettings::default());
     let w = [0.0; 6];
     p.update(&data, &w).unwrap();
     c.bench_function(
@@ -50,14 +54,7 @@ fn bench(c: &mut Criterion) {
         method: Method::Simplex,
         ..Default::default()
     };
-    let mut p = ForceProgram::new(
-        &model,
-        &holds,
-        &stance.contacts,
-        Variant::Torque { centering: 0.0 },
-        &simplex,
-    )
-    .unwrap();
+    let mut p = j1(&simplex);
     p.update(&data, &w).unwrap();
     p.solve();
     c.bench_function(
@@ -90,14 +87,7 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
-    let mut cold = ForceProgram::new(
-        &model,
-        &holds,
-        &stance.contacts,
-        Variant::Torque { centering: 0.0 },
-        &simplex,
-    )
-    .unwrap();
+    let mut cold = j1(&simplex);
     cold.update(&data, &w).unwrap();
     c.bench_function(
         "lemur wall: re-solve, simplex from the logical basis (cold)",
@@ -111,14 +101,7 @@ fn bench(c: &mut Criterion) {
     );
     let mut fast = ProgramSettings::default();
     fast.solve.iterative_refinement = true;
-    let mut p = ForceProgram::new(
-        &model,
-        &holds,
-        &stance.contacts,
-        Variant::Torque { centering: 0.0 },
-        &fast,
-    )
-    .unwrap();
+    let mut p = j1(&fast);
     p.update(&data, &w).unwrap();
     c.bench_function("lemur wall: re-solve, iterative refinement on", |b| {
         b.iter(|| {

@@ -9,7 +9,9 @@
 //!
 //! Rows: base balance `Σ J_base,iᵀ fᵢ = g_base + w_des − w_ext` (6, 3 or 0 equalities);
 //! `λ ≥ 0`; hold normal-force limits; per torque-limited joint the epigraph of `|τ_j|` and its
-//! bound; exact cones as second-order cones.
+//! bound; exact cones as second-order cones. For the simplex ([`Method::Simplex`]) the J1
+//! program writes `τ_j = τ⁺ − τ⁻` with `0 ≤ τ± ≤ τmax` and J2's `|λ − λ̄|` alike, so that
+//! every inequality is a bound and the basis is as small as the equality rows.
 //!
 //! Objective J1 = Σ_j |τ_j|/τmax_j; J2 (the paper's cone centering) = Σ_i Σ_j |λ_ij − λ̄_i|,
 //! the distance of every edge weight from its contact's mean (for the paper's 2-edge cones
@@ -1100,20 +1102,23 @@ impl ForceProgram {
         match &mut self.solver {
             Some(s) => s.update(&self.nz, &self.b, None)?,
             None if self.simplex.is_some() => {}
-            None => {
-                self.solver = Some(Solver::new(
-                    self.b.len(),
-                    self.colptr.clone(),
-                    self.rowval.clone(),
-                    self.nz.clone(),
-                    &self.b,
-                    &self.q,
-                    &self.cones,
-                    &self.settings,
-                )?)
-            }
+            None => self.solver = Some(self.build_solver()?),
         }
         Ok(())
+    }
+
+    /// clarabel over the program as last updated.
+    fn build_solver(&self) -> Result<Solver> {
+        Solver::new(
+            self.b.len(),
+            self.colptr.clone(),
+            self.rowval.clone(),
+            self.nz.clone(),
+            &self.b,
+            &self.q,
+            &self.cones,
+            &self.settings,
+        )
     }
 
     /// Solves the program as last updated, with the program's method. The simplex does not
@@ -1133,16 +1138,7 @@ impl ForceProgram {
     fn solve_interior_point(&mut self) -> Status {
         self.used_simplex = false;
         if self.solver.is_none() {
-            match Solver::new(
-                self.b.len(),
-                self.colptr.clone(),
-                self.rowval.clone(),
-                self.nz.clone(),
-                &self.b,
-                &self.q,
-                &self.cones,
-                &self.settings,
-            ) {
+            match self.build_solver() {
                 Ok(s) => self.solver = Some(s),
                 Err(_) => {
                     self.status = Status::Failed;
@@ -1181,16 +1177,7 @@ impl ForceProgram {
     /// (whatever the program's method).
     pub fn refine_and_resolve(&mut self) -> Status {
         self.settings.iterative_refinement = true;
-        if let Ok(s) = Solver::new(
-            self.b.len(),
-            self.colptr.clone(),
-            self.rowval.clone(),
-            self.nz.clone(),
-            &self.b,
-            &self.q,
-            &self.cones,
-            &self.settings,
-        ) {
+        if let Ok(s) = self.build_solver() {
             self.solver = Some(s);
         }
         self.solve_interior_point()
