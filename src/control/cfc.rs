@@ -6,18 +6,18 @@
 //! good torques. Output torques are always finite and within the limits.
 //!
 //! Both programs are solved by the warm-started simplex of [`crate::solve::simplex`]
-//! (whatever `settings.method` says), so a tick does not allocate; with exact friction cones
-//! (second-order, not linear) they fall back to clarabel, which allocates in every solve.
+//! (whatever `settings.method` says), so a tick does not allocate; exact friction cones
+//! (second-order, not linear) are planned on their inscribed 8-edge pyramids.
 
 use super::{clip, Command, Controller, State, Trajectory};
 use crate::data::Data;
 use crate::error::Result;
-use crate::holds::HoldSet;
+use crate::holds::{ConeSpec, HoldSet};
 use crate::math::Vec3;
 use crate::model::{Base, Model};
 use crate::solve::Status;
 use crate::stance::Contact;
-use crate::statics::{ForceProgram, Method, ProgramSettings, Variant};
+use crate::statics::{ConeMode, ForceProgram, Method, ProgramSettings, Variant};
 
 /// CFC gains: the chassis PD and the centering weight.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,33 +84,36 @@ impl CfcController {
         settings: &ProgramSettings,
     ) -> Result<CfcController> {
         let mut planned = holds.clone();
+        let exact_mode = settings.cone == ConeMode::Exact;
         for h in &mut planned.holds {
             h.friction = h.friction.map(|m| m * gains.friction_margin);
+            // A tick solves a linear program (the allocation-free simplex): an exact cone is
+            // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
+            // worst direction, on top of the friction margin).
+            let exact = match h.cone {
+                ConeSpec::Exact => true,
+                ConeSpec::Pyramid { .. } => exact_mode,
+                ConeSpec::Edges(_) => false,
+            };
+            if exact && h.friction.is_some() {
+                h.cone = ConeSpec::Pyramid { edges: 8 };
+            }
         }
         let variant = Variant::Torque {
             centering: gains.centering,
         };
         let simplex = ProgramSettings {
             method: Method::Simplex,
+            cone: if exact_mode {
+                ConeMode::AsWritten
+            } else {
+                settings.cone
+            },
             ..settings.clone()
         };
-        let (program, fallback) = match (
-            ForceProgram::new(model, &planned, contacts, variant, &simplex),
-            ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &simplex),
-        ) {
-            (Ok(p), Ok(f)) => (p, f),
-            // Exact cones: not a linear program.
-            _ => {
-                let ipm = ProgramSettings {
-                    method: Method::InteriorPoint,
-                    ..settings.clone()
-                };
-                (
-                    ForceProgram::new(model, &planned, contacts, variant, &ipm)?,
-                    ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &ipm)?,
-                )
-            }
-        };
+        let program = ForceProgram::new(model, &planned, contacts, variant, &simplex)?;
+        let fallback =
+            ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &simplex)?;
         let tmax = model
             .coordinates
             .iter()

@@ -124,13 +124,10 @@ pub fn simulate(
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimResult> {
     let m = &sc.model;
-    let mut settings = ProgramSettings {
+    let settings = ProgramSettings {
         torque_limit: sc.torque_limit,
         ..Default::default()
     };
-    // The CFC solves with the simplex; with exact cones it falls back to clarabel, and a
-    // control loop needs torques to 1e-6 N·m, not 1e-8: one interior-point iteration less.
-    settings.solve.tolerance = 1e-6;
     let tmax: Vec<Option<f64>> = m
         .coordinates
         .iter()

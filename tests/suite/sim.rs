@@ -7,7 +7,7 @@ use approx::assert_relative_eq;
 use climb::control::{CfcController, Command, Controller, JointController, State};
 use climb::sim::{simulate, ControllerKind, Physics, Scenario};
 use climb::statics::{Method, ProgramSettings};
-use climb::{Data, Model, Vec3};
+use climb::{Data, Model, Stance, Vec3};
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -113,6 +113,27 @@ fn random_state(sc: &Scenario, rng: &mut ChaCha8Rng) -> State {
     }
 }
 
+/// Largest excess of the CFC's planned forces over their planning cones `|f_t| ≤ μ'·f_n`
+/// (μ' = μ × the friction margin, circular: the pyramids are inscribed in it), in newtons.
+fn planned_cone_excess(
+    cfc: &CfcController,
+    holds: &climb::HoldSet,
+    stance: &Stance,
+    margin: f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (i, c) in stance.contacts.iter().enumerate() {
+        let h = &holds.holds[c.hold];
+        let f = cfc.planned_force(i);
+        assert!(f.iter().all(|v| v.is_finite()), "planned force {f}");
+        let fne = f.dot(&h.normal) + h.max_pull_force;
+        let ft = (f - h.normal * f.dot(&h.normal)).norm();
+        let mu = h.friction.unwrap() * margin;
+        worst = worst.max(ft - mu * fne - 1e-9 * (1.0 + f.norm()));
+    }
+    worst
+}
+
 #[test]
 fn controllers_output_finite_torques_within_limits_under_random_states() {
     for name in ["lemur_maneuver", "free_flyer_chimney"] {
@@ -167,6 +188,12 @@ fn controllers_output_finite_torques_within_limits_under_random_states() {
                     );
                 }
             }
+            // The forces CFC planned stay inside its (margin-scaled) cones.
+            let excess = planned_cone_excess(&cfc, &sc.holds, &sc.stance, sc.cfc.friction_margin);
+            assert!(
+                excess <= 0.0,
+                "{name} state {k}: a planned force leaves its cone by {excess} N"
+            );
         }
         assert!(
             cfc.degraded_ticks > 0,
@@ -284,6 +311,43 @@ fn controller_ticks_do_not_allocate() {
         }
     });
     assert_eq!(n, 0, "Free-Flyer CFC ticks allocated {n} times");
+    // Lemur on exact (circular) cones: planned on their inscribed 8-edge pyramids, still a
+    // linear program, still no allocation, and the forces inside the exact cones.
+    let sc = scenario("lemur_maneuver");
+    let mut exact = sc.holds.clone();
+    for h in &mut exact.holds {
+        h.cone = climb::holds::ConeSpec::Exact;
+    }
+    let mut cfc = CfcController::new(
+        &sc.model,
+        &exact,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ProgramSettings {
+            torque_limit: sc.torque_limit,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
+    let mut cmd = Command::new(sc.model.nq());
+    cfc.step(&states[0], &mut cmd);
+    let (n, _) = allocations(|| {
+        for s in &states {
+            cfc.step(s, &mut cmd);
+        }
+    });
+    assert_eq!(n, 0, "exact-cone CFC ticks allocated {n} times");
+    assert!(
+        cfc.degraded_ticks < 21,
+        "some ticks solved the main program"
+    );
+    for s in &states {
+        cfc.step(s, &mut cmd);
+        let e = planned_cone_excess(&cfc, &exact, &sc.stance, sc.cfc.friction_margin);
+        assert!(e <= 0.0, "exact cone left by {e} N");
+    }
 }
 
 #[test]
