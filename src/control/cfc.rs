@@ -91,7 +91,8 @@ impl CfcController {
             // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
             // worst direction, on top of the friction margin).
             let exact = match h.cone {
-                ConeSpec::Exact => true,
+                // (`--cone pyramid` makes it the statics' 4-edge pyramid instead.)
+                ConeSpec::Exact => settings.cone != ConeMode::Pyramid,
                 ConeSpec::Pyramid { .. } => exact_mode,
                 ConeSpec::Edges(_) => false,
             };
