@@ -113,6 +113,50 @@ fn random_state(sc: &Scenario, rng: &mut ChaCha8Rng) -> State {
     }
 }
 
+/// The scenario's CFC and joint-angle controllers (the former believing `holds`), as
+/// `simulate` sets them up.
+fn controllers(sc: &Scenario, holds: &climb::HoldSet) -> (CfcController, JointController) {
+    let ps = ProgramSettings {
+        torque_limit: sc.torque_limit,
+        ..Default::default()
+    };
+    let cfc = CfcController::new(
+        &sc.model,
+        holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    let joint = JointController::new(
+        &sc.model,
+        &sc.holds,
+        &sc.stance,
+        sc.trajectory.clone(),
+        sc.duration,
+        sc.controller_rate,
+        sc.joint.clone(),
+        sc.torque_limit,
+    )
+    .unwrap();
+    (cfc, joint)
+}
+
+/// Collects `n` states after a first, warming tick, and counts the allocations of `n` CFC
+/// ticks over them.
+fn cfc_tick_allocations(cfc: &mut CfcController, sc: &Scenario, rng: &mut ChaCha8Rng) -> usize {
+    let states: Vec<State> = (0..20).map(|_| random_state(sc, rng)).collect();
+    let mut cmd = Command::new(sc.model.nq());
+    cfc.step(&states[0], &mut cmd);
+    let (n, _) = allocations(|| {
+        for s in &states {
+            cfc.step(s, &mut cmd);
+        }
+    });
+    n
+}
+
 /// Largest excess of the CFC's planned forces over their planning cones `|f_t| ≤ μ'·f_n`
 /// (μ' = μ × the friction margin, circular: the pyramids are inscribed in it), in newtons.
 fn planned_cone_excess(
@@ -139,35 +183,12 @@ fn controllers_output_finite_torques_within_limits_under_random_states() {
     for name in ["lemur_maneuver", "free_flyer_chimney"] {
         let sc = scenario(name);
         let m = &sc.model;
-        let ps = ProgramSettings {
-            torque_limit: sc.torque_limit,
-            ..Default::default()
-        };
         let tmax: Vec<f64> = m
             .coordinates
             .iter()
             .map(|j| sc.torque_limit.or(m.joints[j.idx()].effort).unwrap())
             .collect();
-        let mut cfc = CfcController::new(
-            m,
-            &sc.holds,
-            &sc.stance.contacts,
-            sc.trajectory.clone(),
-            sc.cfc.clone(),
-            &ps,
-        )
-        .unwrap();
-        let mut joint = JointController::new(
-            m,
-            &sc.holds,
-            &sc.stance,
-            sc.trajectory.clone(),
-            sc.duration,
-            sc.controller_rate,
-            sc.joint.clone(),
-            sc.torque_limit,
-        )
-        .unwrap();
+        let (mut cfc, mut joint) = controllers(&sc, &sc.holds);
         let mut rng = ChaCha8Rng::seed_from_u64(31);
         let mut cmd = Command::new(m.nq());
         for k in 0..60 {
@@ -206,34 +227,11 @@ fn controllers_output_finite_torques_within_limits_under_random_states() {
 fn controller_ticks_do_not_allocate() {
     let sc = scenario("lemur_maneuver");
     let m = &sc.model;
-    let ps = ProgramSettings {
-        torque_limit: sc.torque_limit,
-        ..Default::default()
-    };
-    let mut cfc = CfcController::new(
-        m,
-        &sc.holds,
-        &sc.stance.contacts,
-        sc.trajectory.clone(),
-        sc.cfc.clone(),
-        &ps,
-    )
-    .unwrap();
-    let mut joint = JointController::new(
-        m,
-        &sc.holds,
-        &sc.stance,
-        sc.trajectory.clone(),
-        sc.duration,
-        sc.controller_rate,
-        sc.joint.clone(),
-        sc.torque_limit,
-    )
-    .unwrap();
+    let (mut cfc, mut joint) = controllers(&sc, &sc.holds);
     let mut rng = ChaCha8Rng::seed_from_u64(32);
     let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
     let mut cmd = Command::new(m.nq());
-    cfc.step(&states[0], &mut cmd); // warm
+    joint.step(&states[0], &mut cmd); // warm
     let (n, _) = allocations(|| {
         for s in &states {
             joint.step(s, &mut cmd);
@@ -243,11 +241,7 @@ fn controller_ticks_do_not_allocate() {
     // CFC ticks, degraded ones (the nearest-wrench fallback) included: both programs are
     // solved by the warm-started simplex.
     let degraded0 = cfc.degraded_ticks;
-    let (n, _) = allocations(|| {
-        for s in &states {
-            cfc.step(s, &mut cmd);
-        }
-    });
+    let n = cfc_tick_allocations(&mut cfc, &sc, &mut rng);
     assert_eq!(n, 0, "CFC ticks allocated {n} times");
     assert!(
         cfc.degraded_ticks - degraded0 >= 5,
@@ -266,7 +260,8 @@ fn controller_ticks_do_not_allocate() {
     for method in [Method::Simplex, Method::InteriorPoint] {
         let ps = ProgramSettings {
             method,
-            ..ps.clone()
+            torque_limit: sc.torque_limit,
+            ..Default::default()
         };
         let mut p = climb::statics::ForceProgram::new(
             m,
@@ -288,63 +283,25 @@ fn controller_ticks_do_not_allocate() {
         assert_eq!(n, expected, "{method:?}: allocations in one solve");
     }
     // The planar Free-Flyer in its chimney (2-edge cones, centering rows) too.
-    let sc = scenario("free_flyer_chimney");
-    let ps = ProgramSettings {
-        torque_limit: sc.torque_limit,
-        ..Default::default()
-    };
-    let mut cfc = CfcController::new(
-        &sc.model,
-        &sc.holds,
-        &sc.stance.contacts,
-        sc.trajectory.clone(),
-        sc.cfc.clone(),
-        &ps,
-    )
-    .unwrap();
-    let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
-    let mut cmd = Command::new(sc.model.nq());
-    cfc.step(&states[0], &mut cmd);
-    let (n, _) = allocations(|| {
-        for s in &states {
-            cfc.step(s, &mut cmd);
-        }
-    });
+    let ff = scenario("free_flyer_chimney");
+    let (mut cfc, _) = controllers(&ff, &ff.holds);
+    let n = cfc_tick_allocations(&mut cfc, &ff, &mut rng);
     assert_eq!(n, 0, "Free-Flyer CFC ticks allocated {n} times");
     // Lemur on exact (circular) cones: planned on their inscribed 8-edge pyramids, still a
     // linear program, still no allocation, and the forces inside the exact cones.
-    let sc = scenario("lemur_maneuver");
     let mut exact = sc.holds.clone();
     for h in &mut exact.holds {
         h.cone = climb::holds::ConeSpec::Exact;
     }
-    let mut cfc = CfcController::new(
-        &sc.model,
-        &exact,
-        &sc.stance.contacts,
-        sc.trajectory.clone(),
-        sc.cfc.clone(),
-        &ProgramSettings {
-            torque_limit: sc.torque_limit,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let states: Vec<State> = (0..20).map(|_| random_state(&sc, &mut rng)).collect();
-    let mut cmd = Command::new(sc.model.nq());
-    cfc.step(&states[0], &mut cmd);
-    let (n, _) = allocations(|| {
-        for s in &states {
-            cfc.step(s, &mut cmd);
-        }
-    });
+    let (mut cfc, _) = controllers(&sc, &exact);
+    let n = cfc_tick_allocations(&mut cfc, &sc, &mut rng);
     assert_eq!(n, 0, "exact-cone CFC ticks allocated {n} times");
     assert!(
         cfc.degraded_ticks < 21,
         "some ticks solved the main program"
     );
-    for s in &states {
-        cfc.step(s, &mut cmd);
+    for _ in 0..20 {
+        cfc.step(&random_state(&sc, &mut rng), &mut cmd);
         let e = planned_cone_excess(&cfc, &exact, &sc.stance, sc.cfc.friction_margin);
         assert!(e <= 0.0, "exact cone left by {e} N");
     }
