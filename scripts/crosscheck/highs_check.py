@@ -82,6 +82,8 @@ REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
+from common import tangent_basis  # noqa: E402
+
 try:
     import pinocchio_kinematics as pk  # noqa: E402  (Pinocchio -> climb conventions)
 except SystemExit as e:  # pinocchio missing
@@ -121,16 +123,6 @@ FACTORS = [1.5, 0.8, 2.5, 0.6, 1.15, 0.9, 3.0, 0.7, 1.3, 0.5, 1.1, 0.85]
 # ----------------------------------------------------------------------------
 # geometry of the friction pyramid (conventions.md)
 # ----------------------------------------------------------------------------
-def tangent_basis(n):
-    n = np.asarray(n, float)
-    n = n / np.linalg.norm(n)
-    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) <= 0.9 else np.array([0.0, 1.0, 0.0])
-    t1 = a - (a @ n) * n
-    t1 /= np.linalg.norm(t1)
-    t2 = np.cross(n, t1)
-    return n, t1, t2
-
-
 def pyramid_edges(n, mu, k=4):
     n, t1, t2 = tangent_basis(n)
     return np.column_stack([n + mu * (math.cos(2 * math.pi * j / k) * t1 + math.sin(2 * math.pi * j / k) * t2)

@@ -107,10 +107,8 @@ import argparse
 import json
 import math
 import os
-import site
 import subprocess
 import sys
-import sysconfig
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -140,6 +138,9 @@ if hasattr(mujoco, "set_mju_user_warning"):
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, HERE)
+from common import erd_share_dir, tangent_basis  # noqa: E402
+
 LEMUR_URDF = os.path.join(REPO, "robots", "lemur.urdf")
 LEMUR_WALL = os.path.join(REPO, "holds", "lemur_wall.yaml")
 LEMUR_FLAT = os.path.join(REPO, "holds", "flat.yaml")
@@ -196,38 +197,6 @@ def rot_z_to(n):
     x = a - (a @ n) * n
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(n, x), n])
-
-
-def tangent_basis(n):
-    """conventions.md: t1 = normalise(a − (a·n)n), a = e_x (e_y when |n·e_x| > 0.9), t2 = n × t1."""
-    n = np.asarray(n, float)
-    n = n / np.linalg.norm(n)
-    a = np.array([1.0, 0.0, 0.0]) if abs(n[0]) <= 0.9 else np.array([0.0, 1.0, 0.0])
-    t1 = a - (a @ n) * n
-    t1 /= np.linalg.norm(t1)
-    return n, t1, np.cross(n, t1)
-
-
-def erd_share_dir():
-    """<site-packages>/cmeel.prefix/share (holds example-robot-data/robots), or None."""
-    env = os.environ.get("EXAMPLE_ROBOT_DATA_SHARE")
-    cands = [env] if env else []
-    dirs = []
-    try:
-        dirs += site.getsitepackages()
-    except Exception:
-        pass
-    dirs += [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
-    try:
-        dirs.append(site.getusersitepackages())
-    except Exception:
-        pass
-    cands += [os.path.join(d, "cmeel.prefix", "share") for d in dirs]
-    cands += ["/opt/openrobots/share", "/usr/share", "/usr/local/share"]
-    for c in cands:
-        if c and os.path.isdir(os.path.join(c, "example-robot-data", "robots")):
-            return c
-    return None
 
 
 def run_json(cmd, timeout, ok=(0,)):

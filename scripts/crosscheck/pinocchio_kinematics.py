@@ -101,13 +101,15 @@ import argparse
 import json
 import math
 import os
-import site
 import subprocess
 import sys
-import sysconfig
 import xml.etree.ElementTree as ET
 
 import numpy as np
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from common import erd_share_dir  # noqa: E402
 
 try:
     import pinocchio as pin
@@ -144,29 +146,6 @@ ROBOTS = {
 # ----------------------------------------------------------------------------
 # example-robot-data location
 # ----------------------------------------------------------------------------
-def erd_share_dir():
-    """Directory that contains the `example-robot-data` package folder (the dir to
-    give to `--package-path`): <site-packages>/cmeel.prefix/share."""
-    env = os.environ.get("EXAMPLE_ROBOT_DATA_SHARE")
-    cands = [env] if env else []
-    dirs = []
-    try:
-        dirs += site.getsitepackages()
-    except Exception:
-        pass
-    dirs += [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
-    try:
-        dirs.append(site.getusersitepackages())
-    except Exception:
-        pass
-    cands += [os.path.join(d, "cmeel.prefix", "share") for d in dirs]
-    cands += ["/opt/openrobots/share", "/usr/share", "/usr/local/share"]
-    for c in cands:
-        if c and os.path.isdir(os.path.join(c, "example-robot-data", "robots")):
-            return c
-    return None
-
-
 SYNTH_BODY = """
   <link name="base"><inertial><origin xyz="0.01 0.02 -0.03" rpy="0.1 0.2 0.3"/><mass value="3"/>
     <inertia ixx="0.1" ixy="0.01" ixz="-0.02" iyy="0.2" iyz="0.015" izz="0.3"/></inertial></link>
