@@ -1,6 +1,7 @@
 """Helpers shared by the cross-check scripts (numpy only, no robotics library, so that each
 script keeps its own independent reference: Pinocchio, HiGHS/GLPK, MuJoCo)."""
 
+import math
 import os
 import site
 import sysconfig
@@ -40,3 +41,12 @@ def erd_share_dir():
         if c and os.path.isdir(os.path.join(c, "example-robot-data", "robots")):
             return c
     return None
+
+
+def rpy_to_R(r, p, y):
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll) (URDF's and climb's rpy)."""
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    return Rz @ Ry @ Rx

@@ -139,7 +139,7 @@ if hasattr(mujoco, "set_mju_user_warning"):
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
-from common import erd_share_dir, tangent_basis  # noqa: E402
+from common import erd_share_dir, rpy_to_R, tangent_basis  # noqa: E402
 
 LEMUR_URDF = os.path.join(REPO, "robots", "lemur.urdf")
 LEMUR_WALL = os.path.join(REPO, "holds", "lemur_wall.yaml")
@@ -170,12 +170,16 @@ def fmt(x):
     return repr(float(x))
 
 
-def rpy_to_R(r, p, y):
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
+def contact_props(geom, mu, contype, conaffinity):
+    """The frictional-contact settings both sides of a hold contact share: condim 3, μ,
+    stiff (solref 2 ms) and hard (solimp 0.9999), no margin."""
+    geom.friction = [mu, 0.0, 0.0]
+    geom.condim = 3
+    geom.contype = contype
+    geom.conaffinity = conaffinity
+    geom.solref = [0.002, 1.0]
+    geom.solimp = [0.9999, 0.9999, 0.001, 0.5, 2.0]
+    geom.margin = 0.0
 
 
 def R_to_quat(R):
@@ -710,26 +714,14 @@ def make_sim_model(rob, js, holds, mode, mu_scale=1.0, radius=0.005):
                 g1.size = [radius, 0, 0]
                 off = np.asarray(rob.offsets.get(link, [0.0, 0.0, 0.0]), float)
                 g1.pos = (off + Rl.T @ (n * (radius - pen))).tolist()
-                g1.friction = [mu, 0.0, 0.0]
-                g1.condim = 3
-                g1.contype = 1
-                g1.conaffinity = 0
-                g1.solref = [0.002, 1.0]
-                g1.solimp = [0.9999, 0.9999, 0.001, 0.5, 2.0]
-                g1.margin = 0.0
+                contact_props(g1, mu, 1, 0)
                 g2 = spec.worldbody.add_geom()
                 g2.type = mujoco.mjtGeom.mjGEOM_BOX
                 hs = 0.03
                 g2.size = [hs, hs, 0.01]
                 g2.pos = (p - n * 0.01).tolist()
                 g2.quat = R_to_quat(rot_z_to(n)).tolist()
-                g2.friction = [mu, 0.0, 0.0]
-                g2.condim = 3
-                g2.contype = 0
-                g2.conaffinity = 1
-                g2.solref = [0.002, 1.0]
-                g2.solimp = [0.9999, 0.9999, 0.001, 0.5, 2.0]
-                g2.margin = 0.0
+                contact_props(g2, mu, 0, 1)
     m = rob.build(edit)
     if abs(m.body_subtreemass[1] - rob.model.body_subtreemass[1]) > 1e-12:
         raise CheckError(f"{rob.label}: added geoms changed MuJoCo's mass (inertiafromgeom?)")

@@ -109,7 +109,7 @@ import numpy as np
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from common import erd_share_dir  # noqa: E402
+from common import erd_share_dir, rpy_to_R  # noqa: E402
 
 try:
     import pinocchio as pin
@@ -227,14 +227,6 @@ def resolve_target(name):
 # ----------------------------------------------------------------------------
 # Rotation helpers (independent of Pinocchio)
 # ----------------------------------------------------------------------------
-def rpy_to_R(r, p, y):
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    return Rz @ Ry @ Rx
-
-
 def skew(w):
     return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
 
