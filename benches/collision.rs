@@ -5,8 +5,9 @@
 
 use std::hint::black_box;
 
+use climb::collision::CollisionModel;
 use climb::collision::{check_collisions, CollisionData, CollisionSettings, Environment};
-use climb::model::{CollisionModel, Shape};
+use climb::model::Shape;
 use climb::{Data, HoldSet, Model, Stance, Vec3};
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -99,9 +100,8 @@ fn bench(c: &mut Criterion) {
     cd.exclude_hold_surfaces(
         &model,
         &cm,
-        &holds,
         &env,
-        &stance,
+        &stance.contact_points(&holds),
         settings.hold_surface_tolerance,
     );
     c.bench_function("lemur wall stance: self + environment, primitives", |b| {
@@ -139,9 +139,8 @@ fn bench(c: &mut Criterion) {
     cd2.exclude_hold_surfaces(
         &meshy,
         &cm2,
-        &holds,
         &env,
-        &stance,
+        &stance.contact_points(&holds),
         settings.hold_surface_tolerance,
     );
     c.bench_function(

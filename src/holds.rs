@@ -75,6 +75,39 @@ pub struct Hold {
     pub line: Option<usize>,
 }
 
+impl Hold {
+    /// The normal and tangential parts of a force `f` on the robot at this hold (world, N):
+    /// `(f·n, f − (f·n)n)`.
+    pub fn split(&self, f: &Vec3) -> (f64, Vec3) {
+        let fnrm = f.dot(&self.normal);
+        (fnrm, f - self.normal * fnrm)
+    }
+    /// The friction coefficient a force `f` needs here, `‖f_t‖ / (f_n + adhesion)`; `None`
+    /// when the (adhesion-shifted) normal force is not positive.
+    pub fn needed_friction(&self, f: &Vec3) -> Option<f64> {
+        let (fnrm, ft) = self.split(f);
+        let den = fnrm + self.max_pull_force;
+        (den > 1e-9).then(|| ft.norm() / den)
+    }
+    /// Friction usage of a force `f` at this hold, `‖f_t‖ / (μ·(f_n + adhesion))`: 0 on the
+    /// cone axis, 1 on the circular cone, above 1 outside it (∞ with no normal force but some
+    /// tangential force); `None` for a hold without μ.
+    pub fn friction_usage(&self, f: &Vec3) -> Option<f64> {
+        let (fnrm, ft) = self.split(f);
+        let ft = ft.norm();
+        self.friction.map(|mu| {
+            let den = mu * (fnrm + self.max_pull_force);
+            if den > 0.0 {
+                ft / den
+            } else if ft < 1e-12 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        })
+    }
+}
+
 /// A stance as written in a hold set: contacts, base pose and some joints.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StanceSpec {

@@ -10,26 +10,9 @@ use nalgebra::{DMatrix, Point3, Translation3, Unit, UnitQuaternion};
 
 use crate::data::Data;
 use crate::error::{Error, Result};
+pub(crate) use crate::math::check_vec;
 use crate::math::{Iso3, Motion, Vec3};
 use crate::model::{Base, Coordinate, JointKind, LinkId, Model};
-
-fn check_finite(what: &str, v: &[f64]) -> Result<()> {
-    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(Error::invalid(what, format!("element {i} is {x}")));
-    }
-    Ok(())
-}
-
-/// Checks that `v` has length `n` and is finite.
-pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
-    if v.len() != n {
-        return Err(Error::invalid(
-            what,
-            format!("length {} where the model needs {n}", v.len()),
-        ));
-    }
-    check_finite(what, v)
-}
 
 /// Forward kinematics: places every body for base pose `world_from_base` and joint
 /// coordinates `q` (length [`Model::nq`], rad or m). Fills `world_from_body`,

@@ -27,6 +27,7 @@
 
 pub mod check;
 pub mod collision;
+pub mod contact;
 pub mod control;
 pub mod data;
 pub mod dynamics;

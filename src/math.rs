@@ -10,6 +10,8 @@
 
 use nalgebra as na;
 
+use crate::error::{Error, Result};
+
 /// 3-vector in metres, newtons, … (the frame is said where it is used).
 pub type Vec3 = na::Vector3<f64>;
 /// 3 × 3 matrix (rotations, inertia tensors).
@@ -175,6 +177,36 @@ impl Inertia {
         self.h += o.h;
         self.i_o += o.i_o;
     }
+}
+
+/// The tangent basis of conventions.md for a unit normal `n`: `t1 = normalise(a − (a·n)n)` with
+/// `a = e_x` (`e_y` when `|n·e_x| > 0.9`), `t2 = n × t1`.
+pub fn tangent_basis(n: &Vec3) -> [Vec3; 2] {
+    let a = if n.x.abs() > 0.9 {
+        Vec3::y()
+    } else {
+        Vec3::x()
+    };
+    let t1 = (a - n * a.dot(n)).normalize();
+    [t1, n.cross(&t1)]
+}
+
+pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<()> {
+    if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(Error::invalid(what, format!("element {i} is {x}")));
+    }
+    Ok(())
+}
+
+/// Checks that `v` has length `n` and is finite.
+pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(Error::invalid(
+            what,
+            format!("length {} where the model needs {n}", v.len()),
+        ));
+    }
+    check_finite(what, v)
 }
 
 #[cfg(test)]

@@ -96,12 +96,8 @@ pub fn check_json(
 
 fn diagnosis_json(d: &crate::check::Diagnosis) -> Value {
     let mut v = match &d.cause {
-        Cause::TorqueLimit {
-            joint,
-            needed,
-            limit,
-        } if joint.is_empty() => {
-            json!({"kind": "torque_ratio", "needed": needed, "limit": limit})
+        Cause::TorqueRatio { needed } => {
+            json!({"kind": "torque_ratio", "needed": needed, "limit": 1.0})
         }
         Cause::TorqueLimit {
             joint,

@@ -10,14 +10,7 @@ use crate::holds::{HoldSet, StanceSpec};
 use crate::math::{Iso3, Vec3};
 use crate::model::Model;
 
-/// One contact of a stance.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Contact {
-    /// Index into [`Model::end_effectors`].
-    pub end_effector: usize,
-    /// Index into [`HoldSet::holds`].
-    pub hold: usize,
-}
+pub use crate::contact::Contact;
 
 /// A complete stance: contacts, base pose, joint coordinates.
 #[derive(Clone, Debug, PartialEq)]
@@ -88,6 +81,14 @@ impl Stance {
             .collect()
     }
 
+    /// `(end effector, hold position in world)` of each contact.
+    pub fn contact_points(&self, holds: &HoldSet) -> Vec<(usize, Vec3)> {
+        self.contacts
+            .iter()
+            .map(|c| (c.end_effector, holds.holds[c.hold].position))
+            .collect()
+    }
+
     /// Resolves a named stance of a hold set.
     ///
     /// ```
@@ -110,24 +111,23 @@ impl Stance {
         Self::build(model, holds, spec, ik, false)
     }
 
-    /// As [`Stance::from_spec`], preferring a collision-free solution: when the first
-    /// inverse-kinematics solution collides (with itself or `env`), up to `tries` more are
-    /// sought from other starting angles and the first collision-free one is kept (else the
-    /// first).
+    /// As [`Stance::from_spec`], preferring a solution that `reject` does not reject (for
+    /// example a collision-free one: [`crate::check::collision_free_stance`]): when the first
+    /// inverse-kinematics solution is rejected, up to `tries` more are sought from random
+    /// starting angles and the first accepted one is kept (else the first).
     ///
     /// # Errors
-    /// As [`Stance::from_spec`].
-    pub fn from_spec_avoiding(
+    /// As [`Stance::from_spec`], and the errors of `reject`.
+    pub fn from_spec_preferring(
         model: &Model,
         holds: &HoldSet,
         spec: &StanceSpec,
         ik: &IkSettings,
-        cm: &crate::model::CollisionModel,
-        env: &crate::collision::Environment,
         tries: usize,
+        mut reject: impl FnMut(&Stance) -> Result<bool>,
     ) -> Result<Stance> {
         let first = Self::from_spec(model, holds, spec, ik)?;
-        if first.solved.is_empty() || !collides(model, holds, &first, cm, env)? {
+        if first.solved.is_empty() || !reject(&first)? {
             return Ok(first);
         }
         for t in 0..tries {
@@ -137,7 +137,7 @@ impl Stance {
             };
             // Start from a random configuration rather than the given one.
             if let Ok(s) = Self::build(model, holds, spec, &alt, true) {
-                if !collides(model, holds, &s, cm, env)? {
+                if !reject(&s)? {
                     return Ok(s);
                 }
             }
@@ -476,22 +476,4 @@ fn solve_group(
         }
     }
     Ok(())
-}
-
-/// Whether stance `s` collides (self or environment, its end effectors excused on their
-/// holds' surfaces).
-fn collides(
-    model: &Model,
-    holds: &HoldSet,
-    s: &Stance,
-    cm: &crate::model::CollisionModel,
-    env: &crate::collision::Environment,
-) -> Result<bool> {
-    let mut data = Data::new(model);
-    crate::kinematics::forward_kinematics(model, &mut data, &s.base, &s.q)?;
-    let settings = crate::collision::CollisionSettings::default();
-    let mut cd = crate::collision::CollisionData::new(cm, env);
-    cd.exclude_hold_surfaces(model, cm, holds, env, s, settings.hold_surface_tolerance);
-    crate::collision::check_collisions(model, cm, env, &data, &settings, &mut cd)?;
-    Ok(!cd.hits.is_empty())
 }

@@ -8,11 +8,12 @@ use clap::{Args, ValueEnum};
 
 use super::args::{parse_list, parse_named, RobotSource};
 use climb::check::{check_with, CheckSettings, Objective, Verdict};
+use climb::collision::{CollisionModel, CollisionOptions};
 use climb::collision::{CollisionSettings, Environment};
 use climb::holds::StanceSpec;
-use climb::model::{CollisionModel, CollisionOptions, ResourcePaths};
+use climb::model::ResourcePaths;
 use climb::stance::IkSettings;
-use climb::statics::{ConeMode, ForceProgram, Method, ProgramSettings, Variant};
+use climb::statics::{ConeMode, Method};
 use climb::{HoldSet, Stance};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -151,9 +152,15 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         Some((cm, env))
     };
     let stance = match &collision {
-        Some((cm, env)) => {
-            Stance::from_spec_avoiding(&model, &holds, &spec, &IkSettings::default(), cm, env, 16)?
-        }
+        Some((cm, env)) => climb::check::collision_free_stance(
+            &model,
+            &holds,
+            &spec,
+            &IkSettings::default(),
+            cm,
+            env,
+            16,
+        )?,
         None => Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?,
     };
     let mut settings = CheckSettings {
@@ -187,25 +194,12 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         collision.as_ref().map(|(c, e)| (c, e)),
     )?;
     if let Some(path) = &a.export_lp {
-        let mut data = climb::Data::new(&model);
-        climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity)?;
-        let mut p = ForceProgram::new(
+        let mut buf = Vec::new();
+        climb::check::write_lp(
             &model,
             &holds,
-            &stance.contacts,
-            Variant::Torque {
-                centering: a.centering,
-            },
-            // The file keeps one form (the interior-point one: τ and |τ| as variables)
-            // whatever `--solver` says, so scripts that read it need not know the solver.
-            &ProgramSettings {
-                method: Method::InteriorPoint,
-                ..settings.program.clone()
-            },
-        )?;
-        p.update(&data, &vec![0.0; model.base.nv()])?;
-        let mut buf = Vec::new();
-        p.write_lp(
+            &stance,
+            &settings,
             &mut buf,
             &format!(
                 "climb force program (J1 + W*J2, W = {}) of stance '{}' of {} for robot '{}'",
@@ -214,7 +208,8 @@ pub fn run(a: CheckArgs) -> Result<i32> {
                 a.holds.display(),
                 model.name
             ),
-        )?;
+        )
+        .context("--export-lp")?;
         std::fs::write(path, buf)
             .with_context(|| format!("--export-lp: cannot write {}", path.display()))?;
     }

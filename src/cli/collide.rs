@@ -11,7 +11,8 @@ use super::args::{base_pose, joint_coordinates, parse_list, parse_named, RobotSo
 use climb::collision::{
     check_collisions, other_name, CollisionData, CollisionSettings, Environment, Other,
 };
-use climb::model::{CollisionModel, CollisionOptions, ResourcePaths};
+use climb::collision::{CollisionModel, CollisionOptions};
+use climb::model::ResourcePaths;
 use climb::stance::IkSettings;
 use climb::{Data, HoldSet, Stance};
 
@@ -81,7 +82,13 @@ pub fn run(a: CollideArgs) -> Result<i32> {
                 }
             }
             let s = Stance::from_spec(&model, h, &spec, &IkSettings::default())?;
-            cd.exclude_hold_surfaces(&model, &cm, h, &env, &s, settings.hold_surface_tolerance);
+            cd.exclude_hold_surfaces(
+                &model,
+                &cm,
+                &env,
+                &s.contact_points(h),
+                settings.hold_surface_tolerance,
+            );
             (s.base, s.q.clone(), Some(s))
         }
         (Some(_), None) => bail!("--stance needs --holds"),
@@ -177,12 +184,12 @@ pub fn run(a: CollideArgs) -> Result<i32> {
     let touching: Vec<_> = cm
         .disabled
         .iter()
-        .filter(|d| d.2 == climb::model::PairReason::TouchAtZero)
+        .filter(|d| d.2 == climb::collision::PairReason::TouchAtZero)
         .collect();
     println!("  pairs not checked: {} adjacent, {} touching at the zero configuration, {} allowed by the sidecar",
-        cm.disabled.iter().filter(|d| d.2 == climb::model::PairReason::Adjacent).count(),
+        cm.disabled.iter().filter(|d| d.2 == climb::collision::PairReason::Adjacent).count(),
         touching.len(),
-        cm.disabled.iter().filter(|d| d.2 == climb::model::PairReason::Allowed).count());
+        cm.disabled.iter().filter(|d| d.2 == climb::collision::PairReason::Allowed).count());
     if !touching.is_empty() {
         println!("  touching at the zero configuration (disabled, as an SRDF would; to keep them disabled explicitly, add to the sidecar):");
         println!("    allowed_collisions:");

@@ -74,6 +74,44 @@ impl Base {
             Base::Fixed => "fixed",
         }
     }
+    /// Base coordinates of a world wrench `w = [F; M]` (N, N·m about the base origin, world
+    /// axes): all six for a floating base, `[F·t1, F·t2, M·n]` for a planar one (the rest
+    /// zero), zeros for a fixed base. The base rows of the balance `Σ J_baseᵀ f = g_base − w`.
+    pub fn wrench_to_rows(&self, w: &[f64; 6]) -> [f64; 6] {
+        let f = Vec3::new(w[0], w[1], w[2]);
+        let m = Vec3::new(w[3], w[4], w[5]);
+        match self {
+            Base::Floating => *w,
+            Base::Planar { normal, tangents } => [
+                tangents[0].dot(&f),
+                tangents[1].dot(&f),
+                normal.dot(&m),
+                0.0,
+                0.0,
+                0.0,
+            ],
+            Base::Fixed => [0.0; 6],
+        }
+    }
+    /// The world force and moment (N, N·m about the base origin) of base-coordinate rows `r`
+    /// (length [`nv`](Self::nv)): the inverse of [`wrench_to_rows`](Self::wrench_to_rows) on
+    /// the wrenches a base can carry.
+    pub fn rows_to_wrench(&self, r: &[f64]) -> (Vec3, Vec3) {
+        match self {
+            Base::Floating => (Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5])),
+            Base::Planar { normal, tangents } => {
+                (tangents[0] * r[0] + tangents[1] * r[1], normal * r[2])
+            }
+            Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
+        }
+    }
+    /// The plane normal of a planar base (world), `None` for the others.
+    pub fn plane_normal(&self) -> Option<Vec3> {
+        match self {
+            Base::Planar { normal, .. } => Some(*normal),
+            _ => None,
+        }
+    }
     /// Names of the base velocity coordinates (conventions.md).
     pub fn coordinate_names(&self) -> &'static [&'static str] {
         match self {
@@ -412,6 +450,15 @@ impl Model {
                         .map(|e| self.links[e.link.idx()].name.as_str()),
                 ),
             })
+    }
+    /// The torque limit of joint coordinate `i` (N·m or N; `None`: unlimited): `override_limit`
+    /// when given (one limit for every joint), else the joint's effort limit (URDF or sidecar).
+    pub fn torque_limit(&self, i: usize, override_limit: Option<f64>) -> Option<f64> {
+        override_limit.or(self.joints[self.coordinates[i].idx()].effort)
+    }
+    /// Name of joint coordinate `i`'s joint.
+    pub fn coordinate_name(&self, i: usize) -> &str {
+        &self.joints[self.coordinates[i].idx()].name
     }
     /// Name of end effector `i`'s link.
     pub fn end_effector_name(&self, i: usize) -> &str {

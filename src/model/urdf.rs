@@ -336,7 +336,7 @@ fn build(
                 let n = t.rotation * a;
                 base = Base::Planar {
                     normal: n,
-                    tangents: plane_tangents(&n),
+                    tangents: crate::math::tangent_basis(&n),
                 };
                 default_base_pose = t;
                 base_link = jchild[j];
@@ -776,16 +776,6 @@ fn build(
 
 /// In-plane directions for a plane with unit normal `n`: conventions.md's tangent basis
 /// (`t1` from `e_x`, or `e_y` when `|n·e_x| > 0.9`; `t2 = n × t1`).
-pub(crate) fn plane_tangents(n: &Vec3) -> [Vec3; 2] {
-    let a = if n.x.abs() > 0.9 {
-        Vec3::y()
-    } else {
-        Vec3::x()
-    };
-    let t1 = (a - n * a.dot(n)).normalize();
-    [t1, n.cross(&t1)]
-}
-
 fn limits(
     ctx: &Ctx<'_>,
     j: &urdf_rs::Joint,

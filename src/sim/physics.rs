@@ -193,7 +193,7 @@ impl Physics {
             rhs0[off + j] += if t.is_finite() { t } else { 0.0 };
         }
         // External base wrench.
-        let w = crate::statics::base_wrench(m, &self.base_wrench);
+        let w = m.base.wrench_to_rows(&self.base_wrench);
         for k in 0..m.base.nv() {
             rhs0[k] += w[k];
         }

@@ -285,7 +285,6 @@ pub fn simulate(
                     if let Event::Slip { contact, angle } = e {
                         // One record per slip episode: re-slips of the same contact within
                         // 50 ms of its last are the same episode.
-                        let link = &res.contacts[contact].0;
                         if last_slip[contact]
                             .map(|t| phys.time - t < 0.05)
                             .unwrap_or(false)
@@ -294,7 +293,6 @@ pub fn simulate(
                             continue;
                         }
                         last_slip[contact] = Some(phys.time);
-                        let _ = link;
                         res.slips.push(SlipRecord {
                             time: phys.time,
                             link: res.contacts[contact].0.clone(),

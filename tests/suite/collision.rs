@@ -6,7 +6,7 @@
 use approx::assert_relative_eq;
 use climb::check::{check, Cause, CheckSettings, Verdict};
 use climb::collision::{check_collisions, CollisionData, CollisionSettings, Environment, Other};
-use climb::model::{CollisionModel, PairReason};
+use climb::collision::{CollisionModel, PairReason};
 use climb::{Data, HoldSet, Model, Stance};
 
 use crate::common::repo;

@@ -1,6 +1,6 @@
 //! Collision shapes per link, built once from the URDF's `<collision>` elements as parry
 //! shapes, and the filter of link pairs worth checking (an SRDF's disabled pairs, found
-//! automatically). This module and `collision.rs` are the only users of parry; poses cross
+//! automatically). This folder is the only user of parry; poses cross
 //! from nalgebra to parry's glam types at [`to_pose`].
 //!
 //! Shapes: box, sphere, cylinder (URDF's axis is z, parry's is y: rotated here), capsule,
@@ -14,10 +14,9 @@ use std::path::PathBuf;
 use parry3d_f64::math::{Pose, Rot3, Vector};
 use parry3d_f64::shape::SharedShape;
 
-use super::paths::{resolve_resource, ResourcePaths};
-use super::types::{BodyId, LinkId, Model, Shape};
 use crate::error::{Error, Result};
 use crate::math::{Iso3, Vec3};
+use crate::model::{resolve_resource, BodyId, LinkId, Model, ResourcePaths, Shape};
 
 /// nalgebra pose → parry pose.
 #[inline]
@@ -189,7 +188,7 @@ impl CollisionModel {
     ///
     /// ```
     /// let model = climb::Model::from_urdf_file("robots/lemur.urdf").unwrap();
-    /// let cm = climb::model::CollisionModel::new(&model, &Default::default()).unwrap();
+    /// let cm = climb::collision::CollisionModel::new(&model, &Default::default()).unwrap();
     /// assert_eq!(cm.shapes.len(), 21);
     /// ```
     ///
@@ -305,7 +304,6 @@ impl CollisionModel {
             }
         }
         // Link-pair filter.
-        let nl = model.links.len();
         let mut allowed = vec![];
         for (a, b) in model.allowed_collisions.iter().chain(&opts.allowed) {
             allowed.push((model.link_id(a)?, model.link_id(b)?));
@@ -337,7 +335,6 @@ impl CollisionModel {
                 }
             }
         }
-        let _ = nl;
         // Pairs that touch at the zero configuration, by design.
         let mut cm = CollisionModel {
             shapes,

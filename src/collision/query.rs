@@ -6,14 +6,13 @@
 
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::{Pose, Vector};
-use parry3d_f64::shape::SharedShape;
 
+use super::environment::Environment;
+use super::model::{to_pose, CollisionModel};
 use crate::data::Data;
 use crate::error::{Error, Result};
-use crate::holds::{EnvShape, HoldSet};
-use crate::math::{iso_from_pose, rot_from_rpy, Iso3, Vec3};
-use crate::model::{to_pose, CollisionModel, LinkId, Model};
-use crate::stance::Stance;
+use crate::math::Vec3;
+use crate::model::{LinkId, Model};
 
 /// Collision-query settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,76 +31,6 @@ impl Default for CollisionSettings {
             margin: 0.0,
             hold_surface_tolerance: 0.01,
         }
-    }
-}
-
-/// An obstacle, posed in world.
-#[derive(Clone)]
-pub struct Obstacle {
-    /// Name from the hold set.
-    pub name: String,
-    /// `world_from_shape`.
-    pub pose: Pose,
-    /// The shape.
-    pub shape: SharedShape,
-    aabb: Aabb,
-}
-
-impl std::fmt::Debug for Obstacle {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Obstacle")
-            .field("name", &self.name)
-            .finish()
-    }
-}
-
-/// The environment of a hold set: its obstacles.
-#[derive(Clone, Debug, Default)]
-pub struct Environment {
-    /// Obstacles.
-    pub obstacles: Vec<Obstacle>,
-}
-
-impl Environment {
-    /// The obstacles of `holds` (`environment:` section).
-    ///
-    /// # Errors
-    /// [`Error::Io`] or [`Error::InvalidInput`] for a mesh that cannot be read or is
-    /// degenerate.
-    pub fn from_holds(holds: &HoldSet) -> Result<Environment> {
-        let mut obstacles = Vec::new();
-        for e in &holds.environment {
-            let (pose, shape) = match &e.shape {
-                EnvShape::HalfSpace { point, normal } => (
-                    to_pose(&Iso3::translation(point.x, point.y, point.z)),
-                    SharedShape::halfspace(Vector::new(normal.x, normal.y, normal.z)),
-                ),
-                EnvShape::Box { center, size, rpy } => (
-                    to_pose(&Iso3::from_parts(
-                        nalgebra::Translation3::from(*center),
-                        rot_from_rpy(rpy[0], rpy[1], rpy[2]),
-                    )),
-                    SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
-                ),
-                EnvShape::Sphere { center, radius } => (
-                    to_pose(&Iso3::translation(center.x, center.y, center.z)),
-                    SharedShape::ball(*radius),
-                ),
-                EnvShape::Mesh { file, scale, pose } => {
-                    let (s, _) =
-                        crate::model::mesh_hull(&format!("environment '{}'", e.name), file, scale)?;
-                    (to_pose(&iso_from_pose(pose)), s)
-                }
-            };
-            let aabb = shape.compute_aabb(&pose);
-            obstacles.push(Obstacle {
-                name: e.name.clone(),
-                pose,
-                shape,
-                aabb,
-            });
-        }
-        Ok(Environment { obstacles })
     }
 }
 
@@ -166,22 +95,21 @@ impl CollisionData {
         }
     }
 
-    /// Excludes each stance contact's end-effector link from the obstacles whose surface is
-    /// within `tol` of the end effector's collision shapes around its hold (the hold's own
-    /// surface, which the end effector touches by design: a finger tip on a ledge, a wheel
-    /// in a notch).
+    /// Excludes each contact's end-effector link from the obstacles whose surface is within
+    /// `tol` of the end effector's collision shapes around its hold (the hold's own surface,
+    /// which the end effector touches by design: a finger tip on a ledge, a wheel in a
+    /// notch). `contacts` lists `(end effector, hold position in world)`.
     pub fn exclude_hold_surfaces(
         &mut self,
         model: &Model,
         cm: &CollisionModel,
-        holds: &HoldSet,
         env: &Environment,
-        stance: &Stance,
+        contacts: &[(usize, Vec3)],
         tol: f64,
     ) {
         self.excluded.clear();
-        for c in &stance.contacts {
-            let ee = &model.end_effectors[c.end_effector];
+        for &(ee, p) in contacts {
+            let ee = &model.end_effectors[ee];
             // How far the end effector's shapes reach from its contact point.
             let reach = cm
                 .shapes
@@ -193,7 +121,6 @@ impl CollisionData {
                     (centre.coords - ee.body_point).norm() + 0.5 * (aabb.maxs - aabb.mins).length()
                 })
                 .fold(0.0, f64::max);
-            let p = holds.holds[c.hold].position;
             for (oi, o) in env.obstacles.iter().enumerate() {
                 let d = o
                     .shape
@@ -229,10 +156,22 @@ pub fn check_collisions(
     settings: &CollisionSettings,
     out: &mut CollisionData,
 ) -> Result<()> {
-    if !(settings.margin.is_finite() && settings.margin >= 0.0) {
-        return Err(Error::invalid("--margin", settings.margin.to_string()));
+    if data.world_from_body.len() != model.bodies.len() {
+        return Err(Error::invalid(
+            "kinematics data",
+            format!(
+                "made for a model of {} bodies, not this one of {}",
+                data.world_from_body.len(),
+                model.bodies.len()
+            ),
+        ));
     }
-    let _ = model;
+    if !(settings.margin.is_finite() && settings.margin >= 0.0) {
+        return Err(Error::invalid(
+            "collision margin",
+            format!("{} (it must be finite and non-negative)", settings.margin),
+        ));
+    }
     for (i, s) in cm.shapes.iter().enumerate() {
         let p = to_pose(&(data.world_from_body[s.body.idx()] * s.body_from_shape));
         out.aabbs[i] = s.shape.compute_aabb(&p);

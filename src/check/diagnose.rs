@@ -1,0 +1,179 @@
+//! Why an infeasible stance fails, from elastic relaxations of the force program read
+//! through its [handles](crate::statics::Handles): torque limits (which joint needs how much
+//! over its limit, which hold is overloaded), then friction (which hold needs which μ), then
+//! balance (the wrench no contact forces can supply, whatever the friction).
+
+use super::outcome::{Cause, CheckReport, Diagnosis};
+use crate::data::Data;
+use crate::error::Result;
+use crate::holds::HoldSet;
+use crate::model::Model;
+use crate::solve::Status;
+use crate::stance::Stance;
+use crate::statics::{ForceProgram, ProgramSettings, Variant};
+
+/// Appends the causes of an infeasible stance to `report`; `forces_exist` says whether
+/// forces inside the cones balance the robot (the min-max ratio program was feasible).
+pub(super) fn diagnose(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    forces_exist: bool,
+    report: &mut CheckReport,
+) -> Result<()> {
+    if forces_exist && torque_causes(model, holds, stance, data, ps, report)? {
+        return Ok(());
+    }
+    if friction_causes(model, holds, stance, data, ps, report)? {
+        return Ok(());
+    }
+    balance_cause(model, holds, stance, data, ps, report)
+}
+
+/// Torque (and hold-force) limits block: the elastic relaxation says by how much. Sparse
+/// excess (L1) among the distributions that need no more than the min-max ratio anywhere, so
+/// the per-joint needs agree with the ratio reported. `false` when the relaxation failed.
+fn torque_causes(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    report: &mut CheckReport,
+) -> Result<bool> {
+    let cap = report
+        .min_max_torque_ratio
+        .map(|r| r * (1.0 + 1e-7) + 1e-9)
+        .unwrap_or(f64::INFINITY);
+    let variant = Variant::TorqueElastic { cap };
+    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+        return Ok(false);
+    }
+    let limits = p.limited();
+    for (&(j, excess_var), &(_, limit)) in p.handles().excess.iter().zip(limits) {
+        let excess = p.value_of(excess_var);
+        if excess > 1e-6 * limit.max(1.0) {
+            let needed = limit + excess;
+            let joint = model.coordinate_name(j).to_string();
+            report.diagnosis.push(Diagnosis {
+                message: format!(
+                    "joint '{joint}' needs {needed:.3} N·m, {excess:.3} N·m ({:.0}%) over its {limit} N·m limit",
+                    100.0 * excess / limit.max(1e-12)
+                ),
+                cause: Cause::TorqueLimit {
+                    joint,
+                    needed,
+                    limit,
+                },
+            });
+        }
+    }
+    for (c, slack) in stance.contacts.iter().zip(&p.handles().overload) {
+        let h = &holds.holds[c.hold];
+        if let (Some(limit), Some(s)) = (h.max_normal_force, slack) {
+            let over = p.value_of(*s);
+            if over > 1e-6 * limit {
+                report.diagnosis.push(Diagnosis {
+                    message: format!("hold '{}' would have to bear {:.2} N normal force, {over:.2} N over its {limit} N limit", h.id, limit + over),
+                    cause: Cause::HoldOverload {
+                        hold: h.id.clone(),
+                        needed: limit + over,
+                        limit,
+                    },
+                });
+            }
+        }
+    }
+    if let Some(r) = report.min_max_torque_ratio {
+        if r > 1.0 {
+            report.diagnosis.push(Diagnosis {
+                message: format!("the best redistribution of contact forces still needs {:.0}% of the torque limits (min max |τ|/τmax = {r:.4})", 100.0 * r),
+                cause: Cause::TorqueRatio { needed: r },
+            });
+        }
+    }
+    Ok(true)
+}
+
+/// Friction blocks: tangential force beyond the cones allowed at a cost says which holds
+/// need how much more friction. `false` when nothing was found.
+fn friction_causes(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    report: &mut CheckReport,
+) -> Result<bool> {
+    let variant = Variant::FrictionElastic;
+    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+        return Ok(false);
+    }
+    for (i, c) in stance.contacts.iter().enumerate() {
+        let h = &holds.holds[c.hold];
+        let slip = p.slip(i).norm();
+        if slip > 1e-6 {
+            let needed = h.needed_friction(&p.force(i));
+            let link = model.end_effector_name(c.end_effector).to_string();
+            let msg = match (needed, h.friction) {
+                (Some(n), Some(mu)) => format!(
+                    "hold '{}' ({link}) would need friction μ ≥ {n:.3} (it has {mu}): {slip:.2} N of tangential force beyond its cone",
+                    h.id
+                ),
+                _ => format!("hold '{}' ({link}) would need {slip:.2} N of tangential force beyond its cone", h.id),
+            };
+            report.diagnosis.push(Diagnosis {
+                message: msg,
+                cause: Cause::Friction {
+                    hold: h.id.clone(),
+                    link,
+                    needed_mu: needed,
+                    mu: h.friction,
+                    missing: slip,
+                },
+            });
+        }
+    }
+    Ok(!report.diagnosis.is_empty())
+}
+
+/// Nothing balances the chassis, whatever the friction: the wrench that would be missing.
+fn balance_cause(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    report: &mut CheckReport,
+) -> Result<()> {
+    let variant = Variant::WrenchElastic;
+    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+        report.verdict = super::Verdict::SolverFailure("the diagnosis program failed".into());
+        return Ok(());
+    }
+    let e: Vec<f64> = p
+        .handles()
+        .wrench_slack
+        .iter()
+        .map(|&(pos, neg)| p.value_of(pos) - p.value_of(neg))
+        .collect();
+    let (force, moment) = model.base.rows_to_wrench(&e);
+    let com = data.com;
+    report.diagnosis.push(Diagnosis {
+        message: format!(
+            "no contact forces on these holds balance the chassis, even with unlimited friction: {:.2} N of force and {:.2} N·m of moment are missing; the centre of mass [{:.3}, {:.3}, {:.3}] is outside the support region of the holds",
+            force.norm(),
+            moment.norm(),
+            com.x,
+            com.y,
+            com.z
+        ),
+        cause: Cause::NoBalance { force, moment, com },
+    });
+    Ok(())
+}

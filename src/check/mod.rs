@@ -1,0 +1,18 @@
+//! `check`: can this robot hold this stance? Builds the force program of the stance, solves
+//! it, verifies the solution independently (balance, cones, limits), computes the
+//! min-max torque ratio, and when the stance is infeasible says why, from elastic
+//! relaxations: which joint needs how much torque over its limit, which hold needs how much
+//! more friction, or that no forces balance the chassis at all.
+//!
+//! Files: `outcome` (settings, verdict, results, causes), `run` (the check), `diagnose` (why
+//! an infeasible stance fails).
+
+mod diagnose;
+mod outcome;
+mod run;
+
+pub use outcome::{
+    Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
+    Objective, Verdict,
+};
+pub use run::{check, check_with, collision_free_stance, stance_collides, write_lp};

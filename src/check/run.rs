@@ -1,0 +1,513 @@
+//! The stance check itself: kinematics of the stance, the min-max torque ratio, the main
+//! program of the chosen objective (with the friction-margin bisection), an independent
+//! verification of the solution, and the collision check of the configuration.
+
+use super::diagnose::diagnose;
+use super::outcome::{
+    Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
+    Objective, Verdict,
+};
+use crate::collision::{
+    check_collisions, other_name, CollisionData, CollisionModel, CollisionSettings, Environment,
+    Other,
+};
+use crate::data::Data;
+use crate::error::Result;
+use crate::holds::{HoldSet, StanceSpec};
+use crate::math::{pose_from_iso, Vec3};
+use crate::model::Model;
+use crate::solve::Status;
+use crate::stance::{IkSettings, Stance};
+use crate::statics::{generalized_contact_force, ForceProgram, ProgramSettings, Variant};
+
+/// Checks whether `model` can hold `stance` on `holds`.
+///
+/// ```
+/// use climb::{Model, HoldSet, Stance, check::{check, CheckSettings}};
+/// let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+/// let holds = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+/// let s = Stance::from_spec(&model, &holds, holds.stance("feasible").unwrap(), &Default::default()).unwrap();
+/// let report = check(&model, &holds, &s, &CheckSettings::default()).unwrap();
+/// assert!(report.feasible());
+/// assert!(report.min_max_torque_ratio.unwrap() < 1.0);
+/// ```
+///
+/// # Errors
+/// Only bad input (a hold out of a planar robot's plane, invalid settings); an infeasible
+/// stance is `Ok` with [`Verdict::Infeasible`].
+pub fn check(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+) -> Result<CheckReport> {
+    match &settings.collision {
+        Some(_) if model.links.iter().any(|l| !l.collisions.is_empty()) => {
+            let cm = CollisionModel::new(model, &Default::default())?;
+            let env = Environment::from_holds(holds)?;
+            check_with(model, holds, stance, settings, Some((&cm, &env)))
+        }
+        _ => check_with(model, holds, stance, settings, None),
+    }
+}
+
+/// The smallest achievable max torque ratio, solved tightly (1e-10, refined: it is a
+/// reported figure, not a tick), then measured on the polished forces (an upper bound on the
+/// optimum within the solver's tolerance, and one a person can verify). `None` when no joint
+/// has a limit or no forces balance the robot.
+fn min_max_ratio(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+) -> Result<Option<f64>> {
+    let mut tight = ps.clone();
+    tight.solve.tolerance = 1e-10;
+    tight.solve.iterative_refinement = true;
+    let variant = Variant::MinMaxTorqueRatio;
+    let mut p = ForceProgram::new(model, holds, &stance.contacts, variant, &tight)?;
+    if p.limited().is_empty() {
+        return Ok(None);
+    }
+    let mut st = p.resolve(data, &[0.0; 6][..p.num_base_rows()])?;
+    if matches!(st, Status::Failed | Status::Solved { almost: true }) {
+        // Tighter than the problem allows: once more at the default tolerance.
+        p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+        st = p.solve_robust();
+    }
+    if !matches!(st, Status::Solved { .. }) {
+        return Ok(None);
+    }
+    p.polish();
+    Ok(Some(achieved_ratio(model, data, &p)))
+}
+
+/// [`check`] with a collision model and environment built by the caller (built once for
+/// many checks), or `None` to skip collisions.
+///
+/// # Errors
+/// As [`check`].
+pub fn check_with(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+) -> Result<CheckReport> {
+    let mut data = Data::new(model);
+    crate::kinematics::update_kinematics(
+        model,
+        &mut data,
+        &stance.base,
+        &stance.q,
+        &holds.gravity,
+    )?;
+    let ps = &settings.program;
+    let ratio = min_max_ratio(model, holds, stance, &data, ps)?;
+
+    let variant = match settings.objective {
+        Objective::MinMaxTorqueRatio => Variant::MinMaxTorqueRatio,
+        Objective::Torque => Variant::Torque {
+            centering: settings.centering,
+        },
+        Objective::MaxFrictionMargin => Variant::Torque { centering: 0.0 },
+    };
+    let mut main = ForceProgram::build(model, holds, &stance.contacts, variant, ps, &data)?;
+    let mut status = main.solve_robust();
+    let mut rho_star = None;
+    if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. })
+    {
+        let (rho, st) = friction_margin(&mut main, &data)?;
+        rho_star = Some(rho);
+        status = st;
+    }
+
+    let mut report = CheckReport {
+        verdict: Verdict::Infeasible,
+        objective: None,
+        torque_term: None,
+        centering_term: None,
+        min_max_torque_ratio: ratio,
+        friction_margin: None,
+        contacts: Vec::new(),
+        joints: Vec::new(),
+        diagnosis: Vec::new(),
+        equilibrium_residual: f64::NAN,
+        base: pose_from_iso(&stance.base),
+        iterations: main.iterations(),
+        statics_feasible: false,
+        collisions: Vec::new(),
+        min_distance: None,
+    };
+    let limits = main.limits(model.nq());
+    joint_range_diagnosis(model, stance, &mut report);
+
+    match status {
+        Status::Solved { .. } => {
+            main.polish();
+            fill_results(model, holds, stance, &data, &main, &limits, &mut report);
+            let mut violation = verify(&main, &report, &limits);
+            if violation.is_some() {
+                // Once more with iterative refinement before calling it a failure.
+                if matches!(main.refine_and_resolve(), Status::Solved { .. }) {
+                    main.polish();
+                    fill_results(model, holds, stance, &data, &main, &limits, &mut report);
+                    violation = verify(&main, &report, &limits);
+                }
+            }
+            if let Some(v) = violation {
+                report.verdict = Verdict::SolverFailure(format!("the solution found violates {v}"));
+            } else if report.diagnosis.is_empty() {
+                report.verdict = Verdict::Feasible;
+                let j1: f64 = report
+                    .joints
+                    .iter()
+                    .filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l))
+                    .sum();
+                let j2 = main.centering_term();
+                report.torque_term = Some(j1);
+                report.centering_term = Some(j2);
+                report.objective = Some(match settings.objective {
+                    Objective::Torque => j1 + settings.centering * j2,
+                    Objective::MinMaxTorqueRatio => main.objective(),
+                    Objective::MaxFrictionMargin => rho_star.unwrap_or(f64::NAN),
+                });
+                let worst = report
+                    .contacts
+                    .iter()
+                    .filter_map(|c| c.friction_usage)
+                    .fold(0.0, f64::max);
+                report.friction_margin = Some(1.0 - worst);
+            } else {
+                report.verdict = Verdict::Infeasible;
+            }
+        }
+        Status::Infeasible => {
+            report.verdict = Verdict::Infeasible;
+            // Forces that balance within the cones exist iff the ratio program is feasible
+            // (with no torque limit at all it is the main program itself).
+            let forces_exist = ratio.is_some();
+            diagnose(model, holds, stance, &data, ps, forces_exist, &mut report)?;
+        }
+        Status::Failed => {
+            let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();
+            report.verdict = Verdict::SolverFailure(format!("clarabel stopped with status {raw}"));
+        }
+    }
+    report.statics_feasible = report.verdict == Verdict::Feasible;
+    if let (Some((cm, env)), Some(cs)) = (collision, &settings.collision) {
+        crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
+        let mut cd = CollisionData::new(cm, env);
+        cd.exclude_hold_surfaces(
+            model,
+            cm,
+            env,
+            &stance.contact_points(holds),
+            cs.hold_surface_tolerance,
+        );
+        check_collisions(model, cm, env, &data, cs, &mut cd)?;
+        collision_results(model, env, &cd, cs.margin, &mut report);
+    }
+    Ok(report)
+}
+
+/// Whether `stance` collides with itself or `env`, its end effectors excused on their holds'
+/// surfaces (default [`CollisionSettings`]).
+///
+/// # Errors
+/// As [`check_collisions`].
+pub fn stance_collides(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    cm: &CollisionModel,
+    env: &Environment,
+) -> Result<bool> {
+    let mut data = Data::new(model);
+    crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
+    let settings = CollisionSettings::default();
+    let mut cd = CollisionData::new(cm, env);
+    cd.exclude_hold_surfaces(
+        model,
+        cm,
+        env,
+        &stance.contact_points(holds),
+        settings.hold_surface_tolerance,
+    );
+    check_collisions(model, cm, env, &data, &settings, &mut cd)?;
+    Ok(!cd.hits.is_empty())
+}
+
+/// A stance of `spec`, preferring a collision-free inverse-kinematics solution: up to
+/// `tries` more solutions from random starts when the first collides (else the first).
+///
+/// # Errors
+/// As [`Stance::from_spec`] and [`check_collisions`].
+pub fn collision_free_stance(
+    model: &Model,
+    holds: &HoldSet,
+    spec: &StanceSpec,
+    ik: &IkSettings,
+    cm: &CollisionModel,
+    env: &Environment,
+    tries: usize,
+) -> Result<Stance> {
+    Stance::from_spec_preferring(model, holds, spec, ik, tries, |s| {
+        stance_collides(model, holds, s, cm, env)
+    })
+}
+
+/// Writes the J1 + W·J2 program of `stance` (W = the settings' centering weight) in CPLEX LP
+/// format ([`ForceProgram::write_lp`]), always in its interior-point form (τ and |τ| as
+/// variables) whatever the settings' solver, so scripts that read the file need not know it.
+///
+/// # Errors
+/// As [`ForceProgram::write_lp`]; bad stance kinematics or settings as [`check`].
+pub fn write_lp(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    out: &mut impl std::io::Write,
+    title: &str,
+) -> Result<()> {
+    let mut data = Data::new(model);
+    crate::kinematics::update_kinematics(
+        model,
+        &mut data,
+        &stance.base,
+        &stance.q,
+        &holds.gravity,
+    )?;
+    let ps = ProgramSettings {
+        method: crate::statics::Method::InteriorPoint,
+        ..settings.program.clone()
+    };
+    let variant = Variant::Torque {
+        centering: settings.centering,
+    };
+    ForceProgram::build(model, holds, &stance.contacts, variant, &ps, &data)?.write_lp(out, title)
+}
+
+/// Bisection on the friction scale: the smallest ρ whose cones μ·ρ still hold the stance,
+/// then a solve a hair inside it (at the optimum itself the feasible set is a point), with
+/// iterative refinement, so the reported forces are accurate.
+fn friction_margin(main: &mut ForceProgram, data: &Data) -> Result<(f64, Status)> {
+    let zero = [0.0; 6];
+    let w = &zero[..main.num_base_rows()];
+    let (mut lo, mut hi) = (0.0, 1.0);
+    while hi - lo > 1e-7 {
+        let mid = 0.5 * (lo + hi);
+        main.set_friction_scale(mid);
+        match main.resolve(data, w)? {
+            Status::Solved { .. } => hi = mid,
+            _ => lo = mid,
+        }
+    }
+    let rho = (hi + 1e-6).min(1.0);
+    main.set_friction_scale(rho);
+    main.update(data, w)?;
+    Ok((rho, main.refine_and_resolve()))
+}
+
+/// Position limits of the stance itself.
+fn joint_range_diagnosis(model: &Model, stance: &Stance, report: &mut CheckReport) {
+    for (i, jid) in model.coordinates.iter().enumerate() {
+        let j = &model.joints[jid.idx()];
+        let q = stance.q[i];
+        if q < j.lower - 1e-9 || q > j.upper + 1e-9 {
+            report.diagnosis.push(Diagnosis {
+                message: format!(
+                    "joint '{}' is at {q:.4}, outside its limits [{:.4}, {:.4}]",
+                    j.name, j.lower, j.upper
+                ),
+                cause: Cause::JointRange {
+                    joint: j.name.clone(),
+                    q,
+                    lower: j.lower,
+                    upper: j.upper,
+                },
+            });
+        }
+    }
+}
+
+/// The collisions found, as diagnosis entries and results; a collision makes a feasible
+/// stance infeasible.
+fn collision_results(
+    model: &Model,
+    env: &Environment,
+    cd: &CollisionData,
+    margin: f64,
+    report: &mut CheckReport,
+) {
+    report.min_distance = cd.min_distance.is_finite().then_some(cd.min_distance);
+    for h in &cd.hits {
+        let a = model.links[h.a.idx()].name.clone();
+        let b = other_name(model, env, &h.b).to_string();
+        let kind = if matches!(h.b, Other::Link(_)) {
+            "self"
+        } else {
+            "environment"
+        };
+        report.diagnosis.push(Diagnosis {
+            message: if h.distance < 0.0 && kind == "self" {
+                format!(
+                    "links '{a}' and '{b}' interpenetrate by {:.1} mm",
+                    -1e3 * h.distance
+                )
+            } else if h.distance < 0.0 {
+                format!("link '{a}' penetrates '{b}' by {:.1} mm", -1e3 * h.distance)
+            } else {
+                format!(
+                    "link '{a}' is {:.1} mm from '{b}', inside the {:.1} mm safety margin",
+                    1e3 * h.distance,
+                    1e3 * margin
+                )
+            },
+            cause: Cause::Collision {
+                a: a.clone(),
+                b: b.clone(),
+                depth: -h.distance,
+            },
+        });
+        report.collisions.push(CollisionResult {
+            a,
+            b,
+            depth: -h.distance,
+            kind,
+        });
+    }
+    if !report.collisions.is_empty() && report.verdict == Verdict::Feasible {
+        report.verdict = Verdict::Infeasible;
+    }
+}
+
+/// max_j |τ_j|/τmax_j of the program's last solution (∞ for a zero limit asked for torque).
+fn achieved_ratio(model: &Model, data: &Data, p: &ForceProgram) -> f64 {
+    let mut tau = vec![0.0; model.nq()];
+    p.joint_torques(data, &mut tau);
+    p.limited()
+        .iter()
+        .map(|&(j, tmax)| usage(tau[j], tmax))
+        .fold(0.0, f64::max)
+}
+
+/// `|τ|/τmax`, 0 for no torque on a zero limit and ∞ for some.
+fn usage(tau: f64, tmax: f64) -> f64 {
+    if tmax > 0.0 {
+        tau.abs() / tmax
+    } else if tau.abs() < 1e-9 {
+        0.0
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The per-contact and per-joint results of the program's last solution.
+pub(super) fn fill_results(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    p: &ForceProgram,
+    limits: &[Option<f64>],
+    report: &mut CheckReport,
+) {
+    let off = model.joint_offset();
+    let forces: Vec<Vec3> = (0..stance.contacts.len()).map(|i| p.force(i)).collect();
+    let mut jf = vec![0.0; model.nv()];
+    generalized_contact_force(
+        data,
+        stance
+            .contacts
+            .iter()
+            .zip(&forces)
+            .map(|(c, f)| (c.end_effector, *f)),
+        &mut jf,
+    );
+    let wext = model.base.wrench_to_rows(&holds.external_wrench);
+    let mut resid: f64 = 0.0;
+    for r in 0..model.base.nv() {
+        resid = resid.max((jf[r] - data.gravity[r] + wext[r]).abs());
+    }
+    report.equilibrium_residual = resid;
+    report.joints = (0..model.nq())
+        .map(|i| {
+            let tau = data.gravity[off + i] - jf[off + i];
+            let limit = limits[i];
+            JointResult {
+                name: model.coordinate_name(i).to_string(),
+                q: stance.q[i],
+                torque: tau,
+                limit,
+                usage: limit.map(|l| {
+                    if l > 0.0 {
+                        tau.abs() / l
+                    } else if tau == 0.0 {
+                        0.0
+                    } else {
+                        f64::INFINITY
+                    }
+                }),
+            }
+        })
+        .collect();
+    report.contacts = stance
+        .contacts
+        .iter()
+        .zip(forces)
+        .map(|(c, f)| {
+            let h = &holds.holds[c.hold];
+            let (fnrm, ft) = h.split(&f);
+            ContactResult {
+                link: model.end_effector_name(c.end_effector).to_string(),
+                hold: h.id.clone(),
+                position: data.contact_positions[c.end_effector],
+                force: f,
+                normal_force: fnrm,
+                tangential_force: ft.norm(),
+                friction_usage: h.friction_usage(&f),
+            }
+        })
+        .collect();
+}
+
+/// Independent verification of a solution: balance, cones, hold and torque limits.
+fn verify(p: &ForceProgram, report: &CheckReport, limits: &[Option<f64>]) -> Option<String> {
+    let scale = 1.0
+        + report
+            .contacts
+            .iter()
+            .map(|c| c.force.norm())
+            .fold(0.0, f64::max);
+    if report.equilibrium_residual > 1e-7 * scale {
+        return Some(format!(
+            "the base balance by {:.3e}",
+            report.equilibrium_residual
+        ));
+    }
+    for i in 0..p.num_contacts() {
+        let c = p.cone(i);
+        if c.violated(p.cone_values(i), 1e-7 * scale) {
+            return Some(if c.is_exact() {
+                "an exact friction cone".into()
+            } else {
+                "a friction cone".into()
+            });
+        }
+    }
+    for (j, l) in report.joints.iter().zip(limits) {
+        if let Some(l) = l {
+            if j.torque.abs() > l * (1.0 + 1e-6) + 1e-7 {
+                return Some(format!(
+                    "the torque limit of '{}' ({} > {l})",
+                    j.name,
+                    j.torque.abs()
+                ));
+            }
+        }
+    }
+    None
+}

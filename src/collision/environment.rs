@@ -1,0 +1,81 @@
+//! The environment of a hold set as collision shapes: its obstacles (half-spaces, boxes,
+//! spheres, mesh hulls), posed in world, built once from the hold set's `environment:`
+//! description.
+
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::{Pose, Vector};
+use parry3d_f64::shape::SharedShape;
+
+use super::model::{mesh_hull, to_pose};
+use crate::error::Result;
+use crate::holds::{EnvShape, HoldSet};
+use crate::math::{iso_from_pose, rot_from_rpy, Iso3};
+
+/// An obstacle, posed in world.
+#[derive(Clone)]
+pub struct Obstacle {
+    /// Name from the hold set.
+    pub name: String,
+    /// `world_from_shape`.
+    pub pose: Pose,
+    /// The shape.
+    pub shape: SharedShape,
+    pub(crate) aabb: Aabb,
+}
+
+impl std::fmt::Debug for Obstacle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Obstacle")
+            .field("name", &self.name)
+            .finish()
+    }
+}
+
+/// The environment of a hold set: its obstacles.
+#[derive(Clone, Debug, Default)]
+pub struct Environment {
+    /// Obstacles.
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl Environment {
+    /// The obstacles of `holds` (`environment:` section).
+    ///
+    /// # Errors
+    /// [`Error::Io`] or [`Error::InvalidInput`] for a mesh that cannot be read or is
+    /// degenerate.
+    pub fn from_holds(holds: &HoldSet) -> Result<Environment> {
+        let mut obstacles = Vec::new();
+        for e in &holds.environment {
+            let (pose, shape) = match &e.shape {
+                EnvShape::HalfSpace { point, normal } => (
+                    to_pose(&Iso3::translation(point.x, point.y, point.z)),
+                    SharedShape::halfspace(Vector::new(normal.x, normal.y, normal.z)),
+                ),
+                EnvShape::Box { center, size, rpy } => (
+                    to_pose(&Iso3::from_parts(
+                        nalgebra::Translation3::from(*center),
+                        rot_from_rpy(rpy[0], rpy[1], rpy[2]),
+                    )),
+                    SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                ),
+                EnvShape::Sphere { center, radius } => (
+                    to_pose(&Iso3::translation(center.x, center.y, center.z)),
+                    SharedShape::ball(*radius),
+                ),
+                EnvShape::Mesh { file, scale, pose } => {
+                    let (s, _) = mesh_hull(&format!("environment '{}'", e.name), file, scale)?;
+                    (to_pose(&iso_from_pose(pose)), s)
+                }
+            };
+            let aabb = shape.compute_aabb(&pose);
+            obstacles.push(Obstacle {
+                name: e.name.clone(),
+                pose,
+                shape,
+                aabb,
+            });
+        }
+        Ok(Environment { obstacles })
+    }
+}

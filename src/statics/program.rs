@@ -1,0 +1,427 @@
+//! [`ForceProgram`]: the force program of one stance, its settings, and the per-tick
+//! refresh of its numbers from the kinematics. Its structure (variables, rows, sparsity) is
+//! fixed at construction by [`variants`](super::variants); [`ForceProgram::update`] only
+//! rewrites numbers, so a control tick is arithmetic over fixed buffers.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::builder::{Coef, Layout, Src};
+use super::cones::{ConeMode, ContactCone};
+use super::variants::{self, Form, Handles, Variant};
+use crate::contact::Contact;
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::holds::HoldSet;
+use crate::math::{check_vec, Vec3};
+use crate::model::Model;
+use crate::solve::simplex::{Simplex, SimplexSettings};
+use crate::solve::{SolveSettings, Solver, Status};
+
+/// Which solver a force program uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Method {
+    /// clarabel's interior-point method (default): any program, exact cones included; on a
+    /// non-unique optimum it returns the centre of the optimal face.
+    #[default]
+    InteriorPoint,
+    /// The warm-started simplex of [`crate::solve::simplex`] (linear programs only: pyramid
+    /// or explicit-edge cones): allocation-free re-solves from the last basis, for control
+    /// ticks; returns a vertex of the optimal face. Torques are written as `τ = τ⁺ − τ⁻`
+    /// with `0 ≤ τ± ≤ τmax` (no epigraph rows), so the basis is as small as the equality
+    /// rows (Lemur: 18).
+    Simplex,
+}
+
+/// Settings of the force program.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProgramSettings {
+    /// Friction cones (default: as written).
+    pub cone: ConeMode,
+    /// Torque limit for every joint, overriding URDF and sidecar (N·m or N; default: none).
+    pub torque_limit: Option<f64>,
+    /// Keep joint torques as variables (the paper's form, `τ + Σ Jᵀf = g` as equality rows)
+    /// instead of eliminating them into the epigraph rows (default: true: on Lemur it solves
+    /// in 149 µs against 174 µs, because eliminated torques couple both epigraph rows of
+    /// every joint to the edge weights and fill the KKT factorisation).
+    /// Interior point only: the simplex always eliminates them (or splits them, in J1).
+    pub explicit_torques: bool,
+    /// Interior-point settings.
+    pub solve: SolveSettings,
+    /// The solver (default: interior point).
+    pub method: Method,
+}
+
+impl Default for ProgramSettings {
+    fn default() -> Self {
+        ProgramSettings {
+            cone: ConeMode::AsWritten,
+            torque_limit: None,
+            explicit_torques: true,
+            solve: SolveSettings::default(),
+            method: Method::InteriorPoint,
+        }
+    }
+}
+
+impl ProgramSettings {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for invalid solver settings or a negative or non-finite torque
+    /// limit.
+    pub fn validate(&self) -> Result<()> {
+        self.solve.validate()?;
+        if let Some(t) = self.torque_limit {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(Error::invalid(
+                    "torque limit",
+                    format!("{t} (it must be finite and non-negative)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The force program of one stance: structure fixed at construction, numbers refreshed by
+/// [`ForceProgram::update`], solved by clarabel or the simplex ([`Method`]).
+#[derive(Debug)]
+pub struct ForceProgram {
+    pub(super) variant: Variant,
+    pub(super) contacts: Vec<ContactCone>,
+    /// Torque-limited coordinates and their limits `(joint coordinate index, τmax)`.
+    pub(super) limited: Vec<(usize, f64)>,
+    pub(super) handles: Handles,
+    pub(super) nb: usize,
+    pub(super) layout: Layout,
+    /// Current numbers of `A` (one per nonzero of the layout) and `b`.
+    pub(super) nz: Vec<f64>,
+    pub(super) b: Vec<f64>,
+    /// Per contact: the generator matrix `F` (3 × generators) and `G = Jᵀ F` (nv × gens).
+    pub(super) gens: Vec<DMatrix<f64>>,
+    g: Vec<DMatrix<f64>>,
+    gq: DVector<f64>,
+    f0q: DVector<f64>,
+    wdes: [f64; 6],
+    wext: [f64; 6],
+    pub(super) friction_scale: f64,
+    pub(super) settings: SolveSettings,
+    pub(super) solver: Option<Solver>,
+    pub(super) simplex: Option<Simplex>,
+    pub(super) used_simplex: bool,
+    pub(super) status: Status,
+    pub(super) xsol: Vec<f64>,
+}
+
+impl ForceProgram {
+    /// Builds the program of `contacts` on `holds` for `model` (structure only; call
+    /// [`update`](Self::update) before solving).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a hold normal out of a planar robot's plane, a negative or
+    /// non-finite torque limit or centering weight, exact cones with the simplex.
+    pub fn new(
+        model: &Model,
+        holds: &HoldSet,
+        contacts: &[Contact],
+        variant: Variant,
+        settings: &ProgramSettings,
+    ) -> Result<ForceProgram> {
+        settings.solve.validate()?;
+        variant.validate()?;
+        settings.validate()?;
+        let use_simplex = settings.method == Method::Simplex;
+        let cones = contacts
+            .iter()
+            .map(|c| {
+                ContactCone::new(
+                    model,
+                    &holds.holds[c.hold],
+                    *c,
+                    settings.cone,
+                    variant.has_slip(),
+                )
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let limited: Vec<(usize, f64)> = (0..model.nq())
+            .filter_map(|i| model.torque_limit(i, settings.torque_limit).map(|t| (i, t)))
+            .collect();
+        let form = Form {
+            simplex: use_simplex,
+            explicit: settings.explicit_torques && !use_simplex,
+        };
+        let (builder, handles) = variants::build(model, &cones, &limited, variant, form);
+        let layout = builder.finish();
+        let simplex = if use_simplex {
+            if layout.nsoc > 0 {
+                return Err(Error::invalid(
+                    "solver",
+                    "the simplex solves linear programs only: exact (second-order) friction cones need the interior-point method",
+                ));
+            }
+            Some(Simplex::new(
+                layout.row_names.len(),
+                layout.neq,
+                &layout.colptr,
+                &layout.rowval,
+                &layout.constant_entries(),
+                SimplexSettings::default(),
+            ))
+        } else {
+            None
+        };
+        let nv = model.nv();
+        let gens = cones.iter().map(|c| DMatrix::zeros(3, c.ngen())).collect();
+        let g = cones.iter().map(|c| DMatrix::zeros(nv, c.ngen())).collect();
+        let mut p = ForceProgram {
+            variant,
+            contacts: cones,
+            limited,
+            handles,
+            nb: model.base.nv(),
+            nz: vec![0.0; layout.rowval.len()],
+            b: vec![0.0; layout.row_names.len()],
+            xsol: vec![0.0; layout.var_names.len()],
+            layout,
+            gens,
+            g,
+            gq: DVector::zeros(nv),
+            f0q: DVector::zeros(nv),
+            wdes: [0.0; 6],
+            wext: model.base.wrench_to_rows(&holds.external_wrench),
+            friction_scale: 1.0,
+            settings: settings.solve.clone(),
+            solver: None,
+            simplex,
+            used_simplex: false,
+            status: Status::Failed,
+        };
+        p.fill_generators();
+        Ok(p)
+    }
+
+    /// [`new`](Self::new), then [`update`](Self::update) from the kinematics in `data` with
+    /// no desired wrench: the program of a stance, ready to solve.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new) and [`update`](Self::update).
+    pub fn build(
+        model: &Model,
+        holds: &HoldSet,
+        contacts: &[Contact],
+        variant: Variant,
+        settings: &ProgramSettings,
+        data: &Data,
+    ) -> Result<ForceProgram> {
+        let mut p = ForceProgram::new(model, holds, contacts, variant, settings)?;
+        p.update(data, &[0.0; 6][..p.nb])?;
+        Ok(p)
+    }
+
+    /// [`update`](Self::update), then [`solve`](Self::solve): one control tick's program.
+    /// Allocation-free with the simplex.
+    ///
+    /// # Errors
+    /// As [`update`](Self::update).
+    pub fn resolve(&mut self, data: &Data, w_des: &[f64]) -> Result<Status> {
+        self.update(data, w_des)?;
+        Ok(self.solve())
+    }
+
+    /// Number of base rows of the balance (6, 3 or 0): the length of a desired wrench.
+    pub fn num_base_rows(&self) -> usize {
+        self.nb
+    }
+    /// The variant.
+    pub fn variant(&self) -> Variant {
+        self.variant
+    }
+    /// Handles to the program's variables.
+    pub fn handles(&self) -> &Handles {
+        &self.handles
+    }
+    /// The cone of contact `i` (in the order given to [`new`](Self::new)).
+    pub fn cone(&self, i: usize) -> &ContactCone {
+        &self.contacts[i]
+    }
+    /// Number of contacts.
+    pub fn num_contacts(&self) -> usize {
+        self.contacts.len()
+    }
+    /// Torque-limited joint coordinates and their limits `(coordinate index, τmax)`.
+    pub fn limited(&self) -> &[(usize, f64)] {
+        &self.limited
+    }
+    /// The limit of every joint coordinate (`None`: unlimited), length nq.
+    pub fn limits(&self, nq: usize) -> Vec<Option<f64>> {
+        let mut l = vec![None; nq];
+        for &(j, t) in &self.limited {
+            l[j] = Some(t);
+        }
+        l
+    }
+    /// Number of variables.
+    pub fn num_variables(&self) -> usize {
+        self.layout.var_names.len()
+    }
+    /// Number of rows (equalities, inequalities, cone rows).
+    pub fn num_rows(&self) -> usize {
+        self.layout.row_names.len()
+    }
+    /// The name of variable `v` (as in the LP export).
+    pub fn variable_name(&self, v: usize) -> &str {
+        &self.layout.var_names[v]
+    }
+
+    /// Scales every friction coefficient by `rho` (> 0) from the next update on (used by the
+    /// friction-margin search; 1 by default).
+    pub fn set_friction_scale(&mut self, rho: f64) {
+        self.friction_scale = rho;
+        self.fill_generators();
+    }
+
+    fn fill_generators(&mut self) {
+        for (c, f) in self.contacts.iter().zip(self.gens.iter_mut()) {
+            c.fill_generators(self.friction_scale, f);
+        }
+    }
+
+    /// Refreshes every number from the kinematics in `data` (contact Jacobians and
+    /// generalized gravity of [`update_kinematics`](crate::update_kinematics)) and the desired
+    /// base wrench `w_des` (base coordinates: 6, 3 or 0 values). Does not allocate after the
+    /// first call.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when `w_des` has the wrong length or is not finite.
+    pub fn update(&mut self, data: &Data, w_des: &[f64]) -> Result<()> {
+        check_vec("desired base wrench", w_des, self.nb)?;
+        self.wdes[..self.nb].copy_from_slice(w_des);
+        self.gq.copy_from(&data.gravity);
+        self.f0q.fill(0.0);
+        for (ci, c) in self.contacts.iter().enumerate() {
+            let j = &data.contact_jacobians[c.contact.end_effector];
+            // G = Jᵀ F
+            self.g[ci].gemm_tr(1.0, j, &self.gens[ci], 0.0);
+            if c.adhesion != 0.0 {
+                let f0 = c.normal * (-c.adhesion);
+                super::torques::add_jacobian_transpose(j, &f0, 1.0, self.f0q.as_mut_slice());
+            }
+        }
+        self.nz.fill(0.0);
+        for &(k, coef) in &self.layout.terms {
+            self.nz[k] += match coef {
+                Coef::Const(v) => v,
+                Coef::G {
+                    contact,
+                    q,
+                    gen,
+                    scale,
+                } => scale * self.g[contact][(q, gen)],
+                Coef::MuN { contact, k } => {
+                    let c = &self.contacts[contact];
+                    -c.mu.unwrap_or(0.0) * self.friction_scale * c.normal[k]
+                }
+            };
+        }
+        for (r, rhs) in self.layout.rhs.iter().enumerate() {
+            let mut v = rhs.constant;
+            for &(src, k) in &rhs.terms[..rhs.len] {
+                v += k * match src {
+                    Src::Gq(i) => self.gq[i],
+                    Src::F0q(i) => self.f0q[i],
+                    Src::Wdes(i) => self.wdes[i],
+                    Src::Wext(i) => self.wext[i],
+                };
+            }
+            // Base rows (the first `nb` rows) also carry −Σ J_baseᵀ f0; torque and
+            // centering equalities take theirs from their own terms.
+            if r < self.nb {
+                v -= self.f0q[r];
+            }
+            self.b[r] = v;
+        }
+        match &mut self.solver {
+            Some(s) => s.update(&self.nz, &self.b, None)?,
+            None if self.simplex.is_some() => {}
+            None => self.solver = Some(self.build_solver()?),
+        }
+        Ok(())
+    }
+
+    /// The last solution's objective value `qᵀx` (the program's own, e.g. J1 + W·J2).
+    pub fn objective(&self) -> f64 {
+        self.layout
+            .cost
+            .iter()
+            .zip(&self.xsol)
+            .map(|(a, b)| a * b)
+            .sum()
+    }
+
+    /// The last primal solution.
+    pub fn x(&self) -> &[f64] {
+        &self.xsol
+    }
+
+    /// Value of variable `v` in the last solution.
+    pub fn value_of(&self, v: super::VarId) -> f64 {
+        self.xsol[v.0]
+    }
+
+    /// Value of variable `name` (as in the LP export) in the last solution. Readers inside
+    /// the library use [`handles`](Self::handles) instead.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        let i = self.layout.var_names.iter().position(|n| n == name)?;
+        self.x().get(i).copied()
+    }
+
+    /// The cone variables of contact `i` in the last solution (edge weights, or the force of
+    /// an exact cone).
+    pub fn cone_values(&self, i: usize) -> &[f64] {
+        self.handles.cone[i].values(&self.xsol)
+    }
+
+    /// Contact force of contact `i` (world, N) in the last solution, cone and slack parts
+    /// together, adhesion offset included.
+    pub fn force(&self, i: usize) -> Vec3 {
+        let c = &self.contacts[i];
+        c.normal * (-c.adhesion) + self.generated(i, 0)
+    }
+
+    /// `Σ F[:, gen] y_gen` over the generators of contact `i` from `first` on.
+    fn generated(&self, i: usize, first: usize) -> Vec3 {
+        let h = &self.handles;
+        let mut f = Vec3::zeros();
+        for (gen, k) in (h.cone[i].start..h.slip[i].end).enumerate().skip(first) {
+            f += self.gens[i].fixed_view::<3, 1>(0, gen).into_owned() * self.xsol[k];
+        }
+        f
+    }
+
+    /// Tangential force beyond the cone (friction and wrench diagnoses), world N.
+    pub fn slip(&self, i: usize) -> Vec3 {
+        self.generated(i, self.contacts[i].ncone())
+    }
+
+    /// Joint torques `τ = g − Σ Jᵢᵀ fᵢ` of the last solution into `out` (one per joint
+    /// coordinate), from the kinematics in `data`. Does not allocate.
+    pub fn joint_torques(&self, data: &Data, out: &mut [f64]) {
+        super::torques::joint_torques(
+            data,
+            self.nb,
+            self.contacts
+                .iter()
+                .enumerate()
+                .map(|(i, c)| (c.contact.end_effector, self.force(i))),
+            out,
+        );
+    }
+
+    /// J2 at the last solution: `Σ_i Σ_j |λ_ij − λ̄_i|` (polyhedral cones) plus `‖f_t‖/μ`
+    /// (exact cones).
+    pub fn centering_term(&self) -> f64 {
+        (0..self.contacts.len())
+            .map(|i| self.contacts[i].centering(self.cone_values(i)))
+            .sum()
+    }
+}
