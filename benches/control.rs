@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use climb::control::{CfcController, Command, Controller, State};
-use climb::sim::{simulate, ControllerKind, Scenario};
+use climb::sim::{simulate_named, ControllerKind, Scenario};
 use climb::statics::ProgramSettings;
 use criterion::{criterion_group, criterion_main, Criterion};
 
@@ -109,7 +109,7 @@ fn bench(c: &mut Criterion) {
         let sc = Scenario::from_file(format!("scenarios/{name}.yaml")).unwrap();
         for kind in [ControllerKind::Cfc, ControllerKind::Joint] {
             let t = Instant::now();
-            let r = simulate(&sc, kind, &mut |_| {}).unwrap();
+            let r = simulate_named(&sc, kind, &mut |_| {}).unwrap();
             let wall = t.elapsed().as_secs_f64();
             println!(
                 "{name} / {}: {:.2} simulated s in {:.3} wall s = {:.1} simulated s per wall s",

@@ -306,6 +306,16 @@ fn find_line_after(text: &str, needle: &str, after: usize) -> Option<usize> {
 }
 
 impl HoldSet {
+    /// A copy with every friction coefficient multiplied by `factor` (a controller's
+    /// friction margin, a scenario's friction scale).
+    pub fn with_friction_scaled(&self, factor: f64) -> HoldSet {
+        let mut h = self.clone();
+        for hold in &mut h.holds {
+            hold.friction = hold.friction.map(|m| m * factor);
+        }
+        h
+    }
+
     /// Reads a hold set file.
     ///
     /// ```

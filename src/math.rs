@@ -209,6 +209,75 @@ pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
     check_finite(what, v)
 }
 
+/// Solves `A x = b` in place by LU with partial pivoting (the same elimination, in the same
+/// order, as nalgebra's `LU`): `a` is `n × n` column-major and is overwritten by its factors,
+/// `b` by `x`; `swaps` is scratch (capacity `n` keeps it allocation-free). `false` when `A`
+/// is singular. Written here because nalgebra's decompositions of dynamic matrices allocate
+/// their permutation and copy their input, and the physics step must not allocate.
+pub fn lu_solve_in_place(
+    a: &mut [f64],
+    n: usize,
+    b: &mut [f64],
+    swaps: &mut Vec<(usize, usize)>,
+) -> bool {
+    swaps.clear();
+    let at = |r: usize, c: usize| c * n + r;
+    for i in 0..n {
+        // First row of largest magnitude in column i, from the diagonal down.
+        let mut piv = i;
+        let mut best = a[at(i, i)].abs();
+        for r in i + 1..n {
+            let v = a[at(r, i)].abs();
+            if v > best {
+                best = v;
+                piv = r;
+            }
+        }
+        let diag = a[at(piv, i)];
+        if diag == 0.0 {
+            continue;
+        }
+        if piv != i {
+            swaps.push((i, piv));
+            for c in 0..n {
+                a.swap(at(i, c), at(piv, c));
+            }
+        }
+        let inv = 1.0 / diag;
+        for r in i + 1..n {
+            a[at(r, i)] *= inv;
+        }
+        for c in i + 1..n {
+            let p = a[at(i, c)];
+            for r in i + 1..n {
+                a[at(r, c)] += -p * a[at(r, i)];
+            }
+        }
+    }
+    for &(i, j) in swaps.iter() {
+        b.swap(i, j);
+    }
+    // L y = b (unit diagonal), then U x = y.
+    for i in 0..n {
+        let coeff = b[i];
+        for r in i + 1..n {
+            b[r] += -coeff * a[at(r, i)];
+        }
+    }
+    for i in (0..n).rev() {
+        let d = a[at(i, i)];
+        if d == 0.0 {
+            return false;
+        }
+        let coeff = b[i] / d;
+        b[i] = coeff;
+        for r in 0..i {
+            b[r] += -coeff * a[at(r, i)];
+        }
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,5 +311,26 @@ mod tests {
         let p = (v.lin + v.ang.cross(&c)) * m;
         assert_relative_eq!(f.lin, p, epsilon = 1e-12);
         assert_relative_eq!(f.ang, c.cross(&p), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn lu_solve_matches_nalgebra_and_detects_singular() {
+        let n = 5;
+        let m = na::DMatrix::<f64>::from_fn(n, n, |r, c| {
+            ((r * 7 + c * 3) % 11) as f64 - 5.0 + if r == c { 0.5 } else { 0.0 }
+        });
+        let b = na::DVector::<f64>::from_fn(n, |r, _| r as f64 - 2.0);
+        let expect = m.clone().lu().solve(&b).unwrap();
+        let mut a: Vec<f64> = m.as_slice().to_vec();
+        let mut x: Vec<f64> = b.as_slice().to_vec();
+        let mut swaps = Vec::with_capacity(n);
+        assert!(lu_solve_in_place(&mut a, n, &mut x, &mut swaps));
+        for i in 0..n {
+            // The same elimination in the same order: equal to the last bit.
+            assert_eq!(x[i], expect[i], "component {i}");
+        }
+        let mut a = vec![1.0, 2.0, 2.0, 4.0];
+        let mut x = vec![1.0, 1.0];
+        assert!(!lu_solve_in_place(&mut a, 2, &mut x, &mut swaps));
     }
 }

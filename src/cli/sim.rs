@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use serde_json::{json, Value};
 
-use climb::sim::{simulate, ControllerKind, Scenario, SimResult};
+use climb::sim::{simulate_named, ControllerKind, Scenario, SimResult};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Which {
@@ -83,7 +83,7 @@ pub fn run(a: SimArgs) -> Result<i32> {
         } else {
             None
         };
-        let r = simulate(&sc, *k, &mut |f| {
+        let r = simulate_named(&sc, *k, &mut |f| {
             if let Some(b) = &bar {
                 b.set_position((f * 1000.0) as u64);
             }

@@ -10,13 +10,13 @@
 //! (second-order, not linear) are planned on their inscribed 8-edge pyramids.
 
 use super::{clip, Command, Controller, State, Trajectory};
+use crate::contact::Contact;
 use crate::data::Data;
 use crate::error::Result;
 use crate::holds::{ConeSpec, HoldSet};
 use crate::math::Vec3;
 use crate::model::{Base, Model};
 use crate::solve::Status;
-use crate::stance::Contact;
 use crate::statics::{ConeMode, ForceProgram, Method, ProgramSettings, Variant};
 
 /// CFC gains: the chassis PD and the centering weight.
@@ -46,8 +46,8 @@ impl Default for CfcGains {
 }
 
 /// The CFC controller of one stance.
-pub struct CfcController {
-    model: Model,
+pub struct CfcController<'m> {
+    model: &'m Model,
     data: Data,
     program: ForceProgram,
     fallback: ForceProgram,
@@ -62,7 +62,7 @@ pub struct CfcController {
     pub degraded_ticks: usize,
 }
 
-impl std::fmt::Debug for CfcController {
+impl std::fmt::Debug for CfcController<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("CfcController")
             .field("gains", &self.gains)
@@ -70,23 +70,22 @@ impl std::fmt::Debug for CfcController {
     }
 }
 
-impl CfcController {
+impl<'m> CfcController<'m> {
     /// Sets up the controller for `contacts` on the holds it believes in.
     ///
     /// # Errors
     /// As [`ForceProgram::new`].
     pub fn new(
-        model: &Model,
+        model: &'m Model,
         holds: &HoldSet,
         contacts: &[Contact],
         trajectory: Trajectory,
         gains: CfcGains,
         settings: &ProgramSettings,
-    ) -> Result<CfcController> {
-        let mut planned = holds.clone();
+    ) -> Result<CfcController<'m>> {
+        let mut planned = holds.with_friction_scaled(gains.friction_margin);
         let exact_mode = settings.cone == ConeMode::Exact;
         for h in &mut planned.holds {
-            h.friction = h.friction.map(|m| m * gains.friction_margin);
             // A tick solves a linear program (the allocation-free simplex): an exact cone is
             // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
             // worst direction, on top of the friction margin).
@@ -115,13 +114,9 @@ impl CfcController {
         let program = ForceProgram::new(model, &planned, contacts, variant, &simplex)?;
         let fallback =
             ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &simplex)?;
-        let tmax = model
-            .coordinates
-            .iter()
-            .map(|j| settings.torque_limit.or(model.joints[j.idx()].effort))
-            .collect();
+        let tmax = model.torque_limits(settings.torque_limit);
         let mut c = CfcController {
-            model: model.clone(),
+            model,
             data: Data::new(model),
             program,
             fallback,
@@ -180,7 +175,7 @@ impl CfcController {
     }
 }
 
-impl Controller for CfcController {
+impl Controller for CfcController<'_> {
     fn name(&self) -> &'static str {
         "cfc"
     }
@@ -189,7 +184,7 @@ impl Controller for CfcController {
         let (des, vdes) = self.trajectory.sample(state.time);
         cmd.desired = des;
         cmd.degraded = false;
-        let m = &self.model;
+        let m = self.model;
         if crate::kinematics::update_kinematics(
             m,
             &mut self.data,

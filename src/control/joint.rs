@@ -99,11 +99,7 @@ impl JointController {
         let n = (duration * rate).ceil() as usize + 2;
         let times: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
         let table = plan_joint_path(model, holds, stance, &trajectory, &times).map_err(|b| b.1)?;
-        let tmax = model
-            .coordinates
-            .iter()
-            .map(|j| torque_limit.or(model.joints[j.idx()].effort))
-            .collect();
+        let tmax = model.torque_limits(torque_limit);
         // The torques that hold the initial stance (J1 program; min-max if that fails).
         let mut data = crate::data::Data::new(model);
         crate::kinematics::update_kinematics(
@@ -117,26 +113,22 @@ impl JointController {
             torque_limit,
             ..Default::default()
         };
-        let nb = model.base.nv();
         let mut hold = vec![0.0; model.nq()];
         // Planned with the same friction margin as CFC, so the initial forces are not on the
         // cones' edges.
-        let mut planned = holds.clone();
-        for h in &mut planned.holds {
-            h.friction = h.friction.map(|m| m * gains.friction_margin);
-        }
+        let planned = holds.with_friction_scaled(gains.friction_margin);
         for variant in [
             crate::statics::Variant::Torque { centering: 0.01 },
             crate::statics::Variant::MinMaxTorqueRatio,
         ] {
-            let mut p = crate::statics::ForceProgram::new(
+            let mut p = crate::statics::ForceProgram::build(
                 model,
                 &planned,
                 &stance.contacts,
                 variant,
                 &settings,
+                &data,
             )?;
-            p.update(&data, &vec![0.0; nb])?;
             if matches!(p.solve_robust(), crate::solve::Status::Solved { .. }) {
                 p.joint_torques(&data, &mut hold);
                 break;

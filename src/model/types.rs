@@ -456,6 +456,12 @@ impl Model {
     pub fn torque_limit(&self, i: usize, override_limit: Option<f64>) -> Option<f64> {
         override_limit.or(self.joints[self.coordinates[i].idx()].effort)
     }
+    /// [`torque_limit`](Self::torque_limit) of every joint coordinate (length nq).
+    pub fn torque_limits(&self, override_limit: Option<f64>) -> Vec<Option<f64>> {
+        (0..self.nq())
+            .map(|i| self.torque_limit(i, override_limit))
+            .collect()
+    }
     /// Name of joint coordinate `i`'s joint.
     pub fn coordinate_name(&self, i: usize) -> &str {
         &self.joints[self.coordinates[i].idx()].name

@@ -1,10 +1,19 @@
-//! The dynamic simulator: scenarios from YAML, contact dynamics with slip, and the run loop
-//! that steps a controller at its own rate over a faster physics step.
+//! The dynamic simulator: contact dynamics with slip ([`Physics`], allocation-free step),
+//! the run loop of any [`Controller`](crate::control::Controller) with an [`Observer`]
+//! ([`simulate`], [`Simulation`]), the figures of a run ([`Recorder`], [`SimResult`]),
+//! scenarios from YAML (data only: robot, holds, stance, trajectory, disturbances, gains) and
+//! the named controllers built from them.
 
+mod controllers;
+mod metrics;
 mod physics;
 mod run;
 mod scenario;
 
+pub use controllers::{
+    cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
+};
+pub use metrics::{progress, Recorder, SimResult, SlipRecord, Tick};
 pub use physics::{ContactMode, Event, Physics, SimContact};
-pub use run::{simulate, ControllerKind, SimResult, SlipRecord, Tick};
+pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
 pub use scenario::{Disturbances, Push, Scenario};

@@ -15,7 +15,7 @@ use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::holds::Hold;
 use crate::math::{Iso3, Vec3};
-use crate::model::{Base, Model};
+use crate::model::Model;
 
 /// How a contact currently holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,10 +65,12 @@ pub enum Event {
     },
 }
 
-/// The physical world of one robot.
-pub struct Physics {
+/// The physical world of one robot (borrowing its model). [`step`](Physics::step) allocates
+/// nothing after [`new`](Physics::new): every buffer is sized there for the most rows the
+/// contacts can make.
+pub struct Physics<'m> {
     /// The robot.
-    pub model: Model,
+    pub model: &'m Model,
     data: Data,
     /// `world_from_base`.
     pub base: Iso3,
@@ -89,28 +91,51 @@ pub struct Physics {
     /// Baumgarte stiffness (1/s²) and damping (1/s) of the contact constraints.
     pub stabilisation: (f64, f64),
     dj: Vec<Vec3>,
+    work: Work,
 }
 
-impl std::fmt::Debug for Physics {
+/// The step's buffers, sized once.
+struct Work {
+    /// Constraint rows `(contact, row direction, force direction)`.
+    rows: Vec<(usize, Vec3, Vec3)>,
+    /// Generalized forces without contacts (nv).
+    rhs0: Vec<f64>,
+    /// The velocity coordinates as a vector (nv).
+    v: DVector<f64>,
+    /// Accelerations (nv).
+    vdot: Vec<f64>,
+    /// KKT matrix, column-major, leading dimension `nv + rows`, capacity for every row.
+    kkt: Vec<f64>,
+    /// Right-hand side, then solution.
+    sol: Vec<f64>,
+    /// Row swaps of the factorisation.
+    swaps: Vec<(usize, usize)>,
+    /// Per contact force of the pass.
+    force: Vec<Vec3>,
+    /// Events of the step.
+    events: Vec<Event>,
+}
+
+impl std::fmt::Debug for Physics<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Physics").field("time", &self.time).finish()
     }
 }
 
-impl Physics {
+impl<'m> Physics<'m> {
     /// A world with the robot at `base`, `q`, at rest, held at its contacts' current points.
     pub fn new(
-        model: &Model,
+        model: &'m Model,
         base: Iso3,
         q: Vec<f64>,
         gravity: Vec3,
         contacts: Vec<(usize, Hold, usize)>,
         tmax: Vec<Option<f64>>,
-    ) -> Result<Physics> {
+    ) -> Result<Physics<'m>> {
         let mut data = Data::new(model);
         crate::kinematics::forward_kinematics(model, &mut data, &base, &q)?;
         crate::kinematics::contact_positions(model, &mut data);
-        let contacts = contacts
+        let contacts: Vec<SimContact> = contacts
             .into_iter()
             .map(|(e, hold, hi)| SimContact {
                 end_effector: e,
@@ -122,8 +147,23 @@ impl Physics {
             })
             .collect();
         let ne = model.end_effectors.len();
+        let nv = model.nv();
+        let nc = contacts.len();
+        let dim = nv + 3 * nc;
+        let work = Work {
+            rows: Vec::with_capacity(3 * nc),
+            rhs0: vec![0.0; nv],
+            v: DVector::zeros(nv),
+            vdot: vec![0.0; nv],
+            kkt: vec![0.0; dim * dim],
+            sol: vec![0.0; dim],
+            swaps: Vec::with_capacity(dim),
+            force: vec![Vec3::zeros(); nc],
+            // A contact changes mode at most twice a step (stick → slide → free).
+            events: Vec::with_capacity(2 * nc),
+        };
         Ok(Physics {
-            model: model.clone(),
+            model,
             data,
             base,
             q,
@@ -138,30 +178,32 @@ impl Physics {
                 2.0 * 2.0 * std::f64::consts::PI * 30.0,
             ),
             dj: vec![Vec3::zeros(); ne],
+            work,
         })
     }
 
-    /// Constraint rows of contact `c`: directions (world) with the force direction each row's
-    /// multiplier acts along.
-    fn rows(&self, c: &SimContact) -> Vec<(Vec3, Vec3)> {
+    /// Appends the constraint rows of contact `i` to `out`: directions (world) with the force
+    /// direction each row's multiplier acts along.
+    fn rows(model: &Model, i: usize, c: &SimContact, out: &mut Vec<(usize, Vec3, Vec3)>) {
         let n = c.hold.normal;
-        let t = crate::model::tangent_basis(&n);
-        let planar = match &self.model.base {
-            Base::Planar { normal, .. } => Some(*normal),
-            _ => None,
-        };
         match c.mode {
-            ContactMode::Free => vec![],
-            ContactMode::Stick => match planar {
+            ContactMode::Free => {}
+            ContactMode::Stick => match model.base.plane_normal() {
                 Some(pn) => {
                     let tt = pn.cross(&n).normalize();
-                    vec![(n, n), (tt, tt)]
+                    out.push((i, n, n));
+                    out.push((i, tt, tt));
                 }
-                None => vec![(n, n), (t[0], t[0]), (t[1], t[1])],
+                None => {
+                    let t = crate::math::tangent_basis(&n);
+                    out.push((i, n, n));
+                    out.push((i, t[0], t[0]));
+                    out.push((i, t[1], t[1]));
+                }
             },
             ContactMode::Slide { direction } => {
                 let mu = c.hold.friction.unwrap_or(0.0);
-                vec![(n, n - direction * mu)]
+                out.push((i, n, n - direction * mu));
             }
         }
     }
@@ -171,102 +213,104 @@ impl Physics {
     ///
     /// # Errors
     /// [`Error::InvalidInput`] when the state diverges (non-finite or runaway velocity).
-    pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<Vec<Event>> {
-        let m = &self.model;
+    pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<&[Event]> {
+        let m = self.model;
         let nv = m.nv();
         let off = m.joint_offset();
-        let mut events = Vec::new();
+        let w = &mut self.work;
+        w.events.clear();
         crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
         crate::kinematics::contact_jacobians(m, &mut self.data);
         crate::dynamics::mass_matrix(m, &mut self.data);
         crate::dynamics::contact_bias_accelerations(m, &mut self.data, &self.v, &mut self.dj)?;
         crate::dynamics::bias_forces(m, &mut self.data, &self.v, &self.gravity)?;
-        let mut rhs0 = DVector::zeros(nv);
         for i in 0..nv {
-            rhs0[i] = -self.data.bias[i];
+            w.rhs0[i] = -self.data.bias[i];
         }
         for (j, t) in tau.iter().enumerate() {
             let t = match self.tmax[j] {
                 Some(l) => t.clamp(-l, l),
                 None => *t,
             };
-            rhs0[off + j] += if t.is_finite() { t } else { 0.0 };
+            w.rhs0[off + j] += if t.is_finite() { t } else { 0.0 };
         }
         // External base wrench.
-        let w = m.base.wrench_to_rows(&self.base_wrench);
+        let wb = m.base.wrench_to_rows(&self.base_wrench);
         for k in 0..m.base.nv() {
-            rhs0[k] += w[k];
+            w.rhs0[k] += wb[k];
         }
-        let v = DVector::from_column_slice(&self.v);
+        w.v.copy_from_slice(&self.v);
         let (kp, kd) = self.stabilisation;
-        let mut vdot = DVector::zeros(nv);
+        w.vdot.fill(0.0);
         for _pass in 0..4 {
-            let rows: Vec<(usize, Vec3, Vec3)> = self
-                .contacts
-                .iter()
-                .enumerate()
-                .flat_map(|(i, c)| self.rows(c).into_iter().map(move |(r, d)| (i, r, d)))
-                .collect();
-            let nr = rows.len();
-            let mut kkt = DMatrix::zeros(nv + nr, nv + nr);
-            kkt.view_mut((0, 0), (nv, nv))
-                .copy_from(&self.data.mass_matrix);
-            let mut b = DVector::zeros(nv + nr);
-            b.rows_mut(0, nv).copy_from(&rhs0);
-            for (k, (ci, r, d)) in rows.iter().enumerate() {
+            w.rows.clear();
+            for (i, c) in self.contacts.iter().enumerate() {
+                Self::rows(m, i, c, &mut w.rows);
+            }
+            let nr = w.rows.len();
+            let dim = nv + nr;
+            let kkt = &mut w.kkt[..dim * dim];
+            kkt.fill(0.0);
+            for c in 0..nv {
+                for r in 0..nv {
+                    kkt[c * dim + r] = self.data.mass_matrix[(r, c)];
+                }
+            }
+            let sol = &mut w.sol[..dim];
+            sol[..nv].copy_from_slice(&w.rhs0);
+            for (k, (ci, r, d)) in w.rows.iter().enumerate() {
                 let c = &self.contacts[*ci];
                 let j = &self.data.contact_jacobians[c.end_effector];
                 let p = self.data.contact_positions[c.end_effector];
-                let pd = j * &v;
-                let pdv = Vec3::new(pd[0], pd[1], pd[2]);
+                let pdv = point_velocity(j, &w.v);
                 for col in 0..nv {
                     let jr = r.x * j[(0, col)] + r.y * j[(1, col)] + r.z * j[(2, col)];
                     let jd = d.x * j[(0, col)] + d.y * j[(1, col)] + d.z * j[(2, col)];
-                    kkt[(nv + k, col)] = jr;
-                    kkt[(col, nv + k)] = -jd;
+                    kkt[col * dim + nv + k] = jr;
+                    kkt[(nv + k) * dim + col] = -jd;
                 }
                 let e = r.dot(&(p - c.anchor));
-                b[nv + k] = -r.dot(&self.dj[c.end_effector]) - kp * e - kd * r.dot(&pdv);
+                sol[nv + k] = -r.dot(&self.dj[c.end_effector]) - kp * e - kd * r.dot(&pdv);
             }
-            let Some(sol) = kkt.lu().solve(&b) else {
+            if !crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps) {
                 return Err(Error::invalid(
                     "simulation",
                     format!("singular contact dynamics at t = {:.4} s", self.time),
                 ));
-            };
-            vdot = sol.rows(0, nv).into_owned();
+            }
+            w.vdot.copy_from_slice(&sol[..nv]);
             // Contact forces and mode changes.
             let mut changed = false;
-            let mut force = vec![Vec3::zeros(); self.contacts.len()];
-            for (k, (ci, _, d)) in rows.iter().enumerate() {
-                force[*ci] += d * sol[nv + k];
+            w.force.fill(Vec3::zeros());
+            for (k, (ci, _, d)) in w.rows.iter().enumerate() {
+                w.force[*ci] += d * sol[nv + k];
             }
             for (i, c) in self.contacts.iter_mut().enumerate() {
-                c.force = force[i];
+                c.force = w.force[i];
                 let n = c.hold.normal;
-                let fnrm = force[i].dot(&n);
-                let ft = force[i] - n * fnrm;
+                let fnrm = w.force[i].dot(&n);
+                let ft = w.force[i] - n * fnrm;
                 let mu = c.hold.friction.unwrap_or(0.0);
                 let a = c.hold.max_pull_force;
                 match c.mode {
                     ContactMode::Stick => {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
-                            events.push(Event::Release { contact: i });
+                            w.events.push(Event::Release { contact: i });
                             changed = true;
                         } else if ft.norm() > mu * (fnrm + a) + 1e-9 {
                             let angle = ft.norm().atan2(fnrm);
                             c.mode = ContactMode::Slide {
                                 direction: -ft.normalize(),
                             };
-                            events.push(Event::Slip { contact: i, angle });
+                            w.events.push(Event::Slip { contact: i, angle });
                             changed = true;
                         }
                     }
                     ContactMode::Slide { .. } => {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
-                            events.push(Event::Release { contact: i });
+                            w.events.push(Event::Release { contact: i });
                             changed = true;
                         }
                     }
@@ -279,19 +323,9 @@ impl Physics {
         }
         // Integrate (semi-implicit Euler).
         for i in 0..nv {
-            self.v[i] += vdot[i] * dt;
+            self.v[i] += w.vdot[i] * dt;
         }
-        let (lin, ang) = match &m.base {
-            Base::Floating => (
-                Vec3::new(self.v[0], self.v[1], self.v[2]),
-                Vec3::new(self.v[3], self.v[4], self.v[5]),
-            ),
-            Base::Planar { normal, tangents } => (
-                tangents[0] * self.v[0] + tangents[1] * self.v[1],
-                normal * self.v[2],
-            ),
-            Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
-        };
+        let (lin, ang) = m.base.rows_to_wrench(&self.v[..m.base.nv()]);
         self.base.translation = Translation3::from(self.base.translation.vector + lin * dt);
         if ang.norm() > 0.0 {
             self.base.rotation =
@@ -305,11 +339,10 @@ impl Physics {
         // Sliding contacts stick again once their tangential velocity has died out.
         crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
         crate::kinematics::contact_jacobians(m, &mut self.data);
-        let v = DVector::from_column_slice(&self.v);
+        w.v.copy_from_slice(&self.v);
         for c in &mut self.contacts {
             if let ContactMode::Slide { direction } = c.mode {
-                let pd = &self.data.contact_jacobians[c.end_effector] * &v;
-                let pdv = Vec3::new(pd[0], pd[1], pd[2]);
+                let pdv = point_velocity(&self.data.contact_jacobians[c.end_effector], &w.v);
                 let vt = pdv - c.hold.normal * pdv.dot(&c.hold.normal);
                 if vt.dot(&direction) <= 1e-4 {
                     c.mode = ContactMode::Stick;
@@ -328,7 +361,12 @@ impl Physics {
                 ),
             ));
         }
-        Ok(events)
+        Ok(&self.work.events)
+    }
+
+    /// The events of the last step.
+    pub fn events(&self) -> &[Event] {
+        &self.work.events
     }
 
     /// Total mechanical energy (kinetic + gravitational potential) (J).
@@ -336,17 +374,30 @@ impl Physics {
     /// # Errors
     /// As [`crate::forward_kinematics`].
     pub fn energy(&mut self) -> Result<f64> {
-        crate::kinematics::forward_kinematics(&self.model, &mut self.data, &self.base, &self.q)?;
-        crate::kinematics::center_of_mass(&self.model, &mut self.data);
-        let t = crate::dynamics::kinetic_energy(&self.model, &mut self.data, &self.v)?;
+        crate::kinematics::forward_kinematics(self.model, &mut self.data, &self.base, &self.q)?;
+        crate::kinematics::center_of_mass(self.model, &mut self.data);
+        let t = crate::dynamics::kinetic_energy(self.model, &mut self.data, &self.v)?;
         Ok(t - self.model.mass * self.gravity.dot(&self.data.com))
     }
 
     /// Contact point of contact `i` (world) at the current state.
-    pub fn contact_point(&mut self, i: usize) -> Vec3 {
-        let _ =
-            crate::kinematics::forward_kinematics(&self.model, &mut self.data, &self.base, &self.q);
-        crate::kinematics::contact_positions(&self.model, &mut self.data);
-        self.data.contact_positions[self.contacts[i].end_effector]
+    ///
+    /// # Errors
+    /// As [`crate::forward_kinematics`] (a non-finite state).
+    pub fn contact_point(&mut self, i: usize) -> Result<Vec3> {
+        crate::kinematics::forward_kinematics(self.model, &mut self.data, &self.base, &self.q)?;
+        crate::kinematics::contact_positions(self.model, &mut self.data);
+        Ok(self.data.contact_positions[self.contacts[i].end_effector])
     }
+}
+
+/// `J·v` for a 3 × nv point Jacobian: the point's velocity (world), without allocating.
+fn point_velocity(j: &DMatrix<f64>, v: &DVector<f64>) -> Vec3 {
+    let mut p = Vec3::zeros();
+    for col in 0..v.len() {
+        for r in 0..3 {
+            p[r] += j[(r, col)] * v[col];
+        }
+    }
+    p
 }

@@ -1,101 +1,62 @@
-//! The run loop: the controller at its own rate over the faster physics step, sensor noise
-//! and pushes applied, and the summary figures of a run.
+//! The run loop: any [`Controller`] at its own rate over the faster physics step, sensor
+//! noise and pushes applied, every tick and event handed to an [`Observer`]. A
+//! [`Simulation`] is set up once; its loop allocates nothing (the observer may: the
+//! [`Recorder`](super::Recorder) keeps the time series).
 
 use super::physics::{ContactMode, Event, Physics};
 use super::scenario::Scenario;
-use crate::control::{CfcController, Command, Controller, JointController, State};
+use crate::control::{Command, Controller, State};
 use crate::error::Result;
 use crate::math::Vec3;
-use crate::statics::ProgramSettings;
 
-/// Which controller to run.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// Cartesian Force Convex control.
-    Cfc,
-    /// Joint-angle control.
-    Joint,
+/// What an observer sees at a controller tick, after the controller stepped.
+#[derive(Debug)]
+pub struct TickView<'a, 'm> {
+    /// The physical state (true base pose, angles, velocities, contacts and their forces).
+    pub physics: &'a Physics<'m>,
+    /// What the controller measured (noise included).
+    pub state: &'a State,
+    /// What it commanded.
+    pub command: &'a Command,
+    /// Fraction of the scenario's duration done.
+    pub fraction: f64,
 }
 
-impl ControllerKind {
-    /// `cfc` or `joint`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            ControllerKind::Cfc => "cfc",
-            ControllerKind::Joint => "joint",
-        }
+/// Watches a run: called at every controller tick and for every physics event. Both
+/// default to doing nothing.
+pub trait Observer {
+    /// A controller tick.
+    fn tick(&mut self, _tick: &TickView<'_, '_>) {}
+    /// A physics event (slip, release) at `time` (s).
+    fn event(&mut self, _time: f64, _event: &Event) {}
+}
+
+/// An observer that does nothing.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoObserver;
+impl Observer for NoObserver {}
+
+/// Two observers in turn.
+impl<A: Observer + ?Sized, B: Observer + ?Sized> Observer for (&mut A, &mut B) {
+    fn tick(&mut self, t: &TickView<'_, '_>) {
+        self.0.tick(t);
+        self.1.tick(t);
+    }
+    fn event(&mut self, time: f64, e: &Event) {
+        self.0.event(time, e);
+        self.1.event(time, e);
     }
 }
 
-/// A slip.
+/// How a run ended.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SlipRecord {
-    /// Time (s).
-    pub time: f64,
-    /// End-effector link.
-    pub link: String,
-    /// Hold id.
-    pub hold: String,
-    /// Angle of the force from the hold normal when it left the cone (rad).
-    pub angle: f64,
-}
-
-/// One controller tick of the time series.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Tick {
-    /// Time (s).
-    pub time: f64,
-    /// Chassis position (world, m).
-    pub position: Vec3,
-    /// Desired chassis position (world, m).
-    pub desired: Vec3,
-    /// Position tracking error (m).
-    pub error: f64,
-    /// Applied torques (after the motors' clipping).
-    pub tau: Vec<f64>,
-    /// Torques the controller asked for.
-    pub demand: Vec<f64>,
-    /// Friction usage per contact `|f_t|/(μ(f_n + a))` against the true cone (NaN when free).
-    pub friction_usage: Vec<f64>,
-    /// Contact modes (`stick`, `slide`, `free`).
-    pub modes: Vec<&'static str>,
-}
-
-/// The result of a run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SimResult {
-    /// Controller.
-    pub controller: ControllerKind,
-    /// Ran to the end without falling or diverging, and reached 95% of the plan.
-    pub completed: bool,
-    /// The robot fell (lost its holds or left the plan by more than 0.2 m).
+pub struct RunEnd {
+    /// The robot fell (lost every hold, or left the plan by more than 0.2 m).
     pub fell: bool,
-    /// Simulated time (s).
-    pub duration: f64,
-    /// Fraction of the planned path reached.
-    pub progress: f64,
-    /// Largest chassis position error (m).
-    pub max_tracking_error: f64,
-    /// RMS chassis position error (m).
-    pub rms_tracking_error: f64,
-    /// max |τ applied| / τmax.
-    pub peak_torque_ratio: f64,
-    /// max |τ asked| / τmax (before the motors clip it).
-    pub peak_demand_ratio: f64,
-    /// Slips.
-    pub slips: Vec<SlipRecord>,
     /// Why the run stopped early, if it did (divergence).
     pub stopped: Option<String>,
-    /// Controller ticks that degraded (CFC: desired wrench out of reach).
-    pub degraded_ticks: usize,
-    /// Controller ticks.
-    pub ticks: Vec<Tick>,
-    /// Joint names (columns of `tau`).
-    pub joints: Vec<String>,
-    /// Contacts `(link, hold)` (columns of `friction_usage`).
-    pub contacts: Vec<(String, String)>,
-    /// Torque limits per joint.
-    pub limits: Vec<Option<f64>>,
+    /// Simulated time (s).
+    pub time: f64,
 }
 
 /// Small deterministic Gaussian noise (xorshift + Box–Muller).
@@ -113,244 +74,184 @@ impl Noise {
     }
 }
 
-/// Runs `scenario` with `kind`; `progress` is called with the fraction done.
+/// A scenario set up to run: the physics on the true holds, the measured state, the
+/// command, the noise. [`run`](Self::run) allocates nothing.
+pub struct Simulation<'s> {
+    scenario: &'s Scenario,
+    /// The physical world.
+    pub physics: Physics<'s>,
+    state: State,
+    cmd: Command,
+    noise: Noise,
+    step: usize,
+    steps: usize,
+    per_tick: usize,
+    dt: f64,
+}
+
+impl std::fmt::Debug for Simulation<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("step", &self.step)
+            .field("steps", &self.steps)
+            .finish()
+    }
+}
+
+impl<'s> Simulation<'s> {
+    /// Sets up `sc`: the robot at rest in its true stance on the true holds.
+    ///
+    /// # Errors
+    /// As [`Physics::new`].
+    pub fn new(sc: &'s Scenario) -> Result<Simulation<'s>> {
+        let m = &sc.model;
+        let tmax = m.torque_limits(sc.torque_limit);
+        let contacts = sc
+            .true_stance
+            .contacts
+            .iter()
+            .map(|c| (c.end_effector, sc.true_holds.holds[c.hold].clone(), c.hold))
+            .collect();
+        let physics = Physics::new(
+            m,
+            sc.true_stance.base,
+            sc.true_stance.q.clone(),
+            sc.true_holds.gravity,
+            contacts,
+            tmax,
+        )?;
+        let state = State {
+            time: 0.0,
+            base: physics.base,
+            q: physics.q.clone(),
+            v: physics.v.clone(),
+        };
+        Ok(Simulation {
+            scenario: sc,
+            physics,
+            state,
+            cmd: Command::new(m.nq()),
+            noise: Noise(sc.disturbances.noise_seed.wrapping_mul(0x9E3779B97F4A7C15) | 1),
+            step: 0,
+            steps: (sc.duration * sc.physics_rate).round() as usize,
+            per_tick: (sc.physics_rate / sc.controller_rate).round().max(1.0) as usize,
+            dt: 1.0 / sc.physics_rate,
+        })
+    }
+
+    /// Runs physics steps with `controller` ticking at its rate until the scenario's end or
+    /// `until` seconds of simulated time, whichever comes first (call again to go on), or
+    /// until the robot falls or the physics diverges. No allocation (beyond the observer's).
+    pub fn run(
+        &mut self,
+        controller: &mut dyn Controller,
+        observer: &mut dyn Observer,
+        until: f64,
+    ) -> RunEnd {
+        let sc = self.scenario;
+        let nq = sc.model.nq();
+        let (qn, bn) = sc.disturbances.sensor_noise;
+        let phys = &mut self.physics;
+        while self.step < self.steps && phys.time < until - 0.5 * self.dt {
+            if self.step % self.per_tick == 0 {
+                let state = &mut self.state;
+                state.time = phys.time;
+                state.base = phys.base;
+                for i in 0..nq {
+                    state.q[i] = phys.q[i]
+                        + if qn > 0.0 {
+                            qn * self.noise.gauss()
+                        } else {
+                            0.0
+                        };
+                }
+                if bn > 0.0 {
+                    let n = &mut self.noise;
+                    state.base.translation.vector +=
+                        Vec3::new(n.gauss(), n.gauss(), n.gauss()) * bn;
+                }
+                state.v.copy_from_slice(&phys.v);
+                controller.step(state, &mut self.cmd);
+                observer.tick(&TickView {
+                    physics: phys,
+                    state,
+                    command: &self.cmd,
+                    fraction: self.step as f64 / self.steps as f64,
+                });
+                let err =
+                    (self.cmd.desired.translation.vector - phys.base.translation.vector).norm();
+                if err > 0.2 || phys.contacts.iter().all(|c| c.mode == ContactMode::Free) {
+                    return RunEnd {
+                        fell: true,
+                        stopped: None,
+                        time: phys.time,
+                    };
+                }
+            }
+            phys.base_wrench = [0.0; 6];
+            if let Some(p) = &sc.disturbances.push {
+                if phys.time >= p.time && phys.time < p.time + p.duration {
+                    phys.base_wrench = [p.force.x, p.force.y, p.force.z, 0.0, 0.0, 0.0];
+                }
+            }
+            self.step += 1;
+            match phys.step(&self.cmd.tau, self.dt) {
+                Ok(_) => {
+                    for e in phys.events() {
+                        observer.event(phys.time, e);
+                    }
+                }
+                Err(e) => {
+                    let fell = phys.contacts.iter().all(|c| c.mode == ContactMode::Free);
+                    return RunEnd {
+                        fell,
+                        stopped: Some(e.to_string()),
+                        time: phys.time,
+                    };
+                }
+            }
+        }
+        RunEnd {
+            fell: false,
+            stopped: None,
+            time: phys.time,
+        }
+    }
+}
+
+/// Runs `sc` to its end with `controller` (any [`Controller`]: CFC, the joint baseline, a
+/// researcher's own), recording the run's figures and time series, and showing every tick
+/// and event to `observer` too.
+///
+/// ```
+/// use climb::control::{Command, Controller, State};
+/// use climb::sim::{simulate, NoObserver, Scenario};
+/// /// Motors off: the robot hangs on its holds and sags.
+/// struct Limp;
+/// impl Controller for Limp {
+///     fn step(&mut self, _: &State, cmd: &mut Command) {
+///         cmd.tau.fill(0.0);
+///         cmd.demand.fill(0.0);
+///     }
+///     fn name(&self) -> &'static str { "limp" }
+/// }
+/// let sc = Scenario::from_file("scenarios/free_flyer_chimney.yaml")?;
+/// let r = simulate(&sc, &mut Limp, &mut NoObserver)?;
+/// assert_eq!(r.controller, "limp");
+/// assert!(!r.completed);
+/// # Ok::<(), climb::Error>(())
+/// ```
 ///
 /// # Errors
-/// Set-up errors (an unreachable plan for joint control). A diverging simulation is not an
-/// error: it stops and says so in [`SimResult::stopped`].
+/// Set-up errors of the physics. A diverging simulation is not an error: it stops and says
+/// so in [`SimResult::stopped`](super::SimResult::stopped).
 pub fn simulate(
     sc: &Scenario,
-    kind: ControllerKind,
-    progress: &mut dyn FnMut(f64),
-) -> Result<SimResult> {
-    let m = &sc.model;
-    let settings = ProgramSettings {
-        torque_limit: sc.torque_limit,
-        ..Default::default()
-    };
-    let tmax: Vec<Option<f64>> = m
-        .coordinates
-        .iter()
-        .map(|j| sc.torque_limit.or(m.joints[j.idx()].effort))
-        .collect();
-    let mut controller: Box<dyn Controller> = match kind {
-        ControllerKind::Cfc => Box::new(CfcController::new(
-            m,
-            &sc.holds,
-            &sc.stance.contacts,
-            sc.trajectory.clone(),
-            sc.cfc.clone(),
-            &settings,
-        )?),
-        ControllerKind::Joint => Box::new(JointController::new(
-            m,
-            &sc.holds,
-            &sc.stance,
-            sc.trajectory.clone(),
-            sc.duration,
-            sc.controller_rate,
-            sc.joint.clone(),
-            sc.torque_limit,
-        )?),
-    };
-    let contacts: Vec<(usize, crate::holds::Hold, usize)> = sc
-        .true_stance
-        .contacts
-        .iter()
-        .map(|c| (c.end_effector, sc.true_holds.holds[c.hold].clone(), c.hold))
-        .collect();
-    let mut phys = Physics::new(
-        m,
-        sc.true_stance.base,
-        sc.true_stance.q.clone(),
-        sc.true_holds.gravity,
-        contacts,
-        tmax.clone(),
-    )?;
-    let dt = 1.0 / sc.physics_rate;
-    let per_tick = (sc.physics_rate / sc.controller_rate).round().max(1.0) as usize;
-    let steps = (sc.duration * sc.physics_rate).round() as usize;
-    let mut cmd = Command::new(m.nq());
-    let mut state = State {
-        time: 0.0,
-        base: phys.base,
-        q: phys.q.clone(),
-        v: phys.v.clone(),
-    };
-    let mut noise = Noise(sc.disturbances.noise_seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);
-    let mut res = SimResult {
-        controller: kind,
-        completed: false,
-        fell: false,
-        duration: 0.0,
-        progress: 0.0,
-        max_tracking_error: 0.0,
-        rms_tracking_error: 0.0,
-        peak_torque_ratio: 0.0,
-        peak_demand_ratio: 0.0,
-        slips: Vec::new(),
-        stopped: None,
-        degraded_ticks: 0,
-        ticks: Vec::new(),
-        joints: m
-            .coordinates
-            .iter()
-            .map(|j| m.joints[j.idx()].name.clone())
-            .collect(),
-        contacts: sc.true_stance.contact_names(m, &sc.holds),
-        limits: tmax.clone(),
-    };
-    let mut sq = 0.0;
-    let mut nticks = 0usize;
-    let mut last_slip: Vec<Option<f64>> = vec![None; res.contacts.len()];
-    let (qn, bn) = sc.disturbances.sensor_noise;
-    for step in 0..steps {
-        if step % per_tick == 0 {
-            state.time = phys.time;
-            state.base = phys.base;
-            for i in 0..m.nq() {
-                state.q[i] = phys.q[i] + if qn > 0.0 { qn * noise.gauss() } else { 0.0 };
-            }
-            if bn > 0.0 {
-                state.base.translation.vector +=
-                    Vec3::new(noise.gauss(), noise.gauss(), noise.gauss()) * bn;
-            }
-            state.v.copy_from_slice(&phys.v);
-            controller.step(&state, &mut cmd);
-            if cmd.degraded {
-                res.degraded_ticks += 1;
-            }
-            let err = (cmd.desired.translation.vector - phys.base.translation.vector).norm();
-            res.max_tracking_error = res.max_tracking_error.max(err);
-            sq += err * err;
-            nticks += 1;
-            for (j, l) in tmax.iter().enumerate() {
-                if let Some(l) = l {
-                    if *l > 0.0 {
-                        res.peak_torque_ratio = res.peak_torque_ratio.max(cmd.tau[j].abs() / l);
-                        res.peak_demand_ratio = res.peak_demand_ratio.max(cmd.demand[j].abs() / l);
-                    }
-                }
-            }
-            let usage: Vec<f64> = phys
-                .contacts
-                .iter()
-                .map(|c| {
-                    if c.mode == ContactMode::Free {
-                        return f64::NAN;
-                    }
-                    let fnrm = c.force.dot(&c.hold.normal);
-                    let ft = (c.force - c.hold.normal * fnrm).norm();
-                    let den = c.hold.friction.unwrap_or(0.0) * (fnrm + c.hold.max_pull_force);
-                    if den > 0.0 {
-                        ft / den
-                    } else {
-                        f64::INFINITY
-                    }
-                })
-                .collect();
-            res.ticks.push(Tick {
-                time: phys.time,
-                position: phys.base.translation.vector,
-                desired: cmd.desired.translation.vector,
-                error: err,
-                tau: cmd.tau.clone(),
-                demand: cmd.demand.clone(),
-                friction_usage: usage,
-                modes: phys
-                    .contacts
-                    .iter()
-                    .map(|c| match c.mode {
-                        ContactMode::Stick => "stick",
-                        ContactMode::Slide { .. } => "slide",
-                        ContactMode::Free => "free",
-                    })
-                    .collect(),
-            });
-            progress(step as f64 / steps as f64);
-            if err > 0.2 || phys.contacts.iter().all(|c| c.mode == ContactMode::Free) {
-                res.fell = true;
-                break;
-            }
-        }
-        phys.base_wrench = [0.0; 6];
-        if let Some(p) = &sc.disturbances.push {
-            if phys.time >= p.time && phys.time < p.time + p.duration {
-                phys.base_wrench = [p.force.x, p.force.y, p.force.z, 0.0, 0.0, 0.0];
-            }
-        }
-        match phys.step(&cmd.tau, dt) {
-            Ok(events) => {
-                for e in events {
-                    if let Event::Slip { contact, angle } = e {
-                        // One record per slip episode: re-slips of the same contact within
-                        // 50 ms of its last are the same episode.
-                        if last_slip[contact]
-                            .map(|t| phys.time - t < 0.05)
-                            .unwrap_or(false)
-                        {
-                            last_slip[contact] = Some(phys.time);
-                            continue;
-                        }
-                        last_slip[contact] = Some(phys.time);
-                        res.slips.push(SlipRecord {
-                            time: phys.time,
-                            link: res.contacts[contact].0.clone(),
-                            hold: res.contacts[contact].1.clone(),
-                            angle,
-                        });
-                    }
-                }
-            }
-            Err(e) => {
-                res.stopped = Some(e.to_string());
-                break;
-            }
-        }
-    }
-    res.duration = phys.time;
-    res.rms_tracking_error = if nticks > 0 {
-        (sq / nticks as f64).sqrt()
-    } else {
-        0.0
-    };
-    // Progress along the planned path: arc length to the plan point nearest the final
-    // chassis position, over the whole plan's arc length.
-    let n = 400;
-    let pts: Vec<Vec3> = (0..=n)
-        .map(|k| {
-            sc.trajectory
-                .sample(sc.duration * k as f64 / n as f64)
-                .0
-                .translation
-                .vector
-        })
-        .collect();
-    let mut arc = vec![0.0; n + 1];
-    for k in 1..=n {
-        arc[k] = arc[k - 1] + (pts[k] - pts[k - 1]).norm();
-    }
-    let fin = phys.base.translation.vector;
-    let (kbest, _) = pts
-        .iter()
-        .enumerate()
-        .fold((0, f64::INFINITY), |b, (k, p)| {
-            let d = (p - fin).norm();
-            if d < b.1 {
-                (k, d)
-            } else {
-                b
-            }
-        });
-    res.progress = if arc[n] > 1e-9 {
-        arc[kbest] / arc[n]
-    } else {
-        1.0
-    };
-    if res.stopped.is_some() && !res.fell {
-        res.fell = phys.contacts.iter().all(|c| c.mode == ContactMode::Free);
-    }
-    res.completed = !res.fell && res.stopped.is_none() && res.progress >= 0.95;
-    progress(1.0);
-    Ok(res)
+    controller: &mut dyn Controller,
+    observer: &mut dyn Observer,
+) -> Result<super::SimResult> {
+    let mut sim = Simulation::new(sc)?;
+    let mut rec = super::Recorder::new(sc, controller.name());
+    let end = sim.run(controller, &mut (&mut rec, observer), f64::INFINITY);
+    Ok(rec.finish(sc, &sim.physics, end))
 }

@@ -265,9 +265,7 @@ impl Scenario {
             true_holds.holds[i].position += Vec3::from(*off);
             d.hold_offsets.push((id.clone(), Vec3::from(*off)));
         }
-        for h in &mut true_holds.holds {
-            h.friction = h.friction.map(|m| m * d.friction_scale);
-        }
+        let true_holds = true_holds.with_friction_scaled(d.friction_scale);
         if let Some(n) = rd.sensor_noise {
             if !(n.q >= 0.0 && n.base >= 0.0 && n.q.is_finite() && n.base.is_finite()) {
                 return Err(err(

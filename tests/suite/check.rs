@@ -66,7 +66,25 @@ fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) 
             );
         }
     }
-    let _ = model;
+    // The reported torques are the statics of the reported forces, τ = g − Σ Jᵢᵀ fᵢ,
+    // recomputed here from the kinematics.
+    let mut data = climb::Data::new(model);
+    climb::update_kinematics(model, &mut data, &stance.base, &stance.q, &set.gravity).unwrap();
+    let off = model.joint_offset();
+    for (i, j) in r.joints.iter().enumerate() {
+        let col = off + i;
+        let mut tau = data.gravity[col];
+        for (c, res) in stance.contacts.iter().zip(&r.contacts) {
+            let jm = &data.contact_jacobians[c.end_effector];
+            tau -= (0..3).map(|k| jm[(k, col)] * res.force[k]).sum::<f64>();
+        }
+        assert!(
+            (tau - j.torque).abs() <= 1e-9 * (1.0 + tau.abs()),
+            "{}: reported {} but the forces give {tau}",
+            j.name,
+            j.torque
+        );
+    }
 }
 
 #[test]
@@ -267,12 +285,11 @@ fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64
     }
     if w > 0.0 {
         for (_, _, vars) in &lam {
-            for (k, &vk) in vars.iter().enumerate() {
+            for k in 0..vars.len() {
                 let u = p.add_var(w, (0.0, f64::INFINITY));
                 let mut plus: Vec<_> = vars.iter().map(|&v| (v, -0.25)).collect();
                 plus[k].1 += 1.0;
                 let minus: Vec<_> = plus.iter().map(|&(v, c)| (v, -c)).collect();
-                let _ = vk;
                 p.add_constraint(
                     plus.into_iter().chain([(u, -1.0)]).collect::<Vec<_>>(),
                     ComparisonOp::Le,

@@ -16,13 +16,18 @@ const INR: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz=
 /// Two shapes on links that are not neighbours: `a` on the base, `b` on a tip that a
 /// prismatic joint `dx` moves along x and a second prismatic `dz` along z, from x = 2 m.
 fn two_shapes(a: &str, b: &str) -> Model {
+    two_shapes_along(a, b, "0 0 1")
+}
+
+/// As [`two_shapes`], with the second prismatic joint `dz` along `axis`.
+fn two_shapes_along(a: &str, b: &str, axis: &str) -> Model {
     let urdf = format!(
         r#"<robot name="pair">
   <link name="base">{INR}<collision><geometry>{a}</geometry></collision></link>
   <link name="mid">{INR}</link>
   <link name="tip">{INR}<collision><geometry>{b}</geometry></collision></link>
   <joint name="dx" type="prismatic"><origin xyz="2 0 0"/><parent link="base"/><child link="mid"/><axis xyz="1 0 0"/><limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
-  <joint name="dz" type="prismatic"><parent link="mid"/><child link="tip"/><axis xyz="0 0 1"/><limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
+  <joint name="dz" type="prismatic"><parent link="mid"/><child link="tip"/><axis xyz="{axis}"/><limit lower="-5" upper="5" effort="1" velocity="1"/></joint>
 </robot>"#
     );
     Model::from_urdf_str(&urdf, &Default::default()).unwrap()
@@ -70,16 +75,26 @@ fn urdf_cylinders_stand_along_z_not_parrys_y() {
     );
     assert_relative_eq!(distance(&m, 0.0, 1.0), 1.0 - 0.5 - 0.1, epsilon = 1e-6);
     assert_relative_eq!(distance(&m, 1.0, 0.0), 1.0 - 0.1 - 0.1, epsilon = 1e-6);
-    // Along y (where parry's own axis points) the cylinder is only 0.1 thick.
     let cm = CollisionModel::new(&m, &Default::default()).unwrap();
     assert!(cm.shapes[0].description.starts_with("cylinder"));
+    // Along y (where parry's own axis points) the cylinder is only 0.1 thick: a sphere 1 m
+    // off along y is 0.8 m away, not the 0.4 m of a cylinder left standing along y.
+    let m = two_shapes_along(
+        r#"<cylinder radius="0.1" length="1.0"/>"#,
+        r#"<sphere radius="0.1"/>"#,
+        "0 1 0",
+    );
+    assert_relative_eq!(distance(&m, 0.0, 1.0), 1.0 - 0.1 - 0.1, epsilon = 1e-6);
+    assert_relative_eq!(distance(&m, 0.0, 0.45), 0.45 - 0.1 - 0.1, epsilon = 1e-6);
 }
 
-fn ball_over_plane(z: f64, normal_first_is_ok: bool) -> f64 {
-    let _ = normal_first_is_ok;
+/// Signed distance of a ball r 0.1 at height `z` from the half-space through the origin
+/// whose free side is along `normal_z` (+1: the ground, solid below; −1: a ceiling, solid
+/// above).
+fn ball_over_plane(z: f64, normal_z: f64) -> f64 {
     let m = two_shapes(r#"<sphere radius="0.01"/>"#, r#"<sphere radius="0.1"/>"#);
     let holds = HoldSet::from_yaml(
-        "environment:\n  - name: ground\n    half_space: {point: [0, 0, 0], normal: [0, 0, 1]}\n",
+        &format!("environment:\n  - name: ground\n    half_space: {{point: [0, 0, 0], normal: [0, 0, {normal_z}]}}\n"),
         std::path::Path::new("ground.yaml"),
     )
     .unwrap();
@@ -87,9 +102,10 @@ fn ball_over_plane(z: f64, normal_first_is_ok: bool) -> f64 {
     let env = Environment::from_holds(&holds).unwrap();
     let mut cd = CollisionData::new(&cm, &env);
     let mut data = Data::new(&m);
-    // base sphere far above the ground; tip sphere at height z.
-    let base = climb::iso_from_pose(&[0.0, 0.0, 10.0, 0.0, 0.0, 0.0]);
-    let q = m.q_from_named([("dz", z - 10.0)]).unwrap();
+    // base sphere far out on the free side; tip sphere at height z.
+    let base_z = 10.0 * normal_z;
+    let base = climb::iso_from_pose(&[0.0, 0.0, base_z, 0.0, 0.0, 0.0]);
+    let q = m.q_from_named([("dz", z - base_z)]).unwrap();
     climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
     check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
     let h = cd.closest.unwrap();
@@ -104,9 +120,11 @@ fn ball_over_plane(z: f64, normal_first_is_ok: bool) -> f64 {
 fn regression_parry_half_space_side_is_not_flipped() {
     // parry 0.31's contact(shape, half-space) puts the solid on the wrong side; climb asks
     // contact(half-space, shape). A ball r 0.1 at height 0.5 is 0.4 above the ground; at
-    // −0.3 it is 0.4 deep.
-    assert_relative_eq!(ball_over_plane(0.5, true), 0.4, epsilon = 1e-9);
-    assert_relative_eq!(ball_over_plane(-0.3, true), -0.4, epsilon = 1e-9);
+    // −0.3 it is 0.4 deep. Under a ceiling (normal down) the sides swap.
+    assert_relative_eq!(ball_over_plane(0.5, 1.0), 0.4, epsilon = 1e-9);
+    assert_relative_eq!(ball_over_plane(-0.3, 1.0), -0.4, epsilon = 1e-9);
+    assert_relative_eq!(ball_over_plane(-0.5, -1.0), 0.4, epsilon = 1e-9);
+    assert_relative_eq!(ball_over_plane(0.3, -1.0), -0.4, epsilon = 1e-9);
 }
 
 #[test]

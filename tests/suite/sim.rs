@@ -5,7 +5,7 @@
 
 use approx::assert_relative_eq;
 use climb::control::{CfcController, Command, Controller, JointController, State};
-use climb::sim::{simulate, ControllerKind, Physics, Scenario};
+use climb::sim::{simulate_named, ControllerKind, Physics, Scenario};
 use climb::statics::{Method, ProgramSettings};
 use climb::{Data, Model, Stance, Vec3};
 use nalgebra::DVector;
@@ -22,7 +22,7 @@ fn scenario(name: &str) -> Scenario {
 #[test]
 fn lemur_maneuver_cfc_tracks_within_2mm_at_the_limit_joint_control_saturates_and_stalls() {
     let sc = scenario("lemur_maneuver");
-    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let cfc = simulate_named(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert!(cfc.completed && !cfc.fell, "{:?}", cfc.stopped);
     assert!(
         cfc.max_tracking_error <= 0.002,
@@ -45,7 +45,7 @@ fn lemur_maneuver_cfc_tracks_within_2mm_at_the_limit_joint_control_saturates_and
         cfc.peak_torque_ratio
     );
     assert!(cfc.slips.is_empty(), "{:?}", cfc.slips);
-    let joint = simulate(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
+    let joint = simulate_named(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
     assert!(
         joint.peak_demand_ratio > 1.0,
         "joint control asks for more than 3 N·m: {}",
@@ -63,10 +63,10 @@ fn lemur_maneuver_cfc_tracks_within_2mm_at_the_limit_joint_control_saturates_and
 #[test]
 fn chimney_joint_control_slips_cfc_does_not() {
     let sc = scenario("free_flyer_chimney");
-    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let cfc = simulate_named(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert!(cfc.completed, "{:?}", cfc.stopped);
     assert!(cfc.slips.is_empty(), "CFC slipped: {:?}", cfc.slips);
-    let joint = simulate(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
+    let joint = simulate_named(&sc, ControllerKind::Joint, &mut |_| {}).unwrap();
     assert!(
         !joint.slips.is_empty(),
         "joint-angle control slips in the chimney"
@@ -84,7 +84,7 @@ fn displaced_hold_cfc_still_does_not_slip() {
         .norm()
             < 1e-12
     );
-    let cfc = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let cfc = simulate_named(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert!(cfc.completed, "{:?}", cfc.stopped);
     assert!(cfc.slips.is_empty(), "CFC slipped: {:?}", cfc.slips);
 }
@@ -115,7 +115,10 @@ fn random_state(sc: &Scenario, rng: &mut ChaCha8Rng) -> State {
 
 /// The scenario's CFC and joint-angle controllers (the former believing `holds`), as
 /// `simulate` sets them up.
-fn controllers(sc: &Scenario, holds: &climb::HoldSet) -> (CfcController, JointController) {
+fn controllers<'s>(
+    sc: &'s Scenario,
+    holds: &climb::HoldSet,
+) -> (CfcController<'s>, JointController) {
     let ps = ProgramSettings {
         torque_limit: sc.torque_limit,
         ..Default::default()
@@ -357,13 +360,18 @@ fn free_motion_without_control_conserves_energy_and_held_motion_does_not_gain_an
     .unwrap();
     let e0 = p.energy().unwrap();
     let mut emax = e0;
-    for _ in 0..400 {
-        if p.step(&tau, 5e-4).is_err() {
-            break;
+    for k in 0..400 {
+        if let Err(e) = p.step(&tau, 5e-4) {
+            panic!("step {k} of the held motion failed: {e}");
         }
         emax = emax.max(p.energy().unwrap());
     }
     assert!(emax <= e0 + 1e-3, "energy grew from {e0} to {emax}");
+    assert!(
+        p.energy().unwrap() < e0 - 1e-3,
+        "the robot sagged: energy {e0} -> {}",
+        p.energy().unwrap()
+    );
 }
 
 #[test]
@@ -448,7 +456,7 @@ fn disturbances_are_applied_and_cfc_holds_on() {
         epsilon = 1e-12
     );
     assert!(sc.disturbances.push.is_some());
-    let r = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let r = simulate_named(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert!(
         r.completed && r.slips.is_empty(),
         "{:?} {:?}",
@@ -474,7 +482,7 @@ fn disturbances_are_applied_and_cfc_holds_on() {
     );
     assert!(r.max_tracking_error < 0.005);
     // Deterministic: the same run twice gives the same numbers.
-    let r2 = simulate(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let r2 = simulate_named(&sc, ControllerKind::Cfc, &mut |_| {}).unwrap();
     assert_eq!(r.max_tracking_error, r2.max_tracking_error);
 }
 
@@ -504,5 +512,136 @@ fn a_diverging_simulation_stops_and_says_when() {
     }
     let e = err.expect("the run diverged");
     assert!(e.contains("diverged at t ="), "{e}");
-    assert!(p.v.iter().all(|v| v.is_finite()) || e.contains("non-finite"));
+    // Caught as a runaway velocity, before anything became NaN or infinite.
+    assert!(p.v.iter().all(|v| v.is_finite()), "{:?}", p.v);
+    assert!(p.v.iter().any(|v| v.abs() > 1e3), "{:?}", p.v);
+    assert!(p.time < 10.0);
+}
+
+#[test]
+fn a_simulated_second_of_every_bundled_scenario_allocates_nothing() {
+    use climb::sim::{cfc_controller, joint_controller, NoObserver, Simulation};
+    for name in [
+        "lemur_maneuver",
+        "free_flyer_chimney",
+        "free_flyer_chimney_displaced",
+    ] {
+        let sc = scenario(name);
+        let mut cfc = cfc_controller(&sc).unwrap();
+        let mut joint = joint_controller(&sc).unwrap();
+        let controllers: [&mut dyn Controller; 2] = [&mut cfc, &mut joint];
+        for c in controllers {
+            let mut sim = Simulation::new(&sc).unwrap();
+            // The first tick warms the controller up (and is set-up, not the loop).
+            let end = sim.run(c, &mut NoObserver, 0.01);
+            assert!(end.stopped.is_none() && !end.fell, "{name}: {end:?}");
+            let (n, end) = allocations(|| sim.run(c, &mut NoObserver, 1.01));
+            assert!(
+                end.stopped.is_none() && !end.fell && (end.time - 1.01).abs() < 1e-3,
+                "{name} / {}: {end:?}",
+                c.name()
+            );
+            assert_eq!(
+                n,
+                0,
+                "{name} / {}: {n} allocations in one simulated second",
+                c.name()
+            );
+        }
+    }
+}
+
+/// A researcher's own controller: a joint-space PD around the stance's angles on top of the
+/// torques that hold the stance at the start (no force program at all).
+struct HoldStill {
+    q0: Vec<f64>,
+    hold: Vec<f64>,
+    off: usize,
+    ticks: usize,
+}
+
+impl Controller for HoldStill {
+    fn step(&mut self, state: &State, cmd: &mut Command) {
+        self.ticks += 1;
+        for i in 0..cmd.tau.len() {
+            cmd.demand[i] =
+                self.hold[i] + 40.0 * (self.q0[i] - state.q[i]) - 1.0 * state.v[self.off + i];
+            cmd.tau[i] = cmd.demand[i];
+        }
+        cmd.desired = climb::iso_from_pose(&[0.0; 6]);
+        cmd.desired.translation = state.base.translation;
+        cmd.desired.rotation = state.base.rotation;
+    }
+    fn name(&self) -> &'static str {
+        "hold_still"
+    }
+}
+
+#[test]
+fn a_user_written_controller_is_simulated_like_the_bundled_ones() {
+    use climb::sim::{simulate, Observer, TickView};
+    let sc = scenario("free_flyer_chimney");
+    let m = &sc.model;
+    // The holding torques of the start stance, from the force program's statics.
+    let mut data = climb::Data::new(m);
+    climb::update_kinematics(
+        m,
+        &mut data,
+        &sc.true_stance.base,
+        &sc.true_stance.q,
+        &sc.true_holds.gravity,
+    )
+    .unwrap();
+    let mut p = climb::statics::ForceProgram::build(
+        m,
+        &sc.true_holds,
+        &sc.true_stance.contacts,
+        climb::statics::Variant::Torque { centering: 0.01 },
+        &ProgramSettings::default(),
+        &data,
+    )
+    .unwrap();
+    assert!(matches!(p.solve(), climb::solve::Status::Solved { .. }));
+    let mut hold = vec![0.0; m.nq()];
+    p.joint_torques(&data, &mut hold);
+    let mut c = HoldStill {
+        q0: sc.true_stance.q.clone(),
+        hold,
+        off: m.joint_offset(),
+        ticks: 0,
+    };
+    /// Counts ticks and keeps the largest base drift from the start.
+    struct Drift(usize, f64, Vec3);
+    impl Observer for Drift {
+        fn tick(&mut self, t: &TickView<'_, '_>) {
+            self.0 += 1;
+            self.1 = self
+                .1
+                .max((t.physics.base.translation.vector - self.2).norm());
+        }
+    }
+    let mut obs = Drift(0, 0.0, sc.true_stance.base.translation.vector);
+    let r = simulate(&sc, &mut c, &mut obs).unwrap();
+    assert_eq!(r.controller, "hold_still");
+    // Every controller tick reached the controller, the observer and the record.
+    let expect = (sc.duration * sc.controller_rate).round() as usize;
+    assert!(
+        !r.fell && r.stopped.is_none(),
+        "{:?} {:?}",
+        r.fell,
+        r.stopped
+    );
+    assert_eq!(c.ticks, expect);
+    assert_eq!(obs.0, expect);
+    assert_eq!(r.ticks.len(), expect);
+    // It holds on (no slip, no fall) but does not follow the plan's 9 cm sinusoid.
+    assert!(r.slips.is_empty(), "{:?}", r.slips);
+    assert!(obs.1 < 0.01, "drift {} m", obs.1);
+    let planned = (0..=100)
+        .map(|k| {
+            let t = sc.duration * k as f64 / 100.0;
+            (sc.trajectory.sample(t).0.translation.vector - obs.2).norm()
+        })
+        .fold(0.0, f64::max);
+    assert!(planned > 0.08, "the plan moves {planned} m");
 }

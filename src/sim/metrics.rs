@@ -1,0 +1,234 @@
+//! The figures of a run, over what it recorded: tracking error (max, RMS), progress along
+//! the plan, slips (one record per episode), torque saturation (applied and asked), degraded
+//! ticks, and the time series behind them. [`Recorder`] is the [`Observer`] that collects
+//! them; [`simulate`](super::simulate) uses it.
+
+use super::physics::{ContactMode, Event, Physics};
+use super::run::{Observer, RunEnd, TickView};
+use super::scenario::Scenario;
+use crate::math::Vec3;
+
+/// A slip.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlipRecord {
+    /// Time (s).
+    pub time: f64,
+    /// End-effector link.
+    pub link: String,
+    /// Hold id.
+    pub hold: String,
+    /// Angle of the force from the hold normal when it left the cone (rad).
+    pub angle: f64,
+}
+
+/// One controller tick of the time series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tick {
+    /// Time (s).
+    pub time: f64,
+    /// Chassis position (world, m).
+    pub position: Vec3,
+    /// Desired chassis position (world, m).
+    pub desired: Vec3,
+    /// Position tracking error (m).
+    pub error: f64,
+    /// Applied torques (after the motors' clipping).
+    pub tau: Vec<f64>,
+    /// Torques the controller asked for.
+    pub demand: Vec<f64>,
+    /// Friction usage per contact `|f_t|/(μ(f_n + a))` against the true cone (NaN when free).
+    pub friction_usage: Vec<f64>,
+    /// Contact modes (`stick`, `slide`, `free`).
+    pub modes: Vec<&'static str>,
+}
+
+/// The result of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimResult {
+    /// The controller's name ([`Controller::name`](crate::control::Controller::name)).
+    pub controller: String,
+    /// Ran to the end without falling or diverging, and reached 95% of the plan.
+    pub completed: bool,
+    /// The robot fell (lost its holds or left the plan by more than 0.2 m).
+    pub fell: bool,
+    /// Simulated time (s).
+    pub duration: f64,
+    /// Fraction of the planned path reached.
+    pub progress: f64,
+    /// Largest chassis position error (m).
+    pub max_tracking_error: f64,
+    /// RMS chassis position error (m).
+    pub rms_tracking_error: f64,
+    /// max |τ applied| / τmax.
+    pub peak_torque_ratio: f64,
+    /// max |τ asked| / τmax (before the motors clip it).
+    pub peak_demand_ratio: f64,
+    /// Slips.
+    pub slips: Vec<SlipRecord>,
+    /// Why the run stopped early, if it did (divergence).
+    pub stopped: Option<String>,
+    /// Controller ticks that degraded (CFC: desired wrench out of reach).
+    pub degraded_ticks: usize,
+    /// Controller ticks.
+    pub ticks: Vec<Tick>,
+    /// Joint names (columns of `tau`).
+    pub joints: Vec<String>,
+    /// Contacts `(link, hold)` (columns of `friction_usage`).
+    pub contacts: Vec<(String, String)>,
+    /// Torque limits per joint.
+    pub limits: Vec<Option<f64>>,
+}
+
+/// Records a run: the time series, slips and running figures of a [`SimResult`].
+#[derive(Debug)]
+pub struct Recorder {
+    res: SimResult,
+    sq: f64,
+    last_slip: Vec<Option<f64>>,
+}
+
+impl Recorder {
+    /// An empty record of a run of `sc` by the controller named `controller`.
+    pub fn new(sc: &Scenario, controller: &str) -> Recorder {
+        let m = &sc.model;
+        let contacts = sc.true_stance.contact_names(m, &sc.holds);
+        Recorder {
+            sq: 0.0,
+            last_slip: vec![None; contacts.len()],
+            res: SimResult {
+                controller: controller.to_string(),
+                completed: false,
+                fell: false,
+                duration: 0.0,
+                progress: 0.0,
+                max_tracking_error: 0.0,
+                rms_tracking_error: 0.0,
+                peak_torque_ratio: 0.0,
+                peak_demand_ratio: 0.0,
+                slips: Vec::new(),
+                stopped: None,
+                degraded_ticks: 0,
+                ticks: Vec::new(),
+                joints: (0..m.nq())
+                    .map(|i| m.coordinate_name(i).to_string())
+                    .collect(),
+                contacts,
+                limits: m.torque_limits(sc.torque_limit),
+            },
+        }
+    }
+
+    /// The figures of the run that ended as `end`, with `physics` in its final state.
+    pub fn finish(mut self, sc: &Scenario, physics: &Physics<'_>, end: RunEnd) -> SimResult {
+        let r = &mut self.res;
+        r.duration = end.time;
+        let n = r.ticks.len();
+        r.rms_tracking_error = if n > 0 {
+            (self.sq / n as f64).sqrt()
+        } else {
+            0.0
+        };
+        r.progress = progress(sc, &physics.base.translation.vector);
+        r.fell = end.fell;
+        r.stopped = end.stopped;
+        r.completed = !r.fell && r.stopped.is_none() && r.progress >= 0.95;
+        self.res
+    }
+}
+
+impl Observer for Recorder {
+    fn tick(&mut self, t: &TickView<'_, '_>) {
+        let (phys, cmd) = (t.physics, t.command);
+        let r = &mut self.res;
+        if cmd.degraded {
+            r.degraded_ticks += 1;
+        }
+        let err = (cmd.desired.translation.vector - phys.base.translation.vector).norm();
+        r.max_tracking_error = r.max_tracking_error.max(err);
+        self.sq += err * err;
+        for (j, l) in r.limits.iter().enumerate() {
+            if let Some(l) = l.filter(|l| *l > 0.0) {
+                r.peak_torque_ratio = r.peak_torque_ratio.max(cmd.tau[j].abs() / l);
+                r.peak_demand_ratio = r.peak_demand_ratio.max(cmd.demand[j].abs() / l);
+            }
+        }
+        r.ticks.push(Tick {
+            time: phys.time,
+            position: phys.base.translation.vector,
+            desired: cmd.desired.translation.vector,
+            error: err,
+            tau: cmd.tau.clone(),
+            demand: cmd.demand.clone(),
+            friction_usage: phys
+                .contacts
+                .iter()
+                .map(|c| match c.mode {
+                    ContactMode::Free => f64::NAN,
+                    _ => c.hold.friction_usage(&c.force).unwrap_or(f64::INFINITY),
+                })
+                .collect(),
+            modes: phys
+                .contacts
+                .iter()
+                .map(|c| match c.mode {
+                    ContactMode::Stick => "stick",
+                    ContactMode::Slide { .. } => "slide",
+                    ContactMode::Free => "free",
+                })
+                .collect(),
+        });
+    }
+
+    fn event(&mut self, time: f64, e: &Event) {
+        if let Event::Slip { contact, angle } = *e {
+            // One record per slip episode: re-slips of the same contact within 50 ms of its
+            // last are the same episode.
+            let same = self.last_slip[contact].is_some_and(|t| time - t < 0.05);
+            self.last_slip[contact] = Some(time);
+            if !same {
+                let (link, hold) = self.res.contacts[contact].clone();
+                self.res.slips.push(SlipRecord {
+                    time,
+                    link,
+                    hold,
+                    angle,
+                });
+            }
+        }
+    }
+}
+
+/// Progress along the planned path: arc length to the plan point nearest `fin` (the final
+/// chassis position), over the whole plan's arc length (sampled at 400 intervals).
+pub fn progress(sc: &Scenario, fin: &Vec3) -> f64 {
+    let n = 400;
+    let pts: Vec<Vec3> = (0..=n)
+        .map(|k| {
+            sc.trajectory
+                .sample(sc.duration * k as f64 / n as f64)
+                .0
+                .translation
+                .vector
+        })
+        .collect();
+    let mut arc = vec![0.0; n + 1];
+    for k in 1..=n {
+        arc[k] = arc[k - 1] + (pts[k] - pts[k - 1]).norm();
+    }
+    let (kbest, _) = pts
+        .iter()
+        .enumerate()
+        .fold((0, f64::INFINITY), |b, (k, p)| {
+            let d = (p - fin).norm();
+            if d < b.1 {
+                (k, d)
+            } else {
+                b
+            }
+        });
+    if arc[n] > 1e-9 {
+        arc[kbest] / arc[n]
+    } else {
+        1.0
+    }
+}
