@@ -40,6 +40,18 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
 
+/// Index of a hold in [`HoldSet::holds`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct HoldId(pub u32);
+
+impl HoldId {
+    /// As a `usize` index.
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
+
 /// How a hold's friction cone is represented.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ConeSpec {
@@ -664,15 +676,20 @@ impl HoldSet {
     ///
     /// # Errors
     /// [`Error::UnknownName`] when there is no such hold.
-    pub fn hold(&self, id: &str) -> Result<usize> {
+    pub fn hold(&self, id: &str) -> Result<HoldId> {
         self.index
             .get(id)
-            .copied()
+            .map(|&i| HoldId(i as u32))
             .ok_or_else(|| Error::UnknownName {
                 kind: "hold",
                 name: id.to_string(),
                 known: crate::model::list_names(self.holds.iter().map(|h| h.id.as_str())),
             })
+    }
+
+    /// The hold `id`.
+    pub fn get(&self, id: HoldId) -> &Hold {
+        &self.holds[id.idx()]
     }
 
     /// The stance named `name`.

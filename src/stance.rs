@@ -75,17 +75,17 @@ impl Stance {
             .map(|c| {
                 (
                     model.end_effector_name(c.end_effector).to_string(),
-                    holds.holds[c.hold].id.clone(),
+                    holds.holds[c.hold.idx()].id.clone(),
                 )
             })
             .collect()
     }
 
     /// `(end effector, hold position in world)` of each contact.
-    pub fn contact_points(&self, holds: &HoldSet) -> Vec<(usize, Vec3)> {
+    pub fn contact_points(&self, holds: &HoldSet) -> Vec<(crate::model::EndEffectorId, Vec3)> {
         self.contacts
             .iter()
-            .map(|c| (c.end_effector, holds.holds[c.hold].position))
+            .map(|c| (c.end_effector, holds.holds[c.hold.idx()].position))
             .collect()
     }
 
@@ -202,7 +202,7 @@ impl Stance {
         let mut on_limb = vec![false; model.nq()];
         for (ee, _) in contacts {
             let e = model.end_effector(ee)?;
-            for j in &model.end_effectors[e].limb {
+            for j in &model.end_effectors[e.idx()].limb {
                 on_limb[model.joints[j.idx()].coordinate.index()] = true;
             }
         }
@@ -292,7 +292,7 @@ impl Stance {
         let free: Vec<Vec<usize>> = cs
             .iter()
             .map(|c| {
-                let mut v: Vec<usize> = model.end_effectors[c.end_effector]
+                let mut v: Vec<usize> = model.end_effectors[c.end_effector.idx()]
                     .limb
                     .iter()
                     .map(|j| model.joints[j.idx()].coordinate.index())
@@ -352,13 +352,16 @@ impl Stance {
         crate::kinematics::contact_positions(model, &mut data);
         let residuals: Vec<f64> = cs
             .iter()
-            .map(|c| (data.contact_positions[c.end_effector] - holds.holds[c.hold].position).norm())
+            .map(|c| {
+                (data.contact_positions[c.end_effector.idx()] - holds.holds[c.hold.idx()].position)
+                    .norm()
+            })
             .collect();
         for (c, r) in cs.iter().zip(&residuals) {
             if *r > ik.contact_tolerance {
                 return Err(Error::Unreachable {
                     end_effector: model.end_effector_name(c.end_effector).to_string(),
-                    hold: holds.holds[c.hold].id.clone(),
+                    hold: holds.holds[c.hold.idx()].id.clone(),
                     distance: *r,
                     stance: name.to_string(),
                 });
@@ -423,12 +426,13 @@ fn solve_group(
             crate::kinematics::contact_jacobians(model, data);
             for (r, &ci) in members.iter().enumerate() {
                 let c = cs[ci];
-                let d: Vec3 = holds.holds[c.hold].position - data.contact_positions[c.end_effector];
+                let d: Vec3 = holds.holds[c.hold.idx()].position
+                    - data.contact_positions[c.end_effector.idx()];
                 for k in 0..3 {
                     err[3 * r + k] = d[k];
                     for (col, &i) in coords.iter().enumerate() {
                         jac[(3 * r + k, col)] =
-                            data.contact_jacobians[c.end_effector][(k, off + i)];
+                            data.contact_jacobians[c.end_effector.idx()][(k, off + i)];
                     }
                 }
             }
@@ -459,7 +463,8 @@ fn solve_group(
         let worst = members
             .iter()
             .map(|&ci| {
-                (data.contact_positions[cs[ci].end_effector] - holds.holds[cs[ci].hold].position)
+                (data.contact_positions[cs[ci].end_effector.idx()]
+                    - holds.holds[cs[ci].hold.idx()].position)
                     .norm()
             })
             .fold(0.0, f64::max);

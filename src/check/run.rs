@@ -459,12 +459,12 @@ pub(super) fn fill_results(
         .iter()
         .zip(forces)
         .map(|(c, f)| {
-            let h = &holds.holds[c.hold];
+            let h = &holds.holds[c.hold.idx()];
             let (fnrm, ft) = h.split(&f);
             ContactResult {
                 link: model.end_effector_name(c.end_effector).to_string(),
                 hold: h.id.clone(),
-                position: data.contact_positions[c.end_effector],
+                position: data.contact_positions[c.end_effector.idx()],
                 force: f,
                 normal_force: fnrm,
                 tangential_force: ft.norm(),

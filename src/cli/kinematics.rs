@@ -66,7 +66,7 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
     let names: Vec<String> = model.coordinate_names();
 
     let mut ees = Vec::new();
-    for (i, _) in model.end_effectors.iter().enumerate() {
+    for (i, id) in model.end_effector_ids().enumerate() {
         let jm = &data.contact_jacobians[i];
         let mut jac = Map::new();
         for (c, name) in names.iter().enumerate().skip(off) {
@@ -76,7 +76,7 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
             .map(|r| (0..nbase).map(|c| jm[(r, c)]).collect())
             .collect();
         ees.push(json!({
-            "link": model.end_effector_name(i),
+            "link": model.end_effector_name(id),
             "position": v3(&data.contact_positions[i]),
             "jacobian": jac,
             "base_jacobian": base_jac,
@@ -152,10 +152,10 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
         "robot '{}': mass {:.4} kg, CoM [{:.4} {:.4} {:.4}] m",
         model.name, model.mass, data.com.x, data.com.y, data.com.z
     );
-    for (i, p) in data.contact_positions.iter().enumerate() {
+    for (id, p) in model.end_effector_ids().zip(&data.contact_positions) {
         println!(
             "  {:<16} at [{:+.4} {:+.4} {:+.4}] m",
-            model.end_effector_name(i),
+            model.end_effector_name(id),
             p.x,
             p.y,
             p.z

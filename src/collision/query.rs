@@ -104,12 +104,12 @@ impl CollisionData {
         model: &Model,
         cm: &CollisionModel,
         env: &Environment,
-        contacts: &[(usize, Vec3)],
+        contacts: &[(crate::model::EndEffectorId, Vec3)],
         tol: f64,
     ) {
         self.excluded.clear();
         for &(ee, p) in contacts {
-            let ee = &model.end_effectors[ee];
+            let ee = &model.end_effectors[ee.idx()];
             // How far the end effector's shapes reach from its contact point.
             let reach = cm
                 .shapes

@@ -14,8 +14,8 @@ pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{
-    Base, Body, BodyId, Coordinate, EndEffector, Geometry, Inertial, Joint, JointId, JointKind,
-    Link, LinkId, Model, Shape,
+    Base, Body, BodyId, Coordinate, EndEffector, EndEffectorId, Geometry, Inertial, Joint, JointId,
+    JointKind, Link, LinkId, Model, Shape,
 };
 
 pub use crate::math::tangent_basis;

@@ -17,6 +17,17 @@ pub struct JointId(pub u32);
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct LinkId(pub u32);
 
+/// Index of an end effector in [`Model::end_effectors`] (a contact point of a limb).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct EndEffectorId(pub u32);
+
+impl EndEffectorId {
+    /// As a `usize` index.
+    #[inline]
+    pub fn idx(self) -> usize {
+        self.0 as usize
+    }
+}
 impl BodyId {
     /// As a `usize` index.
     #[inline]
@@ -437,10 +448,11 @@ impl Model {
     ///
     /// # Errors
     /// [`Error::UnknownName`] when the link is not an end effector.
-    pub fn end_effector(&self, name: &str) -> Result<usize> {
+    pub fn end_effector(&self, name: &str) -> Result<EndEffectorId> {
         self.end_effectors
             .iter()
             .position(|e| self.links[e.link.idx()].name == name)
+            .map(|i| EndEffectorId(i as u32))
             .ok_or_else(|| Error::UnknownName {
                 kind: "end effector",
                 name: name.to_string(),
@@ -467,8 +479,12 @@ impl Model {
         &self.joints[self.coordinates[i].idx()].name
     }
     /// Name of end effector `i`'s link.
-    pub fn end_effector_name(&self, i: usize) -> &str {
-        &self.links[self.end_effectors[i].link.idx()].name
+    pub fn end_effector_name(&self, i: EndEffectorId) -> &str {
+        &self.links[self.end_effectors[i.idx()].link.idx()].name
+    }
+    /// The ids of every end effector, in order.
+    pub fn end_effector_ids(&self) -> impl ExactSizeIterator<Item = EndEffectorId> {
+        (0..self.end_effectors.len() as u32).map(EndEffectorId)
     }
     /// Names of the velocity coordinates, in order (base ones, then joint names).
     pub fn coordinate_names(&self) -> Vec<String> {

@@ -13,9 +13,9 @@ use nalgebra::{DMatrix, DVector, Translation3, Unit, UnitQuaternion};
 
 use crate::data::Data;
 use crate::error::{Error, Result};
-use crate::holds::Hold;
+use crate::holds::{Hold, HoldId};
 use crate::math::{Iso3, Vec3};
-use crate::model::Model;
+use crate::model::{EndEffectorId, Model};
 
 /// How a contact currently holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,12 +34,12 @@ pub enum ContactMode {
 /// One contact of the simulation.
 #[derive(Clone, Debug)]
 pub struct SimContact {
-    /// End effector index.
-    pub end_effector: usize,
+    /// The end effector.
+    pub end_effector: EndEffectorId,
     /// The hold as it really is (position, normal, μ).
     pub hold: Hold,
-    /// Hold index (for reports).
-    pub hold_index: usize,
+    /// The hold in its hold set (for reports).
+    pub hold_index: HoldId,
     /// Where the contact point is held (world).
     pub anchor: Vec3,
     /// Mode.
@@ -129,7 +129,7 @@ impl<'m> Physics<'m> {
         base: Iso3,
         q: Vec<f64>,
         gravity: Vec3,
-        contacts: Vec<(usize, Hold, usize)>,
+        contacts: Vec<(EndEffectorId, Hold, HoldId)>,
         tmax: Vec<Option<f64>>,
     ) -> Result<Physics<'m>> {
         let mut data = Data::new(model);
@@ -139,7 +139,7 @@ impl<'m> Physics<'m> {
             .into_iter()
             .map(|(e, hold, hi)| SimContact {
                 end_effector: e,
-                anchor: data.contact_positions[e],
+                anchor: data.contact_positions[e.idx()],
                 hold,
                 hold_index: hi,
                 mode: ContactMode::Stick,
@@ -260,8 +260,8 @@ impl<'m> Physics<'m> {
             sol[..nv].copy_from_slice(&w.rhs0);
             for (k, (ci, r, d)) in w.rows.iter().enumerate() {
                 let c = &self.contacts[*ci];
-                let j = &self.data.contact_jacobians[c.end_effector];
-                let p = self.data.contact_positions[c.end_effector];
+                let j = &self.data.contact_jacobians[c.end_effector.idx()];
+                let p = self.data.contact_positions[c.end_effector.idx()];
                 let pdv = point_velocity(j, &w.v);
                 for col in 0..nv {
                     let jr = r.x * j[(0, col)] + r.y * j[(1, col)] + r.z * j[(2, col)];
@@ -270,7 +270,7 @@ impl<'m> Physics<'m> {
                     kkt[(nv + k) * dim + col] = -jd;
                 }
                 let e = r.dot(&(p - c.anchor));
-                sol[nv + k] = -r.dot(&self.dj[c.end_effector]) - kp * e - kd * r.dot(&pdv);
+                sol[nv + k] = -r.dot(&self.dj[c.end_effector.idx()]) - kp * e - kd * r.dot(&pdv);
             }
             if !crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps) {
                 return Err(Error::invalid(
@@ -342,11 +342,11 @@ impl<'m> Physics<'m> {
         w.v.copy_from_slice(&self.v);
         for c in &mut self.contacts {
             if let ContactMode::Slide { direction } = c.mode {
-                let pdv = point_velocity(&self.data.contact_jacobians[c.end_effector], &w.v);
+                let pdv = point_velocity(&self.data.contact_jacobians[c.end_effector.idx()], &w.v);
                 let vt = pdv - c.hold.normal * pdv.dot(&c.hold.normal);
                 if vt.dot(&direction) <= 1e-4 {
                     c.mode = ContactMode::Stick;
-                    c.anchor = self.data.contact_positions[c.end_effector];
+                    c.anchor = self.data.contact_positions[c.end_effector.idx()];
                 }
             }
         }
@@ -387,7 +387,7 @@ impl<'m> Physics<'m> {
     pub fn contact_point(&mut self, i: usize) -> Result<Vec3> {
         crate::kinematics::forward_kinematics(self.model, &mut self.data, &self.base, &self.q)?;
         crate::kinematics::contact_positions(self.model, &mut self.data);
-        Ok(self.data.contact_positions[self.contacts[i].end_effector])
+        Ok(self.data.contact_positions[self.contacts[i].end_effector.idx()])
     }
 }
 

@@ -110,7 +110,13 @@ impl<'s> Simulation<'s> {
             .true_stance
             .contacts
             .iter()
-            .map(|c| (c.end_effector, sc.true_holds.holds[c.hold].clone(), c.hold))
+            .map(|c| {
+                (
+                    c.end_effector,
+                    sc.true_holds.holds[c.hold.idx()].clone(),
+                    c.hold,
+                )
+            })
             .collect();
         let physics = Physics::new(
             m,

@@ -224,8 +224,8 @@ mod tests {
         let t = tangent_basis(&n);
         ContactCone {
             contact: Contact {
-                end_effector: 0,
-                hold: 0,
+                end_effector: crate::model::EndEffectorId(0),
+                hold: crate::holds::HoldId(0),
             },
             normal: n,
             tangents: t,

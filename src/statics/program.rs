@@ -136,7 +136,7 @@ impl ForceProgram {
             .map(|c| {
                 ContactCone::new(
                     model,
-                    &holds.holds[c.hold],
+                    &holds.holds[c.hold.idx()],
                     *c,
                     settings.cone,
                     variant.has_slip(),
@@ -299,7 +299,7 @@ impl ForceProgram {
         self.gq.copy_from(&data.gravity);
         self.f0q.fill(0.0);
         for (ci, c) in self.contacts.iter().enumerate() {
-            let j = &data.contact_jacobians[c.contact.end_effector];
+            let j = &data.contact_jacobians[c.contact.end_effector.idx()];
             // G = Jᵀ F
             self.g[ci].gemm_tr(1.0, j, &self.gens[ci], 0.0);
             if c.adhesion != 0.0 {

@@ -7,6 +7,7 @@ use nalgebra::DMatrix;
 
 use crate::data::Data;
 use crate::math::Vec3;
+use crate::model::EndEffectorId;
 
 /// `out += k · Jᵀ f` for a 3 × nv point Jacobian `j` and a world force `f` (no allocation).
 pub fn add_jacobian_transpose(j: &DMatrix<f64>, f: &Vec3, k: f64, out: &mut [f64]) {
@@ -19,12 +20,12 @@ pub fn add_jacobian_transpose(j: &DMatrix<f64>, f: &Vec3, k: f64, out: &mut [f64
 /// world force)` pairs, from the contact Jacobians in `data`. No allocation.
 pub fn generalized_contact_force(
     data: &Data,
-    forces: impl IntoIterator<Item = (usize, Vec3)>,
+    forces: impl IntoIterator<Item = (EndEffectorId, Vec3)>,
     out: &mut [f64],
 ) {
     out.fill(0.0);
     for (ee, f) in forces {
-        add_jacobian_transpose(&data.contact_jacobians[ee], &f, 1.0, out);
+        add_jacobian_transpose(&data.contact_jacobians[ee.idx()], &f, 1.0, out);
     }
 }
 
@@ -35,14 +36,14 @@ pub fn generalized_contact_force(
 pub fn joint_torques(
     data: &Data,
     offset: usize,
-    forces: impl IntoIterator<Item = (usize, Vec3)>,
+    forces: impl IntoIterator<Item = (EndEffectorId, Vec3)>,
     out: &mut [f64],
 ) {
     for (j, o) in out.iter_mut().enumerate() {
         *o = data.gravity[offset + j];
     }
     for (ee, f) in forces {
-        let jm = &data.contact_jacobians[ee];
+        let jm = &data.contact_jacobians[ee.idx()];
         for (j, o) in out.iter_mut().enumerate() {
             let col = offset + j;
             *o -= jm[(0, col)] * f.x + jm[(1, col)] * f.y + jm[(2, col)] * f.z;

@@ -17,7 +17,9 @@ fn kinematics_and_dynamics_do_not_allocate() {
         let v = vec![0.3; model.nv()];
         let a = vec![-0.2; model.nv()];
         let g = Vec3::new(0.0, 0.0, -9.81);
-        let link = model.link_id(model.end_effector_name(0)).unwrap();
+        let link = model
+            .link_id(model.end_effector_name(climb::model::EndEffectorId(0)))
+            .unwrap();
         let mut j6 = nalgebra::DMatrix::zeros(6, model.nv());
         let (n, r) = allocations(|| -> climb::Result<()> {
             for _ in 0..10 {

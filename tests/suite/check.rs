@@ -43,7 +43,7 @@ fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) 
         r.equilibrium_residual
     );
     for (c, res) in stance.contacts.iter().zip(&r.contacts) {
-        let h = &set.holds[c.hold];
+        let h = &set.holds[c.hold.idx()];
         let f = res.force;
         // The cone holds the force plus the adhesion offset.
         let fnrm = f.dot(&h.normal) + h.max_pull_force;
@@ -75,7 +75,7 @@ fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) 
         let col = off + i;
         let mut tau = data.gravity[col];
         for (c, res) in stance.contacts.iter().zip(&r.contacts) {
-            let jm = &data.contact_jacobians[c.end_effector];
+            let jm = &data.contact_jacobians[c.end_effector.idx()];
             tau -= (0..3).map(|k| jm[(k, col)] * res.force[k]).sum::<f64>();
         }
         assert!(
@@ -203,7 +203,10 @@ fn random_stance(m: &Model, rng: &mut ChaCha8Rng) -> (HoldSet, Stance) {
     let contacts: Vec<(String, String)> = chosen
         .iter()
         .enumerate()
-        .map(|(i, &e)| (m.end_effector_name(e).to_string(), format!("h{i}")))
+        .map(|(i, &e)| {
+            let id = climb::model::EndEffectorId(e as u32);
+            (m.end_effector_name(id).to_string(), format!("h{i}"))
+        })
         .collect();
     let cref: Vec<(&str, &str)> = contacts
         .iter()
@@ -230,7 +233,7 @@ fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64
     let nq = m.nq();
     let mut lam = Vec::new();
     for c in &s.contacts {
-        let h = &set.holds[c.hold];
+        let h = &set.holds[c.hold.idx()];
         let t = climb::model::tangent_basis(&h.normal);
         let mu = h.friction.unwrap();
         let edges: Vec<Vec3> = (0..4)
@@ -243,7 +246,7 @@ fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64
             .iter()
             .map(|_| p.add_var(0.0, (0.0, f64::INFINITY)))
             .collect();
-        lam.push((c.end_effector, edges, vars));
+        lam.push((c.end_effector.idx(), edges, vars));
     }
     let tau: Vec<_> = (0..nq)
         .map(|_| p.add_var(0.0, (f64::NEG_INFINITY, f64::INFINITY)))
@@ -667,7 +670,7 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
     // A weak hold (10 N) under a limb that carries ~24 N: the diagnosis names it.
     let mut weak = wall.clone();
     let i = weak.hold("fl_jug").unwrap();
-    weak.holds[i].max_normal_force = Some(10.0);
+    weak.holds[i.idx()].max_normal_force = Some(10.0);
     let (_, r) = run(&m, &weak, "feasible", &CheckSettings::default());
     if r.verdict == Verdict::Infeasible {
         assert!(
@@ -692,7 +695,7 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
         assert!(
             res.normal_force >= -40.0 - 1e-7,
             "{} pulls {}",
-            sticky.holds[c.hold].id,
+            sticky.holds[c.hold.idx()].id,
             res.normal_force
         );
     }

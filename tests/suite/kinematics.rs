@@ -41,7 +41,7 @@ fn check_against_fd(model: &Model, base: &Iso3, q: &[f64]) {
                     (j[(r, k)] - fd[r]).abs() < TOL,
                     "{}: contact {} column {k} row {r}: analytic {} vs fd {}",
                     model.name,
-                    model.end_effector_name(i),
+                    model.end_effector_name(climb::model::EndEffectorId(i as u32)),
                     j[(r, k)],
                     fd[r]
                 );

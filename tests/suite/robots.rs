@@ -2,6 +2,7 @@
 //! effectors are found on robots with sensor frames, rotor links and shared joints.
 
 use approx::assert_relative_eq;
+use climb::model::EndEffectorId;
 use climb::model::{Base, LoadOptions, Sidecar};
 use climb::Model;
 
@@ -15,7 +16,8 @@ fn lemur_has_four_three_joint_limbs_and_weighs_seven_kilograms() {
     assert_relative_eq!(m.mass, 7.0, epsilon = 1e-12);
     assert_eq!(m.nq(), 12);
     assert_eq!(m.nv(), 18);
-    let ees: Vec<&str> = (0..m.end_effectors.len())
+    let ees: Vec<&str> = m
+        .end_effector_ids()
         .map(|i| m.end_effector_name(i))
         .collect();
     assert_eq!(ees, ["fl_finger", "fr_finger", "rl_finger", "rr_finger"]);
@@ -47,7 +49,8 @@ fn free_flyer_is_planar_with_two_two_link_arms() {
     assert!(matches!(m.base, Base::Planar { normal, .. } if (normal.z - 1.0).abs() < 1e-12));
     assert_eq!(m.nv(), 3 + 4);
     assert_eq!(m.base.coordinate_names(), ["base_vx", "base_vy", "base_wz"]);
-    let ees: Vec<&str> = (0..m.end_effectors.len())
+    let ees: Vec<&str> = m
+        .end_effector_ids()
         .map(|i| m.end_effector_name(i))
         .collect();
     assert_eq!(ees, ["left_wheel", "right_wheel"]);
@@ -87,7 +90,7 @@ fn sensor_frames_and_rotors_are_not_limbs() {
         "the massless dummy root stays the root"
     );
     assert_eq!(m.end_effectors.len(), 1);
-    assert_eq!(m.end_effector_name(0), "foot");
+    assert_eq!(m.end_effector_name(EndEffectorId(0)), "foot");
     assert_eq!(m.end_effectors[0].limb.len(), 3);
     assert!(m
         .warnings
@@ -107,7 +110,7 @@ fn sidecar_overrides_end_effectors_offsets_and_torque_limits() {
         ..Default::default()
     };
     let m = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &opts).unwrap();
-    assert_eq!(m.end_effector_name(0), "calf");
+    assert_eq!(m.end_effector_name(EndEffectorId(0)), "calf");
     assert_relative_eq!(m.end_effectors[0].body_point.z, -0.21, epsilon = 1e-15);
     assert_eq!(
         m.joints[m.joint_id("calf_j").unwrap().idx()].effort,

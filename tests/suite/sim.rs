@@ -170,7 +170,7 @@ fn planned_cone_excess(
 ) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, c) in stance.contacts.iter().enumerate() {
-        let h = &holds.holds[c.hold];
+        let h = &holds.holds[c.hold.idx()];
         let f = cfc.planned_force(i);
         assert!(f.iter().all(|v| v.is_finite()), "planned force {f}");
         let fne = f.dot(&h.normal) + h.max_pull_force;
@@ -347,7 +347,13 @@ fn free_motion_without_control_conserves_energy_and_held_motion_does_not_gain_an
         .true_stance
         .contacts
         .iter()
-        .map(|c| (c.end_effector, sc.true_holds.holds[c.hold].clone(), c.hold))
+        .map(|c| {
+            (
+                c.end_effector,
+                sc.true_holds.holds[c.hold.idx()].clone(),
+                c.hold,
+            )
+        })
         .collect();
     let mut p = Physics::new(
         &m,
