@@ -5,12 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use serde_json::{json, Value};
 
 use super::args::{base_pose, joint_coordinates, parse_list, parse_named, RobotSource};
-use climb::collision::{
-    check_collisions, other_name, CollisionData, CollisionSettings, Environment, Other,
-};
+use climb::collision::{check_collisions, CollisionData, CollisionSettings, Environment};
 use climb::collision::{CollisionModel, CollisionOptions};
 use climb::model::ResourcePaths;
 use climb::stance::IkSettings;
@@ -101,105 +98,21 @@ pub fn run(a: CollideArgs) -> Result<i32> {
     let mut data = Data::new(&model);
     climb::forward_kinematics(&model, &mut data, &base, &q)?;
     check_collisions(&model, &cm, &env, &data, &settings, &mut cd)?;
-    let name = |o: &Other| other_name(&model, &env, o).to_string();
-    let hits: Vec<Value> = cd
-        .hits
-        .iter()
-        .map(|h| {
-            json!({
-                "a": model.links[h.a.idx()].name,
-                "b": name(&h.b),
-                "depth": -h.distance,
-                "distance": h.distance,
-                "kind": if matches!(h.b, Other::Link(_)) { "self" } else { "environment" },
-                "point_a": [h.point_a.x, h.point_a.y, h.point_a.z],
-                "point_b": [h.point_b.x, h.point_b.y, h.point_b.z],
-            })
-        })
-        .collect();
-    let disabled: Vec<Value> = cm
-        .disabled
-        .iter()
-        .map(|(x, y, r)| json!({"a": model.links[x.idx()].name, "b": model.links[y.idx()].name, "reason": r.as_str()}))
-        .collect();
-    let min = if cd.min_distance.is_finite() {
-        json!(cd.min_distance)
-    } else {
-        Value::Null
+    let query = climb::report::CollideQuery {
+        model: &model,
+        collision_model: &cm,
+        environment: &env,
+        result: &cd,
+        margin: a.margin,
+        stance: stance.as_ref(),
     };
-    let closest = cd.closest.map(
-        |h| json!({"a": model.links[h.a.idx()].name, "b": name(&h.b), "distance": h.distance}),
-    );
-    let code = if cd.hits.is_empty() { 0 } else { 1 };
     if a.json {
-        let doc = json!({
-            "collisions": hits,
-            "min_distance": min,
-            "closest": closest,
-            "margin": a.margin,
-            "shapes": cm.shapes.len(),
-            "pairs_checked": cd.pairs_checked,
-            "exact_tests": cd.exact_tests,
-            "disabled_pairs": disabled,
-            "excluded": cd.excluded.iter().map(|(l, o)| json!({"a": model.links[l.idx()].name, "b": env.obstacles[*o].name, "reason": "hold_surface"})).collect::<Vec<_>>(),
-            "stance": stance.as_ref().map(|s| s.name.clone()),
-        });
-        println!("{}", serde_json::to_string(&doc)?);
-        return Ok(code);
-    }
-    println!(
-        "robot '{}': {} collision shapes on {} links, {} pairs checked ({} exact tests), {} obstacles",
-        model.name,
-        cm.shapes.len(),
-        {
-            let mut l: Vec<_> = cm.shapes.iter().map(|s| s.link).collect();
-            l.dedup();
-            l.len()
-        },
-        cd.pairs_checked,
-        cd.exact_tests,
-        env.obstacles.len()
-    );
-    if cd.hits.is_empty() {
-        println!("  collision-free (margin {} m)", a.margin);
-    } else {
-        println!("  IN COLLISION:");
-        for h in &cd.hits {
-            println!(
-                "    {:<18} × {:<18} depth {:.4} m",
-                model.links[h.a.idx()].name,
-                name(&h.b),
-                -h.distance
-            );
-        }
-    }
-    if let Some(h) = &cd.closest {
         println!(
-            "  closest pair: {} × {} at {:.4} m",
-            model.links[h.a.idx()].name,
-            name(&h.b),
-            h.distance
+            "{}",
+            serde_json::to_string(&climb::report::collide_json(&query))?
         );
+    } else {
+        print!("{}", climb::report::collide_text(&query));
     }
-    let touching: Vec<_> = cm
-        .disabled
-        .iter()
-        .filter(|d| d.2 == climb::collision::PairReason::TouchAtZero)
-        .collect();
-    println!("  pairs not checked: {} adjacent, {} touching at the zero configuration, {} allowed by the sidecar",
-        cm.disabled.iter().filter(|d| d.2 == climb::collision::PairReason::Adjacent).count(),
-        touching.len(),
-        cm.disabled.iter().filter(|d| d.2 == climb::collision::PairReason::Allowed).count());
-    if !touching.is_empty() {
-        println!("  touching at the zero configuration (disabled, as an SRDF would; to keep them disabled explicitly, add to the sidecar):");
-        println!("    allowed_collisions:");
-        for (x, y, _) in touching {
-            println!(
-                "      - [{}, {}]",
-                model.links[x.idx()].name,
-                model.links[y.idx()].name
-            );
-        }
-    }
-    Ok(code)
+    Ok(if cd.hits.is_empty() { 0 } else { 1 })
 }

@@ -2,7 +2,6 @@
 
 use anyhow::{bail, Result};
 use clap::Args;
-use serde_json::{json, Map, Value};
 
 use super::args::{base_pose, joint_coordinates, parse_list, parse_named, RobotSource};
 use climb::{Base, Data, Vec3};
@@ -45,10 +44,6 @@ pub struct KinematicsArgs {
     json: bool,
 }
 
-fn v3(v: &Vec3) -> Value {
-    json!([v.x, v.y, v.z])
-}
-
 /// Runs `climb kinematics`.
 pub fn run(a: KinematicsArgs) -> Result<i32> {
     let model = a.source.load()?;
@@ -62,39 +57,6 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
     let mut data = Data::new(&model);
     climb::update_kinematics(&model, &mut data, &base, &q, &g)?;
     let off = model.joint_offset();
-    let nbase = model.base.nv();
-    let names: Vec<String> = model.coordinate_names();
-
-    let mut ees = Vec::new();
-    for (i, id) in model.end_effector_ids().enumerate() {
-        let jm = &data.contact_jacobians[i];
-        let mut jac = Map::new();
-        for (c, name) in names.iter().enumerate().skip(off) {
-            jac.insert(name.clone(), json!([jm[(0, c)], jm[(1, c)], jm[(2, c)]]));
-        }
-        let base_jac: Vec<Vec<f64>> = (0..3)
-            .map(|r| (0..nbase).map(|c| jm[(r, c)]).collect())
-            .collect();
-        ees.push(json!({
-            "link": model.end_effector_name(id),
-            "position": v3(&data.contact_positions[i]),
-            "jacobian": jac,
-            "base_jacobian": base_jac,
-        }));
-    }
-    let mut gj = Map::new();
-    for (c, name) in names.iter().enumerate().skip(off) {
-        gj.insert(name.clone(), json!(data.gravity[c]));
-    }
-    let gb: Vec<f64> = (0..nbase).map(|c| data.gravity[c]).collect();
-    let mut doc = json!({
-        "robot": model.name,
-        "base_type": model.base.kind(),
-        "mass": model.mass,
-        "com": v3(&data.com),
-        "end_effectors": ees,
-        "gravity": {"joints": gj, "base": gb},
-    });
     if a.dynamics {
         let mut v = vec![0.0; model.nv()];
         if let Some(s) = &a.v {
@@ -113,20 +75,14 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
                     let bv = parse_list("--base-velocity", s, 3)?;
                     v[..3].copy_from_slice(&bv);
                 }
-                (Base::Planar { normal, tangents }, _) => {
+                (Base::Planar { .. }, _) => {
                     let bv = parse_list("--base-velocity", s, 6)?;
                     let lin = Vec3::new(bv[0], bv[1], bv[2]);
                     let ang = Vec3::new(bv[3], bv[4], bv[5]);
-                    let proj = [
-                        tangents[0].dot(&lin),
-                        tangents[1].dot(&lin),
-                        normal.dot(&ang),
-                    ];
-                    let back = tangents[0] * proj[0] + tangents[1] * proj[1];
-                    if (lin - back).norm() > 1e-12 || (ang - normal * proj[2]).norm() > 1e-12 {
+                    let Some(c) = model.base.twist_to_coordinates(&lin, &ang) else {
                         bail!("--base-velocity: \"{s}\" leaves the plane of the planar base");
-                    }
-                    v[..3].copy_from_slice(&proj);
+                    };
+                    v[..3].copy_from_slice(&c[..3]);
                 }
                 (Base::Floating, _) => {
                     let bv = parse_list("--base-velocity", s, 6)?;
@@ -136,37 +92,15 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
         }
         climb::mass_matrix(&model, &mut data);
         climb::bias_forces(&model, &mut data, &v, &g)?;
-        let nv = model.nv();
-        let m: Vec<Vec<f64>> = (0..nv)
-            .map(|r| (0..nv).map(|c| data.mass_matrix[(r, c)]).collect())
-            .collect();
-        doc["coordinates"] = json!(names);
-        doc["mass_matrix"] = json!(m);
-        doc["bias"] = json!(data.bias.as_slice());
     }
     if a.json {
+        let doc = climb::report::kinematics_json(&model, &data, a.dynamics);
         println!("{}", serde_json::to_string(&doc)?);
-        return Ok(0);
-    }
-    println!(
-        "robot '{}': mass {:.4} kg, CoM [{:.4} {:.4} {:.4}] m",
-        model.name, model.mass, data.com.x, data.com.y, data.com.z
-    );
-    for (id, p) in model.end_effector_ids().zip(&data.contact_positions) {
-        println!(
-            "  {:<16} at [{:+.4} {:+.4} {:+.4}] m",
-            model.end_effector_name(id),
-            p.x,
-            p.y,
-            p.z
+    } else {
+        print!(
+            "{}",
+            climb::report::kinematics_text(&model, &data, a.dynamics)
         );
-    }
-    println!("  gravity torques (N·m or N):");
-    for (c, name) in names.iter().enumerate() {
-        println!("    {:<20} {:+.6}", name, data.gravity[c]);
-    }
-    if a.dynamics {
-        println!("  (mass matrix and bias forces: use --json)");
     }
     Ok(0)
 }

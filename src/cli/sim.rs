@@ -5,9 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
-use serde_json::{json, Value};
 
-use climb::sim::{simulate_named, ControllerKind, Scenario, SimResult};
+use climb::sim::{simulate_named, ControllerKind, Scenario};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Which {
@@ -36,23 +35,6 @@ pub struct SimArgs {
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
-}
-
-fn json_of(r: &SimResult) -> Value {
-    json!({
-        "controller": r.controller.as_str(),
-        "completed": r.completed,
-        "fell": r.fell,
-        "duration": r.duration,
-        "progress": r.progress,
-        "max_tracking_error": r.max_tracking_error,
-        "rms_tracking_error": r.rms_tracking_error,
-        "peak_torque_ratio": r.peak_torque_ratio,
-        "peak_demand_ratio": r.peak_demand_ratio,
-        "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
-        "stopped": r.stopped,
-        "degraded_ticks": r.degraded_ticks,
-    })
 }
 
 /// Runs `climb sim`.
@@ -117,49 +99,12 @@ pub fn run(a: SimArgs) -> Result<i32> {
             .with_context(|| format!("--svg: cannot write {}", path.display()))?;
     }
     if a.json {
-        let doc = if results.len() == 1 {
-            json_of(&results[0])
-        } else {
-            let mut m = serde_json::Map::new();
-            for r in &results {
-                m.insert(r.controller.as_str().into(), json_of(r));
-            }
-            Value::Object(m)
-        };
-        println!("{}", serde_json::to_string(&doc)?);
-    } else {
-        println!("scenario {} ({})", sc.file.display(), sc.description);
         println!(
-            "  {:<10} {:>9} {:>5} {:>8} {:>11} {:>11} {:>8} {:>8} {:>6} {:>9}",
-            "controller",
-            "completed",
-            "fell",
-            "progress",
-            "max err mm",
-            "rms err mm",
-            "peak τ",
-            "peak ask",
-            "slips",
-            "degraded"
+            "{}",
+            serde_json::to_string(&climb::report::sim_json(&results))?
         );
-        for r in &results {
-            println!(
-                "  {:<10} {:>9} {:>5} {:>7.1}% {:>11.2} {:>11.2} {:>7.0}% {:>7.0}% {:>6} {:>9}",
-                r.controller.as_str(),
-                r.completed,
-                r.fell,
-                100.0 * r.progress,
-                1e3 * r.max_tracking_error,
-                1e3 * r.rms_tracking_error,
-                100.0 * r.peak_torque_ratio,
-                100.0 * r.peak_demand_ratio,
-                r.slips.len(),
-                r.degraded_ticks
-            );
-            if let Some(s) = &r.stopped {
-                println!("    stopped: {s}");
-            }
-        }
+    } else {
+        print!("{}", climb::report::sim_text(&sc, &results));
     }
     // One controller: 0 when it completed the scenario, 1 when it did not (a result).
     Ok(if results.len() == 1 && !results[0].completed {

@@ -116,6 +116,15 @@ impl Base {
             Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
         }
     }
+    /// Base velocity coordinates (conventions.md) of a world twist (`lin`: base-origin
+    /// velocity, `ang`: angular velocity; world axes), the first [`nv`](Self::nv) entries
+    /// used; `None` when the base cannot move so (a twist that leaves a planar base's plane,
+    /// any motion of a fixed base; 1e-12 tolerance).
+    pub fn twist_to_coordinates(&self, lin: &Vec3, ang: &Vec3) -> Option<[f64; 6]> {
+        let r = self.wrench_to_rows(&[lin.x, lin.y, lin.z, ang.x, ang.y, ang.z]);
+        let (l, a) = self.rows_to_wrench(&r[..self.nv()]);
+        ((lin - l).norm() <= 1e-12 && (ang - a).norm() <= 1e-12).then_some(r)
+    }
     /// The plane normal of a planar base (world), `None` for the others.
     pub fn plane_normal(&self) -> Option<Vec3> {
         match self {

@@ -1,0 +1,18 @@
+//! Every human and JSON report and picture, one module per verb: a library result in, the
+//! documented JSON (conventions.md) or text out. The CLI only parses flags, calls the library
+//! and prints what these return.
+
+mod check;
+mod collide;
+mod json;
+mod kinematics;
+mod robot;
+mod sim;
+mod stance_svg;
+
+pub use check::{check_json, check_text};
+pub use collide::{collide_json, collide_text, CollideQuery};
+pub use kinematics::{kinematics_json, kinematics_text};
+pub use robot::{robot_json, robot_text};
+pub use sim::{sim_csv, sim_json, sim_svg, sim_text};
+pub use stance_svg::stance_svg;

@@ -1,0 +1,152 @@
+//! The reports of `climb robot`: what ROS's check_urdf prints, but about limbs (JSON and
+//! text).
+
+use serde_json::{json, Value};
+
+use super::json::num;
+use crate::model::{Coordinate, Joint, JointKind, Model};
+
+fn joint_json(model: &Model, j: &Joint) -> Value {
+    let mut o = json!({
+        "name": j.name,
+        "type": j.kind.as_str(),
+        "axis": [j.axis.x, j.axis.y, j.axis.z],
+        "lower": num(j.lower),
+        "upper": num(j.upper),
+        "velocity": num(j.velocity),
+        "effort": j.effort,
+    });
+    if let Coordinate::Mimic {
+        source,
+        multiplier,
+        offset,
+        ..
+    } = j.coordinate
+    {
+        o["mimic"] = json!({"joint": model.joints[source.idx()].name, "multiplier": multiplier, "offset": offset});
+    }
+    if j.reversed {
+        o["reversed"] = json!(true);
+    }
+    o
+}
+
+/// The JSON document of `climb robot --json`.
+pub fn robot_json(model: &Model) -> Value {
+    let ees: Vec<Value> = model
+        .end_effectors
+        .iter()
+        .map(|e| {
+            json!({
+                "link": model.links[e.link.idx()].name,
+                "offset": [e.offset.x, e.offset.y, e.offset.z],
+                "limb": e.limb.iter().map(|j| model.joints[j.idx()].name.clone()).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    json!({
+        "name": model.name,
+        "file": model.source.display().to_string(),
+        "base": {"type": model.base.kind(), "link": model.links[0].name, "coordinates": model.base.coordinate_names()},
+        "mass": model.mass,
+        "links": model.links.len(),
+        "nq": model.nq(),
+        "nv": model.nv(),
+        "joints": model.joints.iter().map(|j| joint_json(model, j)).collect::<Vec<_>>(),
+        "fixed_joints": model.fixed_joints,
+        "end_effectors": ees,
+        "warnings": model.warnings,
+    })
+}
+
+/// The text of `climb robot`: base, mass, each limb with its joints, joints in no limb.
+pub fn robot_text(model: &Model) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "robot '{}' ({})", model.name, model.source.display());
+    let _ = writeln!(
+        s,
+        "  base: {} at link '{}' ({} velocity coordinates)",
+        model.base.kind(),
+        model.links[0].name,
+        model.base.nv()
+    );
+    let _ = writeln!(
+        s,
+        "  mass: {:.4} kg   links: {}   joint coordinates: {}   fixed joints: {}",
+        model.mass,
+        model.links.len(),
+        model.nq(),
+        model.fixed_joints.len()
+    );
+    let _ = writeln!(s, "  limbs: {}", model.end_effectors.len());
+    let mut in_limb = vec![false; model.joints.len()];
+    for e in &model.end_effectors {
+        let l = &model.links[e.link.idx()];
+        let off = if e.offset.norm() > 0.0 {
+            format!(" + offset [{} {} {}]", e.offset.x, e.offset.y, e.offset.z)
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            s,
+            "    end effector '{}' (contact at the link origin{off})",
+            l.name
+        );
+        for j in &e.limb {
+            in_limb[j.idx()] = true;
+            let _ = writeln!(s, "      {}", describe(model, &model.joints[j.idx()]));
+        }
+    }
+    let others: Vec<&Joint> = model
+        .joints
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !in_limb[*i])
+        .map(|(_, j)| j)
+        .collect();
+    if !others.is_empty() {
+        let _ = writeln!(s, "  joints in no limb: {}", others.len());
+        for j in others {
+            let _ = writeln!(s, "      {}", describe(model, j));
+        }
+    }
+    s
+}
+
+fn describe(model: &Model, j: &Joint) -> String {
+    let unit = if j.kind == JointKind::Prismatic {
+        ("m", "N")
+    } else {
+        ("rad", "N·m")
+    };
+    let range = if j.lower.is_finite() || j.upper.is_finite() {
+        format!("[{:.3}, {:.3}] {}", j.lower, j.upper, unit.0)
+    } else {
+        "unbounded".to_string()
+    };
+    let effort = match j.effort {
+        Some(e) => format!("effort {e} {}", unit.1),
+        None => "effort unlimited".into(),
+    };
+    let mimic = match j.coordinate {
+        Coordinate::Mimic {
+            source,
+            multiplier,
+            offset,
+            ..
+        } => format!(
+            "  mimics '{}' (×{multiplier} + {offset})",
+            model.joints[source.idx()].name
+        ),
+        _ => String::new(),
+    };
+    format!(
+        "{:<20} {:<10} axis [{:.3} {:.3} {:.3}]  {range}  {effort}{mimic}",
+        j.name,
+        j.kind.as_str(),
+        j.axis.x,
+        j.axis.y,
+        j.axis.z
+    )
+}

@@ -1,0 +1,265 @@
+//! The reports of `climb sim`: the JSON summary, the comparison table, the time series as
+//! CSV and the plots as SVG.
+
+use serde_json::{json, Value};
+
+use crate::sim::{Scenario, SimResult};
+
+/// The JSON summary of one run (`climb sim --json`).
+fn run_json(r: &SimResult) -> Value {
+    json!({
+        "controller": r.controller.as_str(),
+        "completed": r.completed,
+        "fell": r.fell,
+        "duration": r.duration,
+        "progress": r.progress,
+        "max_tracking_error": r.max_tracking_error,
+        "rms_tracking_error": r.rms_tracking_error,
+        "peak_torque_ratio": r.peak_torque_ratio,
+        "peak_demand_ratio": r.peak_demand_ratio,
+        "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
+        "stopped": r.stopped,
+        "degraded_ticks": r.degraded_ticks,
+    })
+}
+
+/// The JSON document of `climb sim --json`: one run's summary, or for several runs an
+/// object of summaries keyed by controller name.
+pub fn sim_json(results: &[SimResult]) -> Value {
+    if let [r] = results {
+        return run_json(r);
+    }
+    Value::Object(
+        results
+            .iter()
+            .map(|r| (r.controller.clone(), run_json(r)))
+            .collect(),
+    )
+}
+
+/// The comparison table of `climb sim` (one row per run).
+pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "scenario {} ({})", sc.file.display(), sc.description);
+    let _ = writeln!(
+        s,
+        "  {:<10} {:>9} {:>5} {:>8} {:>11} {:>11} {:>8} {:>8} {:>6} {:>9}",
+        "controller",
+        "completed",
+        "fell",
+        "progress",
+        "max err mm",
+        "rms err mm",
+        "peak τ",
+        "peak ask",
+        "slips",
+        "degraded"
+    );
+    for r in results {
+        let _ = writeln!(
+            s,
+            "  {:<10} {:>9} {:>5} {:>7.1}% {:>11.2} {:>11.2} {:>7.0}% {:>7.0}% {:>6} {:>9}",
+            r.controller.as_str(),
+            r.completed,
+            r.fell,
+            100.0 * r.progress,
+            1e3 * r.max_tracking_error,
+            1e3 * r.rms_tracking_error,
+            100.0 * r.peak_torque_ratio,
+            100.0 * r.peak_demand_ratio,
+            r.slips.len(),
+            r.degraded_ticks
+        );
+        if let Some(st) = &r.stopped {
+            let _ = writeln!(s, "    stopped: {st}");
+        }
+    }
+    s
+}
+
+/// The time series of a simulation as CSV: time, chassis and desired position, error,
+/// applied and asked torque per joint, friction usage and mode per contact.
+pub fn sim_csv(r: &SimResult) -> String {
+    use std::fmt::Write;
+    let mut s = String::from("time,x,y,z,x_des,y_des,z_des,error");
+    for j in &r.joints {
+        let _ = write!(s, ",tau_{j},demand_{j}");
+    }
+    for (l, h) in &r.contacts {
+        let _ = write!(s, ",usage_{l}@{h},mode_{l}@{h}");
+    }
+    s.push('\n');
+    for t in &r.ticks {
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{},{}",
+            t.time,
+            t.position.x,
+            t.position.y,
+            t.position.z,
+            t.desired.x,
+            t.desired.y,
+            t.desired.z,
+            t.error
+        );
+        for (a, d) in t.tau.iter().zip(&t.demand) {
+            let _ = write!(s, ",{a},{d}");
+        }
+        for (u, m) in t.friction_usage.iter().zip(&t.modes) {
+            let _ = write!(s, ",{u},{m}");
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// SVG plots of simulations, one column per controller: chassis tracking error, joint
+/// torques (asked, dashed, and applied) with the limits, friction usage per contact with the
+/// slip line at 1 — the paper's Figs. 8 and 10.
+pub fn sim_svg(sc: &Scenario, results: &[SimResult]) -> String {
+    use std::fmt::Write;
+    let (w, h, pad) = (520.0, 200.0, 45.0);
+    let cols = results.len().max(1) as f64;
+    let mut s = String::new();
+    let _ = writeln!(s, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\"><rect width=\"100%\" height=\"100%\" fill=\"white\"/>", cols * w, 3.0 * h + 40.0);
+    let _ = writeln!(
+        s,
+        "<text x=\"10\" y=\"18\" font-size=\"14\">{}</text>",
+        sc.description
+    );
+    let palette = [
+        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+        "#bcbd22", "#17becf", "#393b79", "#637939",
+    ];
+    for (ci, r) in results.iter().enumerate() {
+        let ox = ci as f64 * w;
+        let t1 = r.ticks.last().map(|t| t.time).unwrap_or(1.0).max(1e-6);
+        // (title, series, dashed, y range, reference lines)
+        type Panel<'a> = (&'a str, Vec<Vec<(f64, f64)>>, Vec<bool>, f64, f64, Vec<f64>);
+        let panels: [Panel; 3] = {
+            let err: Vec<(f64, f64)> = r.ticks.iter().map(|t| (t.time, 1e3 * t.error)).collect();
+            let emax = err.iter().map(|p| p.1).fold(1.0, f64::max);
+            let mut tq = Vec::new();
+            let mut dashed = Vec::new();
+            for j in 0..r.joints.len() {
+                tq.push(r.ticks.iter().map(|t| (t.time, t.tau[j])).collect());
+                dashed.push(false);
+                tq.push(r.ticks.iter().map(|t| (t.time, t.demand[j])).collect());
+                dashed.push(true);
+            }
+            let lim = r.limits.iter().flatten().fold(0.0f64, |a, b| a.max(*b));
+            let tmax = r
+                .ticks
+                .iter()
+                .flat_map(|t| t.demand.iter().chain(&t.tau))
+                .fold(lim, |a, b| a.max(b.abs()))
+                .max(1e-6);
+            let us: Vec<Vec<(f64, f64)>> = (0..r.contacts.len())
+                .map(|c| {
+                    r.ticks
+                        .iter()
+                        .filter(|t| t.friction_usage[c].is_finite())
+                        .map(|t| (t.time, t.friction_usage[c]))
+                        .collect()
+                })
+                .collect();
+            let umax = us
+                .iter()
+                .flatten()
+                .map(|p| p.1)
+                .fold(1.2, f64::max)
+                .min(3.0);
+            [
+                (
+                    "chassis tracking error (mm)",
+                    vec![err],
+                    vec![false],
+                    0.0,
+                    emax,
+                    vec![],
+                ),
+                (
+                    "joint torques (N·m): applied, asked (dashed), limits",
+                    tq,
+                    dashed,
+                    -tmax,
+                    tmax,
+                    if lim > 0.0 { vec![lim, -lim] } else { vec![] },
+                ),
+                (
+                    "friction usage |f_t|/(μ f_n); slip above 1",
+                    us.clone(),
+                    vec![false; us.len()],
+                    0.0,
+                    umax,
+                    vec![1.0],
+                ),
+            ]
+        };
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"34\" font-size=\"13\">{} — {}{}</text>",
+            ox + pad,
+            r.controller.as_str(),
+            if r.completed {
+                "completed"
+            } else if r.fell {
+                "FELL"
+            } else {
+                "did not complete"
+            },
+            if r.slips.is_empty() {
+                String::new()
+            } else {
+                format!(", {} slips", r.slips.len())
+            }
+        );
+        for (pi, (title, series, dashed, y0, y1, refs)) in panels.iter().enumerate() {
+            let top = 40.0 + pi as f64 * h;
+            let (px0, px1, py0, py1) = (ox + pad, ox + w - 10.0, top + 20.0, top + h - 25.0);
+            let mx = |t: f64| px0 + (px1 - px0) * t / t1;
+            let my = |v: f64| py1 - (py1 - py0) * (v - y0) / (y1 - y0).max(1e-12);
+            let _ = writeln!(s, "<rect x=\"{px0}\" y=\"{py0}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"#bbb\"/><text x=\"{px0}\" y=\"{}\">{title}</text>", px1 - px0, py1 - py0, top + 14.0);
+            let _ = writeln!(s, "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{:.2}</text><text x=\"{}\" y=\"{}\" text-anchor=\"end\">{:.2}</text><text x=\"{px1}\" y=\"{}\" text-anchor=\"end\">{t1:.1} s</text>", px0 - 3.0, py0 + 8.0, y1, px0 - 3.0, py1, y0, py1 + 14.0);
+            for rv in refs {
+                let _ = writeln!(s, "<line x1=\"{px0}\" x2=\"{px1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#d00\" stroke-dasharray=\"4 3\"/>", my(*rv), my(*rv));
+            }
+            for (k, ser) in series.iter().enumerate() {
+                if ser.is_empty() {
+                    continue;
+                }
+                let col = palette[(if series.len() == r.joints.len() * 2 {
+                    k / 2
+                } else {
+                    k
+                }) % palette.len()];
+                let mut d = String::new();
+                for (i, (t, v)) in ser.iter().enumerate() {
+                    let _ = write!(
+                        d,
+                        "{}{:.1},{:.1} ",
+                        if i == 0 { "M" } else { "L" },
+                        mx(*t),
+                        my(v.clamp(*y0, *y1))
+                    );
+                }
+                let dash = if dashed[k] {
+                    " stroke-dasharray=\"3 2\" opacity=\"0.6\""
+                } else {
+                    ""
+                };
+                let _ = writeln!(
+                    s,
+                    "<path d=\"{d}\" fill=\"none\" stroke=\"{col}\" stroke-width=\"1.2\"{dash}/>"
+                );
+            }
+        }
+        for sl in &r.slips {
+            let x = ox + pad + (w - 10.0 - pad) * sl.time / t1;
+            let _ = writeln!(s, "<line x1=\"{x:.1}\" x2=\"{x:.1}\" y1=\"{}\" y2=\"{}\" stroke=\"#d00\" opacity=\"0.3\"><title>slip {} on {} at {:.3} s</title></line>", 40.0 + 2.0 * h + 20.0, 40.0 + 3.0 * h - 25.0, sl.link, sl.hold, sl.time);
+        }
+    }
+    s.push_str("</svg>\n");
+    s
+}
