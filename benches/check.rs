@@ -29,42 +29,31 @@ fn bench(c: &mut Criterion) {
     climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity).unwrap();
     // The stance's J1 program (W = 0) with the given settings.
     let j1 = |ps: &ProgramSettings| {
-        ForceProgram::new(
+        ForceProgram::build(
             &model,
             &holds,
             &stance.contacts,
             Variant::Torque { centering: 0.0 },
             ps,
+            &data,
         )
         .unwrap()
     };
     let mut p = j1(&ProgramSettings::default());
     let w = [0.0; 6];
-    p.update(&data, &w).unwrap();
     c.bench_function(
         "lemur wall: re-solve the built J1 program (update + solve, defaults)",
-        |b| {
-            b.iter(|| {
-                p.update(&data, black_box(&w)).unwrap();
-                black_box(p.solve())
-            })
-        },
+        |b| b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap())),
     );
     let simplex = ProgramSettings {
         method: Method::Simplex,
         ..Default::default()
     };
     let mut p = j1(&simplex);
-    p.update(&data, &w).unwrap();
     p.solve();
     c.bench_function(
         "lemur wall: re-solve the built J1 program, simplex, same numbers (warm)",
-        |b| {
-            b.iter(|| {
-                p.update(&data, black_box(&w)).unwrap();
-                black_box(p.solve())
-            })
-        },
+        |b| b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap())),
     );
     // A control tick's change: the desired wrench alternates between zero and a correction,
     // each solve warm from the other's optimal basis. The small one (a chassis ~5 mm and
@@ -78,9 +67,9 @@ fn bench(c: &mut Criterion) {
             |b| {
                 b.iter(|| {
                     flip = !flip;
-                    p.update(&data, black_box(if flip { &w2 } else { &w }))
+                    let st = p
+                        .resolve(&data, black_box(if flip { &w2 } else { &w }))
                         .unwrap();
-                    let st = p.solve();
                     assert!(matches!(st, climb::solve::Status::Solved { .. }));
                     black_box(st)
                 })
@@ -88,26 +77,20 @@ fn bench(c: &mut Criterion) {
         );
     }
     let mut cold = j1(&simplex);
-    cold.update(&data, &w).unwrap();
     c.bench_function(
         "lemur wall: re-solve, simplex from the logical basis (cold)",
         |b| {
             b.iter(|| {
                 cold.reset_warm_start();
-                cold.update(&data, black_box(&w)).unwrap();
-                black_box(cold.solve())
+                black_box(cold.resolve(&data, black_box(&w)).unwrap())
             })
         },
     );
     let mut fast = ProgramSettings::default();
     fast.solve.iterative_refinement = true;
     let mut p = j1(&fast);
-    p.update(&data, &w).unwrap();
     c.bench_function("lemur wall: re-solve, iterative refinement on", |b| {
-        b.iter(|| {
-            p.update(&data, black_box(&w)).unwrap();
-            black_box(p.solve())
-        })
+        b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap()))
     });
 }
 

@@ -10,34 +10,15 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::kinematics::check_vec;
 use crate::math::{Force, Inertia, Motion, Vec3};
-use crate::model::{Base, Model};
+use crate::model::Model;
 
 /// The base's motion subspace: column `k` is the world spatial twist of base coordinate `k`
 /// (only the first `model.base.nv()` entries are meaningful).
 fn base_subspace(model: &Model, p: &Vec3) -> [Motion; 6] {
     let mut s = [Motion::ZERO; 6];
-    match &model.base {
-        Base::Floating => {
-            for (k, col) in s.iter_mut().take(3).enumerate() {
-                col.lin = Vec3::ith(k, 1.0);
-            }
-            for k in 0..3 {
-                let e = Vec3::ith(k, 1.0);
-                s[3 + k] = Motion {
-                    ang: e,
-                    lin: p.cross(&e),
-                };
-            }
-        }
-        Base::Planar { normal, tangents } => {
-            s[0].lin = tangents[0];
-            s[1].lin = tangents[1];
-            s[2] = Motion {
-                ang: *normal,
-                lin: p.cross(normal),
-            };
-        }
-        Base::Fixed => {}
+    for (k, col) in s.iter_mut().enumerate().take(model.base.nv()) {
+        let (lin, ang) = model.base.jacobian_column(k, &-p);
+        *col = Motion { ang, lin };
     }
     s
 }

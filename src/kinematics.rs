@@ -12,7 +12,7 @@ use crate::data::Data;
 use crate::error::{Error, Result};
 pub(crate) use crate::math::check_vec;
 use crate::math::{Iso3, Motion, Vec3};
-use crate::model::{Base, Coordinate, JointKind, LinkId, Model};
+use crate::model::{Coordinate, JointKind, LinkId, Model};
 
 /// Forward kinematics: places every body for base pose `world_from_base` and joint
 /// coordinates `q` (length [`Model::nq`], rad or m). Fills `world_from_body`,
@@ -113,21 +113,9 @@ pub fn point_jacobian(
     out.fill(0.0);
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
-    match &model.base {
-        Base::Floating => {
-            for k in 0..3 {
-                out[(k, k)] = 1.0;
-                let col = Vec3::ith(k, 1.0).cross(&r);
-                out.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
-            }
-        }
-        Base::Planar { normal, tangents } => {
-            out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
-            out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
-            out.fixed_view_mut::<3, 1>(0, 2)
-                .copy_from(&normal.cross(&r));
-        }
-        Base::Fixed => {}
+    for k in 0..model.base.nv() {
+        let (lin, _) = model.base.jacobian_column(k, &r);
+        out.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
     }
     let off = model.joint_offset();
     let mut b = body;
@@ -168,23 +156,10 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
     let p = world_from_link(model, data, link).translation.vector;
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
-    match &model.base {
-        Base::Floating => {
-            for k in 0..3 {
-                out[(k, k)] = 1.0;
-                out[(3 + k, 3 + k)] = 1.0;
-                let col = Vec3::ith(k, 1.0).cross(&r);
-                out.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
-            }
-        }
-        Base::Planar { normal, tangents } => {
-            out.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
-            out.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
-            out.fixed_view_mut::<3, 1>(0, 2)
-                .copy_from(&normal.cross(&r));
-            out.fixed_view_mut::<3, 1>(3, 2).copy_from(normal);
-        }
-        Base::Fixed => {}
+    for k in 0..model.base.nv() {
+        let (lin, ang) = model.base.jacobian_column(k, &r);
+        out.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
+        out.fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
     }
     let off = model.joint_offset();
     let mut b = l.body;
@@ -267,20 +242,9 @@ pub fn com_jacobian(model: &Model, data: &mut Data) {
         return;
     }
     let r = data.com - data.world_from_base.translation.vector;
-    match &model.base {
-        Base::Floating => {
-            for k in 0..3 {
-                jc[(k, k)] = 1.0;
-                let col = Vec3::ith(k, 1.0).cross(&r);
-                jc.fixed_view_mut::<3, 1>(0, 3 + k).copy_from(&col);
-            }
-        }
-        Base::Planar { normal, tangents } => {
-            jc.fixed_view_mut::<3, 1>(0, 0).copy_from(&tangents[0]);
-            jc.fixed_view_mut::<3, 1>(0, 1).copy_from(&tangents[1]);
-            jc.fixed_view_mut::<3, 1>(0, 2).copy_from(&normal.cross(&r));
-        }
-        Base::Fixed => {}
+    for k in 0..model.base.nv() {
+        let (lin, _) = model.base.jacobian_column(k, &r);
+        jc.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
     }
     let off = model.joint_offset();
     for (ji, j) in model.joints.iter().enumerate() {
@@ -311,20 +275,11 @@ pub fn gravity(model: &Model, data: &mut Data, g_acc: &Vec3) {
     let r = data.com - data.world_from_base.translation.vector;
     let moment = r.cross(&f);
     data.gravity.fill(0.0);
-    match &model.base {
-        Base::Floating => {
-            for k in 0..3 {
-                data.gravity[k] = f[k];
-                data.gravity[3 + k] = moment[k];
-            }
-        }
-        Base::Planar { normal, tangents } => {
-            data.gravity[0] = tangents[0].dot(&f);
-            data.gravity[1] = tangents[1].dot(&f);
-            data.gravity[2] = normal.dot(&moment);
-        }
-        Base::Fixed => {}
-    }
+    let rows = model
+        .base
+        .wrench_to_rows(&[f.x, f.y, f.z, moment.x, moment.y, moment.z]);
+    let nb = model.base.nv();
+    data.gravity.as_mut_slice()[..nb].copy_from_slice(&rows[..nb]);
     let off = model.joint_offset();
     for (ji, j) in model.joints.iter().enumerate() {
         let b = j.body.idx();

@@ -212,34 +212,29 @@ impl Controller for CfcController<'_> {
             w6[k] = self.gains.kp[k] * ep[k] + self.gains.kd[k] * (vdes[k] - vl);
             w6[3 + k] = self.gains.kp[3 + k] * er[k] + self.gains.kd[3 + k] * (vdes[3 + k] - wl);
         }
-        match &m.base {
-            Base::Floating => self.wdes = w6,
-            Base::Planar { normal, tangents } => {
-                let f = Vec3::new(w6[0], w6[1], w6[2]);
-                let mo = Vec3::new(w6[3], w6[4], w6[5]);
-                // In-plane velocity damping uses the planar coordinates directly.
-                let vt = [v[0], v[1]];
-                let mut fx = tangents[0].dot(&f);
-                let mut fy = tangents[1].dot(&f);
-                // Replace the floating-base damping (zero above) with the planar one.
-                fx -= self.gains.kd[0] * vt[0];
-                fy -= self.gains.kd[1] * vt[1];
-                let mz = normal.dot(&mo) - self.gains.kd[5] * v[2];
-                self.wdes = [fx, fy, mz, 0.0, 0.0, 0.0];
-            }
-            Base::Fixed => self.wdes = [0.0; 6],
+        self.wdes = m.base.wrench_to_rows(&w6);
+        if let Base::Planar { .. } = m.base {
+            // Replace the floating-base damping (zero above) with the planar one, on the
+            // planar velocity coordinates directly.
+            self.wdes[0] -= self.gains.kd[0] * v[0];
+            self.wdes[1] -= self.gains.kd[1] * v[1];
+            self.wdes[2] -= self.gains.kd[5] * v[2];
         }
         let nb = m.base.nv();
-        let ok = self.program.update(&self.data, &self.wdes[..nb]).is_ok()
-            && matches!(self.program.solve(), Status::Solved { .. });
+        let ok = matches!(
+            self.program.resolve(&self.data, &self.wdes[..nb]),
+            Ok(Status::Solved { .. })
+        );
         self.last_degraded = !ok;
         if ok {
             self.program.joint_torques(&self.data, &mut cmd.demand);
         } else {
             cmd.degraded = true;
             self.degraded_ticks += 1;
-            let ok2 = self.fallback.update(&self.data, &self.wdes[..nb]).is_ok()
-                && matches!(self.fallback.solve(), Status::Solved { .. });
+            let ok2 = matches!(
+                self.fallback.resolve(&self.data, &self.wdes[..nb]),
+                Ok(Status::Solved { .. })
+            );
             if ok2 {
                 self.fallback.joint_torques(&self.data, &mut cmd.demand);
             } else {

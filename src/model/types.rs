@@ -125,6 +125,22 @@ impl Base {
         let (l, a) = self.rows_to_wrench(&r[..self.nv()]);
         ((lin - l).norm() <= 1e-12 && (ang - a).norm() <= 1e-12).then_some(r)
     }
+    /// Column `k` of the base part of a point Jacobian: the world velocity of a point at
+    /// offset `r` (world) from the base origin, and the angular velocity, for a unit velocity
+    /// of base coordinate `k` (`k < nv`). Floating: `e_k` then `e_k × r` with `ω = e_k`;
+    /// planar: `t1`, `t2`, then `n × r` with `ω = n`.
+    pub fn jacobian_column(&self, k: usize, r: &Vec3) -> (Vec3, Vec3) {
+        match self {
+            Base::Floating if k < 3 => (Vec3::ith(k, 1.0), Vec3::zeros()),
+            Base::Floating => {
+                let e = Vec3::ith(k - 3, 1.0);
+                (e.cross(r), e)
+            }
+            Base::Planar { tangents, .. } if k < 2 => (tangents[k], Vec3::zeros()),
+            Base::Planar { normal, .. } => (normal.cross(r), *normal),
+            Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
+        }
+    }
     /// The plane normal of a planar base (world), `None` for the others.
     pub fn plane_normal(&self) -> Option<Vec3> {
         match self {

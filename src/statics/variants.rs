@@ -490,3 +490,170 @@ fn exact_cone_rows(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::Data;
+    use crate::holds::HoldSet;
+    use crate::solve::Status;
+    use crate::statics::{ForceProgram, Method, ProgramSettings};
+
+    const INR: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+
+    /// A horizontal revolute arm (axis y) bolted to the world, limit `effort` N·m: 1 kg at
+    /// 0.5 m and its 1 kg tip (the end effector) at 1 m, over a floor hold, normal up. Gravity
+    /// needs 9.81 · (0.5 + 1) = 14.715 N·m at the shoulder.
+    fn arm(effort: f64) -> (Model, HoldSet, Data) {
+        let urdf = format!(
+            r#"<robot name="arm"><link name="world"/>
+  <link name="upper"><inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+  <link name="tip">{INR}</link>
+  <joint name="fix" type="fixed"><parent link="world"/><child link="base"/></joint>
+  <link name="base">{INR}</link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="{effort}" velocity="1"/></joint>
+  <joint name="wrist" type="fixed"><origin xyz="1 0 0"/><parent link="upper"/><child link="tip"/></joint>
+</robot>"#
+        );
+        let model = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
+        assert_eq!(model.base.nv(), 0);
+        let holds = HoldSet::from_yaml(
+            "holds:\n  - {id: floor, position: [1, 0, 0], normal: [0, 0, 1], friction: 0.5}\n",
+            std::path::Path::new("floor.yaml"),
+        )
+        .unwrap();
+        let mut data = Data::new(&model);
+        crate::kinematics::update_kinematics(
+            &model,
+            &mut data,
+            &model.default_base_pose,
+            &[0.0],
+            &crate::math::Vec3::new(0.0, 0.0, -9.81),
+        )
+        .unwrap();
+        (model, holds, data)
+    }
+
+    fn tip_on_floor(m: &Model) -> Vec<crate::contact::Contact> {
+        vec![crate::contact::Contact {
+            end_effector: m.end_effector("tip").unwrap(),
+            hold: crate::holds::HoldId(0),
+        }]
+    }
+
+    #[test]
+    fn torque_variant_balances_gravity_with_the_cheapest_force() {
+        // Gravity pulls the arm down with 14.715 N·m about the shoulder; the floor pushing
+        // up at 1 m supplies it: J1 = 0 with f_n = 14.715 N.
+        let (m, h, d) = arm(10.0);
+        for method in [Method::InteriorPoint, Method::Simplex] {
+            let ps = ProgramSettings {
+                method,
+                ..Default::default()
+            };
+            let v = Variant::Torque { centering: 0.0 };
+            let mut p = ForceProgram::build(&m, &h, &tip_on_floor(&m), v, &ps, &d).unwrap();
+            assert!(matches!(p.solve(), Status::Solved { .. }));
+            let f = p.force(0);
+            assert!((f.z - 14.715).abs() < 1e-6, "{method:?}: {f}");
+            assert!(p.objective().abs() < 1e-6);
+            let mut tau = [0.0];
+            p.joint_torques(&d, &mut tau);
+            assert!(tau[0].abs() < 1e-6, "{tau:?}");
+            assert_eq!(p.handles().cone[0].len(), 4);
+            assert!(p.handles().slip[0].is_empty());
+        }
+    }
+
+    #[test]
+    fn torque_elastic_excess_is_what_the_limit_lacks() {
+        // No contact: the shoulder alone holds 14.715 N·m against a 1 N·m limit.
+        let (m, h, d) = arm(1.0);
+        let v = Variant::TorqueElastic { cap: f64::INFINITY };
+        let mut p = ForceProgram::build(&m, &h, &[], v, &ProgramSettings::default(), &d).unwrap();
+        assert!(matches!(p.solve(), Status::Solved { .. }));
+        let [(j, excess)] = p.handles().excess[..] else {
+            panic!("one excess per limited joint: {:?}", p.handles().excess)
+        };
+        assert_eq!(j, 0);
+        assert_eq!(p.variable_name(excess.index()), "excess_shoulder");
+        assert!((p.value_of(excess) - 13.715).abs() < 1e-6);
+    }
+
+    #[test]
+    fn min_max_ratio_and_its_handle() {
+        let (m, h, d) = arm(2.0);
+        let v = Variant::MinMaxTorqueRatio;
+        let mut p = ForceProgram::build(&m, &h, &[], v, &ProgramSettings::default(), &d).unwrap();
+        assert!(matches!(p.solve(), Status::Solved { .. }));
+        let s = p.handles().ratio.expect("the ratio variable");
+        // |τ|/τmax = 14.715 / 2.
+        assert!((p.value_of(s) - 7.3575).abs() < 1e-6, "{}", p.value_of(s));
+        assert!(p.handles().excess.is_empty() && p.handles().wrench_slack.is_empty());
+    }
+
+    /// A free-floating 1 kg body on a 1 kg foot (the end effector, at the body's origin) that
+    /// a prismatic leg moves along z.
+    fn floating_point_mass() -> (Model, Data) {
+        let urdf = format!(
+            r#"<robot name="puck"><link name="body">{INR}</link><link name="foot">{INR}</link>
+  <joint name="leg" type="prismatic"><parent link="body"/><child link="foot"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="100" velocity="1"/></joint></robot>"#
+        );
+        let model = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
+        assert_eq!(model.base.nv(), 6);
+        let mut data = Data::new(&model);
+        crate::kinematics::update_kinematics(
+            &model,
+            &mut data,
+            &model.default_base_pose,
+            &[0.0],
+            &crate::math::Vec3::new(0.0, 0.0, -9.81),
+        )
+        .unwrap();
+        (model, data)
+    }
+
+    #[test]
+    fn friction_elastic_slack_carries_the_tangential_force_beyond_the_cone() {
+        // Standing on a 60° slope with μ = 0.1: the 19.62 N the robot needs straight up is far
+        // outside the cone; the slack supplies the tangential part the cone cannot.
+        let (m, d) = floating_point_mass();
+        let h = HoldSet::from_yaml(
+            "holds:\n  - {id: slope, position: [0, 0, 0], normal: [0.8660254037844386, 0, 0.5], friction: 0.1}\n",
+            std::path::Path::new("slope.yaml"),
+        )
+        .unwrap();
+        let c = vec![crate::contact::Contact {
+            end_effector: m.end_effector("foot").unwrap(),
+            hold: crate::holds::HoldId(0),
+        }];
+        let v = Variant::FrictionElastic;
+        let mut p = ForceProgram::build(&m, &h, &c, v, &ProgramSettings::default(), &d).unwrap();
+        assert!(matches!(p.solve(), Status::Solved { .. }));
+        assert_eq!(p.handles().slip[0].len(), 4);
+        let f = p.force(0);
+        assert!(
+            (f - crate::math::Vec3::new(0.0, 0.0, 19.62)).norm() < 1e-6,
+            "{f}"
+        );
+        let slip = p.slip(0);
+        let hold = &h.holds[0];
+        let (fnrm, ft) = hold.split(&(f - slip));
+        assert!(
+            ft.norm() <= 0.1 * fnrm + 1e-6,
+            "inside the cone without the slip"
+        );
+        assert!(slip.dot(&hold.normal).abs() < 1e-9);
+        // |f_t| = 19.62 · sin 60° = 16.99 N, of which the cone gives at most μ·f_n = 0.981 N.
+        assert!(slip.norm() > 16.99 - 0.981 - 1e-3, "{slip}");
+        // The wrench diagnosis of the same stance finds nothing missing (friction unlimited).
+        let v = Variant::WrenchElastic;
+        let mut p = ForceProgram::build(&m, &h, &c, v, &ProgramSettings::default(), &d).unwrap();
+        assert!(matches!(p.solve(), Status::Solved { .. }));
+        let w = &p.handles().wrench_slack;
+        assert_eq!(w.len(), 6);
+        assert!(w
+            .iter()
+            .all(|&(a, b)| (p.value_of(a) - p.value_of(b)).abs() < 1e-7));
+    }
+}
