@@ -56,6 +56,102 @@ impl Default for IkSettings {
     }
 }
 
+/// Builds a [`Stance`]: contacts, base pose, given joints, inverse-kinematics settings, and
+/// optionally a warm start (every other joint solved by inverse kinematics). Made by
+/// [`Stance::builder`].
+#[derive(Clone, Debug)]
+pub struct StanceBuilder<'a> {
+    model: &'a Model,
+    holds: &'a HoldSet,
+    name: String,
+    base: Option<Iso3>,
+    contacts: Vec<(String, String)>,
+    joints: Vec<(String, f64)>,
+    ik: IkSettings,
+    warm: Option<Vec<f64>>,
+    random_start: bool,
+}
+
+impl<'a> StanceBuilder<'a> {
+    /// The stance's name (default `stance`).
+    pub fn name(mut self, name: impl Into<String>) -> Self {
+        self.name = name.into();
+        self
+    }
+    /// `world_from_base` (default: the model's default base pose).
+    pub fn base(mut self, base: Iso3) -> Self {
+        self.base = Some(base);
+        self
+    }
+    /// End effector (link name) `ee` on hold `hold` (id).
+    pub fn contact(mut self, ee: impl Into<String>, hold: impl Into<String>) -> Self {
+        self.contacts.push((ee.into(), hold.into()));
+        self
+    }
+    /// Several contacts `(end-effector link, hold id)`.
+    pub fn contacts(mut self, c: impl IntoIterator<Item = (String, String)>) -> Self {
+        self.contacts.extend(c);
+        self
+    }
+    /// Joint `name` at `value` (rad or m), kept out of inverse kinematics.
+    pub fn joint(mut self, name: impl Into<String>, value: f64) -> Self {
+        self.joints.push((name.into(), value));
+        self
+    }
+    /// Several given joints `(name, value)`.
+    pub fn joints(mut self, j: impl IntoIterator<Item = (String, f64)>) -> Self {
+        self.joints.extend(j);
+        self
+    }
+    /// Inverse-kinematics settings (default: [`IkSettings::default`]).
+    pub fn ik(mut self, ik: IkSettings) -> Self {
+        self.ik = ik;
+        self
+    }
+    /// Warm start: the contact limbs start from `q` (length nq) and every joint off them
+    /// keeps its value in `q` (unless given): the inverse kinematics of a planned chassis
+    /// path, tick to tick.
+    pub fn warm_start(mut self, q: &[f64]) -> Self {
+        self.warm = Some(q.to_vec());
+        self
+    }
+
+    /// Solves the contact limbs' free joints and returns the stance.
+    ///
+    /// # Errors
+    /// As [`Stance::from_spec`]; a warm start of the wrong length as
+    /// [`Error::InvalidInput`].
+    pub fn build(&self) -> Result<Stance> {
+        let model = self.model;
+        let mut joints: Vec<(&str, f64)> =
+            self.joints.iter().map(|(a, v)| (a.as_str(), *v)).collect();
+        let off_limb: Vec<(String, f64)>;
+        if let Some(q) = &self.warm {
+            crate::math::check_vec("warm-start joint coordinates", q, model.nq())?;
+            // Every joint off the contact limbs keeps the guess; the limbs start from it.
+            let mut on_limb = vec![false; model.nq()];
+            for (ee, _) in &self.contacts {
+                let e = model.end_effector(ee)?;
+                for j in &model.end_effectors[e.idx()].limb {
+                    on_limb[model.joints[j.idx()].coordinate.index()] = true;
+                }
+            }
+            off_limb = (0..model.nq())
+                .filter(|&i| {
+                    !on_limb[i]
+                        && !self
+                            .joints
+                            .iter()
+                            .any(|(n, _)| n == model.coordinate_name(i))
+                })
+                .map(|i| (model.coordinate_name(i).to_string(), q[i]))
+                .collect();
+            joints.extend(off_limb.iter().map(|(n, v)| (n.as_str(), *v)));
+        }
+        Stance::new_full(self, &joints)
+    }
+}
+
 /// Small deterministic generator for restarts (xorshift64*).
 struct Rng(u64);
 impl Rng {
@@ -164,74 +260,19 @@ impl Stance {
             }
             None => model.default_base_pose,
         };
-        let contacts: Vec<(&str, &str)> = spec
-            .contacts
-            .iter()
-            .map(|(a, b)| (a.as_str(), b.as_str()))
-            .collect();
-        let joints: Vec<(&str, f64)> = spec.joints.iter().map(|(a, b)| (a.as_str(), *b)).collect();
-        Self::new_full(
-            model,
-            holds,
-            &spec.name,
-            base,
-            &contacts,
-            &joints,
-            ik,
-            random_start,
-            None,
-        )
-    }
-
-    /// Re-solves the contact limbs' joints for a new base pose, starting from `q_guess`
-    /// (every joint not on a contact limb keeps its value): the warm-started inverse
-    /// kinematics of a planned chassis path.
-    ///
-    /// # Errors
-    /// As [`Stance::from_spec`].
-    pub fn resolve_from(
-        model: &Model,
-        holds: &HoldSet,
-        name: &str,
-        base: Iso3,
-        contacts: &[(&str, &str)],
-        q_guess: &[f64],
-        ik: &IkSettings,
-    ) -> Result<Stance> {
-        // Give every joint off the contact limbs; the limbs start from the guess.
-        let mut on_limb = vec![false; model.nq()];
-        for (ee, _) in contacts {
-            let e = model.end_effector(ee)?;
-            for j in &model.end_effectors[e.idx()].limb {
-                on_limb[model.joints[j.idx()].coordinate.index()] = true;
-            }
-        }
-        let names: Vec<(String, f64)> = (0..model.nq())
-            .filter(|&i| !on_limb[i])
-            .map(|i| {
-                (
-                    model.joints[model.coordinates[i].idx()].name.clone(),
-                    q_guess[i],
-                )
-            })
-            .collect();
-        let given: Vec<(&str, f64)> = names.iter().map(|(n, v)| (n.as_str(), *v)).collect();
-        Self::new_full(
-            model,
-            holds,
-            name,
-            base,
-            contacts,
-            &given,
-            ik,
-            false,
-            Some(q_guess),
-        )
+        let mut b = Stance::builder(model, holds)
+            .name(&spec.name)
+            .base(base)
+            .contacts(spec.contacts.iter().cloned())
+            .joints(spec.joints.iter().cloned())
+            .ik(ik.clone());
+        b.random_start = random_start;
+        b.build()
     }
 
     /// Builds a stance from contacts `(end-effector link, hold id)`, a base pose and given
-    /// joints; the contact limbs' other joints are solved by inverse kinematics, every other
-    /// joint is 0.
+    /// joints (the builder's shorthand); the contact limbs' other joints are solved by
+    /// inverse kinematics, every other joint is 0.
     ///
     /// # Errors
     /// As [`Stance::from_spec`].
@@ -244,23 +285,57 @@ impl Stance {
         joints: &[(&str, f64)],
         ik: &IkSettings,
     ) -> Result<Stance> {
-        Self::new_full(model, holds, name, base, contacts, joints, ik, false, None)
+        Stance::builder(model, holds)
+            .name(name)
+            .base(base)
+            .contacts(contacts.iter().map(|(a, b)| (a.to_string(), b.to_string())))
+            .joints(joints.iter().map(|(a, v)| (a.to_string(), *v)))
+            .ik(ik.clone())
+            .build()
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn new_full(
-        model: &Model,
-        holds: &HoldSet,
-        name: &str,
-        base: Iso3,
-        contacts: &[(&str, &str)],
-        joints: &[(&str, f64)],
-        ik: &IkSettings,
-        random_start: bool,
-        q_guess: Option<&[f64]>,
-    ) -> Result<Stance> {
+    /// A [`StanceBuilder`] for `model` on `holds`.
+    ///
+    /// ```
+    /// use climb::{HoldSet, Model, Stance};
+    /// let model = Model::from_urdf_file("robots/lemur.urdf")?;
+    /// let holds = HoldSet::from_file("holds/lemur_wall.yaml")?;
+    /// let spec = holds.stance("feasible")?;
+    /// let s = Stance::builder(&model, &holds)
+    ///     .name("mine")
+    ///     .base(climb::iso_from_pose(&spec.base.unwrap()))
+    ///     .contacts(spec.contacts.iter().cloned())
+    ///     .joints(spec.joints.iter().cloned())
+    ///     .build()?;
+    /// assert_eq!(s.contacts.len(), spec.contacts.len());
+    /// assert!(s.residuals.iter().all(|r| *r < 1e-4));
+    /// # Ok::<(), climb::Error>(())
+    /// ```
+    pub fn builder<'a>(model: &'a Model, holds: &'a HoldSet) -> StanceBuilder<'a> {
+        StanceBuilder {
+            model,
+            holds,
+            name: "stance".into(),
+            base: None,
+            contacts: Vec::new(),
+            joints: Vec::new(),
+            ik: IkSettings::default(),
+            warm: None,
+            random_start: false,
+        }
+    }
+
+    fn new_full(b: &StanceBuilder<'_>, joints: &[(&str, f64)]) -> Result<Stance> {
+        let (model, holds, ik) = (b.model, b.holds, &b.ik);
+        let (name, random_start, q_guess) = (b.name.as_str(), b.random_start, b.warm.as_deref());
+        let base = b.base.unwrap_or(model.default_base_pose);
+        let contacts: Vec<(&str, &str)> = b
+            .contacts
+            .iter()
+            .map(|(a, h)| (a.as_str(), h.as_str()))
+            .collect();
         let mut cs = Vec::new();
-        for (ee, h) in contacts {
+        for (ee, h) in &contacts {
             let e = model.end_effector(ee)?;
             let hold = holds.hold(h)?;
             if cs.iter().any(|c: &Contact| c.end_effector == e) {

@@ -25,10 +25,6 @@ pub fn plan_joint_path(
     times: &[f64],
 ) -> std::result::Result<Vec<Vec<f64>>, Box<(f64, crate::error::Error)>> {
     let contacts = stance.contact_names(model, holds);
-    let cref: Vec<(&str, &str)> = contacts
-        .iter()
-        .map(|(a, b)| (a.as_str(), b.as_str()))
-        .collect();
     let ik = IkSettings {
         restarts: 4,
         contact_tolerance: 1e-3,
@@ -38,7 +34,13 @@ pub fn plan_joint_path(
     let mut out = Vec::with_capacity(times.len());
     for &t in times {
         let (pose, _) = trajectory.sample(t);
-        let s = Stance::resolve_from(model, holds, &stance.name, pose, &cref, &q, &ik)
+        let s = Stance::builder(model, holds)
+            .name(&stance.name)
+            .base(pose)
+            .contacts(contacts.iter().cloned())
+            .ik(ik.clone())
+            .warm_start(&q)
+            .build()
             .map_err(|e| Box::new((t, e)))?;
         q = s.q;
         out.push(q.clone());

@@ -295,20 +295,12 @@ impl Scenario {
         }
         // The robot starts on the TRUE holds: the contact limbs re-solved from the stance's
         // angles.
-        let contacts = stance.contact_names(&model, &holds);
-        let cref: Vec<(&str, &str)> = contacts
-            .iter()
-            .map(|(a, b)| (a.as_str(), b.as_str()))
-            .collect();
-        let true_stance = Stance::resolve_from(
-            &model,
-            &true_holds,
-            &spec.name,
-            stance.base,
-            &cref,
-            &stance.q,
-            &IkSettings::default(),
-        )?;
+        let true_stance = Stance::builder(&model, &true_holds)
+            .name(&spec.name)
+            .base(stance.base)
+            .contacts(stance.contact_names(&model, &holds))
+            .warm_start(&stance.q)
+            .build()?;
         let trajectory = match (raw.trajectory.waypoints, raw.trajectory.sinusoid) {
             (Some(w), None) => {
                 if w.is_empty() {
