@@ -1,0 +1,498 @@
+//! The YAML side of hold sets: the raw schema (serde, unknown fields refused), then each
+//! hold, stance and obstacle checked and converted with errors that name the file, line and
+//! key path.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use serde::Deserialize;
+
+use super::{ConeSpec, EnvItem, EnvShape, Hold, HoldSet, StanceSpec};
+use crate::error::{Error, Result};
+use crate::math::Vec3;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSet {
+    #[serde(default)]
+    gravity: Option<[f64; 3]>,
+    #[serde(default)]
+    cone_edges: Option<usize>,
+    #[serde(default)]
+    external_wrench: Option<[f64; 6]>,
+    #[serde(default)]
+    holds: Vec<RawHold>,
+    #[serde(default)]
+    stances: Vec<RawStance>,
+    #[serde(default)]
+    environment: Vec<RawEnv>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnv {
+    name: String,
+    #[serde(default)]
+    half_space: Option<RawHalfSpace>,
+    #[serde(default, rename = "box")]
+    cuboid: Option<RawBox>,
+    #[serde(default)]
+    sphere: Option<RawSphere>,
+    #[serde(default)]
+    mesh: Option<RawMesh>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHalfSpace {
+    point: [f64; 3],
+    normal: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBox {
+    center: [f64; 3],
+    size: [f64; 3],
+    #[serde(default)]
+    rpy: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSphere {
+    center: [f64; 3],
+    radius: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMesh {
+    file: String,
+    #[serde(default)]
+    scale: Option<[f64; 3]>,
+    #[serde(default)]
+    pose: Option<[f64; 6]>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawCone {
+    Kind(String),
+    Edges(Vec<[f64; 3]>),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawHold {
+    id: String,
+    position: [f64; 3],
+    normal: [f64; 3],
+    #[serde(default)]
+    friction: Option<f64>,
+    #[serde(default)]
+    cone_edges: Option<usize>,
+    #[serde(default)]
+    cone: Option<RawCone>,
+    #[serde(default)]
+    max_normal_force: Option<f64>,
+    #[serde(default)]
+    max_pull_force: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawStance {
+    name: String,
+    #[serde(default)]
+    base: Option<[f64; 6]>,
+    contacts: BTreeMap<String, String>,
+    #[serde(default)]
+    joints: BTreeMap<String, f64>,
+}
+
+/// 1-based line of the first line containing `needle`.
+fn find_line(text: &str, needle: &str) -> Option<usize> {
+    find_line_after(text, needle, 0)
+}
+
+/// 1-based line of the first line after line `after` (1-based; 0 = from the top) that
+/// contains `needle` as a YAML value (the needle followed by the end of the line, a space
+/// or a comment).
+fn find_line_after(text: &str, needle: &str, after: usize) -> Option<usize> {
+    text.lines().enumerate().skip(after).find_map(|(i, l)| {
+        let at = l.find(needle)?;
+        let rest = l[at + needle.len()..].trim_start();
+        (rest.is_empty() || rest.starts_with('#')).then_some(i + 1)
+    })
+}
+
+/// An error of `file` at `line`.
+fn yaml_error(file: &Path, line: Option<usize>, message: String) -> Error {
+    Error::Yaml {
+        file: file.to_path_buf(),
+        location: line.map(|l| (l, 1)),
+        message,
+    }
+}
+
+fn finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Parses and checks a hold set; `file` names it in errors.
+pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
+    let raw: RawSet = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
+        file: file.to_path_buf(),
+        location: e.location().map(|l| (l.line(), l.column())),
+        message: e.to_string(),
+    })?;
+    let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
+    let gravity = raw.gravity.unwrap_or([0.0, 0.0, -9.81]);
+    if !finite(&gravity) {
+        return Err(err(
+            find_line(text, "gravity"),
+            format!("gravity: {gravity:?} is not finite"),
+        ));
+    }
+    let external_wrench = raw.external_wrench.unwrap_or([0.0; 6]);
+    if !finite(&external_wrench) {
+        return Err(err(
+            find_line(text, "external_wrench"),
+            format!("external_wrench: {external_wrench:?} is not finite"),
+        ));
+    }
+    let default_k = raw.cone_edges.unwrap_or(4);
+    let mut warnings = Vec::new();
+    let mut holds = Vec::new();
+    let mut index = HashMap::new();
+    let mut cursor = 0;
+    for (i, h) in raw.holds.into_iter().enumerate() {
+        let line = find_line_after(text, &format!("id: {}", h.id), cursor);
+        cursor = line.unwrap_or(cursor);
+        let id = h.id.clone();
+        let at = |field: &str| format!("holds[{i}] (id '{id}').{field}");
+        if index.insert(h.id.clone(), i).is_some() {
+            return Err(err(
+                line,
+                format!("{}: duplicate hold id '{}'", at("id"), h.id),
+            ));
+        }
+        holds.push(hold(file, &at, line, h, default_k, &mut warnings)?);
+    }
+    let mut stances = Vec::new();
+    let mut cursor = 0;
+    for (i, s) in raw.stances.into_iter().enumerate() {
+        let line = find_line_after(text, &format!("name: {}", s.name), cursor);
+        cursor = line.unwrap_or(cursor);
+        if stances.iter().any(|x: &StanceSpec| x.name == s.name) {
+            return Err(err(
+                line,
+                format!("stances[{i}].name: duplicate stance '{}'", s.name),
+            ));
+        }
+        stances.push(stance(file, i, line, s, &index)?);
+    }
+    let mut environment = Vec::new();
+    let mut cursor = 0;
+    for (i, e) in raw.environment.into_iter().enumerate() {
+        let line = find_line_after(text, &format!("name: {}", e.name), cursor);
+        cursor = line.unwrap_or(cursor);
+        let at = |f: &str| format!("environment[{i}] ('{}').{f}", e.name);
+        let shape = obstacle(file, &at, line, &e)?;
+        if environment.iter().any(|x: &EnvItem| x.name == e.name) {
+            return Err(err(
+                line,
+                format!("{}: duplicate environment name '{}'", at("name"), e.name),
+            ));
+        }
+        environment.push(EnvItem {
+            name: e.name,
+            shape,
+        });
+    }
+    Ok(HoldSet {
+        file: file.to_path_buf(),
+        gravity: Vec3::from(gravity),
+        external_wrench,
+        holds,
+        stances,
+        environment,
+        warnings,
+        index,
+    })
+}
+
+/// One hold, checked: finite position, nonzero normal (normalised with a warning), μ > 0,
+/// a valid cone, positive limits. `at` names a field of it.
+fn hold(
+    file: &Path,
+    at: &dyn Fn(&str) -> String,
+    line: Option<usize>,
+    h: RawHold,
+    default_k: usize,
+    warnings: &mut Vec<String>,
+) -> Result<Hold> {
+    let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
+    if !finite(&h.position) {
+        return Err(err(
+            line,
+            format!("{}: {:?} is not finite", at("position"), h.position),
+        ));
+    }
+    let n = Vec3::from(h.normal);
+    let len = n.norm();
+    if !len.is_finite() || len < 1e-9 {
+        return Err(err(
+            line,
+            format!("{}: {:?} is zero or not finite", at("normal"), h.normal),
+        ));
+    }
+    if (len - 1.0).abs() > 1e-6 {
+        warnings.push(format!(
+            "{}: {:?} has length {len:.6}; normalised",
+            at("normal"),
+            h.normal
+        ));
+    }
+    let normal = n / len;
+    if let Some(mu) = h.friction {
+        if !(mu.is_finite() && mu > 0.0) {
+            return Err(err(
+                line,
+                format!("{}: μ = {mu} must be a finite number > 0", at("friction")),
+            ));
+        }
+    }
+    let k = h.cone_edges.unwrap_or(default_k);
+    let cone = match h.cone {
+        None => ConeSpec::Pyramid { edges: k },
+        Some(RawCone::Kind(s)) if s == "pyramid" => ConeSpec::Pyramid { edges: k },
+        Some(RawCone::Kind(s)) if s == "exact" => ConeSpec::Exact,
+        Some(RawCone::Kind(s)) => {
+            return Err(err(
+                line,
+                format!(
+                    "{}: '{s}' is not `pyramid`, `exact` or a list of edge vectors",
+                    at("cone")
+                ),
+            ))
+        }
+        Some(RawCone::Edges(e)) => {
+            if e.is_empty() {
+                return Err(err(line, format!("{}: no edge vectors", at("cone"))));
+            }
+            let mut edges = Vec::new();
+            for (j, v) in e.iter().enumerate() {
+                let v = Vec3::from(*v);
+                if !finite(v.as_slice()) || v.norm() < 1e-12 {
+                    return Err(err(
+                        line,
+                        format!("{}[{j}]: {v:?} is zero or not finite", at("cone")),
+                    ));
+                }
+                if v.dot(&normal) <= 0.0 {
+                    return Err(err(
+                            line,
+                            format!("{}[{j}]: edge [{}, {}, {}] does not point into free space (edge·normal ≤ 0)", at("cone"), v.x, v.y, v.z),
+                        ));
+                }
+                edges.push(v);
+            }
+            ConeSpec::Edges(edges)
+        }
+    };
+    if let ConeSpec::Pyramid { edges } = cone {
+        if !(3..=64).contains(&edges) {
+            return Err(err(
+                line,
+                format!("{}: {edges} edges (use 3 to 64)", at("cone_edges")),
+            ));
+        }
+    }
+    if !matches!(cone, ConeSpec::Edges(_)) && h.friction.is_none() {
+        return Err(err(
+            line,
+            format!(
+                "{}: missing (μ, or give `cone` as edge vectors)",
+                at("friction")
+            ),
+        ));
+    }
+    if let Some(f) = h.max_normal_force {
+        if !(f.is_finite() && f > 0.0) {
+            return Err(err(
+                line,
+                format!(
+                    "{}: {f} must be a finite number > 0",
+                    at("max_normal_force")
+                ),
+            ));
+        }
+    }
+    let pull = h.max_pull_force.unwrap_or(0.0);
+    if !(pull.is_finite() && pull >= 0.0) {
+        return Err(err(
+            line,
+            format!(
+                "{}: {pull} must be a finite number ≥ 0",
+                at("max_pull_force")
+            ),
+        ));
+    }
+    Ok(Hold {
+        id: h.id,
+        position: Vec3::from(h.position),
+        normal,
+        friction: h.friction,
+        cone,
+        max_normal_force: h.max_normal_force,
+        max_pull_force: pull,
+        line,
+    })
+}
+
+/// One stance, checked: finite base and joints, known holds.
+fn stance(
+    file: &Path,
+    i: usize,
+    line: Option<usize>,
+    s: RawStance,
+    index: &HashMap<String, usize>,
+) -> Result<StanceSpec> {
+    let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
+    if let Some(b) = &s.base {
+        if !finite(b) {
+            return Err(err(
+                line,
+                format!("stances[{i}] ('{}').base: {b:?} is not finite", s.name),
+            ));
+        }
+    }
+    for (j, v) in &s.joints {
+        if !v.is_finite() {
+            return Err(err(
+                line,
+                format!("stances[{i}] ('{}').joints.{j}: {v} is not finite", s.name),
+            ));
+        }
+    }
+    for (ee, h) in &s.contacts {
+        if !index.contains_key(h) {
+            return Err(err(
+                line,
+                format!(
+                    "stances[{i}] ('{}').contacts.{ee}: unknown hold '{h}'",
+                    s.name
+                ),
+            ));
+        }
+    }
+    Ok(StanceSpec {
+        name: s.name,
+        base: s.base,
+        contacts: s.contacts.into_iter().collect(),
+        joints: s.joints.into_iter().collect(),
+    })
+}
+
+/// The shape of one obstacle: exactly one of half_space, box, sphere, mesh, with finite,
+/// positive sizes; mesh paths relative to the hold set's folder.
+fn obstacle(
+    file: &Path,
+    at: &dyn Fn(&str) -> String,
+    line: Option<usize>,
+    e: &RawEnv,
+) -> Result<EnvShape> {
+    let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
+    let given = [
+        e.half_space.is_some(),
+        e.cuboid.is_some(),
+        e.sphere.is_some(),
+        e.mesh.is_some(),
+    ]
+    .iter()
+    .filter(|x| **x)
+    .count();
+    if given != 1 {
+        return Err(err(
+            line,
+            format!(
+                "{}: give exactly one of half_space, box, sphere, mesh",
+                at("shape")
+            ),
+        ));
+    }
+    let shape = if let Some(h) = &e.half_space {
+        let n = Vec3::from(h.normal);
+        if !finite(&h.point) || !n.norm().is_finite() || n.norm() < 1e-9 {
+            return Err(err(
+                line,
+                format!(
+                    "{}: point {:?} normal {:?} (finite, nonzero normal)",
+                    at("half_space"),
+                    h.point,
+                    h.normal
+                ),
+            ));
+        }
+        EnvShape::HalfSpace {
+            point: Vec3::from(h.point),
+            normal: n.normalize(),
+        }
+    } else if let Some(b) = &e.cuboid {
+        let rpy = b.rpy.unwrap_or([0.0; 3]);
+        if !finite(&b.center)
+            || !finite(&rpy)
+            || b.size.iter().any(|v| !(v.is_finite() && *v > 0.0))
+        {
+            return Err(err(
+                line,
+                format!(
+                    "{}: center {:?} size {:?} rpy {rpy:?} (sizes > 0)",
+                    at("box"),
+                    b.center,
+                    b.size
+                ),
+            ));
+        }
+        EnvShape::Box {
+            center: Vec3::from(b.center),
+            size: Vec3::from(b.size),
+            rpy,
+        }
+    } else if let Some(sp) = &e.sphere {
+        if !(finite(&sp.center) && sp.radius.is_finite() && sp.radius > 0.0) {
+            return Err(err(
+                line,
+                format!(
+                    "{}: center {:?} radius {} (radius > 0)",
+                    at("sphere"),
+                    sp.center,
+                    sp.radius
+                ),
+            ));
+        }
+        EnvShape::Sphere {
+            center: Vec3::from(sp.center),
+            radius: sp.radius,
+        }
+    } else {
+        let m = e.mesh.as_ref().expect("one shape given");
+        let scale = m.scale.unwrap_or([1.0; 3]);
+        let pose = m.pose.unwrap_or([0.0; 6]);
+        if !finite(&scale) || scale.contains(&0.0) || !finite(&pose) {
+            return Err(err(
+                line,
+                format!("{}: scale {scale:?} pose {pose:?}", at("mesh")),
+            ));
+        }
+        let dir = file.parent().unwrap_or(Path::new("."));
+        EnvShape::Mesh {
+            file: dir.join(&m.file),
+            scale: Vec3::from(scale),
+            pose,
+        }
+    };
+    Ok(shape)
+}
