@@ -15,9 +15,9 @@ use crate::model::Model;
 /// The base's motion subspace: column `k` is the world spatial twist of base coordinate `k`
 /// (only the first `model.base.nv()` entries are meaningful).
 fn base_subspace(model: &Model, p: &Vec3) -> [Motion; 6] {
+    let cols = model.base.jacobian_columns(&-p);
     let mut s = [Motion::ZERO; 6];
-    for (k, col) in s.iter_mut().enumerate().take(model.base.nv()) {
-        let (lin, ang) = model.base.jacobian_column(k, &-p);
+    for (col, &(lin, ang)) in s.iter_mut().zip(&cols).take(model.base.nv()) {
         *col = Motion { ang, lin };
     }
     s

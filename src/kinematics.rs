@@ -113,9 +113,9 @@ pub fn point_jacobian(
     out.fill(0.0);
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
-    for k in 0..model.base.nv() {
-        let (lin, _) = model.base.jacobian_column(k, &r);
-        out.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
+    let cols = model.base.jacobian_columns(&r);
+    for (k, (lin, _)) in cols.iter().enumerate().take(model.base.nv()) {
+        out.fixed_view_mut::<3, 1>(0, k).copy_from(lin);
     }
     let off = model.joint_offset();
     let mut b = body;
@@ -156,10 +156,10 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
     let p = world_from_link(model, data, link).translation.vector;
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
-    for k in 0..model.base.nv() {
-        let (lin, ang) = model.base.jacobian_column(k, &r);
-        out.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
-        out.fixed_view_mut::<3, 1>(3, k).copy_from(&ang);
+    let cols = model.base.jacobian_columns(&r);
+    for (k, (lin, ang)) in cols.iter().enumerate().take(model.base.nv()) {
+        out.fixed_view_mut::<3, 1>(0, k).copy_from(lin);
+        out.fixed_view_mut::<3, 1>(3, k).copy_from(ang);
     }
     let off = model.joint_offset();
     let mut b = l.body;
@@ -242,9 +242,9 @@ pub fn com_jacobian(model: &Model, data: &mut Data) {
         return;
     }
     let r = data.com - data.world_from_base.translation.vector;
-    for k in 0..model.base.nv() {
-        let (lin, _) = model.base.jacobian_column(k, &r);
-        jc.fixed_view_mut::<3, 1>(0, k).copy_from(&lin);
+    let cols = model.base.jacobian_columns(&r);
+    for (k, (lin, _)) in cols.iter().enumerate().take(model.base.nv()) {
+        jc.fixed_view_mut::<3, 1>(0, k).copy_from(lin);
     }
     let off = model.joint_offset();
     for (ji, j) in model.joints.iter().enumerate() {

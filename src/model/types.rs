@@ -88,6 +88,7 @@ impl Base {
     /// Base coordinates of a world wrench `w = [F; M]` (N, N·m about the base origin, world
     /// axes): all six for a floating base, `[F·t1, F·t2, M·n]` for a planar one (the rest
     /// zero), zeros for a fixed base. The base rows of the balance `Σ J_baseᵀ f = g_base − w`.
+    #[inline]
     pub fn wrench_to_rows(&self, w: &[f64; 6]) -> [f64; 6] {
         let f = Vec3::new(w[0], w[1], w[2]);
         let m = Vec3::new(w[3], w[4], w[5]);
@@ -107,6 +108,7 @@ impl Base {
     /// The world force and moment (N, N·m about the base origin) of base-coordinate rows `r`
     /// (length [`nv`](Self::nv)): the inverse of [`wrench_to_rows`](Self::wrench_to_rows) on
     /// the wrenches a base can carry.
+    #[inline]
     pub fn rows_to_wrench(&self, r: &[f64]) -> (Vec3, Vec3) {
         match self {
             Base::Floating => (Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5])),
@@ -125,21 +127,30 @@ impl Base {
         let (l, a) = self.rows_to_wrench(&r[..self.nv()]);
         ((lin - l).norm() <= 1e-12 && (ang - a).norm() <= 1e-12).then_some(r)
     }
-    /// Column `k` of the base part of a point Jacobian: the world velocity of a point at
-    /// offset `r` (world) from the base origin, and the angular velocity, for a unit velocity
-    /// of base coordinate `k` (`k < nv`). Floating: `e_k` then `e_k × r` with `ω = e_k`;
-    /// planar: `t1`, `t2`, then `n × r` with `ω = n`.
-    pub fn jacobian_column(&self, k: usize, r: &Vec3) -> (Vec3, Vec3) {
+    /// The base part of a point Jacobian: column `k < nv` is the world velocity of a point at
+    /// offset `r` (world) from the base origin and the angular velocity, for a unit velocity
+    /// of base coordinate `k`. Floating: `e_k` then `e_k × r` with `ω = e_k`; planar: `t1`,
+    /// `t2`, then `n × r` with `ω = n`. Entries from `nv` on are zero.
+    #[inline]
+    pub fn jacobian_columns(&self, r: &Vec3) -> [(Vec3, Vec3); 6] {
+        let z = Vec3::zeros();
+        let mut c = [(z, z); 6];
         match self {
-            Base::Floating if k < 3 => (Vec3::ith(k, 1.0), Vec3::zeros()),
             Base::Floating => {
-                let e = Vec3::ith(k - 3, 1.0);
-                (e.cross(r), e)
+                for k in 0..3 {
+                    let e = Vec3::ith(k, 1.0);
+                    c[k] = (e, z);
+                    c[3 + k] = (e.cross(r), e);
+                }
             }
-            Base::Planar { tangents, .. } if k < 2 => (tangents[k], Vec3::zeros()),
-            Base::Planar { normal, .. } => (normal.cross(r), *normal),
-            Base::Fixed => (Vec3::zeros(), Vec3::zeros()),
+            Base::Planar { normal, tangents } => {
+                c[0] = (tangents[0], z);
+                c[1] = (tangents[1], z);
+                c[2] = (normal.cross(r), *normal);
+            }
+            Base::Fixed => {}
         }
+        c
     }
     /// The plane normal of a planar base (world), `None` for the others.
     pub fn plane_normal(&self) -> Option<Vec3> {
