@@ -177,6 +177,24 @@ impl Stance {
             .collect()
     }
 
+    /// The kinematics of this stance under `holds`' gravity, in a new [`Data`]: forward
+    /// kinematics, contact points and Jacobians, centre of mass, generalized gravity
+    /// ([`update_kinematics`](crate::update_kinematics)); what the force program reads.
+    ///
+    /// # Errors
+    /// As [`update_kinematics`](crate::update_kinematics).
+    pub fn kinematics(&self, model: &Model, holds: &HoldSet) -> Result<Data> {
+        let mut data = Data::new(model);
+        crate::kinematics::update_kinematics(
+            model,
+            &mut data,
+            &self.base,
+            &self.q,
+            &holds.gravity,
+        )?;
+        Ok(data)
+    }
+
     /// `(end effector, hold position in world)` of each contact.
     pub fn contact_points(&self, holds: &HoldSet) -> Vec<(crate::model::EndEffectorId, Vec3)> {
         self.contacts

@@ -32,6 +32,19 @@ pub(super) fn diagnose(
     balance_cause(model, holds, stance, data, ps, report)
 }
 
+/// The program of `variant` for the stance, solved (robustly); `None` when it did not solve.
+fn solved(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    variant: Variant,
+) -> Result<Option<ForceProgram>> {
+    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+    Ok(matches!(p.solve_robust(), Status::Solved { .. }).then_some(p))
+}
+
 /// Torque (and hold-force) limits block: the elastic relaxation says by how much. Sparse
 /// excess (L1) among the distributions that need no more than the min-max ratio anywhere, so
 /// the per-joint needs agree with the ratio reported. `false` when the relaxation failed.
@@ -48,10 +61,9 @@ fn torque_causes(
         .map(|r| r * (1.0 + 1e-7) + 1e-9)
         .unwrap_or(f64::INFINITY);
     let variant = Variant::TorqueElastic { cap };
-    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
-    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+    let Some(p) = solved(model, holds, stance, data, ps, variant)? else {
         return Ok(false);
-    }
+    };
     let limits = p.limited();
     for (&(j, excess_var), &(_, limit)) in p.handles().excess.iter().zip(limits) {
         let excess = p.value_of(excess_var);
@@ -108,11 +120,9 @@ fn friction_causes(
     ps: &ProgramSettings,
     report: &mut CheckReport,
 ) -> Result<bool> {
-    let variant = Variant::FrictionElastic;
-    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
-    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+    let Some(p) = solved(model, holds, stance, data, ps, Variant::FrictionElastic)? else {
         return Ok(false);
-    }
+    };
     for (i, c) in stance.contacts.iter().enumerate() {
         let h = &holds.holds[c.hold.idx()];
         let slip = p.slip(i).norm();
@@ -150,12 +160,10 @@ fn balance_cause(
     ps: &ProgramSettings,
     report: &mut CheckReport,
 ) -> Result<()> {
-    let variant = Variant::WrenchElastic;
-    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
-    if !matches!(p.solve_robust(), Status::Solved { .. }) {
+    let Some(p) = solved(model, holds, stance, data, ps, Variant::WrenchElastic)? else {
         report.verdict = super::Verdict::SolverFailure("the diagnosis program failed".into());
         return Ok(());
-    }
+    };
     let e: Vec<f64> = p
         .handles()
         .wrench_slack

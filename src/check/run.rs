@@ -95,14 +95,7 @@ pub fn check_with(
     settings: &CheckSettings,
     collision: Option<(&CollisionModel, &Environment)>,
 ) -> Result<CheckReport> {
-    let mut data = Data::new(model);
-    crate::kinematics::update_kinematics(
-        model,
-        &mut data,
-        &stance.base,
-        &stance.q,
-        &holds.gravity,
-    )?;
+    let mut data = stance.kinematics(model, holds)?;
     let ps = &settings.program;
     let ratio = min_max_ratio(model, holds, stance, &data, ps)?;
 
@@ -272,14 +265,7 @@ pub fn write_lp(
     out: &mut impl std::io::Write,
     title: &str,
 ) -> Result<()> {
-    let mut data = Data::new(model);
-    crate::kinematics::update_kinematics(
-        model,
-        &mut data,
-        &stance.base,
-        &stance.q,
-        &holds.gravity,
-    )?;
+    let data = stance.kinematics(model, holds)?;
     let ps = ProgramSettings {
         method: crate::statics::Method::InteriorPoint,
         ..settings.program.clone()

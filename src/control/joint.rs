@@ -103,14 +103,7 @@ impl JointController {
         let table = plan_joint_path(model, holds, stance, &trajectory, &times).map_err(|b| b.1)?;
         let tmax = model.torque_limits(torque_limit);
         // The torques that hold the initial stance (J1 program; min-max if that fails).
-        let mut data = crate::data::Data::new(model);
-        crate::kinematics::update_kinematics(
-            model,
-            &mut data,
-            &stance.base,
-            &stance.q,
-            &holds.gravity,
-        )?;
+        let data = stance.kinematics(model, holds)?;
         let settings = crate::statics::ProgramSettings {
             torque_limit,
             ..Default::default()

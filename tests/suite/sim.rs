@@ -132,18 +132,7 @@ fn controllers<'s>(
         &ps,
     )
     .unwrap();
-    let joint = JointController::new(
-        &sc.model,
-        &sc.holds,
-        &sc.stance,
-        sc.trajectory.clone(),
-        sc.duration,
-        sc.controller_rate,
-        sc.joint.clone(),
-        sc.torque_limit,
-    )
-    .unwrap();
-    (cfc, joint)
+    (cfc, climb::sim::joint_controller(sc).unwrap())
 }
 
 /// Collects `n` states after a first, warming tick, and counts the allocations of `n` CFC
