@@ -190,19 +190,28 @@ pub fn check_with(
     }
     report.statics_feasible = report.verdict == Verdict::Feasible;
     if let (Some((cm, env)), Some(cs)) = (collision, &settings.collision) {
-        crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
-        let mut cd = CollisionData::new(cm, env);
-        cd.exclude_hold_surfaces(
-            model,
-            cm,
-            env,
-            &stance.contact_points(holds),
-            cs.hold_surface_tolerance,
-        );
-        check_collisions(model, cm, env, &data, cs, &mut cd)?;
+        let cd = query_stance(model, holds, stance, (cm, env), cs, &mut data)?;
         collision_results(model, env, &cd, cs.margin, &mut report);
     }
     Ok(report)
+}
+
+/// The collision query of `stance`'s configuration, its end effectors excused on their
+/// holds' surfaces; `data` gets the configuration's forward kinematics.
+fn query_stance(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    (cm, env): (&CollisionModel, &Environment),
+    cs: &CollisionSettings,
+    data: &mut Data,
+) -> Result<CollisionData> {
+    crate::kinematics::forward_kinematics(model, data, &stance.base, &stance.q)?;
+    let mut cd = CollisionData::new(cm, env);
+    let points = stance.contact_points(holds);
+    cd.exclude_hold_surfaces(model, cm, env, &points, cs.hold_surface_tolerance);
+    check_collisions(model, cm, env, data, cs, &mut cd)?;
+    Ok(cd)
 }
 
 /// Whether `stance` collides with itself or `env`, its end effectors excused on their holds'
@@ -218,17 +227,8 @@ pub fn stance_collides(
     env: &Environment,
 ) -> Result<bool> {
     let mut data = Data::new(model);
-    crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
-    let settings = CollisionSettings::default();
-    let mut cd = CollisionData::new(cm, env);
-    cd.exclude_hold_surfaces(
-        model,
-        cm,
-        env,
-        &stance.contact_points(holds),
-        settings.hold_surface_tolerance,
-    );
-    check_collisions(model, cm, env, &data, &settings, &mut cd)?;
+    let cs = CollisionSettings::default();
+    let cd = query_stance(model, holds, stance, (cm, env), &cs, &mut data)?;
     Ok(!cd.hits.is_empty())
 }
 
