@@ -221,36 +221,39 @@ pub fn lu_solve_in_place(
     swaps: &mut Vec<(usize, usize)>,
 ) -> bool {
     swaps.clear();
-    let at = |r: usize, c: usize| c * n + r;
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     for i in 0..n {
         // First row of largest magnitude in column i, from the diagonal down.
+        let col = &a[i * n..(i + 1) * n];
         let mut piv = i;
-        let mut best = a[at(i, i)].abs();
-        for r in i + 1..n {
-            let v = a[at(r, i)].abs();
-            if v > best {
-                best = v;
+        let mut best = col[i].abs();
+        for (r, v) in col.iter().enumerate().skip(i + 1) {
+            if v.abs() > best {
+                best = v.abs();
                 piv = r;
             }
         }
-        let diag = a[at(piv, i)];
+        let diag = col[piv];
         if diag == 0.0 {
             continue;
         }
         if piv != i {
             swaps.push((i, piv));
-            for c in 0..n {
-                a.swap(at(i, c), at(piv, c));
+            for c in a.chunks_exact_mut(n) {
+                c.swap(i, piv);
             }
         }
         let inv = 1.0 / diag;
-        for r in i + 1..n {
-            a[at(r, i)] *= inv;
+        let (left, right) = a.split_at_mut((i + 1) * n);
+        let l = &mut left[i * n + i + 1..];
+        for x in l.iter_mut() {
+            *x *= inv;
         }
-        for c in i + 1..n {
-            let p = a[at(i, c)];
-            for r in i + 1..n {
-                a[at(r, c)] += -p * a[at(r, i)];
+        let l = &*l;
+        for col in right.chunks_exact_mut(n) {
+            let p = col[i];
+            for (x, li) in col[i + 1..].iter_mut().zip(l) {
+                *x += -p * li;
             }
         }
     }
@@ -258,21 +261,22 @@ pub fn lu_solve_in_place(
         b.swap(i, j);
     }
     // L y = b (unit diagonal), then U x = y.
-    for i in 0..n {
-        let coeff = b[i];
-        for r in i + 1..n {
-            b[r] += -coeff * a[at(r, i)];
+    for (i, col) in a.chunks_exact(n).enumerate() {
+        let (head, tail) = b.split_at_mut(i + 1);
+        let coeff = head[i];
+        for (x, li) in tail.iter_mut().zip(&col[i + 1..]) {
+            *x += -coeff * li;
         }
     }
-    for i in (0..n).rev() {
-        let d = a[at(i, i)];
+    for (i, col) in a.chunks_exact(n).enumerate().rev() {
+        let d = col[i];
         if d == 0.0 {
             return false;
         }
         let coeff = b[i] / d;
         b[i] = coeff;
-        for r in 0..i {
-            b[r] += -coeff * a[at(r, i)];
+        for (x, ui) in b[..i].iter_mut().zip(&col[..i]) {
+            *x += -coeff * ui;
         }
     }
     true
