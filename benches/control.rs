@@ -100,7 +100,7 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
-    // Simulated seconds per wall second (one run each, printed).
+    // Simulated seconds per wall second (best of 5 runs each, printed).
     for name in [
         "lemur_maneuver",
         "free_flyer_chimney",
@@ -108,9 +108,15 @@ fn bench(c: &mut Criterion) {
     ] {
         let sc = Scenario::from_file(format!("scenarios/{name}.yaml")).unwrap();
         for kind in [ControllerKind::Cfc, ControllerKind::Joint] {
-            let t = Instant::now();
-            let r = simulate_named(&sc, kind, &mut |_| {}).unwrap();
-            let wall = t.elapsed().as_secs_f64();
+            // The best of 5 runs: one run is at the mercy of whatever else the machine does.
+            let (mut wall, mut r) = (f64::INFINITY, None);
+            for _ in 0..5 {
+                let t = Instant::now();
+                let run = simulate_named(&sc, kind, &mut |_| {}).unwrap();
+                wall = wall.min(t.elapsed().as_secs_f64());
+                r = Some(run);
+            }
+            let r = r.unwrap();
             println!(
                 "{name} / {}: {:.2} simulated s in {:.3} wall s = {:.1} simulated s per wall s",
                 kind.as_str(),

@@ -191,6 +191,7 @@ pub fn tangent_basis(n: &Vec3) -> [Vec3; 2] {
     [t1, n.cross(&t1)]
 }
 
+#[inline]
 pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<()> {
     if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(Error::invalid(what, format!("element {i} is {x}")));
@@ -199,6 +200,7 @@ pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<()> {
 }
 
 /// Checks that `v` has length `n` and is finite.
+#[inline]
 pub(crate) fn check_vec(what: &str, v: &[f64], n: usize) -> Result<()> {
     if v.len() != n {
         return Err(Error::invalid(

@@ -383,12 +383,14 @@ impl ForceProgram {
 
     /// Contact force of contact `i` (world, N) in the last solution, cone and slack parts
     /// together, adhesion offset included.
+    #[inline]
     pub fn force(&self, i: usize) -> Vec3 {
         let c = &self.contacts[i];
         c.normal * (-c.adhesion) + self.generated(i, 0)
     }
 
     /// `Σ F[:, gen] y_gen` over the generators of contact `i` from `first` on.
+    #[inline]
     fn generated(&self, i: usize, first: usize) -> Vec3 {
         let h = &self.handles;
         let mut f = Vec3::zeros();

@@ -10,6 +10,7 @@ use crate::math::Vec3;
 use crate::model::EndEffectorId;
 
 /// `out += k · Jᵀ f` for a 3 × nv point Jacobian `j` and a world force `f` (no allocation).
+#[inline]
 pub fn add_jacobian_transpose(j: &DMatrix<f64>, f: &Vec3, k: f64, out: &mut [f64]) {
     for (col, o) in out.iter_mut().enumerate() {
         *o += k * (j[(0, col)] * f.x + j[(1, col)] * f.y + j[(2, col)] * f.z);
