@@ -197,112 +197,7 @@ impl CollisionModel {
     /// an empty or flat mesh); [`Error::Io`] for a mesh that cannot be read; a missing mesh
     /// names the URI and every path tried; unknown links in `allowed`.
     pub fn new(model: &Model, opts: &CollisionOptions) -> Result<CollisionModel> {
-        let urdf_dir = model
-            .source
-            .parent()
-            .map(PathBuf::from)
-            .unwrap_or_else(|| PathBuf::from("."));
-        let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, usize)> = HashMap::new();
-        let mut shapes = Vec::new();
-        for (li, l) in model.links.iter().enumerate() {
-            for g in &l.collisions {
-                let body_from_geom = l.body_from_link * g.origin;
-                let (shape, turn, description) = match &g.shape {
-                    Shape::Box { size } => {
-                        for k in 0..3 {
-                            positive(&l.name, "box size", size[k])?;
-                        }
-                        (
-                            SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
-                            false,
-                            format!("box {}×{}×{}", size.x, size.y, size.z),
-                        )
-                    }
-                    Shape::Sphere { radius } => (
-                        SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
-                        false,
-                        format!("sphere r {radius}"),
-                    ),
-                    Shape::Cylinder { radius, length } => {
-                        let r = positive(&l.name, "cylinder radius", *radius)?;
-                        let h = positive(&l.name, "cylinder length", *length)?;
-                        (
-                            SharedShape::cylinder(h / 2.0, r),
-                            true,
-                            format!("cylinder r {r} l {h}"),
-                        )
-                    }
-                    Shape::Capsule { radius, length } => {
-                        let r = positive(&l.name, "capsule radius", *radius)?;
-                        let h = positive(&l.name, "capsule length", *length)?;
-                        (
-                            SharedShape::capsule_z(h / 2.0, r),
-                            false,
-                            format!("capsule r {r} l {h}"),
-                        )
-                    }
-                    Shape::Mesh { uri, path, scale } => {
-                        for k in 0..3 {
-                            if !(scale[k].is_finite() && scale[k] != 0.0) {
-                                return Err(Error::invalid(
-                                    format!("link '{}' mesh {uri} scale", l.name),
-                                    format!("{scale:?}"),
-                                ));
-                            }
-                        }
-                        let file = match path {
-                            Some(p) => p.clone(),
-                            None => {
-                                let tried = resolve_resource(uri, &urdf_dir, &opts.resources)
-                                    .err()
-                                    .unwrap_or_default();
-                                return Err(Error::invalid(
-                                    format!("link '{}' collision mesh '{uri}'", l.name),
-                                    format!(
-                                        "not found (tried {}; give --package-path DIR)",
-                                        tried
-                                            .iter()
-                                            .map(|p| p.display().to_string())
-                                            .collect::<Vec<_>>()
-                                            .join(", ")
-                                    ),
-                                ));
-                            }
-                        };
-                        let key = (
-                            file.clone(),
-                            [scale.x.to_bits(), scale.y.to_bits(), scale.z.to_bits()],
-                        );
-                        let (s, n) = match cache.get(&key) {
-                            Some(v) => v.clone(),
-                            None => {
-                                let v = mesh_hull(&format!("link '{}'", l.name), &file, scale)?;
-                                cache.insert(key, v.clone());
-                                v
-                            }
-                        };
-                        (
-                            s,
-                            false,
-                            format!("mesh {} (hull of {n} points)", file.display()),
-                        )
-                    }
-                };
-                let body_from_shape = if turn {
-                    // parry's cylinder axis is y; URDF's is z: Rx(π/2) maps y onto z.
-                    body_from_geom * Iso3::rotation(Vec3::x() * std::f64::consts::FRAC_PI_2)
-                } else {
-                    body_from_geom
-                };
-                shapes.push(LinkShape {
-                    link: LinkId(li as u32),
-                    body: l.body,
-                    body_from_shape,
-                    shape,
-                    description,
-                });
-            }
-        }
+        let shapes = link_shapes(model, opts)?;
         // Link-pair filter.
         let mut allowed = vec![];
         for (a, b) in model.allowed_collisions.iter().chain(&opts.allowed) {
@@ -381,4 +276,116 @@ impl CollisionModel {
         cm.disabled = disabled;
         Ok(cm)
     }
+}
+
+/// The parry shape of every `<collision>` element of every link (meshes made convex hulls,
+/// each file and scale read once; cylinders turned from parry's y axis to URDF's z).
+fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>> {
+    let urdf_dir = model
+        .source
+        .parent()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from("."));
+    let mut cache: HashMap<(PathBuf, [u64; 3]), (SharedShape, usize)> = HashMap::new();
+    let mut shapes = Vec::new();
+    for (li, l) in model.links.iter().enumerate() {
+        for g in &l.collisions {
+            let body_from_geom = l.body_from_link * g.origin;
+            let (shape, turn, description) = match &g.shape {
+                Shape::Box { size } => {
+                    for k in 0..3 {
+                        positive(&l.name, "box size", size[k])?;
+                    }
+                    (
+                        SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                        false,
+                        format!("box {}×{}×{}", size.x, size.y, size.z),
+                    )
+                }
+                Shape::Sphere { radius } => (
+                    SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
+                    false,
+                    format!("sphere r {radius}"),
+                ),
+                Shape::Cylinder { radius, length } => {
+                    let r = positive(&l.name, "cylinder radius", *radius)?;
+                    let h = positive(&l.name, "cylinder length", *length)?;
+                    (
+                        SharedShape::cylinder(h / 2.0, r),
+                        true,
+                        format!("cylinder r {r} l {h}"),
+                    )
+                }
+                Shape::Capsule { radius, length } => {
+                    let r = positive(&l.name, "capsule radius", *radius)?;
+                    let h = positive(&l.name, "capsule length", *length)?;
+                    (
+                        SharedShape::capsule_z(h / 2.0, r),
+                        false,
+                        format!("capsule r {r} l {h}"),
+                    )
+                }
+                Shape::Mesh { uri, path, scale } => {
+                    for k in 0..3 {
+                        if !(scale[k].is_finite() && scale[k] != 0.0) {
+                            return Err(Error::invalid(
+                                format!("link '{}' mesh {uri} scale", l.name),
+                                format!("{scale:?}"),
+                            ));
+                        }
+                    }
+                    let file = match path {
+                        Some(p) => p.clone(),
+                        None => {
+                            let tried = resolve_resource(uri, &urdf_dir, &opts.resources)
+                                .err()
+                                .unwrap_or_default();
+                            return Err(Error::invalid(
+                                format!("link '{}' collision mesh '{uri}'", l.name),
+                                format!(
+                                    "not found (tried {}; give --package-path DIR)",
+                                    tried
+                                        .iter()
+                                        .map(|p| p.display().to_string())
+                                        .collect::<Vec<_>>()
+                                        .join(", ")
+                                ),
+                            ));
+                        }
+                    };
+                    let key = (
+                        file.clone(),
+                        [scale.x.to_bits(), scale.y.to_bits(), scale.z.to_bits()],
+                    );
+                    let (s, n) = match cache.get(&key) {
+                        Some(v) => v.clone(),
+                        None => {
+                            let v = mesh_hull(&format!("link '{}'", l.name), &file, scale)?;
+                            cache.insert(key, v.clone());
+                            v
+                        }
+                    };
+                    (
+                        s,
+                        false,
+                        format!("mesh {} (hull of {n} points)", file.display()),
+                    )
+                }
+            };
+            let body_from_shape = if turn {
+                // parry's cylinder axis is y; URDF's is z: Rx(π/2) maps y onto z.
+                body_from_geom * Iso3::rotation(Vec3::x() * std::f64::consts::FRAC_PI_2)
+            } else {
+                body_from_geom
+            };
+            shapes.push(LinkShape {
+                link: LinkId(li as u32),
+                body: l.body,
+                body_from_shape,
+                shape,
+                description,
+            });
+        }
+    }
+    Ok(shapes)
 }

@@ -31,7 +31,7 @@ use serde::Deserialize;
 use crate::control::{CfcGains, JointGains, Trajectory};
 use crate::error::{Error, Result};
 use crate::holds::HoldSet;
-use crate::math::Vec3;
+use crate::math::{Iso3, Vec3};
 use crate::model::Model;
 use crate::stance::{IkSettings, Stance};
 
@@ -242,57 +242,7 @@ impl Scenario {
             .map_err(|e| err("stance", e.to_string()))?
             .clone();
         let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;
-        // Disturbances.
-        let rd = raw.disturbances.unwrap_or_default();
-        let mut d = Disturbances {
-            friction_scale: rd.friction_scale.unwrap_or(1.0),
-            ..Default::default()
-        };
-        if !(d.friction_scale.is_finite() && d.friction_scale > 0.0) {
-            return Err(err(
-                "friction_scale",
-                format!("{} must be > 0", d.friction_scale),
-            ));
-        }
-        let mut true_holds = holds.clone();
-        for (id, off) in &rd.hold_offsets {
-            let i = true_holds
-                .hold(id)
-                .map_err(|e| err("hold_offsets", e.to_string()))?;
-            if off.iter().any(|v| !v.is_finite()) {
-                return Err(err("hold_offsets", format!("{id}: {off:?} is not finite")));
-            }
-            true_holds.holds[i.idx()].position += Vec3::from(*off);
-            d.hold_offsets.push((id.clone(), Vec3::from(*off)));
-        }
-        let true_holds = true_holds.with_friction_scaled(d.friction_scale);
-        if let Some(n) = rd.sensor_noise {
-            if !(n.q >= 0.0 && n.base >= 0.0 && n.q.is_finite() && n.base.is_finite()) {
-                return Err(err(
-                    "sensor_noise",
-                    "standard deviations must be finite and ≥ 0".into(),
-                ));
-            }
-            d.sensor_noise = (n.q, n.base);
-            d.noise_seed = n.seed;
-        }
-        if let Some(p) = rd.push {
-            if !(p.time.is_finite()
-                && p.duration.is_finite()
-                && p.duration >= 0.0
-                && p.force.iter().all(|v| v.is_finite()))
-            {
-                return Err(err(
-                    "push",
-                    "time, duration ≥ 0 and force must be finite".into(),
-                ));
-            }
-            d.push = Some(Push {
-                time: p.time,
-                duration: p.duration,
-                force: Vec3::from(p.force),
-            });
-        }
+        let (d, true_holds) = disturbances(raw.disturbances.unwrap_or_default(), &holds, &err)?;
         // The robot starts on the TRUE holds: the contact limbs re-solved from the stance's
         // angles.
         let true_stance = Stance::builder(&model, &true_holds)
@@ -301,85 +251,8 @@ impl Scenario {
             .contacts(stance.contact_names(&model, &holds))
             .warm_start(&stance.q)
             .build()?;
-        let trajectory = match (raw.trajectory.waypoints, raw.trajectory.sinusoid) {
-            (Some(w), None) => {
-                if w.is_empty() {
-                    return Err(err("waypoints", "no waypoints".into()));
-                }
-                for (i, p) in w.iter().enumerate() {
-                    if p.iter().any(|v| !v.is_finite()) || (i > 0 && p[0] <= w[i - 1][0]) {
-                        return Err(err(
-                            "waypoints",
-                            format!("waypoint {i} {p:?}: finite numbers, times increasing"),
-                        ));
-                    }
-                }
-                Trajectory::Waypoints {
-                    start: stance.base,
-                    points: w
-                        .iter()
-                        .map(|p| (p[0], [p[1], p[2], p[3], p[4], p[5], p[6]]))
-                        .collect(),
-                }
-            }
-            (None, Some(s)) => {
-                let axis = Vec3::from(s.axis);
-                if !(axis.norm() > 1e-9
-                    && s.amplitude.is_finite()
-                    && s.period.is_finite()
-                    && s.period > 0.0)
-                {
-                    return Err(err(
-                        "sinusoid",
-                        "axis nonzero, amplitude finite, period > 0".into(),
-                    ));
-                }
-                Trajectory::Sinusoid {
-                    start: stance.base,
-                    axis: axis.normalize(),
-                    amplitude: s.amplitude,
-                    period: s.period,
-                }
-            }
-            _ => {
-                return Err(err(
-                    "trajectory",
-                    "give exactly one of waypoints, sinusoid".into(),
-                ))
-            }
-        };
-        let cfc = match raw.cfc {
-            Some(c) => CfcGains {
-                kp: c.kp,
-                kd: c.kd,
-                centering: c.centering.unwrap_or(0.01),
-                friction_margin: c.friction_margin.unwrap_or(0.8),
-            },
-            None => CfcGains::default(),
-        };
-        let joint = match raw.joint {
-            Some(j) => JointGains {
-                kp: j.kp,
-                kd: j.kd,
-                friction_margin: 0.8,
-            },
-            None => JointGains::default(),
-        };
-        if cfc
-            .kp
-            .iter()
-            .chain(&cfc.kd)
-            .chain([&joint.kp, &joint.kd, &cfc.centering])
-            .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return Err(err("cfc", "gains must be finite and ≥ 0".into()));
-        }
-        if !(cfc.friction_margin > 0.0 && cfc.friction_margin <= 1.0) {
-            return Err(err(
-                "cfc",
-                format!("friction_margin {} must be in (0, 1]", cfc.friction_margin),
-            ));
-        }
+        let trajectory = trajectory(raw.trajectory, stance.base, &err)?;
+        let (cfc, joint) = gains(raw.cfc, raw.joint, &err)?;
         let sc = Scenario {
             file: path.to_path_buf(),
             description: raw.description.unwrap_or_default(),
@@ -414,4 +287,159 @@ impl Scenario {
         })?;
         Ok(sc)
     }
+}
+
+/// The disturbances of a scenario and the holds as they really are (offsets and friction
+/// scale applied to the believed ones).
+fn disturbances(
+    rd: RawDisturbances,
+    holds: &HoldSet,
+    err: &dyn Fn(&str, String) -> Error,
+) -> Result<(Disturbances, HoldSet)> {
+    let mut d = Disturbances {
+        friction_scale: rd.friction_scale.unwrap_or(1.0),
+        ..Default::default()
+    };
+    if !(d.friction_scale.is_finite() && d.friction_scale > 0.0) {
+        return Err(err(
+            "friction_scale",
+            format!("{} must be > 0", d.friction_scale),
+        ));
+    }
+    let mut true_holds = holds.clone();
+    for (id, off) in &rd.hold_offsets {
+        let i = true_holds
+            .hold(id)
+            .map_err(|e| err("hold_offsets", e.to_string()))?;
+        if off.iter().any(|v| !v.is_finite()) {
+            return Err(err("hold_offsets", format!("{id}: {off:?} is not finite")));
+        }
+        true_holds.holds[i.idx()].position += Vec3::from(*off);
+        d.hold_offsets.push((id.clone(), Vec3::from(*off)));
+    }
+    let true_holds = true_holds.with_friction_scaled(d.friction_scale);
+    if let Some(n) = rd.sensor_noise {
+        if !(n.q >= 0.0 && n.base >= 0.0 && n.q.is_finite() && n.base.is_finite()) {
+            return Err(err(
+                "sensor_noise",
+                "standard deviations must be finite and ≥ 0".into(),
+            ));
+        }
+        d.sensor_noise = (n.q, n.base);
+        d.noise_seed = n.seed;
+    }
+    if let Some(p) = rd.push {
+        if !(p.time.is_finite()
+            && p.duration.is_finite()
+            && p.duration >= 0.0
+            && p.force.iter().all(|v| v.is_finite()))
+        {
+            return Err(err(
+                "push",
+                "time, duration ≥ 0 and force must be finite".into(),
+            ));
+        }
+        d.push = Some(Push {
+            time: p.time,
+            duration: p.duration,
+            force: Vec3::from(p.force),
+        });
+    }
+    Ok((d, true_holds))
+}
+
+/// The planned chassis path (waypoints or a sinusoid) from `start`.
+fn trajectory(
+    raw: RawTrajectory,
+    start: Iso3,
+    err: &dyn Fn(&str, String) -> Error,
+) -> Result<Trajectory> {
+    Ok(match (raw.waypoints, raw.sinusoid) {
+        (Some(w), None) => {
+            if w.is_empty() {
+                return Err(err("waypoints", "no waypoints".into()));
+            }
+            for (i, p) in w.iter().enumerate() {
+                if p.iter().any(|v| !v.is_finite()) || (i > 0 && p[0] <= w[i - 1][0]) {
+                    return Err(err(
+                        "waypoints",
+                        format!("waypoint {i} {p:?}: finite numbers, times increasing"),
+                    ));
+                }
+            }
+            Trajectory::Waypoints {
+                start,
+                points: w
+                    .iter()
+                    .map(|p| (p[0], [p[1], p[2], p[3], p[4], p[5], p[6]]))
+                    .collect(),
+            }
+        }
+        (None, Some(s)) => {
+            let axis = Vec3::from(s.axis);
+            if !(axis.norm() > 1e-9
+                && s.amplitude.is_finite()
+                && s.period.is_finite()
+                && s.period > 0.0)
+            {
+                return Err(err(
+                    "sinusoid",
+                    "axis nonzero, amplitude finite, period > 0".into(),
+                ));
+            }
+            Trajectory::Sinusoid {
+                start,
+                axis: axis.normalize(),
+                amplitude: s.amplitude,
+                period: s.period,
+            }
+        }
+        _ => {
+            return Err(err(
+                "trajectory",
+                "give exactly one of waypoints, sinusoid".into(),
+            ))
+        }
+    })
+}
+
+/// The controllers' gains, checked (finite, non-negative; a friction margin in (0, 1]).
+fn gains(
+    cfc: Option<RawCfc>,
+    joint: Option<RawJoint>,
+    err: &dyn Fn(&str, String) -> Error,
+) -> Result<(CfcGains, JointGains)> {
+    let cfc = match cfc {
+        Some(c) => CfcGains {
+            kp: c.kp,
+            kd: c.kd,
+            centering: c.centering.unwrap_or(0.01),
+            friction_margin: c.friction_margin.unwrap_or(0.8),
+        },
+        None => CfcGains::default(),
+    };
+    let joint = match joint {
+        Some(j) => JointGains {
+            kp: j.kp,
+            kd: j.kd,
+            friction_margin: 0.8,
+        },
+        None => JointGains::default(),
+    };
+    if cfc
+        .kp
+        .iter()
+        .chain(&cfc.kd)
+        .chain([&joint.kp, &joint.kd, &cfc.centering])
+        .any(|v| !(v.is_finite() && *v >= 0.0))
+    {
+        return Err(err("cfc", "gains must be finite and ≥ 0".into()));
+    }
+    if !(cfc.friction_margin > 0.0 && cfc.friction_margin <= 1.0) {
+        return Err(err(
+            "cfc",
+            format!("friction_margin {} must be in (0, 1]", cfc.friction_margin),
+        ));
+    }
+    Ok((cfc, joint))
 }
