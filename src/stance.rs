@@ -171,7 +171,7 @@ impl Stance {
             .map(|c| {
                 (
                     model.end_effector_name(c.end_effector).to_string(),
-                    holds.holds[c.hold.idx()].id.clone(),
+                    holds.get(c.hold).id.clone(),
                 )
             })
             .collect()
@@ -199,7 +199,7 @@ impl Stance {
     pub fn contact_points(&self, holds: &HoldSet) -> Vec<(crate::model::EndEffectorId, Vec3)> {
         self.contacts
             .iter()
-            .map(|c| (c.end_effector, holds.holds[c.hold.idx()].position))
+            .map(|c| (c.end_effector, holds.get(c.hold).position))
             .collect()
     }
 
@@ -446,15 +446,14 @@ impl Stance {
         let residuals: Vec<f64> = cs
             .iter()
             .map(|c| {
-                (data.contact_positions[c.end_effector.idx()] - holds.holds[c.hold.idx()].position)
-                    .norm()
+                (data.contact_positions[c.end_effector.idx()] - holds.get(c.hold).position).norm()
             })
             .collect();
         for (c, r) in cs.iter().zip(&residuals) {
             if *r > ik.contact_tolerance {
                 return Err(Error::Unreachable {
                     end_effector: model.end_effector_name(c.end_effector).to_string(),
-                    hold: holds.holds[c.hold.idx()].id.clone(),
+                    hold: holds.get(c.hold).id.clone(),
                     distance: *r,
                     stance: name.to_string(),
                 });
@@ -519,8 +518,8 @@ fn solve_group(
             crate::kinematics::contact_jacobians(model, data);
             for (r, &ci) in members.iter().enumerate() {
                 let c = cs[ci];
-                let d: Vec3 = holds.holds[c.hold.idx()].position
-                    - data.contact_positions[c.end_effector.idx()];
+                let d: Vec3 =
+                    holds.get(c.hold).position - data.contact_positions[c.end_effector.idx()];
                 for k in 0..3 {
                     err[3 * r + k] = d[k];
                     for (col, &i) in coords.iter().enumerate() {
@@ -557,7 +556,7 @@ fn solve_group(
             .iter()
             .map(|&ci| {
                 (data.contact_positions[cs[ci].end_effector.idx()]
-                    - holds.holds[cs[ci].hold.idx()].position)
+                    - holds.get(cs[ci].hold).position)
                     .norm()
             })
             .fold(0.0, f64::max);

@@ -84,7 +84,7 @@ fn torque_causes(
         }
     }
     for (c, slack) in stance.contacts.iter().zip(&p.handles().overload) {
-        let h = &holds.holds[c.hold.idx()];
+        let h = holds.get(c.hold);
         if let (Some(limit), Some(s)) = (h.max_normal_force, slack) {
             let over = p.value_of(*s);
             if over > 1e-6 * limit {
@@ -124,7 +124,7 @@ fn friction_causes(
         return Ok(false);
     };
     for (i, c) in stance.contacts.iter().enumerate() {
-        let h = &holds.holds[c.hold.idx()];
+        let h = holds.get(c.hold);
         let slip = p.slip(i).norm();
         if slip > 1e-6 {
             let needed = h.needed_friction(&p.force(i));

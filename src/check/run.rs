@@ -445,7 +445,7 @@ pub(super) fn fill_results(
         .iter()
         .zip(forces)
         .map(|(c, f)| {
-            let h = &holds.holds[c.hold.idx()];
+            let h = holds.get(c.hold);
             let (fnrm, ft) = h.split(&f);
             ContactResult {
                 link: model.end_effector_name(c.end_effector).to_string(),

@@ -85,7 +85,7 @@ impl<'m> CfcController<'m> {
     ) -> Result<CfcController<'m>> {
         let mut planned = holds.with_friction_scaled(gains.friction_margin);
         let exact_mode = settings.cone == ConeMode::Exact;
-        for h in &mut planned.holds {
+        for h in planned.holds_mut() {
             // A tick solves a linear program (the allocation-free simplex): an exact cone is
             // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
             // worst direction, on top of the friction margin).

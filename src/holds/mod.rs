@@ -143,8 +143,9 @@ pub struct HoldSet {
     /// External wrench on the base `[fx, fy, fz, mx, my, mz]` (N, N·m about the base origin,
     /// world axes).
     pub external_wrench: [f64; 6],
-    /// Holds, in file order.
-    pub holds: Vec<Hold>,
+    /// Holds, in file order (private: the name index follows them; read with
+    /// [`holds`](Self::holds) and [`get`](Self::get), edit with [`hold_mut`](Self::hold_mut)).
+    holds: Vec<Hold>,
     /// Named stances.
     pub stances: Vec<StanceSpec>,
     /// Obstacles for collision queries (the `environment:` section).
@@ -257,6 +258,22 @@ impl HoldSet {
     /// The hold `id`.
     pub fn get(&self, id: HoldId) -> &Hold {
         &self.holds[id.idx()]
+    }
+
+    /// Every hold, in file order (index `i` is `HoldId(i)`).
+    pub fn holds(&self) -> &[Hold] {
+        &self.holds
+    }
+
+    /// The hold `id`, to edit its geometry, friction or limits (a sweep, a disturbance).
+    /// Its `id` is the key of the name index: keep it.
+    pub fn hold_mut(&mut self, id: HoldId) -> &mut Hold {
+        &mut self.holds[id.idx()]
+    }
+
+    /// Every hold, to edit (as [`hold_mut`](Self::hold_mut): keep the ids).
+    pub fn holds_mut(&mut self) -> impl Iterator<Item = &mut Hold> {
+        self.holds.iter_mut()
     }
 
     /// The stance named `name`.

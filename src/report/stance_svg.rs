@@ -100,12 +100,10 @@ pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &Chec
     let span = {
         let mut lo = Vec3::repeat(f64::INFINITY);
         let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-        for p in pts.iter().chain(
-            stance
-                .contacts
-                .iter()
-                .map(|c| &holds.holds[c.hold.idx()].position),
-        ) {
+        for p in pts
+            .iter()
+            .chain(stance.contacts.iter().map(|c| &holds.get(c.hold).position))
+        {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
@@ -139,9 +137,9 @@ pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &Chec
         // Bounding box in this view.
         let mut all: Vec<(f64, f64)> = pts.iter().map(|p| (p.dot(u), p.dot(v))).collect();
         for (i, c) in stance.contacts.iter().enumerate() {
-            let hp = holds.holds[c.hold.idx()].position;
+            let hp = holds.get(c.hold).position;
             all.push((hp.dot(u), hp.dot(v)));
-            let tip = hp + holds.holds[c.hold.idx()].normal * cone_len;
+            let tip = hp + holds.get(c.hold).normal * cone_len;
             all.push((tip.dot(u), tip.dot(v)));
             if let Some(r) = report.contacts.get(i) {
                 let tip = r.position + r.force * arrow;
@@ -173,7 +171,7 @@ pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &Chec
         let _ = writeln!(svg, "<g><rect x=\"{}\" y=\"30\" width=\"{}\" height=\"{h}\" fill=\"none\" stroke=\"#ddd\"/><text x=\"{}\" y=\"48\">{title} view</text>", ox + 5.0, w - 10.0, ox + 12.0);
         // Holds and cones.
         for (i, c) in stance.contacts.iter().enumerate() {
-            let hold = &holds.holds[c.hold.idx()];
+            let hold = holds.get(c.hold);
             let (hx, hy) = map(&hold.position);
             if let Some(mu) = hold.friction {
                 let t = match planar {

@@ -110,13 +110,7 @@ impl<'s> Simulation<'s> {
             .true_stance
             .contacts
             .iter()
-            .map(|c| {
-                (
-                    c.end_effector,
-                    sc.true_holds.holds[c.hold.idx()].clone(),
-                    c.hold,
-                )
-            })
+            .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
             .collect();
         let physics = Physics::new(
             m,

@@ -314,7 +314,7 @@ fn disturbances(
         if off.iter().any(|v| !v.is_finite()) {
             return Err(err("hold_offsets", format!("{id}: {off:?} is not finite")));
         }
-        true_holds.holds[i.idx()].position += Vec3::from(*off);
+        true_holds.hold_mut(i).position += Vec3::from(*off);
         d.hold_offsets.push((id.clone(), Vec3::from(*off)));
     }
     let true_holds = true_holds.with_friction_scaled(d.friction_scale);

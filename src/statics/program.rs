@@ -136,7 +136,7 @@ impl ForceProgram {
             .map(|c| {
                 ContactCone::new(
                     model,
-                    &holds.holds[c.hold.idx()],
+                    holds.get(c.hold),
                     *c,
                     settings.cone,
                     variant.has_slip(),

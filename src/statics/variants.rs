@@ -637,7 +637,7 @@ mod tests {
             "{f}"
         );
         let slip = p.slip(0);
-        let hold = &h.holds[0];
+        let hold = &h.holds()[0];
         let (fnrm, ft) = hold.split(&(f - slip));
         assert!(
             ft.norm() <= 0.1 * fnrm + 1e-6,

@@ -43,7 +43,7 @@ fn assert_valid(model: &Model, set: &HoldSet, stance: &Stance, r: &CheckReport) 
         r.equilibrium_residual
     );
     for (c, res) in stance.contacts.iter().zip(&r.contacts) {
-        let h = &set.holds[c.hold.idx()];
+        let h = set.get(c.hold);
         let f = res.force;
         // The cone holds the force plus the adhesion offset.
         let fnrm = f.dot(&h.normal) + h.max_pull_force;
@@ -233,7 +233,7 @@ fn independent_objective(m: &Model, set: &HoldSet, s: &Stance, w: f64, tmax: f64
     let nq = m.nq();
     let mut lam = Vec::new();
     for c in &s.contacts {
-        let h = &set.holds[c.hold.idx()];
+        let h = set.get(c.hold);
         let t = climb::model::tangent_basis(&h.normal);
         let mu = h.friction.unwrap();
         let edges: Vec<Vec3> = (0..4)
@@ -492,7 +492,7 @@ fn exact_cones_are_never_worse_than_pyramids() {
             (ConeMode::Exact, 0),
         ] {
             let mut set = set.clone();
-            for h in &mut set.holds {
+            for h in set.holds_mut() {
                 h.cone = climb::holds::ConeSpec::Pyramid { edges: k.max(4) };
             }
             let mut cs = CheckSettings::default();
@@ -558,7 +558,7 @@ fn low_friction_chimney_needs_more_torque_not_more_friction() {
     // μ = 0.3 the forces exist and the elbows are what gives out.
     let ff = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
     let mut set = holds("chimney");
-    for h in &mut set.holds {
+    for h in set.holds_mut() {
         h.friction = Some(0.3);
     }
     let (_, r) = run(&ff, &set, "start", &CheckSettings::default());
@@ -618,7 +618,7 @@ fn a_flat_vertical_wall_cannot_be_held() {
     let m = lemur();
     let wall = holds("lemur_wall");
     let mut set = wall.clone();
-    for h in &mut set.holds {
+    for h in set.holds_mut() {
         h.normal = Vec3::x();
     }
     let (_, r) = run(&m, &set, "feasible", &CheckSettings::default());
@@ -670,7 +670,7 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
     // A weak hold (10 N) under a limb that carries ~24 N: the diagnosis names it.
     let mut weak = wall.clone();
     let i = weak.hold("fl_jug").unwrap();
-    weak.holds[i.idx()].max_normal_force = Some(10.0);
+    weak.hold_mut(i).max_normal_force = Some(10.0);
     let (_, r) = run(&m, &weak, "feasible", &CheckSettings::default());
     if r.verdict == Verdict::Infeasible {
         assert!(
@@ -685,7 +685,7 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
     }
     // Adhesion on a flat wall: pulling holds make the impossible possible.
     let mut sticky = wall.clone();
-    for h in &mut sticky.holds {
+    for h in sticky.holds_mut() {
         h.normal = Vec3::x();
         h.max_pull_force = 40.0;
     }
@@ -695,7 +695,7 @@ fn adhesion_and_hold_force_limits_enter_the_program() {
         assert!(
             res.normal_force >= -40.0 - 1e-7,
             "{} pulls {}",
-            sticky.holds[c.hold.idx()].id,
+            sticky.get(c.hold).id,
             res.normal_force
         );
     }

@@ -78,8 +78,8 @@ fn chimney_joint_control_slips_cfc_does_not() {
 fn displaced_hold_cfc_still_does_not_slip() {
     let sc = scenario("free_flyer_chimney_displaced");
     assert!(
-        (sc.true_holds.holds[1].position
-            - sc.holds.holds[1].position
+        (sc.true_holds.holds()[1].position
+            - sc.holds.holds()[1].position
             - Vec3::new(-0.025, 0.0, 0.0))
         .norm()
             < 1e-12
@@ -159,7 +159,7 @@ fn planned_cone_excess(
 ) -> f64 {
     let mut worst: f64 = 0.0;
     for (i, c) in stance.contacts.iter().enumerate() {
-        let h = &holds.holds[c.hold.idx()];
+        let h = holds.get(c.hold);
         let f = cfc.planned_force(i);
         assert!(f.iter().all(|v| v.is_finite()), "planned force {f}");
         let fne = f.dot(&h.normal) + h.max_pull_force;
@@ -282,7 +282,7 @@ fn controller_ticks_do_not_allocate() {
     // Lemur on exact (circular) cones: planned on their inscribed 8-edge pyramids, still a
     // linear program, still no allocation, and the forces inside the exact cones.
     let mut exact = sc.holds.clone();
-    for h in &mut exact.holds {
+    for h in exact.holds_mut() {
         h.cone = climb::holds::ConeSpec::Exact;
     }
     let (mut cfc, _) = controllers(&sc, &exact);
@@ -336,13 +336,7 @@ fn free_motion_without_control_conserves_energy_and_held_motion_does_not_gain_an
         .true_stance
         .contacts
         .iter()
-        .map(|c| {
-            (
-                c.end_effector,
-                sc.true_holds.holds[c.hold.idx()].clone(),
-                c.hold,
-            )
-        })
+        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
         .collect();
     let mut p = Physics::new(
         &m,
@@ -446,7 +440,7 @@ fn disturbances_are_applied_and_cfc_holds_on() {
     let sc = Scenario::from_file(repo("tests/corpus/scenarios_ok/lemur_disturbed.yaml")).unwrap();
     assert_eq!(sc.disturbances.friction_scale, 0.9);
     assert_relative_eq!(
-        sc.true_holds.holds[0].friction.unwrap(),
+        sc.true_holds.holds()[0].friction.unwrap(),
         0.81,
         epsilon = 1e-12
     );
