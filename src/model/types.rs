@@ -152,6 +152,15 @@ impl Base {
         }
         c
     }
+    /// The tangent directions of a contact with unit normal `n` (world): conventions.md's
+    /// tangent basis, or for a planar base the one in-plane direction `normalise(n_plane × n)`
+    /// and zero (a planar robot's contact forces stay in its plane).
+    pub fn contact_tangents(&self, n: &Vec3) -> [Vec3; 2] {
+        match self {
+            Base::Planar { normal, .. } => [normal.cross(n).normalize(), Vec3::zeros()],
+            _ => crate::math::tangent_basis(n),
+        }
+    }
     /// The plane normal of a planar base (world), `None` for the others.
     pub fn plane_normal(&self) -> Option<Vec3> {
         match self {

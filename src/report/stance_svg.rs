@@ -81,10 +81,7 @@ pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &Chec
     let up = up.normalize();
     let d_front = -n;
     let right = d_front.cross(&up).normalize();
-    let planar = match &model.base {
-        crate::model::Base::Planar { normal, .. } => Some(*normal),
-        _ => None,
-    };
+    let planar = model.base.plane_normal();
     let all_views = [("front", right, up), ("side", -n, up)];
     // A planar robot has one meaningful view: its plane.
     let views = if planar.is_some() {
@@ -174,10 +171,7 @@ pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &Chec
             let hold = holds.get(c.hold);
             let (hx, hy) = map(&hold.position);
             if let Some(mu) = hold.friction {
-                let t = match planar {
-                    Some(pn) => [pn.cross(&hold.normal), Vec3::zeros()],
-                    None => crate::model::tangent_basis(&hold.normal),
-                };
+                let t = model.base.contact_tangents(&hold.normal);
                 let k_edges = if planar.is_some() { 2 } else { 8 };
                 for k in 0..k_edges {
                     let th = std::f64::consts::TAU * k as f64 / k_edges as f64;

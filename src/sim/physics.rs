@@ -188,19 +188,14 @@ impl<'m> Physics<'m> {
         let n = c.hold.normal;
         match c.mode {
             ContactMode::Free => {}
-            ContactMode::Stick => match model.base.plane_normal() {
-                Some(pn) => {
-                    let tt = pn.cross(&n).normalize();
-                    out.push((i, n, n));
-                    out.push((i, tt, tt));
-                }
-                None => {
-                    let t = crate::math::tangent_basis(&n);
-                    out.push((i, n, n));
-                    out.push((i, t[0], t[0]));
+            ContactMode::Stick => {
+                let t = model.base.contact_tangents(&n);
+                out.push((i, n, n));
+                out.push((i, t[0], t[0]));
+                if model.base.plane_normal().is_none() {
                     out.push((i, t[1], t[1]));
                 }
-            },
+            }
             ContactMode::Slide { direction } => {
                 let mu = c.hold.friction.unwrap_or(0.0);
                 out.push((i, n, n - direction * mu));

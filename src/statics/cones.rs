@@ -6,7 +6,7 @@
 use crate::contact::Contact;
 use crate::error::{Error, Result};
 use crate::holds::{ConeSpec, Hold};
-use crate::math::{tangent_basis, Vec3};
+use crate::math::Vec3;
 use crate::model::Model;
 
 /// Which friction cones to use.
@@ -75,9 +75,9 @@ impl ContactCone {
                         ),
                     ));
                 }
-                ([pn.cross(&n).normalize(), Vec3::zeros()], true)
+                (model.base.contact_tangents(&n), true)
             }
-            None => (tangent_basis(&n), false),
+            None => (model.base.contact_tangents(&n), false),
         };
         let mu = hold.friction.unwrap_or(0.0);
         let (exact, edges) = match (&hold.cone, mode, planar) {
@@ -202,6 +202,7 @@ impl ContactCone {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::tangent_basis;
 
     #[test]
     fn pyramid_edges_lie_on_the_cone_with_exact_zeros() {
