@@ -282,9 +282,7 @@ impl<'m> Physics<'m> {
             }
             for (i, c) in self.contacts.iter_mut().enumerate() {
                 c.force = w.force[i];
-                let n = c.hold.normal;
-                let fnrm = w.force[i].dot(&n);
-                let ft = w.force[i] - n * fnrm;
+                let (fnrm, ft) = c.hold.split(&w.force[i]);
                 let mu = c.hold.friction.unwrap_or(0.0);
                 let a = c.hold.max_pull_force;
                 match c.mode {
