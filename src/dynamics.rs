@@ -8,7 +8,7 @@ use nalgebra::Point3;
 
 use crate::data::Data;
 use crate::error::Result;
-use crate::kinematics::check_vec;
+use crate::math::check_vec;
 use crate::math::{Force, Inertia, Motion, Vec3};
 use crate::model::Model;
 

@@ -10,7 +10,7 @@ use nalgebra::{DMatrix, Point3, Translation3, Unit, UnitQuaternion};
 
 use crate::data::Data;
 use crate::error::{Error, Result};
-pub(crate) use crate::math::check_vec;
+use crate::math::check_vec;
 use crate::math::{Iso3, Motion, Vec3};
 use crate::model::{Coordinate, JointKind, LinkId, Model};
 

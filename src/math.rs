@@ -1,5 +1,7 @@
-//! Small `f64` geometry shared by every module: aliases over nalgebra, URDF's roll–pitch–yaw
-//! convention, and the world-frame spatial algebra the dynamics uses.
+//! Small `f64` geometry and numerics shared by every module: aliases over nalgebra, URDF's
+//! roll–pitch–yaw convention, the world-frame spatial algebra the dynamics uses,
+//! conventions.md's tangent basis, the input checks of vectors (length, finiteness), and an
+//! allocation-free in-place LU solve.
 //!
 //! Spatial vectors here are Plücker coordinates **about the world origin, in world axes**
 //! (Featherstone's notation, angular part first). Working in one frame makes composite
@@ -192,7 +194,7 @@ pub fn tangent_basis(n: &Vec3) -> [Vec3; 2] {
 }
 
 #[inline]
-pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<()> {
+fn check_finite(what: &str, v: &[f64]) -> Result<()> {
     if let Some((i, x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
         return Err(Error::invalid(what, format!("element {i} is {x}")));
     }

@@ -133,7 +133,7 @@ pub fn check_with(
         collisions: Vec::new(),
         min_distance: None,
     };
-    let limits = main.limits(model.nq());
+    let limits = model.torque_limits(ps.torque_limit);
     joint_range_diagnosis(model, stance, &mut report);
 
     match status {
@@ -380,7 +380,9 @@ fn achieved_ratio(model: &Model, data: &Data, p: &ForceProgram) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `|τ|/τmax`, 0 for no torque on a zero limit and ∞ for some.
+/// `|τ|/τmax`, 0 for no torque on a zero limit and ∞ for some: the min-max ratio's
+/// measure, which forgives a zero-limit joint round-off torque (< 1e-9) as its program does
+/// (the per-joint usage of the report, in `fill_results`, is exact).
 fn usage(tau: f64, tmax: f64) -> f64 {
     if tmax > 0.0 {
         tau.abs() / tmax

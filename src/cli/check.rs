@@ -98,6 +98,22 @@ pub struct CheckArgs {
 
 /// Runs `climb check`.
 pub fn run(a: CheckArgs) -> Result<i32> {
+    // The numbers of the flags, checked by the library and named here by their flags.
+    climb::statics::Variant::Torque {
+        centering: a.centering,
+    }
+    .validate()
+    .context("--centering")?;
+    let limit = climb::statics::ProgramSettings {
+        torque_limit: a.torque_limit,
+        ..Default::default()
+    };
+    limit.validate().context("--torque-limit")?;
+    let margin = CollisionSettings {
+        margin: a.margin,
+        ..Default::default()
+    };
+    margin.validate().context("--margin")?;
     let model = a.source.load()?;
     for w in &model.warnings {
         eprintln!("climb: warning: {w}");

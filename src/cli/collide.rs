@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::args::{base_pose, joint_coordinates, parse_list, parse_named, RobotSource};
@@ -64,6 +64,7 @@ pub fn run(a: CollideArgs) -> Result<i32> {
         margin: a.margin,
         ..Default::default()
     };
+    settings.validate().context("--margin")?;
     let mut cd = CollisionData::new(&cm, &env);
     let (base, q, stance) = match (&a.stance, &holds) {
         (Some(name), Some(h)) => {

@@ -25,6 +25,27 @@ pub struct CollisionSettings {
     pub hold_surface_tolerance: f64,
 }
 
+impl CollisionSettings {
+    /// Checks the values.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a negative or non-finite margin or tolerance.
+    pub fn validate(&self) -> Result<()> {
+        for (what, v) in [
+            ("collision margin", self.margin),
+            ("hold surface tolerance", self.hold_surface_tolerance),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::invalid(
+                    what,
+                    format!("{v} (it must be finite and non-negative)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Default for CollisionSettings {
     fn default() -> Self {
         CollisionSettings {
@@ -166,12 +187,7 @@ pub fn check_collisions(
             ),
         ));
     }
-    if !(settings.margin.is_finite() && settings.margin >= 0.0) {
-        return Err(Error::invalid(
-            "collision margin",
-            format!("{} (it must be finite and non-negative)", settings.margin),
-        ));
-    }
+    settings.validate()?;
     for (i, s) in cm.shapes.iter().enumerate() {
         let p = to_pose(&(data.world_from_body[s.body.idx()] * s.body_from_shape));
         out.aabbs[i] = s.shape.compute_aabb(&p);

@@ -1,5 +1,7 @@
 //! The model's plain data: bodies, links, joints, base, end effectors, in flat topologically
-//! ordered vectors indexed by typed ids (Pinocchio's layout, without its C++).
+//! ordered vectors indexed by typed ids (`BodyId`, `JointId`, `LinkId`, `EndEffectorId`;
+//! Pinocchio's layout, without its C++); the base and its maps between world wrenches,
+//! twists, Jacobian columns and base coordinates (their one home); torque limits.
 
 use std::collections::HashMap;
 use std::path::PathBuf;

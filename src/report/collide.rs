@@ -3,6 +3,8 @@
 
 use serde_json::{json, Value};
 
+use super::json::num;
+
 use crate::collision::{other_name, CollisionData, CollisionModel, Environment, Other, PairReason};
 use crate::model::Model;
 use crate::stance::Stance;
@@ -48,11 +50,7 @@ pub fn collide_json(q: &CollideQuery<'_>) -> Value {
         .iter()
         .map(|(x, y, r)| json!({"a": model.links[x.idx()].name, "b": model.links[y.idx()].name, "reason": r.as_str()}))
         .collect();
-    let min = if cd.min_distance.is_finite() {
-        json!(cd.min_distance)
-    } else {
-        Value::Null
-    };
+    let min = num(cd.min_distance);
     let closest = cd.closest.map(
         |h| json!({"a": model.links[h.a.idx()].name, "b": name(&h.b), "distance": h.distance}),
     );

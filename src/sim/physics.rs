@@ -39,7 +39,7 @@ pub struct SimContact {
     /// The hold as it really is (position, normal, μ).
     pub hold: Hold,
     /// The hold in its hold set (for reports).
-    pub hold_index: HoldId,
+    pub hold_id: HoldId,
     /// Where the contact point is held (world).
     pub anchor: Vec3,
     /// Mode.
@@ -112,6 +112,8 @@ struct Work {
     swaps: Vec<(usize, usize)>,
     /// Per contact force of the pass.
     force: Vec<Vec3>,
+    /// Per contact point velocity `J·v` (world).
+    point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
 }
@@ -141,7 +143,7 @@ impl<'m> Physics<'m> {
                 end_effector: e,
                 anchor: data.contact_positions[e.idx()],
                 hold,
-                hold_index: hi,
+                hold_id: hi,
                 mode: ContactMode::Stick,
                 force: Vec3::zeros(),
             })
@@ -159,6 +161,7 @@ impl<'m> Physics<'m> {
             sol: vec![0.0; dim],
             swaps: Vec::with_capacity(dim),
             force: vec![Vec3::zeros(); nc],
+            point_v: vec![Vec3::zeros(); nc],
             // A contact changes mode at most twice a step (stick → slide → free).
             events: Vec::with_capacity(2 * nc),
         };
@@ -253,11 +256,16 @@ impl<'m> Physics<'m> {
             }
             let sol = &mut w.sol[..dim];
             sol[..nv].copy_from_slice(&w.rhs0);
+            for (c, pv) in self.contacts.iter().zip(w.point_v.iter_mut()) {
+                if c.mode != ContactMode::Free {
+                    *pv = point_velocity(&self.data.contact_jacobians[c.end_effector.idx()], &w.v);
+                }
+            }
             for (k, (ci, r, d)) in w.rows.iter().enumerate() {
                 let c = &self.contacts[*ci];
                 let j = &self.data.contact_jacobians[c.end_effector.idx()];
                 let p = self.data.contact_positions[c.end_effector.idx()];
-                let pdv = point_velocity(j, &w.v);
+                let pdv = w.point_v[*ci];
                 for col in 0..nv {
                     let jr = r.x * j[(0, col)] + r.y * j[(1, col)] + r.z * j[(2, col)];
                     let jd = d.x * j[(0, col)] + d.y * j[(1, col)] + d.z * j[(2, col)];

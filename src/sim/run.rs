@@ -87,6 +87,8 @@ pub struct Simulation<'s> {
     steps: usize,
     per_tick: usize,
     dt: f64,
+    /// How the run ended early (a fall, a divergence), once it has.
+    ended: Option<RunEnd>,
 }
 
 impl std::fmt::Debug for Simulation<'_> {
@@ -136,13 +138,31 @@ impl<'s> Simulation<'s> {
             steps: (sc.duration * sc.physics_rate).round() as usize,
             per_tick: (sc.physics_rate / sc.controller_rate).round().max(1.0) as usize,
             dt: 1.0 / sc.physics_rate,
+            ended: None,
         })
     }
 
     /// Runs physics steps with `controller` ticking at its rate until the scenario's end or
     /// `until` seconds of simulated time, whichever comes first (call again to go on), or
-    /// until the robot falls or the physics diverges. No allocation (beyond the observer's).
+    /// until the robot falls or the physics diverges (after which it does nothing more and
+    /// returns the same end). No allocation (beyond the observer's).
     pub fn run(
+        &mut self,
+        controller: &mut dyn Controller,
+        observer: &mut dyn Observer,
+        until: f64,
+    ) -> RunEnd {
+        if let Some(end) = &self.ended {
+            return end.clone();
+        }
+        let end = self.advance(controller, observer, until);
+        if end.fell || end.stopped.is_some() {
+            self.ended = Some(end.clone());
+        }
+        end
+    }
+
+    fn advance(
         &mut self,
         controller: &mut dyn Controller,
         observer: &mut dyn Observer,

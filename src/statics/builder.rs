@@ -1,7 +1,8 @@
 //! The program builder: variables (with costs and names), rows as sparse entries whose
 //! coefficients and right-hand sides are *recipes* evaluated at every update (constants,
 //! entries of `Jᵢᵀ Fᵢ`, gravity, wrenches), and the one compressed-column layout that both
-//! solvers read. Every variable and row a variant makes is returned as a typed handle.
+//! solvers read. Every variable a variant makes is handed back as a typed handle
+//! ([`VarId`], [`VarRange`]); readers find variables through them, never by name.
 
 use std::ops::Range;
 

@@ -1,7 +1,7 @@
 //! LP export of a force program in CPLEX LP format, readable by GLPK (`glpsol --lp`),
 //! HiGHS, CPLEX and Gurobi: the independent cross-checks solve exactly the program climb
-//! solves. Always the interior-point form of the program (whatever the solver), so scripts
-//! that read the file see one layout.
+//! solves, in the form it was built in (`check::write_lp` always builds the interior-point
+//! form, so scripts that read its files see one layout).
 
 use super::builder::RowKind;
 use super::program::ForceProgram;

@@ -71,6 +71,10 @@ impl ProgramSettings {
     /// limit.
     pub fn validate(&self) -> Result<()> {
         self.solve.validate()?;
+        self.validate_torque_limit()
+    }
+
+    fn validate_torque_limit(&self) -> Result<()> {
         if let Some(t) = self.torque_limit {
             if !(t.is_finite() && t >= 0.0) {
                 return Err(Error::invalid(
@@ -129,7 +133,7 @@ impl ForceProgram {
     ) -> Result<ForceProgram> {
         settings.solve.validate()?;
         variant.validate()?;
-        settings.validate()?;
+        settings.validate_torque_limit()?;
         let use_simplex = settings.method == Method::Simplex;
         let cones = contacts
             .iter()
@@ -252,14 +256,6 @@ impl ForceProgram {
     pub fn limited(&self) -> &[(usize, f64)] {
         &self.limited
     }
-    /// The limit of every joint coordinate (`None`: unlimited), length nq.
-    pub fn limits(&self, nq: usize) -> Vec<Option<f64>> {
-        let mut l = vec![None; nq];
-        for &(j, t) in &self.limited {
-            l[j] = Some(t);
-        }
-        l
-    }
     /// Number of variables.
     pub fn num_variables(&self) -> usize {
         self.layout.var_names.len()
@@ -304,7 +300,7 @@ impl ForceProgram {
             self.g[ci].gemm_tr(1.0, j, &self.gens[ci], 0.0);
             if c.adhesion != 0.0 {
                 let f0 = c.normal * (-c.adhesion);
-                super::torques::add_jacobian_transpose(j, &f0, 1.0, self.f0q.as_mut_slice());
+                super::torques::add_jacobian_transpose(j, &f0, 1.0, 0, self.f0q.as_mut_slice());
             }
         }
         self.nz.fill(0.0);
@@ -422,8 +418,9 @@ impl ForceProgram {
     /// J2 at the last solution: `Σ_i Σ_j |λ_ij − λ̄_i|` (polyhedral cones) plus `‖f_t‖/μ`
     /// (exact cones).
     pub fn centering_term(&self) -> f64 {
+        // A fold from +0 (an empty f64 sum is −0 and would print as such).
         (0..self.contacts.len())
             .map(|i| self.contacts[i].centering(self.cone_values(i)))
-            .sum()
+            .fold(0.0, |a, b| a + b)
     }
 }

@@ -9,10 +9,13 @@ use crate::data::Data;
 use crate::math::Vec3;
 use crate::model::EndEffectorId;
 
-/// `out += k · Jᵀ f` for a 3 × nv point Jacobian `j` and a world force `f` (no allocation).
+/// `out[i] += k · (Jᵀ f)[first + i]` for a 3 × nv point Jacobian `j` and a world force `f`
+/// (no allocation): the whole generalized force with `first = 0` and `out` of length nv, the
+/// joint part with `first` the joint offset.
 #[inline]
-pub fn add_jacobian_transpose(j: &DMatrix<f64>, f: &Vec3, k: f64, out: &mut [f64]) {
-    for (col, o) in out.iter_mut().enumerate() {
+pub fn add_jacobian_transpose(j: &DMatrix<f64>, f: &Vec3, k: f64, first: usize, out: &mut [f64]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let col = first + i;
         *o += k * (j[(0, col)] * f.x + j[(1, col)] * f.y + j[(2, col)] * f.z);
     }
 }
@@ -26,7 +29,7 @@ pub fn generalized_contact_force(
 ) {
     out.fill(0.0);
     for (ee, f) in forces {
-        add_jacobian_transpose(&data.contact_jacobians[ee.idx()], &f, 1.0, out);
+        add_jacobian_transpose(&data.contact_jacobians[ee.idx()], &f, 1.0, 0, out);
     }
 }
 
@@ -44,10 +47,6 @@ pub fn joint_torques(
         *o = data.gravity[offset + j];
     }
     for (ee, f) in forces {
-        let jm = &data.contact_jacobians[ee.idx()];
-        for (j, o) in out.iter_mut().enumerate() {
-            let col = offset + j;
-            *o -= jm[(0, col)] * f.x + jm[(1, col)] * f.y + jm[(2, col)] * f.z;
-        }
+        add_jacobian_transpose(&data.contact_jacobians[ee.idx()], &f, -1.0, offset, out);
     }
 }

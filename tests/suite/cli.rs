@@ -528,3 +528,31 @@ fn sim_json_contract_csv_and_svg() {
     assert!(e.contains("reachable workspace"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn bad_numbers_name_their_flag_and_the_quantity() {
+    for (flag, value, quantity) in [
+        ("--centering", "-1", "centering weight"),
+        ("--torque-limit", "NaN", "torque limit"),
+        ("--margin", "-0.5", "collision margin"),
+    ] {
+        let e = error_of(&[
+            "check",
+            "robots/lemur.urdf",
+            "holds/lemur_wall.yaml",
+            "--stance",
+            "feasible",
+            flag,
+            value,
+        ]);
+        assert!(
+            e.contains(flag) && e.contains(quantity) && e.contains(value),
+            "{e}"
+        );
+    }
+    let e = error_of(&["collide", "robots/lemur.urdf", "--margin", "inf"]);
+    assert!(
+        e.contains("--margin") && e.contains("collision margin"),
+        "{e}"
+    );
+}
