@@ -117,8 +117,8 @@ fn bench(c: &mut Criterion) {
     let ico = dir.join("ico.stl");
     std::fs::write(&ico, icosphere_stl()).unwrap();
     let mut meshy = model.clone();
-    for l in &mut meshy.links {
-        for g in &mut l.collisions {
+    for li in 0..meshy.links().len() {
+        for g in meshy.collisions_mut(climb::model::LinkId(li as u32)) {
             let scale = match g.shape {
                 Shape::Box { size } => size / 2.0,
                 Shape::Sphere { radius } => Vec3::repeat(radius),

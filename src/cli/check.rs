@@ -153,7 +153,7 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     }
     // Collision model and environment, built once: the inverse kinematics prefers
     // collision-free solutions and the check reports what still collides.
-    let collision = if a.no_collision || model.links.iter().all(|l| l.collisions.is_empty()) {
+    let collision = if a.no_collision || model.links().iter().all(|l| l.collisions.is_empty()) {
         None
     } else {
         let cm = CollisionModel::new(

@@ -405,15 +405,15 @@ pub struct Model {
     /// joint's origin).
     pub default_base_pose: Iso3,
     /// Bodies in topological order (`parent < child`); body 0 is the base.
-    pub bodies: Vec<Body>,
+    pub(crate) bodies: Vec<Body>,
     /// 1-DoF joints in topological order; joint `i` moves `bodies[joints[i].body]`.
-    pub joints: Vec<Joint>,
+    pub(crate) joints: Vec<Joint>,
     /// Every URDF link.
-    pub links: Vec<Link>,
+    pub(crate) links: Vec<Link>,
     /// Independent joints, by coordinate index.
-    pub coordinates: Vec<JointId>,
+    pub(crate) coordinates: Vec<JointId>,
     /// End effectors, detected or from the sidecar.
-    pub end_effectors: Vec<EndEffector>,
+    pub(crate) end_effectors: Vec<EndEffector>,
     /// Non-fatal findings while loading (missing inertials, missing effort limits, …).
     pub warnings: Vec<String>,
     /// Total mass (kg).
@@ -436,6 +436,31 @@ impl Model {
     #[inline]
     pub fn nv(&self) -> usize {
         self.base.nv() + self.coordinates.len()
+    }
+    /// Moving bodies in depth-first order (`parents[i] < i`); body 0 is the base.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+    /// 1-DoF joints (independent and mimic), one per moving body, in body order.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+    /// URDF links in tree order (`LinkId(i)` is `links()[i]`).
+    pub fn links(&self) -> &[Link] {
+        &self.links
+    }
+    /// The collision geometry of `link`, to edit (it is not part of the kinematic tree: a
+    /// study may swap primitives for meshes, say, before building a collision model).
+    pub fn collisions_mut(&mut self, link: LinkId) -> &mut Vec<Geometry> {
+        &mut self.links[link.idx()].collisions
+    }
+    /// The independent joints, by coordinate index.
+    pub fn coordinates(&self) -> &[JointId] {
+        &self.coordinates
+    }
+    /// End effectors (`EndEffectorId(i)` is `end_effectors()[i]`).
+    pub fn end_effectors(&self) -> &[EndEffector] {
+        &self.end_effectors
     }
     /// Index of the first joint coordinate in a velocity vector (`= base.nv()`).
     #[inline]

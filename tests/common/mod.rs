@@ -67,10 +67,10 @@ pub fn random_config(model: &Model, rng: &mut impl rand::Rng) -> (Iso3, Vec<f64>
         ]),
     };
     let q = model
-        .coordinates
+        .coordinates()
         .iter()
         .map(|j| {
-            let j = &model.joints[j.idx()];
+            let j = &model.joints()[j.idx()];
             let lo = if j.lower.is_finite() { j.lower } else { -3.0 };
             let hi = if j.upper.is_finite() { j.upper } else { 3.0 };
             if hi > lo {

@@ -179,10 +179,10 @@ fn random_stance(m: &Model, rng: &mut ChaCha8Rng) -> (HoldSet, Stance) {
         rng.random_range(-3.0..3.0),
     ]);
     let q: Vec<f64> = m
-        .coordinates
+        .coordinates()
         .iter()
         .map(|j| {
-            let j = &m.joints[j.idx()];
+            let j = &m.joints()[j.idx()];
             rng.random_range(j.lower * 0.6..j.upper * 0.6)
         })
         .collect();
@@ -213,10 +213,10 @@ fn random_stance(m: &Model, rng: &mut ChaCha8Rng) -> (HoldSet, Stance) {
         .map(|(a, b)| (a.as_str(), b.as_str()))
         .collect();
     let names: Vec<(String, f64)> = m
-        .coordinates
+        .coordinates()
         .iter()
         .zip(&q)
-        .map(|(j, v)| (m.joints[j.idx()].name.clone(), *v))
+        .map(|(j, v)| (m.joints()[j.idx()].name.clone(), *v))
         .collect();
     let jref: Vec<(&str, f64)> = names.iter().map(|(a, b)| (a.as_str(), *b)).collect();
     let s = Stance::new(m, &set, "random", base, &cref, &jref, &Default::default()).unwrap();
@@ -821,8 +821,8 @@ fn inverse_kinematics_puts_every_finger_on_its_hold_within_limits() {
     let s = Stance::from_spec(&m, &wall, &spec, &Default::default()).unwrap();
     assert_eq!(s.solved.len(), 12);
     assert!(s.residuals.iter().all(|r| *r < 1e-9), "{:?}", s.residuals);
-    for (i, j) in m.coordinates.iter().enumerate() {
-        let j = &m.joints[j.idx()];
+    for (i, j) in m.coordinates().iter().enumerate() {
+        let j = &m.joints()[j.idx()];
         assert!(s.q[i] >= j.lower - 1e-12 && s.q[i] <= j.upper + 1e-12);
     }
 }

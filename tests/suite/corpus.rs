@@ -12,7 +12,7 @@ fn load(name: &str) -> Error {
     match Model::from_urdf_file(&path) {
         Ok(m) => panic!(
             "{name}: loaded a model ({} links) from a broken URDF",
-            m.links.len()
+            m.links().len()
         ),
         Err(e) => {
             let msg = e.to_string();
@@ -220,5 +220,5 @@ fn ten_thousand_links_load() {
     // A 10,000-link chain (with branches) loads; the time is measured by `cargo bench`.
     let text = crate::common::gen::random_urdf(5, 10_000, crate::common::gen::Root::Free);
     let m = Model::from_urdf_str(&text, &Default::default()).unwrap();
-    assert_eq!(m.links.len(), 10_000);
+    assert_eq!(m.links().len(), 10_000);
 }

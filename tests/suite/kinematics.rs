@@ -99,7 +99,7 @@ fn random_trees_match_finite_differences() {
             let (b, q) = random_config(&model, &mut rng);
             check_against_fd(&model, &b, &q);
         }
-        count += model.end_effectors.len();
+        count += model.end_effectors().len();
     }
     assert!(
         count > 60,
@@ -167,15 +167,15 @@ fn re_rooting_keeps_every_link_pose() {
         ..Default::default()
     };
     let b = Model::from_urdf_file_with(&path, &opts).unwrap();
-    assert_eq!(b.links[0].name, "fl_fore");
+    assert_eq!(b.links()[0].name, "fl_fore");
     assert_relative_eq!(a.mass, b.mass, epsilon = 1e-12);
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     let (base, qa) = random_config(&a, &mut rng);
     let names: Vec<(String, f64)> = a
-        .coordinates
+        .coordinates()
         .iter()
         .zip(&qa)
-        .map(|(j, v)| (a.joints[j.idx()].name.clone(), *v))
+        .map(|(j, v)| (a.joints()[j.idx()].name.clone(), *v))
         .collect();
     let qb = b
         .q_from_named(names.iter().map(|(n, v)| (n.as_str(), *v)))
@@ -185,7 +185,7 @@ fn re_rooting_keeps_every_link_pose() {
     let fore = climb::world_from_link(&a, &da, a.link_id("fl_fore").unwrap());
     let mut db = Data::new(&b);
     climb::update_kinematics(&b, &mut db, &fore, &qb, &G).unwrap();
-    for l in &a.links {
+    for l in a.links() {
         let ta = climb::world_from_link(&a, &da, a.link_id(&l.name).unwrap());
         let tb = climb::world_from_link(&b, &db, b.link_id(&l.name).unwrap());
         assert_relative_eq!(

@@ -12,7 +12,7 @@ use crate::common::repo;
 fn lemur_has_four_three_joint_limbs_and_weighs_seven_kilograms() {
     let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
     assert_eq!(m.base, Base::Floating);
-    assert_eq!(m.links[0].name, "chassis");
+    assert_eq!(m.links()[0].name, "chassis");
     assert_relative_eq!(m.mass, 7.0, epsilon = 1e-12);
     assert_eq!(m.nq(), 12);
     assert_eq!(m.nv(), 18);
@@ -21,12 +21,12 @@ fn lemur_has_four_three_joint_limbs_and_weighs_seven_kilograms() {
         .map(|i| m.end_effector_name(i))
         .collect();
     assert_eq!(ees, ["fl_finger", "fr_finger", "rl_finger", "rr_finger"]);
-    for (i, e) in m.end_effectors.iter().enumerate() {
+    for (i, e) in m.end_effectors().iter().enumerate() {
         let l = &ees[i][..2];
         let names: Vec<&str> = e
             .limb
             .iter()
-            .map(|j| m.joints[j.idx()].name.as_str())
+            .map(|j| m.joints()[j.idx()].name.as_str())
             .collect();
         assert_eq!(
             names,
@@ -37,7 +37,7 @@ fn lemur_has_four_three_joint_limbs_and_weighs_seven_kilograms() {
             ]
         );
         for j in &e.limb {
-            assert_eq!(m.joints[j.idx()].effort, Some(3.0));
+            assert_eq!(m.joints()[j.idx()].effort, Some(3.0));
         }
     }
     assert!(m.warnings.is_empty(), "{:?}", m.warnings);
@@ -54,7 +54,7 @@ fn free_flyer_is_planar_with_two_two_link_arms() {
         .map(|i| m.end_effector_name(i))
         .collect();
     assert_eq!(ees, ["left_wheel", "right_wheel"]);
-    for e in &m.end_effectors {
+    for e in m.end_effectors() {
         assert_eq!(e.limb.len(), 2);
     }
     assert_relative_eq!(m.mass, 12.0, epsilon = 1e-12);
@@ -86,12 +86,13 @@ const QUADRUPED_WITH_CLUTTER: &str = r#"<robot name="q">
 fn sensor_frames_and_rotors_are_not_limbs() {
     let m = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &LoadOptions::default()).unwrap();
     assert_eq!(
-        m.links[0].name, "base",
+        m.links()[0].name,
+        "base",
         "the massless dummy root stays the root"
     );
-    assert_eq!(m.end_effectors.len(), 1);
+    assert_eq!(m.end_effectors().len(), 1);
     assert_eq!(m.end_effector_name(EndEffectorId(0)), "foot");
-    assert_eq!(m.end_effectors[0].limb.len(), 3);
+    assert_eq!(m.end_effectors()[0].limb.len(), 3);
     assert!(m
         .warnings
         .iter()
@@ -111,9 +112,9 @@ fn sidecar_overrides_end_effectors_offsets_and_torque_limits() {
     };
     let m = Model::from_urdf_str(QUADRUPED_WITH_CLUTTER, &opts).unwrap();
     assert_eq!(m.end_effector_name(EndEffectorId(0)), "calf");
-    assert_relative_eq!(m.end_effectors[0].body_point.z, -0.21, epsilon = 1e-15);
+    assert_relative_eq!(m.end_effectors()[0].body_point.z, -0.21, epsilon = 1e-15);
     assert_eq!(
-        m.joints[m.joint_id("calf_j").unwrap().idx()].effort,
+        m.joints()[m.joint_id("calf_j").unwrap().idx()].effort,
         Some(12.5)
     );
 }
@@ -148,9 +149,9 @@ fn missing_effort_is_unlimited_and_zero_effort_is_kept_both_with_warnings() {
       <joint name="zero" type="revolute"><parent link="b"/><child link="c"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="0" velocity="1"/></joint>
     </robot>"#;
     let m = Model::from_urdf_str(text, &LoadOptions::default()).unwrap();
-    assert_eq!(m.joints[m.joint_id("free").unwrap().idx()].effort, None);
+    assert_eq!(m.joints()[m.joint_id("free").unwrap().idx()].effort, None);
     assert_eq!(
-        m.joints[m.joint_id("zero").unwrap().idx()].effort,
+        m.joints()[m.joint_id("zero").unwrap().idx()].effort,
         Some(0.0)
     );
     assert!(m
@@ -169,7 +170,7 @@ fn inertial_rpy_rotates_the_tensor_only() {
     let text = r#"<robot name="r"><link name="a"><inertial><origin xyz="0.1 0.2 0.3" rpy="0 0 1.5707963267948966"/><mass value="2"/>
       <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.5" iyz="0" izz="0.5"/></inertial></link></robot>"#;
     let m = Model::from_urdf_str(text, &LoadOptions::default()).unwrap();
-    let b = &m.bodies[0];
+    let b = &m.bodies()[0];
     assert_relative_eq!(b.com, climb::Vec3::new(0.1, 0.2, 0.3), epsilon = 1e-15);
     assert_relative_eq!(b.inertia[(1, 1)], 0.001, epsilon = 1e-12);
     assert_relative_eq!(b.inertia[(0, 0)], 0.5, epsilon = 1e-12);

@@ -176,9 +176,9 @@ fn controllers_output_finite_torques_within_limits_under_random_states() {
         let sc = scenario(name);
         let m = &sc.model;
         let tmax: Vec<f64> = m
-            .coordinates
+            .coordinates()
             .iter()
-            .map(|j| sc.torque_limit.or(m.joints[j.idx()].effort).unwrap())
+            .map(|j| sc.torque_limit.or(m.joints()[j.idx()].effort).unwrap())
             .collect();
         let (mut cfc, mut joint) = controllers(&sc, &sc.holds);
         let mut rng = ChaCha8Rng::seed_from_u64(31);
@@ -372,7 +372,7 @@ fn contact_bias_acceleration_matches_finite_differences() {
     let v: Vec<f64> = (0..m.nv()).map(|_| rng.random_range(-1.0..1.0)).collect();
     let mut data = Data::new(&m);
     climb::forward_kinematics(&m, &mut data, &b, &q).unwrap();
-    let mut dj = vec![Vec3::zeros(); m.end_effectors.len()];
+    let mut dj = vec![Vec3::zeros(); m.end_effectors().len()];
     climb::contact_bias_accelerations(&m, &mut data, &v, &mut dj).unwrap();
     let h = 1e-6;
     let jv = |bb: &climb::Iso3, qq: &[f64], data: &mut Data| -> Vec<Vec3> {

@@ -48,7 +48,7 @@ impl Model {
     ///
     /// ```
     /// let model = climb::Model::from_urdf_file("robots/lemur.urdf").unwrap();
-    /// assert_eq!(model.end_effectors.len(), 4);
+    /// assert_eq!(model.end_effectors().len(), 4);
     /// assert!((model.mass - 7.0).abs() < 1e-9);
     /// ```
     ///
