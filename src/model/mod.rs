@@ -1,20 +1,23 @@
 //! The immutable robot [`Model`], built once from a URDF (and its optional sidecar YAML).
 //!
-//! Submodules: `types` (the model's plain data), `urdf` (URDF → Model, validation), `scan`
+//! Submodules: `types` (the model's plain data), `base` (floating / planar / fixed: the one
+//! home of base-coordinate maps), `urdf` (URDF → Model, validation), `scan`
 //! (a streaming pre-pass over the XML that urdf-rs cannot do), `limbs` (end-effector and limb
 //! detection, the sidecar), `paths` (`package://` resolution).
 
+mod base;
 mod limbs;
 mod paths;
 mod scan;
 mod types;
 mod urdf;
 
+pub use base::Base;
 pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{
-    Base, Body, BodyId, Coordinate, EndEffector, EndEffectorId, Geometry, Inertial, Joint, JointId,
+    Body, BodyId, Coordinate, EndEffector, EndEffectorId, Geometry, Inertial, Joint, JointId,
     JointKind, Link, LinkId, Model, Shape,
 };
 

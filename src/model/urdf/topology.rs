@@ -8,7 +8,8 @@ use super::{iso_of, Ctx};
 use crate::error::{Result, UrdfError};
 use crate::math::{Iso3, Vec3};
 use crate::model::limbs::Sidecar;
-use crate::model::types::{list_names, Base};
+use crate::model::types::list_names;
+use crate::model::Base;
 
 /// The URDF's tree by index: each link's parent joint and child joints, each joint's links.
 pub(super) struct Topology<'r> {
