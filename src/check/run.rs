@@ -140,17 +140,29 @@ pub fn check_with(
         Status::Solved { .. } => {
             main.polish();
             fill_results(model, holds, stance, &data, &main, &limits, &mut report);
-            let mut violation = verify(&main, &report, &limits);
+            // The min-max objective lifts the limits to s·τmax: its solution is checked against
+            // those, and the stance holds only when s ≤ 1.
+            let lifted = |p: &ForceProgram| match settings.objective {
+                Objective::MinMaxTorqueRatio => p.objective().max(1.0),
+                _ => 1.0,
+            };
+            let mut violation = verify(&main, &report, &limits, lifted(&main));
             if violation.is_some() {
                 // Once more with iterative refinement before calling it a failure.
                 if matches!(main.refine_and_resolve(), Status::Solved { .. }) {
                     main.polish();
                     fill_results(model, holds, stance, &data, &main, &limits, &mut report);
-                    violation = verify(&main, &report, &limits);
+                    violation = verify(&main, &report, &limits, lifted(&main));
                 }
             }
             if let Some(v) = violation {
                 report.verdict = Verdict::SolverFailure(format!("the solution found violates {v}"));
+            } else if settings.objective == Objective::MinMaxTorqueRatio
+                && main.objective() > 1.0 + 1e-7
+            {
+                // Forces balance within the cones, but only above the torque limits.
+                report.verdict = Verdict::Infeasible;
+                diagnose(model, holds, stance, &data, ps, true, &mut report)?;
             } else if report.diagnosis.is_empty() {
                 report.verdict = Verdict::Feasible;
                 let j1: f64 = report
@@ -463,7 +475,14 @@ pub(super) fn fill_results(
 }
 
 /// Independent verification of a solution: balance, cones, hold and torque limits.
-fn verify(p: &ForceProgram, report: &CheckReport, limits: &[Option<f64>]) -> Option<String> {
+/// `lift` multiplies every torque limit (the min-max objective's optimum `s`,
+/// when it is above 1: that program allows `|τ_j| ≤ s·τmax_j` by design).
+fn verify(
+    p: &ForceProgram,
+    report: &CheckReport,
+    limits: &[Option<f64>],
+    lift: f64,
+) -> Option<String> {
     let scale = 1.0
         + report
             .contacts
@@ -488,7 +507,7 @@ fn verify(p: &ForceProgram, report: &CheckReport, limits: &[Option<f64>]) -> Opt
     }
     for (j, l) in report.joints.iter().zip(limits) {
         if let Some(l) = l {
-            if j.torque.abs() > l * (1.0 + 1e-6) + 1e-7 {
+            if j.torque.abs() > l * lift * (1.0 + 1e-6) + 1e-7 {
                 return Some(format!(
                     "the torque limit of '{}' ({} > {l})",
                     j.name,

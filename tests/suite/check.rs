@@ -882,3 +882,34 @@ fn simplex_and_interior_point_agree_on_every_linear_variant() {
         "{solved} solved, {infeasible} infeasible"
     );
 }
+
+#[test]
+fn regression_min_max_objective_gives_a_verdict_not_a_solver_failure() {
+    // The min-max objective lifts the limits to s·τmax by design: its solution used to be
+    // verified against τmax itself and reported as a solver failure ("violates the torque
+    // limit of 'fl_shoulder' (5.011 > 3)"). Above s = 1 the stance is infeasible, with the
+    // torque diagnosis; at or below it, feasible with s as the objective.
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let settings = CheckSettings {
+        objective: Objective::MinMaxTorqueRatio,
+        ..Default::default()
+    };
+    for (stance, ratio) in [("overloaded", 1.6704), ("three_limbs", 1.2538)] {
+        let (_, r) = run(&m, &wall, stance, &settings);
+        assert_eq!(r.verdict, Verdict::Infeasible, "{stance}: {:?}", r.verdict);
+        assert!((r.min_max_torque_ratio.unwrap() - ratio).abs() < 1e-4);
+        assert!(r.diagnosis.iter().any(
+            |d| matches!(d.cause, Cause::TorqueRatio { needed } if (needed - ratio).abs() < 1e-4)
+        ));
+        assert!(r.diagnosis.iter().any(
+            |d| matches!(&d.cause, Cause::TorqueLimit { needed, limit, .. } if needed > limit)
+        ));
+        assert_eq!(r.objective, None);
+    }
+    let (s, r) = run(&m, &wall, "feasible", &settings);
+    assert_eq!(r.verdict, Verdict::Feasible);
+    let ratio = r.min_max_torque_ratio.unwrap();
+    assert!((r.objective.unwrap() - ratio).abs() < 1e-6 && ratio < 1.0);
+    assert_valid(&m, &wall, &s, &r);
+}
