@@ -236,12 +236,11 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     }
     if a.json {
         let doc = climb::report::check_json(&model, &holds, &stance, &settings, &report);
-        println!("{}", serde_json::to_string(&doc)?);
+        super::emit_line(&serde_json::to_string(&doc)?)?;
     } else {
-        print!(
-            "{}",
-            climb::report::check_text(&model, &holds, &stance, &settings, &report)
-        );
+        super::emit(&climb::report::check_text(
+            &model, &holds, &stance, &settings, &report,
+        ))?;
     }
     Ok(match report.verdict {
         Verdict::Feasible => 0,

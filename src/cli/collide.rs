@@ -108,12 +108,11 @@ pub fn run(a: CollideArgs) -> Result<i32> {
         stance: stance.as_ref(),
     };
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&climb::report::collide_json(&query))?
-        );
+        super::emit_line(&serde_json::to_string(&climb::report::collide_json(
+            &query,
+        ))?)?;
     } else {
-        print!("{}", climb::report::collide_text(&query));
+        super::emit(&climb::report::collide_text(&query))?;
     }
     Ok(if cd.hits.is_empty() { 0 } else { 1 })
 }

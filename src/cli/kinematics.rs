@@ -95,12 +95,9 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
     }
     if a.json {
         let doc = climb::report::kinematics_json(&model, &data, a.dynamics);
-        println!("{}", serde_json::to_string(&doc)?);
+        super::emit_line(&serde_json::to_string(&doc)?)?;
     } else {
-        print!(
-            "{}",
-            climb::report::kinematics_text(&model, &data, a.dynamics)
-        );
+        super::emit(&climb::report::kinematics_text(&model, &data, a.dynamics))?;
     }
     Ok(0)
 }

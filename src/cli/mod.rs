@@ -31,6 +31,25 @@ enum Command {
     Sim(sim::SimArgs),
 }
 
+/// Writes `text` to standard output. A closed pipe (`climb … | head`) is not an error: the
+/// reader has what it wanted, so the rest of the output is dropped and the command ends with
+/// its own status, quietly (as ripgrep and the coreutils do). Any other write error (a full
+/// disk) is an error naming what failed (exit 2).
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(anyhow::anyhow!("cannot write the output to stdout: {e}")),
+    }
+}
+
+/// [`emit`] with a newline.
+fn emit_line(text: &str) -> anyhow::Result<()> {
+    emit(&format!("{text}\n"))
+}
+
 /// Runs the CLI and returns the process exit code.
 pub fn run() -> i32 {
     let cli = match Cli::try_parse() {

@@ -22,12 +22,11 @@ pub fn run(a: RobotArgs) -> Result<i32> {
         eprintln!("climb: warning: {w}");
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&climb::report::robot_json(&model))?
-        );
+        super::emit_line(&serde_json::to_string_pretty(&climb::report::robot_json(
+            &model,
+        ))?)?;
     } else {
-        print!("{}", climb::report::robot_text(&model));
+        super::emit(&climb::report::robot_text(&model))?;
     }
     Ok(0)
 }

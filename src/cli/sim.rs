@@ -99,12 +99,9 @@ pub fn run(a: SimArgs) -> Result<i32> {
             .with_context(|| format!("--svg: cannot write {}", path.display()))?;
     }
     if a.json {
-        println!(
-            "{}",
-            serde_json::to_string(&climb::report::sim_json(&results))?
-        );
+        super::emit_line(&serde_json::to_string(&climb::report::sim_json(&results))?)?;
     } else {
-        print!("{}", climb::report::sim_text(&sc, &results));
+        super::emit(&climb::report::sim_text(&sc, &results))?;
     }
     // One controller: 0 when it completed the scenario, 1 when it did not (a result).
     Ok(if results.len() == 1 && !results[0].completed {

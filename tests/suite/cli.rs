@@ -556,3 +556,70 @@ fn bad_numbers_name_their_flag_and_the_quantity() {
         "{e}"
     );
 }
+
+/// Runs `climb args` with its stdout a pipe whose reading end is closed at once.
+fn with_closed_stdout(args: &[&str]) -> Output {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_climb"))
+        .args(args)
+        .current_dir(repo(""))
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn regression_a_closed_pipe_ends_quietly_with_the_commands_status() {
+    // `climb robot robots/lemur.urdf | true` used to panic (exit 101, "failed printing to
+    // stdout: Broken pipe"); every verb writes through one function now.
+    let wall = ["robots/lemur.urdf", "holds/lemur_wall.yaml"];
+    for (args, code) in [
+        (vec!["robot", "robots/lemur.urdf"], 0),
+        (vec!["robot", "robots/lemur.urdf", "--json"], 0),
+        (vec!["kinematics", "robots/lemur.urdf", "--json"], 0),
+        (vec!["check", wall[0], wall[1], "--stance", "feasible"], 0),
+        (
+            vec![
+                "check",
+                wall[0],
+                wall[1],
+                "--stance",
+                "overloaded",
+                "--json",
+            ],
+            1,
+        ),
+        (vec!["collide", "robots/lemur.urdf", "--json"], 0),
+    ] {
+        let o = with_closed_stdout(&args);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(code), "{args:?}: {e}");
+        assert!(
+            !e.contains("panicked") && !e.contains("error"),
+            "{args:?}: {e}"
+        );
+    }
+}
+
+#[test]
+fn regression_a_full_disk_is_one_message_and_exit_2() {
+    let full = std::fs::OpenOptions::new().write(true).open("/dev/full");
+    let Ok(full) = full else {
+        return; // no /dev/full on this system
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_climb"))
+        .args(["robot", "robots/lemur.urdf", "--json"])
+        .current_dir(repo(""))
+        .stdout(full)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert_eq!(e.trim().lines().count(), 1, "{e}");
+    assert!(
+        e.contains("cannot write the output") && e.contains("No space left"),
+        "{e}"
+    );
+}
