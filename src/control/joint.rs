@@ -98,7 +98,14 @@ impl JointController {
         gains: JointGains,
         torque_limit: Option<f64>,
     ) -> Result<JointController> {
-        let n = (duration * rate).ceil() as usize + 2;
+        let ticks = duration * rate;
+        if !(ticks.is_finite() && (0.0..=1e7).contains(&ticks) && rate > 0.0) {
+            return Err(crate::error::Error::invalid(
+                "joint plan",
+                format!("{duration} s at {rate} Hz: the plan must be finite, at most 1e7 ticks"),
+            ));
+        }
+        let n = ticks.ceil() as usize + 2;
         let times: Vec<f64> = (0..n).map(|k| k as f64 / rate).collect();
         let table = plan_joint_path(model, holds, stance, &trajectory, &times).map_err(|b| b.1)?;
         let tmax = model.torque_limits(torque_limit);

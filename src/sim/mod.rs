@@ -16,4 +16,4 @@ pub use controllers::{
 pub use metrics::{progress, Recorder, SimResult, SlipRecord, Tick};
 pub use physics::{ContactMode, Event, Physics, SimContact};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
-pub use scenario::{Disturbances, Push, Scenario};
+pub use scenario::{Disturbances, Push, Scenario, MAX_DURATION, MAX_RATE, MAX_STEPS};

@@ -104,8 +104,21 @@ impl<'s> Simulation<'s> {
     /// Sets up `sc`: the robot at rest in its true stance on the true holds.
     ///
     /// # Errors
-    /// As [`Physics::new`].
+    /// As [`Physics::new`]; [`Error::InvalidInput`](crate::Error::InvalidInput) for rates that
+    /// are not positive or a run longer than [`MAX_STEPS`](super::MAX_STEPS) physics steps.
     pub fn new(sc: &'s Scenario) -> Result<Simulation<'s>> {
+        // A scenario made or edited in code is bounded as a loaded one is.
+        let steps = sc.duration * sc.physics_rate;
+        let rates_ok = sc.physics_rate > 0.0 && sc.controller_rate > 0.0;
+        if !(rates_ok && steps.is_finite() && (0.0..=super::MAX_STEPS).contains(&steps)) {
+            return Err(crate::error::Error::invalid(
+                "simulation length",
+                format!(
+                    "{} s at {} Hz (physics) and {} Hz (controller): rates must be > 0 and the run at most {} steps",
+                    sc.duration, sc.physics_rate, sc.controller_rate, super::MAX_STEPS
+                ),
+            ));
+        }
         let m = &sc.model;
         let tmax = m.torque_limits(sc.torque_limit);
         let contacts = sc

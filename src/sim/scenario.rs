@@ -150,6 +150,14 @@ pub struct Disturbances {
     pub push: Option<Push>,
 }
 
+/// The longest simulated time a scenario may ask for (s): an hour.
+pub const MAX_DURATION: f64 = 3600.0;
+/// The fastest physics or controller rate a scenario may ask for (Hz).
+pub const MAX_RATE: f64 = 1e5;
+/// The most physics steps one run may take (`duration × physics_rate`): a few minutes of
+/// wall time for the bundled robots, bounded memory for the time series.
+pub const MAX_STEPS: f64 = 2e7;
+
 /// A loaded, validated scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
@@ -219,6 +227,34 @@ impl Scenario {
             if !(v.is_finite() && v > 0.0) {
                 return Err(err(f, format!("{v} must be a finite number > 0")));
             }
+        }
+        for (f, v, max, unit) in [
+            ("duration", raw.duration, MAX_DURATION, "s"),
+            ("physics_rate", raw.physics_rate, MAX_RATE, "Hz"),
+            ("controller_rate", raw.controller_rate, MAX_RATE, "Hz"),
+        ] {
+            if v > max {
+                // Large numbers as written in a file (1e17), not as 18 digits.
+                let shown = if v >= 1e6 {
+                    format!("{v:e}")
+                } else {
+                    v.to_string()
+                };
+                return Err(err(
+                    f,
+                    format!("{shown} {unit} exceeds the maximum of {max} {unit}"),
+                ));
+            }
+        }
+        let steps = raw.duration * raw.physics_rate;
+        if steps > MAX_STEPS {
+            return Err(err(
+                "duration",
+                format!(
+                    "{} s at {} Hz is {steps:.3e} physics steps, more than the maximum of {MAX_STEPS:.0e} (shorten the run or lower physics_rate)",
+                    raw.duration, raw.physics_rate
+                ),
+            ));
         }
         if raw.controller_rate > raw.physics_rate {
             return Err(err(

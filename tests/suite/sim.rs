@@ -420,6 +420,10 @@ fn bad_scenarios_are_errors_before_simulating() {
         ("unknown_hold_offset", "nowhere"),
         ("no_trajectory", "trajectory"),
         ("times_not_increasing", "increasing"),
+        // #10: sizes bounded before anything is allocated or run.
+        ("huge_duration", "exceeds the maximum of 3600 s"),
+        ("huge_rate", "exceeds the maximum of 100000 Hz"),
+        ("too_many_steps", "physics steps, more than the maximum"),
     ];
     assert_eq!(
         std::fs::read_dir(repo("tests/corpus/scenarios"))
@@ -633,4 +637,21 @@ fn a_user_written_controller_is_simulated_like_the_bundled_ones() {
         })
         .fold(0.0, f64::max);
     assert!(planned > 0.08, "the plan moves {planned} m");
+}
+
+#[test]
+fn regression_a_scenario_edited_in_code_is_bounded_too() {
+    // Scenario fields are public: a duration set after loading must not hang the run or
+    // overflow an allocation (1e17 s used to panic with "capacity overflow").
+    let mut sc = scenario("free_flyer_chimney");
+    sc.duration = 1e17;
+    let e = climb::sim::Simulation::new(&sc).unwrap_err().to_string();
+    assert!(
+        e.contains("simulation length") && e.contains("steps"),
+        "{e}"
+    );
+    let e = climb::sim::joint_controller(&sc).unwrap_err().to_string();
+    assert!(e.contains("joint plan"), "{e}");
+    sc.duration = f64::NAN;
+    assert!(climb::sim::Simulation::new(&sc).is_err());
 }
