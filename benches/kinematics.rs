@@ -59,6 +59,19 @@ fn loading(c: &mut Criterion) {
     g.bench_function("load a 10,000-link URDF", |b| {
         b.iter(|| Model::from_urdf_str(black_box(&big), &Default::default()).unwrap())
     });
+    // Hold sets load in time linear in their length (16,000 holds took 20 s before #10).
+    let mut holds = String::from("holds:\n");
+    for i in 0..16_000 {
+        holds.push_str(&format!(
+            "  - id: h{i}\n    position: [{}, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.5\n",
+            i as f64 * 1e-3
+        ));
+    }
+    g.bench_function("load a 16,000-hold set", |b| {
+        b.iter(|| {
+            climb::HoldSet::from_yaml(black_box(&holds), std::path::Path::new("big.yaml")).unwrap()
+        })
+    });
     g.finish();
 }
 

@@ -319,6 +319,33 @@ mod tests {
     }
 
     #[test]
+    fn regression_an_edge_outside_the_holds_own_friction_cone_is_refused() {
+        // μ = 0.9 allows 42°; an edge 69° off the normal was accepted and the stance reported
+        // feasible at 295 % friction usage.
+        let e = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.9\n    cone: [[2.6, 0, 1], [-0.5, 0, 1]]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("t.yaml:2:1")
+                && e.contains("cone[0]")
+                && e.contains("69.0°")
+                && e.contains("42.0°"),
+            "{e}"
+        );
+        // Edges inside it, or edges with no μ at all, are accepted.
+        assert!(parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.9\n    cone: [[0.5, 0, 1], [-0.5, 0, 1]]\n").is_ok());
+        assert!(parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 1]\n    cone: [[2.6, 0, 1], [-0.5, 0, 1]]\n").is_ok());
+    }
+
+    #[test]
+    fn holds_stances_and_obstacles_are_located_in_flow_style_and_quoted_too() {
+        let text = "holds:\n  - {id: \"a\", position: [0, 0, 0], normal: [0, 0, 1], friction: 0.5}\n  - {id: 'b', position: [1, 0, 0], normal: [0, 0, 1], friction: 0.5}\n  - id: c\n    position: [2, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.5\n";
+        let s = parse(text).unwrap();
+        let lines: Vec<Option<usize>> = s.holds.iter().map(|h| h.line).collect();
+        assert_eq!(lines, [Some(2), Some(3), Some(4)]);
+    }
+
+    #[test]
     fn scaled_normal_is_normalised_with_a_warning() {
         let s = parse("holds:\n  - id: a\n    position: [0, 0, 0]\n    normal: [0, 0, 2]\n    friction: 0.5\n").unwrap();
         assert_eq!(s.holds[0].normal, Vec3::z());

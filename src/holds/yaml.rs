@@ -2,7 +2,7 @@
 //! hold, stance and obstacle checked and converted with errors that name the file, line and
 //! key path.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::path::Path;
 
 use serde::Deserialize;
@@ -113,18 +113,41 @@ struct RawStance {
 
 /// 1-based line of the first line containing `needle`.
 fn find_line(text: &str, needle: &str) -> Option<usize> {
-    find_line_after(text, needle, 0)
+    text.lines().position(|l| l.contains(needle)).map(|i| i + 1)
 }
 
-/// 1-based line of the first line after line `after` (1-based; 0 = from the top) that
-/// contains `needle` as a YAML value (the needle followed by the end of the line, a space
-/// or a comment).
-fn find_line_after(text: &str, needle: &str, after: usize) -> Option<usize> {
-    text.lines().enumerate().skip(after).find_map(|(i, l)| {
-        let at = l.find(needle)?;
-        let rest = l[at + needle.len()..].trim_start();
-        (rest.is_empty() || rest.starts_with('#')).then_some(i + 1)
-    })
+/// The lines on which `key: value` is written, by value (quotes stripped), in file order:
+/// one pass over the text, so that locating every hold, stance and obstacle stays linear in
+/// the file's length.
+fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
+    let pat = format!("{key}:");
+    let mut map: HashMap<String, Vec<usize>> = HashMap::new();
+    for (i, l) in text.lines().enumerate() {
+        let mut from = 0;
+        while let Some(at) = l[from..].find(&pat) {
+            let start = from + at;
+            from = start + pat.len();
+            // A key of its own, not the end of a longer one (`grid:`).
+            let before = l[..start].chars().next_back();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            let rest = &l[from..];
+            let end = rest.find([',', '}', '#']).unwrap_or(rest.len());
+            let v = rest[..end].trim().trim_matches(|c| c == '"' || c == '\'');
+            let lines = map.entry(v.to_string()).or_default();
+            if lines.last() != Some(&(i + 1)) {
+                lines.push(i + 1);
+            }
+        }
+    }
+    map
+}
+
+/// The first line after line `after` (1-based; 0 = from the top) on which `value` was found.
+fn next_line(lines: &HashMap<String, Vec<usize>>, value: &str, after: usize) -> Option<usize> {
+    let v = lines.get(value)?;
+    v.get(v.partition_point(|&l| l <= after)).copied()
 }
 
 /// An error of `file` at `line`.
@@ -163,12 +186,13 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
         ));
     }
     let default_k = raw.cone_edges.unwrap_or(4);
+    let (ids, names) = (key_lines(text, "id"), key_lines(text, "name"));
     let mut warnings = Vec::new();
     let mut holds = Vec::new();
     let mut index = HashMap::new();
     let mut cursor = 0;
     for (i, h) in raw.holds.into_iter().enumerate() {
-        let line = find_line_after(text, &format!("id: {}", h.id), cursor);
+        let line = next_line(&ids, &h.id, cursor);
         cursor = line.unwrap_or(cursor);
         let id = h.id.clone();
         let at = |field: &str| format!("holds[{i}] (id '{id}').{field}");
@@ -181,11 +205,12 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
         holds.push(hold(file, &at, line, h, default_k, &mut warnings)?);
     }
     let mut stances = Vec::new();
+    let mut stance_names = HashSet::new();
     let mut cursor = 0;
     for (i, s) in raw.stances.into_iter().enumerate() {
-        let line = find_line_after(text, &format!("name: {}", s.name), cursor);
+        let line = next_line(&names, &s.name, cursor);
         cursor = line.unwrap_or(cursor);
-        if stances.iter().any(|x: &StanceSpec| x.name == s.name) {
+        if !stance_names.insert(s.name.clone()) {
             return Err(err(
                 line,
                 format!("stances[{i}].name: duplicate stance '{}'", s.name),
@@ -194,13 +219,14 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
         stances.push(stance(file, i, line, s, &index)?);
     }
     let mut environment = Vec::new();
+    let mut env_names = HashSet::new();
     let mut cursor = 0;
     for (i, e) in raw.environment.into_iter().enumerate() {
-        let line = find_line_after(text, &format!("name: {}", e.name), cursor);
+        let line = next_line(&names, &e.name, cursor);
         cursor = line.unwrap_or(cursor);
         let at = |f: &str| format!("environment[{i}] ('{}').{f}", e.name);
         let shape = obstacle(file, &at, line, &e)?;
-        if environment.iter().any(|x: &EnvItem| x.name == e.name) {
+        if !env_names.insert(e.name.clone()) {
             return Err(err(
                 line,
                 format!("{}: duplicate environment name '{}'", at("name"), e.name),
@@ -296,6 +322,26 @@ fn hold(
                             line,
                             format!("{}[{j}]: edge [{}, {}, {}] does not point into free space (edge·normal ≤ 0)", at("cone"), v.x, v.y, v.z),
                         ));
+                }
+                if let Some(mu) = h.friction {
+                    // An edge outside the hold's own friction cone contradicts its μ: the
+                    // check would accept forces the μ forbids (and report usage above 1).
+                    let vn = v.dot(&normal);
+                    let vt = (v - normal * vn).norm();
+                    if vt > mu * vn * (1.0 + 1e-9) + 1e-12 {
+                        return Err(err(
+                            line,
+                            format!(
+                                "{}[{j}]: edge [{}, {}, {}] is {:.1}° from the normal, outside the hold's own friction cone (μ = {mu}: {:.1}°); give the edges without `friction`, or a μ that contains them",
+                                at("cone"),
+                                v.x,
+                                v.y,
+                                v.z,
+                                vt.atan2(vn).to_degrees(),
+                                mu.atan().to_degrees()
+                            ),
+                        ));
+                    }
                 }
                 edges.push(v);
             }
