@@ -4,6 +4,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::error::{Error, Result};
 use crate::math::{Force, Inertia, Iso3, Motion, Vec3};
 use crate::model::Model;
 
@@ -90,5 +91,58 @@ impl Data {
             acceleration: vec![Motion::ZERO; nb],
             force: vec![Force::ZERO; nb],
         }
+    }
+}
+
+impl Data {
+    /// Checks that the statics results of the last
+    /// [`update_kinematics`](crate::update_kinematics) are finite — contact points and
+    /// Jacobians, centre of mass, generalized gravity — and with `dynamics` also the mass
+    /// matrix and bias forces. Finite but huge inputs (a mass, an origin, a base pose, a
+    /// gravity or a mimic multiplier near 1e308) overflow to ∞ or NaN; a report must say so
+    /// rather than print `null`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the first quantity that is not finite.
+    pub fn check_finite(&self, model: &Model, dynamics: bool) -> Result<()> {
+        let bad = |what: String| {
+            Err(Error::invalid(
+                "kinematics result",
+                format!("{what} is not finite: the inputs (masses, origins, base pose, gravity, joint values or mimic multipliers) are too large"),
+            ))
+        };
+        for (ee, (p, j)) in model
+            .end_effector_ids()
+            .zip(self.contact_positions.iter().zip(&self.contact_jacobians))
+        {
+            if !p.iter().all(|v| v.is_finite()) {
+                return bad(format!(
+                    "the contact point of '{}'",
+                    model.end_effector_name(ee)
+                ));
+            }
+            if !j.iter().all(|v| v.is_finite()) {
+                return bad(format!(
+                    "the contact Jacobian of '{}'",
+                    model.end_effector_name(ee)
+                ));
+            }
+        }
+        if !self.com.iter().all(|v| v.is_finite()) {
+            return bad("the centre of mass".into());
+        }
+        let names = model.coordinate_names();
+        if let Some(i) = self.gravity.iter().position(|v| !v.is_finite()) {
+            return bad(format!("the gravity torque of '{}'", names[i]));
+        }
+        if dynamics {
+            if !self.mass_matrix.iter().all(|v| v.is_finite()) {
+                return bad("the mass matrix".into());
+            }
+            if let Some(i) = self.bias.iter().position(|v| !v.is_finite()) {
+                return bad(format!("the bias force of '{}'", names[i]));
+            }
+        }
+        Ok(())
     }
 }

@@ -182,7 +182,8 @@ impl Stance {
     /// ([`update_kinematics`](crate::update_kinematics)); what the force program reads.
     ///
     /// # Errors
-    /// As [`update_kinematics`](crate::update_kinematics).
+    /// As [`update_kinematics`](crate::update_kinematics), and as [`Data::check_finite`]
+    /// when finite but huge inputs overflow.
     pub fn kinematics(&self, model: &Model, holds: &HoldSet) -> Result<Data> {
         let mut data = Data::new(model);
         crate::kinematics::update_kinematics(
@@ -192,6 +193,7 @@ impl Stance {
             &self.q,
             &holds.gravity,
         )?;
+        data.check_finite(model, false)?;
         Ok(data)
     }
 

@@ -93,6 +93,7 @@ pub fn run(a: KinematicsArgs) -> Result<i32> {
         climb::mass_matrix(&model, &mut data);
         climb::bias_forces(&model, &mut data, &v, &g)?;
     }
+    data.check_finite(&model, a.dynamics)?;
     if a.json {
         let doc = climb::report::kinematics_json(&model, &data, a.dynamics);
         super::emit_line(&serde_json::to_string(&doc)?)?;

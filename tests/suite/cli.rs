@@ -623,3 +623,35 @@ fn regression_a_full_disk_is_one_message_and_exit_2() {
         "{e}"
     );
 }
+
+#[test]
+fn regression_huge_finite_inputs_are_an_error_not_null() {
+    // `climb kinematics --json` printed `null` where numbers belong (exit 0) when finite but
+    // huge inputs overflowed: now exit 2 naming the first quantity that did.
+    for (args, what) in [
+        (vec!["--gravity=0,0,-1e308"], "gravity torque of 'base_vz'"),
+        (vec!["--base=1e308,0,0,0,0,0"], "centre of mass"),
+    ] {
+        let mut a = vec!["kinematics", "robots/lemur.urdf", "--json"];
+        a.extend(args);
+        let e = error_of(&a);
+        assert!(e.contains(what) && e.contains("not finite"), "{e}");
+    }
+    // The stance check refuses them too (a hold set's gravity of 1e308).
+    let dir = std::env::temp_dir().join(format!("climb-huge-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let wall = std::fs::read_to_string(repo("holds/lemur_wall.yaml")).unwrap();
+    let huge = dir.join("huge_gravity.yaml");
+    let wall = wall.replace("gravity: [0.0, 0.0, -9.81]", "gravity: [0, 0, -1e308]");
+    std::fs::write(&huge, wall).unwrap();
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        huge.to_str().unwrap(),
+        "--stance",
+        "feasible",
+        "--no-collision",
+    ]);
+    assert!(e.contains("not finite"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
