@@ -61,6 +61,7 @@ pub mod control;
 pub mod data;
 pub mod dynamics;
 pub mod error;
+pub mod files;
 pub mod holds;
 pub mod kinematics;
 pub mod math;

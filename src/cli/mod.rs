@@ -70,7 +70,16 @@ pub fn run() -> i32 {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("climb: error: {e:#}");
+            // The chain of causes, each said once (a library error often already names
+            // its source: "…: cannot read: Is a directory").
+            let mut msg = e.to_string();
+            for cause in e.chain().skip(1) {
+                let c = cause.to_string();
+                if !msg.contains(&c) {
+                    msg = format!("{msg}: {c}");
+                }
+            }
+            eprintln!("climb: error: {msg}");
             2
         }
     }

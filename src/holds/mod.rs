@@ -225,10 +225,7 @@ impl HoldSet {
     /// YAML, duplicate ids, zero or non-finite normals, μ ≤ 0 or NaN, bad cones or limits.
     pub fn from_file(path: impl AsRef<Path>) -> Result<HoldSet> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_BYTES, "hold set")?;
         Self::from_yaml(&text, path)
     }
 

@@ -64,10 +64,7 @@ impl Sidecar {
     /// # Errors
     /// [`Error::Io`], or [`Error::Yaml`] with line and column.
     pub fn from_file(path: &Path) -> Result<Sidecar> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_BYTES, "sidecar")?;
         Self::from_yaml(&text, path)
     }
 

@@ -202,10 +202,7 @@ impl Scenario {
     /// [`Error::Yaml`] naming the file and field, or the errors of the files it names.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::files::read_text(path, crate::files::MAX_YAML_BYTES, "scenario")?;
         let raw: RawScenario = serde_yaml::from_str(&text).map_err(|e| Error::Yaml {
             file: path.to_path_buf(),
             location: e.location().map(|l| (l.line(), l.column())),

@@ -655,3 +655,26 @@ fn regression_huge_finite_inputs_are_an_error_not_null() {
     assert!(e.contains("not finite"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn regression_endless_and_odd_files_are_refused_with_one_clear_message() {
+    // /dev/zero as a URDF used to be read until memory ran out; a directory was reported
+    // as "Is a directory (os error 21): Is a directory (os error 21)".
+    if std::path::Path::new("/dev/zero").exists() {
+        let e = error_of(&["robot", "/dev/zero"]);
+        assert!(
+            e.contains("URDF /dev/zero") && e.contains("larger than the maximum of 64 MiB"),
+            "{e}"
+        );
+        let e = error_of(&["check", "robots/lemur.urdf", "/dev/zero", "--stance", "x"]);
+        assert!(
+            e.contains("hold set /dev/zero") && e.contains("16 MiB"),
+            "{e}"
+        );
+        let e = error_of(&["sim", "/dev/zero"]);
+        assert!(e.contains("scenario /dev/zero"), "{e}");
+    }
+    let e = error_of(&["robot", "robots"]);
+    assert_eq!(e.matches("os error").count(), 1, "{e}");
+    assert!(e.contains("robots: cannot read"), "{e}");
+}

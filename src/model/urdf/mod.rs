@@ -65,10 +65,7 @@ impl Model {
     /// As [`Model::from_urdf_file`].
     pub fn from_urdf_file_with(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Model> {
         let path = path.as_ref();
-        let text = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::files::read_bounded(path, crate::files::MAX_URDF_BYTES, "URDF")?;
         let urdf_err = |kind| Error::Urdf {
             file: path.to_path_buf(),
             line: None,
