@@ -12,6 +12,51 @@ pub const MAX_URDF_BYTES: u64 = 64 << 20;
 /// The largest sidecar, hold set or scenario read (bytes): 16 MiB.
 pub const MAX_YAML_BYTES: u64 = 16 << 20;
 
+/// The deepest nesting a YAML input may have (flow brackets, or block indentation in
+/// columns): far beyond any hold set or scenario, and refused in one linear pass before the
+/// parser (whose time grows with the depth) sees it.
+pub const MAX_YAML_DEPTH: usize = 256;
+
+/// Refuses YAML `text` nested deeper than [`MAX_YAML_DEPTH`] (flow `{[` brackets outside
+/// quotes, or a line indented more than 4 × that many columns).
+///
+/// # Errors
+/// [`Error::Yaml`] naming the file and the line where the limit is passed.
+pub fn check_yaml_depth(text: &str, file: &Path) -> Result<()> {
+    let err = |line: usize, what: &str| Error::Yaml {
+        file: file.to_path_buf(),
+        location: Some((line, 1)),
+        message: format!("{what} nested deeper than the maximum of {MAX_YAML_DEPTH} levels"),
+    };
+    let mut depth = 0usize;
+    let mut quote: Option<char>;
+    // Quoted scalars do not run on past their line in these files (a stray quote in a plain
+    // scalar must not hide the rest of the file from the check).
+    for (i, l) in text.lines().enumerate() {
+        quote = None;
+        let indent = l.len() - l.trim_start_matches(' ').len();
+        if indent > 4 * MAX_YAML_DEPTH {
+            return Err(err(i + 1, "block mappings or sequences"));
+        }
+        for c in l.chars() {
+            match (quote, c) {
+                (None, '"' | '\'') => quote = Some(c),
+                (Some(q), c) if c == q => quote = None,
+                (None, '#') => break,
+                (None, '{' | '[') => {
+                    depth += 1;
+                    if depth > MAX_YAML_DEPTH {
+                        return Err(err(i + 1, "flow mappings or sequences"));
+                    }
+                }
+                (None, '}' | ']') => depth = depth.saturating_sub(1),
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The bytes of `path`, at most `limit` of them; `what` names the file's role in errors.
 ///
 /// # Errors
@@ -48,4 +93,45 @@ pub fn read_text(path: &Path, limit: u64, what: &str) -> Result<String> {
             format!("is not UTF-8 text ({e})"),
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regression_deep_yaml_is_refused_before_parsing() {
+        // A 50,000-deep YAML map took 36 s in the parser before it was refused.
+        let f = Path::new("deep.yaml");
+        let flow = format!("holds: {}1{}\n", "{a: ".repeat(300), "}".repeat(300));
+        let e = check_yaml_depth(&flow, f).unwrap_err().to_string();
+        assert!(
+            e.starts_with("deep.yaml:1:1") && e.contains("256 levels"),
+            "{e}"
+        );
+        let block: String = (0..1100)
+            .map(|i| format!("{}a:\n", " ".repeat(i)))
+            .collect();
+        let e = check_yaml_depth(&block, f).unwrap_err().to_string();
+        assert!(
+            e.starts_with("deep.yaml:1026:1") && e.contains("block"),
+            "{e}"
+        );
+        // Brackets in quotes and comments do not count; ordinary files pass.
+        let ok = format!(
+            "a: \"{}\" # {}\nb: [1, 2, {{c: 3}}]\n",
+            "[".repeat(400),
+            "{".repeat(400)
+        );
+        assert!(check_yaml_depth(&ok, f).is_ok());
+        for file in [
+            "holds/lemur_wall.yaml",
+            "scenarios/lemur_maneuver.yaml",
+            "robots/lemur.yaml",
+        ] {
+            if let Ok(text) = std::fs::read_to_string(file) {
+                assert!(check_yaml_depth(&text, Path::new(file)).is_ok(), "{file}");
+            }
+        }
+    }
 }

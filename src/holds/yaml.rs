@@ -165,6 +165,7 @@ fn finite(v: &[f64]) -> bool {
 
 /// Parses and checks a hold set; `file` names it in errors.
 pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
+    crate::files::check_yaml_depth(text, file)?;
     let raw: RawSet = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
         file: file.to_path_buf(),
         location: e.location().map(|l| (l.line(), l.column())),
