@@ -197,7 +197,14 @@ impl CollisionModel {
     /// an empty or flat mesh); [`Error::Io`] for a mesh that cannot be read; a missing mesh
     /// names the URI and every path tried; unknown links in `allowed`.
     pub fn new(model: &Model, opts: &CollisionOptions) -> Result<CollisionModel> {
-        let shapes = link_shapes(model, opts)?;
+        // Errors name the URDF as well as the link.
+        let shapes = link_shapes(model, opts).map_err(|e| match e {
+            Error::InvalidInput { what, value } => Error::InvalidInput {
+                what: format!("URDF {} {what}", model.source.display()),
+                value,
+            },
+            other => other,
+        })?;
         // Link-pair filter.
         let mut allowed = vec![];
         for (a, b) in model.allowed_collisions.iter().chain(&opts.allowed) {
@@ -330,7 +337,10 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
                         if !(scale[k].is_finite() && scale[k] != 0.0) {
                             return Err(Error::invalid(
                                 format!("link '{}' mesh {uri} scale", l.name),
-                                format!("{scale:?}"),
+                                format!(
+                                    "[{}, {}, {}]: every factor must be finite and nonzero",
+                                    scale.x, scale.y, scale.z
+                                ),
                             ));
                         }
                     }

@@ -40,9 +40,9 @@ use crate::stance::{IkSettings, Stance};
 struct RawScenario {
     #[serde(default)]
     description: Option<String>,
-    robot: String,
-    holds: String,
-    stance: String,
+    robot: Option<String>,
+    holds: Option<String>,
+    stance: Option<String>,
     duration: f64,
     physics_rate: f64,
     controller_rate: f64,
@@ -269,10 +269,17 @@ impl Scenario {
             }
         }
         let dir = path.parent().unwrap_or(Path::new("."));
-        let model = Model::from_urdf_file(dir.join(&raw.robot))?;
-        let holds = HoldSet::from_file(dir.join(&raw.holds))?;
+        // `robot: null` is a missing robot, not a file named "null".
+        let given = |f: &str, v: &Option<String>| match v {
+            Some(s) if !s.trim().is_empty() => Ok(s.clone()),
+            _ => Err(err(f, "missing (give a file name)".into())),
+        };
+        let (robot, hold_file) = (given("robot", &raw.robot)?, given("holds", &raw.holds)?);
+        let stance_name = given("stance", &raw.stance)?;
+        let model = Model::from_urdf_file(dir.join(&robot))?;
+        let holds = HoldSet::from_file(dir.join(&hold_file))?;
         let spec = holds
-            .stance(&raw.stance)
+            .stance(&stance_name)
             .map_err(|e| err("stance", e.to_string()))?
             .clone();
         let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;

@@ -349,3 +349,39 @@ fn margin_counts_near_misses() {
     check_collisions(&m, &cm, &env, &data, &CollisionSettings::default(), &mut cd).unwrap();
     assert!(cd.hits.is_empty());
 }
+
+#[test]
+fn regression_shape_errors_name_the_urdf_and_what_is_wrong() {
+    // Collision-shape errors named the link but not the file; a zero mesh scale was shown
+    // as "scale: [[0.0, 0.0, 0.0]]" without saying what was wrong with it.
+    let dir = std::env::temp_dir().join(format!("climb-shape-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = |geom: &str| {
+        format!(
+            r#"<robot name="r"><link name="a">{INR}<collision><geometry>{geom}</geometry></collision></link><link name="b">{INR}</link>
+  <joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
+    let file = dir.join("bad_box.urdf");
+    std::fs::write(&file, urdf(r#"<box size="0 1 1"/>"#)).unwrap();
+    let m = Model::from_urdf_file(&file).unwrap();
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad_box.urdf") && e.contains("link 'a'") && e.contains("box size"),
+        "{e}"
+    );
+    let file = dir.join("bad_scale.urdf");
+    std::fs::write(&file, urdf(r#"<mesh filename="x.stl" scale="0 0 0"/>"#)).unwrap();
+    let m = Model::from_urdf_file(&file).unwrap();
+    let e = CollisionModel::new(&m, &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad_scale.urdf")
+            && e.contains("[0, 0, 0]: every factor must be finite and nonzero"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -424,6 +424,7 @@ fn bad_scenarios_are_errors_before_simulating() {
         ("huge_duration", "exceeds the maximum of 3600 s"),
         ("huge_rate", "exceeds the maximum of 100000 Hz"),
         ("too_many_steps", "physics steps, more than the maximum"),
+        ("null_robot", "robot: missing"),
     ];
     assert_eq!(
         std::fs::read_dir(repo("tests/corpus/scenarios"))
