@@ -501,6 +501,21 @@ mod tests {
 
     const INR: &str = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
 
+    /// The kinematics of a one-joint `model` at q = 0 under standard gravity.
+    fn at_rest(model: &Model) -> Data {
+        let mut data = Data::new(model);
+        let g = crate::math::Vec3::new(0.0, 0.0, -9.81);
+        crate::kinematics::update_kinematics(
+            model,
+            &mut data,
+            &model.default_base_pose,
+            &[0.0],
+            &g,
+        )
+        .unwrap();
+        data
+    }
+
     /// A horizontal revolute arm (axis y) bolted to the world, limit `effort` N·m: 1 kg at
     /// 0.5 m and its 1 kg tip (the end effector) at 1 m, over a floor hold, normal up. Gravity
     /// needs 9.81 · (0.5 + 1) = 14.715 N·m at the shoulder.
@@ -522,15 +537,7 @@ mod tests {
             std::path::Path::new("floor.yaml"),
         )
         .unwrap();
-        let mut data = Data::new(&model);
-        crate::kinematics::update_kinematics(
-            &model,
-            &mut data,
-            &model.default_base_pose,
-            &[0.0],
-            &crate::math::Vec3::new(0.0, 0.0, -9.81),
-        )
-        .unwrap();
+        let data = at_rest(&model);
         (model, holds, data)
     }
 
@@ -601,15 +608,7 @@ mod tests {
         );
         let model = Model::from_urdf_str(&urdf, &Default::default()).unwrap();
         assert_eq!(model.base.nv(), 6);
-        let mut data = Data::new(&model);
-        crate::kinematics::update_kinematics(
-            &model,
-            &mut data,
-            &model.default_base_pose,
-            &[0.0],
-            &crate::math::Vec3::new(0.0, 0.0, -9.81),
-        )
-        .unwrap();
+        let data = at_rest(&model);
         (model, data)
     }
 
