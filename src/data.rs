@@ -131,16 +131,20 @@ impl Data {
         if !self.com.iter().all(|v| v.is_finite()) {
             return bad("the centre of mass".into());
         }
-        let names = model.coordinate_names();
+        // Named only on failure: the check itself allocates nothing.
+        let name = |i: usize| match model.base.coordinate_names().get(i) {
+            Some(n) => n.to_string(),
+            None => model.coordinate_name(i - model.joint_offset()).to_string(),
+        };
         if let Some(i) = self.gravity.iter().position(|v| !v.is_finite()) {
-            return bad(format!("the gravity torque of '{}'", names[i]));
+            return bad(format!("the gravity torque of '{}'", name(i)));
         }
         if dynamics {
             if !self.mass_matrix.iter().all(|v| v.is_finite()) {
                 return bad("the mass matrix".into());
             }
             if let Some(i) = self.bias.iter().position(|v| !v.is_finite()) {
-                return bad(format!("the bias force of '{}'", names[i]));
+                return bad(format!("the bias force of '{}'", name(i)));
             }
         }
         Ok(())

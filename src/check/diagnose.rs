@@ -23,45 +23,54 @@ pub(super) fn diagnose(
     forces_exist: bool,
     report: &mut CheckReport,
 ) -> Result<()> {
-    if forces_exist && torque_causes(model, holds, stance, data, ps, report)? {
+    let case = Case {
+        model,
+        holds,
+        stance,
+        data,
+        ps,
+    };
+    if forces_exist && torque_causes(&case, report)? {
         return Ok(());
     }
-    if friction_causes(model, holds, stance, data, ps, report)? {
+    if friction_causes(&case, report)? {
         return Ok(());
     }
-    balance_cause(model, holds, stance, data, ps, report)
+    balance_cause(&case, report)
+}
+
+/// The stance under diagnosis: what every relaxation is built from.
+struct Case<'a> {
+    model: &'a Model,
+    holds: &'a HoldSet,
+    stance: &'a Stance,
+    data: &'a Data,
+    ps: &'a ProgramSettings,
 }
 
 /// The program of `variant` for the stance, solved (robustly); `None` when it did not solve.
-fn solved(
-    model: &Model,
-    holds: &HoldSet,
-    stance: &Stance,
-    data: &Data,
-    ps: &ProgramSettings,
-    variant: Variant,
-) -> Result<Option<ForceProgram>> {
-    let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+fn solved(c: &Case<'_>, variant: Variant) -> Result<Option<ForceProgram>> {
+    let contacts = &c.stance.contacts;
+    let mut p = ForceProgram::build(c.model, c.holds, contacts, variant, c.ps, c.data)?;
     Ok(matches!(p.solve_robust(), Status::Solved { .. }).then_some(p))
 }
 
 /// Torque (and hold-force) limits block: the elastic relaxation says by how much. Sparse
 /// excess (L1) among the distributions that need no more than the min-max ratio anywhere, so
 /// the per-joint needs agree with the ratio reported. `false` when the relaxation failed.
-fn torque_causes(
-    model: &Model,
-    holds: &HoldSet,
-    stance: &Stance,
-    data: &Data,
-    ps: &ProgramSettings,
-    report: &mut CheckReport,
-) -> Result<bool> {
+fn torque_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
+    let Case {
+        model,
+        holds,
+        stance,
+        ..
+    } = *case;
     let cap = report
         .min_max_torque_ratio
         .map(|r| r * (1.0 + 1e-7) + 1e-9)
         .unwrap_or(f64::INFINITY);
     let variant = Variant::TorqueElastic { cap };
-    let Some(p) = solved(model, holds, stance, data, ps, variant)? else {
+    let Some(p) = solved(case, variant)? else {
         return Ok(false);
     };
     let limits = p.limited();
@@ -112,15 +121,14 @@ fn torque_causes(
 
 /// Friction blocks: tangential force beyond the cones allowed at a cost says which holds
 /// need how much more friction. `false` when nothing was found.
-fn friction_causes(
-    model: &Model,
-    holds: &HoldSet,
-    stance: &Stance,
-    data: &Data,
-    ps: &ProgramSettings,
-    report: &mut CheckReport,
-) -> Result<bool> {
-    let Some(p) = solved(model, holds, stance, data, ps, Variant::FrictionElastic)? else {
+fn friction_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
+    let Case {
+        model,
+        holds,
+        stance,
+        ..
+    } = *case;
+    let Some(p) = solved(case, Variant::FrictionElastic)? else {
         return Ok(false);
     };
     for (i, c) in stance.contacts.iter().enumerate() {
@@ -152,15 +160,9 @@ fn friction_causes(
 }
 
 /// Nothing balances the chassis, whatever the friction: the wrench that would be missing.
-fn balance_cause(
-    model: &Model,
-    holds: &HoldSet,
-    stance: &Stance,
-    data: &Data,
-    ps: &ProgramSettings,
-    report: &mut CheckReport,
-) -> Result<()> {
-    let Some(p) = solved(model, holds, stance, data, ps, Variant::WrenchElastic)? else {
+fn balance_cause(case: &Case<'_>, report: &mut CheckReport) -> Result<()> {
+    let Case { model, data, .. } = *case;
+    let Some(p) = solved(case, Variant::WrenchElastic)? else {
         report.verdict = super::Verdict::SolverFailure("the diagnosis program failed".into());
         return Ok(());
     };
