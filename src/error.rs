@@ -84,7 +84,9 @@ pub enum UrdfError {
         "this is a xacro file, not URDF: expand it first (`xacro robot.urdf.xacro > robot.urdf`)"
     )]
     Xacro,
-    /// urdf-rs rejected the document (a required element or attribute is missing or wrong).
+    /// The document breaks URDF's rules: a required element or attribute is missing, one
+    /// allowed once is repeated, or a value is not one URDF defines. The text names the
+    /// element (`link 'b' <collision> <geometry>`); the error's line is where it is.
     #[error("invalid URDF: {0}")]
     Schema(String),
     /// The document has no `<link>`.

@@ -1,6 +1,7 @@
-//! Reading input files with a size limit: a URDF, sidecar, hold set or scenario larger than
-//! its limit (or an endless device such as `/dev/zero`) is refused after at most the limit
-//! plus one byte has been read, never read whole.
+//! Reading input files with a size limit (a URDF, sidecar, hold set or scenario larger than
+//! its limit, or an endless device such as `/dev/zero`, is refused after at most the limit
+//! plus one byte has been read, never read whole), and parsing YAML with bounded nesting and
+//! errors that say where and what.
 
 use std::io::Read;
 use std::path::Path;
@@ -9,6 +10,8 @@ use crate::error::{Error, Result};
 
 /// The largest URDF read (bytes): 64 MiB.
 pub const MAX_URDF_BYTES: u64 = 64 << 20;
+/// The largest collision mesh read (bytes): 256 MiB.
+pub const MAX_MESH_BYTES: u64 = 256 << 20;
 /// The largest sidecar, hold set or scenario read (bytes): 16 MiB.
 pub const MAX_YAML_BYTES: u64 = 16 << 20;
 
@@ -55,6 +58,49 @@ pub fn check_yaml_depth(text: &str, file: &Path) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Parses YAML `text` (from `file`, named in errors) into `T`, after [`check_yaml_depth`]:
+/// the one place a YAML document is parsed, so that every YAML error reads the same way.
+///
+/// YAML's hexadecimal and octal integers (`0x1`, `0o7`) are integers to the parser, and a
+/// real-valued field refuses them ("invalid type: integer `1`, expected f64") although it
+/// takes `1`: the message says so and gives the decimal to write instead.
+///
+/// # Errors
+/// [`Error::Yaml`] with the line, column and key path of what is wrong.
+pub fn parse_yaml<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
+    check_yaml_depth(text, file)?;
+    serde_yaml::from_str(text).map_err(|e| {
+        let location = e.location().map(|l| (l.line(), l.column()));
+        let mut message = e.to_string();
+        if let (Some(at), Some((line, col))) = (message.find("invalid type: integer `"), location) {
+            if message.contains("expected f64") {
+                let raw: String = text
+                    .lines()
+                    .nth(line.saturating_sub(1))
+                    .and_then(|l| l.get(col.saturating_sub(1)..))
+                    .unwrap_or("")
+                    .chars()
+                    .take_while(|c| !matches!(c, ',' | ']' | '}' | ' ' | '#'))
+                    .collect();
+                let value = message[at + "invalid type: integer `".len()..]
+                    .split('`')
+                    .next()
+                    .unwrap_or("");
+                message = format!(
+                    "{}`{raw}` is an integer in hexadecimal or octal; write real numbers in \
+                     decimal (`{value}`)",
+                    &message[..at]
+                );
+            }
+        }
+        Error::Yaml {
+            file: file.to_path_buf(),
+            location,
+            message,
+        }
+    })
 }
 
 /// The bytes of `path`, at most `limit` of them; `what` names the file's role in errors.

@@ -118,11 +118,16 @@ pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(Sha
         .extension()
         .map(|e| e.eq_ignore_ascii_case("stl"))
         .unwrap_or(false);
+    // Read with a size limit (as are the files it refers to, an OBJ's materials).
+    let mut bytes = crate::files::read_bounded(path, crate::files::MAX_MESH_BYTES, "mesh")?;
+    let bounded = |p: &std::path::Path| {
+        crate::files::read_bounded(p, crate::files::MAX_MESH_BYTES, "mesh")
+            .map_err(|e| std::io::Error::other(e.to_string()))
+    };
     let scene = if is_stl {
         // A binary STL whose 80-byte header starts with "solid" (common in CAD exports, e.g.
         // example-robot-data's solo_foot.stl) is taken for ASCII by mesh-loader: recognise it
         // by its size (84 + 50 bytes per triangle) and blank the header's first word.
-        let mut bytes = std::fs::read(path).map_err(io)?;
         if bytes.len() >= 84 && bytes.starts_with(b"solid") {
             let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
             if bytes.len() == 84 + 50 * n {
@@ -133,7 +138,9 @@ pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(Sha
             .load_stl_from_slice(&bytes, path)
             .map_err(io)?
     } else {
-        mesh_loader::Loader::default().load(path).map_err(io)?
+        mesh_loader::Loader::default()
+            .load_from_slice_with_reader(&bytes, path, bounded)
+            .map_err(io)?
     };
     let pts: Vec<Vector> = scene
         .meshes
@@ -350,8 +357,20 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
                             let tried = resolve_resource(uri, &urdf_dir, &opts.resources)
                                 .err()
                                 .unwrap_or_default();
+                            let what = format!("link '{}' collision mesh '{uri}'", l.name);
+                            // A path that exists but is a directory or a device (`/dev/null`)
+                            // is not "not found".
+                            if let Some(p) = tried.iter().find(|p| p.exists()) {
+                                return Err(Error::invalid(
+                                    what,
+                                    format!(
+                                        "{} is not a regular file (a directory or a device)",
+                                        p.display()
+                                    ),
+                                ));
+                            }
                             return Err(Error::invalid(
-                                format!("link '{}' collision mesh '{uri}'", l.name),
+                                what,
                                 format!(
                                     "not found (tried {}; give --package-path DIR)",
                                     tried

@@ -159,18 +159,34 @@ fn yaml_error(file: &Path, line: Option<usize>, message: String) -> Error {
     }
 }
 
+/// When the cone spanned by `edges` (each with edge·normal > 0) does not contain `normal`:
+/// the widest angular gap between the edges seen along the normal (more than π). The edges are
+/// projected onto the plane `normal·x = 1`; the normal is inside their cone exactly when the
+/// origin is inside the projections' convex hull, that is when no gap exceeds π.
+fn normal_outside(edges: &[Vec3], normal: &Vec3) -> Option<f64> {
+    let [t1, t2] = crate::math::tangent_basis(normal);
+    let mut angles = Vec::with_capacity(edges.len());
+    for e in edges {
+        let n = e.dot(normal);
+        let (x, y) = (e.dot(&t1) / n, e.dot(&t2) / n);
+        if x.hypot(y) < 1e-12 {
+            return None; // An edge along the normal.
+        }
+        angles.push(y.atan2(x));
+    }
+    angles.sort_by(f64::total_cmp);
+    let wrap = angles.first()? + std::f64::consts::TAU - angles.last()?;
+    let gap = angles.windows(2).map(|w| w[1] - w[0]).fold(wrap, f64::max);
+    (gap > std::f64::consts::PI + 1e-9).then_some(gap)
+}
+
 fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
 /// Parses and checks a hold set; `file` names it in errors.
 pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
-    crate::files::check_yaml_depth(text, file)?;
-    let raw: RawSet = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
-        file: file.to_path_buf(),
-        location: e.location().map(|l| (l.line(), l.column())),
-        message: e.to_string(),
-    })?;
+    let raw: RawSet = crate::files::parse_yaml(text, file)?;
     let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
     let gravity = raw.gravity.unwrap_or([0.0, 0.0, -9.81]);
     if !finite(&gravity) {
@@ -345,6 +361,18 @@ fn hold(
                     }
                 }
                 edges.push(v);
+            }
+            if let Some(gap) = normal_outside(&edges, &normal) {
+                return Err(err(
+                    line,
+                    format!(
+                        "{}: the edges do not surround the normal (they leave a {:.1}° gap \
+                         around it, more than 180°), so the cone they span excludes a push \
+                         along the normal; add an edge on the open side or correct the normal",
+                        at("cone"),
+                        gap.to_degrees()
+                    ),
+                ));
             }
             ConeSpec::Edges(edges)
         }

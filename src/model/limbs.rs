@@ -73,12 +73,7 @@ impl Sidecar {
     /// # Errors
     /// [`Error::Yaml`] with line and column.
     pub fn from_yaml(text: &str, file: &Path) -> Result<Sidecar> {
-        crate::files::check_yaml_depth(text, file)?;
-        let mut s: Sidecar = serde_yaml::from_str(text).map_err(|e| Error::Yaml {
-            file: file.to_path_buf(),
-            location: e.location().map(|l| (l.line(), l.column())),
-            message: e.to_string(),
-        })?;
+        let mut s: Sidecar = crate::files::parse_yaml(text, file)?;
         s.file = file.to_path_buf();
         for (j, v) in &s.torque_limits {
             if !(v.is_finite() && *v >= 0.0) {

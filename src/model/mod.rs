@@ -1,14 +1,13 @@
 //! The immutable robot [`Model`], built once from a URDF (and its optional sidecar YAML).
 //!
 //! Submodules: `types` (the model's plain data), `base` (floating / planar / fixed: the one
-//! home of base-coordinate maps), `urdf` (URDF → Model, validation), `scan`
-//! (a streaming pre-pass over the XML that urdf-rs cannot do), `limbs` (end-effector and limb
+//! home of base-coordinate maps), `urdf` (URDF → Model: reading with located errors,
+//! validation), `limbs` (end-effector and limb
 //! detection, the sidecar), `paths` (`package://` resolution).
 
 mod base;
 mod limbs;
 mod paths;
-mod scan;
 mod types;
 mod urdf;
 

@@ -203,12 +203,7 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
         let text = crate::files::read_text(path, crate::files::MAX_YAML_BYTES, "scenario")?;
-        crate::files::check_yaml_depth(&text, path)?;
-        let raw: RawScenario = serde_yaml::from_str(&text).map_err(|e| Error::Yaml {
-            file: path.to_path_buf(),
-            location: e.location().map(|l| (l.line(), l.column())),
-            message: e.to_string(),
-        })?;
+        let raw: RawScenario = crate::files::parse_yaml(&text, path)?;
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
             location: text

@@ -741,6 +741,16 @@ fn hold_set_errors_name_file_line_and_field() {
         ("negative_max_normal", &["max_normal_force", "-3"]),
         ("duplicate_stance", &["duplicate stance 's'"]),
         ("nan_stance_joint", &["fl_elbow", "NaN"]),
+        // Regressions (#10): edges that leave the normal outside their cone; a hexadecimal
+        // integer where a real number is expected.
+        (
+            "edges_miss_normal",
+            &[":2:", "cone", "do not surround the normal", "306.9° gap"],
+        ),
+        (
+            "hex_friction",
+            &[":5:15", "holds[0].friction", "`0x1`", "decimal (`1`)"],
+        ),
     ];
     let files = std::fs::read_dir(repo("tests/corpus/holds"))
         .unwrap()

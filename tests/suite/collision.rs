@@ -383,5 +383,21 @@ fn regression_shape_errors_name_the_urdf_and_what_is_wrong() {
             && e.contains("[0, 0, 0]: every factor must be finite and nonzero"),
         "{e}"
     );
+    // A mesh that exists but is a device or a directory is not "not found" (and a device is
+    // never read: /dev/zero would not end).
+    for dev in ["/dev/null", "/dev/zero"] {
+        let file = dir.join("dev_mesh.urdf");
+        std::fs::write(&file, urdf(&format!(r#"<mesh filename="{dev}"/>"#))).unwrap();
+        let m = Model::from_urdf_file(&file).unwrap();
+        let e = CollisionModel::new(&m, &Default::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("dev_mesh.urdf")
+                && e.contains(&format!("{dev} is not a regular file"))
+                && !e.contains("not found"),
+            "{e}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

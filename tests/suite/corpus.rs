@@ -151,9 +151,38 @@ fn each_broken_urdf_gives_its_typed_error() {
             "negative_effort",
             |e| matches!(e, U::BadLimit { joint, .. } if joint == "j"),
         ),
-        ("missing_joint_type", |e| matches!(e, U::Schema(_))),
-        ("unknown_joint_type", |e| matches!(e, U::Schema(_))),
-        ("joint_without_parent", |e| matches!(e, U::Schema(_))),
+        (
+            "missing_joint_type",
+            |e| matches!(e, U::Schema(m) if m == "joint 'j': missing attribute 'type'"),
+        ),
+        (
+            "unknown_joint_type",
+            |e| matches!(e, U::Schema(m) if m.starts_with("joint 'j': type \"hinge\" is not")),
+        ),
+        (
+            "joint_without_parent",
+            |e| matches!(e, U::Schema(m) if m.starts_with("joint 'j': missing <parent")),
+        ),
+        (
+            "box_without_size",
+            |e| matches!(e, U::Schema(m) if m == "link 'b' <collision> <geometry> <box>: missing attribute 'size'"),
+        ),
+        (
+            "duplicate_geometry",
+            |e| matches!(e, U::Schema(m) if m.starts_with("link 'b' <collision>: a second <geometry> (the first is on line 6)")),
+        ),
+        (
+            "geometry_without_shape",
+            |e| matches!(e, U::Schema(m) if m.starts_with("link 'b' <collision> <geometry>: no shape")),
+        ),
+        (
+            "limit_without_velocity",
+            |e| matches!(e, U::Schema(m) if m.starts_with("joint 'j' <limit>: missing attribute 'velocity'")),
+        ),
+        (
+            "inertial_without_inertia",
+            |e| matches!(e, U::Schema(m) if m.starts_with("link 'b' <inertial>: missing <inertia>")),
+        ),
     ];
     let files = std::fs::read_dir(repo("tests/corpus/urdf"))
         .unwrap()
@@ -174,6 +203,19 @@ fn errors_carry_the_line_of_the_element() {
     assert_eq!(kind("zero_axis").1, Some(5));
     assert_eq!(kind("duplicate_link").1, Some(4));
     assert_eq!(kind("missing_parent").1, Some(5));
+    // Regression (#10): what urdf-rs used to refuse without a line now has one.
+    for (name, line) in [
+        ("missing_joint_type", 5),
+        ("unknown_joint_type", 5),
+        ("joint_without_parent", 5),
+        ("box_without_size", 5),
+        ("duplicate_geometry", 7),
+        ("geometry_without_shape", 5),
+        ("limit_without_velocity", 6),
+        ("inertial_without_inertia", 4),
+    ] {
+        assert_eq!(kind(name).1, Some(line), "{name}");
+    }
 }
 
 #[test]

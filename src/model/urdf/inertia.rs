@@ -113,8 +113,10 @@ fn check_inertia(
 ) -> Result<()> {
     let eig = i.symmetric_eigenvalues();
     let scale = eig.iter().fold(0.0f64, |a, &e| a.max(e.abs())).max(1e-12);
-    let min = eig.min();
-    if min < -1e-9 * scale {
+    // Relative to the largest moment, with a floor far below any physical body (1e-15 kg·m²,
+    // a 1 g part 1 mm across has 1e-10): rounding in exported URDFs (iCub writes moments of
+    // ±1.4e-20) is not a negative moment.
+    if eig.min() < -(1e-9 * scale).max(1e-15) {
         return Err(ctx.err(
             UrdfError::BadInertia {
                 link: link.to_string(),

@@ -1,4 +1,5 @@
-//! URDF → [`Model`]: the only user of urdf-rs. Validates the document, picks the base, walks
+//! URDF → [`Model`]: the only user of urdf-rs (its types; `read` is the reader, with located
+//! errors). Validates the document, picks the base, walks
 //! the tree from the base link (re-rooting it when the sidecar names another base link),
 //! folds fixed joints into their parent body, resolves mimics and collision meshes. One file
 //! per phase: `topology` (the URDF's tree, checked; the base), `tree` (the model's bodies,
@@ -10,7 +11,6 @@ use std::path::{Path, PathBuf};
 
 use super::limbs::{self, Sidecar};
 use super::paths::ResourcePaths;
-use super::scan::{self, Scan};
 use super::types::*;
 use crate::error::{Error, Result, UrdfError};
 use crate::math::{rot_from_rpy, Iso3};
@@ -18,6 +18,7 @@ use crate::math::{rot_from_rpy, Iso3};
 mod coordinates;
 mod geometry;
 mod inertia;
+mod read;
 mod topology;
 mod tree;
 
@@ -75,8 +76,15 @@ impl Model {
         if name.ends_with(".xacro") {
             return Err(urdf_err(UrdfError::Xacro));
         }
-        let text = String::from_utf8(text)
-            .map_err(|e| urdf_err(UrdfError::Xml(format!("not UTF-8 text: {e}"))))?;
+        let text = String::from_utf8(text).map_err(|e| {
+            let at = e.utf8_error().valid_up_to();
+            let line = 1 + e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count();
+            Error::Urdf {
+                file: path.to_path_buf(),
+                line: Some(line),
+                kind: UrdfError::Xml(format!("not UTF-8 text: {}", e.utf8_error())),
+            }
+        })?;
         let sidecar = match (&opts.sidecar, opts.auto_sidecar) {
             (Some(s), _) => Some(s.clone()),
             (None, true) => {
@@ -113,7 +121,7 @@ impl Model {
 
 pub(super) struct Ctx<'a> {
     file: &'a Path,
-    scan: Scan,
+    scan: read::Scan,
 }
 
 impl Ctx<'_> {
@@ -146,7 +154,7 @@ fn build(
     opts: &LoadOptions,
     sidecar: Option<&Sidecar>,
 ) -> Result<Model> {
-    let scan = scan::scan(text).map_err(|(kind, line)| Error::Urdf {
+    let (robot, scan) = read::read(text).map_err(|(kind, line)| Error::Urdf {
         file: file.to_path_buf(),
         line,
         kind,
@@ -170,12 +178,8 @@ fn build(
             }
         }
     }
-    let robot = urdf_rs::read_from_string(text).map_err(|e| {
-        let msg = e.to_string();
-        ctx.err(UrdfError::Schema(msg), None)
-    })?;
     if robot.links.is_empty() {
-        return Err(ctx.err(UrdfError::NoLinks, None));
+        return Err(ctx.err(UrdfError::NoLinks, Some(ctx.scan.robot_line)));
     }
     let mut warnings = Vec::new();
 

@@ -1,0 +1,7 @@
+<?xml version="1.0"?>
+<robot name="broken">
+<link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<link name="b"/>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+  <limit effort="1" lower="-1" upper="1"/></joint>
+</robot>
