@@ -203,6 +203,23 @@ pub enum UrdfError {
     },
 }
 
+/// `text` on one line: control characters (a newline inside a quoted name or value of a
+/// hostile file) written as escapes (`\n`), so that every message stays one line.
+pub fn one_line(text: &str) -> String {
+    if !text.chars().any(char::is_control) {
+        return text.to_string();
+    }
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 impl Error {
     pub(crate) fn invalid(what: impl Into<String>, value: impl Into<String>) -> Error {
         Error::InvalidInput {

@@ -72,8 +72,29 @@ pub fn check_yaml_depth(text: &str, file: &Path) -> Result<()> {
 pub fn parse_yaml<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Result<T> {
     check_yaml_depth(text, file)?;
     serde_yaml::from_str(text).map_err(|e| {
-        let location = e.location().map(|l| (l.line(), l.column()));
-        let mut message = e.to_string();
+        let mut location = e.location().map(|l| (l.line(), l.column()));
+        let mut message = crate::error::one_line(&e.to_string());
+        if location.is_none() && message.contains("more than one document") {
+            // Where the second document starts: a `---` after some content, or where the
+            // parser of the second document stops.
+            location = text
+                .lines()
+                .enumerate()
+                .skip_while(|(_, l)| {
+                    l.trim().is_empty() || l.starts_with('#') || l.starts_with("---")
+                })
+                .find(|(_, l)| l.starts_with("---") || l.starts_with("..."))
+                .map(|(i, _)| (i + 1, 1))
+                .or_else(|| {
+                    use serde::Deserialize;
+                    let second = serde_yaml::Deserializer::from_str(text).nth(1)?;
+                    let e = serde_yaml::Value::deserialize(second).err()?;
+                    e.location().map(|l| (l.line(), l.column()))
+                });
+            message = "the text goes on past the end of its YAML document (a `---`, or text \
+                       the document cannot hold, here); a file holds one document"
+                .into();
+        }
         if let (Some(at), Some((line, col))) = (message.find("invalid type: integer `"), location) {
             if message.contains("expected f64") {
                 let raw: String = text

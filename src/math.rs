@@ -14,6 +14,11 @@ use nalgebra as na;
 
 use crate::error::{Error, Result};
 
+/// The largest length (m) a geometric input may have (a collision shape's size, an
+/// obstacle's size or position): 1000 km, far beyond any robot or wall, and small enough that
+/// the collision library's arithmetic (parry) stays finite.
+pub const MAX_LENGTH: f64 = 1e6;
+
 /// 3-vector in metres, newtons, … (the frame is said where it is used).
 pub type Vec3 = na::Vector3<f64>;
 /// 3 × 3 matrix (rotations, inertia tensors).

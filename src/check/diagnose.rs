@@ -1,7 +1,7 @@
 //! Why an infeasible stance fails, from elastic relaxations of the force program read
 //! through its [handles](crate::statics::Handles): torque limits (which joint needs how much
-//! over its limit, which hold is overloaded), then friction (which hold needs which μ), then
-//! balance (the wrench no contact forces can supply, whatever the friction).
+//! over its limit, which hold is overloaded), then friction and hold-force limits (which hold
+//! needs which μ, which would bear more than its limit), then balance (the wrench no contact forces can supply, whatever the friction).
 
 use super::outcome::{Cause, CheckReport, Diagnosis};
 use crate::data::Data;
@@ -59,12 +59,7 @@ fn solved(c: &Case<'_>, variant: Variant) -> Result<Option<ForceProgram>> {
 /// excess (L1) among the distributions that need no more than the min-max ratio anywhere, so
 /// the per-joint needs agree with the ratio reported. `false` when the relaxation failed.
 fn torque_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
-    let Case {
-        model,
-        holds,
-        stance,
-        ..
-    } = *case;
+    let Case { model, .. } = *case;
     let cap = report
         .min_max_torque_ratio
         .map(|r| r * (1.0 + 1e-7) + 1e-9)
@@ -92,8 +87,22 @@ fn torque_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
             });
         }
     }
-    for (c, slack) in stance.contacts.iter().zip(&p.handles().overload) {
-        let h = holds.get(c.hold);
+    overload_causes(case, &p, report);
+    if let Some(r) = report.min_max_torque_ratio {
+        if r > 1.0 {
+            report.diagnosis.push(Diagnosis {
+                message: format!("the best redistribution of contact forces still needs {:.0}% of the torque limits (min max |τ|/τmax = {r:.4})", 100.0 * r),
+                cause: Cause::TorqueRatio { needed: r },
+            });
+        }
+    }
+    Ok(true)
+}
+
+/// Holds whose normal-force limit the relaxed program `p` had to exceed, by how much.
+fn overload_causes(case: &Case<'_>, p: &ForceProgram, report: &mut CheckReport) {
+    for (c, slack) in case.stance.contacts.iter().zip(&p.handles().overload) {
+        let h = case.holds.get(c.hold);
         if let (Some(limit), Some(s)) = (h.max_normal_force, slack) {
             let over = p.value_of(*s);
             if over > 1e-6 * limit {
@@ -108,19 +117,12 @@ fn torque_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
             }
         }
     }
-    if let Some(r) = report.min_max_torque_ratio {
-        if r > 1.0 {
-            report.diagnosis.push(Diagnosis {
-                message: format!("the best redistribution of contact forces still needs {:.0}% of the torque limits (min max |τ|/τmax = {r:.4})", 100.0 * r),
-                cause: Cause::TorqueRatio { needed: r },
-            });
-        }
-    }
-    Ok(true)
 }
 
-/// Friction blocks: tangential force beyond the cones allowed at a cost says which holds
-/// need how much more friction. `false` when nothing was found.
+/// Friction (or hold-force limits) block: tangential force beyond the cones, and normal
+/// force beyond the holds' limits, allowed at a cost, say which holds need how much more.
+/// `false` when this relaxation found no such cause (entries already in the report, such as
+/// joint-range ones, do not count).
 fn friction_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
     let Case {
         model,
@@ -131,6 +133,8 @@ fn friction_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
     let Some(p) = solved(case, Variant::FrictionElastic)? else {
         return Ok(false);
     };
+    let before = report.diagnosis.len();
+    overload_causes(case, &p, report);
     for (i, c) in stance.contacts.iter().enumerate() {
         let h = holds.get(c.hold);
         let slip = p.slip(i).norm();
@@ -156,7 +160,7 @@ fn friction_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
             });
         }
     }
-    Ok(!report.diagnosis.is_empty())
+    Ok(report.diagnosis.len() > before)
 }
 
 /// Nothing balances the chassis, whatever the friction: the wrench that would be missing.

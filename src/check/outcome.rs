@@ -171,7 +171,11 @@ pub struct ContactResult {
     pub normal_force: f64,
     /// Tangential magnitude (N).
     pub tangential_force: f64,
-    /// `|f_t| / (μ·(f_n + adhesion))`: 0 on the cone axis, 1 on the true (circular) cone.
+    /// `|f_t| / (μ·(f_n + adhesion))`: 0 on the cone axis, 1 on the true (circular) cone;
+    /// `None` for a cone given as edges (no μ). Always finite in a check report: an unloaded
+    /// contact has usage 0, and tangential force within the verification tolerance at a
+    /// contact with no normal force reads as 1 (see
+    /// [`Hold::friction_usage`](crate::Hold::friction_usage)).
     pub friction_usage: Option<f64>,
 }
 
@@ -186,7 +190,8 @@ pub struct JointResult {
     pub torque: f64,
     /// Limit (N·m or N), if any.
     pub limit: Option<f64>,
-    /// `|τ|/τmax`.
+    /// `|τ|/τmax`; `None` when the joint has no limit, or a zero one (a passive joint, whose
+    /// torque must be 0: see `torque`).
     pub usage: Option<f64>,
 }
 

@@ -442,15 +442,8 @@ pub(super) fn fill_results(
                 q: stance.q[i],
                 torque: tau,
                 limit,
-                usage: limit.map(|l| {
-                    if l > 0.0 {
-                        tau.abs() / l
-                    } else if tau == 0.0 {
-                        0.0
-                    } else {
-                        f64::INFINITY
-                    }
-                }),
+                // A zero limit (a passive joint) has no usage ratio: its torque must be 0.
+                usage: limit.filter(|l| *l > 0.0).map(|l| tau.abs() / l),
             }
         })
         .collect();
@@ -468,7 +461,11 @@ pub(super) fn fill_results(
                 force: f,
                 normal_force: fnrm,
                 tangential_force: ft.norm(),
-                friction_usage: h.friction_usage(&f),
+                // A verified force is inside its cone to a tolerance: at the apex (no normal
+                // force) a tangential force within that tolerance is read as on the cone.
+                friction_usage: h
+                    .friction_usage(&f)
+                    .map(|u| if u.is_finite() { u } else { 1.0 }),
             }
         })
         .collect();

@@ -116,11 +116,11 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     margin.validate().context("--margin")?;
     let model = a.source.load()?;
     for w in &model.warnings {
-        eprintln!("climb: warning: {w}");
+        super::warn(w);
     }
     let holds = HoldSet::from_file(&a.holds)?;
     for w in &holds.warnings {
-        eprintln!("climb: warning: {}: {w}", a.holds.display());
+        super::warn(&format!("{}: {w}", a.holds.display()));
     }
     let mut spec = match (&a.stance, &a.contacts) {
         (Some(n), _) => holds.stance(n)?.clone(),

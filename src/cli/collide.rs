@@ -43,7 +43,7 @@ pub struct CollideArgs {
 pub fn run(a: CollideArgs) -> Result<i32> {
     let model = a.source.load()?;
     for w in &model.warnings {
-        eprintln!("climb: warning: {w}");
+        super::warn(w);
     }
     let cm = CollisionModel::new(
         &model,

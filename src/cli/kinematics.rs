@@ -48,7 +48,7 @@ pub struct KinematicsArgs {
 pub fn run(a: KinematicsArgs) -> Result<i32> {
     let model = a.source.load()?;
     for w in &model.warnings {
-        eprintln!("climb: warning: {w}");
+        super::warn(w);
     }
     let base = base_pose(&model, a.base.as_deref())?;
     let q = joint_coordinates(&model, "--q", a.q.as_deref())?;

@@ -45,19 +45,53 @@ fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// The warnings of the command, said when it ends without an error (a failing command says
+/// its one error line only, so that scripts can read the cause from stderr as it is).
+static WARNINGS: std::sync::Mutex<Vec<String>> = std::sync::Mutex::new(Vec::new());
+
+/// Records a warning (printed as `climb: warning: …` on stderr unless the command fails).
+fn warn(text: &str) {
+    if let Ok(mut w) = WARNINGS.lock() {
+        w.push(climb::error::one_line(text));
+    }
+}
+
 /// [`emit`] with a newline.
 fn emit_line(text: &str) -> anyhow::Result<()> {
     emit(&format!("{text}\n"))
+}
+
+/// clap's usage error as one line, like every other error of the command: its message and
+/// the items it lists ("the following required arguments were not provided: <HOLDS>"),
+/// without the usage block and tips.
+fn usage_error_line(e: &clap::Error) -> String {
+    if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+        return "no command given: one of robot, kinematics, check, collide, sim".into();
+    }
+    let text = e.render().to_string();
+    let parts: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty() && !l.starts_with("tip:"))
+        .collect();
+    let line = parts.join(" ");
+    line.strip_prefix("error: ").unwrap_or(&line).to_string()
 }
 
 /// Runs the CLI and returns the process exit code.
 pub fn run() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+        Err(e) if !e.use_stderr() => {
+            // --help, --version: clap's text on stdout.
             let _ = e.print();
-            return code;
+            return 0;
+        }
+        Err(e) => {
+            let line = climb::error::one_line(&usage_error_line(&e));
+            eprintln!("climb: error: {line} (see --help)");
+            return 2;
         }
     };
     let result = match cli.command {
@@ -68,7 +102,14 @@ pub fn run() -> i32 {
         Command::Sim(a) => sim::run(a),
     };
     match result {
-        Ok(code) => code,
+        Ok(code) => {
+            if let Ok(w) = WARNINGS.lock() {
+                for line in w.iter() {
+                    eprintln!("climb: warning: {line}");
+                }
+            }
+            code
+        }
         Err(e) => {
             // The chain of causes, each said once (a library error often already names
             // its source: "…: cannot read: Is a directory").
@@ -79,7 +120,7 @@ pub fn run() -> i32 {
                     msg = format!("{msg}: {c}");
                 }
             }
-            eprintln!("climb: error: {msg}");
+            eprintln!("climb: error: {}", climb::error::one_line(&msg));
             2
         }
     }

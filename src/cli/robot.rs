@@ -19,7 +19,7 @@ pub struct RobotArgs {
 pub fn run(a: RobotArgs) -> Result<i32> {
     let model = a.source.load()?;
     for w in &model.warnings {
-        eprintln!("climb: warning: {w}");
+        super::warn(w);
     }
     if a.json {
         super::emit_line(&serde_json::to_string_pretty(&climb::report::robot_json(

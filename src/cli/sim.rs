@@ -32,6 +32,10 @@ pub struct SimArgs {
     /// Write plots (SVG): tracking error, torques with limits, friction usage.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Simulate S seconds instead of the scenario's `duration` (a quick look, or a longer
+    /// hold after the last waypoint).
+    #[arg(long, value_name = "S")]
+    duration: Option<f64>,
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -39,7 +43,10 @@ pub struct SimArgs {
 
 /// Runs `climb sim`.
 pub fn run(a: SimArgs) -> Result<i32> {
-    let sc = Scenario::from_file(&a.scenario)?;
+    let mut sc = Scenario::from_file(&a.scenario)?;
+    if let Some(d) = a.duration {
+        sc = sc.with_duration(d).context("--duration")?;
+    }
     let kinds: Vec<ControllerKind> = if a.compare {
         vec![ControllerKind::Cfc, ControllerKind::Joint]
     } else {

@@ -98,12 +98,15 @@ pub struct CollisionOptions {
 }
 
 fn positive(link: &str, what: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
+    if v.is_finite() && v > 0.0 && v <= crate::math::MAX_LENGTH {
         Ok(v)
     } else {
         Err(Error::invalid(
             format!("link '{link}' collision {what}"),
-            format!("{v} (must be a finite number > 0)"),
+            format!(
+                "{v} (must be a number > 0 and at most {:e} m)",
+                crate::math::MAX_LENGTH
+            ),
         ))
     }
 }
@@ -156,11 +159,14 @@ pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(Sha
         .collect();
     let bad =
         |why: String| Error::invalid(format!("{link} collision mesh {}", path.display()), why);
+    let max = crate::math::MAX_LENGTH;
     if pts
         .iter()
-        .any(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+        .any(|p| !(p.x.abs() <= max && p.y.abs() <= max && p.z.abs() <= max))
     {
-        return Err(bad("has non-finite vertices".into()));
+        return Err(bad(format!(
+            "has vertices that are not finite or (scaled) farther than {max:e} m out"
+        )));
     }
     if pts.len() < 4 {
         return Err(bad(format!(
@@ -341,12 +347,15 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
                 }
                 Shape::Mesh { uri, path, scale } => {
                     for k in 0..3 {
-                        if !(scale[k].is_finite() && scale[k] != 0.0) {
+                        if !(scale[k].is_finite()
+                            && scale[k] != 0.0
+                            && scale[k].abs() <= crate::math::MAX_LENGTH)
+                        {
                             return Err(Error::invalid(
                                 format!("link '{}' mesh {uri} scale", l.name),
                                 format!(
-                                    "[{}, {}, {}]: every factor must be finite and nonzero",
-                                    scale.x, scale.y, scale.z
+                                    "[{}, {}, {}]: every factor must be finite and nonzero (and at most {:e})",
+                                    scale.x, scale.y, scale.z, crate::math::MAX_LENGTH
                                 ),
                             ));
                         }

@@ -189,7 +189,24 @@ pub fn check_collisions(
     }
     settings.validate()?;
     for (i, s) in cm.shapes.iter().enumerate() {
-        let p = to_pose(&(data.world_from_body[s.body.idx()] * s.body_from_shape));
+        let w = data.world_from_body[s.body.idx()] * s.body_from_shape;
+        // Beyond 10 × MAX_LENGTH the collision library's arithmetic is not to be trusted.
+        let far = 10.0 * crate::math::MAX_LENGTH;
+        if !(w.translation.vector.iter().all(|x| x.abs() <= far)
+            && w.rotation.coords.iter().all(|x| x.is_finite()))
+        {
+            return Err(Error::invalid(
+                "configuration",
+                format!(
+                    "link '{}' is at [{:e}, {:e}, {:e}] m: not finite, or farther than {far:e} m from the origin (no collision query there)",
+                    model.links[s.link.idx()].name,
+                    w.translation.vector.x,
+                    w.translation.vector.y,
+                    w.translation.vector.z
+                ),
+            ));
+        }
+        let p = to_pose(&w);
         out.aabbs[i] = s.shape.compute_aabb(&p);
         out.poses[i] = p;
     }

@@ -181,10 +181,19 @@ impl Controller for CfcController<'_> {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
+        let m = self.model;
+        cmd.fit(m.nq());
+        if !state.is_valid(m.nq(), m.nv()) {
+            // Not acted on: the last command holds.
+            cmd.degraded = true;
+            self.degraded_ticks += 1;
+            clip(&self.last, &self.tmax, &mut cmd.tau);
+            cmd.demand.copy_from_slice(&cmd.tau);
+            return;
+        }
         let (des, vdes) = self.trajectory.sample(state.time);
         cmd.desired = des;
         cmd.degraded = false;
-        let m = self.model;
         if crate::kinematics::update_kinematics(
             m,
             &mut self.data,

@@ -159,12 +159,21 @@ impl Controller for JointController {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
+        let nq = self.hold.len();
+        cmd.fit(nq);
+        if !state.is_valid(nq, self.off + nq) {
+            // Not acted on: the torques that hold the initial stance.
+            cmd.degraded = true;
+            clip(&self.hold, &self.tmax, &mut cmd.tau);
+            cmd.demand.copy_from_slice(&cmd.tau);
+            return;
+        }
         let k = (state.time * self.rate).round().max(0.0) as usize;
         let (des, _) = self.trajectory.sample(state.time);
         cmd.desired = des;
         cmd.degraded = false;
         let q0 = self.planned(k);
-        let q1 = self.planned(k + 1);
+        let q1 = self.planned(k.saturating_add(1));
         for i in 0..cmd.tau.len() {
             let qd_des = (q1[i] - q0[i]) * self.rate;
             cmd.demand[i] = self.hold[i]

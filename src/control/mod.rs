@@ -25,6 +25,20 @@ pub struct State {
     pub v: Vec<f64>,
 }
 
+impl State {
+    /// Whether the state is one a controller of a robot with `nq` joint and `nv` velocity
+    /// coordinates can act on: the right sizes, every number finite.
+    pub fn is_valid(&self, nq: usize, nv: usize) -> bool {
+        let base = self.base.translation.vector.iter().all(|x| x.is_finite())
+            && self.base.rotation.coords.iter().all(|x| x.is_finite());
+        self.q.len() == nq
+            && self.v.len() == nv
+            && self.time.is_finite()
+            && base
+            && self.q.iter().chain(&self.v).all(|x| x.is_finite())
+    }
+}
+
 /// What a controller commands.
 #[derive(Clone, Debug)]
 pub struct Command {
@@ -50,7 +64,20 @@ impl Command {
     }
 }
 
+impl Command {
+    /// Makes the command's vectors `nq` long (allocates only when they were not).
+    pub(crate) fn fit(&mut self, nq: usize) {
+        self.tau.resize(nq, 0.0);
+        self.demand.resize(nq, 0.0);
+    }
+}
+
 /// A controller: stepped at its own rate by the simulator (or a robot).
+///
+/// A state that is not [valid](State::is_valid) (NaN from a failed sensor, the wrong size) is
+/// never acted on: the controller commands safe torques (CFC: the last command it gave; joint
+/// control: the torques that hold the initial stance), within the limits, and sets
+/// `degraded`. Neither panics, whatever the state or command sizes.
 pub trait Controller {
     /// Computes the command for `state` (no allocation after set-up).
     fn step(&mut self, state: &State, cmd: &mut Command);
@@ -60,7 +87,7 @@ pub trait Controller {
 
 /// Clips `demand` into `tau` with the limits `tmax` (`None`: unlimited); NaN becomes 0.
 pub(crate) fn clip(demand: &[f64], tmax: &[Option<f64>], tau: &mut [f64]) {
-    for i in 0..tau.len() {
+    for i in 0..tau.len().min(demand.len()).min(tmax.len()) {
         let d = if demand[i].is_finite() {
             demand[i]
         } else {

@@ -103,16 +103,16 @@ impl Hold {
     }
     /// Friction usage of a force `f` at this hold, `‖f_t‖ / (μ·(f_n + adhesion))`: 0 on the
     /// cone axis, 1 on the circular cone, above 1 outside it (∞ with no normal force but some
-    /// tangential force); `None` for a hold without μ.
+    /// tangential force, more than 1e-9 N; 0 with less); `None` for a hold without μ.
     pub fn friction_usage(&self, f: &Vec3) -> Option<f64> {
         let (fnrm, ft) = self.split(f);
         let ft = ft.norm();
         self.friction.map(|mu| {
             let den = mu * (fnrm + self.max_pull_force);
-            if den > 0.0 {
-                ft / den
-            } else if ft < 1e-12 {
+            if ft <= 1e-9 {
                 0.0
+            } else if den > 0.0 {
+                ft / den
             } else {
                 f64::INFINITY
             }

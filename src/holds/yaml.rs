@@ -184,6 +184,12 @@ fn finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// Finite and within [`MAX_LENGTH`](crate::math::MAX_LENGTH) of zero (sizes and positions of
+/// obstacles).
+fn bounded(v: &[f64]) -> bool {
+    v.iter().all(|x| x.abs() <= crate::math::MAX_LENGTH)
+}
+
 /// Parses and checks a hold set; `file` names it in errors.
 pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     let raw: RawSet = crate::files::parse_yaml(text, file)?;
@@ -300,10 +306,14 @@ fn hold(
     }
     let normal = n / len;
     if let Some(mu) = h.friction {
-        if !(mu.is_finite() && mu > 0.0) {
+        // Below 1e-6 a cone is a line: usage ratios overflow and no surface is that slick.
+        if !(mu.is_finite() && mu >= 1e-6) {
             return Err(err(
                 line,
-                format!("{}: μ = {mu} must be a finite number > 0", at("friction")),
+                format!(
+                    "{}: μ = {mu} must be a finite number > 0 (at least 1e-6)",
+                    at("friction")
+                ),
             ));
         }
     }
@@ -395,11 +405,11 @@ fn hold(
         ));
     }
     if let Some(f) = h.max_normal_force {
-        if !(f.is_finite() && f > 0.0) {
+        if !(f.is_finite() && f >= 1e-9) {
             return Err(err(
                 line,
                 format!(
-                    "{}: {f} must be a finite number > 0",
+                    "{}: {f} must be a finite number > 0 (at least 1e-9 N)",
                     at("max_normal_force")
                 ),
             ));
@@ -500,11 +510,11 @@ fn obstacle(
     }
     let shape = if let Some(h) = &e.half_space {
         let n = Vec3::from(h.normal);
-        if !finite(&h.point) || !n.norm().is_finite() || n.norm() < 1e-9 {
+        if !bounded(&h.point) || !n.norm().is_finite() || n.norm() < 1e-9 {
             return Err(err(
                 line,
                 format!(
-                    "{}: point {:?} normal {:?} (finite, nonzero normal)",
+                    "{}: point {:?} normal {:?} (finite, nonzero normal, point within 1e6 m)",
                     at("half_space"),
                     h.point,
                     h.normal
@@ -517,14 +527,15 @@ fn obstacle(
         }
     } else if let Some(b) = &e.cuboid {
         let rpy = b.rpy.unwrap_or([0.0; 3]);
-        if !finite(&b.center)
+        if !bounded(&b.center)
             || !finite(&rpy)
-            || b.size.iter().any(|v| !(v.is_finite() && *v > 0.0))
+            || !bounded(&b.size)
+            || b.size.iter().any(|v| *v <= 0.0)
         {
             return Err(err(
                 line,
                 format!(
-                    "{}: center {:?} size {:?} rpy {rpy:?} (sizes > 0)",
+                    "{}: center {:?} size {:?} rpy {rpy:?} (finite; sizes > 0; at most 1e6 m)",
                     at("box"),
                     b.center,
                     b.size
@@ -537,11 +548,11 @@ fn obstacle(
             rpy,
         }
     } else if let Some(sp) = &e.sphere {
-        if !(finite(&sp.center) && sp.radius.is_finite() && sp.radius > 0.0) {
+        if !(bounded(&sp.center) && bounded(&[sp.radius]) && sp.radius > 0.0) {
             return Err(err(
                 line,
                 format!(
-                    "{}: center {:?} radius {} (radius > 0)",
+                    "{}: center {:?} radius {} (finite; radius > 0; at most 1e6 m)",
                     at("sphere"),
                     sp.center,
                     sp.radius
@@ -556,7 +567,7 @@ fn obstacle(
         let m = e.mesh.as_ref().expect("one shape given");
         let scale = m.scale.unwrap_or([1.0; 3]);
         let pose = m.pose.unwrap_or([0.0; 6]);
-        if !finite(&scale) || scale.contains(&0.0) || !finite(&pose) {
+        if !bounded(&scale) || scale.contains(&0.0) || !bounded(&pose) {
             return Err(err(
                 line,
                 format!("{}: scale {scale:?} pose {pose:?}", at("mesh")),

@@ -76,11 +76,16 @@ impl Sidecar {
         let mut s: Sidecar = crate::files::parse_yaml(text, file)?;
         s.file = file.to_path_buf();
         for (j, v) in &s.torque_limits {
-            if !(v.is_finite() && *v >= 0.0) {
+            if !Model::valid_torque_limit(*v) {
                 return Err(Error::Yaml {
                     file: file.to_path_buf(),
-                    location: None,
-                    message: format!("torque_limits.{j}: {v} is not a finite non-negative number"),
+                    location: text
+                        .lines()
+                        .position(|l| l.contains(&format!("{j}:")))
+                        .map(|i| (i + 1, 1)),
+                    message: format!(
+                        "torque_limits.{j}: {v} (give 0, or a finite limit of at least 1e-9)"
+                    ),
                 });
             }
         }

@@ -194,6 +194,33 @@ pub struct Scenario {
 }
 
 impl Scenario {
+    /// The scenario run for `duration` seconds instead of its own (past its last waypoint the
+    /// path holds still), within the same bounds a file's duration has.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when `duration` is not a finite number > 0, exceeds
+    /// [`MAX_DURATION`], or takes more than [`MAX_STEPS`] physics steps.
+    pub fn with_duration(mut self, duration: f64) -> Result<Scenario> {
+        let why = if !(duration.is_finite() && duration > 0.0) {
+            Some("must be a finite number > 0".to_string())
+        } else if duration > MAX_DURATION {
+            Some(format!("exceeds the maximum of {MAX_DURATION} s"))
+        } else if duration * self.physics_rate > MAX_STEPS {
+            Some(format!(
+                "at {} Hz is {:.3e} physics steps, more than the maximum of {MAX_STEPS:.0e}",
+                self.physics_rate,
+                duration * self.physics_rate
+            ))
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(Error::invalid("duration", format!("{duration} s {why}")));
+        }
+        self.duration = duration;
+        Ok(self)
+    }
+
     /// Loads a scenario and everything it names, and checks it before any simulation:
     /// positive rates and duration, known robot, holds, stance and hold ids, and a planned
     /// chassis path whose holds stay within reach.
@@ -259,8 +286,11 @@ impl Scenario {
             ));
         }
         if let Some(t) = raw.torque_limit {
-            if !(t.is_finite() && t > 0.0) {
-                return Err(err("torque_limit", format!("{t} must be > 0")));
+            if !(t > 0.0 && Model::valid_torque_limit(t)) {
+                return Err(err(
+                    "torque_limit",
+                    format!("{t} must be a finite number of at least 1e-9"),
+                ));
             }
         }
         let dir = path.parent().unwrap_or(Path::new("."));

@@ -76,10 +76,10 @@ impl ProgramSettings {
 
     fn validate_torque_limit(&self) -> Result<()> {
         if let Some(t) = self.torque_limit {
-            if !(t.is_finite() && t >= 0.0) {
+            if !Model::valid_torque_limit(t) {
                 return Err(Error::invalid(
                     "torque limit",
-                    format!("{t} (it must be finite and non-negative)"),
+                    format!("{t} (give 0, or a finite limit of at least 1e-9)"),
                 ));
             }
         }

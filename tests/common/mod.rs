@@ -5,6 +5,7 @@
 
 pub mod alloc;
 pub mod gen;
+pub mod mutate;
 
 use climb::model::Base;
 use climb::{Iso3, Model, Vec3};

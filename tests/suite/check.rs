@@ -923,3 +923,50 @@ fn regression_min_max_objective_gives_a_verdict_not_a_solver_failure() {
     assert!((r.objective.unwrap() - ratio).abs() < 1e-6 && ratio < 1.0);
     assert_valid(&m, &wall, &s, &r);
 }
+
+#[test]
+fn regression_hold_overload_is_diagnosed_when_no_forces_exist() {
+    // Every hold limited to 5 N under a 7 kg robot: no forces exist at all, and the diagnosis
+    // used to name nothing but a 0 N "balance" gap. It must name the overloaded holds, with
+    // the least total overload m·g − 4·5 N, and still do so when a joint is out of range too
+    // (a joint-range entry used to stop the diagnosis before it looked at the holds).
+    let narrow = std::fs::read_to_string(repo("robots/lemur.urdf"))
+        .unwrap()
+        .replace(r#"lower="-2.2" upper="2.2""#, r#"lower="-1.0" upper="1.0""#);
+    let dir = std::env::temp_dir().join(format!("climb-overload-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("narrow.urdf"), narrow).unwrap();
+    let narrow = Model::from_urdf_file(dir.join("narrow.urdf")).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let mut flat = holds("flat");
+    for h in flat.holds_mut() {
+        h.max_normal_force = Some(5.0);
+    }
+    for (model, out_of_range) in [(lemur(), false), (narrow, true)] {
+        let (_, r) = run(&model, &flat, "stand", &CheckSettings::default());
+        assert_eq!(r.verdict, Verdict::Infeasible);
+        let over: f64 = r
+            .diagnosis
+            .iter()
+            .filter_map(|d| match d.cause {
+                Cause::HoldOverload { needed, limit, .. } => Some(needed - limit),
+                _ => None,
+            })
+            .sum();
+        let weight = model.mass * 9.81;
+        assert_relative_eq!(over, weight - 20.0, max_relative = 1e-5);
+        assert!(
+            !r.diagnosis
+                .iter()
+                .any(|d| matches!(d.cause, Cause::NoBalance { .. })),
+            "{:?}",
+            r.diagnosis
+        );
+        let ranges = r
+            .diagnosis
+            .iter()
+            .filter(|d| matches!(d.cause, Cause::JointRange { .. }))
+            .count();
+        assert_eq!(ranges > 0, out_of_range, "{:?}", r.diagnosis);
+    }
+}

@@ -21,7 +21,7 @@ use std::collections::HashMap;
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
 
-use crate::error::UrdfError;
+use crate::error::{one_line, UrdfError};
 
 /// Deepest element nesting accepted (real URDFs nest about 5 deep).
 pub(crate) const MAX_DEPTH: usize = 64;
@@ -266,7 +266,7 @@ pub(crate) fn read(text: &str) -> Result<(urdf_rs::Robot, Scan), ScanError> {
         match ev {
             Err(e) => {
                 let pos = r.lines.line(reader.error_position() as usize);
-                return Err((UrdfError::Xml(e.to_string()), Some(pos)));
+                return Err((UrdfError::Xml(one_line(&e.to_string())), Some(pos)));
             }
             Ok(Event::Eof) => {
                 if let Some(Open { name: open, .. }) = r.stack.last() {
@@ -303,7 +303,11 @@ pub(crate) fn read(text: &str) -> Result<(urdf_rs::Robot, Scan), ScanError> {
         }
     }
     if !r.saw_robot {
-        return Err((UrdfError::Xml("no <robot> root element".into()), None));
+        let last = r.lines.line(text.len());
+        return Err((
+            UrdfError::Xml("the document ends without a <robot> element".into()),
+            Some(last),
+        ));
     }
     let robot = urdf_rs::Robot {
         name: r.name,
@@ -340,11 +344,17 @@ impl Reading {
     fn attrs(&self, e: &BytesStart<'_>, name: &[u8], line: usize) -> Result<Attrs, ScanError> {
         let mut list = Vec::new();
         for a in e.attributes() {
-            let a = a.map_err(|err| (UrdfError::Xml(err.to_string()), Some(line)))?;
+            let a = a.map_err(|err| (UrdfError::Xml(one_line(&err.to_string())), Some(line)))?;
             let key = a.key.as_ref();
             let value = a
                 .unescape_value()
-                .map_err(|err| (UrdfError::Xml(err.to_string()), Some(line)))?;
+                .map_err(|err| (UrdfError::Xml(one_line(&err.to_string())), Some(line)))?;
+            // XML's attribute-value normalization: a tab or line break in a value is a space.
+            let value = if value.contains(['\n', '\r', '\t']) {
+                std::borrow::Cow::Owned(value.replace(['\n', '\r', '\t'], " "))
+            } else {
+                value
+            };
             if value.contains("${") || value.contains("$(") {
                 return Err((UrdfError::Xacro, Some(line)));
             }

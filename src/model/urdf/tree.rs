@@ -236,6 +236,13 @@ fn limits(
         if l.effort < 0.0 {
             return Err(bad(format!("negative effort limit {}", l.effort)));
         }
+        if !Model::valid_torque_limit(l.effort) {
+            return Err(bad(format!(
+                "effort limit {} is below the smallest accepted, 1e-9 (write 0 for a joint \
+                 with no actuator torque)",
+                l.effort
+            )));
+        }
         if l.effort == 0.0 {
             warnings.push(format!(
                 "joint '{}' has effort=\"0\": kept as zero torque authority",
