@@ -212,10 +212,12 @@ impl CollisionModel {
     pub fn new(model: &Model, opts: &CollisionOptions) -> Result<CollisionModel> {
         // Errors name the URDF as well as the link.
         let shapes = link_shapes(model, opts).map_err(|e| match e {
-            Error::InvalidInput { what, value } => Error::InvalidInput {
-                what: format!("URDF {} {what}", model.source.display()),
-                value,
-            },
+            Error::InvalidInput { what, value } if !what.starts_with("URDF ") => {
+                Error::InvalidInput {
+                    what: format!("URDF {} {what}", model.source.display()),
+                    value,
+                }
+            }
             other => other,
         })?;
         // Link-pair filter.
@@ -311,105 +313,16 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
     for (li, l) in model.links.iter().enumerate() {
         for g in &l.collisions {
             let body_from_geom = l.body_from_link * g.origin;
-            let (shape, turn, description) = match &g.shape {
-                Shape::Box { size } => {
-                    for k in 0..3 {
-                        positive(&l.name, "box size", size[k])?;
-                    }
-                    (
-                        SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
-                        false,
-                        format!("box {}×{}×{}", size.x, size.y, size.z),
-                    )
-                }
-                Shape::Sphere { radius } => (
-                    SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
-                    false,
-                    format!("sphere r {radius}"),
-                ),
-                Shape::Cylinder { radius, length } => {
-                    let r = positive(&l.name, "cylinder radius", *radius)?;
-                    let h = positive(&l.name, "cylinder length", *length)?;
-                    (
-                        SharedShape::cylinder(h / 2.0, r),
-                        true,
-                        format!("cylinder r {r} l {h}"),
-                    )
-                }
-                Shape::Capsule { radius, length } => {
-                    let r = positive(&l.name, "capsule radius", *radius)?;
-                    let h = positive(&l.name, "capsule length", *length)?;
-                    (
-                        SharedShape::capsule_z(h / 2.0, r),
-                        false,
-                        format!("capsule r {r} l {h}"),
-                    )
-                }
-                Shape::Mesh { uri, path, scale } => {
-                    for k in 0..3 {
-                        if !(scale[k].is_finite()
-                            && scale[k] != 0.0
-                            && scale[k].abs() <= crate::math::MAX_LENGTH)
-                        {
-                            return Err(Error::invalid(
-                                format!("link '{}' mesh {uri} scale", l.name),
-                                format!(
-                                    "[{}, {}, {}]: every factor must be finite and nonzero (and at most {:e})",
-                                    scale.x, scale.y, scale.z, crate::math::MAX_LENGTH
-                                ),
-                            ));
-                        }
-                    }
-                    let file = match path {
-                        Some(p) => p.clone(),
-                        None => {
-                            let tried = resolve_resource(uri, &urdf_dir, &opts.resources)
-                                .err()
-                                .unwrap_or_default();
-                            let what = format!("link '{}' collision mesh '{uri}'", l.name);
-                            // A path that exists but is a directory or a device (`/dev/null`)
-                            // is not "not found".
-                            if let Some(p) = tried.iter().find(|p| p.exists()) {
-                                return Err(Error::invalid(
-                                    what,
-                                    format!(
-                                        "{} is not a regular file (a directory or a device)",
-                                        p.display()
-                                    ),
-                                ));
-                            }
-                            return Err(Error::invalid(
-                                what,
-                                format!(
-                                    "not found (tried {}; give --package-path DIR)",
-                                    tried
-                                        .iter()
-                                        .map(|p| p.display().to_string())
-                                        .collect::<Vec<_>>()
-                                        .join(", ")
-                                ),
-                            ));
-                        }
-                    };
-                    let key = (
-                        file.clone(),
-                        [scale.x.to_bits(), scale.y.to_bits(), scale.z.to_bits()],
-                    );
-                    let (s, n) = match cache.get(&key) {
-                        Some(v) => v.clone(),
-                        None => {
-                            let v = mesh_hull(&format!("link '{}'", l.name), &file, scale)?;
-                            cache.insert(key, v.clone());
-                            v
-                        }
-                    };
-                    (
-                        s,
-                        false,
-                        format!("mesh {} (hull of {n} points)", file.display()),
-                    )
-                }
+            // Errors of this shape name the URDF's line of its <collision>.
+            let at_line = |e: Error| match (e, g.line) {
+                (Error::InvalidInput { what, value }, Some(line)) => Error::InvalidInput {
+                    what: format!("URDF {}:{line}: {what}", model.source.display()),
+                    value,
+                },
+                (e, _) => e,
             };
+            let (shape, turn, description) =
+                shape_of(l, g, opts, &urdf_dir, &mut cache).map_err(at_line)?;
             let body_from_shape = if turn {
                 // parry's cylinder axis is y; URDF's is z: Rx(π/2) maps y onto z.
                 body_from_geom * Iso3::rotation(Vec3::x() * std::f64::consts::FRAC_PI_2)
@@ -426,4 +339,114 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
         }
     }
     Ok(shapes)
+}
+
+/// The parry shape of one `<collision>` element: (shape, turned from parry's y axis to z,
+/// description).
+fn shape_of(
+    l: &crate::model::Link,
+    g: &crate::model::Geometry,
+    opts: &CollisionOptions,
+    urdf_dir: &std::path::Path,
+    cache: &mut HashMap<(PathBuf, [u64; 3]), (SharedShape, usize)>,
+) -> Result<(SharedShape, bool, String)> {
+    Ok(match &g.shape {
+        Shape::Box { size } => {
+            for k in 0..3 {
+                positive(&l.name, "box size", size[k])?;
+            }
+            (
+                SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+                false,
+                format!("box {}×{}×{}", size.x, size.y, size.z),
+            )
+        }
+        Shape::Sphere { radius } => (
+            SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
+            false,
+            format!("sphere r {radius}"),
+        ),
+        Shape::Cylinder { radius, length } => {
+            let r = positive(&l.name, "cylinder radius", *radius)?;
+            let h = positive(&l.name, "cylinder length", *length)?;
+            (
+                SharedShape::cylinder(h / 2.0, r),
+                true,
+                format!("cylinder r {r} l {h}"),
+            )
+        }
+        Shape::Capsule { radius, length } => {
+            let r = positive(&l.name, "capsule radius", *radius)?;
+            let h = positive(&l.name, "capsule length", *length)?;
+            (
+                SharedShape::capsule_z(h / 2.0, r),
+                false,
+                format!("capsule r {r} l {h}"),
+            )
+        }
+        Shape::Mesh { uri, path, scale } => {
+            for k in 0..3 {
+                if !(scale[k].is_finite()
+                    && scale[k] != 0.0
+                    && scale[k].abs() <= crate::math::MAX_LENGTH)
+                {
+                    return Err(Error::invalid(
+                        format!("link '{}' mesh {uri} scale", l.name),
+                        format!(
+                            "[{}, {}, {}]: every factor must be finite and nonzero (and at most {:e})",
+                            scale.x, scale.y, scale.z, crate::math::MAX_LENGTH
+                        ),
+                    ));
+                }
+            }
+            let file = match path {
+                Some(p) => p.clone(),
+                None => {
+                    let tried = resolve_resource(uri, urdf_dir, &opts.resources)
+                        .err()
+                        .unwrap_or_default();
+                    let what = format!("link '{}' collision mesh '{uri}'", l.name);
+                    // A path that exists but is a directory or a device (`/dev/null`)
+                    // is not "not found".
+                    if let Some(p) = tried.iter().find(|p| p.exists()) {
+                        return Err(Error::invalid(
+                            what,
+                            format!(
+                                "{} is not a regular file (a directory or a device)",
+                                p.display()
+                            ),
+                        ));
+                    }
+                    return Err(Error::invalid(
+                        what,
+                        format!(
+                            "not found (tried {}; give --package-path DIR)",
+                            tried
+                                .iter()
+                                .map(|p| p.display().to_string())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ));
+                }
+            };
+            let key = (
+                file.clone(),
+                [scale.x.to_bits(), scale.y.to_bits(), scale.z.to_bits()],
+            );
+            let (s, n) = match cache.get(&key) {
+                Some(v) => v.clone(),
+                None => {
+                    let v = mesh_hull(&format!("link '{}'", l.name), &file, scale)?;
+                    cache.insert(key, v.clone());
+                    v
+                }
+            };
+            (
+                s,
+                false,
+                format!("mesh {} (hull of {n} points)", file.display()),
+            )
+        }
+    })
 }

@@ -226,6 +226,8 @@ pub struct Geometry {
     pub origin: Iso3,
     /// The shape.
     pub shape: Shape,
+    /// 1-based line of its `<collision>` element in the URDF, where known.
+    pub line: Option<usize>,
 }
 
 /// A URDF link: a frame fixed to one body.

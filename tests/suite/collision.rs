@@ -369,7 +369,7 @@ fn regression_shape_errors_name_the_urdf_and_what_is_wrong() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("bad_box.urdf") && e.contains("link 'a'") && e.contains("box size"),
+        e.contains("bad_box.urdf:1: link 'a'") && e.contains("box size"),
         "{e}"
     );
     let file = dir.join("bad_scale.urdf");

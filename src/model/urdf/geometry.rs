@@ -12,6 +12,7 @@ use crate::model::types::{list_names, Geometry, Shape};
 
 /// The `<collision>` elements of `robot` into the links of `tree`; meshes resolved from `dir`.
 pub(super) fn collision_geometry(
+    ctx: &super::Ctx<'_>,
     robot: &urdf_rs::Robot,
     tree: &mut Tree,
     dir: &Path,
@@ -28,7 +29,8 @@ pub(super) fn collision_geometry(
         let Some(lid) = model_link_of[ul] else {
             continue;
         };
-        for c in &ulink.collision {
+        let lines = ctx.scan.collision_lines.get(&ulink.name);
+        for (ci, c) in ulink.collision.iter().enumerate() {
             let shape = match &c.geometry {
                 urdf_rs::Geometry::Box { size } => Shape::Box {
                     size: Vec3::new(size[0], size[1], size[2]),
@@ -63,6 +65,7 @@ pub(super) fn collision_geometry(
             links[lid.idx()].collisions.push(Geometry {
                 origin: iso_of(&c.origin),
                 shape,
+                line: lines.and_then(|l| l.get(ci)).copied(),
             });
         }
     }

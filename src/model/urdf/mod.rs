@@ -190,7 +190,7 @@ fn build(
     // The world link of a planar/floating root joint is not part of the model tree.
     let world_link: Option<usize> = bc.root_joint.map(|j| topo.jparent[j]);
     inertia::inertials(&ctx, &robot, &mut tree, world_link, &mut warnings)?;
-    geometry::collision_geometry(&robot, &mut tree, dir, opts, &mut warnings);
+    geometry::collision_geometry(&ctx, &robot, &mut tree, dir, opts, &mut warnings);
     let (coordinates, joint_index) = coordinates::coordinates(&ctx, &robot, &mut tree)?;
     let tree::Tree {
         bodies,

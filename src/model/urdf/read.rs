@@ -47,6 +47,8 @@ pub(crate) struct Scan {
     pub joint_order: Vec<(String, usize)>,
     /// The line of `<robot>`.
     pub robot_line: usize,
+    /// Per link name, the lines of its `<collision>` elements, in order.
+    pub collision_lines: HashMap<String, Vec<usize>>,
 }
 
 /// How many numbers an attribute must hold, for the elements URDF defines.
@@ -833,6 +835,14 @@ impl Reading {
             }
             (Frame::Collision(b), Some(Frame::Link(l))) => {
                 if let Some(geometry) = b.geometry {
+                    let first = self.scan.links.get(&l.name).map(|i| i.line);
+                    if first == self.scan.link_order.last().map(|(_, line)| *line) {
+                        self.scan
+                            .collision_lines
+                            .entry(l.name.clone())
+                            .or_default()
+                            .push(b.line);
+                    }
                     l.collision.push(urdf_rs::Collision {
                         name: b.name,
                         origin: b.origin.unwrap_or_default(),
