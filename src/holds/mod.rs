@@ -88,6 +88,62 @@ pub struct Hold {
 }
 
 impl Hold {
+    /// Checks the numbers the force program relies on, by the rules the hold-set loader
+    /// applies to a file (for holds built or edited in code): a finite position within
+    /// [`MAX_LENGTH`](crate::math::MAX_LENGTH), a unit normal, μ finite and at least 1e-6, a
+    /// normal-force limit finite and at least 1e-9 N, a finite non-negative adhesion, finite
+    /// edges pointing out of the surface.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] naming the hold and the field.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |what: &str, why: String| {
+            Err(Error::invalid(format!("hold '{}' {what}", self.id), why))
+        };
+        let p = &self.position;
+        if !p.iter().all(|x| x.abs() <= crate::math::MAX_LENGTH) {
+            return bad("position", format!("{p:?}: finite and within 1e6 m"));
+        }
+        let n = &self.normal;
+        if !(n.iter().all(|x| x.is_finite()) && (n.norm() - 1.0).abs() < 1e-6) {
+            return bad("normal", format!("{n:?}: a finite unit vector"));
+        }
+        if let Some(mu) = self.friction {
+            if !(mu.is_finite() && mu >= 1e-6) {
+                return bad("friction", format!("μ = {mu}: finite and at least 1e-6"));
+            }
+        }
+        if let Some(f) = self.max_normal_force {
+            if !(f.is_finite() && f >= 1e-9) {
+                return bad(
+                    "max_normal_force",
+                    format!("{f}: finite and at least 1e-9 N"),
+                );
+            }
+        }
+        let pull = self.max_pull_force;
+        if !(pull.is_finite() && pull >= 0.0) {
+            return bad("max_pull_force", format!("{pull}: finite and ≥ 0"));
+        }
+        match &self.cone {
+            ConeSpec::Edges(edges) => {
+                for e in edges {
+                    if !(e.iter().all(|x| x.is_finite()) && e.dot(n) > 0.0) {
+                        return bad(
+                            "cone",
+                            format!("edge {e:?}: finite, pointing out of the surface"),
+                        );
+                    }
+                }
+            }
+            _ if self.friction.is_none() => {
+                return bad("friction", "missing (μ, or a cone of edges)".into())
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
     /// The normal and tangential parts of a force `f` on the robot at this hold (world, N):
     /// `(f·n, f − (f·n)n)`.
     pub fn split(&self, f: &Vec3) -> (f64, Vec3) {

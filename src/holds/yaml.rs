@@ -283,10 +283,14 @@ fn hold(
     warnings: &mut Vec<String>,
 ) -> Result<Hold> {
     let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
-    if !finite(&h.position) {
+    if !bounded(&h.position) {
         return Err(err(
             line,
-            format!("{}: {:?} is not finite", at("position"), h.position),
+            format!(
+                "{}: {:?} is not finite or is farther than 1e6 m out",
+                at("position"),
+                h.position
+            ),
         ));
     }
     let n = Vec3::from(h.normal);

@@ -55,7 +55,8 @@ impl ContactCone {
     /// slack generators of the friction and wrench diagnoses.
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] for a hold normal out of a planar robot's plane.
+    /// [`Error::InvalidInput`] for a hold that is not [valid](Hold::validate), or a normal
+    /// out of a planar robot's plane.
     pub(crate) fn new(
         model: &Model,
         hold: &Hold,
@@ -63,6 +64,7 @@ impl ContactCone {
         mode: ConeMode,
         slack: bool,
     ) -> Result<ContactCone> {
+        hold.validate()?;
         let n = hold.normal;
         let (tangents, planar) = match model.base.plane_normal() {
             Some(pn) => {

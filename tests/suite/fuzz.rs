@@ -657,3 +657,94 @@ fn fuzz_the_binary_end_to_end() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn fuzz_library_check_with_hostile_holds_settings_and_stances() {
+    // The check through the library, with what the YAML loader would refuse written straight
+    // into the structures (a hold's μ, normal, position, limits; the settings; the stance):
+    // an error or a verdict, never a panic, and a feasible verdict only with valid numbers.
+    use climb::check::Objective;
+    use climb::statics::{ConeMode, Method};
+    let mut rng = rng(6);
+    let model = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let wall = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let hostile = [
+        f64::NAN,
+        f64::INFINITY,
+        -1.0,
+        0.0,
+        1e308,
+        1e-300,
+        -0.0,
+        5e-324,
+    ];
+    let pick = |rng: &mut ChaCha8Rng, x: f64| {
+        if rng.random_bool(0.3) {
+            *hostile.choose(rng).unwrap()
+        } else {
+            x
+        }
+    };
+    for case in 0..40 * scale() {
+        let mut set = if rng.random_bool(0.2) {
+            wall.with_friction_scaled(pick(&mut rng, 1.0))
+        } else {
+            wall.clone()
+        };
+        for h in set.holds_mut() {
+            if rng.random_bool(0.15) {
+                h.friction = h.friction.map(|m| pick(&mut rng, m));
+                h.normal.x = pick(&mut rng, h.normal.x);
+                h.position.z = pick(&mut rng, h.position.z);
+                h.max_normal_force = Some(pick(&mut rng, 100.0)).filter(|_| rng.random_bool(0.5));
+                h.max_pull_force = pick(&mut rng, 0.0);
+            }
+        }
+        let mut cs = CheckSettings {
+            centering: pick(&mut rng, 0.0),
+            ..Default::default()
+        };
+        cs.program.torque_limit = Some(pick(&mut rng, 3.0)).filter(|_| rng.random_bool(0.3));
+        cs.objective = *[
+            Objective::Torque,
+            Objective::MinMaxTorqueRatio,
+            Objective::MaxFrictionMargin,
+        ]
+        .choose(&mut rng)
+        .unwrap();
+        cs.program.method = *[Method::InteriorPoint, Method::Simplex]
+            .choose(&mut rng)
+            .unwrap();
+        if rng.random_bool(0.2) {
+            cs.program.cone = ConeMode::Exact;
+        }
+        let what = format!("library check case {case}");
+        guarded(
+            &what,
+            &format!("{set:?}\n{cs:?}"),
+            Duration::from_secs(20),
+            || {
+                let name = *["feasible", "overloaded", "three_limbs"]
+                    .choose(&mut rng)
+                    .unwrap();
+                let Ok(spec) = set.stance(name).cloned() else {
+                    return;
+                };
+                let mut stance = match Stance::from_spec(&model, &set, &spec, &Default::default()) {
+                    Ok(s) => s,
+                    Err(e) => return assert_located(&what, &e, ""),
+                };
+                if rng.random_bool(0.1) {
+                    stance.q[0] = pick(&mut rng, stance.q[0]);
+                }
+                match check(&model, &set, &stance, &cs) {
+                    Err(e) => assert_located(&what, &e, ""),
+                    Ok(r) if r.verdict == Verdict::Feasible => {
+                        assert_feasible_report_valid(&what, &r)
+                    }
+                    Ok(_) => {}
+                }
+            },
+        );
+    }
+}
