@@ -3,6 +3,7 @@
 //! plus one byte has been read, never read whole), and parsing YAML with bounded nesting and
 //! errors that say where and what.
 
+use std::collections::BTreeMap;
 use std::io::Read;
 use std::path::Path;
 
@@ -74,6 +75,12 @@ pub fn parse_yaml<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Re
     serde_yaml::from_str(text).map_err(|e| {
         let mut location = e.location().map(|l| (l.line(), l.column()));
         let mut message = crate::error::one_line(&e.to_string());
+        // The location is the error's own (FILE:LINE:COL): not said again at the end.
+        if let Some(at) = message.rfind(" at line ") {
+            if message[at..].contains(" column ") {
+                message.truncate(at);
+            }
+        }
         if location.is_none() && message.contains("more than one document") {
             // Where the second document starts: a `---` after some content, or where the
             // parser of the second document stops.
@@ -122,6 +129,41 @@ pub fn parse_yaml<T: serde::de::DeserializeOwned>(text: &str, file: &Path) -> Re
             message,
         }
     })
+}
+
+/// Deserializes a YAML map into a `BTreeMap`, refusing a key written twice (serde's maps
+/// keep the last one silently): `#[serde(deserialize_with = "crate::files::unique_keys")]`.
+///
+/// # Errors
+/// `duplicate key `K``, located by the parser.
+pub fn unique_keys<'de, D, V>(d: D) -> std::result::Result<BTreeMap<String, V>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    V: serde::Deserialize<'de>,
+{
+    struct Unique<V>(std::marker::PhantomData<V>);
+    impl<'de, V: serde::Deserialize<'de>> serde::de::Visitor<'de> for Unique<V> {
+        type Value = BTreeMap<String, V>;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str("a map")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((k, v)) = map.next_entry::<String, V>()? {
+                if out.contains_key(&k) {
+                    return Err(serde::de::Error::custom(format!(
+                        "duplicate key `{k}` (each may be given once)"
+                    )));
+                }
+                out.insert(k, v);
+            }
+            Ok(out)
+        }
+    }
+    d.deserialize_map(Unique(std::marker::PhantomData))
 }
 
 /// The bytes of `path`, at most `limit` of them; `what` names the file's role in errors.

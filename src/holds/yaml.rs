@@ -106,8 +106,9 @@ struct RawStance {
     name: String,
     #[serde(default)]
     base: Option<[f64; 6]>,
+    #[serde(deserialize_with = "crate::files::unique_keys")]
     contacts: BTreeMap<String, String>,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::files::unique_keys")]
     joints: BTreeMap<String, f64>,
 }
 

@@ -36,7 +36,7 @@ pub struct Sidecar {
     #[serde(default)]
     pub end_effectors: Option<Vec<SidecarEndEffector>>,
     /// Torque (or force) limits per joint, overriding URDF `effort`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::files::unique_keys")]
     pub torque_limits: BTreeMap<String, f64>,
     /// Link pairs allowed to touch (never reported as self-collisions), like an SRDF's
     /// disabled collisions.

@@ -38,7 +38,16 @@ pub fn resolve_resource(
     let mut tried = Vec::new();
     if let Some(rest) = uri.strip_prefix("package://") {
         let (pkg, rel) = rest.split_once('/').unwrap_or((rest, ""));
-        let mut roots: Vec<PathBuf> = urdf_dir.ancestors().map(Path::to_path_buf).collect();
+        // From the URDF's folder made absolute, so that a relative path (`./robot.urdf`, or
+        // `robot.urdf` whose folder is "") still walks up through its real ancestors.
+        let absolute = if urdf_dir.is_absolute() {
+            urdf_dir.to_path_buf()
+        } else {
+            std::env::current_dir()
+                .map(|d| d.join(urdf_dir))
+                .unwrap_or_else(|_| urdf_dir.to_path_buf())
+        };
+        let mut roots: Vec<PathBuf> = absolute.ancestors().map(Path::to_path_buf).collect();
         if paths.use_ros_package_path {
             if let Some(rpp) = std::env::var_os("ROS_PACKAGE_PATH") {
                 roots.extend(std::env::split_paths(&rpp));

@@ -95,7 +95,7 @@ struct RawJoint {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct RawDisturbances {
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::files::unique_keys")]
     hold_offsets: BTreeMap<String, [f64; 3]>,
     #[serde(default)]
     friction_scale: Option<f64>,

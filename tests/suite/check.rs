@@ -751,6 +751,15 @@ fn hold_set_errors_name_file_line_and_field() {
             "hex_friction",
             &[":5:15", "holds[0].friction", "`0x1`", "decimal (`1`)"],
         ),
+        // A key given twice in a map was taken silently, the last one winning.
+        (
+            "duplicate_contact_key",
+            &[":5:", "stances[0].contacts", "duplicate key `fl_finger`"],
+        ),
+        (
+            "duplicate_joint_key",
+            &[":8:", "stances[0].joints", "duplicate key `fl_elbow`"],
+        ),
     ];
     let files = std::fs::read_dir(repo("tests/corpus/holds"))
         .unwrap()

@@ -401,3 +401,25 @@ fn regression_shape_errors_name_the_urdf_and_what_is_wrong() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn regression_package_uris_resolve_from_a_relative_urdf_path() {
+    // `cd DIR && climb collide ./robot.urdf` walked up from "." only and missed
+    // `package://mesh_bot/…` two folders up.
+    let dir = repo("tests/corpus/meshes/mesh_bot/urdf");
+    for path in ["./mesh_bot.urdf", "mesh_bot.urdf"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_climb"))
+            .args(["collide", path, "--json"])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{path}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(doc["shapes"].as_u64(), Some(2), "{doc}");
+    }
+}
