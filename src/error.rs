@@ -190,6 +190,10 @@ pub enum UrdfError {
         /// What is wrong, with the numbers.
         why: String,
     },
+    /// A collision shape cannot be built (a zero or negative size, a missing, flat or
+    /// unreadable mesh, a bad scale); the text names the link and the value.
+    #[error("{0}")]
+    Shape(String),
     /// The XML nests deeper than any URDF does (a hostile file).
     #[error("XML nested deeper than {0} elements")]
     TooDeep(usize),

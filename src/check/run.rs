@@ -417,6 +417,9 @@ pub(super) fn fill_results(
 ) {
     let off = model.joint_offset();
     let forces: Vec<Vec3> = (0..stance.contacts.len()).map(|i| p.force(i)).collect();
+    // The verification's tolerance on cones (`verify`): a contact force smaller than it is
+    // no load, and its friction usage 0, not the ratio of two round-offs.
+    let unloaded = 1e-7 * (1.0 + forces.iter().map(|f| f.norm()).fold(0.0, f64::max));
     let mut jf = vec![0.0; model.nv()];
     generalized_contact_force(
         data,
@@ -463,9 +466,15 @@ pub(super) fn fill_results(
                 tangential_force: ft.norm(),
                 // A verified force is inside its cone to a tolerance: at the apex (no normal
                 // force) a tangential force within that tolerance is read as on the cone.
-                friction_usage: h
-                    .friction_usage(&f)
-                    .map(|u| if u.is_finite() { u } else { 1.0 }),
+                friction_usage: h.friction_usage(&f).map(|u| {
+                    if f.norm() <= unloaded {
+                        0.0
+                    } else if u.is_finite() {
+                        u
+                    } else {
+                        1.0
+                    }
+                }),
             }
         })
         .collect();

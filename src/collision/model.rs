@@ -212,12 +212,10 @@ impl CollisionModel {
     pub fn new(model: &Model, opts: &CollisionOptions) -> Result<CollisionModel> {
         // Errors name the URDF as well as the link.
         let shapes = link_shapes(model, opts).map_err(|e| match e {
-            Error::InvalidInput { what, value } if !what.starts_with("URDF ") => {
-                Error::InvalidInput {
-                    what: format!("URDF {} {what}", model.source.display()),
-                    value,
-                }
-            }
+            Error::InvalidInput { what, value } => Error::InvalidInput {
+                what: format!("URDF {} {what}", model.source.display()),
+                value,
+            },
             other => other,
         })?;
         // Link-pair filter.
@@ -315,9 +313,10 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
             let body_from_geom = l.body_from_link * g.origin;
             // Errors of this shape name the URDF's line of its <collision>.
             let at_line = |e: Error| match (e, g.line) {
-                (Error::InvalidInput { what, value }, Some(line)) => Error::InvalidInput {
-                    what: format!("URDF {}:{line}: {what}", model.source.display()),
-                    value,
+                (Error::InvalidInput { what, value }, Some(line)) => Error::Urdf {
+                    file: model.source.clone(),
+                    line: Some(line),
+                    kind: crate::error::UrdfError::Shape(format!("{what}: {value}")),
                 },
                 (e, _) => e,
             };

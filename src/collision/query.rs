@@ -35,10 +35,10 @@ impl CollisionSettings {
             ("collision margin", self.margin),
             ("hold surface tolerance", self.hold_surface_tolerance),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
+            if !(0.0..=crate::math::MAX_LENGTH).contains(&v) {
                 return Err(Error::invalid(
                     what,
-                    format!("{v} (it must be finite and non-negative)"),
+                    format!("{v} m (it must be non-negative and at most 1e6 m)"),
                 ));
             }
         }

@@ -39,6 +39,7 @@ use crate::error::{Error, Result};
 use crate::math::Vec3;
 
 mod yaml;
+pub(crate) use yaml::key_values;
 
 /// Index of a hold in [`HoldSet::holds`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -159,13 +160,15 @@ impl Hold {
     }
     /// Friction usage of a force `f` at this hold, `‖f_t‖ / (μ·(f_n + adhesion))`: 0 on the
     /// cone axis, 1 on the circular cone, above 1 outside it (∞ with no normal force but some
-    /// tangential force, more than 1e-9 N; 0 with less); `None` for a hold without μ.
+    /// tangential force, more than 1e-6 N; 0 with less: an unloaded contact); `None` for a
+    /// hold without μ.
     pub fn friction_usage(&self, f: &Vec3) -> Option<f64> {
         let (fnrm, ft) = self.split(f);
         let ft = ft.norm();
         self.friction.map(|mu| {
             let den = mu * (fnrm + self.max_pull_force);
-            if ft <= 1e-9 {
+            // Less than a micronewton is no load (solver round-off, not a force).
+            if ft <= 1e-6 {
                 0.0
             } else if den > 0.0 {
                 ft / den

@@ -121,9 +121,27 @@ fn find_line(text: &str, needle: &str) -> Option<usize> {
 /// one pass over the text, so that locating every hold, stance and obstacle stays linear in
 /// the file's length.
 fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
-    let pat = format!("{key}:");
     let mut map: HashMap<String, Vec<usize>> = HashMap::new();
     for (i, l) in text.lines().enumerate() {
+        for (_, value) in key_values(l, key) {
+            let lines = map.entry(value).or_default();
+            if lines.last() != Some(&(i + 1)) {
+                lines.push(i + 1);
+            }
+        }
+    }
+    map
+}
+
+/// The values written after `key:` on line `l` (the key plain or quoted, `'key':`, in block
+/// or flow style), with their byte offsets; quotes and a leading tag (`!!str`) stripped.
+pub(crate) fn key_values(l: &str, key: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for pat in [
+        format!("{key}:"),
+        format!("'{key}':"),
+        format!("\"{key}\":"),
+    ] {
         let mut from = 0;
         while let Some(at) = l[from..].find(&pat) {
             let start = from + at;
@@ -135,14 +153,15 @@ fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
             }
             let rest = &l[from..];
             let end = rest.find([',', '}', '#']).unwrap_or(rest.len());
-            let v = rest[..end].trim().trim_matches(|c| c == '"' || c == '\'');
-            let lines = map.entry(v.to_string()).or_default();
-            if lines.last() != Some(&(i + 1)) {
-                lines.push(i + 1);
+            let mut v = rest[..end].trim();
+            if v.starts_with('!') {
+                v = v.split_once(' ').map_or("", |(_, r)| r.trim());
             }
+            let v = v.trim_matches(|c| c == '"' || c == '\'');
+            out.push((start, v.to_string()));
         }
     }
-    map
+    out
 }
 
 /// The first line after line `after` (1-based; 0 = from the top) on which `value` was found.

@@ -120,8 +120,15 @@ fn describe(model: &Model, j: &Joint) -> String {
     } else {
         ("rad", "N·m")
     };
+    let end = |v: f64| {
+        if v.is_finite() {
+            format!("{v:.3}")
+        } else {
+            "unbounded".to_string()
+        }
+    };
     let range = if j.lower.is_finite() || j.upper.is_finite() {
-        format!("[{:.3}, {:.3}] {}", j.lower, j.upper, unit.0)
+        format!("[{}, {}] {}", end(j.lower), end(j.upper), unit.0)
     } else {
         "unbounded".to_string()
     };

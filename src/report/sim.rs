@@ -106,8 +106,13 @@ pub fn sim_csv(r: &SimResult) -> String {
         for (a, d) in t.tau.iter().zip(&t.demand) {
             let _ = write!(s, ",{a},{d}");
         }
+        // An empty cell where the usage is not defined (a released contact: no force).
         for (u, m) in t.friction_usage.iter().zip(&t.modes) {
-            let _ = write!(s, ",{u},{m}");
+            if u.is_finite() {
+                let _ = write!(s, ",{u},{m}");
+            } else {
+                let _ = write!(s, ",,{m}");
+            }
         }
         s.push('\n');
     }

@@ -235,7 +235,11 @@ impl Scenario {
             file: path.to_path_buf(),
             location: text
                 .lines()
-                .position(|l| l.trim_start().starts_with(field))
+                .position(|l| {
+                    // Located by the path's last key (`trajectory.sinusoid` → `sinusoid:`).
+                    let key = field.rsplit('.').next().unwrap_or(field);
+                    !crate::holds::key_values(l, key).is_empty()
+                })
                 .map(|i| (i + 1, 1)),
             message: format!("{field}: {msg}"),
         };
@@ -368,7 +372,7 @@ fn disturbances(
     };
     if !(d.friction_scale.is_finite() && d.friction_scale > 0.0) {
         return Err(err(
-            "friction_scale",
+            "disturbances.friction_scale",
             format!("{} must be > 0", d.friction_scale),
         ));
     }
@@ -376,9 +380,12 @@ fn disturbances(
     for (id, off) in &rd.hold_offsets {
         let i = true_holds
             .hold(id)
-            .map_err(|e| err("hold_offsets", e.to_string()))?;
+            .map_err(|e| err("disturbances.hold_offsets", e.to_string()))?;
         if off.iter().any(|v| !v.is_finite()) {
-            return Err(err("hold_offsets", format!("{id}: {off:?} is not finite")));
+            return Err(err(
+                "disturbances.hold_offsets",
+                format!("{id}: {off:?} is not finite"),
+            ));
         }
         true_holds.hold_mut(i).position += Vec3::from(*off);
         d.hold_offsets.push((id.clone(), Vec3::from(*off)));
@@ -423,12 +430,12 @@ fn trajectory(
     Ok(match (raw.waypoints, raw.sinusoid) {
         (Some(w), None) => {
             if w.is_empty() {
-                return Err(err("waypoints", "no waypoints".into()));
+                return Err(err("trajectory.waypoints", "no waypoints".into()));
             }
             for (i, p) in w.iter().enumerate() {
                 if p.iter().any(|v| !v.is_finite()) || (i > 0 && p[0] <= w[i - 1][0]) {
                     return Err(err(
-                        "waypoints",
+                        "trajectory.waypoints",
                         format!("waypoint {i} {p:?}: finite numbers, times increasing"),
                     ));
                 }
@@ -449,7 +456,7 @@ fn trajectory(
                 && s.period > 0.0)
             {
                 return Err(err(
-                    "sinusoid",
+                    "trajectory.sinusoid",
                     "axis nonzero, amplitude finite, period > 0".into(),
                 ));
             }

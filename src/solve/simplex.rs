@@ -240,9 +240,19 @@ impl Simplex {
         if values.iter().chain(b).chain(c).any(|v| !v.is_finite()) {
             return Status::Failed;
         }
-        // Feasibility relative to the size of the right-hand sides (forces of a 90 kg robot
-        // are held to the same relative accuracy as a 7 kg one's).
-        let scale = 1.0 + b.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        // Feasibility relative to the size of the equality right-hand sides (the balance:
+        // forces of a 90 kg robot are held to the same relative accuracy as a 7 kg one's).
+        // Not of the inequalities': a hold limit of 1e9 N that never binds must not loosen
+        // the tolerance to 1 N (it did, and the min-max ratio came out 0.44 for 0.133).
+        let eq_max = (0..self.m)
+            .filter(|&r| self.row_eq[r])
+            .fold(0.0f64, |a, r| a.max(b[self.row_src[r]].abs()));
+        let scale = 1.0
+            + if eq_max > 0.0 {
+                eq_max
+            } else {
+                b.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+            };
         let tol = self.settings.primal_tolerance * scale;
         self.val.copy_from_slice(values);
         // Bounds.

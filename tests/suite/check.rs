@@ -760,6 +760,9 @@ fn hold_set_errors_name_file_line_and_field() {
             "duplicate_joint_key",
             &[":8:", "stances[0].joints", "duplicate key `fl_elbow`"],
         ),
+        // A quoted key or a tagged value hid the hold's line.
+        ("quoted_key", &[":2:", "friction", "μ = 0"]),
+        ("tagged_id", &[":2:", "friction", "μ = 0"]),
     ];
     let files = std::fs::read_dir(repo("tests/corpus/holds"))
         .unwrap()
@@ -977,5 +980,63 @@ fn regression_hold_overload_is_diagnosed_when_no_forces_exist() {
             .filter(|d| matches!(d.cause, Cause::JointRange { .. }))
             .count();
         assert_eq!(ranges > 0, out_of_range, "{:?}", r.diagnosis);
+    }
+}
+
+#[test]
+fn regression_simplex_tolerance_ignores_a_huge_hold_limit() {
+    // A hold limit of 1e9 N loosened the simplex's feasibility tolerance to about 1 N (it was
+    // relative to every right-hand side): the min-max ratio came out 0.440 for 0.133.
+    let m = lemur();
+    let mut flat = holds("flat");
+    let i = flat.hold("g_fl").unwrap();
+    flat.hold_mut(i).max_normal_force = Some(1e9);
+    let mut ratios = Vec::new();
+    for method in [Method::InteriorPoint, Method::Simplex] {
+        let mut cs = CheckSettings::default();
+        cs.program.method = method;
+        let (_, r) = run(&m, &flat, "stand", &cs);
+        assert_eq!(r.verdict, Verdict::Feasible);
+        ratios.push((r.min_max_torque_ratio.unwrap(), r.objective.unwrap()));
+    }
+    assert_relative_eq!(ratios[1].0, 0.13306, epsilon = 1e-4);
+    assert_relative_eq!(ratios[1].0, ratios[0].0, max_relative = 1e-6);
+    assert_relative_eq!(ratios[1].1, ratios[0].1, max_relative = 1e-6);
+}
+
+#[test]
+fn regression_an_unloaded_contact_uses_no_friction() {
+    // rr_ledge carried 1.2e-9 N and was reported at 260 % friction usage in a feasible
+    // answer (a ratio of two round-offs).
+    let m = lemur();
+    let mut wall = holds("lemur_wall");
+    let i = wall.hold("fl_jug").unwrap();
+    wall.hold_mut(i).friction = None;
+    wall.hold_mut(i).cone = climb::holds::ConeSpec::Edges(vec![
+        Vec3::new(0.152, 0.0, 1.086),
+        Vec3::new(-0.784037207, 0.729873354, 0.812989148),
+        Vec3::new(-0.712, -0.779422863, 0.834),
+    ]);
+    let mut cs = CheckSettings {
+        centering: 1.0,
+        ..Default::default()
+    };
+    cs.program.cone = ConeMode::Exact;
+    cs.program.torque_limit = Some(10.0);
+    let (_, r) = run(&m, &wall, "feasible", &cs);
+    assert_eq!(r.verdict, Verdict::Feasible);
+    assert!(r.equilibrium_residual < 1e-7, "{}", r.equilibrium_residual);
+    for c in &r.contacts {
+        if let Some(u) = c.friction_usage {
+            assert!(
+                u <= 1.0 + 1e-6,
+                "{}: usage {u} at {} N",
+                c.hold,
+                c.normal_force
+            );
+            if c.force.norm() < 1e-6 {
+                assert_eq!(u, 0.0, "{}", c.hold);
+            }
+        }
     }
 }

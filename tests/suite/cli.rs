@@ -678,3 +678,73 @@ fn regression_endless_and_odd_files_are_refused_with_one_clear_message() {
     assert_eq!(e.matches("os error").count(), 1, "{e}");
     assert!(e.contains("robots: cannot read"), "{e}");
 }
+
+#[test]
+fn regression_text_and_csv_outputs_print_no_inf_or_nan() {
+    // A one-sided joint limit was printed as "[-inf, 2.000] rad"; a released contact's
+    // friction usage as NaN in the sim's CSV; a margin of 1.8e308 m was accepted and printed
+    // as "inf mm".
+    let dir = std::env::temp_dir().join(format!("climb-text-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = dir.join("one_sided.urdf");
+    let inr = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+    std::fs::write(
+        &urdf,
+        format!(
+            r#"<robot name="r"><link name="a">{inr}</link><link name="b">{inr}</link>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit upper="2" effort="1" velocity="1"/></joint></robot>"#
+        ),
+    )
+    .unwrap();
+    let o = climb(&["robot", urdf.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("[unbounded, 2.000] rad"), "{text}");
+    assert!(!text.contains("inf"), "{text}");
+    // Sensors so noisy that the contacts let go.
+    let sc = std::fs::read_to_string(repo("tests/corpus/scenarios_ok/lemur_disturbed.yaml"))
+        .unwrap()
+        .replace("../../../", &format!("{}/", repo("").display()))
+        .replace(
+            "sensor_noise: {q: 0.0002, base: 0.0001, seed: 7}",
+            "sensor_noise: {q: 1e6, base: 1e6, seed: 1}",
+        );
+    let scenario = dir.join("noisy.yaml");
+    std::fs::write(&scenario, sc).unwrap();
+    let csv = dir.join("noisy.csv");
+    let o = climb(&[
+        "sim",
+        scenario.to_str().unwrap(),
+        "--controller",
+        "joint",
+        "--duration",
+        "0.05",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(
+        matches!(o.status.code(), Some(0 | 1)),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let table = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        table.contains(",,free"),
+        "a released contact has an empty usage: {table}"
+    );
+    assert!(
+        !table.contains("NaN") && !table.contains("inf"),
+        "{}",
+        &table[..2000.min(table.len())]
+    );
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--margin=1.7976931348623157e308",
+    ]);
+    assert!(e.contains("--margin") && e.contains("at most 1e6 m"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}

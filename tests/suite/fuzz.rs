@@ -462,6 +462,8 @@ fn null_allowed(verb: &str, path: &str) -> bool {
                     | "min_distance"
                     | "equilibrium_residual"
                     | "solver_message"
+                    | "needed_mu"
+                    | "mu"
             ) || parent.ends_with("torque_usage")
                 || parent.ends_with("torque_limits")
         }

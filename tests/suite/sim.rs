@@ -425,6 +425,12 @@ fn bad_scenarios_are_errors_before_simulating() {
         ("huge_rate", "exceeds the maximum of 100000 Hz"),
         ("too_many_steps", "physics steps, more than the maximum"),
         ("null_robot", "robot: missing"),
+        // A key in a flow mapping or in quotes was not located; the path lacked its parent.
+        (
+            "flow_sinusoid_zero_period",
+            "flow_sinusoid_zero_period.yaml:7:1: trajectory.sinusoid: axis nonzero",
+        ),
+        ("quoted_duration", "quoted_duration.yaml:4:1: duration: -1"),
     ];
     assert_eq!(
         std::fs::read_dir(repo("tests/corpus/scenarios"))
