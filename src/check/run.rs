@@ -55,6 +55,25 @@ pub fn check(
 /// reported figure, not a tick), then measured on the polished forces (an upper bound on the
 /// optimum within the solver's tolerance, and one a person can verify). `None` when no joint
 /// has a limit or no forces balance the robot.
+/// The program of `variant` for the stance with the simplex, when it is a linear program
+/// (`None` when it has exact cones).
+fn linear_program(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    variant: Variant,
+    ps: &ProgramSettings,
+) -> Result<Option<ForceProgram>> {
+    if !ForceProgram::is_linear(model, holds, &stance.contacts, ps)? {
+        return Ok(None);
+    }
+    let simplex = ProgramSettings {
+        method: crate::statics::Method::Simplex,
+        ..ps.clone()
+    };
+    ForceProgram::new(model, holds, &stance.contacts, variant, &simplex).map(Some)
+}
+
 fn min_max_ratio(
     model: &Model,
     holds: &HoldSet,
@@ -62,10 +81,24 @@ fn min_max_ratio(
     data: &Data,
     ps: &ProgramSettings,
 ) -> Result<Option<f64>> {
+    let variant = Variant::MinMaxTorqueRatio;
+    // A linear program (pyramids, edges) is solved by the simplex: exact at any scale of the
+    // robot (the interior point said "solved" at twice the ratio once the forces were 1e4
+    // times the bundled robot's). Exact cones need the interior point.
+    if let Some(mut p) = linear_program(model, holds, stance, variant, ps)? {
+        if p.limited().is_empty() {
+            return Ok(None);
+        }
+        if matches!(
+            p.resolve(data, &[0.0; 6][..p.num_base_rows()])?,
+            Status::Solved { .. }
+        ) {
+            return Ok(Some(achieved_ratio(model, data, &p)));
+        }
+    }
     let mut tight = ps.clone();
     tight.solve.tolerance = 1e-10;
     tight.solve.iterative_refinement = true;
-    let variant = Variant::MinMaxTorqueRatio;
     let mut p = ForceProgram::new(model, holds, &stance.contacts, variant, &tight)?;
     if p.limited().is_empty() {
         return Ok(None);
@@ -106,8 +139,45 @@ pub fn check_with(
         },
         Objective::MaxFrictionMargin => Variant::Torque { centering: 0.0 },
     };
-    let mut main = ForceProgram::build(model, holds, &stance.contacts, variant, ps, &data)?;
-    let mut status = main.solve_robust();
+    // The min-max objective's program, when linear, by the simplex too (as the ratio above).
+    let linear = if variant == Variant::MinMaxTorqueRatio {
+        linear_program(model, holds, stance, variant, ps)?
+    } else {
+        None
+    };
+    let (mut main, mut status) = match linear {
+        Some(mut p) => {
+            let st = p.resolve(&data, &[0.0; 6][..p.num_base_rows()])?;
+            (p, st)
+        }
+        None => {
+            let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, &data)?;
+            let st = p.solve_robust();
+            (p, st)
+        }
+    };
+    // The interior point's J1 optimum (the centre of the optimal face) is reported when it is
+    // the optimum: a linear program is re-solved by the simplex, and its vertex taken when the
+    // interior point stopped short of it (it did, by 26 %, on a robot 1e4 times the bundled
+    // one's mass, while saying "solved").
+    if matches!(settings.objective, Objective::Torque)
+        && ps.method != crate::statics::Method::Simplex
+    {
+        if let Some(mut exact) = linear_program(model, holds, stance, variant, ps)? {
+            let st = exact.resolve(&data, &[0.0; 6][..exact.num_base_rows()])?;
+            let better = match (status, st) {
+                (Status::Solved { .. }, Status::Solved { .. }) => {
+                    main.objective() > exact.objective() * (1.0 + 1e-6) + 1e-9
+                }
+                (_, Status::Solved { .. }) => true,
+                _ => false,
+            };
+            if better {
+                main = exact;
+                status = st;
+            }
+        }
+    }
     let mut rho_star = None;
     if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. })
     {

@@ -222,6 +222,26 @@ impl ForceProgram {
         Ok(p)
     }
 
+    /// Whether the program of these contacts is a linear program (no exact cone: the
+    /// simplex can solve it).
+    ///
+    /// # Errors
+    /// As [`ForceProgram::new`] for the holds.
+    pub fn is_linear(
+        model: &Model,
+        holds: &HoldSet,
+        contacts: &[Contact],
+        settings: &ProgramSettings,
+    ) -> Result<bool> {
+        for c in contacts {
+            let cone = ContactCone::new(model, holds.get(c.hold), *c, settings.cone, false)?;
+            if cone.is_exact() {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
     /// [`update`](Self::update), then [`solve`](Self::solve): one control tick's program.
     /// Allocation-free with the simplex.
     ///

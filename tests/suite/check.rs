@@ -1040,3 +1040,76 @@ fn regression_an_unloaded_contact_uses_no_friction() {
         }
     }
 }
+
+/// `robots/lemur.urdf` with every mass, inertia and effort limit multiplied by `k`: the same
+/// stance problem in other units, whose verdicts, ratios and J1 must not change.
+fn heavier_lemur(k: f64) -> Model {
+    let text = std::fs::read_to_string(repo("robots/lemur.urdf")).unwrap();
+    let mut out = String::new();
+    let mut rest = text.as_str();
+    let keys = [
+        "<mass value=\"",
+        "ixx=\"",
+        "ixy=\"",
+        "ixz=\"",
+        "iyy=\"",
+        "iyz=\"",
+        "izz=\"",
+        "effort=\"",
+    ];
+    while let Some((at, key)) = keys
+        .iter()
+        .filter_map(|k| rest.find(k).map(|i| (i, *k)))
+        .min()
+    {
+        let start = at + key.len();
+        let end = start + rest[start..].find('"').unwrap();
+        let v: f64 = rest[start..end].parse().unwrap();
+        out.push_str(&rest[..start]);
+        out.push_str(&format!("{:e}", v * k));
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    let dir = std::env::temp_dir().join(format!("climb-heavy-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("lemur_x{k:e}.urdf"));
+    std::fs::write(&file, out).unwrap();
+    let m = Model::from_urdf_file(&file).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    m
+}
+
+#[test]
+fn regression_the_check_does_not_depend_on_the_units_of_mass() {
+    // At 1e3–1e4 times the mass (and limits), the interior point said "solved" at a min-max
+    // ratio of 1.108 for 0.746 (so the min-max objective called a feasible stance infeasible)
+    // and J1 5.99 for 4.767.
+    let wall = holds("lemur_wall");
+    let settings = |objective| CheckSettings {
+        objective,
+        ..Default::default()
+    };
+    for stance in ["feasible", "overloaded"] {
+        let (_, base) = run(&lemur(), &wall, stance, &settings(Objective::Torque));
+        for k in [1e2, 1e4] {
+            let m = heavier_lemur(k);
+            for objective in [Objective::Torque, Objective::MinMaxTorqueRatio] {
+                let (_, r) = run(&m, &wall, stance, &settings(objective));
+                let what = format!("{stance} ×{k:e} {objective:?}");
+                assert_eq!(r.feasible(), base.feasible(), "{what}");
+                assert_relative_eq!(
+                    r.min_max_torque_ratio.unwrap(),
+                    base.min_max_torque_ratio.unwrap(),
+                    max_relative = 1e-6
+                );
+                if objective == Objective::Torque && r.feasible() {
+                    assert_relative_eq!(
+                        r.objective.unwrap(),
+                        base.objective.unwrap(),
+                        max_relative = 1e-6
+                    );
+                }
+            }
+        }
+    }
+}
