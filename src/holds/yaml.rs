@@ -122,8 +122,12 @@ fn find_line(text: &str, needle: &str) -> Option<usize> {
 /// the file's length.
 fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
     let mut map: HashMap<String, Vec<usize>> = HashMap::new();
+    let pats = key_patterns(key);
     for (i, l) in text.lines().enumerate() {
-        for (_, value) in key_values(l, key) {
+        if !l.contains(key) {
+            continue;
+        }
+        for (_, value) in values_after(l, &pats) {
             let lines = map.entry(value).or_default();
             if lines.last() != Some(&(i + 1)) {
                 lines.push(i + 1);
@@ -136,14 +140,23 @@ fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
 /// The values written after `key:` on line `l` (the key plain or quoted, `'key':`, in block
 /// or flow style), with their byte offsets; quotes and a leading tag (`!!str`) stripped.
 pub(crate) fn key_values(l: &str, key: &str) -> Vec<(usize, String)> {
-    let mut out = Vec::new();
-    for pat in [
+    values_after(l, &key_patterns(key))
+}
+
+/// `key:`, `'key':`, `"key":`.
+fn key_patterns(key: &str) -> [String; 3] {
+    [
         format!("{key}:"),
         format!("'{key}':"),
         format!("\"{key}\":"),
-    ] {
+    ]
+}
+
+fn values_after(l: &str, pats: &[String; 3]) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for pat in pats {
         let mut from = 0;
-        while let Some(at) = l[from..].find(&pat) {
+        while let Some(at) = l[from..].find(pat.as_str()) {
             let start = from + at;
             from = start + pat.len();
             // A key of its own, not the end of a longer one (`grid:`).
