@@ -19,6 +19,17 @@ use crate::error::{Error, Result};
 /// the collision library's arithmetic (parry) stays finite.
 pub const MAX_LENGTH: f64 = 1e6;
 
+/// `v` as a message shows it: as written for everyday magnitudes, in exponent form when
+/// very large or small (`1e308`, not 309 digits).
+pub fn show(v: f64) -> String {
+    let a = v.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e6).contains(&a) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
 /// 3-vector in metres, newtons, … (the frame is said where it is used).
 pub type Vec3 = na::Vector3<f64>;
 /// 3 × 3 matrix (rotations, inertia tensors).

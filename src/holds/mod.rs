@@ -67,6 +67,15 @@ pub enum ConeSpec {
     Edges(Vec<Vec3>),
 }
 
+/// The smallest friction coefficient a hold may have: below it a cone is a line (usage
+/// ratios overflow; no surface is that slick).
+pub const MIN_FRICTION: f64 = 1e-6;
+/// The largest friction coefficient a hold may have: a cone within 0.006° of a half-space
+/// (give `cone:` edges for a hold that only pushes).
+pub const MAX_FRICTION: f64 = 1e4;
+/// The largest hold force limit (N), normal or adhesion: beyond it a limit is no limit.
+pub const MAX_HOLD_FORCE: f64 = 1e12;
+
 /// One hold.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hold {
@@ -110,21 +119,18 @@ impl Hold {
             return bad("normal", format!("{n:?}: a finite unit vector"));
         }
         if let Some(mu) = self.friction {
-            if !(mu.is_finite() && mu >= 1e-6) {
-                return bad("friction", format!("μ = {mu}: finite and at least 1e-6"));
+            if !(MIN_FRICTION..=MAX_FRICTION).contains(&mu) {
+                return bad("friction", format!("μ = {mu}: from 1e-6 to 1e4"));
             }
         }
         if let Some(f) = self.max_normal_force {
-            if !(f.is_finite() && f >= 1e-9) {
-                return bad(
-                    "max_normal_force",
-                    format!("{f}: finite and at least 1e-9 N"),
-                );
+            if !(1e-9..=MAX_HOLD_FORCE).contains(&f) {
+                return bad("max_normal_force", format!("{f}: from 1e-9 to 1e12 N"));
             }
         }
         let pull = self.max_pull_force;
-        if !(pull.is_finite() && pull >= 0.0) {
-            return bad("max_pull_force", format!("{pull}: finite and ≥ 0"));
+        if !(0.0..=MAX_HOLD_FORCE).contains(&pull) {
+            return bad("max_pull_force", format!("{pull}: from 0 to 1e12 N"));
         }
         match &self.cone {
             ConeSpec::Edges(edges) => {

@@ -243,13 +243,23 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     }
     let default_k = raw.cone_edges.unwrap_or(4);
     let (ids, names) = (key_lines(text, "id"), key_lines(text, "name"));
+    // Where an entry's own line cannot be found (a value written in a way the locator does
+    // not read), the line of its section.
+    let section = |key: &str| {
+        text.lines()
+            .position(|l| !key_values(l, key).is_empty())
+            .map(|i| i + 1)
+    };
+    let (holds_line, stances_line, env_line) =
+        (section("holds"), section("stances"), section("environment"));
     let mut warnings = Vec::new();
     let mut holds = Vec::new();
     let mut index = HashMap::new();
     let mut cursor = 0;
     for (i, h) in raw.holds.into_iter().enumerate() {
-        let line = next_line(&ids, &h.id, cursor);
-        cursor = line.unwrap_or(cursor);
+        let own = next_line(&ids, &h.id, cursor);
+        cursor = own.unwrap_or(cursor);
+        let line = own.or(holds_line);
         let id = h.id.clone();
         let at = |field: &str| format!("holds[{i}] (id '{id}').{field}");
         if index.insert(h.id.clone(), i).is_some() {
@@ -264,8 +274,9 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     let mut stance_names = HashSet::new();
     let mut cursor = 0;
     for (i, s) in raw.stances.into_iter().enumerate() {
-        let line = next_line(&names, &s.name, cursor);
-        cursor = line.unwrap_or(cursor);
+        let own = next_line(&names, &s.name, cursor);
+        cursor = own.unwrap_or(cursor);
+        let line = own.or(stances_line);
         if !stance_names.insert(s.name.clone()) {
             return Err(err(
                 line,
@@ -278,8 +289,9 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     let mut env_names = HashSet::new();
     let mut cursor = 0;
     for (i, e) in raw.environment.into_iter().enumerate() {
-        let line = next_line(&names, &e.name, cursor);
-        cursor = line.unwrap_or(cursor);
+        let own = next_line(&names, &e.name, cursor);
+        cursor = own.unwrap_or(cursor);
+        let line = own.or(env_line);
         let at = |f: &str| format!("environment[{i}] ('{}').{f}", e.name);
         let shape = obstacle(file, &at, line, &e)?;
         if !env_names.insert(e.name.clone()) {
@@ -344,12 +356,13 @@ fn hold(
     let normal = n / len;
     if let Some(mu) = h.friction {
         // Below 1e-6 a cone is a line: usage ratios overflow and no surface is that slick.
-        if !(mu.is_finite() && mu >= 1e-6) {
+        if !(super::MIN_FRICTION..=super::MAX_FRICTION).contains(&mu) {
             return Err(err(
                 line,
                 format!(
-                    "{}: μ = {mu} must be a finite number > 0 (at least 1e-6)",
-                    at("friction")
+                    "{}: μ = {} must be a finite number > 0 (from 1e-6 to 1e4)",
+                    at("friction"),
+                    crate::math::show(mu)
                 ),
             ));
         }
@@ -442,23 +455,25 @@ fn hold(
         ));
     }
     if let Some(f) = h.max_normal_force {
-        if !(f.is_finite() && f >= 1e-9) {
+        if !(1e-9..=super::MAX_HOLD_FORCE).contains(&f) {
             return Err(err(
                 line,
                 format!(
-                    "{}: {f} must be a finite number > 0 (at least 1e-9 N)",
-                    at("max_normal_force")
+                    "{}: {} must be a finite number > 0 (from 1e-9 to 1e12 N; leave it out for no limit)",
+                    at("max_normal_force"),
+                    crate::math::show(f)
                 ),
             ));
         }
     }
     let pull = h.max_pull_force.unwrap_or(0.0);
-    if !(pull.is_finite() && pull >= 0.0) {
+    if !(0.0..=super::MAX_HOLD_FORCE).contains(&pull) {
         return Err(err(
             line,
             format!(
-                "{}: {pull} must be a finite number ≥ 0",
-                at("max_pull_force")
+                "{}: {} must be a finite number ≥ 0 (at most 1e12 N)",
+                at("max_pull_force"),
+                crate::math::show(pull)
             ),
         ));
     }

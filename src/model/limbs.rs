@@ -84,7 +84,7 @@ impl Sidecar {
                         .position(|l| l.contains(&format!("{j}:")))
                         .map(|i| (i + 1, 1)),
                     message: format!(
-                        "torque_limits.{j}: {v} (give 0, or a finite limit of at least 1e-9)"
+                        "torque_limits.{j}: {v} (give 0, or a limit from 1e-9 to 1e12)"
                     ),
                 });
             }

@@ -22,6 +22,10 @@ pub struct LinkId(pub u32);
 /// The smallest positive torque limit accepted (N·m or N); see
 /// [`Model::valid_torque_limit`].
 pub const MIN_TORQUE_LIMIT: f64 = 1e-9;
+/// The largest torque limit accepted (N·m or N): beyond it a limit is no limit, and the
+/// force program's numbers would span more than floating point can hold apart (a URDF
+/// `effort` above it is taken as unlimited, with a warning).
+pub const MAX_TORQUE_LIMIT: f64 = 1e12;
 
 /// Index of an end effector in [`Model::end_effectors`] (a contact point of a limb).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -409,11 +413,11 @@ impl Model {
             })
     }
     /// Whether `limit` is a torque limit climb accepts: 0 (a joint with no actuator torque)
-    /// or at least [`MIN_TORQUE_LIMIT`], and finite. Smaller positive limits are refused where
+    /// or between [`MIN_TORQUE_LIMIT`] and [`MAX_TORQUE_LIMIT`]. Smaller positive limits are refused where
     /// they enter (URDF, sidecar, scenario, `--torque-limit`): the usage ratio |τ|/τmax of a
     /// 1e-300 N·m limit overflows, and no actuator is that weak.
     pub fn valid_torque_limit(limit: f64) -> bool {
-        limit == 0.0 || (limit.is_finite() && limit >= MIN_TORQUE_LIMIT)
+        limit == 0.0 || (MIN_TORQUE_LIMIT..=MAX_TORQUE_LIMIT).contains(&limit)
     }
     /// The torque limit of joint coordinate `i` (N·m or N; `None`: unlimited): `override_limit`
     /// when given (one limit for every joint), else the joint's effort limit (URDF or sidecar).

@@ -154,6 +154,8 @@ pub struct Disturbances {
 pub const MAX_DURATION: f64 = 3600.0;
 /// The fastest physics or controller rate a scenario may ask for (Hz).
 pub const MAX_RATE: f64 = 1e5;
+/// The largest controller gain a scenario may give (SI units).
+pub const MAX_GAIN: f64 = 1e9;
 /// The most physics steps one run may take (`duration × physics_rate`): a few minutes of
 /// wall time for the bundled robots, bounded memory for the time series.
 pub const MAX_STEPS: f64 = 2e7;
@@ -215,7 +217,8 @@ impl Scenario {
             None
         };
         if let Some(why) = why {
-            return Err(Error::invalid("duration", format!("{duration} s {why}")));
+            let d = crate::math::show(duration);
+            return Err(Error::invalid("duration", format!("{d} s {why}")));
         }
         self.duration = duration;
         Ok(self)
@@ -249,7 +252,10 @@ impl Scenario {
             ("controller_rate", raw.controller_rate),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(err(f, format!("{v} must be a finite number > 0")));
+                return Err(err(
+                    f,
+                    format!("{} must be a finite number > 0", crate::math::show(v)),
+                ));
             }
         }
         for (f, v, max, unit) in [
@@ -259,11 +265,7 @@ impl Scenario {
         ] {
             if v > max {
                 // Large numbers as written in a file (1e17), not as 18 digits.
-                let shown = if v >= 1e6 {
-                    format!("{v:e}")
-                } else {
-                    v.to_string()
-                };
+                let shown = crate::math::show(v);
                 return Err(err(
                     f,
                     format!("{shown} {unit} exceeds the maximum of {max} {unit}"),
@@ -293,7 +295,7 @@ impl Scenario {
             if !(t > 0.0 && Model::valid_torque_limit(t)) {
                 return Err(err(
                     "torque_limit",
-                    format!("{t} must be a finite number of at least 1e-9"),
+                    format!("{t} must be a number from 1e-9 to 1e12"),
                 ));
             }
         }
@@ -499,14 +501,26 @@ fn gains(
         },
         None => JointGains::default(),
     };
+    // Gains beyond 1e9 (N/m, N·m/rad, …) make torques that overflow before any limit
+    // clips them.
+    let bad = |v: &f64| !(0.0..=MAX_GAIN).contains(v);
     if cfc
         .kp
         .iter()
         .chain(&cfc.kd)
-        .chain([&joint.kp, &joint.kd, &cfc.centering])
-        .any(|v| !(v.is_finite() && *v >= 0.0))
+        .chain([&cfc.centering])
+        .any(bad)
     {
-        return Err(err("cfc", "gains must be finite and ≥ 0".into()));
+        return Err(err(
+            "cfc",
+            "gains must be finite, ≥ 0 and at most 1e9".into(),
+        ));
+    }
+    if [&joint.kp, &joint.kd].into_iter().any(bad) {
+        return Err(err(
+            "joint",
+            "gains must be finite, ≥ 0 and at most 1e9".into(),
+        ));
     }
     if !(cfc.friction_margin > 0.0 && cfc.friction_margin <= 1.0) {
         return Err(err(

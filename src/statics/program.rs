@@ -79,7 +79,7 @@ impl ProgramSettings {
             if !Model::valid_torque_limit(t) {
                 return Err(Error::invalid(
                     "torque limit",
-                    format!("{t} (give 0, or a finite limit of at least 1e-9)"),
+                    format!("{t} (give 0, or a limit from 1e-9 to 1e12)"),
                 ));
             }
         }

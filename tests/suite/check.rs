@@ -763,6 +763,10 @@ fn hold_set_errors_name_file_line_and_field() {
         // A quoted key or a tagged value hid the hold's line.
         ("quoted_key", &[":2:", "friction", "μ = 0"]),
         ("tagged_id", &[":2:", "friction", "μ = 0"]),
+        // μ = 1e308 made a feasible answer out of round-off (residual 0.19 N); a stance whose
+        // name the locator cannot read has its section's line.
+        ("huge_friction", &[":2:", "friction", "from 1e-6 to 1e4"]),
+        ("stance_name_with_comma", &[":3:", "unknown hold 'nowhere'"]),
     ];
     let files = std::fs::read_dir(repo("tests/corpus/holds"))
         .unwrap()

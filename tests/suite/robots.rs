@@ -175,3 +175,34 @@ fn inertial_rpy_rotates_the_tensor_only() {
     assert_relative_eq!(b.inertia[(1, 1)], 0.001, epsilon = 1e-12);
     assert_relative_eq!(b.inertia[(0, 0)], 0.5, epsilon = 1e-12);
 }
+
+#[test]
+fn regression_an_effort_beyond_1e12_is_no_limit() {
+    // effort="1e308" (or 1e30, a common way of writing "unlimited") entered the force
+    // program as a 1e308 N·m limit, whose 1/τmax rows are round-off; effort="1e-300" made
+    // usage ratios overflow.
+    let urdf = |effort: &str| {
+        let inr = r#"<inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>"#;
+        format!(
+            r#"<robot name="r"><link name="a">{inr}</link><link name="b">{inr}</link>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" effort="{effort}" velocity="1"/></joint></robot>"#
+        )
+    };
+    let m = climb::Model::from_urdf_str(&urdf("1e30"), &Default::default()).unwrap();
+    assert_eq!(m.torque_limit(0, None), None);
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("1e30") && w.contains("taken as unlimited")),
+        "{:?}",
+        m.warnings
+    );
+    let e = climb::Model::from_urdf_str(&urdf("1e-300"), &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("<string>:2:") && e.contains("1e-300 is below the smallest accepted"),
+        "{e}"
+    );
+}

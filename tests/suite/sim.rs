@@ -431,6 +431,11 @@ fn bad_scenarios_are_errors_before_simulating() {
             "flow_sinusoid_zero_period.yaml:7:1: trajectory.sinusoid: axis nonzero",
         ),
         ("quoted_duration", "quoted_duration.yaml:4:1: duration: -1"),
+        // kd = 1e308 overflowed the asked torques to inf.
+        (
+            "huge_gain",
+            "huge_gain.yaml:10:1: joint: gains must be finite, ≥ 0 and at most 1e9",
+        ),
     ];
     assert_eq!(
         std::fs::read_dir(repo("tests/corpus/scenarios"))

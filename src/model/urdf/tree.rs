@@ -236,11 +236,20 @@ fn limits(
         if l.effort < 0.0 {
             return Err(bad(format!("negative effort limit {}", l.effort)));
         }
+        if l.effort > crate::model::MAX_TORQUE_LIMIT {
+            warnings.push(format!(
+                "joint '{}' has effort=\"{}\", beyond {:e}: taken as unlimited",
+                j.name,
+                crate::math::show(l.effort),
+                crate::model::MAX_TORQUE_LIMIT
+            ));
+            return Ok((lower, upper, velocity, None));
+        }
         if !Model::valid_torque_limit(l.effort) {
             return Err(bad(format!(
                 "effort limit {} is below the smallest accepted, 1e-9 (write 0 for a joint \
                  with no actuator torque)",
-                l.effort
+                crate::math::show(l.effort)
             )));
         }
         if l.effort == 0.0 {
