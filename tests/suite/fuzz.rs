@@ -497,12 +497,15 @@ fn assert_run_ok(what: &str, verb: &str, json: bool, r: &Run) {
         return;
     }
     if !json {
-        for bad in ["NaN", "inf "] {
-            assert!(
-                !r.stdout.contains(bad),
-                "{what}: '{bad}' in the output:\n{}",
-                r.stdout
-            );
+        // (The sim's first line echoes the scenario's description, the user's own text.)
+        for line in r.stdout.lines().filter(|l| !l.starts_with("scenario ")) {
+            for bad in ["NaN", "inf "] {
+                assert!(
+                    !line.contains(bad),
+                    "{what}: '{bad}' in the output:\n{}",
+                    r.stdout
+                );
+            }
         }
         return;
     }
