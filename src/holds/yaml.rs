@@ -177,10 +177,38 @@ fn values_after(l: &str, pats: &[String; 3]) -> Vec<(usize, String)> {
     out
 }
 
-/// The first line after line `after` (1-based; 0 = from the top) on which `value` was found.
-fn next_line(lines: &HashMap<String, Vec<usize>>, value: &str, after: usize) -> Option<usize> {
-    let v = lines.get(value)?;
-    v.get(v.partition_point(|&l| l <= after)).copied()
+/// Locates the entries of one section (`holds:`, `stances:`, `environment:`) in file order:
+/// each entry at the first line after the previous entry's on which its key (`id`, `name`)
+/// has its value; where that cannot be found (a value written in a way the locator does not
+/// read), at the section's own line.
+struct Locator<'a> {
+    lines: &'a HashMap<String, Vec<usize>>,
+    cursor: usize,
+    section: Option<usize>,
+}
+
+impl<'a> Locator<'a> {
+    fn new(text: &str, section: &str, lines: &'a HashMap<String, Vec<usize>>) -> Self {
+        let pats = key_patterns(section);
+        let section = text
+            .lines()
+            .position(|l| l.contains(section) && !values_after(l, &pats).is_empty())
+            .map(|i| i + 1);
+        Locator {
+            lines,
+            cursor: 0,
+            section,
+        }
+    }
+    /// The line of the next entry, whose key has `value`.
+    fn next(&mut self, value: &str) -> Option<usize> {
+        let own = self
+            .lines
+            .get(value)
+            .and_then(|v| v.get(v.partition_point(|&l| l <= self.cursor)).copied());
+        self.cursor = own.unwrap_or(self.cursor);
+        own.or(self.section)
+    }
 }
 
 /// An error of `file` at `line`.
@@ -243,23 +271,12 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     }
     let default_k = raw.cone_edges.unwrap_or(4);
     let (ids, names) = (key_lines(text, "id"), key_lines(text, "name"));
-    // Where an entry's own line cannot be found (a value written in a way the locator does
-    // not read), the line of its section.
-    let section = |key: &str| {
-        text.lines()
-            .position(|l| !key_values(l, key).is_empty())
-            .map(|i| i + 1)
-    };
-    let (holds_line, stances_line, env_line) =
-        (section("holds"), section("stances"), section("environment"));
     let mut warnings = Vec::new();
     let mut holds = Vec::new();
     let mut index = HashMap::new();
-    let mut cursor = 0;
+    let mut locate = Locator::new(text, "holds", &ids);
     for (i, h) in raw.holds.into_iter().enumerate() {
-        let own = next_line(&ids, &h.id, cursor);
-        cursor = own.unwrap_or(cursor);
-        let line = own.or(holds_line);
+        let line = locate.next(&h.id);
         let id = h.id.clone();
         let at = |field: &str| format!("holds[{i}] (id '{id}').{field}");
         if index.insert(h.id.clone(), i).is_some() {
@@ -272,11 +289,9 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     }
     let mut stances = Vec::new();
     let mut stance_names = HashSet::new();
-    let mut cursor = 0;
+    let mut locate = Locator::new(text, "stances", &names);
     for (i, s) in raw.stances.into_iter().enumerate() {
-        let own = next_line(&names, &s.name, cursor);
-        cursor = own.unwrap_or(cursor);
-        let line = own.or(stances_line);
+        let line = locate.next(&s.name);
         if !stance_names.insert(s.name.clone()) {
             return Err(err(
                 line,
@@ -287,11 +302,9 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
     }
     let mut environment = Vec::new();
     let mut env_names = HashSet::new();
-    let mut cursor = 0;
+    let mut locate = Locator::new(text, "environment", &names);
     for (i, e) in raw.environment.into_iter().enumerate() {
-        let own = next_line(&names, &e.name, cursor);
-        cursor = own.unwrap_or(cursor);
-        let line = own.or(env_line);
+        let line = locate.next(&e.name);
         let at = |f: &str| format!("environment[{i}] ('{}').{f}", e.name);
         let shape = obstacle(file, &at, line, &e)?;
         if !env_names.insert(e.name.clone()) {
