@@ -236,6 +236,18 @@ fn scenario_source(name: &str) -> String {
         .join("\n")
 }
 
+/// The bundled scenarios (and the corpus's disturbed one), paths made absolute.
+fn scenario_sources() -> Vec<String> {
+    [
+        "scenarios/lemur_maneuver.yaml",
+        "scenarios/free_flyer_chimney.yaml",
+        "tests/corpus/scenarios_ok/lemur_disturbed.yaml",
+    ]
+    .iter()
+    .map(|s| scenario_source(s))
+    .collect()
+}
+
 fn temp_dir(tag: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("climb-fuzz-{tag}-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -245,14 +257,7 @@ fn temp_dir(tag: &str) -> PathBuf {
 #[test]
 fn fuzz_scenario_loader_and_controllers() {
     let mut rng = rng(3);
-    let sources: Vec<String> = [
-        "scenarios/lemur_maneuver.yaml",
-        "scenarios/free_flyer_chimney.yaml",
-        "tests/corpus/scenarios_ok/lemur_disturbed.yaml",
-    ]
-    .iter()
-    .map(|s| scenario_source(s))
-    .collect();
+    let sources = scenario_sources();
     let dir = temp_dir("scenario");
     let file = dir.join("scenario.yaml");
     let (mut loaded, mut refused) = (0, 0);
@@ -548,14 +553,7 @@ fn fuzz_the_binary_end_to_end() {
     ];
     let lemur_holds = [repo("holds/lemur_wall.yaml"), repo("holds/flat.yaml")];
     let stances = ["feasible", "overloaded", "three_limbs", "wall", "stand"];
-    let scenarios: Vec<String> = [
-        "scenarios/lemur_maneuver.yaml",
-        "scenarios/free_flyer_chimney.yaml",
-        "tests/corpus/scenarios_ok/lemur_disturbed.yaml",
-    ]
-    .iter()
-    .map(|p| scenario_source(p))
-    .collect();
+    let scenarios = scenario_sources();
     for case in 0..120 * scale() {
         let what = format!("binary case {case}");
         // Inputs: the bundled file or a mutation of it.
