@@ -206,3 +206,40 @@ fn regression_an_effort_beyond_1e12_is_no_limit() {
         "{e}"
     );
 }
+
+#[test]
+fn negligible_negative_inertia_moments_are_clamped_with_a_warning() {
+    // TIAGo's 1 µg antenna links write principal moments 9.1e-8, -3.5e-8, 3.5e-8 kg·m²:
+    // rounding, negligible for a robot of kilograms (below 1e-6 kg·m² per kg), so clamped and
+    // warned, as Pinocchio would load them. A negative moment that matters stays an error.
+    let urdf = |ixy: &str| {
+        format!(
+            r#"<robot name="r">
+<link name="a"><inertial><mass value="10"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+<link name="b"><inertial><mass value="0.000001"/><inertia ixx="2.371e-8" ixy="{ixy}" ixz="1.179e-8" iyy="2.833e-8" iyz="7.74e-9" izz="3.849e-8"/></inertial></link>
+<joint name="j" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#
+        )
+    };
+    let m = climb::Model::from_urdf_str(&urdf("6.119e-8"), &Default::default()).unwrap();
+    assert!(
+        m.warnings
+            .iter()
+            .any(|w| w.contains("link 'b'") && w.contains("-3.5") && w.contains("clamped to 0")),
+        "{:?}",
+        m.warnings
+    );
+    let b = &m.bodies()[1];
+    assert!(
+        b.inertia.symmetric_eigenvalues().min() >= -1e-20,
+        "{}",
+        b.inertia
+    );
+    // The same tensor on a link that matters: 1e-3 kg·m² off, refused with its line.
+    let e = climb::Model::from_urdf_str(&urdf("6.119e-3"), &Default::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("<string>:3:") && e.contains("not positive semidefinite"),
+        "{e}"
+    );
+}

@@ -23,6 +23,17 @@ pub(super) fn inertials(
         ..
     } = tree;
     let mut massless = Vec::new();
+    // A principal moment below zero by less than 1e-6 kg·m² per kilogram of robot is
+    // rounding in an exported URDF (TIAGo's 1 µg antenna links write -3.5e-8): clamped to
+    // zero with a warning, as Pinocchio (which checks nothing) would load it. More is broken.
+    let robot_mass: f64 = robot
+        .links
+        .iter()
+        .enumerate()
+        .filter(|(ul, _)| model_link_of[*ul].is_some())
+        .map(|(_, l)| l.inertial.mass.value.max(0.0))
+        .sum();
+    let negligible = 1e-6 * robot_mass;
     for (ul, ulink) in robot.links.iter().enumerate() {
         let Some(lid) = model_link_of[ul] else {
             continue;
@@ -51,7 +62,7 @@ pub(super) fn inertials(
         let ilocal = Mat3::new(
             i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
         );
-        check_inertia(ctx, &ulink.name, &ilocal, line, warnings)?;
+        let ilocal = check_inertia(ctx, &ulink.name, &ilocal, line, negligible, warnings)?;
         let r = rot_from_rpy(inr.origin.rpy[0], inr.origin.rpy[1], inr.origin.rpy[2]);
         let rm = r.to_rotation_matrix().into_inner();
         let inertia = rm * ilocal * rm.transpose();
@@ -104,19 +115,33 @@ pub(super) fn inertials(
     Ok(())
 }
 
+/// The inertia tensor of a link, checked: positive semidefinite to a tolerance (then
+/// clamped onto the semidefinite cone, warned), the triangle inequality (warned).
 fn check_inertia(
     ctx: &Ctx<'_>,
     link: &str,
     i: &Mat3,
     line: Option<usize>,
+    negligible: f64,
     warnings: &mut Vec<String>,
-) -> Result<()> {
+) -> Result<Mat3> {
     let eig = i.symmetric_eigenvalues();
     let scale = eig.iter().fold(0.0f64, |a, &e| a.max(e.abs())).max(1e-12);
     // Relative to the largest moment, with a floor far below any physical body (1e-15 kg·m²,
     // a 1 g part 1 mm across has 1e-10): rounding in exported URDFs (iCub writes moments of
     // ±1.4e-20) is not a negative moment.
-    if eig.min() < -(1e-9 * scale).max(1e-15) {
+    let rounding = (1e-9 * scale).max(1e-15);
+    let mut i = *i;
+    if eig.min() < -rounding && eig.min() >= -negligible {
+        let e = i.symmetric_eigen();
+        let clamped = e.eigenvalues.map(|v| v.max(0.0));
+        i = e.eigenvectors * Mat3::from_diagonal(&clamped) * e.eigenvectors.transpose();
+        warnings.push(format!(
+            "link '{link}': inertia has a negative principal moment {:.3e} kg·m², negligible \
+             for this robot (below 1e-6 kg·m² per kg): clamped to 0",
+            eig.min()
+        ));
+    } else if eig.min() < -rounding {
         return Err(ctx.err(
             UrdfError::BadInertia {
                 link: link.to_string(),
@@ -128,6 +153,7 @@ fn check_inertia(
             line,
         ));
     }
+    let eig = i.symmetric_eigenvalues();
     let (a, b, c) = (eig[0], eig[1], eig[2]);
     let tol = 1e-6 * scale;
     if a + b < c - tol || a + c < b - tol || b + c < a - tol {
@@ -136,5 +162,5 @@ fn check_inertia(
              inequality (not a physical body)"
         ));
     }
-    Ok(())
+    Ok(i)
 }
