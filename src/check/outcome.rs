@@ -211,6 +211,12 @@ pub struct CheckReport {
     pub min_max_torque_ratio: Option<f64>,
     /// `1 −` the largest friction usage (feasible stances).
     pub friction_margin: Option<f64>,
+    /// When the statics are infeasible: the smallest factor ρ > 1 on every hold's μ with
+    /// which the stance holds, torque and hold limits kept (found by bisection to a relative
+    /// 1e-4, the value given on the holding side). `None` when the stance holds as it is,
+    /// when no μ up to [`MAX_FRICTION`](crate::holds::MAX_FRICTION) would do, or when no
+    /// contact has a μ (cones given as edges).
+    pub friction_scale_needed: Option<f64>,
     /// Per contact.
     pub contacts: Vec<ContactResult>,
     /// Per joint coordinate.

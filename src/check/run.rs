@@ -193,6 +193,7 @@ pub fn check_with(
         centering_term: None,
         min_max_torque_ratio: ratio,
         friction_margin: None,
+        friction_scale_needed: None,
         contacts: Vec::new(),
         joints: Vec::new(),
         diagnosis: Vec::new(),
@@ -264,6 +265,7 @@ pub fn check_with(
             // (with no torque limit at all it is the main program itself).
             let forces_exist = ratio.is_some();
             diagnose(model, holds, stance, &data, ps, forces_exist, &mut report)?;
+            report.friction_scale_needed = friction_scale_needed(model, holds, stance, &data, ps)?;
         }
         Status::Failed => {
             let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();
@@ -377,6 +379,52 @@ fn friction_margin(main: &mut ForceProgram, data: &Data) -> Result<(f64, Status)
     main.set_friction_scale(rho);
     main.update(data, w)?;
     Ok((rho, main.refine_and_resolve()))
+}
+
+/// The smallest factor on every μ with which the J1 program (torque and hold limits kept)
+/// is feasible, when one up to [`MAX_FRICTION`](crate::holds::MAX_FRICTION) exists: the
+/// stance is infeasible at 1, so a log-scale bisection between 1 and the largest factor
+/// brackets it to a relative 1e-4; the holding end is returned.
+fn friction_scale_needed(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+) -> Result<Option<f64>> {
+    let mu_max = stance
+        .contacts
+        .iter()
+        .filter_map(|c| holds.get(c.hold).friction)
+        .fold(0.0, f64::max);
+    let top = crate::holds::MAX_FRICTION / mu_max;
+    if !(mu_max > 0.0 && top > 1.0) {
+        return Ok(None);
+    }
+    let variant = Variant::Torque { centering: 0.0 };
+    let mut p = match linear_program(model, holds, stance, variant, ps)? {
+        Some(p) => p,
+        None => ForceProgram::new(model, holds, &stance.contacts, variant, ps)?,
+    };
+    let zero = [0.0; 6];
+    let w = &zero[..p.num_base_rows()];
+    let mut holds_at = |rho: f64| -> Result<bool> {
+        p.set_friction_scale(rho);
+        Ok(matches!(p.resolve(data, w)?, Status::Solved { .. }))
+    };
+    if !holds_at(top)? {
+        return Ok(None);
+    }
+    let (mut lo, mut hi) = (1.0f64, top);
+    while hi / lo > 1.0 + 1e-4 {
+        let mid = (lo * hi).sqrt();
+        if holds_at(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(hi))
 }
 
 /// Position limits of the stance itself.

@@ -69,6 +69,7 @@ pub fn check_json(
         "torque_term": r.torque_term.map(num).unwrap_or(Value::Null),
         "centering_term": r.centering_term.map(num).unwrap_or(Value::Null),
         "friction_margin": r.friction_margin.map(num).unwrap_or(Value::Null),
+        "friction_scale_needed": r.friction_scale_needed.map(num).unwrap_or(Value::Null),
         "torque_usage": usage,
         "torque_limits": limits,
         "equilibrium_residual": num(r.equilibrium_residual),
@@ -188,6 +189,12 @@ pub fn check_text(
     }
     if let Some(m) = r.friction_margin {
         let _ = writeln!(s, "  friction margin: {m:.4} (1 − largest friction usage)");
+    }
+    if let Some(k) = r.friction_scale_needed {
+        let _ = writeln!(
+            s,
+            "  friction needed: every μ × {k:.4} would hold it (torque and hold limits kept)"
+        );
     }
     if !r.contacts.is_empty() {
         let _ = writeln!(

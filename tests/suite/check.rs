@@ -1117,3 +1117,37 @@ fn regression_the_check_does_not_depend_on_the_units_of_mass() {
         }
     }
 }
+
+#[test]
+fn the_friction_an_infeasible_stance_needs_is_bracketed_exactly() {
+    // The wall stance with half its friction does not hold; the factor on every μ it needs
+    // is found to 1e-4: just above it the stance holds, just below it does not, and it
+    // matches the max-friction-margin optimum ρ* of the full-friction stance (ρ*·μ is the
+    // least friction that holds, either way).
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let half = wall.with_friction_scaled(0.5);
+    let (_, r) = run(&m, &half, "feasible", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    let k = r.friction_scale_needed.expect("some friction holds it");
+    assert!(k > 1.0 && k < 2.0, "{k}");
+    for (factor, holds) in [(1.0 + 1e-3, true), (1.0 - 1e-3, false)] {
+        let set = half.with_friction_scaled(k * factor);
+        let (_, r) = run(&m, &set, "feasible", &CheckSettings::default());
+        assert_eq!(r.feasible(), holds, "×{factor}");
+    }
+    let (_, best) = run(
+        &m,
+        &wall,
+        "feasible",
+        &CheckSettings {
+            objective: Objective::MaxFrictionMargin,
+            ..Default::default()
+        },
+    );
+    let rho = best.objective.unwrap();
+    assert_relative_eq!(k * 0.5, rho, max_relative = 2e-4);
+    // No friction lets the overloaded stance meet its torque limits: none is given.
+    let (_, r) = run(&m, &wall, "overloaded", &CheckSettings::default());
+    assert_eq!(r.friction_scale_needed, None);
+}

@@ -469,6 +469,7 @@ fn null_allowed(verb: &str, path: &str) -> bool {
                     | "solver_message"
                     | "needed_mu"
                     | "mu"
+                    | "friction_scale_needed"
             ) || parent.ends_with("torque_usage")
                 || parent.ends_with("torque_limits")
         }
