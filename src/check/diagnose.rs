@@ -139,11 +139,22 @@ fn friction_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
         let h = holds.get(c.hold);
         let slip = p.slip(i).norm();
         if slip > 1e-6 {
-            let needed = h.needed_friction(&p.force(i));
+            // The μ it needs: its own times the least factor on every μ that holds the
+            // stance (exact, found by bisection); the relaxation's force alone says only
+            // where the friction runs short, not how much would do.
+            let needed = report
+                .friction_scale_needed
+                .zip(h.friction)
+                .map(|(k, mu)| k * mu);
             let link = model.end_effector_name(c.end_effector).to_string();
             let msg = match (needed, h.friction) {
                 (Some(n), Some(mu)) => format!(
-                    "hold '{}' ({link}) would need friction μ ≥ {n:.3} (it has {mu}): {slip:.2} N of tangential force beyond its cone",
+                    "hold '{}' ({link}) runs out of friction: {slip:.2} N of tangential force beyond its cone; with μ ≥ {n:.3} (it has {mu}, every hold's μ × {:.4}) the stance holds",
+                    h.id,
+                    n / mu
+                ),
+                (None, Some(mu)) => format!(
+                    "hold '{}' ({link}) runs out of friction: {slip:.2} N of tangential force beyond its cone (it has μ = {mu}; no μ up to 1e4 on every hold would do)",
                     h.id
                 ),
                 _ => format!("hold '{}' ({link}) would need {slip:.2} N of tangential force beyond its cone", h.id),

@@ -109,7 +109,9 @@ pub enum Cause {
         hold: String,
         /// End effector on it.
         link: String,
-        /// Friction coefficient the force needs (`None` for explicit cones).
+        /// The friction coefficient this hold needs: its μ times
+        /// [`CheckReport::friction_scale_needed`] (`None` when no friction would do, or for
+        /// a cone given as edges).
         needed_mu: Option<f64>,
         /// The hold's μ.
         mu: Option<f64>,

@@ -264,8 +264,8 @@ pub fn check_with(
             // Forces that balance within the cones exist iff the ratio program is feasible
             // (with no torque limit at all it is the main program itself).
             let forces_exist = ratio.is_some();
-            diagnose(model, holds, stance, &data, ps, forces_exist, &mut report)?;
             report.friction_scale_needed = friction_scale_needed(model, holds, stance, &data, ps)?;
+            diagnose(model, holds, stance, &data, ps, forces_exist, &mut report)?;
         }
         Status::Failed => {
             let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();

@@ -545,11 +545,12 @@ fn a_slope_steeper_than_the_friction_is_diagnosed_as_friction() {
         })
         .collect();
     assert!(!needs.is_empty(), "{:?}", r.diagnosis);
-    assert!(needs.iter().all(|n| *n > 0.8), "{needs:?}");
-    assert!(
-        needs.iter().any(|n| *n >= 1.0 - 1e-6),
-        "some hold needs at least tan 45°: {needs:?}"
-    );
+    // Exactly tan 45° = 1 on every hold (the least uniform friction that holds it, to the
+    // bisection's 1e-4; the relaxation's own forces said anything from 1.0 to 2.7e9).
+    for n in &needs {
+        assert_relative_eq!(*n, 1.0, max_relative = 2e-4);
+    }
+    assert_relative_eq!(r.friction_scale_needed.unwrap(), 1.25, max_relative = 2e-4);
 }
 
 #[test]
