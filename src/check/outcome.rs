@@ -219,8 +219,10 @@ pub struct CheckReport {
     /// when no μ up to [`MAX_FRICTION`](crate::holds::MAX_FRICTION) would do, or when no
     /// contact has a μ (cones given as edges).
     pub friction_scale_needed: Option<f64>,
-    /// Per contact.
+    /// Per contact, when forces were found.
     pub contacts: Vec<ContactResult>,
+    /// Per contact, always: where the stance puts the end effector (world, m).
+    pub contact_positions: Vec<Vec3>,
     /// Per joint coordinate.
     pub joints: Vec<JointResult>,
     /// Why, when infeasible.

@@ -195,6 +195,11 @@ pub fn check_with(
         friction_margin: None,
         friction_scale_needed: None,
         contacts: Vec::new(),
+        contact_positions: stance
+            .contacts
+            .iter()
+            .map(|c| data.contact_positions[c.end_effector.idx()])
+            .collect(),
         joints: Vec::new(),
         diagnosis: Vec::new(),
         equilibrium_residual: f64::NAN,

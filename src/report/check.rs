@@ -21,27 +21,50 @@ pub fn check_json(
     let mut torques = Map::new();
     let mut usage = Map::new();
     let mut limits = Map::new();
+    // The stance's joint angles always (an infeasible stance's IK solution is what its
+    // user needs to see); torques only where forces were found.
+    for (i, q) in stance.q.iter().enumerate() {
+        joints.insert(model.coordinate_name(i).to_string(), json!(q));
+    }
     for j in &r.joints {
-        joints.insert(j.name.clone(), json!(j.q));
         torques.insert(j.name.clone(), num(j.torque));
         usage.insert(j.name.clone(), j.usage.map(num).unwrap_or(Value::Null));
         limits.insert(j.name.clone(), j.limit.map(num).unwrap_or(Value::Null));
     }
-    let contacts: Vec<Value> = r
-        .contacts
-        .iter()
-        .map(|c| {
-            json!({
-                "link": c.link,
-                "hold": c.hold,
-                "force": v3(&c.force),
-                "friction_usage": c.friction_usage.map(num).unwrap_or(Value::Null),
-                "normal_force": c.normal_force,
-                "tangential_force": c.tangential_force,
-                "position": v3(&c.position),
+    let contacts: Vec<Value> = if r.contacts.is_empty() {
+        // No forces: each contact where the stance puts it, forces not applicable.
+        stance
+            .contacts
+            .iter()
+            .zip(&r.contact_positions)
+            .map(|(c, p)| {
+                json!({
+                    "link": model.end_effector_name(c.end_effector),
+                    "hold": holds.get(c.hold).id,
+                    "force": Value::Null,
+                    "friction_usage": Value::Null,
+                    "normal_force": Value::Null,
+                    "tangential_force": Value::Null,
+                    "position": v3(p),
+                })
             })
-        })
-        .collect();
+            .collect()
+    } else {
+        r.contacts
+            .iter()
+            .map(|c| {
+                json!({
+                    "link": c.link,
+                    "hold": c.hold,
+                    "force": v3(&c.force),
+                    "friction_usage": c.friction_usage.map(num).unwrap_or(Value::Null),
+                    "normal_force": c.normal_force,
+                    "tangential_force": c.tangential_force,
+                    "position": v3(&c.position),
+                })
+            })
+            .collect()
+    };
     let diagnosis: Vec<Value> = r.diagnosis.iter().map(diagnosis_json).collect();
     let (feasible, status) = match &r.verdict {
         Verdict::Feasible => (json!(true), json!("feasible")),

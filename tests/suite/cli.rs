@@ -748,3 +748,39 @@ fn regression_text_and_csv_outputs_print_no_inf_or_nan() {
     assert!(e.contains("--margin") && e.contains("at most 1e6 m"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn an_infeasible_check_still_reports_the_stance() {
+    // Its JSON had "joints": {} and "contacts": [], so the IK solution the user needed to see
+    // was gone: the joint angles and contact positions are there, the forces null.
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "overloaded",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["joints"].as_object().unwrap().len(), 12);
+    assert_relative_eq!(
+        doc["joints"]["fl_elbow"].as_f64().unwrap(),
+        -0.76709685,
+        epsilon = 1e-6
+    );
+    let contacts = doc["contacts"].as_array().unwrap();
+    assert_eq!(contacts.len(), 4);
+    for c in contacts {
+        assert!(c["force"].is_null() && c["friction_usage"].is_null(), "{c}");
+        let p: Vec<f64> = c["position"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        // On the wall plane x = 0, at the hold.
+        assert!(p[0].abs() < 1e-6, "{c}");
+    }
+    assert_eq!(contacts[0]["hold"], "fl_far");
+}

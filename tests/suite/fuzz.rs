@@ -470,6 +470,9 @@ fn null_allowed(verb: &str, path: &str) -> bool {
                     | "needed_mu"
                     | "mu"
                     | "friction_scale_needed"
+                    | "force"
+                    | "normal_force"
+                    | "tangential_force"
             ) || parent.ends_with("torque_usage")
                 || parent.ends_with("torque_limits")
         }
