@@ -82,7 +82,8 @@ pub struct CheckArgs {
     /// Skip the collision check of the stance.
     #[arg(long)]
     no_collision: bool,
-    /// Collision safety margin (m): closer than this counts as a collision.
+    /// Collision safety margin (m): closer than this counts as a collision (negative: a
+    /// penetration up to |M| is allowed).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     margin: f64,
     /// Print one JSON document on stdout.

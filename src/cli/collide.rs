@@ -31,7 +31,8 @@ pub struct CollideArgs {
     /// holds' surfaces).
     #[arg(long, requires = "holds")]
     stance: Option<String>,
-    /// Safety margin (m): closer than this counts as a collision.
+    /// Safety margin (m): closer than this counts as a collision (negative: a penetration
+    /// up to |M| is allowed).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     margin: f64,
     /// Print one JSON document on stdout.

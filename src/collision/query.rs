@@ -18,7 +18,8 @@ use crate::model::{LinkId, Model};
 #[derive(Clone, Debug, PartialEq)]
 pub struct CollisionSettings {
     /// Safety margin (m): pairs closer than this count as colliding (default: 0, only
-    /// penetration counts).
+    /// penetration counts; negative: a penetration up to |margin| is allowed, as a soft foot
+    /// or a compliant pad presses in).
     pub margin: f64,
     /// A contact's end effector may touch the environment within this distance of its hold
     /// (m; default: 0.01): the hold's own surface.
@@ -29,18 +30,25 @@ impl CollisionSettings {
     /// Checks the values.
     ///
     /// # Errors
-    /// [`Error::InvalidInput`] for a negative or non-finite margin or tolerance.
+    /// [`Error::InvalidInput`] for a margin beyond ±1e6 m or a tolerance that is negative
+    /// or beyond 1e6 m (or either not finite).
     pub fn validate(&self) -> Result<()> {
-        for (what, v) in [
-            ("collision margin", self.margin),
-            ("hold surface tolerance", self.hold_surface_tolerance),
-        ] {
-            if !(0.0..=crate::math::MAX_LENGTH).contains(&v) {
-                return Err(Error::invalid(
-                    what,
-                    format!("{v} m (it must be non-negative and at most 1e6 m)"),
-                ));
-            }
+        let max = crate::math::MAX_LENGTH;
+        if !(-max..=max).contains(&self.margin) {
+            return Err(Error::invalid(
+                "collision margin",
+                format!(
+                    "{} m (it must be finite, within ±1e6 m)",
+                    crate::math::show(self.margin)
+                ),
+            ));
+        }
+        let t = self.hold_surface_tolerance;
+        if !(0.0..=max).contains(&t) {
+            return Err(Error::invalid(
+                "hold surface tolerance",
+                format!("{t} m (it must be non-negative and at most 1e6 m)"),
+            ));
         }
         Ok(())
     }
@@ -168,7 +176,7 @@ fn v3(v: Vector) -> Vec3 {
 ///
 /// # Errors
 /// [`Error::InvalidInput`] when parry does not support a shape pair (it supports every
-/// shape climb makes) or the margin is negative or not finite.
+/// shape climb makes) or the settings are invalid ([`CollisionSettings::validate`]).
 pub fn check_collisions(
     model: &Model,
     cm: &CollisionModel,
@@ -236,7 +244,10 @@ pub fn check_collisions(
     let mut closest = None;
     for idx in 0..out.order.len() {
         let (g, k) = out.order[idx];
-        if g > best && g > margin {
+        // The AABB gap bounds the distance from below only when the boxes are apart (g > 0):
+        // overlapping boxes (g = 0) can hide any penetration, which a negative margin must
+        // still see.
+        if g > 0.0 && g > best && g > margin {
             break;
         }
         let k = k as usize;

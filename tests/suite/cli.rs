@@ -534,7 +534,7 @@ fn bad_numbers_name_their_flag_and_the_quantity() {
     for (flag, value, quantity) in [
         ("--centering", "-1", "centering weight"),
         ("--torque-limit", "NaN", "torque limit"),
-        ("--margin", "-0.5", "collision margin"),
+        ("--margin", "-2e6", "collision margin"),
     ] {
         let e = error_of(&[
             "check",
@@ -745,7 +745,7 @@ fn regression_text_and_csv_outputs_print_no_inf_or_nan() {
         "feasible",
         "--margin=1.7976931348623157e308",
     ]);
-    assert!(e.contains("--margin") && e.contains("at most 1e6 m"), "{e}");
+    assert!(e.contains("--margin") && e.contains("within ±1e6 m"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -783,4 +783,30 @@ fn an_infeasible_check_still_reports_the_stance() {
         assert!(p[0].abs() < 1e-6, "{c}");
     }
     assert_eq!(contacts[0]["hold"], "fl_far");
+}
+
+#[test]
+fn a_negative_margin_allows_that_much_penetration() {
+    // Lemur's fingers 0.5 mm into the ground: a collision at margin 0 (all four), and at
+    // margin −0.2 mm (the boxes of overlapping shapes bound nothing: all four still); none
+    // at −1 mm.
+    for (margin, hits, code) in [("0", 4, 1), ("-0.0002", 4, 1), ("-0.001", 0, 0)] {
+        let o = climb(&[
+            "collide",
+            "robots/lemur.urdf",
+            "--holds",
+            "holds/flat.yaml",
+            "--base",
+            "0,0,0.0795,0,0,0",
+            &format!("--margin={margin}"),
+            "--json",
+        ]);
+        assert_eq!(o.status.code(), Some(code), "{margin}");
+        let doc: Value = serde_json::from_slice(&o.stdout).unwrap();
+        let c = doc["collisions"].as_array().unwrap();
+        assert_eq!(c.len(), hits, "{margin}: {doc}");
+        for hit in c {
+            assert_relative_eq!(hit["depth"].as_f64().unwrap(), 5e-4, epsilon = 1e-9);
+        }
+    }
 }
