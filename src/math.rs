@@ -67,6 +67,41 @@ pub fn iso_from_pose(p: &[f64; 6]) -> Iso3 {
     )
 }
 
+/// A pose from 6 numbers `[x, y, z, roll, pitch, yaw]` or 7 `[x, y, z, qx, qy, qz, qw]`
+/// (position and unit quaternion, scalar last as in ROS and Pinocchio's XYZQUAT; normalised),
+/// the form that has no singularity (a head-up pose on a wall is pitch −π/2 in rpy).
+///
+/// # Errors
+/// [`Error::InvalidInput`] naming `what` for another count, a non-finite number or a zero
+/// quaternion.
+pub fn iso_from_numbers(what: &str, v: &[f64]) -> Result<Iso3> {
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::invalid(what, format!("{v:?} is not finite")));
+    }
+    match v.len() {
+        6 => Ok(iso_from_pose(&[v[0], v[1], v[2], v[3], v[4], v[5]])),
+        7 => {
+            let q = na::Quaternion::new(v[6], v[3], v[4], v[5]);
+            if q.norm() < 1e-9 {
+                return Err(Error::invalid(
+                    what,
+                    format!("{v:?}: the quaternion is zero"),
+                ));
+            }
+            Ok(Iso3::from_parts(
+                na::Translation3::new(v[0], v[1], v[2]),
+                na::UnitQuaternion::from_quaternion(q),
+            ))
+        }
+        n => Err(Error::invalid(
+            what,
+            format!(
+                "{n} numbers: give [x, y, z, roll, pitch, yaw] (6) or [x, y, z, qx, qy, qz, qw] (7)"
+            ),
+        )),
+    }
+}
+
 /// The pose `[x, y, z, roll, pitch, yaw]` of a transform.
 #[inline]
 pub fn pose_from_iso(t: &Iso3) -> [f64; 6] {

@@ -276,7 +276,7 @@ impl Stance {
                         format!("robot '{}' has a fixed base", model.name),
                     ));
                 }
-                crate::math::iso_from_pose(b)
+                *b
             }
             None => model.default_base_pose,
         };
@@ -323,7 +323,7 @@ impl Stance {
     /// let spec = holds.stance("feasible")?;
     /// let s = Stance::builder(&model, &holds)
     ///     .name("mine")
-    ///     .base(climb::iso_from_pose(&spec.base.unwrap()))
+    ///     .base(spec.base.unwrap())
     ///     .contacts(spec.contacts.iter().cloned())
     ///     .joints(spec.joints.iter().cloned())
     ///     .build()?;

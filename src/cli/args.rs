@@ -61,6 +61,13 @@ pub fn parse_list(flag: &str, s: &str, n: usize) -> Result<Vec<f64>> {
     Ok(vals)
 }
 
+/// Parses a pose: `x,y,z,roll,pitch,yaw` or `x,y,z,qx,qy,qz,qw`.
+pub fn parse_pose(flag: &str, s: &str) -> Result<climb::Iso3> {
+    let n = s.split(',').count();
+    let v = parse_list(flag, s, if n == 7 { 7 } else { 6 })?;
+    climb::math::iso_from_numbers("base pose", &v).with_context(|| flag.to_string())
+}
+
 /// Parses `NAME=VALUE,…` into pairs of finite values.
 pub fn parse_named(flag: &str, s: &str) -> Result<Vec<(String, f64)>> {
     let mut out = Vec::new();
@@ -90,8 +97,7 @@ pub fn base_pose(model: &Model, base: Option<&str>) -> Result<Iso3> {
                     model.name
                 );
             }
-            let v = parse_list("--base", s, 6)?;
-            Ok(climb::iso_from_pose(&[v[0], v[1], v[2], v[3], v[4], v[5]]))
+            parse_pose("--base", s)
         }
     }
 }

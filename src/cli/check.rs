@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 
-use super::args::{parse_list, parse_named, RobotSource};
+use super::args::{parse_named, parse_pose, RobotSource};
 use climb::check::{check_with, CheckSettings, Objective, Verdict};
 use climb::collision::{CollisionModel, CollisionOptions};
 use climb::collision::{CollisionSettings, Environment};
@@ -143,8 +143,7 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         (None, None) => bail!("give --stance NAME or --contacts LINK=HOLD,..."),
     };
     if let Some(b) = &a.base {
-        let v = parse_list("--base", b, 6)?;
-        spec.base = Some([v[0], v[1], v[2], v[3], v[4], v[5]]);
+        spec.base = Some(parse_pose("--base", b)?);
     }
     if let Some(q) = &a.q {
         for (n, v) in parse_named("--q", q)? {

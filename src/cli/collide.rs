@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use super::args::{base_pose, joint_coordinates, parse_list, parse_named, RobotSource};
+use super::args::{base_pose, joint_coordinates, parse_named, parse_pose, RobotSource};
 use climb::collision::{check_collisions, CollisionData, CollisionSettings, Environment};
 use climb::collision::{CollisionModel, CollisionOptions};
 use climb::model::ResourcePaths;
@@ -71,8 +71,7 @@ pub fn run(a: CollideArgs) -> Result<i32> {
         (Some(name), Some(h)) => {
             let mut spec = h.stance(name)?.clone();
             if let Some(b) = &a.base {
-                let v = parse_list("--base", b, 6)?;
-                spec.base = Some([v[0], v[1], v[2], v[3], v[4], v[5]]);
+                spec.base = Some(parse_pose("--base", b)?);
             }
             if let Some(qs) = &a.q {
                 for (n, v) in parse_named("--q", qs)? {

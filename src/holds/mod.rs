@@ -190,8 +190,9 @@ impl Hold {
 pub struct StanceSpec {
     /// Name.
     pub name: String,
-    /// Base pose `[x, y, z, roll, pitch, yaw]`, if given.
-    pub base: Option<[f64; 6]>,
+    /// Base pose (`world_from_base`), if given (in the file as `[x, y, z, roll, pitch, yaw]`
+    /// or `[x, y, z, qx, qy, qz, qw]`).
+    pub base: Option<crate::math::Iso3>,
     /// End-effector link → hold id.
     pub contacts: Vec<(String, String)>,
     /// Given joint angles (others: IK for contact limbs, 0 for the rest).

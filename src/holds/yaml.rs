@@ -105,7 +105,7 @@ struct RawHold {
 struct RawStance {
     name: String,
     #[serde(default)]
-    base: Option<[f64; 6]>,
+    base: Option<Vec<f64>>,
     #[serde(deserialize_with = "crate::files::unique_keys")]
     contacts: BTreeMap<String, String>,
     #[serde(default, deserialize_with = "crate::files::unique_keys")]
@@ -511,14 +511,13 @@ fn stance(
     index: &HashMap<String, usize>,
 ) -> Result<StanceSpec> {
     let err = |line: Option<usize>, message: String| yaml_error(file, line, message);
-    if let Some(b) = &s.base {
-        if !finite(b) {
-            return Err(err(
-                line,
-                format!("stances[{i}] ('{}').base: {b:?} is not finite", s.name),
-            ));
-        }
-    }
+    let base = match &s.base {
+        Some(b) => Some(
+            crate::math::iso_from_numbers("base", b)
+                .map_err(|e| err(line, format!("stances[{i}] ('{}').{e}", s.name)))?,
+        ),
+        None => None,
+    };
     for (j, v) in &s.joints {
         if !v.is_finite() {
             return Err(err(
@@ -540,7 +539,7 @@ fn stance(
     }
     Ok(StanceSpec {
         name: s.name,
-        base: s.base,
+        base,
         contacts: s.contacts.into_iter().collect(),
         joints: s.joints.into_iter().collect(),
     })

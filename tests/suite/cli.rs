@@ -810,3 +810,92 @@ fn a_negative_margin_allows_that_much_penetration() {
         }
     }
 }
+
+#[test]
+fn a_base_pose_may_be_a_position_and_a_quaternion() {
+    // [x, y, z, qx, qy, qz, qw] (scalar last, as ROS and Pinocchio's XYZQUAT) is the same pose
+    // as its rpy form: the same forces and torques to round-off; and in a hold set too.
+    let rpy = [
+        0.07,
+        0.0,
+        0.5,
+        std::f64::consts::FRAC_PI_2,
+        0.0,
+        std::f64::consts::FRAC_PI_2,
+    ];
+    let q = climb::iso_from_pose(&rpy).rotation;
+    let quat = format!(
+        "0.07,0,0.5,{},{},{},{}",
+        q.coords.x, q.coords.y, q.coords.z, q.coords.w
+    );
+    let run = |base: &str| {
+        json_of(&climb(&[
+            "check",
+            "robots/lemur.urdf",
+            "holds/lemur_wall.yaml",
+            "--stance",
+            "feasible",
+            &format!("--base={base}"),
+            "--json",
+        ]))
+    };
+    let (a, b) = (
+        run("0.07,0,0.5,1.5707963267948966,0,1.5707963267948966"),
+        run(&quat),
+    );
+    for (j, t) in a["torques"].as_object().unwrap() {
+        assert_relative_eq!(
+            t.as_f64().unwrap(),
+            b["torques"][j].as_f64().unwrap(),
+            epsilon = 1e-9
+        );
+    }
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--base=0,0,0.5,0,0,0,0",
+    ]);
+    assert!(
+        e.contains("--base") && e.contains("quaternion is zero"),
+        "{e}"
+    );
+    let e = error_of(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+        "--base=0,0,0.5,0,0",
+    ]);
+    assert!(e.contains("--base") && e.contains("expected 6"), "{e}");
+    // In a hold set.
+    let text = std::fs::read_to_string(repo("holds/lemur_wall.yaml"))
+        .unwrap()
+        .replace(
+            "base: [0.07, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]",
+            &format!("base: [{}]", quat.replace(',', ", ")),
+        );
+    let dir = std::env::temp_dir().join(format!("climb-quat-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("wall_quat.yaml");
+    std::fs::write(&file, text).unwrap();
+    let c = json_of(&climb(&[
+        "check",
+        "robots/lemur.urdf",
+        file.to_str().unwrap(),
+        "--stance",
+        "feasible",
+        "--json",
+    ]));
+    for (j, t) in a["torques"].as_object().unwrap() {
+        assert_relative_eq!(
+            t.as_f64().unwrap(),
+            c["torques"][j].as_f64().unwrap(),
+            epsilon = 1e-8
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
