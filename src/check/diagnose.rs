@@ -30,7 +30,11 @@ pub(super) fn diagnose(
         data,
         ps,
     };
-    if forces_exist && torque_causes(&case, report)? {
+    // Forces that balance inside the cones exist (the ratio program, which holds passive
+    // joints at zero torque, was feasible), or a passive joint may be what none of them can
+    // balance: the torque relaxation, which lifts every limit at a cost, says which.
+    let passive = (0..model.nq()).any(|i| model.torque_limit(i, ps.torque_limit) == Some(0.0));
+    if (forces_exist || passive) && torque_causes(&case, report)? {
         return Ok(());
     }
     if friction_causes(&case, report)? {
@@ -71,14 +75,21 @@ fn torque_causes(case: &Case<'_>, report: &mut CheckReport) -> Result<bool> {
     let limits = p.limited();
     for (&(j, excess_var), &(_, limit)) in p.handles().excess.iter().zip(limits) {
         let excess = p.value_of(excess_var);
-        if excess > 1e-6 * limit.max(1.0) {
+        // (Below 1e-4 of the limit an excess is the relaxation's round-off, not a need.)
+        if excess > 1e-4 * limit.max(1.0) {
             let needed = limit + excess;
             let joint = model.coordinate_name(j).to_string();
             report.diagnosis.push(Diagnosis {
-                message: format!(
-                    "joint '{joint}' needs {needed:.3} N·m, {excess:.3} N·m ({:.0}%) over its {limit} N·m limit",
-                    100.0 * excess / limit.max(1e-12)
-                ),
+                message: if limit == 0.0 {
+                    format!(
+                        "joint '{joint}' is passive (no actuator torque) but would need {needed:.4} N·m"
+                    )
+                } else {
+                    format!(
+                        "joint '{joint}' needs {needed:.3} N·m, {excess:.3} N·m ({:.0}%) over its {limit} N·m limit",
+                        100.0 * excess / limit
+                    )
+                },
                 cause: Cause::TorqueLimit {
                     joint,
                     needed,

@@ -1152,3 +1152,54 @@ fn the_friction_an_infeasible_stance_needs_is_bracketed_exactly() {
     let (_, r) = run(&m, &wall, "overloaded", &CheckSettings::default());
     assert_eq!(r.friction_scale_needed, None);
 }
+
+#[test]
+fn a_passive_joint_that_cannot_be_balanced_is_named_with_the_torque_it_needs() {
+    // The Free-Flyer with passive elbows (effort="0") in the chimney: no forces hold both
+    // elbows at zero torque, and the diagnosis said "0.00 N of force and 0.00 N·m of moment
+    // are missing" (a balance it did not lack). It names the passive joints now.
+    let text = std::fs::read_to_string(repo("robots/free_flyer.urdf")).unwrap();
+    let mut passive = String::new();
+    let mut rest = text.as_str();
+    for joint in ["left_elbow", "right_elbow"] {
+        let at = rest.find(&format!("<joint name=\"{joint}\"")).unwrap();
+        let lim = at + rest[at..].find("effort=\"5\"").unwrap();
+        passive.push_str(&rest[..lim]);
+        passive.push_str("effort=\"0\"");
+        rest = &rest[lim + "effort=\"5\"".len()..];
+    }
+    passive.push_str(rest);
+    let dir = std::env::temp_dir().join(format!("climb-passive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("ff_passive.urdf"), passive).unwrap();
+    let ff = Model::from_urdf_file(dir.join("ff_passive.urdf")).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let (_, r) = run(&ff, &holds("chimney"), "start", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    let passive: Vec<(&str, f64)> = r
+        .diagnosis
+        .iter()
+        .filter_map(|d| match &d.cause {
+            Cause::TorqueLimit {
+                joint,
+                needed,
+                limit,
+            } if *limit == 0.0 => Some((joint.as_str(), *needed)),
+            _ => None,
+        })
+        .collect();
+    assert!(!passive.is_empty(), "{:?}", r.diagnosis);
+    assert!(
+        passive
+            .iter()
+            .all(|(j, n)| j.ends_with("_elbow") && *n > 0.1),
+        "{passive:?}"
+    );
+    assert!(
+        !r.diagnosis
+            .iter()
+            .any(|d| matches!(d.cause, Cause::NoBalance { .. })),
+        "{:?}",
+        r.diagnosis
+    );
+}
