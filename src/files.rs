@@ -166,6 +166,46 @@ where
     d.deserialize_map(Unique(std::marker::PhantomData))
 }
 
+/// The values written after `key:` on line `l` (the key plain or quoted, `'key':`, in block
+/// or flow style), with their byte offsets; quotes and a leading tag (`!!str`) stripped.
+pub(crate) fn key_values(l: &str, key: &str) -> Vec<(usize, String)> {
+    values_after(l, &key_patterns(key))
+}
+
+/// `key:`, `'key':`, `"key":`.
+pub(crate) fn key_patterns(key: &str) -> [String; 3] {
+    [
+        format!("{key}:"),
+        format!("'{key}':"),
+        format!("\"{key}\":"),
+    ]
+}
+
+pub(crate) fn values_after(l: &str, pats: &[String; 3]) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for pat in pats {
+        let mut from = 0;
+        while let Some(at) = l[from..].find(pat.as_str()) {
+            let start = from + at;
+            from = start + pat.len();
+            // A key of its own, not the end of a longer one (`grid:`).
+            let before = l[..start].chars().next_back();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            let rest = &l[from..];
+            let end = rest.find([',', '}', '#']).unwrap_or(rest.len());
+            let mut v = rest[..end].trim();
+            if v.starts_with('!') {
+                v = v.split_once(' ').map_or("", |(_, r)| r.trim());
+            }
+            let v = v.trim_matches(|c| c == '"' || c == '\'');
+            out.push((start, v.to_string()));
+        }
+    }
+    out
+}
+
 /// The bytes of `path`, at most `limit` of them; `what` names the file's role in errors.
 ///
 /// # Errors

@@ -22,21 +22,48 @@ pub struct RobotSource {
     /// Ignore the sidecar NAME.yaml next to NAME.urdf.
     #[arg(long)]
     pub no_sidecar: bool,
+    /// The end-effector links, replacing the automatic choice (and the sidecar's list).
+    #[arg(long = "end-effectors", value_name = "LINK,…", value_delimiter = ',')]
+    pub end_effectors: Option<Vec<String>>,
 }
 
 impl RobotSource {
     /// Loads the model.
     pub fn load(&self) -> Result<Model> {
-        let sidecar = match &self.sidecar {
+        let mut sidecar = match &self.sidecar {
             Some(p) => Some(Sidecar::from_file(p)?),
             None => None,
         };
+        if let Some(links) = &self.end_effectors {
+            // Over the sidecar that would be read (its other fields stay), or alone.
+            let auto = self.urdf.with_extension("yaml");
+            let base = match sidecar.take() {
+                Some(s) => s,
+                None if !self.no_sidecar && auto.is_file() => Sidecar::from_file(&auto)?,
+                None => Sidecar::default(),
+            };
+            let links: Vec<String> = links
+                .iter()
+                .map(|l| l.trim().to_string())
+                .filter(|l| !l.is_empty())
+                .collect();
+            if links.is_empty() {
+                bail!("--end-effectors: no link given");
+            }
+            sidecar = Some(base.with_end_effectors(&links));
+        }
         let opts = LoadOptions {
             resources: ResourcePaths::new(self.package_path.clone()),
             auto_sidecar: !self.no_sidecar,
             sidecar,
         };
-        Ok(Model::from_urdf_file_with(&self.urdf, &opts)?)
+        let model = Model::from_urdf_file_with(&self.urdf, &opts);
+        match (model, &self.end_effectors) {
+            (Err(e @ climb::Error::InvalidInput { .. }), Some(_)) => {
+                Err(anyhow::Error::new(e).context("--end-effectors"))
+            }
+            (m, _) => Ok(m?),
+        }
     }
 }
 

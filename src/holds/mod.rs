@@ -39,7 +39,6 @@ use crate::error::{Error, Result};
 use crate::math::Vec3;
 
 mod yaml;
-pub(crate) use yaml::key_values;
 
 /// Index of a hold in [`HoldSet::holds`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

@@ -9,6 +9,7 @@ use serde::Deserialize;
 
 use super::{ConeSpec, EnvItem, EnvShape, Hold, HoldSet, StanceSpec};
 use crate::error::{Error, Result};
+use crate::files::{key_patterns, values_after};
 use crate::math::Vec3;
 
 #[derive(Deserialize)]
@@ -135,46 +136,6 @@ fn key_lines(text: &str, key: &str) -> HashMap<String, Vec<usize>> {
         }
     }
     map
-}
-
-/// The values written after `key:` on line `l` (the key plain or quoted, `'key':`, in block
-/// or flow style), with their byte offsets; quotes and a leading tag (`!!str`) stripped.
-pub(crate) fn key_values(l: &str, key: &str) -> Vec<(usize, String)> {
-    values_after(l, &key_patterns(key))
-}
-
-/// `key:`, `'key':`, `"key":`.
-fn key_patterns(key: &str) -> [String; 3] {
-    [
-        format!("{key}:"),
-        format!("'{key}':"),
-        format!("\"{key}\":"),
-    ]
-}
-
-fn values_after(l: &str, pats: &[String; 3]) -> Vec<(usize, String)> {
-    let mut out = Vec::new();
-    for pat in pats {
-        let mut from = 0;
-        while let Some(at) = l[from..].find(pat.as_str()) {
-            let start = from + at;
-            from = start + pat.len();
-            // A key of its own, not the end of a longer one (`grid:`).
-            let before = l[..start].chars().next_back();
-            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
-                continue;
-            }
-            let rest = &l[from..];
-            let end = rest.find([',', '}', '#']).unwrap_or(rest.len());
-            let mut v = rest[..end].trim();
-            if v.starts_with('!') {
-                v = v.split_once(' ').map_or("", |(_, r)| r.trim());
-            }
-            let v = v.trim_matches(|c| c == '"' || c == '\'');
-            out.push((start, v.to_string()));
-        }
-    }
-    out
 }
 
 /// Locates the entries of one section (`holds:`, `stances:`, `environment:`) in file order:

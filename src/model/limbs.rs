@@ -45,6 +45,10 @@ pub struct Sidecar {
     /// The file it was read from (not a YAML field).
     #[serde(skip)]
     pub file: PathBuf,
+    /// The text it was read from, to locate the names its errors are about (not a YAML
+    /// field; empty for a sidecar built in code).
+    #[serde(skip)]
+    pub text: String,
 }
 
 /// One end effector of the sidecar.
@@ -75,6 +79,7 @@ impl Sidecar {
     pub fn from_yaml(text: &str, file: &Path) -> Result<Sidecar> {
         let mut s: Sidecar = crate::files::parse_yaml(text, file)?;
         s.file = file.to_path_buf();
+        s.text = text.to_string();
         for (j, v) in &s.torque_limits {
             if !Model::valid_torque_limit(*v) {
                 return Err(Error::Yaml {
@@ -92,12 +97,34 @@ impl Sidecar {
         Ok(s)
     }
 
+    /// The line (and column 1) of the first line where `name` is written, for an error about it.
+    fn location_of(&self, name: &str) -> Option<(usize, usize)> {
+        self.text
+            .lines()
+            .position(|l| l.contains(name))
+            .map(|i| (i + 1, 1))
+    }
+
+    /// Only end effectors, as `--end-effectors LINK,…` gives them (no file).
+    pub fn with_end_effectors(mut self, links: &[String]) -> Sidecar {
+        self.end_effectors = Some(
+            links
+                .iter()
+                .map(|l| SidecarEndEffector {
+                    link: l.clone(),
+                    offset: None,
+                })
+                .collect(),
+        );
+        self
+    }
+
     pub(crate) fn apply_limits(&self, model: &mut Model) -> Result<()> {
         for [a, b] in &self.allowed_collisions {
             for l in [a, b] {
                 model.link_id(l).map_err(|e| Error::Yaml {
                     file: self.file.clone(),
-                    location: None,
+                    location: self.location_of(l),
                     message: format!("allowed_collisions: {e}"),
                 })?;
             }
@@ -106,7 +133,7 @@ impl Sidecar {
         for (name, v) in &self.torque_limits {
             let id = model.joint_id(name).map_err(|e| Error::Yaml {
                 file: self.file.clone(),
-                location: None,
+                location: self.location_of(name),
                 message: format!("torque_limits: {e}"),
             })?;
             model.joints[id.idx()].effort = Some(*v);
@@ -143,31 +170,51 @@ fn make(model: &Model, link: LinkId, offset: Vec3) -> EndEffector {
 }
 
 pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<Vec<EndEffector>> {
-    if let Some(list) = sidecar.and_then(|s| s.end_effectors.as_ref()) {
-        let file = sidecar.map(|s| s.file.clone()).unwrap_or_default();
-        let mut out = Vec::new();
-        for (i, e) in list.iter().enumerate() {
-            let link = model.link_id(&e.link).map_err(|err| Error::Yaml {
-                file: file.clone(),
-                location: None,
-                message: format!("end_effectors[{i}]: {err}"),
-            })?;
-            let off = e.offset.unwrap_or([0.0; 3]);
-            if off.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Yaml {
-                    file,
-                    location: None,
-                    message: format!("end_effectors[{i}].offset: {off:?} is not finite"),
-                });
+    let (Some(side), Some(list)) = (sidecar, sidecar.and_then(|s| s.end_effectors.as_ref())) else {
+        return Ok(detect(model)
+            .into_iter()
+            .map(|l| make(model, l, Vec3::zeros()))
+            .collect());
+    };
+    // A sidecar's errors name its file and line; a list given on the command line has none.
+    let bad = |i: usize, name: &str, why: String| {
+        if side.file.as_os_str().is_empty() {
+            Error::invalid("end effector", why)
+        } else {
+            Error::Yaml {
+                file: side.file.clone(),
+                location: side.location_of(name),
+                message: format!("end_effectors[{i}]: {why}"),
             }
-            out.push(make(model, link, Vec3::from(off)));
         }
-        return Ok(out);
+    };
+    let mut out: Vec<EndEffector> = Vec::new();
+    for (i, e) in list.iter().enumerate() {
+        let link = model
+            .link_id(&e.link)
+            .map_err(|err| bad(i, &e.link, err.to_string()))?;
+        let off = e.offset.unwrap_or([0.0; 3]);
+        if off.iter().any(|v| !v.is_finite()) {
+            return Err(bad(i, &e.link, format!("offset {off:?} is not finite")));
+        }
+        let ee = make(model, link, Vec3::from(off));
+        // An end effector ends a limb: a link welded to the base is none.
+        if ee.limb.is_empty() {
+            return Err(bad(
+                i,
+                &e.link,
+                format!(
+                    "link '{}' is fixed to the base (no joint moves it): not the end of a limb",
+                    e.link
+                ),
+            ));
+        }
+        if out.iter().any(|o| o.link == link) {
+            return Err(bad(i, &e.link, format!("link '{}' is given twice", e.link)));
+        }
+        out.push(ee);
     }
-    Ok(detect(model)
-        .into_iter()
-        .map(|l| make(model, l, Vec3::zeros()))
-        .collect())
+    Ok(out)
 }
 
 /// Automatic detection; returns end-effector links in model order.

@@ -241,7 +241,7 @@ impl Scenario {
                 .position(|l| {
                     // Located by the path's last key (`trajectory.sinusoid` → `sinusoid:`).
                     let key = field.rsplit('.').next().unwrap_or(field);
-                    !crate::holds::key_values(l, key).is_empty()
+                    !crate::files::key_values(l, key).is_empty()
                 })
                 .map(|i| (i + 1, 1)),
             message: format!("{field}: {msg}"),

@@ -899,3 +899,39 @@ fn a_base_pose_may_be_a_position_and_a_quaternion() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn end_effectors_can_be_given_on_the_command_line() {
+    // `--end-effectors LINK,…` on every verb replaces the automatic choice; an unknown link,
+    // one welded to the base or one given twice is exit 2 naming it.
+    let doc = json_of(&climb(&[
+        "robot",
+        "robots/lemur.urdf",
+        "--end-effectors",
+        "fl_hand,rr_finger",
+        "--json",
+    ]));
+    let ees = doc["end_effectors"].as_array().unwrap();
+    assert_eq!(ees.len(), 2);
+    assert_eq!(ees[0]["link"], "fl_hand");
+    assert_eq!(
+        ees[0]["limb"],
+        serde_json::json!(["fl_shoulder", "fl_elbow", "fl_wrist"])
+    );
+    let k = json_of(&climb(&[
+        "kinematics",
+        "robots/lemur.urdf",
+        "--end-effectors",
+        "rr_finger",
+        "--json",
+    ]));
+    assert_eq!(k["end_effectors"].as_array().unwrap().len(), 1);
+    for (list, needle) in [
+        ("nope", "unknown link 'nope'"),
+        ("chassis", "fixed to the base"),
+        ("fl_finger,fl_finger", "given twice"),
+    ] {
+        let e = error_of(&["robot", "robots/lemur.urdf", "--end-effectors", list]);
+        assert!(e.contains("--end-effectors") && e.contains(needle), "{e}");
+    }
+}
