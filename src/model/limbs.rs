@@ -97,12 +97,23 @@ impl Sidecar {
         Ok(s)
     }
 
-    /// The line (and column 1) of the first line where `name` is written, for an error about it.
-    fn location_of(&self, name: &str) -> Option<(usize, usize)> {
-        self.text
-            .lines()
-            .position(|l| l.contains(name))
-            .map(|i| (i + 1, 1))
+    /// An error about `name` under the sidecar's `key`: located at the first line where the
+    /// name is written, else at the key's line; a sidecar built in code (no file) gives an
+    /// [`Error::InvalidInput`] naming the key.
+    pub(crate) fn error(&self, key: &str, name: &str, message: String) -> Error {
+        if self.file.as_os_str().is_empty() {
+            return Error::invalid(key, message);
+        }
+        let line_with = |needle: &str| self.text.lines().position(|l| l.contains(needle));
+        let section = key.split(['[', '.']).next().unwrap_or(key);
+        let location = line_with(name)
+            .or_else(|| line_with(&format!("{section}:")))
+            .map(|i| (i + 1, 1));
+        Error::Yaml {
+            file: self.file.clone(),
+            location,
+            message: format!("{key}: {message}"),
+        }
     }
 
     /// Only end effectors, as `--end-effectors LINK,…` gives them (no file).
@@ -122,20 +133,16 @@ impl Sidecar {
     pub(crate) fn apply_limits(&self, model: &mut Model) -> Result<()> {
         for [a, b] in &self.allowed_collisions {
             for l in [a, b] {
-                model.link_id(l).map_err(|e| Error::Yaml {
-                    file: self.file.clone(),
-                    location: self.location_of(l),
-                    message: format!("allowed_collisions: {e}"),
-                })?;
+                model
+                    .link_id(l)
+                    .map_err(|e| self.error("allowed_collisions", l, e.to_string()))?;
             }
             model.allowed_collisions.push((a.clone(), b.clone()));
         }
         for (name, v) in &self.torque_limits {
-            let id = model.joint_id(name).map_err(|e| Error::Yaml {
-                file: self.file.clone(),
-                location: self.location_of(name),
-                message: format!("torque_limits: {e}"),
-            })?;
+            let id = model
+                .joint_id(name)
+                .map_err(|e| self.error("torque_limits", name, e.to_string()))?;
             model.joints[id.idx()].effort = Some(*v);
         }
         Ok(())
@@ -177,17 +184,8 @@ pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<
             .collect());
     };
     // A sidecar's errors name its file and line; a list given on the command line has none.
-    let bad = |i: usize, name: &str, why: String| {
-        if side.file.as_os_str().is_empty() {
-            Error::invalid("end effector", why)
-        } else {
-            Error::Yaml {
-                file: side.file.clone(),
-                location: side.location_of(name),
-                message: format!("end_effectors[{i}]: {why}"),
-            }
-        }
-    };
+    let bad =
+        |i: usize, name: &str, why: String| side.error(&format!("end_effectors[{i}]"), name, why);
     let mut out: Vec<EndEffector> = Vec::new();
     for (i, e) in list.iter().enumerate() {
         let link = model

@@ -253,27 +253,24 @@ pub(super) fn choose_base(
     }
     if let Some(s) = sidecar {
         if let Some(bl) = &s.base_link {
+            // The sidecar's error, at its line (the URDF is not what is wrong).
             let Some(&li) = link_idx.get(bl.as_str()) else {
-                return Err(ctx.err(
-                    UrdfError::BadBase {
-                        link: bl.clone(),
-                        why: "no such link".into(),
-                    },
-                    None,
+                return Err(s.error(
+                    "base_link",
+                    bl,
+                    format!("'{bl}' is no link of the URDF {}", ctx.file.display()),
                 ));
             };
             if li != base_link {
                 if !matches!(base, Base::Floating) || root_joint.is_some() {
-                    return Err(ctx.err(
-                        UrdfError::BadBase {
-                            link: bl.clone(),
-                            why: format!(
-                                "the URDF already fixes its base ({} joint from '{}')",
-                                base.kind(),
-                                root_name
-                            ),
-                        },
-                        None,
+                    return Err(s.error(
+                        "base_link",
+                        bl,
+                        format!(
+                            "'{bl}': the URDF already fixes its base ({} joint from '{}')",
+                            base.kind(),
+                            root_name
+                        ),
                     ));
                 }
                 base_link = li;
