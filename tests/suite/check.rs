@@ -950,11 +950,7 @@ fn regression_hold_overload_is_diagnosed_when_no_forces_exist() {
     let narrow = std::fs::read_to_string(repo("robots/lemur.urdf"))
         .unwrap()
         .replace(r#"lower="-2.2" upper="2.2""#, r#"lower="-1.0" upper="1.0""#);
-    let dir = std::env::temp_dir().join(format!("climb-overload-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("narrow.urdf"), narrow).unwrap();
-    let narrow = Model::from_urdf_file(dir.join("narrow.urdf")).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
+    let narrow = Model::from_urdf_str(&narrow, &Default::default()).unwrap();
     let mut flat = holds("flat");
     for h in flat.holds_mut() {
         h.max_normal_force = Some(5.0);
@@ -1075,13 +1071,7 @@ fn heavier_lemur(k: f64) -> Model {
         rest = &rest[end..];
     }
     out.push_str(rest);
-    let dir = std::env::temp_dir().join(format!("climb-heavy-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("lemur_x{k:e}.urdf"));
-    std::fs::write(&file, out).unwrap();
-    let m = Model::from_urdf_file(&file).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
-    m
+    Model::from_urdf_str(&out, &Default::default()).unwrap()
 }
 
 #[test]
@@ -1169,11 +1159,7 @@ fn a_passive_joint_that_cannot_be_balanced_is_named_with_the_torque_it_needs() {
         rest = &rest[lim + "effort=\"5\"".len()..];
     }
     passive.push_str(rest);
-    let dir = std::env::temp_dir().join(format!("climb-passive-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::write(dir.join("ff_passive.urdf"), passive).unwrap();
-    let ff = Model::from_urdf_file(dir.join("ff_passive.urdf")).unwrap();
-    std::fs::remove_dir_all(&dir).ok();
+    let ff = Model::from_urdf_str(&passive, &Default::default()).unwrap();
     let (_, r) = run(&ff, &holds("chimney"), "start", &CheckSettings::default());
     assert_eq!(r.verdict, Verdict::Infeasible);
     let passive: Vec<(&str, f64)> = r
