@@ -340,7 +340,7 @@ impl Reading {
             }
             s.push_str(&format!("<{}>", String::from_utf8_lossy(element)));
         }
-        s
+        s.trim_start().to_string()
     }
 
     fn attrs(&self, e: &BytesStart<'_>, name: &[u8], line: usize) -> Result<Attrs, ScanError> {
