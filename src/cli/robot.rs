@@ -1,4 +1,4 @@
-//! `climb robot URDF [--json]`: what ROS's check_urdf prints, but about limbs.
+//! `climb robot URDF [--explain] [--json]`: what ROS's check_urdf prints, but about limbs.
 
 use anyhow::Result;
 use clap::Args;
@@ -10,6 +10,9 @@ use super::args::RobotSource;
 pub struct RobotArgs {
     #[command(flatten)]
     source: RobotSource,
+    /// Say, for every leaf link, why the automatic rule makes it an end effector or not.
+    #[arg(long)]
+    explain: bool,
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -21,12 +24,21 @@ pub fn run(a: RobotArgs) -> Result<i32> {
     for w in &model.warnings {
         super::warn(w);
     }
+    let leaves = a
+        .explain
+        .then(|| climb::model::explain_end_effectors(&model));
     if a.json {
-        super::emit_line(&serde_json::to_string_pretty(&climb::report::robot_json(
-            &model,
-        ))?)?;
+        let mut doc = climb::report::robot_json(&model);
+        if let Some(l) = &leaves {
+            doc["leaves"] = climb::report::leaves_json(&model, l);
+        }
+        super::emit_line(&serde_json::to_string_pretty(&doc)?)?;
     } else {
-        super::emit(&climb::report::robot_text(&model))?;
+        let mut text = climb::report::robot_text(&model);
+        if let Some(l) = &leaves {
+            text.push_str(&climb::report::leaves_text(&model, l));
+        }
+        super::emit(&text)?;
     }
     Ok(0)
 }

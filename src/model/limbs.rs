@@ -217,6 +217,29 @@ pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<
 
 /// Automatic detection; returns end-effector links in model order.
 fn detect(model: &Model) -> Vec<LinkId> {
+    explain_end_effectors(model)
+        .into_iter()
+        .filter(|l| l.chosen)
+        .map(|l| l.link)
+        .collect()
+}
+
+/// Why one leaf link of a model is, or is not, an end effector of the automatic rule.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LeafChoice {
+    /// The leaf link.
+    pub link: LinkId,
+    /// Whether the rule makes it an end effector.
+    pub chosen: bool,
+    /// Why, in words.
+    pub why: String,
+}
+
+/// The automatic rule, leaf by leaf: a leaf at movable-joint depth d ends a limb when some
+/// body on its path (below the base) has no longer leaf in its subtree (that body's joint is
+/// held by no longer limb); of several such leaves on one body, the one farthest from the
+/// body's origin. In model order.
+pub fn explain_end_effectors(model: &Model) -> Vec<LeafChoice> {
     let nb = model.bodies.len();
     let leaves = leaf_links(model);
     // Movable-joint depth of each body.
@@ -232,13 +255,18 @@ fn detect(model: &Model) -> Vec<LinkId> {
             longest[p.idx()] = longest[p.idx()].max(longest[b]);
         }
     }
-    // Leaf L (at depth d) qualifies when some body on its path (below the base) has no
-    // longer leaf in its subtree: that body's joint is held by no longer limb.
-    let mut best: Vec<Option<(LinkId, f64)>> = vec![None; nb];
+    let mut out = Vec::new();
+    let mut best: Vec<Option<(usize, f64)>> = vec![None; nb];
     for &l in &leaves {
         let b0 = model.links[l.idx()].body;
         let d = depth[b0.idx()];
+        let reject = |why: String| LeafChoice {
+            link: l,
+            chosen: false,
+            why,
+        };
         if d == 0 {
+            out.push(reject("fixed to the base: no joint moves it".into()));
             continue;
         }
         let mut b = Some(b0);
@@ -254,6 +282,10 @@ fn detect(model: &Model) -> Vec<LinkId> {
             b = model.bodies[bb.idx()].parent;
         }
         if !ok {
+            out.push(reject(format!(
+                "every joint on its path also carries a longer limb (a sensor, camera or \
+                 side branch of depth {d})"
+            )));
             continue;
         }
         let reach = model.links[l.idx()]
@@ -261,13 +293,33 @@ fn detect(model: &Model) -> Vec<LinkId> {
             .translation
             .vector
             .norm();
+        out.push(LeafChoice {
+            link: l,
+            chosen: true,
+            why: format!(
+                "ends a limb of {d} movable joint(s), {reach:.3} m from its body's origin"
+            ),
+        });
+        let k = out.len() - 1;
         match best[b0.idx()] {
-            Some((_, r)) if r >= reach - 1e-12 => {}
-            _ => best[b0.idx()] = Some((l, reach)),
+            Some((_, r)) if r >= reach - 1e-12 => {
+                out[k].chosen = false;
+                out[k].why = format!(
+                    "another leaf on the same body reaches farther ({reach:.3} m here, {r:.3} m there)"
+                );
+            }
+            Some((prev, _)) => {
+                out[prev].chosen = false;
+                out[prev].why = format!(
+                    "another leaf on the same body reaches farther ('{}', {reach:.3} m)",
+                    model.links[l.idx()].name
+                );
+                best[b0.idx()] = Some((k, reach));
+            }
+            None => best[b0.idx()] = Some((k, reach)),
         }
     }
-    let mut out: Vec<LinkId> = best.into_iter().flatten().map(|(l, _)| l).collect();
-    out.sort();
+    out.sort_by_key(|c| c.link);
     out
 }
 

@@ -12,7 +12,7 @@ mod types;
 mod urdf;
 
 pub use base::Base;
-pub use limbs::Sidecar;
+pub use limbs::{explain_end_effectors, LeafChoice, Sidecar};
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{

@@ -13,6 +13,6 @@ mod stance_svg;
 pub use check::{check_json, check_text};
 pub use collide::{collide_json, collide_text, CollideQuery};
 pub use kinematics::{kinematics_json, kinematics_text};
-pub use robot::{robot_json, robot_text};
+pub use robot::{leaves_json, leaves_text, robot_json, robot_text};
 pub use sim::{sim_csv, sim_json, sim_svg, sim_text};
 pub use stance_svg::stance_svg;

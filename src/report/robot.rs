@@ -157,3 +157,42 @@ fn describe(model: &Model, j: &Joint) -> String {
         j.axis.z
     )
 }
+
+/// The automatic end-effector rule leaf by leaf (`climb robot --explain --json`'s `leaves`):
+/// `[{"link", "chosen", "why"}]`.
+pub fn leaves_json(model: &Model, leaves: &[crate::model::LeafChoice]) -> Value {
+    Value::Array(
+        leaves
+            .iter()
+            .map(|l| {
+                json!({
+                    "link": model.links()[l.link.idx()].name,
+                    "chosen": l.chosen,
+                    "why": l.why,
+                })
+            })
+            .collect(),
+    )
+}
+
+/// The same as text, saying first whether the end effectors in use are the rule's.
+pub fn leaves_text(model: &Model, leaves: &[crate::model::LeafChoice]) -> String {
+    use std::fmt::Write;
+    let chosen: Vec<_> = leaves.iter().filter(|l| l.chosen).map(|l| l.link).collect();
+    let in_use: Vec<_> = model.end_effectors().iter().map(|e| e.link).collect();
+    let mut s = String::from("  automatic end-effector rule, leaf by leaf");
+    if chosen != in_use {
+        s.push_str(" (not in use: the sidecar or --end-effectors chose)");
+    }
+    s.push_str(":\n");
+    for l in leaves {
+        let _ = writeln!(
+            s,
+            "    {} '{}': {}",
+            if l.chosen { "yes" } else { "no " },
+            model.links()[l.link.idx()].name,
+            l.why
+        );
+    }
+    s
+}

@@ -935,3 +935,62 @@ fn end_effectors_can_be_given_on_the_command_line() {
         assert!(e.contains("--end-effectors") && e.contains(needle), "{e}");
     }
 }
+
+#[test]
+fn robot_explain_says_why_each_leaf_is_or_is_not_an_end_effector() {
+    // A leaf on the base, a leaf whose joints a longer limb carries (a sensor), and two
+    // leaves on one body (the farther one wins), beside four chosen fingers.
+    let mut urdf = std::fs::read_to_string(repo("robots/lemur.urdf")).unwrap();
+    let extra = r#"
+  <link name="imu"/>
+  <joint name="imu_joint" type="fixed"><parent link="chassis"/><child link="imu"/></joint>
+  <link name="elbow_camera"/>
+  <joint name="elbow_camera_joint" type="fixed"><parent link="fl_upper"/><child link="elbow_camera"/><origin xyz="0.1 0 0.02"/></joint>
+  <link name="fl_nail"/>
+  <joint name="fl_nail_joint" type="fixed"><parent link="fl_hand"/><child link="fl_nail"/><origin xyz="0 0 -0.02"/></joint>
+</robot>"#;
+    urdf = urdf.replace("</robot>", extra);
+    let dir = std::env::temp_dir().join(format!("climb-explain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("lemur_extra.urdf");
+    std::fs::write(&file, urdf).unwrap();
+    let doc = json_of(&climb(&[
+        "robot",
+        file.to_str().unwrap(),
+        "--explain",
+        "--json",
+    ]));
+    std::fs::remove_dir_all(&dir).ok();
+    let leaves = doc["leaves"].as_array().unwrap();
+    let why = |link: &str| {
+        let l = leaves
+            .iter()
+            .find(|l| l["link"] == link)
+            .unwrap_or_else(|| panic!("{link}"));
+        (
+            l["chosen"].as_bool().unwrap(),
+            l["why"].as_str().unwrap().to_string(),
+        )
+    };
+    assert_eq!(leaves.len(), 7);
+    assert!(why("fl_finger").0 && why("rr_finger").0);
+    let (chosen, w) = why("imu");
+    assert!(!chosen && w.contains("fixed to the base"), "{w}");
+    let (chosen, w) = why("elbow_camera");
+    assert!(!chosen && w.contains("longer limb"), "{w}");
+    let (chosen, w) = why("fl_nail");
+    assert!(!chosen && w.contains("reaches farther"), "{w}");
+    // The explanation matches the end effectors in use.
+    let ees: Vec<&str> = doc["end_effectors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["link"].as_str().unwrap())
+        .collect();
+    let chosen: Vec<&str> = leaves
+        .iter()
+        .filter(|l| l["chosen"] == true)
+        .map(|l| l["link"].as_str().unwrap())
+        .collect();
+    assert_eq!(ees, chosen);
+}
