@@ -589,10 +589,8 @@ pub(super) fn fill_results(
                 tangential_force: ft.norm(),
                 // A verified force is inside its cone to a tolerance: at the apex (no normal
                 // force) a tangential force within that tolerance is read as on the cone.
-                friction_usage: h.friction_usage(&f).map(|u| {
-                    if f.norm() <= unloaded {
-                        0.0
-                    } else if u.is_finite() {
+                friction_usage: h.friction_usage_above(&f, unloaded).map(|u| {
+                    if u.is_finite() {
                         u
                     } else {
                         1.0

@@ -168,12 +168,17 @@ impl Hold {
     /// tangential force, more than 1e-6 N; 0 with less: an unloaded contact); `None` for a
     /// hold without μ.
     pub fn friction_usage(&self, f: &Vec3) -> Option<f64> {
+        self.friction_usage_above(f, 0.0)
+    }
+    /// [`friction_usage`](Self::friction_usage), also 0 for a whole force of at most
+    /// `unloaded` N (a tolerance the caller knows, such as a solution's verification).
+    pub fn friction_usage_above(&self, f: &Vec3, unloaded: f64) -> Option<f64> {
         let (fnrm, ft) = self.split(f);
         let ft = ft.norm();
         self.friction.map(|mu| {
             let den = mu * (fnrm + self.max_pull_force);
-            // Less than a micronewton is no load (solver round-off, not a force).
-            if ft <= 1e-6 {
+            // Less than a micronewton of tangential force is no load (solver round-off).
+            if ft <= 1e-6 || f.norm() <= unloaded {
                 0.0
             } else if den > 0.0 {
                 ft / den

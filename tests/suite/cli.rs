@@ -35,6 +35,19 @@ fn error_of(args: &[&str]) -> String {
     e
 }
 
+/// `climb check robots/lemur.urdf holds/lemur_wall.yaml --stance feasible` and `extra`.
+fn wall_feasible<'a>(extra: &[&'a str]) -> Vec<&'a str> {
+    let mut a = vec![
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--stance",
+        "feasible",
+    ];
+    a.extend_from_slice(extra);
+    a
+}
+
 #[test]
 fn robot_json_lists_limbs() {
     let v = json_of(&climb(&["robot", "robots/lemur.urdf", "--json"]));
@@ -194,14 +207,7 @@ fn bad_input_exits_2_with_one_message_naming_it() {
 
 #[test]
 fn check_exit_codes_and_json_contract() {
-    let o = climb(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--json",
-    ]);
+    let o = climb(&wall_feasible(&["--json"]));
     let v = json_of(&o);
     assert_eq!(v["feasible"], true);
     for key in [
@@ -304,17 +310,12 @@ fn check_with_contacts_solves_the_joints_and_exports_the_lp_and_svg() {
     );
     std::fs::remove_dir_all(&dir).ok();
     // Exact cones cannot be exported as an LP.
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
+    let e = error_of(&wall_feasible(&[
         "--cone",
         "exact",
         "--export-lp",
         "/tmp/x.lp",
-    ]);
+    ]));
     assert!(e.contains("--export-lp"), "{e}");
 }
 
@@ -365,29 +366,11 @@ fn check_bad_input_exits_2_naming_it() {
         e.contains("cannot reach") && e.contains("fl_jug") && e.contains(" m short"),
         "{e}"
     );
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--centering",
-        "-1",
-    ]);
+    let e = error_of(&wall_feasible(&["--centering", "-1"]));
     assert!(e.contains("centering"), "{e}");
     let e = error_of(&["check", "robots/lemur.urdf", "holds/lemur_wall.yaml"]);
     assert!(e.contains("--stance"), "{e}");
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--solver",
-        "simplex",
-        "--cone",
-        "exact",
-    ]);
+    let e = error_of(&wall_feasible(&["--solver", "simplex", "--cone", "exact"]));
     assert!(e.contains("simplex") && e.contains("exact"), "{e}");
 }
 
@@ -536,15 +519,7 @@ fn bad_numbers_name_their_flag_and_the_quantity() {
         ("--torque-limit", "NaN", "torque limit"),
         ("--margin", "-2e6", "collision margin"),
     ] {
-        let e = error_of(&[
-            "check",
-            "robots/lemur.urdf",
-            "holds/lemur_wall.yaml",
-            "--stance",
-            "feasible",
-            flag,
-            value,
-        ]);
+        let e = error_of(&wall_feasible(&[flag, value]));
         assert!(
             e.contains(flag) && e.contains(quantity) && e.contains(value),
             "{e}"
@@ -737,14 +712,7 @@ fn regression_text_and_csv_outputs_print_no_inf_or_nan() {
         "{}",
         &table[..2000.min(table.len())]
     );
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--margin=1.7976931348623157e308",
-    ]);
+    let e = error_of(&wall_feasible(&["--margin=1.7976931348623157e308"]));
     assert!(e.contains("--margin") && e.contains("within ±1e6 m"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -829,15 +797,10 @@ fn a_base_pose_may_be_a_position_and_a_quaternion() {
         q.coords.x, q.coords.y, q.coords.z, q.coords.w
     );
     let run = |base: &str| {
-        json_of(&climb(&[
-            "check",
-            "robots/lemur.urdf",
-            "holds/lemur_wall.yaml",
-            "--stance",
-            "feasible",
+        json_of(&climb(&wall_feasible(&[
             &format!("--base={base}"),
             "--json",
-        ]))
+        ])))
     };
     let (a, b) = (
         run("0.07,0,0.5,1.5707963267948966,0,1.5707963267948966"),
@@ -850,26 +813,12 @@ fn a_base_pose_may_be_a_position_and_a_quaternion() {
             epsilon = 1e-9
         );
     }
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--base=0,0,0.5,0,0,0,0",
-    ]);
+    let e = error_of(&wall_feasible(&["--base=0,0,0.5,0,0,0,0"]));
     assert!(
         e.contains("--base") && e.contains("quaternion is zero"),
         "{e}"
     );
-    let e = error_of(&[
-        "check",
-        "robots/lemur.urdf",
-        "holds/lemur_wall.yaml",
-        "--stance",
-        "feasible",
-        "--base=0,0,0.5,0,0",
-    ]);
+    let e = error_of(&wall_feasible(&["--base=0,0,0.5,0,0"]));
     assert!(e.contains("--base") && e.contains("expected 6"), "{e}");
     // In a hold set.
     let text = std::fs::read_to_string(repo("holds/lemur_wall.yaml"))
