@@ -1,11 +1,8 @@
-//! End effectors and limbs, found automatically from the tree, and the robot sidecar YAML
+//! End effectors and limbs, from the automatic rule or the robot sidecar YAML
 //! (`robots/NAME.yaml` next to `NAME.urdf`) that overrides them.
 //!
-//! Rule (issue 2): a leaf link is an end effector when its path from the base holds a
-//! movable joint that no longer limb's path holds. Sensor frames, rotor links and other
-//! cosmetic leaves hang off a longer limb and so are not limbs. When one body carries several
-//! such leaves (a foot and a foot sensor fixed to the same shank), the one farthest from the
-//! body origin is kept. The limb is the joints on the path.
+//! The automatic rule lives in `detect`; the limb of an end effector is the joints on the
+//! path from the base to its link.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -178,7 +175,7 @@ fn make(model: &Model, link: LinkId, offset: Vec3) -> EndEffector {
 
 pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<Vec<EndEffector>> {
     let (Some(side), Some(list)) = (sidecar, sidecar.and_then(|s| s.end_effectors.as_ref())) else {
-        return Ok(detect(model)
+        return Ok(super::detect::detect(model)
             .into_iter()
             .map(|l| make(model, l, Vec3::zeros()))
             .collect());
@@ -213,127 +210,4 @@ pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<
         out.push(ee);
     }
     Ok(out)
-}
-
-/// Automatic detection; returns end-effector links in model order.
-fn detect(model: &Model) -> Vec<LinkId> {
-    explain_end_effectors(model)
-        .into_iter()
-        .filter(|l| l.chosen)
-        .map(|l| l.link)
-        .collect()
-}
-
-/// Why one leaf link of a model is, or is not, an end effector of the automatic rule.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LeafChoice {
-    /// The leaf link.
-    pub link: LinkId,
-    /// Whether the rule makes it an end effector.
-    pub chosen: bool,
-    /// Why, in words.
-    pub why: String,
-}
-
-/// The automatic rule, leaf by leaf: a leaf at movable-joint depth d ends a limb when some
-/// body on its path (below the base) has no longer leaf in its subtree (that body's joint is
-/// held by no longer limb); of several such leaves on one body, the one farthest from the
-/// body's origin. In model order.
-pub fn explain_end_effectors(model: &Model) -> Vec<LeafChoice> {
-    let nb = model.bodies.len();
-    let leaves = leaf_links(model);
-    // Movable-joint depth of each body.
-    let depth: Vec<u32> = model.bodies.iter().map(|b| b.depth).collect();
-    // Longest leaf depth in each body's subtree.
-    let mut longest = vec![0u32; nb];
-    for &l in &leaves {
-        let b = model.links[l.idx()].body.idx();
-        longest[b] = longest[b].max(depth[b]);
-    }
-    for b in (1..nb).rev() {
-        if let Some(p) = model.bodies[b].parent {
-            longest[p.idx()] = longest[p.idx()].max(longest[b]);
-        }
-    }
-    let mut out = Vec::new();
-    let mut best: Vec<Option<(usize, f64)>> = vec![None; nb];
-    for &l in &leaves {
-        let b0 = model.links[l.idx()].body;
-        let d = depth[b0.idx()];
-        let reject = |why: String| LeafChoice {
-            link: l,
-            chosen: false,
-            why,
-        };
-        if d == 0 {
-            out.push(reject("fixed to the base: no joint moves it".into()));
-            continue;
-        }
-        let mut b = Some(b0);
-        let mut ok = false;
-        while let Some(bb) = b {
-            if bb.idx() == 0 {
-                break;
-            }
-            if longest[bb.idx()] == d {
-                ok = true;
-                break;
-            }
-            b = model.bodies[bb.idx()].parent;
-        }
-        if !ok {
-            out.push(reject(format!(
-                "every joint on its path also carries a longer limb (a sensor, camera or \
-                 side branch of depth {d})"
-            )));
-            continue;
-        }
-        let reach = model.links[l.idx()]
-            .body_from_link
-            .translation
-            .vector
-            .norm();
-        out.push(LeafChoice {
-            link: l,
-            chosen: true,
-            why: format!(
-                "ends a limb of {d} movable joint(s), {reach:.3} m from its body's origin"
-            ),
-        });
-        let k = out.len() - 1;
-        match best[b0.idx()] {
-            Some((_, r)) if r >= reach - 1e-12 => {
-                out[k].chosen = false;
-                out[k].why = format!(
-                    "another leaf on the same body reaches farther ({reach:.3} m here, {r:.3} m there)"
-                );
-            }
-            Some((prev, _)) => {
-                out[prev].chosen = false;
-                out[prev].why = format!(
-                    "another leaf on the same body reaches farther ('{}', {reach:.3} m)",
-                    model.links[l.idx()].name
-                );
-                best[b0.idx()] = Some((k, reach));
-            }
-            None => best[b0.idx()] = Some((k, reach)),
-        }
-    }
-    out.sort_by_key(|c| c.link);
-    out
-}
-
-/// Links with no link attached below them in the model's tree.
-fn leaf_links(model: &Model) -> Vec<LinkId> {
-    let n = model.links.len();
-    let mut has_child = vec![false; n];
-    for l in &model.links {
-        if let Some(p) = l.parent {
-            has_child[p.idx()] = true;
-        }
-    }
-    (0..n)
-        .filter(|&i| !has_child[i])
-        .map(|i| LinkId(i as u32))
-        .collect()
 }

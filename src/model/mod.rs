@@ -2,17 +2,22 @@
 //!
 //! Submodules: `types` (the model's plain data), `base` (floating / planar / fixed: the one
 //! home of base-coordinate maps), `urdf` (URDF → Model: reading with located errors,
-//! validation), `limbs` (end-effector and limb
-//! detection, the sidecar), `paths` (`package://` resolution).
+//! validation), `detect` (the automatic end-effector rule and its explanation), `limbs`
+//! (end effectors and limbs from that rule or the sidecar), `paths` (`package://`
+//! resolution).
 
 mod base;
+mod detect;
 mod limbs;
 mod paths;
 mod types;
 mod urdf;
 
 pub use base::Base;
-pub use limbs::{explain_end_effectors, LeafChoice, Sidecar};
+pub use detect::{
+    explain_end_effectors, LeafChoice, CONTACT_WORDS, FINGER_WORDS, MOUNT_WORDS, SENSOR_WORDS,
+};
+pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{

@@ -926,9 +926,15 @@ fn robot_explain_says_why_each_leaf_is_or_is_not_an_end_effector() {
     let (chosen, w) = why("imu");
     assert!(!chosen && w.contains("fixed to the base"), "{w}");
     let (chosen, w) = why("elbow_camera");
-    assert!(!chosen && w.contains("longer limb"), "{w}");
+    assert!(
+        !chosen && w.contains("a sensor frame ('camera' in its name)"),
+        "{w}"
+    );
     let (chosen, w) = why("fl_nail");
-    assert!(!chosen && w.contains("reaches farther"), "{w}");
+    assert!(
+        !chosen && w.contains("'fl_finger' is this limb's contact link"),
+        "{w}"
+    );
     // The explanation matches the end effectors in use.
     let ees: Vec<&str> = doc["end_effectors"]
         .as_array()

@@ -6,6 +6,7 @@ mod cli;
 mod collision;
 mod corpus;
 mod dynamics;
+mod example_robot_data;
 mod fuzz;
 mod kinematics;
 mod robots;

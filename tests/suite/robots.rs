@@ -243,3 +243,132 @@ fn negligible_negative_inertia_moments_are_clamped_with_a_warning() {
         "{e}"
     );
 }
+
+/// `(parent, child, joint type, origin xyz, child mass, child collides)`.
+type Part<'a> = (&'a str, &'a str, &'a str, [f64; 3], f64, bool);
+
+/// A URDF from its parts; each child's centre of mass is at its origin, axes along x.
+fn tree_urdf(root: &str, parts: &[Part]) -> String {
+    let link = |name: &str, mass: f64, collides: bool| {
+        let inertial = if mass > 0.0 {
+            format!(
+                r#"<inertial><mass value="{mass}"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>"#
+            )
+        } else {
+            String::new()
+        };
+        let collision = if collides {
+            r#"<collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision>"#
+        } else {
+            ""
+        };
+        format!(r#"<link name="{name}">{inertial}{collision}</link>"#)
+    };
+    let mut s = format!(r#"<robot name="t">{}"#, link(root, 10.0, true));
+    for (parent, child, kind, [x, y, z], mass, collides) in parts {
+        s += &link(child, *mass, *collides);
+        let limit = match *kind {
+            "revolute" => r#"<limit lower="-1" upper="1" effort="10" velocity="1"/>"#,
+            "continuous" => r#"<limit effort="10" velocity="1"/>"#,
+            _ => "",
+        };
+        s += &format!(
+            r#"<joint name="{child}_joint" type="{kind}"><parent link="{parent}"/><child link="{child}"/><origin xyz="{x} {y} {z}"/><axis xyz="1 0 0"/>{limit}</joint>"#
+        );
+    }
+    s + "</robot>"
+}
+
+#[test]
+fn the_limb_rule_skips_heads_rotors_sensors_and_fingers_and_prefers_contact_frames() {
+    let r = "revolute";
+    let f = "fixed";
+    let urdf = tree_urdf(
+        "body",
+        &[
+            // A wheeled leg whose contact frame sits beside the wheel.
+            ("body", "hip", r, [0.2, 0.0, 0.0], 1.0, true),
+            ("hip", "knee", r, [0.0, 0.0, -0.3], 1.0, true),
+            ("knee", "wheel", "continuous", [0.0, 0.0, -0.3], 0.5, true),
+            ("knee", "leg_contact", f, [0.0, 0.0, -0.35], 0.0, false),
+            // An arm with a two-finger hand and a grasp frame on the palm.
+            ("body", "shoulder", r, [0.0, 0.2, 0.0], 1.0, true),
+            ("shoulder", "elbow", r, [0.3, 0.0, 0.0], 1.0, true),
+            ("elbow", "wrist", r, [0.3, 0.0, 0.0], 0.5, true),
+            ("wrist", "palm", f, [0.05, 0.0, 0.0], 0.3, true),
+            ("palm", "hand_grasp", f, [0.08, 0.0, 0.0], 0.0, false),
+            ("palm", "f1", r, [0.03, 0.01, 0.0], 0.02, true),
+            ("f1", "f1_tip", r, [0.03, 0.0, 0.0], 0.02, true),
+            ("palm", "f2", r, [0.03, -0.01, 0.0], 0.02, true),
+            ("f2", "f2_tip", r, [0.03, 0.0, 0.0], 0.02, true),
+            // An arm with a one-jaw gripper.
+            ("body", "shoulder2", r, [0.0, -0.2, 0.0], 1.0, true),
+            ("shoulder2", "elbow2", r, [0.3, 0.0, 0.0], 1.0, true),
+            ("elbow2", "wrist2", r, [0.3, 0.0, 0.0], 0.5, true),
+            ("wrist2", "jaw", r, [0.04, 0.0, 0.0], 0.02, true),
+            // A head on a neck with a camera; a propeller; a laser on a tilt joint.
+            ("body", "neck", r, [0.0, 0.0, 0.2], 0.5, true),
+            ("neck", "head", r, [0.0, 0.0, 0.05], 0.8, true),
+            ("head", "eye_camera", f, [0.05, 0.0, 0.0], 0.0, false),
+            ("body", "prop", "continuous", [0.0, 0.0, 0.1], 0.05, true),
+            ("body", "tilt", r, [0.1, 0.0, 0.1], 0.001, false),
+        ],
+    );
+    let m = Model::from_urdf_str(&urdf, &LoadOptions::default()).unwrap();
+    let names: Vec<&str> = m
+        .end_effectors()
+        .iter()
+        .map(|e| m.links()[e.link.idx()].name.as_str())
+        .collect();
+    assert_eq!(names, ["leg_contact", "hand_grasp", "wrist2"]);
+    // The limbs: the wheel's joint is not part of the leg's; the fingers are not the arm's.
+    let limb = |i: usize| -> Vec<&str> {
+        m.end_effectors()[i]
+            .limb
+            .iter()
+            .map(|j| m.joints()[j.idx()].name.as_str())
+            .collect()
+    };
+    assert_eq!(limb(0), ["hip_joint", "knee_joint"]);
+    assert_eq!(limb(1), ["shoulder_joint", "elbow_joint", "wrist_joint"]);
+    assert_eq!(limb(2), ["shoulder2_joint", "elbow2_joint", "wrist2_joint"]);
+    let why = |link: &str| {
+        climb::model::explain_end_effectors(&m)
+            .into_iter()
+            .find(|c| m.links()[c.link.idx()].name == link)
+            .unwrap_or_else(|| panic!("{link}"))
+            .why
+    };
+    for (link, phrase) in [
+        ("wheel", "'leg_contact' is this limb's contact link"),
+        ("leg_contact", "a contact frame by its name ('contact')"),
+        ("hand_grasp", "a contact link by its name ('grasp')"),
+        ("f1_tip", "a finger of the hand whose palm is 'hand_grasp'"),
+        ("jaw", "a finger of the hand whose palm is 'wrist2'"),
+        ("eye_camera", "a sensor frame ('camera' in its name)"),
+        ("prop", "a rotor or wheel"),
+        ("tilt", "no collision geometry and 0.001 kg"),
+    ] {
+        assert!(why(link).contains(phrase), "{link}: {}", why(link));
+    }
+    // The head: pruned by its name once its camera frame is set aside.
+    let head = m.link_id("head").unwrap();
+    assert!(!climb::model::explain_end_effectors(&m)
+        .iter()
+        .any(|c| c.link == head && c.chosen));
+    // A double pendulum on continuous joints is a limb (its tip's mass is off the axis), and
+    // a chain that is long compared with its carrier is an arm, not a finger.
+    let pendulum = tree_urdf(
+        "base",
+        &[
+            ("base", "l1", "continuous", [0.0, 0.0, 0.0], 1.0, true),
+            ("l1", "l2", "continuous", [0.0, 0.0, -0.5], 1.0, true),
+        ],
+    )
+    .replace(
+        r#"<link name="l2"><inertial>"#,
+        r#"<link name="l2"><inertial><origin xyz="0 0 -0.5"/>"#,
+    );
+    let m = Model::from_urdf_str(&pendulum, &LoadOptions::default()).unwrap();
+    assert_eq!(m.end_effector_name(EndEffectorId(0)), "l2");
+}
