@@ -22,8 +22,16 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let settings = CheckSettings::default();
+    c.bench_function(
+        "lemur wall: full check (default: largest margins, then J1; min-max ratio)",
+        |b| b.iter(|| check(&model, &holds, black_box(&stance), &settings).unwrap()),
+    );
+    let j1_settings = CheckSettings {
+        objective: climb::check::Objective::Torque,
+        ..Default::default()
+    };
     c.bench_function("lemur wall: full check (J1 program + min-max ratio)", |b| {
-        b.iter(|| check(&model, &holds, black_box(&stance), &settings).unwrap())
+        b.iter(|| check(&model, &holds, black_box(&stance), &j1_settings).unwrap())
     });
     let mut data = Data::new(&model);
     climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity).unwrap();

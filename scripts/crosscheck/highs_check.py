@@ -585,7 +585,9 @@ def climb_check_cmd(args, st, holds_path, lp_path):
         cmd.append("--contacts=" + ",".join(f"{c[0]}=h_{c[0]}" for c in st.contacts))
         cmd.append("--base=" + ",".join(fmt(x) for x in st.base))
         cmd.append("--q=" + ",".join(f"{jn}={fmt(v)}" for jn, v in st.q.items()))
-    cmd += [f"--torque-limit={fmt(st.T)}", f"--centering={fmt(st.W)}", "--json", f"--export-lp={lp_path}"]
+    # J1 + W·J2, the objective HiGHS re-solves from the exported LP (not the default margins).
+    cmd += [f"--torque-limit={fmt(st.T)}", f"--centering={fmt(st.W)}", "--objective=torque", "--json",
+            f"--export-lp={lp_path}"]
     cmd += [f"--package-path={d}" for d in st.pkgs]
     return cmd
 

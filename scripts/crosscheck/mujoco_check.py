@@ -501,7 +501,8 @@ def lemur_stances():
     for s in flat.get("stances", []):
         out.append(Stance(robot="lemur", name=s["name"], holds_file=LEMUR_FLAT, extra=[], alt=[]))
     # other force distributions of the same stance
-    for lab, flag in (("W=1", "--centering=1"), ("minmax", "--objective=min_max_torque_ratio"),
+    for lab, flag in (("W=1", "--centering=1"), ("J1", "--objective=torque"),
+                      ("minmax", "--objective=min_max_torque_ratio"),
                       ("maxmargin", "--objective=max_friction_margin"), ("exactcone", "--cone=exact")):
         out.append(Stance(robot="lemur", name="feasible", label="feasible/" + lab, holds_file=LEMUR_WALL,
                           extra=[flag], alt=[]))
@@ -829,6 +830,8 @@ def stance_runs(args, rob, st, path, pkgs):
         cmd = [args.climb, "check", path, st.holds_file]
         if not any(e.startswith("--contacts=") for e in extra):
             cmd.append(f"--stance={st.name}")
+        if not any(e.startswith("--objective") for e in extra):
+            cmd.append(f"--objective={args.objective}")
         cmd += list(extra) + ["--json"] + [f"--package-path={p}" for p in pkgs]
         rc, js = run_json(cmd, args.timeout, ok=(0, 1))
         if rc == 0 and js.get("feasible"):
@@ -992,6 +995,8 @@ def main(argv=None):
     ap.add_argument("--no-quadruped-stances", action="store_true")
     ap.add_argument("--workdir")
     ap.add_argument("--timeout", type=float, default=60)
+    ap.add_argument("--objective", default="margins",
+                    help="climb check's objective (margins, the default, or torque: the paper's J1)")
     ap.add_argument("-v", "--verbose", action="store_true")
     args = ap.parse_args(argv)
     try:

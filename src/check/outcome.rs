@@ -8,8 +8,11 @@ use crate::statics::ProgramSettings;
 /// What the stance check optimises among the force distributions that hold the stance.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Objective {
-    /// The paper's J1 + W·J2: weighted 1-norm of torques plus W × cone centering.
+    /// The largest margins (default): the smallest max_j |τ_j|/τmax_j, then under it the
+    /// largest friction margin, then under both the paper's J1 + W·J2.
     #[default]
+    Margins,
+    /// The paper's J1 + W·J2: weighted 1-norm of torques plus W × cone centering.
     Torque,
     /// The smallest achievable max_j |τ_j|/τmax_j (limits lifted; ≤ 1 when they can be met).
     MinMaxTorqueRatio,
@@ -21,6 +24,7 @@ impl Objective {
     /// The name used by the CLI and the JSON.
     pub fn as_str(self) -> &'static str {
         match self {
+            Objective::Margins => "margins",
             Objective::Torque => "torque",
             Objective::MinMaxTorqueRatio => "min_max_torque_ratio",
             Objective::MaxFrictionMargin => "max_friction_margin",
@@ -31,7 +35,7 @@ impl Objective {
 /// Settings of a stance check.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CheckSettings {
-    /// The objective (default: torque, J1 + W·J2).
+    /// The objective (default: margins; the paper's J1 + W·J2 is `Torque`).
     pub objective: Objective,
     /// W, the weight of the centering term J2 (per newton; default: 0, J1 alone).
     pub centering: f64,
@@ -44,7 +48,7 @@ pub struct CheckSettings {
 impl Default for CheckSettings {
     fn default() -> Self {
         CheckSettings {
-            objective: Objective::Torque,
+            objective: Objective::Margins,
             centering: 0.0,
             program: ProgramSettings::default(),
             collision: Some(CollisionSettings::default()),

@@ -129,22 +129,39 @@ pub fn check_with(
     collision: Option<(&CollisionModel, &Environment)>,
 ) -> Result<CheckReport> {
     let mut data = stance.kinematics(model, holds)?;
-    let ps = &settings.program;
+    let base_ps = &settings.program;
+    let ps = base_ps;
     let ratio = min_max_ratio(model, holds, stance, &data, ps)?;
 
     let variant = match settings.objective {
         Objective::MinMaxTorqueRatio => Variant::MinMaxTorqueRatio,
-        Objective::Torque => Variant::Torque {
+        Objective::Torque | Objective::Margins => Variant::Torque {
             centering: settings.centering,
         },
         Objective::MaxFrictionMargin => Variant::Torque { centering: 0.0 },
     };
-    // The min-max objective's program, when linear, by the simplex too (as the ratio above).
-    let linear = if variant == Variant::MinMaxTorqueRatio {
-        linear_program(model, holds, stance, variant, ps)?
-    } else {
-        None
+    // Margins first: the torque limits at 1 − s* of themselves, s* the largest common margin.
+    let margin_settings;
+    let ps = match ratio {
+        Some(r) if settings.objective == Objective::Margins && r <= 1.0 => {
+            let s = common_margin(model, holds, stance, &data, base_ps, variant, r)?;
+            margin_settings = ProgramSettings {
+                torque_scale: 1.0 - s,
+                ..base_ps.clone()
+            };
+            &margin_settings
+        }
+        _ => ps,
     };
+    // The min-max objective's program, when linear, by the simplex too (as the ratio above);
+    // the margins' too (their friction search re-solves it warm).
+    let linear =
+        if variant == Variant::MinMaxTorqueRatio || settings.objective == Objective::Margins {
+            linear_program(model, holds, stance, variant, ps)?
+        } else {
+            None
+        };
+    let main_is_linear = linear.is_some();
     let (mut main, mut status) = match linear {
         Some(mut p) => {
             let st = p.resolve(&data, &[0.0; 6][..p.num_base_rows()])?;
@@ -160,8 +177,15 @@ pub fn check_with(
     // the optimum: a linear program is re-solved by the simplex, and its vertex taken when the
     // interior point stopped short of it (it did, by 26 %, on a robot 1e4 times the bundled
     // one's mass, while saying "solved").
-    if matches!(settings.objective, Objective::Torque)
+    if ps.torque_scale < 1.0 && !matches!(status, Status::Solved { .. }) {
+        // The limits at the ratio were too tight for the solver after all: at 1.
+        let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, base_ps, &data)?;
+        status = p.solve_robust();
+        main = p;
+    }
+    if matches!(settings.objective, Objective::Torque | Objective::Margins)
         && ps.method != crate::statics::Method::Simplex
+        && !main_is_linear
     {
         if let Some(mut exact) = linear_program(model, holds, stance, variant, ps)? {
             let st = exact.resolve(&data, &[0.0; 6][..exact.num_base_rows()])?;
@@ -179,7 +203,10 @@ pub fn check_with(
         }
     }
     let mut rho_star = None;
-    if settings.objective == Objective::MaxFrictionMargin && matches!(status, Status::Solved { .. })
+    if matches!(
+        settings.objective,
+        Objective::MaxFrictionMargin | Objective::Margins
+    ) && matches!(status, Status::Solved { .. })
     {
         let (rho, st) = friction_margin(&mut main, &data)?;
         rho_star = Some(rho);
@@ -238,7 +265,7 @@ pub fn check_with(
             {
                 // Forces balance within the cones, but only above the torque limits.
                 report.verdict = Verdict::Infeasible;
-                diagnose(model, holds, stance, &data, ps, true, &mut report)?;
+                diagnose(model, holds, stance, &data, base_ps, true, &mut report)?;
             } else if report.diagnosis.is_empty() {
                 report.verdict = Verdict::Feasible;
                 let j1: f64 = report
@@ -250,7 +277,7 @@ pub fn check_with(
                 report.torque_term = Some(j1);
                 report.centering_term = Some(j2);
                 report.objective = Some(match settings.objective {
-                    Objective::Torque => j1 + settings.centering * j2,
+                    Objective::Torque | Objective::Margins => j1 + settings.centering * j2,
                     Objective::MinMaxTorqueRatio => main.objective(),
                     Objective::MaxFrictionMargin => rho_star.unwrap_or(f64::NAN),
                 });
@@ -269,8 +296,17 @@ pub fn check_with(
             // Forces that balance within the cones exist iff the ratio program is feasible
             // (with no torque limit at all it is the main program itself).
             let forces_exist = ratio.is_some();
-            report.friction_scale_needed = friction_scale_needed(model, holds, stance, &data, ps)?;
-            diagnose(model, holds, stance, &data, ps, forces_exist, &mut report)?;
+            report.friction_scale_needed =
+                friction_scale_needed(model, holds, stance, &data, base_ps)?;
+            diagnose(
+                model,
+                holds,
+                stance,
+                &data,
+                base_ps,
+                forces_exist,
+                &mut report,
+            )?;
         }
         Status::Failed => {
             let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();
@@ -384,6 +420,45 @@ fn friction_margin(main: &mut ForceProgram, data: &Data) -> Result<(f64, Status)
     main.set_friction_scale(rho);
     main.update(data, w)?;
     Ok((rho, main.refine_and_resolve()))
+}
+
+/// The largest common margin `s` in [0, 1 − r] (`r`, the smallest achievable torque ratio):
+/// every torque within (1 − s)·τmax and every force inside the cone of (1 − s)·μ, by
+/// bisection to 1e-4 (the holding end). 0 when even s = 0 does not solve.
+fn common_margin(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+    variant: Variant,
+    r: f64,
+) -> Result<f64> {
+    let zero = [0.0; 6];
+    let mut p = match linear_program(model, holds, stance, variant, ps)? {
+        Some(p) => p,
+        None => ForceProgram::new(model, holds, &stance.contacts, variant, ps)?,
+    };
+    let w = &zero[..p.num_base_rows()];
+    let mut holds_at = |s: f64| -> Result<bool> {
+        p.set_torque_scale(1.0 - s);
+        p.set_friction_scale(1.0 - s);
+        p.update(data, w)?;
+        Ok(matches!(p.solve_robust(), Status::Solved { .. }))
+    };
+    let (mut lo, mut hi) = (0.0f64, (1.0 - r).clamp(0.0, 1.0));
+    if hi <= 1e-4 || !holds_at(1e-6)? {
+        return Ok(0.0);
+    }
+    while hi - lo > 1e-4 {
+        let mid = 0.5 * (lo + hi);
+        if holds_at(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(lo)
 }
 
 /// The smallest factor on every μ with which the J1 program (torque and hold limits kept)

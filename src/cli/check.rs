@@ -34,6 +34,7 @@ enum SolverArg {
 #[derive(Clone, Copy, Debug, ValueEnum)]
 #[value(rename_all = "snake_case")]
 enum ObjectiveArg {
+    Margins,
     Torque,
     MinMaxTorqueRatio,
     MaxFrictionMargin,
@@ -76,8 +77,10 @@ pub struct CheckArgs {
     /// The solver of the force programs.
     #[arg(long, value_enum, default_value = "interior-point")]
     solver: SolverArg,
-    /// What to optimise among the force distributions that hold the stance.
-    #[arg(long, value_enum, default_value = "torque")]
+    /// What to optimise among the force distributions that hold the stance (margins: the
+    /// smallest max torque ratio, then the largest friction margin, then J1; torque: the
+    /// paper's J1 + W·J2 alone).
+    #[arg(long, value_enum, default_value = "margins")]
     objective: ObjectiveArg,
     /// Skip the collision check of the stance.
     #[arg(long)]
@@ -181,6 +184,7 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     };
     let mut settings = CheckSettings {
         objective: match a.objective {
+            ObjectiveArg::Margins => Objective::Margins,
             ObjectiveArg::Torque => Objective::Torque,
             ObjectiveArg::MinMaxTorqueRatio => Objective::MinMaxTorqueRatio,
             ObjectiveArg::MaxFrictionMargin => Objective::MaxFrictionMargin,

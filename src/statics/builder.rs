@@ -75,6 +75,8 @@ pub(crate) enum Src {
     Wdes(usize),
     /// External base wrench (base coordinates).
     Wext(usize),
+    /// The program's torque-limit scale (1 unless set).
+    TorqueScale,
 }
 
 /// A right-hand side: a constant plus up to three scaled sources.
@@ -162,10 +164,10 @@ impl Builder {
             Rhs::c(0.0),
         );
     }
-    /// The row `v ≤ ub`, named `limit_<v>`.
-    pub(crate) fn upper(&mut self, v: VarId, ub: f64) {
+    /// The row `v ≤ rhs`, named `limit_<v>`.
+    pub(crate) fn upper_rhs(&mut self, v: VarId, rhs: Rhs) {
         let name = format!("limit_{}", self.names[v.0]);
-        self.row(RowKind::Le, name, vec![(v.0, Coef::Const(1.0))], Rhs::c(ub));
+        self.row(RowKind::Le, name, vec![(v.0, Coef::Const(1.0))], rhs);
     }
 
     /// Orders rows (equalities, inequalities, then second-order cones of 3 in order) and
@@ -343,7 +345,7 @@ mod tests {
             ],
             Rhs::c(3.0),
         );
-        b.upper(y, 2.0);
+        b.upper_rhs(y, Rhs::c(2.0));
         let l = b.finish();
         assert_eq!(l.row_names, ["sum", "nonneg_x", "limit_y"]);
         assert_eq!(l.row_kinds, [RowKind::Eq, RowKind::Le, RowKind::Le]);

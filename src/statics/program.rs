@@ -49,6 +49,10 @@ pub struct ProgramSettings {
     pub solve: SolveSettings,
     /// The solver (default: interior point).
     pub method: Method,
+    /// The J1 program's torque limits ([`Variant::Torque`]) times this factor, in (0, 1]
+    /// (default 1; the margin-first check searches it, see
+    /// [`ForceProgram::set_torque_scale`]).
+    pub torque_scale: f64,
 }
 
 impl Default for ProgramSettings {
@@ -59,6 +63,7 @@ impl Default for ProgramSettings {
             explicit_torques: true,
             solve: SolveSettings::default(),
             method: Method::InteriorPoint,
+            torque_scale: 1.0,
         }
     }
 }
@@ -75,6 +80,12 @@ impl ProgramSettings {
     }
 
     fn validate_torque_limit(&self) -> Result<()> {
+        if !(self.torque_scale > 0.0 && self.torque_scale <= 1.0) {
+            return Err(Error::invalid(
+                "torque scale",
+                format!("{} (it must be in (0, 1])", self.torque_scale),
+            ));
+        }
         if let Some(t) = self.torque_limit {
             if !Model::valid_torque_limit(t) {
                 return Err(Error::invalid(
@@ -109,6 +120,7 @@ pub struct ForceProgram {
     wdes: [f64; 6],
     wext: [f64; 6],
     pub(super) friction_scale: f64,
+    pub(super) torque_scale: f64,
     pub(super) settings: SolveSettings,
     pub(super) solver: Option<Solver>,
     pub(super) simplex: Option<Simplex>,
@@ -194,6 +206,7 @@ impl ForceProgram {
             wdes: [0.0; 6],
             wext: model.base.wrench_to_rows(&holds.external_wrench),
             friction_scale: 1.0,
+            torque_scale: settings.torque_scale,
             settings: settings.solve.clone(),
             solver: None,
             simplex,
@@ -289,6 +302,13 @@ impl ForceProgram {
         &self.layout.var_names[v]
     }
 
+    /// Scales the torque limits of the J1 program ([`Variant::Torque`]: `|τ_j| ≤ k·τmax_j`)
+    /// by `k` in (0, 1] from the next update on (the margin search; 1 by default). Other
+    /// variants ignore it.
+    pub fn set_torque_scale(&mut self, k: f64) {
+        self.torque_scale = k;
+    }
+
     /// Scales every friction coefficient by `rho` (> 0) from the next update on (used by the
     /// friction-margin search; 1 by default).
     pub fn set_friction_scale(&mut self, rho: f64) {
@@ -347,6 +367,7 @@ impl ForceProgram {
                     Src::F0q(i) => self.f0q[i],
                     Src::Wdes(i) => self.wdes[i],
                     Src::Wext(i) => self.wext[i],
+                    Src::TorqueScale => self.torque_scale,
                 };
             }
             // Base rows (the first `nb` rows) also carry −Σ J_baseᵀ f0; torque and

@@ -239,7 +239,8 @@ fn hold_rows(
     overload
 }
 
-/// J1 = Σ_j |τ_j|/τmax_j under `|τ_j| ≤ τmax_j`, in the solver's form.
+/// J1 = Σ_j |τ_j|/τmax_j under `|τ_j| ≤ k·τmax_j` (`k` the program's torque scale), in the
+/// solver's form.
 fn torque_rows(
     b: &mut Builder,
     tq: &TorqueExpr,
@@ -262,7 +263,7 @@ fn torque_rows(
             b.row(RowKind::Eq, format!("torque_{name}"), e, tq.rhs(j, 1.0));
             for v in [tp, tn] {
                 b.nonneg(v);
-                b.upper(v, tmax);
+                b.upper_rhs(v, Rhs::c(0.0).with(Src::TorqueScale, tmax));
             }
             continue;
         }
@@ -293,7 +294,7 @@ fn torque_rows(
             RowKind::Le,
             format!("limit_{name}"),
             vec![(t.0, Coef::Const(1.0))],
-            Rhs::c(tmax),
+            Rhs::c(0.0).with(Src::TorqueScale, tmax),
         );
     }
 }

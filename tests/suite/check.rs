@@ -92,7 +92,11 @@ fn bundled_stances_match_pinocchio_and_highs() {
     // References: scripts/design/check_designs.py (Pinocchio kinematics, SciPy/HiGHS LP).
     let m = lemur();
     let wall = holds("lemur_wall");
-    let cs = CheckSettings::default();
+    // The paper's J1 optimum (the default reports the largest margins instead).
+    let cs = CheckSettings {
+        objective: Objective::Torque,
+        ..Default::default()
+    };
     let (s, r) = run(&m, &wall, "feasible", &cs);
     assert_eq!(r.verdict, Verdict::Feasible);
     assert_relative_eq!(r.objective.unwrap(), 4.7673, epsilon = 1e-4);
@@ -329,6 +333,7 @@ fn random_stances_with(method: Method) {
         let tmax = rng.random_range(0.5..3.0);
         let w = if i % 2 == 0 { 0.0 } else { 0.02 };
         let mut cs = CheckSettings {
+            objective: Objective::Torque,
             centering: w,
             ..Default::default()
         };
@@ -451,6 +456,7 @@ fn exported_lp_resolves_to_the_same_objective() {
     ] {
         let set = holds(file);
         let cs = CheckSettings {
+            objective: Objective::Torque,
             centering: w,
             ..Default::default()
         };
@@ -495,7 +501,10 @@ fn exact_cones_are_never_worse_than_pyramids() {
             for h in set.holds_mut() {
                 h.cone = climb::holds::ConeSpec::Pyramid { edges: k.max(4) };
             }
-            let mut cs = CheckSettings::default();
+            let mut cs = CheckSettings {
+                objective: Objective::Torque,
+                ..Default::default()
+            };
             cs.program.cone = cone;
             cs.program.torque_limit = Some(3.0);
             let r = check(&m, &set, &s, &cs).unwrap();
@@ -1018,25 +1027,30 @@ fn regression_an_unloaded_contact_uses_no_friction() {
         Vec3::new(-0.784037207, 0.729873354, 0.812989148),
         Vec3::new(-0.712, -0.779422863, 0.834),
     ]);
-    let mut cs = CheckSettings {
-        centering: 1.0,
-        ..Default::default()
-    };
-    cs.program.cone = ConeMode::Exact;
-    cs.program.torque_limit = Some(10.0);
-    let (_, r) = run(&m, &wall, "feasible", &cs);
-    assert_eq!(r.verdict, Verdict::Feasible);
-    assert!(r.equilibrium_residual < 1e-7, "{}", r.equilibrium_residual);
-    for c in &r.contacts {
-        if let Some(u) = c.friction_usage {
-            assert!(
-                u <= 1.0 + 1e-6,
-                "{}: usage {u} at {} N",
-                c.hold,
-                c.normal_force
-            );
-            if c.force.norm() < 1e-6 {
-                assert_eq!(u, 0.0, "{}", c.hold);
+    // J1 (the case found), and the default margins, whose last stage is the interior point's
+    // friction search on exact cones (balanced to 2e-7 N of 69 N).
+    for (objective, residual) in [(Objective::Torque, 1e-7), (Objective::Margins, 1e-6)] {
+        let mut cs = CheckSettings {
+            objective,
+            centering: 1.0,
+            ..Default::default()
+        };
+        cs.program.cone = ConeMode::Exact;
+        cs.program.torque_limit = Some(10.0);
+        let (_, r) = run(&m, &wall, "feasible", &cs);
+        assert_eq!(r.verdict, Verdict::Feasible);
+        assert!(r.equilibrium_residual < residual, "{}", r.equilibrium_residual);
+        for c in &r.contacts {
+            if let Some(u) = c.friction_usage {
+                assert!(
+                    u <= 1.0 + 1e-6,
+                    "{}: usage {u} at {} N",
+                    c.hold,
+                    c.normal_force
+                );
+                if c.force.norm() < 1e-6 {
+                    assert_eq!(u, 0.0, "{}", c.hold);
+                }
             }
         }
     }
@@ -1188,4 +1202,70 @@ fn a_passive_joint_that_cannot_be_balanced_is_named_with_the_torque_it_needs() {
         "{:?}",
         r.diagnosis
     );
+}
+
+/// The largest torque usage and the largest friction usage of a feasible report.
+fn usages(r: &CheckReport) -> (f64, f64) {
+    let t = r
+        .joints
+        .iter()
+        .filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l))
+        .fold(0.0, f64::max);
+    let f = r
+        .contacts
+        .iter()
+        .filter_map(|c| c.friction_usage)
+        .fold(0.0, f64::max);
+    (t, f)
+}
+
+#[test]
+fn the_default_reports_the_forces_with_the_largest_common_margin() {
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let (s, r) = run(&m, &wall, "feasible", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Feasible);
+    assert_valid(&m, &wall, &s, &r);
+    // Torques and friction both at 86.3 % at most: a common margin of 13.7 %.
+    let (t, f) = usages(&r);
+    assert!(t <= 0.8634 && f <= 0.8634, "{t} {f}");
+    assert_relative_eq!(t.max(f), 0.8633, epsilon = 2e-4);
+    assert_relative_eq!(r.friction_margin.unwrap(), 1.0 - f, epsilon = 1e-12);
+    // The paper's J1 optimum of the same stance is a vertex at the limits: two elbows at
+    // 100 % and a finger at 96 % friction usage.
+    let j1 = CheckSettings {
+        objective: Objective::Torque,
+        ..Default::default()
+    };
+    let (_, rj) = run(&m, &wall, "feasible", &j1);
+    let (tj, fj) = usages(&rj);
+    assert!(tj > 0.9999 && fj > 0.955, "{tj} {fj}");
+    assert!(r.torque_term.unwrap() >= rj.torque_term.unwrap() - 1e-9);
+    // The margin is the largest: 2e-3 more and no force distribution holds.
+    let mut data = Data::new(&m);
+    climb::update_kinematics(&m, &mut data, &s.base, &s.q, &wall.gravity).unwrap();
+    let common = 1.0 - t.max(f);
+    for (extra, holds_it) in [(-2e-3, true), (2e-3, false)] {
+        let scale = 1.0 - common - extra;
+        let ps = climb::statics::ProgramSettings {
+            torque_scale: scale,
+            ..Default::default()
+        };
+        let mut p = ForceProgram::new(
+            &m,
+            &wall,
+            &s.contacts,
+            Variant::Torque { centering: 0.0 },
+            &ps,
+        )
+        .unwrap();
+        p.set_friction_scale(scale);
+        p.update(&data, &[0.0; 6]).unwrap();
+        let st = p.solve_robust();
+        assert_eq!(
+            matches!(st, Status::Solved { .. }),
+            holds_it,
+            "{extra}: {st:?}"
+        );
+    }
 }

@@ -207,7 +207,7 @@ fn bad_input_exits_2_with_one_message_naming_it() {
 
 #[test]
 fn check_exit_codes_and_json_contract() {
-    let o = climb(&wall_feasible(&["--json"]));
+    let o = climb(&wall_feasible(&["--json", "--objective", "torque"]));
     let v = json_of(&o);
     assert_eq!(v["feasible"], true);
     for key in [
@@ -384,6 +384,8 @@ fn check_solvers_agree() {
             "--stance",
             "feasible",
             "--json",
+            "--objective",
+            "torque",
             "--solver",
             solver,
         ]
