@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
 use crate::math::{Force, Inertia, Iso3, Motion, Vec3};
-use crate::model::Model;
+use crate::model::{EndEffectorId, Model};
 
 /// Results and scratch of the kinematics and dynamics algorithms for one [`Model`].
 ///
@@ -25,6 +25,13 @@ pub struct Data {
     pub joint_motion: Vec<Motion>,
     /// World position of each end effector's contact point (m; contact kinematics).
     pub contact_positions: Vec<Vec3>,
+    /// Each end effector's contact point in its body's frame (m; contact kinematics): its
+    /// fixed point, or the support point of its collision geometry toward its hold.
+    pub contact_points: Vec<Vec3>,
+    /// The unit normal of the hold each end effector is on (world; `None`: not on a hold, or
+    /// not known), set by [`Data::set_contact_normals`]: what the support point is taken
+    /// toward.
+    pub contact_normals: Vec<Option<Vec3>>,
     /// Per end effector, the 3 × nv translational Jacobian `ṗ = J·v` (contact kinematics).
     pub contact_jacobians: Vec<DMatrix<f64>>,
     /// Whole-body centre of mass (m; [`center_of_mass`](crate::center_of_mass)).
@@ -76,6 +83,8 @@ impl Data {
             joint_axis: vec![Vec3::zeros(); nj],
             joint_motion: vec![Motion::ZERO; nj],
             contact_positions: vec![Vec3::zeros(); ne],
+            contact_points: model.end_effectors.iter().map(|e| e.body_point).collect(),
+            contact_normals: vec![None; ne],
             contact_jacobians: vec![DMatrix::zeros(3, nv); ne],
             com: Vec3::zeros(),
             com_jacobian: DMatrix::zeros(3, nv),
@@ -95,6 +104,22 @@ impl Data {
 }
 
 impl Data {
+    /// Says which hold normal (world, unit; the direction the hold pushes) each end effector
+    /// in `contacts` rests on; every other end effector gets none. From then on the contact
+    /// kinematics take an end effector with collision geometry to touch at the support point
+    /// of its shapes toward `−n`, recomputed from its body's orientation at every call.
+    pub fn set_contact_normals(
+        &mut self,
+        contacts: impl IntoIterator<Item = (EndEffectorId, Vec3)>,
+    ) {
+        self.contact_normals.fill(None);
+        for (e, n) in contacts {
+            if let Some(slot) = self.contact_normals.get_mut(e.idx()) {
+                *slot = Some(n);
+            }
+        }
+    }
+
     /// Checks that the statics results of the last
     /// [`update_kinematics`](crate::update_kinematics) are finite — contact points and
     /// Jacobians, centre of mass, generalized gravity — and with `dynamics` also the mass

@@ -206,7 +206,8 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, v: &[f64]) -> Result<f64> 
 }
 
 /// The velocity-product acceleration `J̇·v` of every end effector's contact point (world,
-/// m/s²) into `out`: the point's acceleration when `v̇ = 0` and gravity is off. Requires
+/// m/s²) into `out`: the point's acceleration when `v̇ = 0` and gravity is off, the points
+/// being those of the last contact kinematics (`data.contact_points`). Requires
 /// [`forward_kinematics`](crate::forward_kinematics). Does not allocate.
 ///
 /// # Errors
@@ -230,7 +231,7 @@ pub fn contact_bias_accelerations(
     r?;
     for (i, e) in model.end_effectors.iter().enumerate() {
         let b = e.body.idx();
-        let p = (data.world_from_body[b] * Point3::from(e.body_point)).coords;
+        let p = (data.world_from_body[b] * Point3::from(data.contact_points[i])).coords;
         let vb = data.velocity[b];
         let ab = data.acceleration[b];
         let vp = vb.lin + vb.ang.cross(&p);

@@ -244,6 +244,95 @@ pub fn read_text(path: &Path, limit: u64, what: &str) -> Result<String> {
     })
 }
 
+/// The vertices of a mesh file (all its meshes; STL, OBJ, DAE), scaled, checked to make a
+/// solid: finite, within [`MAX_LENGTH`](crate::math::MAX_LENGTH), at least four, not flat.
+/// Read with [`MAX_MESH_BYTES`] (as are the files it refers to, an OBJ's materials). `link`
+/// names the link in errors.
+///
+/// # Errors
+/// [`Error::Io`] when it cannot be read or parsed; [`Error::InvalidInput`] for no solid.
+pub(crate) fn mesh_points(
+    link: &str,
+    path: &Path,
+    scale: &crate::math::Vec3,
+) -> Result<Vec<crate::math::Vec3>> {
+    use crate::math::Vec3;
+    let io = |e: std::io::Error| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    };
+    let is_stl = path
+        .extension()
+        .map(|e| e.eq_ignore_ascii_case("stl"))
+        .unwrap_or(false);
+    let mut bytes = read_bounded(path, MAX_MESH_BYTES, "mesh")?;
+    let bounded = |p: &Path| {
+        read_bounded(p, MAX_MESH_BYTES, "mesh").map_err(|e| std::io::Error::other(e.to_string()))
+    };
+    let scene = if is_stl {
+        // A binary STL whose 80-byte header starts with "solid" (common in CAD exports, e.g.
+        // example-robot-data's solo_foot.stl) is taken for ASCII by mesh-loader: recognise it
+        // by its size (84 + 50 bytes per triangle) and blank the header's first word.
+        if bytes.len() >= 84 && bytes.starts_with(b"solid") {
+            let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+            if bytes.len() == 84 + 50 * n {
+                bytes[..5].copy_from_slice(b"     ");
+            }
+        }
+        mesh_loader::Loader::default()
+            .load_stl_from_slice(&bytes, path)
+            .map_err(io)?
+    } else {
+        mesh_loader::Loader::default()
+            .load_from_slice_with_reader(&bytes, path, bounded)
+            .map_err(io)?
+    };
+    let pts: Vec<Vec3> = scene
+        .meshes
+        .iter()
+        .flat_map(|m| m.vertices.iter())
+        .map(|v| {
+            Vec3::new(
+                v[0] as f64 * scale.x,
+                v[1] as f64 * scale.y,
+                v[2] as f64 * scale.z,
+            )
+        })
+        .collect();
+    let bad =
+        |why: String| Error::invalid(format!("{link} collision mesh {}", path.display()), why);
+    let max = crate::math::MAX_LENGTH;
+    if pts
+        .iter()
+        .any(|p| p.iter().any(|v| !v.is_finite()) || p.amax() > max)
+    {
+        return Err(bad(format!(
+            "has vertices that are not finite or (scaled) farther than {max:e} m out"
+        )));
+    }
+    if pts.len() < 4 {
+        return Err(bad(format!(
+            "has {} vertices: no solid to make a hull of",
+            pts.len()
+        )));
+    }
+    // All points (nearly) coplanar or collinear is no solid.
+    let lo = pts
+        .iter()
+        .fold(Vec3::repeat(f64::INFINITY), |a, p| a.inf(p));
+    let hi = pts
+        .iter()
+        .fold(Vec3::repeat(f64::NEG_INFINITY), |a, p| a.sup(p));
+    let ext = hi - lo;
+    if ext.min() <= 1e-9 * ext.max().max(1e-12) {
+        return Err(bad(format!(
+            "is flat (extent {:.3e} × {:.3e} × {:.3e} m): no solid",
+            ext.x, ext.y, ext.z
+        )));
+    }
+    Ok(pts)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

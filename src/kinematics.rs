@@ -184,12 +184,22 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
     }
 }
 
-/// World positions of every end effector's contact point into `data.contact_positions`.
-/// Requires [`forward_kinematics`].
+/// World positions of every end effector's contact point into `data.contact_positions`
+/// (and body-frame ones into `data.contact_points`): the fixed point, or, for an end effector
+/// with collision geometry on a hold of known normal ([`Data::set_contact_normals`]), the
+/// support point of its shapes toward the hold. Requires [`forward_kinematics`].
 pub fn contact_positions(model: &Model, data: &mut Data) {
     for (i, e) in model.end_effectors.iter().enumerate() {
-        data.contact_positions[i] =
-            (data.world_from_body[e.body.idx()] * Point3::from(e.body_point)).coords;
+        let world_from_body = &data.world_from_body[e.body.idx()];
+        let point = match (&e.contact, data.contact_normals[i]) {
+            (crate::model::ContactGeometry::Support(shapes), Some(n)) => {
+                let inward = world_from_body.rotation.inverse_transform_vector(&(-n));
+                crate::model::support_point(shapes, &inward)
+            }
+            _ => e.body_point,
+        };
+        data.contact_points[i] = point;
+        data.contact_positions[i] = (world_from_body * Point3::from(point)).coords;
     }
 }
 

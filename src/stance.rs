@@ -186,6 +186,11 @@ impl Stance {
     /// when finite but huge inputs overflow.
     pub fn kinematics(&self, model: &Model, holds: &HoldSet) -> Result<Data> {
         let mut data = Data::new(model);
+        data.set_contact_normals(
+            self.contacts
+                .iter()
+                .map(|c| (c.end_effector, holds.get(c.hold).normal)),
+        );
         crate::kinematics::update_kinematics(
             model,
             &mut data,
@@ -413,6 +418,10 @@ impl Stance {
             }
         }
         let mut data = Data::new(model);
+        data.set_contact_normals(
+            cs.iter()
+                .map(|c| (c.end_effector, holds.get(c.hold).normal)),
+        );
         let mut solved = Vec::new();
         let mut gids: Vec<usize> = group.clone();
         gids.sort_unstable();

@@ -112,82 +112,17 @@ fn positive(link: &str, what: &str, v: f64) -> Result<f64> {
 }
 
 /// Convex hull of a mesh file (all its meshes), scaled.
-pub(crate) fn mesh_hull(link: &str, path: &PathBuf, scale: &Vec3) -> Result<(SharedShape, usize)> {
-    let io = |e: std::io::Error| Error::Io {
-        path: path.clone(),
-        source: e,
-    };
-    let is_stl = path
-        .extension()
-        .map(|e| e.eq_ignore_ascii_case("stl"))
-        .unwrap_or(false);
-    // Read with a size limit (as are the files it refers to, an OBJ's materials).
-    let mut bytes = crate::files::read_bounded(path, crate::files::MAX_MESH_BYTES, "mesh")?;
-    let bounded = |p: &std::path::Path| {
-        crate::files::read_bounded(p, crate::files::MAX_MESH_BYTES, "mesh")
-            .map_err(|e| std::io::Error::other(e.to_string()))
-    };
-    let scene = if is_stl {
-        // A binary STL whose 80-byte header starts with "solid" (common in CAD exports, e.g.
-        // example-robot-data's solo_foot.stl) is taken for ASCII by mesh-loader: recognise it
-        // by its size (84 + 50 bytes per triangle) and blank the header's first word.
-        if bytes.len() >= 84 && bytes.starts_with(b"solid") {
-            let n = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
-            if bytes.len() == 84 + 50 * n {
-                bytes[..5].copy_from_slice(b"     ");
-            }
-        }
-        mesh_loader::Loader::default()
-            .load_stl_from_slice(&bytes, path)
-            .map_err(io)?
-    } else {
-        mesh_loader::Loader::default()
-            .load_from_slice_with_reader(&bytes, path, bounded)
-            .map_err(io)?
-    };
-    let pts: Vec<Vector> = scene
-        .meshes
+pub(crate) fn mesh_hull(
+    link: &str,
+    path: &std::path::Path,
+    scale: &Vec3,
+) -> Result<(SharedShape, usize)> {
+    let pts: Vec<Vector> = crate::files::mesh_points(link, path, scale)?
         .iter()
-        .flat_map(|m| m.vertices.iter())
-        .map(|v| {
-            Vector::new(
-                v[0] as f64 * scale.x,
-                v[1] as f64 * scale.y,
-                v[2] as f64 * scale.z,
-            )
-        })
+        .map(|p| Vector::new(p.x, p.y, p.z))
         .collect();
     let bad =
         |why: String| Error::invalid(format!("{link} collision mesh {}", path.display()), why);
-    let max = crate::math::MAX_LENGTH;
-    if pts
-        .iter()
-        .any(|p| !(p.x.abs() <= max && p.y.abs() <= max && p.z.abs() <= max))
-    {
-        return Err(bad(format!(
-            "has vertices that are not finite or (scaled) farther than {max:e} m out"
-        )));
-    }
-    if pts.len() < 4 {
-        return Err(bad(format!(
-            "has {} vertices: no solid to make a hull of",
-            pts.len()
-        )));
-    }
-    // Volume check before parry: all points (nearly) coplanar or collinear is no solid.
-    let lo = pts
-        .iter()
-        .fold(Vector::splat(f64::INFINITY), |a, p| a.min(*p));
-    let hi = pts
-        .iter()
-        .fold(Vector::splat(f64::NEG_INFINITY), |a, p| a.max(*p));
-    let ext = hi - lo;
-    if ext.min_element() <= 1e-9 * ext.max_element().max(1e-12) {
-        return Err(bad(format!(
-            "is flat (extent {:.3e} × {:.3e} × {:.3e} m): no solid",
-            ext.x, ext.y, ext.z
-        )));
-    }
     let n = pts.len();
     let hull = std::panic::catch_unwind(|| SharedShape::convex_hull(&pts))
         .ok()

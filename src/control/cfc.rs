@@ -129,6 +129,11 @@ impl<'m> CfcController<'m> {
             last_degraded: false,
             degraded_ticks: 0,
         };
+        c.data.set_contact_normals(
+            contacts
+                .iter()
+                .map(|ct| (ct.end_effector, planned.get(ct.hold).normal)),
+        );
         // Build both solvers now (their first update allocates).
         let q = vec![0.0; model.nq()];
         crate::kinematics::update_kinematics(

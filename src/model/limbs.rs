@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use super::contact::ContactGeometry;
 use super::types::*;
 use crate::error::{Error, Result};
 use crate::math::Vec3;
@@ -46,6 +47,10 @@ pub struct Sidecar {
     /// field; empty for a sidecar built in code).
     #[serde(skip)]
     pub text: String,
+    /// Whether `end_effectors` came from the command line ([`Sidecar::with_end_effectors`]),
+    /// not from the file (not a YAML field).
+    #[serde(skip)]
+    pub end_effectors_given: bool,
 }
 
 /// One end effector of the sidecar.
@@ -54,7 +59,8 @@ pub struct Sidecar {
 pub struct SidecarEndEffector {
     /// The link.
     pub link: String,
-    /// Contact point in the link frame (m).
+    /// Contact point in the link frame (m); without it, the support point of the link's
+    /// collision geometry toward the hold (the link origin when it has none).
     #[serde(default)]
     pub offset: Option<[f64; 3]>,
 }
@@ -124,6 +130,7 @@ impl Sidecar {
                 })
                 .collect(),
         );
+        self.end_effectors_given = true;
         self
     }
 
@@ -161,8 +168,20 @@ pub(crate) fn path_joints(model: &Model, body: BodyId) -> Vec<JointId> {
     out
 }
 
-fn make(model: &Model, link: LinkId, offset: Vec3) -> EndEffector {
+fn make(
+    model: &Model,
+    link: LinkId,
+    offset: Option<Vec3>,
+    warnings: &mut Vec<String>,
+) -> EndEffector {
     let l = &model.links[link.idx()];
+    let contact = match offset {
+        Some(_) => ContactGeometry::Offset,
+        None => {
+            super::contact::from_collisions(&l.name, &l.collisions, &l.body_from_link, warnings)
+        }
+    };
+    let offset = offset.unwrap_or_else(Vec3::zeros);
     let body_point = (l.body_from_link * nalgebra::Point3::from(offset)).coords;
     EndEffector {
         link,
@@ -170,29 +189,41 @@ fn make(model: &Model, link: LinkId, offset: Vec3) -> EndEffector {
         offset,
         body_point,
         limb: path_joints(model, l.body),
+        contact,
     }
 }
 
-pub(crate) fn end_effectors(model: &Model, sidecar: Option<&Sidecar>) -> Result<Vec<EndEffector>> {
+pub(crate) fn end_effectors(
+    model: &Model,
+    sidecar: Option<&Sidecar>,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<EndEffector>> {
     let (Some(side), Some(list)) = (sidecar, sidecar.and_then(|s| s.end_effectors.as_ref())) else {
         return Ok(super::detect::detect(model)
             .into_iter()
-            .map(|l| make(model, l, Vec3::zeros()))
+            .map(|l| make(model, l, None, warnings))
             .collect());
     };
     // A sidecar's errors name its file and line; a list given on the command line has none.
-    let bad =
-        |i: usize, name: &str, why: String| side.error(&format!("end_effectors[{i}]"), name, why);
+    let bad = |i: usize, name: &str, why: String| {
+        let key = format!("end_effectors[{i}]");
+        if side.end_effectors_given {
+            Error::invalid(key, why)
+        } else {
+            side.error(&key, name, why)
+        }
+    };
     let mut out: Vec<EndEffector> = Vec::new();
     for (i, e) in list.iter().enumerate() {
         let link = model
             .link_id(&e.link)
             .map_err(|err| bad(i, &e.link, err.to_string()))?;
-        let off = e.offset.unwrap_or([0.0; 3]);
-        if off.iter().any(|v| !v.is_finite()) {
-            return Err(bad(i, &e.link, format!("offset {off:?} is not finite")));
+        if let Some(off) = e.offset {
+            if off.iter().any(|v| !v.is_finite()) {
+                return Err(bad(i, &e.link, format!("offset {off:?} is not finite")));
+            }
         }
-        let ee = make(model, link, Vec3::from(off));
+        let ee = make(model, link, e.offset.map(Vec3::from), warnings);
         // An end effector ends a limb: a link welded to the base is none.
         if ee.limb.is_empty() {
             return Err(bad(

@@ -2,11 +2,13 @@
 //!
 //! Submodules: `types` (the model's plain data), `base` (floating / planar / fixed: the one
 //! home of base-coordinate maps), `urdf` (URDF → Model: reading with located errors,
-//! validation), `detect` (the automatic end-effector rule and its explanation), `limbs`
+//! validation), `detect` (the automatic end-effector rule and its explanation), `contact` (where an
+//! end effector touches: a point, or its collision geometry's support point), `limbs`
 //! (end effectors and limbs from that rule or the sidecar), `paths` (`package://`
 //! resolution).
 
 mod base;
+mod contact;
 mod detect;
 mod limbs;
 mod paths;
@@ -14,6 +16,7 @@ mod types;
 mod urdf;
 
 pub use base::Base;
+pub use contact::{support_point, ContactGeometry, SupportKind, SupportShape};
 pub use detect::{
     explain_end_effectors, LeafChoice, CONTACT_WORDS, FINGER_WORDS, MOUNT_WORDS, SENSOR_WORDS,
 };

@@ -260,12 +260,17 @@ pub struct EndEffector {
     pub link: LinkId,
     /// The body the link is fixed to.
     pub body: BodyId,
-    /// The contact point in the link frame (m; the link origin unless the sidecar says).
+    /// The fixed contact point in the link frame (m; the link origin unless the sidecar says;
+    /// see `contact`).
     pub offset: Vec3,
     /// The contact point in the body frame (m).
     pub body_point: Vec3,
     /// The joints on the path from the base to the link (base side first), mimics included.
     pub limb: Vec<JointId>,
+    /// Where the contact point comes from: with [`ContactGeometry::Support`] it is the
+    /// support point of the link's collision shapes toward the hold, and `body_point` (the
+    /// link origin) is used only while no hold normal is known.
+    pub contact: super::contact::ContactGeometry,
 }
 
 /// The robot: immutable after loading. Every algorithm reads it and writes a

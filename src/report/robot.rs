@@ -4,7 +4,7 @@
 use serde_json::{json, Value};
 
 use super::json::num;
-use crate::model::{Coordinate, Joint, JointKind, Model};
+use crate::model::{ContactGeometry, Coordinate, Joint, JointKind, Model, SupportKind};
 
 fn joint_json(model: &Model, j: &Joint) -> Value {
     let mut o = json!({
@@ -31,6 +31,32 @@ fn joint_json(model: &Model, j: &Joint) -> Value {
     o
 }
 
+/// `"origin"`, `"offset"` or `"geometry"`: where an end effector's contact point comes from.
+fn contact_kind(c: &ContactGeometry) -> &'static str {
+    match c {
+        ContactGeometry::Origin => "origin",
+        ContactGeometry::Offset => "offset",
+        ContactGeometry::Support(_) => "geometry",
+    }
+}
+
+/// The shapes whose support point is the contact, in words (`sphere r 0.01`, …).
+fn contact_shapes(c: &ContactGeometry) -> Vec<String> {
+    let ContactGeometry::Support(shapes) = c else {
+        return Vec::new();
+    };
+    shapes
+        .iter()
+        .map(|s| match &s.kind {
+            SupportKind::Sphere(r) => format!("sphere r {r}"),
+            SupportKind::Box(h) => format!("box {} × {} × {}", 2.0 * h.x, 2.0 * h.y, 2.0 * h.z),
+            SupportKind::Cylinder(r, h) => format!("cylinder r {r} length {}", 2.0 * h),
+            SupportKind::Capsule(r, h) => format!("capsule r {r} length {}", 2.0 * h),
+            SupportKind::Hull(p) => format!("mesh hull of {} points", p.len()),
+        })
+        .collect()
+}
+
 /// The JSON document of `climb robot --json`.
 pub fn robot_json(model: &Model) -> Value {
     let ees: Vec<Value> = model
@@ -41,6 +67,8 @@ pub fn robot_json(model: &Model) -> Value {
                 "link": model.links[e.link.idx()].name,
                 "offset": [e.offset.x, e.offset.y, e.offset.z],
                 "limb": e.limb.iter().map(|j| model.joints[j.idx()].name.clone()).collect::<Vec<_>>(),
+                "contact": contact_kind(&e.contact),
+                "contact_shapes": contact_shapes(&e.contact),
             })
         })
         .collect();
@@ -83,16 +111,18 @@ pub fn robot_text(model: &Model) -> String {
     let mut in_limb = vec![false; model.joints.len()];
     for e in &model.end_effectors {
         let l = &model.links[e.link.idx()];
-        let off = if e.offset.norm() > 0.0 {
-            format!(" + offset [{} {} {}]", e.offset.x, e.offset.y, e.offset.z)
-        } else {
-            String::new()
+        let contact = match &e.contact {
+            ContactGeometry::Origin => "contact at the link origin: no collision geometry".into(),
+            ContactGeometry::Offset => format!(
+                "contact at the sidecar's point [{} {} {}] of the link",
+                e.offset.x, e.offset.y, e.offset.z
+            ),
+            ContactGeometry::Support(_) => format!(
+                "contact where its collision geometry meets the hold: {}",
+                contact_shapes(&e.contact).join(", ")
+            ),
         };
-        let _ = writeln!(
-            s,
-            "    end effector '{}' (contact at the link origin{off})",
-            l.name
-        );
+        let _ = writeln!(s, "    end effector '{}' ({contact})", l.name);
         for j in &e.limb {
             in_limb[j.idx()] = true;
             let _ = writeln!(s, "      {}", describe(model, &model.joints[j.idx()]));

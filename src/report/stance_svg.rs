@@ -30,6 +30,12 @@ fn usage_colour(u: Option<f64>) -> String {
 pub fn stance_svg(model: &Model, holds: &HoldSet, stance: &Stance, report: &CheckReport) -> String {
     use std::fmt::Write;
     let mut data = crate::data::Data::new(model);
+    data.set_contact_normals(
+        stance
+            .contacts
+            .iter()
+            .map(|c| (c.end_effector, holds.get(c.hold).normal)),
+    );
     if let Err(e) = crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)
     {
         return format!(

@@ -135,6 +135,7 @@ impl<'m> Physics<'m> {
         tmax: Vec<Option<f64>>,
     ) -> Result<Physics<'m>> {
         let mut data = Data::new(model);
+        data.set_contact_normals(contacts.iter().map(|(e, hold, _)| (*e, hold.normal)));
         crate::kinematics::forward_kinematics(model, &mut data, &base, &q)?;
         crate::kinematics::contact_positions(model, &mut data);
         let contacts: Vec<SimContact> = contacts

@@ -19,6 +19,16 @@ fn lemur() -> Model {
     Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap()
 }
 
+/// An edited copy of a bundled robot, with that robot's sidecar (its contact points).
+fn bundled_from_str(text: &str, robot: &str) -> Model {
+    let sidecar = climb::model::Sidecar::from_file(&repo(&format!("robots/{robot}.yaml"))).unwrap();
+    let opts = climb::model::LoadOptions {
+        sidecar: Some(sidecar),
+        ..Default::default()
+    };
+    Model::from_urdf_str(text, &opts).unwrap()
+}
+
 fn holds(name: &str) -> HoldSet {
     HoldSet::from_file(repo(&format!("holds/{name}.yaml"))).unwrap()
 }
@@ -959,7 +969,7 @@ fn regression_hold_overload_is_diagnosed_when_no_forces_exist() {
     let narrow = std::fs::read_to_string(repo("robots/lemur.urdf"))
         .unwrap()
         .replace(r#"lower="-2.2" upper="2.2""#, r#"lower="-1.0" upper="1.0""#);
-    let narrow = Model::from_urdf_str(&narrow, &Default::default()).unwrap();
+    let narrow = bundled_from_str(&narrow, "lemur");
     let mut flat = holds("flat");
     for h in flat.holds_mut() {
         h.max_normal_force = Some(5.0);
@@ -1039,7 +1049,11 @@ fn regression_an_unloaded_contact_uses_no_friction() {
         cs.program.torque_limit = Some(10.0);
         let (_, r) = run(&m, &wall, "feasible", &cs);
         assert_eq!(r.verdict, Verdict::Feasible);
-        assert!(r.equilibrium_residual < residual, "{}", r.equilibrium_residual);
+        assert!(
+            r.equilibrium_residual < residual,
+            "{}",
+            r.equilibrium_residual
+        );
         for c in &r.contacts {
             if let Some(u) = c.friction_usage {
                 assert!(
@@ -1085,7 +1099,7 @@ fn heavier_lemur(k: f64) -> Model {
         rest = &rest[end..];
     }
     out.push_str(rest);
-    Model::from_urdf_str(&out, &Default::default()).unwrap()
+    bundled_from_str(&out, "lemur")
 }
 
 #[test]
@@ -1173,7 +1187,7 @@ fn a_passive_joint_that_cannot_be_balanced_is_named_with_the_torque_it_needs() {
         rest = &rest[lim + "effort=\"5\"".len()..];
     }
     passive.push_str(rest);
-    let ff = Model::from_urdf_str(&passive, &Default::default()).unwrap();
+    let ff = bundled_from_str(&passive, "free_flyer");
     let (_, r) = run(&ff, &holds("chimney"), "start", &CheckSettings::default());
     assert_eq!(r.verdict, Verdict::Infeasible);
     let passive: Vec<(&str, f64)> = r

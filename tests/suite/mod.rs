@@ -4,6 +4,7 @@ mod allocation;
 mod check;
 mod cli;
 mod collision;
+mod contact_geometry;
 mod corpus;
 mod dynamics;
 mod example_robot_data;

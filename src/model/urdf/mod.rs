@@ -230,7 +230,9 @@ fn build(
     if let Some(s) = sidecar {
         s.apply_limits(&mut model)?;
     }
-    model.end_effectors = limbs::end_effectors(&model, sidecar)?;
+    let mut warnings = Vec::new();
+    model.end_effectors = limbs::end_effectors(&model, sidecar, &mut warnings)?;
+    model.warnings.extend(warnings);
     if model.end_effectors.is_empty() {
         model
             .warnings
