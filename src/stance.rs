@@ -451,6 +451,16 @@ impl Stance {
             )?;
             solved.extend(coords);
         }
+        // Passive joints of the limbs in no contact hang where gravity leaves them.
+        let in_contact: Vec<usize> = cs
+            .iter()
+            .flat_map(|c| model.end_effectors[c.end_effector.idx()].limb.iter())
+            .map(|j| model.joints[j.idx()].coordinate.index())
+            .collect();
+        let hanging: Vec<usize> = (0..model.nq())
+            .filter(|&i| !given[i] && !in_contact.contains(&i) && model.is_passive(i))
+            .collect();
+        settle(model, &holds.gravity, &base, &mut q, &hanging, &mut data)?;
         // Residuals at the final configuration.
         crate::kinematics::forward_kinematics(model, &mut data, &base, &q)?;
         crate::kinematics::contact_positions(model, &mut data);
@@ -480,6 +490,94 @@ impl Stance {
             solved,
         })
     }
+}
+
+/// The passive coordinates `coords` (of limbs in no contact) at their stable equilibrium
+/// under `gravity`: each at the least potential energy over its range (within ±π), found on
+/// a 72-point grid and refined by golden section to 1e-9 rad, the coordinates in turn, three
+/// rounds (a chain of passive joints settles together).
+fn settle(
+    model: &Model,
+    gravity: &Vec3,
+    base: &Iso3,
+    q: &mut [f64],
+    coords: &[usize],
+    data: &mut Data,
+) -> Result<()> {
+    if coords.is_empty() || gravity.norm() == 0.0 {
+        return Ok(());
+    }
+    let energy = |q: &[f64], data: &mut Data| -> Result<f64> {
+        crate::kinematics::forward_kinematics(model, data, base, q)?;
+        crate::kinematics::center_of_mass(model, data);
+        Ok(-data.subtree_mass[0] * gravity.dot(&data.com))
+    };
+    for _ in 0..3 {
+        for &i in coords {
+            let j = &model.joints[model.coordinates[i].idx()];
+            let lo = j.lower.max(-std::f64::consts::PI);
+            let hi = j.upper.min(std::f64::consts::PI);
+            if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+                continue;
+            }
+            const N: usize = 72;
+            let at = |k: usize| lo + (hi - lo) * k as f64 / N as f64;
+            let mut best = (f64::INFINITY, 0usize);
+            for k in 0..=N {
+                q[i] = at(k);
+                let e = energy(q, data)?;
+                if e < best.0 {
+                    best = (e, k);
+                }
+            }
+            // Golden section on the grid cell around the best point.
+            let (mut a, mut b) = (at(best.1.saturating_sub(1)), at((best.1 + 1).min(N)));
+            let r = (5f64.sqrt() - 1.0) / 2.0;
+            while b - a > 1e-9 {
+                let (c, d) = (b - r * (b - a), a + r * (b - a));
+                q[i] = c;
+                let ec = energy(q, data)?;
+                q[i] = d;
+                let ed = energy(q, data)?;
+                if ec < ed {
+                    b = d;
+                } else {
+                    a = c;
+                }
+            }
+            q[i] = 0.5 * (a + b);
+            // Then the root of its gravity torque by the secant method, so that the force
+            // program sees it balanced to round-off (a passive joint allows no torque at all).
+            let torque = |q: &[f64], data: &mut Data| -> Result<f64> {
+                crate::kinematics::forward_kinematics(model, data, base, q)?;
+                crate::kinematics::center_of_mass(model, data);
+                crate::kinematics::gravity(model, data, gravity);
+                Ok(data.gravity[model.joint_offset() + i])
+            };
+            let (mut x0, mut x1) = (q[i] - 1e-6, q[i]);
+            q[i] = x0;
+            let mut f0 = torque(q, data)?;
+            q[i] = x1;
+            let mut f1 = torque(q, data)?;
+            for _ in 0..20 {
+                if f1 == 0.0 || f1 == f0 {
+                    break;
+                }
+                let x2 = (x1 - f1 * (x1 - x0) / (f1 - f0)).clamp(a - 1e-6, b + 1e-6);
+                (x0, f0) = (x1, f1);
+                x1 = x2;
+                q[i] = x1;
+                f1 = torque(q, data)?;
+                if (x1 - x0).abs() < 1e-15 {
+                    break;
+                }
+            }
+            if f1.abs() > f0.abs() {
+                q[i] = x0;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Damped least squares on the free coordinates `coords` of the contacts `members`.

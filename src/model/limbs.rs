@@ -22,6 +22,7 @@ use crate::math::Vec3;
 ///   - link: fl_finger
 ///     offset: [0, 0, -0.01]     # contact point in the link frame (default: origin)
 /// torque_limits: {fl_shoulder: 3.0}
+/// passive: [fl_wrist]           # no motor (as effort="0")
 /// allowed_collisions: [[fl_hand, fl_upper]]
 /// ```
 #[derive(Clone, Debug, Default, Deserialize)]
@@ -40,6 +41,10 @@ pub struct Sidecar {
     /// disabled collisions.
     #[serde(default)]
     pub allowed_collisions: Vec<[String; 2]>,
+    /// Passive joints (no motor: passive wrists, gimbals, compliant feet), as URDF
+    /// `effort="0"` says: their torque is 0 in every check and every control tick.
+    #[serde(default)]
+    pub passive: Vec<String>,
     /// The file it was read from (not a YAML field).
     #[serde(skip)]
     pub file: PathBuf,
@@ -148,6 +153,23 @@ impl Sidecar {
                 .joint_id(name)
                 .map_err(|e| self.error("torque_limits", name, e.to_string()))?;
             model.joints[id.idx()].effort = Some(*v);
+        }
+        for (i, name) in self.passive.iter().enumerate() {
+            let key = format!("passive[{i}]");
+            let id = model
+                .joint_id(name)
+                .map_err(|e| self.error(&key, name, e.to_string()))?;
+            if self.passive[..i].contains(name) {
+                return Err(self.error(&key, name, format!("joint '{name}' is given twice")));
+            }
+            if let Some(v) = self.torque_limits.get(name) {
+                return Err(self.error(
+                    &key,
+                    name,
+                    format!("joint '{name}' is passive but torque_limits gives it {v}"),
+                ));
+            }
+            model.joints[id.idx()].effort = Some(0.0);
         }
         Ok(())
     }

@@ -427,13 +427,23 @@ impl Model {
     /// The torque limit of joint coordinate `i` (N·m or N; `None`: unlimited): `override_limit`
     /// when given (one limit for every joint), else the joint's effort limit (URDF or sidecar).
     pub fn torque_limit(&self, i: usize, override_limit: Option<f64>) -> Option<f64> {
-        override_limit.or(self.joints[self.coordinates[i].idx()].effort)
+        let own = self.joints[self.coordinates[i].idx()].effort;
+        if own == Some(0.0) {
+            // A passive joint has no motor to override.
+            return own;
+        }
+        override_limit.or(own)
     }
     /// [`torque_limit`](Self::torque_limit) of every joint coordinate (length nq).
     pub fn torque_limits(&self, override_limit: Option<f64>) -> Vec<Option<f64>> {
         (0..self.nq())
             .map(|i| self.torque_limit(i, override_limit))
             .collect()
+    }
+    /// Whether joint coordinate `i` is passive: no motor (a zero torque limit, URDF
+    /// `effort="0"` or the sidecar's `passive:` list); its torque must be 0.
+    pub fn is_passive(&self, i: usize) -> bool {
+        self.joints[self.coordinates[i].idx()].effort == Some(0.0)
     }
     /// Name of joint coordinate `i`'s joint.
     pub fn coordinate_name(&self, i: usize) -> &str {

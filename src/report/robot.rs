@@ -15,6 +15,7 @@ fn joint_json(model: &Model, j: &Joint) -> Value {
         "upper": num(j.upper),
         "velocity": num(j.velocity),
         "effort": j.effort,
+        "passive": j.effort == Some(0.0),
     });
     if let Coordinate::Mimic {
         source,
@@ -163,6 +164,7 @@ fn describe(model: &Model, j: &Joint) -> String {
         "unbounded".to_string()
     };
     let effort = match j.effort {
+        Some(0.0) => "passive (no motor)".into(),
         Some(e) => format!("effort {e} {}", unit.1),
         None => "effort unlimited".into(),
     };

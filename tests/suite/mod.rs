@@ -10,6 +10,7 @@ mod dynamics;
 mod example_robot_data;
 mod fuzz;
 mod kinematics;
+mod passive;
 mod robots;
 mod sim;
 mod simplex;
