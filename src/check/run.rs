@@ -358,7 +358,11 @@ pub fn stance_collides(
 }
 
 /// A stance of `spec`, preferring a collision-free inverse-kinematics solution: up to
-/// `tries` more solutions from random starts when the first collides (else the first).
+/// `tries` more solutions from random starts when the first collides (else the first). When
+/// it still collides, the limbs in no contact whose joints the stance does not give (and no
+/// contact limb shares; passive joints hang as they are) are retracted: of 128 seeded random
+/// configurations within their limits (±π at most), the collision-free one that brings their
+/// end effectors nearest the base origin.
 ///
 /// # Errors
 /// As [`Stance::from_spec`] and [`check_collisions`].
@@ -371,9 +375,85 @@ pub fn collision_free_stance(
     env: &Environment,
     tries: usize,
 ) -> Result<Stance> {
-    Stance::from_spec_preferring(model, holds, spec, ik, tries, |s| {
+    let s = Stance::from_spec_preferring(model, holds, spec, ik, tries, |s| {
         stance_collides(model, holds, s, cm, env)
-    })
+    })?;
+    if !stance_collides(model, holds, &s, cm, env)? {
+        return Ok(s);
+    }
+    Ok(retract_free_limbs(model, holds, spec, &s, cm, env)?.unwrap_or(s))
+}
+
+/// [`collision_free_stance`]'s retraction of the free limbs of `s`, when one is found.
+fn retract_free_limbs(
+    model: &Model,
+    holds: &HoldSet,
+    spec: &StanceSpec,
+    s: &Stance,
+    cm: &CollisionModel,
+    env: &Environment,
+) -> Result<Option<Stance>> {
+    let coord = |j: &crate::model::JointId| model.joints()[j.idx()].coordinate.index();
+    let in_contact: Vec<usize> = s
+        .contacts
+        .iter()
+        .flat_map(|c| {
+            model.end_effectors()[c.end_effector.idx()]
+                .limb
+                .iter()
+                .map(coord)
+        })
+        .collect();
+    let given: Vec<usize> = spec
+        .joints
+        .iter()
+        .filter_map(|(n, _)| model.coordinate_index(n).ok())
+        .collect();
+    let free_ees: Vec<usize> = (0..model.end_effectors().len())
+        .filter(|&e| !s.contacts.iter().any(|c| c.end_effector.idx() == e))
+        .collect();
+    let mut free: Vec<usize> = free_ees
+        .iter()
+        .flat_map(|&e| model.end_effectors()[e].limb.iter().map(coord))
+        .filter(|i| !in_contact.contains(i) && !given.contains(i) && !model.is_passive(*i))
+        .collect();
+    free.sort_unstable();
+    free.dedup();
+    if free.is_empty() {
+        return Ok(None);
+    }
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut data = Data::new(model);
+    let base = s.base.translation.vector;
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for _ in 0..128 {
+        let mut cand = s.clone();
+        for &i in &free {
+            let j = &model.joints()[model.coordinates()[i].idx()];
+            let lo = j.lower.max(-std::f64::consts::PI);
+            let hi = j.upper.min(std::f64::consts::PI);
+            cand.q[i] = lo + (hi - lo) * next();
+        }
+        if stance_collides(model, holds, &cand, cm, env)? {
+            continue;
+        }
+        crate::kinematics::forward_kinematics(model, &mut data, &cand.base, &cand.q)?;
+        crate::kinematics::contact_positions(model, &mut data);
+        let reach: f64 = free_ees
+            .iter()
+            .map(|&e| (data.contact_positions[e] - base).norm())
+            .sum();
+        if best.as_ref().is_none_or(|(r, _)| reach < *r) {
+            best = Some((reach, cand.q));
+        }
+    }
+    Ok(best.map(|(_, q)| Stance { q, ..s.clone() }))
 }
 
 /// Writes the J1 + W·J2 program of `stance` (W = the settings' centering weight) in CPLEX LP

@@ -423,3 +423,43 @@ fn regression_package_uris_resolve_from_a_relative_urdf_path() {
         assert_eq!(doc["shapes"].as_u64(), Some(2), "{doc}");
     }
 }
+
+#[test]
+fn a_limb_in_no_contact_is_retracted_clear_of_the_wall_instead_of_left_at_zero() {
+    // Lemur's three-limb stance without the lifted limb's angles: at q = 0 its finger is
+    // 10 mm into the wall. The collision-free stance retracts it, keeps every given angle,
+    // and leaves the contact limbs on their holds.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let set = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let mut spec = set.stance("three_limbs").unwrap().clone();
+    spec.joints.retain(|(j, _)| !j.starts_with("rr_"));
+    let cm = CollisionModel::new(&m, &Default::default()).unwrap();
+    let env = Environment::from_holds(&set).unwrap();
+    let at_zero = Stance::from_spec(&m, &set, &spec, &Default::default()).unwrap();
+    assert!(climb::check::stance_collides(&m, &set, &at_zero, &cm, &env).unwrap());
+    let s = climb::check::collision_free_stance(&m, &set, &spec, &Default::default(), &cm, &env, 4)
+        .unwrap();
+    assert!(!climb::check::stance_collides(&m, &set, &s, &cm, &env).unwrap());
+    for (j, v) in &spec.joints {
+        assert_eq!(s.q[m.coordinate_index(j).unwrap()], *v, "{j}");
+    }
+    let rr: Vec<f64> = ["rr_shoulder", "rr_elbow", "rr_wrist"]
+        .iter()
+        .map(|j| s.q[m.coordinate_index(j).unwrap()])
+        .collect();
+    assert!(rr.iter().any(|v| v.abs() > 0.1), "{rr:?}");
+    assert!(s.residuals.iter().all(|r| *r < 1e-6));
+    // Retracted: its fingertip nearer the chassis than at q = 0.
+    let tip = |s: &Stance| {
+        let mut d = Data::new(&m);
+        climb::forward_kinematics(&m, &mut d, &s.base, &s.q).unwrap();
+        climb::contact_positions(&m, &mut d);
+        (d.contact_positions[3] - s.base.translation.vector).norm()
+    };
+    assert!(
+        tip(&s) < tip(&at_zero) - 0.01,
+        "{} {}",
+        tip(&s),
+        tip(&at_zero)
+    );
+}
