@@ -5,12 +5,14 @@
 //! more friction, or that no forces balance the chassis at all.
 //!
 //! Files: `outcome` (settings, verdict, results, causes), `run` (the check), `diagnose` (why
-//! an infeasible stance fails).
+//! an infeasible stance fails), `base_search` (`--base auto`: a base pose from the holds).
 
+mod base_search;
 mod diagnose;
 mod outcome;
 mod run;
 
+pub use base_search::{find_base, FoundBase};
 pub use outcome::{
     Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
     Objective, Verdict,

@@ -53,7 +53,8 @@ pub struct CheckArgs {
     /// Contacts LINK=HOLD,… (end-effector link on hold id).
     #[arg(long, value_name = "LINK=HOLD,...")]
     contacts: Option<String>,
-    /// Base pose x,y,z,roll,pitch,yaw (overrides the stance's).
+    /// Base pose x,y,z,roll,pitch,yaw or x,y,z,qx,qy,qz,qw (overrides the stance's), or
+    /// `auto`: searched from the holds (the best margin within reach, collision-free).
     #[arg(long, allow_hyphen_values = true, value_name = "POSE")]
     base: Option<String>,
     /// Joint positions NAME=VALUE,… (override or add to the stance's; the rest of the contact
@@ -145,7 +146,8 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         }
         (None, None) => bail!("give --stance NAME or --contacts LINK=HOLD,..."),
     };
-    if let Some(b) = &a.base {
+    let auto_base = a.base.as_deref().map(str::trim) == Some("auto");
+    if let (Some(b), false) = (&a.base, auto_base) {
         spec.base = Some(parse_pose("--base", b)?);
     }
     if let Some(q) = &a.q {
@@ -169,18 +171,6 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         .context("collision check of the stance (skip it with --no-collision)")?;
         let env = Environment::from_holds(&holds)?;
         Some((cm, env))
-    };
-    let stance = match &collision {
-        Some((cm, env)) => climb::check::collision_free_stance(
-            &model,
-            &holds,
-            &spec,
-            &IkSettings::default(),
-            cm,
-            env,
-            16,
-        )?,
-        None => Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?,
     };
     let mut settings = CheckSettings {
         objective: match a.objective {
@@ -206,6 +196,45 @@ pub fn run(a: CheckArgs) -> Result<i32> {
         margin: a.margin,
         ..Default::default()
     });
+    let stance = match &collision {
+        _ if auto_base => {
+            use std::io::IsTerminal;
+            let spinner = (!a.json && std::io::stderr().is_terminal()).then(|| {
+                let b = indicatif::ProgressBar::new_spinner();
+                b.set_message("--base auto: searching a base pose");
+                b.enable_steady_tick(std::time::Duration::from_millis(100));
+                b
+            });
+            let found = climb::check::find_base(
+                &model,
+                &holds,
+                &spec,
+                &settings,
+                collision.as_ref().map(|(c, e)| (c, e)),
+            );
+            if let Some(b) = spinner {
+                b.finish_and_clear();
+            }
+            let found = found?;
+            let p = climb::math::pose_from_iso(&found.stance.base);
+            super::warn(&format!(
+                "--base auto: base [{}] (x, y, z, roll, pitch, yaw) after {} candidate checks",
+                p.map(|v| format!("{v:.4}")).join(", "),
+                found.evaluations
+            ));
+            found.stance
+        }
+        Some((cm, env)) => climb::check::collision_free_stance(
+            &model,
+            &holds,
+            &spec,
+            &IkSettings::default(),
+            cm,
+            env,
+            16,
+        )?,
+        None => Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?,
+    };
     let report = check_with(
         &model,
         &holds,

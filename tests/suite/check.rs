@@ -1283,3 +1283,50 @@ fn the_default_reports_the_forces_with_the_largest_common_margin() {
         );
     }
 }
+
+#[test]
+fn base_auto_finds_a_pose_that_holds_a_stance_the_designed_base_cannot() {
+    // Lemur on three holds: at the hold set's base the lifted limb leaves the other three
+    // over their 3 N·m (min-max ratio 1.254); the searched base holds it, collision-free.
+    let m = lemur();
+    let wall = holds("lemur_wall");
+    let mut spec = wall.stance("three_limbs").unwrap().clone();
+    let (_, designed) = run(&m, &wall, "three_limbs", &CheckSettings::default());
+    assert_eq!(designed.verdict, Verdict::Infeasible);
+    assert!(designed.min_max_torque_ratio.unwrap() > 1.2);
+    spec.joints.clear();
+    spec.base = None;
+    let cm = climb::collision::CollisionModel::new(&m, &Default::default()).unwrap();
+    let env = climb::collision::Environment::from_holds(&wall).unwrap();
+    let found = climb::check::find_base(
+        &m,
+        &wall,
+        &spec,
+        &CheckSettings::default(),
+        Some((&cm, &env)),
+    )
+    .unwrap();
+    assert_eq!(found.report.verdict, Verdict::Feasible);
+    assert!(found.report.collisions.is_empty());
+    assert!(found.report.min_max_torque_ratio.unwrap() < 0.9);
+    assert!(found.score < 1.0);
+    assert!(found.stance.residuals.iter().all(|r| *r < 1e-4));
+    assert_valid(&m, &wall, &found.stance, &found.report);
+    // The chassis stays on the free side of the wall (x > 0 is free space).
+    assert!(found.stance.base.translation.vector.x > 0.0);
+    // Only a floating base is searched; a stance needs contacts.
+    let ff = Model::from_urdf_file(repo("robots/free_flyer.urdf")).unwrap();
+    let chimney = holds("chimney");
+    let e = climb::check::find_base(
+        &ff,
+        &chimney,
+        chimney.stance("start").unwrap(),
+        &CheckSettings::default(),
+        None,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("planar base"), "{e}");
+    spec.contacts.clear();
+    let e = climb::check::find_base(&m, &wall, &spec, &CheckSettings::default(), None).unwrap_err();
+    assert!(e.to_string().contains("no contacts"), "{e}");
+}

@@ -951,3 +951,36 @@ fn robot_explain_says_why_each_leaf_is_or_is_not_an_end_effector() {
         .collect();
     assert_eq!(ees, chosen);
 }
+
+#[test]
+fn base_auto_searches_the_base_pose() {
+    let o = climb(&[
+        "check",
+        "robots/lemur.urdf",
+        "holds/lemur_wall.yaml",
+        "--contacts",
+        "fl_finger=fl_jug,rl_finger=rl_jug,fr_finger=fr_ledge,rr_finger=rr_ledge",
+        "--base",
+        "auto",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let v = json_of(&o);
+    assert_eq!(v["feasible"], true);
+    assert!(
+        v["friction_margin"].as_f64().unwrap() > 0.3,
+        "{}",
+        v["friction_margin"]
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--base auto: base ["));
+    let e = error_of(&[
+        "check",
+        "robots/free_flyer.urdf",
+        "holds/chimney.yaml",
+        "--stance",
+        "start",
+        "--base",
+        "auto",
+    ]);
+    assert!(e.contains("planar base"), "{e}");
+}
