@@ -361,18 +361,21 @@ impl Stance {
             .collect();
         let mut cs = Vec::new();
         for (ee, h) in &contacts {
-            let e = model.end_effector(ee)?;
+            // A surface contact is one contact per corner, all on the hold.
+            let points = model.end_effector_points(ee)?;
             let hold = holds.hold(h)?;
-            if cs.iter().any(|c: &Contact| c.end_effector == e) {
+            if cs.iter().any(|c: &Contact| c.end_effector == points[0]) {
                 return Err(Error::invalid(
                     format!("stance '{name}'"),
                     format!("end effector '{ee}' is given twice"),
                 ));
             }
-            cs.push(Contact {
-                end_effector: e,
-                hold,
-            });
+            for e in points {
+                cs.push(Contact {
+                    end_effector: e,
+                    hold,
+                });
+            }
         }
         let mut q = model.q_from_named(joints.iter().copied())?;
         if let Some(g) = q_guess {
@@ -466,9 +469,7 @@ impl Stance {
         crate::kinematics::contact_positions(model, &mut data);
         let residuals: Vec<f64> = cs
             .iter()
-            .map(|c| {
-                (data.contact_positions[c.end_effector.idx()] - holds.get(c.hold).position).norm()
-            })
+            .map(|c| contact_residual(model, holds, c, &data))
             .collect();
         for (c, r) in cs.iter().zip(&residuals) {
             if *r > ik.contact_tolerance {
@@ -580,6 +581,36 @@ fn settle(
     Ok(())
 }
 
+/// The inverse kinematics' rows of a contact: 3 for a point (it is on its hold), 4 for a
+/// surface's first corner (the centroid on the hold, the corner on its plane), 1 for another
+/// corner (on the plane).
+fn ik_rows(model: &Model, c: &Contact) -> usize {
+    match model.end_effectors[c.end_effector.idx()].surface {
+        None => 3,
+        Some(s) if s.index == 0 => 4,
+        Some(_) => 1,
+    }
+}
+
+/// How far a contact is from its hold (m): a point's distance; for a surface's corner,
+/// √(|centroid − hold|² + (its height over the hold's plane)²). Requires the contact
+/// positions of `data`.
+fn contact_residual(model: &Model, holds: &HoldSet, c: &Contact, data: &Data) -> f64 {
+    let hold = holds.get(c.hold);
+    let e = c.end_effector.idx();
+    let p = data.contact_positions[e];
+    match model.end_effectors[e].surface {
+        None => (p - hold.position).norm(),
+        Some(s) => {
+            let ids = s.first.idx()..s.first.idx() + s.count;
+            let centroid: Vec3 =
+                ids.map(|i| data.contact_positions[i]).sum::<Vec3>() / s.count as f64;
+            let height = hold.normal.dot(&(p - hold.position));
+            ((centroid - hold.position).norm_squared() + height * height).sqrt()
+        }
+    }
+}
+
 /// Damped least squares on the free coordinates `coords` of the contacts `members`.
 #[allow(clippy::too_many_arguments)]
 fn solve_group(
@@ -605,9 +636,9 @@ fn solve_group(
     let start: Vec<f64> = coords.iter().map(|&i| q[i]).collect();
     let mut rng = Rng(ik.seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);
     let mut best: Option<(f64, Vec<f64>)> = None;
-    let m = 3 * members.len();
-    let mut jac = DMatrix::zeros(m, coords.len());
-    let mut err = DVector::zeros(m);
+    let m: usize = members.iter().map(|&ci| ik_rows(model, &cs[ci])).sum();
+    let mut jac: DMatrix<f64> = DMatrix::zeros(m, coords.len());
+    let mut err: DVector<f64> = DVector::zeros(m);
     for attempt in 0..=ik.restarts {
         for (k, &i) in coords.iter().enumerate() {
             q[i] = if attempt == 0 && !random_start {
@@ -625,16 +656,42 @@ fn solve_group(
         for _ in 0..ik.max_iterations {
             crate::kinematics::forward_kinematics(model, data, base, q)?;
             crate::kinematics::contact_jacobians(model, data);
-            for (r, &ci) in members.iter().enumerate() {
+            let mut r = 0;
+            for &ci in members {
                 let c = cs[ci];
-                let d: Vec3 =
-                    holds.get(c.hold).position - data.contact_positions[c.end_effector.idx()];
-                for k in 0..3 {
-                    err[3 * r + k] = d[k];
-                    for (col, &i) in coords.iter().enumerate() {
-                        jac[(3 * r + k, col)] =
-                            data.contact_jacobians[c.end_effector.idx()][(k, off + i)];
+                let hold = holds.get(c.hold);
+                let e = c.end_effector.idx();
+                let corner = model.end_effectors[e].surface;
+                // A point, or a surface's centroid (its first corner's rows): on the hold.
+                if corner.is_none_or(|s| s.index == 0) {
+                    let ids = corner.map_or(e..e + 1, |s| s.first.idx()..s.first.idx() + s.count);
+                    let w = 1.0 / ids.len() as f64;
+                    let mut at = Vec3::zeros();
+                    for i in ids.clone() {
+                        at += data.contact_positions[i] * w;
                     }
+                    let d = hold.position - at;
+                    for k in 0..3 {
+                        err[r + k] = d[k];
+                        for (col, &i) in coords.iter().enumerate() {
+                            jac[(r + k, col)] = ids
+                                .clone()
+                                .map(|p| data.contact_jacobians[p][(k, off + i)] * w)
+                                .sum();
+                        }
+                    }
+                    r += 3;
+                }
+                // Each corner of a surface: on the hold's plane (the surface lies flat).
+                if corner.is_some() {
+                    let n = hold.normal;
+                    err[r] = -n.dot(&(data.contact_positions[e] - hold.position));
+                    for (col, &i) in coords.iter().enumerate() {
+                        jac[(r, col)] = (0..3)
+                            .map(|k| n[k] * data.contact_jacobians[e][(k, off + i)])
+                            .sum();
+                    }
+                    r += 1;
                 }
             }
             let n = err.norm();
@@ -663,11 +720,7 @@ fn solve_group(
         crate::kinematics::contact_positions(model, data);
         let worst = members
             .iter()
-            .map(|&ci| {
-                (data.contact_positions[cs[ci].end_effector.idx()]
-                    - holds.get(cs[ci].hold).position)
-                    .norm()
-            })
+            .map(|&ci| contact_residual(model, holds, &cs[ci], data))
             .fold(0.0, f64::max);
         if best.as_ref().map(|(b, _)| worst < *b).unwrap_or(true) {
             best = Some((worst, coords.iter().map(|&i| q[i]).collect()));

@@ -15,6 +15,6 @@ mod run;
 pub use base_search::{find_base, FoundBase};
 pub use outcome::{
     Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
-    Objective, Verdict,
+    Objective, SurfaceResult, Verdict,
 };
 pub use run::{check, check_with, collision_free_stance, stance_collides, write_lp};

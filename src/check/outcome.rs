@@ -185,6 +185,86 @@ pub struct ContactResult {
     pub friction_usage: Option<f64>,
 }
 
+/// A surface contact's forces summed (a polygon's corners on one hold).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfaceResult {
+    /// End-effector link.
+    pub link: String,
+    /// Hold id.
+    pub hold: String,
+    /// The contacts of the report that are its corners.
+    pub corners: std::ops::Range<usize>,
+    /// The polygon's centroid (world, m).
+    pub centroid: Vec3,
+    /// The resultant force (world, N).
+    pub force: Vec3,
+    /// The moment of the corner forces about the centroid (world, N·m).
+    pub moment: Vec3,
+    /// Where the resultant normal force acts: `Σ f_n,i p_i / Σ f_n,i` (world, m), `None`
+    /// when the surface carries no normal force.
+    pub center_of_pressure: Option<Vec3>,
+    /// The sum of the corners' normal forces (N).
+    pub normal_force: f64,
+    /// The largest friction usage of its corners.
+    pub friction_usage: Option<f64>,
+}
+
+impl CheckReport {
+    /// The surface contacts of `stance` (whose check this is), their corner forces summed;
+    /// empty when no forces were found or the stance has no surface.
+    pub fn surfaces(
+        &self,
+        model: &crate::model::Model,
+        stance: &crate::stance::Stance,
+    ) -> Vec<SurfaceResult> {
+        let mut out = Vec::new();
+        if self.contacts.len() != stance.contacts.len() {
+            return out;
+        }
+        let mut i = 0;
+        while i < stance.contacts.len() {
+            let e = &model.end_effectors()[stance.contacts[i].end_effector.idx()];
+            let Some(sp) = e.surface else {
+                i += 1;
+                continue;
+            };
+            let corners = i..(i + sp.count).min(stance.contacts.len());
+            let cs = &self.contacts[corners.clone()];
+            let n = cs.len() as f64;
+            let centroid = cs.iter().map(|c| c.position).sum::<Vec3>() / n;
+            let force: Vec3 = cs.iter().map(|c| c.force).sum();
+            let moment: Vec3 = cs
+                .iter()
+                .map(|c| (c.position - centroid).cross(&c.force))
+                .sum();
+            let normal_force: f64 = cs.iter().map(|c| c.normal_force.max(0.0)).sum();
+            let center_of_pressure = (normal_force > 1e-9 * (1.0 + force.norm())).then(|| {
+                cs.iter()
+                    .map(|c| c.position * c.normal_force.max(0.0))
+                    .sum::<Vec3>()
+                    / normal_force
+            });
+            let friction_usage = cs
+                .iter()
+                .map(|c| c.friction_usage)
+                .try_fold(0.0f64, |a, u| u.map(|u| a.max(u)));
+            out.push(SurfaceResult {
+                link: cs[0].link.clone(),
+                hold: cs[0].hold.clone(),
+                corners: corners.clone(),
+                centroid,
+                force,
+                moment,
+                center_of_pressure,
+                normal_force,
+                friction_usage,
+            });
+            i = corners.end;
+        }
+        out
+    }
+}
+
 /// One joint coordinate of the result.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointResult {

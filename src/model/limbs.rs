@@ -68,6 +68,10 @@ pub struct SidecarEndEffector {
     /// collision geometry toward the hold (the link origin when it has none).
     #[serde(default)]
     pub offset: Option<[f64; 3]>,
+    /// A surface contact instead: the corners of a flat convex polygon in the link frame (m;
+    /// a foot's sole, a gripper's pad), each with its own friction cone on the hold.
+    #[serde(default)]
+    pub surface: Option<Vec<[f64; 3]>>,
 }
 
 impl Sidecar {
@@ -132,6 +136,7 @@ impl Sidecar {
                 .map(|l| SidecarEndEffector {
                     link: l.clone(),
                     offset: None,
+                    surface: None,
                 })
                 .collect(),
         );
@@ -212,7 +217,70 @@ fn make(
         body_point,
         limb: path_joints(model, l.body),
         contact,
+        surface: None,
     }
+}
+
+/// Checks a surface polygon: at least 3 finite corners, none repeated, spanning a plane, all
+/// on it (within 1e-6 of its size), convex; its corners in order.
+fn check_surface(points: &[[f64; 3]]) -> std::result::Result<(), String> {
+    if points.len() < 3 {
+        return Err(format!(
+            "surface has {} corner(s): a polygon needs at least 3",
+            points.len()
+        ));
+    }
+    if points.len() > 64 {
+        return Err(format!("surface has {} corners: at most 64", points.len()));
+    }
+    let p: Vec<Vec3> = points.iter().map(|c| Vec3::from(*c)).collect();
+    if let Some(c) = points.iter().find(|c| {
+        c.iter()
+            .any(|v| !(v.is_finite() && v.abs() <= crate::math::MAX_LENGTH))
+    }) {
+        return Err(format!(
+            "surface corner {c:?} is not finite or beyond {:e} m",
+            crate::math::MAX_LENGTH
+        ));
+    }
+    let size = p
+        .iter()
+        .flat_map(|a| p.iter().map(move |b| (a - b).norm()))
+        .fold(0.0, f64::max);
+    let centroid: Vec3 = p.iter().sum::<Vec3>() / p.len() as f64;
+    let mut normal = Vec3::zeros();
+    for i in 0..p.len() {
+        normal += (p[i] - centroid).cross(&(p[(i + 1) % p.len()] - centroid));
+    }
+    if size == 0.0 || normal.norm() <= 1e-9 * size * size {
+        return Err(format!(
+            "surface {points:?} is degenerate: its corners are repeated, on one line, or cross over"
+        ));
+    }
+    let n = normal.normalize();
+    for c in &p {
+        let off = (c - centroid).dot(&n);
+        if off.abs() > 1e-6 * size.max(1e-3) {
+            return Err(format!(
+                "surface corner {:?} is {:.3e} m off the polygon's plane: a surface is flat",
+                [c.x, c.y, c.z],
+                off.abs()
+            ));
+        }
+    }
+    for i in 0..p.len() {
+        let (a, b, c) = (p[i], p[(i + 1) % p.len()], p[(i + 2) % p.len()]);
+        if (b - a).norm() <= 1e-9 * size {
+            return Err(format!("surface corner {:?} is repeated", points[i]));
+        }
+        if (b - a).cross(&(c - b)).dot(&n) < -1e-12 * size * size {
+            return Err(format!(
+                "surface {points:?} is not convex (or not in order) at corner {:?}",
+                points[(i + 1) % p.len()]
+            ));
+        }
+    }
+    Ok(())
 }
 
 pub(crate) fn end_effectors(
@@ -260,7 +328,29 @@ pub(crate) fn end_effectors(
         if out.iter().any(|o| o.link == link) {
             return Err(bad(i, &e.link, format!("link '{}' is given twice", e.link)));
         }
-        out.push(ee);
+        let Some(corners) = &e.surface else {
+            out.push(ee);
+            continue;
+        };
+        if e.offset.is_some() {
+            return Err(bad(
+                i,
+                &e.link,
+                "give an offset (a point contact) or a surface, not both".into(),
+            ));
+        }
+        check_surface(corners).map_err(|why| bad(i, &e.link, why))?;
+        // One end effector per corner, consecutive, each a fixed point of the link.
+        let first = EndEffectorId(out.len() as u32);
+        for (index, c) in corners.iter().enumerate() {
+            let mut corner = make(model, link, Some(Vec3::from(*c)), warnings);
+            corner.surface = Some(SurfacePoint {
+                first,
+                index,
+                count: corners.len(),
+            });
+            out.push(corner);
+        }
     }
     Ok(out)
 }

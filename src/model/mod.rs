@@ -25,7 +25,7 @@ pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{
     Body, BodyId, Coordinate, EndEffector, EndEffectorId, Geometry, Inertial, Joint, JointId,
-    JointKind, Link, LinkId, Model, Shape, MAX_TORQUE_LIMIT, MIN_TORQUE_LIMIT,
+    JointKind, Link, LinkId, Model, Shape, SurfacePoint, MAX_TORQUE_LIMIT, MIN_TORQUE_LIMIT,
 };
 
 pub use crate::math::tangent_basis;

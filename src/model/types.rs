@@ -271,6 +271,21 @@ pub struct EndEffector {
     /// support point of the link's collision shapes toward the hold, and `body_point` (the
     /// link origin) is used only while no hold normal is known.
     pub contact: super::contact::ContactGeometry,
+    /// For a point of a surface contact (a polygon of the sidecar): its place in the
+    /// polygon, whose points are consecutive end effectors of the same link.
+    pub surface: Option<SurfacePoint>,
+}
+
+/// A point of a surface contact: the `index`-th of the `count` corners of a polygon, the
+/// first of which is end effector `first`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SurfacePoint {
+    /// The polygon's first end effector.
+    pub first: EndEffectorId,
+    /// This corner's index.
+    pub index: usize,
+    /// The number of corners.
+    pub count: usize,
 }
 
 /// The robot: immutable after loading. Every algorithm reads it and writes a
@@ -398,7 +413,19 @@ impl Model {
             )),
         }
     }
-    /// The end effector whose link is named `name`.
+    /// Every end effector of link `name`: one for a point contact, each corner of a surface
+    /// contact (consecutive ids).
+    ///
+    /// # Errors
+    /// [`Error::UnknownName`] listing the end effectors.
+    pub fn end_effector_points(&self, name: &str) -> Result<Vec<EndEffectorId>> {
+        let first = self.end_effector(name)?;
+        let n = self.end_effectors[first.idx()]
+            .surface
+            .map_or(1, |s| s.count);
+        Ok((first.0..first.0 + n as u32).map(EndEffectorId).collect())
+    }
+    /// The end effector whose link is named `name` (a surface contact's first corner).
     ///
     /// # Errors
     /// [`Error::UnknownName`] when the link is not an end effector.

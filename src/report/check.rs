@@ -50,20 +50,48 @@ pub fn check_json(
             })
             .collect()
     } else {
-        r.contacts
-            .iter()
-            .map(|c| {
-                json!({
-                    "link": c.link,
-                    "hold": c.hold,
-                    "force": v3(&c.force),
-                    "friction_usage": c.friction_usage.map(num).unwrap_or(Value::Null),
-                    "normal_force": c.normal_force,
-                    "tangential_force": c.tangential_force,
-                    "position": v3(&c.position),
-                })
-            })
-            .collect()
+        // A surface contact is one entry: its resultant, moment and centre of pressure, and
+        // each corner's force under `points`.
+        let surfaces = r.surfaces(model, stance);
+        let mut out = Vec::new();
+        let mut i = 0;
+        while i < r.contacts.len() {
+            if let Some(sf) = surfaces.iter().find(|sf| sf.corners.start == i) {
+                let n = holds.get(stance.contacts[i].hold).normal;
+                let tangential = (sf.force - n * n.dot(&sf.force)).norm();
+                out.push(json!({
+                    "link": sf.link,
+                    "hold": sf.hold,
+                    "force": v3(&sf.force),
+                    "friction_usage": sf.friction_usage.map(num).unwrap_or(Value::Null),
+                    "normal_force": num(sf.normal_force),
+                    "tangential_force": num(tangential),
+                    "position": v3(&sf.centroid),
+                    "moment": v3(&sf.moment),
+                    "center_of_pressure": sf.center_of_pressure.as_ref().map(v3).unwrap_or(Value::Null),
+                    "points": r.contacts[sf.corners.clone()].iter().map(|c| json!({
+                        "position": v3(&c.position),
+                        "force": v3(&c.force),
+                        "normal_force": c.normal_force,
+                        "friction_usage": c.friction_usage.map(num).unwrap_or(Value::Null),
+                    })).collect::<Vec<_>>(),
+                }));
+                i = sf.corners.end;
+                continue;
+            }
+            let c = &r.contacts[i];
+            out.push(json!({
+                "link": c.link,
+                "hold": c.hold,
+                "force": v3(&c.force),
+                "friction_usage": c.friction_usage.map(num).unwrap_or(Value::Null),
+                "normal_force": c.normal_force,
+                "tangential_force": c.tangential_force,
+                "position": v3(&c.position),
+            }));
+            i += 1;
+        }
+        out
     };
     let diagnosis: Vec<Value> = r.diagnosis.iter().map(diagnosis_json).collect();
     let (feasible, status) = match &r.verdict {
@@ -224,7 +252,40 @@ pub fn check_text(
             s,
             "  contacts                          force (N)                    normal   usage"
         );
-        for c in &r.contacts {
+        let surfaces = r.surfaces(model, stance);
+        let usage = |u: Option<f64>| {
+            u.map(|u| format!("{:.0}%", 100.0 * u))
+                .unwrap_or_else(|| "-".into())
+        };
+        let mut i = 0;
+        while i < r.contacts.len() {
+            if let Some(sf) = surfaces.iter().find(|sf| sf.corners.start == i) {
+                let _ = writeln!(
+                    s,
+                    "    {:<14} on {:<12} [{:+9.3} {:+9.3} {:+9.3}] {:8.3}   {}   (surface, {} corners)",
+                    sf.link,
+                    sf.hold,
+                    sf.force.x,
+                    sf.force.y,
+                    sf.force.z,
+                    sf.normal_force,
+                    usage(sf.friction_usage),
+                    sf.corners.len()
+                );
+                let cop = sf
+                    .center_of_pressure
+                    .map_or("none (unloaded)".to_string(), |p| {
+                        format!("[{:+.4} {:+.4} {:+.4}]", p.x, p.y, p.z)
+                    });
+                let _ = writeln!(
+                    s,
+                    "      centre of pressure {cop}   moment about the centroid [{:+.3} {:+.3} {:+.3}] N·m",
+                    sf.moment.x, sf.moment.y, sf.moment.z
+                );
+                i = sf.corners.end;
+                continue;
+            }
+            let c = &r.contacts[i];
             let _ = writeln!(
                 s,
                 "    {:<14} on {:<12} [{:+9.3} {:+9.3} {:+9.3}] {:8.3}   {}",
@@ -234,10 +295,9 @@ pub fn check_text(
                 c.force.y,
                 c.force.z,
                 c.normal_force,
-                c.friction_usage
-                    .map(|u| format!("{:.0}%", 100.0 * u))
-                    .unwrap_or_else(|| "-".into())
+                usage(c.friction_usage)
             );
+            i += 1;
         }
         let _ = writeln!(
             s,

@@ -63,7 +63,23 @@ pub fn robot_json(model: &Model) -> Value {
     let ees: Vec<Value> = model
         .end_effectors
         .iter()
+        .filter(|e| e.surface.is_none_or(|s| s.index == 0))
         .map(|e| {
+            if let Some(sp) = e.surface {
+                let corners: Vec<Value> = model.end_effectors
+                    [sp.first.idx()..sp.first.idx() + sp.count]
+                    .iter()
+                    .map(|c| json!([c.offset.x, c.offset.y, c.offset.z]))
+                    .collect();
+                return json!({
+                    "link": model.links[e.link.idx()].name,
+                    "offset": [0.0, 0.0, 0.0],
+                    "limb": e.limb.iter().map(|j| model.joints[j.idx()].name.clone()).collect::<Vec<_>>(),
+                    "contact": "surface",
+                    "contact_shapes": [],
+                    "surface": corners,
+                });
+            }
             json!({
                 "link": model.links[e.link.idx()].name,
                 "offset": [e.offset.x, e.offset.y, e.offset.z],
@@ -108,11 +124,35 @@ pub fn robot_text(model: &Model) -> String {
         model.nq(),
         model.fixed_joints.len()
     );
-    let _ = writeln!(s, "  limbs: {}", model.end_effectors.len());
+    let _ = writeln!(
+        s,
+        "  limbs: {}",
+        model
+            .end_effectors
+            .iter()
+            .filter(|e| e.surface.is_none_or(|p| p.index == 0))
+            .count()
+    );
     let mut in_limb = vec![false; model.joints.len()];
     for e in &model.end_effectors {
+        if e.surface.is_some_and(|s| s.index > 0) {
+            continue;
+        }
         let l = &model.links[e.link.idx()];
         let contact = match &e.contact {
+            _ if e.surface.is_some() => {
+                let sp = e.surface.expect("checked");
+                let corners: Vec<String> = model.end_effectors
+                    [sp.first.idx()..sp.first.idx() + sp.count]
+                    .iter()
+                    .map(|c| format!("[{} {} {}]", c.offset.x, c.offset.y, c.offset.z))
+                    .collect();
+                format!(
+                    "surface contact: a cone at each of {} corners {}",
+                    sp.count,
+                    corners.join(" ")
+                )
+            }
             ContactGeometry::Origin => "contact at the link origin: no collision geometry".into(),
             ContactGeometry::Offset => format!(
                 "contact at the sidecar's point [{} {} {}] of the link",

@@ -14,3 +14,4 @@ mod passive;
 mod robots;
 mod sim;
 mod simplex;
+mod surface;
