@@ -2,6 +2,10 @@
 //! given) and one re-solve of the built force program (update + solve): by clarabel, and by
 //! the simplex the controller uses (same numbers, changed numbers, and from scratch).
 //!
+//! And a surface-contact humanoid: PAL's Talos (example-robot-data's `talos_reduced.urdf`,
+//! fetched by `scripts/fetch-example-robot-data`; skipped without it) standing flat-footed,
+//! each sole a 4-corner polygon.
+//!
 //! `cargo bench --bench check`; figures go in the README.
 
 use std::hint::black_box;
@@ -102,5 +106,67 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// Talos standing on two soles (4 corners each, 8 cones), base lowered 8 cm and turned 0.3
+/// rad so that friction works too: the full default check, statics only (the fetched URDFs
+/// come without meshes).
+fn humanoid(c: &mut Criterion) {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/example-robot-data/6.0.0/robots/talos_data/robots/talos_reduced.urdf");
+    if !urdf.is_file() {
+        eprintln!("talos: {} not found (scripts/fetch-example-robot-data): skipped", urdf.display());
+        return;
+    }
+    let sole = "[[0.1, 0.065, 0], [-0.1, 0.065, 0], [-0.1, -0.065, 0], [0.1, -0.065, 0]]";
+    let side = climb::model::Sidecar::from_yaml(
+        &format!(
+            "end_effectors:\n  - {{link: left_sole_link, surface: {sole}}}\n  - {{link: right_sole_link, surface: {sole}}}\n  - {{link: gripper_left_base_link}}\n  - {{link: gripper_right_base_link}}\n"
+        ),
+        std::path::Path::new("talos.yaml"),
+    )
+    .unwrap();
+    let opts = climb::LoadOptions {
+        sidecar: Some(side),
+        ..Default::default()
+    };
+    let model = Model::from_urdf_file_with(&urdf, &opts).unwrap();
+    let holds = HoldSet::from_yaml(
+        "holds:\n  - {id: left, position: [-0.02, 0.085, -1.0831], normal: [0, 0, 1], friction: 0.7}\n  - {id: right, position: [-0.02, -0.085, -1.0831], normal: [0, 0, 1], friction: 0.7}\n",
+        std::path::Path::new("floor.yaml"),
+    )
+    .unwrap();
+    let stance = Stance::builder(&model, &holds)
+        .base(climb::Iso3::new(
+            climb::Vec3::new(0.0, 0.0, -0.08),
+            climb::Vec3::new(0.0, 0.0, 0.3),
+        ))
+        .contacts([
+            ("left_sole_link".to_string(), "left".to_string()),
+            ("right_sole_link".to_string(), "right".to_string()),
+        ])
+        .build()
+        .unwrap();
+    let settings = CheckSettings {
+        collision: None,
+        ..Default::default()
+    };
+    let r = check(&model, &holds, &stance, &settings).unwrap();
+    assert_eq!(r.verdict, climb::check::Verdict::Feasible);
+    c.bench_function(
+        "talos standing on two 4-corner soles: full check (default, statics)",
+        |b| b.iter(|| check(&model, &holds, black_box(&stance), &settings).unwrap()),
+    );
+    let lemur_settings = CheckSettings {
+        collision: None,
+        ..Default::default()
+    };
+    let lemur = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+    let wall = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+    let ls = Stance::from_spec(&lemur, &wall, wall.stance("feasible").unwrap(), &Default::default())
+        .unwrap();
+    c.bench_function("lemur wall: full check (default, statics)", |b| {
+        b.iter(|| check(&lemur, &wall, black_box(&ls), &lemur_settings).unwrap())
+    });
+}
+
+criterion_group!(benches, bench, humanoid);
 criterion_main!(benches);
