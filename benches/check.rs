@@ -113,7 +113,10 @@ fn humanoid(c: &mut Criterion) {
     let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("target/example-robot-data/6.0.0/robots/talos_data/robots/talos_reduced.urdf");
     if !urdf.is_file() {
-        eprintln!("talos: {} not found (scripts/fetch-example-robot-data): skipped", urdf.display());
+        eprintln!(
+            "talos: {} not found (scripts/fetch-example-robot-data): skipped",
+            urdf.display()
+        );
         return;
     }
     let sole = "[[0.1, 0.065, 0], [-0.1, 0.065, 0], [-0.1, -0.065, 0], [0.1, -0.065, 0]]";
@@ -161,8 +164,13 @@ fn humanoid(c: &mut Criterion) {
     };
     let lemur = Model::from_urdf_file("robots/lemur.urdf").unwrap();
     let wall = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
-    let ls = Stance::from_spec(&lemur, &wall, wall.stance("feasible").unwrap(), &Default::default())
-        .unwrap();
+    let ls = Stance::from_spec(
+        &lemur,
+        &wall,
+        wall.stance("feasible").unwrap(),
+        &Default::default(),
+    )
+    .unwrap();
     c.bench_function("lemur wall: full check (default, statics)", |b| {
         b.iter(|| check(&lemur, &wall, black_box(&ls), &lemur_settings).unwrap())
     });

@@ -758,14 +758,17 @@ fn fuzz_library_check_with_hostile_holds_settings_and_stances() {
 
 #[test]
 fn fuzz_sidecar_loader() {
-    // A sidecar (base link, end effectors with offsets, torque limits, allowed collisions),
-    // mutated, read with Lemur: loads, or one located line.
+    // A sidecar (base link, end effectors with offsets and a surface, torque limits, passive
+    // joints, allowed collisions), mutated, read with Lemur: loads, or one located line.
     let mut rng = rng(7);
     let urdf = std::fs::read_to_string(repo("robots/lemur.urdf")).unwrap();
-    let source = "base_link: chassis\nend_effectors:\n  - link: fl_finger\n    offset: [0, 0, -0.01]\n  - link: fr_finger\n  - {link: rl_finger, offset: [0.0, 0.0, 0.0]}\n  - link: rr_finger\ntorque_limits: {fl_shoulder: 3.0, fl_elbow: 2.5}\nallowed_collisions:\n  - [fl_hand, fl_finger]\n";
+    let sources = [
+        "base_link: chassis\nend_effectors:\n  - link: fl_finger\n    offset: [0, 0, -0.01]\n  - link: fr_finger\n  - {link: rl_finger, offset: [0.0, 0.0, 0.0]}\n  - link: rr_finger\ntorque_limits: {fl_shoulder: 3.0, fl_elbow: 2.5}\nallowed_collisions:\n  - [fl_hand, fl_finger]\n",
+        "end_effectors:\n  - link: fl_finger\n  - link: rr_finger\n    surface: [[0.01, 0.01, 0], [-0.01, 0.01, 0], [-0.01, -0.01, 0]]\npassive: [fr_wrist]\n",
+    ];
     let (mut loaded, mut refused) = (0, 0);
     for case in 0..120 * scale() {
-        let text = mutate::yaml(&mut rng, source);
+        let text = mutate::yaml(&mut rng, sources[case % 2]);
         let what = format!("sidecar case {case}");
         guarded(&what, &text, Duration::from_secs(5), || {
             let side = match climb::model::Sidecar::from_yaml(&text, Path::new("side.yaml")) {
