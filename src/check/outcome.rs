@@ -303,6 +303,12 @@ pub struct CheckReport {
     /// when no μ up to [`MAX_FRICTION`](crate::holds::MAX_FRICTION) would do, or when no
     /// contact has a μ (cones given as edges).
     pub friction_scale_needed: Option<f64>,
+    /// When the statics are infeasible: the smallest pull force (N) that, added to every
+    /// hold of the stance as adhesion (`max_pull_force`: suction, magnets, microspines),
+    /// lets it hold, torque and hold limits kept (log-scale bisection to a relative 1e-4, the
+    /// holding side). `None` when the stance holds as it is, or when no pull up to 1000 times
+    /// the robot's weight would do.
+    pub adhesion_needed: Option<f64>,
     /// Per contact, when forces were found.
     pub contacts: Vec<ContactResult>,
     /// Per contact, always: where the stance puts the end effector (world, m).

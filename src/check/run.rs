@@ -221,6 +221,7 @@ pub fn check_with(
         min_max_torque_ratio: ratio,
         friction_margin: None,
         friction_scale_needed: None,
+        adhesion_needed: None,
         contacts: Vec::new(),
         contact_positions: stance
             .contacts
@@ -298,6 +299,7 @@ pub fn check_with(
             let forces_exist = ratio.is_some();
             report.friction_scale_needed =
                 friction_scale_needed(model, holds, stance, &data, base_ps)?;
+            report.adhesion_needed = adhesion_needed(model, holds, stance, &data, base_ps)?;
             diagnose(
                 model,
                 holds,
@@ -539,6 +541,52 @@ fn common_margin(
         }
     }
     Ok(lo)
+}
+
+/// [`CheckReport::adhesion_needed`]: the J1 program (torque and hold limits kept) with every
+/// hold of the stance given `a` more pull force, bisected on a log scale between 1e-6 and
+/// 1e3 times the robot's weight.
+fn adhesion_needed(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    data: &Data,
+    ps: &ProgramSettings,
+) -> Result<Option<f64>> {
+    let weight = model.mass * holds.gravity.norm();
+    if weight.is_nan() || weight <= 0.0 || stance.contacts.is_empty() {
+        return Ok(None);
+    }
+    let variant = Variant::Torque { centering: 0.0 };
+    let zero = [0.0; 6];
+    let mut pulled = holds.clone();
+    let holds_at = |a: f64, pulled: &mut HoldSet| -> Result<bool> {
+        for c in &stance.contacts {
+            pulled.hold_mut(c.hold).max_pull_force = holds.get(c.hold).max_pull_force + a;
+        }
+        let mut p = match linear_program(model, pulled, stance, variant, ps)? {
+            Some(p) => p,
+            None => ForceProgram::new(model, pulled, &stance.contacts, variant, ps)?,
+        };
+        p.update(data, &zero[..p.num_base_rows()])?;
+        Ok(matches!(p.solve_robust(), Status::Solved { .. }))
+    };
+    let (mut lo, mut hi) = (1e-6 * weight, 1e3 * weight);
+    if !holds_at(hi, &mut pulled)? {
+        return Ok(None);
+    }
+    if holds_at(lo, &mut pulled)? {
+        return Ok(Some(lo));
+    }
+    while hi / lo > 1.0 + 1e-4 {
+        let mid = (lo * hi).sqrt();
+        if holds_at(mid, &mut pulled)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Ok(Some(hi))
 }
 
 /// The smallest factor on every μ with which the J1 program (torque and hold limits kept)

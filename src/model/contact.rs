@@ -173,6 +173,122 @@ pub(crate) fn from_collisions(
     }
 }
 
+/// The polygon of `surface: auto` (link frame): the face of the link's collision box or mesh
+/// hull that faces away from the limb — along the direction from the end effector's joint
+/// (its body's origin) to the shape's centre, the link's −z when they coincide. Of several
+/// such shapes, the one reaching farthest that way. A box gives its face's four corners; a
+/// hull the outline of its vertices within 1 mm of its extreme plane, projected onto that
+/// plane (at most 32 corners, evenly taken). Spheres, cylinders and capsules have no face.
+pub(crate) fn auto_surface(
+    link: &str,
+    collisions: &[Geometry],
+    body_from_link: &Iso3,
+) -> std::result::Result<Vec<[f64; 3]>, String> {
+    let joint = body_from_link.inverse_transform_point(&nalgebra::Point3::origin());
+    let mut best: Option<(f64, Vec<Vec3>)> = None;
+    for g in collisions {
+        let centre = g.origin.translation.vector;
+        let mut d = centre - joint.coords;
+        d = if d.norm() > 1e-9 {
+            d.normalize()
+        } else {
+            -Vec3::z()
+        };
+        let local = g.origin.rotation.inverse_transform_vector(&d);
+        let face: Vec<Vec3> = match &g.shape {
+            Shape::Box { size } => {
+                let h = size * 0.5;
+                let k = local.iamax();
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let s = local[k].signum();
+                [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
+                    .iter()
+                    .map(|(a, b)| {
+                        let mut c = Vec3::zeros();
+                        c[k] = s * h[k];
+                        c[i] = a * h[i];
+                        c[j] = b * h[j];
+                        c
+                    })
+                    .collect()
+            }
+            Shape::Mesh {
+                path: Some(p),
+                scale,
+                ..
+            } => {
+                let pts = crate::files::mesh_points(link, p, scale).map_err(|e| e.to_string())?;
+                hull_face(&pts, &local)?
+            }
+            _ => continue,
+        };
+        let face: Vec<Vec3> = face
+            .iter()
+            .map(|c| (g.origin * nalgebra::Point3::from(*c)).coords)
+            .collect();
+        let reach = face
+            .iter()
+            .map(|c| (c - joint.coords).dot(&d))
+            .fold(f64::MIN, f64::max);
+        if best.as_ref().is_none_or(|(r, _)| reach > *r) {
+            best = Some((reach, face));
+        }
+    }
+    best.map(|(_, f)| f.iter().map(|c| [c.x, c.y, c.z]).collect())
+        .ok_or_else(|| {
+            format!(
+                "surface: auto needs a collision box or mesh (found) on link '{link}': give the \
+                 corners"
+            )
+        })
+}
+
+/// The outline of `points`' face toward unit `d` (within 1 mm of the extreme plane),
+/// projected onto that plane, in order.
+fn hull_face(points: &[Vec3], d: &Vec3) -> std::result::Result<Vec<Vec3>, String> {
+    let top = points.iter().map(|p| p.dot(d)).fold(f64::MIN, f64::max);
+    let u = crate::math::tangent_basis(d)[0];
+    let v = d.cross(&u);
+    let mut flat: Vec<(f64, f64)> = points
+        .iter()
+        .filter(|p| p.dot(d) >= top - 1e-3)
+        .map(|p| (p.dot(&u), p.dot(&v)))
+        .collect();
+    flat.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    flat.dedup();
+    // Andrew's monotone chain.
+    let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
+        (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
+    };
+    let mut hull: Vec<(f64, f64)> = Vec::new();
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &(f64, f64)>> = if pass == 0 {
+            Box::new(flat.iter())
+        } else {
+            Box::new(flat.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 1e-15
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    if hull.len() < 3 {
+        return Err("its mesh has no face toward the hold (fewer than 3 outline points)".into());
+    }
+    let step = hull.len().div_ceil(32);
+    Ok(hull
+        .iter()
+        .step_by(step)
+        .map(|&(a, b)| u * a + v * b + d * top)
+        .collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -69,9 +69,20 @@ pub struct SidecarEndEffector {
     #[serde(default)]
     pub offset: Option<[f64; 3]>,
     /// A surface contact instead: the corners of a flat convex polygon in the link frame (m;
-    /// a foot's sole, a gripper's pad), each with its own friction cone on the hold.
+    /// a foot's sole, a gripper's pad), each with its own friction cone on the hold; or
+    /// `auto`, the face of the link's collision box or mesh that faces away from the limb.
     #[serde(default)]
-    pub surface: Option<Vec<[f64; 3]>>,
+    pub surface: Option<SurfaceSpec>,
+}
+
+/// A sidecar surface: corners, or a word (`auto`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum SurfaceSpec {
+    /// Corners in the link frame (m), in order.
+    Corners(Vec<[f64; 3]>),
+    /// `auto`.
+    Word(String),
 }
 
 impl Sidecar {
@@ -328,10 +339,26 @@ pub(crate) fn end_effectors(
         if out.iter().any(|o| o.link == link) {
             return Err(bad(i, &e.link, format!("link '{}' is given twice", e.link)));
         }
-        let Some(corners) = &e.surface else {
+        let Some(spec) = &e.surface else {
             out.push(ee);
             continue;
         };
+        let l = &model.links[link.idx()];
+        let corners = match spec {
+            SurfaceSpec::Corners(c) => c.clone(),
+            SurfaceSpec::Word(w) if w == "auto" => {
+                super::contact::auto_surface(&l.name, &l.collisions, &l.body_from_link)
+                    .map_err(|why| bad(i, &e.link, why))?
+            }
+            SurfaceSpec::Word(w) => {
+                return Err(bad(
+                    i,
+                    &e.link,
+                    format!("surface: '{w}': give corners [[x, y, z], …] or auto"),
+                ))
+            }
+        };
+        let corners = &corners;
         if e.offset.is_some() {
             return Err(bad(
                 i,

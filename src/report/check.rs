@@ -121,6 +121,7 @@ pub fn check_json(
         "centering_term": r.centering_term.map(num).unwrap_or(Value::Null),
         "friction_margin": r.friction_margin.map(num).unwrap_or(Value::Null),
         "friction_scale_needed": r.friction_scale_needed.map(num).unwrap_or(Value::Null),
+        "adhesion_needed": r.adhesion_needed.map(num).unwrap_or(Value::Null),
         "torque_usage": usage,
         "torque_limits": limits,
         "equilibrium_residual": num(r.equilibrium_residual),
@@ -245,6 +246,14 @@ pub fn check_text(
         let _ = writeln!(
             s,
             "  friction needed: every μ × {k:.4} would hold it (torque and hold limits kept)"
+        );
+    }
+    if let Some(a) = r.adhesion_needed {
+        let _ = writeln!(
+            s,
+            "  pull needed: every hold pulling up to {} N more would hold it (torque and hold \
+             limits kept)",
+            crate::math::show(a)
         );
     }
     if !r.contacts.is_empty() {

@@ -1330,3 +1330,34 @@ fn base_auto_finds_a_pose_that_holds_a_stance_the_designed_base_cannot() {
     let e = climb::check::find_base(&m, &wall, &spec, &CheckSettings::default(), None).unwrap_err();
     assert!(e.to_string().contains("no contacts"), "{e}");
 }
+
+#[test]
+fn the_pull_an_upside_down_stance_needs_is_bracketed_exactly() {
+    // Lemur's ground stance with gravity reversed: it hangs from the "ground" and its feet
+    // must pull. The adhesion needed is at least m·g/4 (one of four holds pulls that much)
+    // and at most m·g; given to every hold 0.1 % more it holds, 0.1 % less it does not.
+    let m = lemur();
+    let mut flat = holds("flat");
+    flat.gravity = -flat.gravity;
+    let (s, r) = run(&m, &flat, "stand", &CheckSettings::default());
+    assert_eq!(r.verdict, Verdict::Infeasible);
+    let a = r.adhesion_needed.unwrap();
+    let weight = m.mass * 9.81;
+    assert!(a >= weight / 4.0 - 1e-6 && a <= weight, "{a}");
+    for (k, holds_it) in [(1.001, true), (0.999, false)] {
+        let mut pulled = flat.clone();
+        for h in pulled.holds_mut() {
+            h.max_pull_force = a * k;
+        }
+        let r = check(&m, &pulled, &s, &CheckSettings::default()).unwrap();
+        assert_eq!(
+            r.verdict == Verdict::Feasible,
+            holds_it,
+            "{k}: {:?}",
+            r.diagnosis
+        );
+    }
+    // A stance that holds needs none.
+    let (_, r) = run(&m, &holds("flat"), "stand", &CheckSettings::default());
+    assert_eq!(r.adhesion_needed, None);
+}

@@ -470,6 +470,8 @@ fn null_allowed(verb: &str, path: &str) -> bool {
                     | "needed_mu"
                     | "mu"
                     | "friction_scale_needed"
+                    | "adhesion_needed"
+                    | "center_of_pressure"
                     | "force"
                     | "normal_force"
                     | "tangential_force"

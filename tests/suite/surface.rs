@@ -122,3 +122,99 @@ fn degenerate_surfaces_are_refused_naming_the_corner() {
         );
     }
 }
+
+#[test]
+fn surface_auto_takes_the_face_of_the_collision_box_or_hull_away_from_the_limb() {
+    // The block's foot with a 0.2 × 0.1 × 0.05 box below the ankle: `auto` is its bottom
+    // face, the sole given by hand above.
+    let boxed = BLOCK.replace(
+        r#"<link name="foot"><inertial>"#,
+        r#"<link name="foot"><collision><origin xyz="0 0 -0.025"/><geometry><box size="0.2 0.1 0.05"/></geometry></collision><inertial>"#,
+    );
+    let side = Sidecar::from_yaml(
+        "end_effectors:\n  - {link: foot, surface: auto}\n",
+        Path::new("auto.yaml"),
+    )
+    .unwrap();
+    let m = Model::from_urdf_str(
+        &boxed,
+        &LoadOptions {
+            sidecar: Some(side),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut corners: Vec<[f64; 3]> = m
+        .end_effectors()
+        .iter()
+        .map(|e| [e.offset.x, e.offset.y, e.offset.z])
+        .collect();
+    corners.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    assert_eq!(
+        corners,
+        [
+            [-0.1, -0.05, -0.05],
+            [-0.1, 0.05, -0.05],
+            [0.1, -0.05, -0.05],
+            [0.1, 0.05, -0.05]
+        ]
+    );
+    let holds = HoldSet::from_yaml(FLOOR, Path::new("floor.yaml")).unwrap();
+    let r = check(
+        &m,
+        &holds,
+        &leaning(&m, &holds, 0.1),
+        &CheckSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(r.verdict, Verdict::Feasible);
+    // A mesh cube (0.2 m) on a revolute joint about its own centre: the face toward −z.
+    let side = Sidecar::from_yaml(
+        "end_effectors:\n  - {link: tip, surface: auto}\n",
+        Path::new("auto.yaml"),
+    )
+    .unwrap();
+    let m = Model::from_urdf_file_with(
+        crate::common::repo("tests/corpus/meshes/mesh_bot/urdf/mesh_bot.urdf"),
+        &LoadOptions {
+            sidecar: Some(side),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(m.end_effectors().len(), 4);
+    for e in m.end_effectors() {
+        // (the mesh's vertices are single precision)
+        assert_relative_eq!(e.offset.z, -0.1, epsilon = 1e-6);
+        assert_relative_eq!(e.offset.x.abs(), 0.1, epsilon = 1e-6);
+        assert_relative_eq!(e.offset.y.abs(), 0.1, epsilon = 1e-6);
+    }
+    // A sphere has no face; a word other than auto is refused.
+    for (urdf, text, needle) in [
+        (
+            BLOCK.replace(
+                r#"<link name="foot"><inertial>"#,
+                r#"<link name="foot"><collision><geometry><sphere radius="0.05"/></geometry></collision><inertial>"#,
+            ),
+            "end_effectors:\n  - {link: foot, surface: auto}\n",
+            "needs a collision box or mesh",
+        ),
+        (
+            BLOCK.to_string(),
+            "end_effectors:\n  - {link: foot, surface: sole}\n",
+            "surface: 'sole': give corners",
+        ),
+    ] {
+        let side = Sidecar::from_yaml(text, Path::new("auto.yaml")).unwrap();
+        let e = Model::from_urdf_str(
+            &urdf,
+            &LoadOptions {
+                sidecar: Some(side),
+                ..Default::default()
+            },
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(needle) && e.contains("auto.yaml:2"), "{e}");
+    }
+}
