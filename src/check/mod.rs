@@ -17,4 +17,7 @@ pub use outcome::{
     Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
     Objective, SurfaceResult, Verdict,
 };
-pub use run::{check, check_with, collision_free_stance, stance_collides, write_lp};
+pub use run::{
+    balanced_stance, check, check_with, collision_free_stance, free_passive_joints,
+    stance_collides, write_lp,
+};

@@ -386,6 +386,75 @@ pub fn collision_free_stance(
     Ok(retract_free_limbs(model, holds, spec, &s, cm, env)?.unwrap_or(s))
 }
 
+/// The joint coordinates of `spec`'s contact limbs that are passive and not given: the
+/// angles the inverse kinematics chooses for joints that must carry no torque.
+pub fn free_passive_joints(model: &Model, spec: &StanceSpec) -> Vec<usize> {
+    let mut out: Vec<usize> = spec
+        .contacts
+        .iter()
+        .filter_map(|(ee, _)| model.end_effector(ee).ok())
+        .flat_map(|e| model.end_effectors()[e.idx()].limb.iter())
+        .map(|j| model.joints()[j.idx()].coordinate.index())
+        .filter(|&i| {
+            model.is_passive(i)
+                && !spec
+                    .joints
+                    .iter()
+                    .any(|(n, _)| n == model.coordinate_name(i))
+        })
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+/// A stance of `spec` whose passive joints are in equilibrium: when its contact limbs have
+/// passive joints that the stance does not give, inverse-kinematics solutions (the first,
+/// then up to `tries` from random starts) are checked with `settings` until one balances
+/// (statics feasible) and, with `collision`, is collision-free; else as
+/// [`collision_free_stance`] (or the first solution). Without such joints it is
+/// [`collision_free_stance`].
+///
+/// # Errors
+/// As [`Stance::from_spec`] and [`check_with`].
+pub fn balanced_stance(
+    model: &Model,
+    holds: &HoldSet,
+    spec: &StanceSpec,
+    ik: &IkSettings,
+    settings: &CheckSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+    tries: usize,
+) -> Result<Stance> {
+    let fallback = || match collision {
+        Some((cm, env)) => collision_free_stance(model, holds, spec, ik, cm, env, tries),
+        None => Stance::from_spec(model, holds, spec, ik),
+    };
+    if free_passive_joints(model, spec).is_empty() {
+        return fallback();
+    }
+    let statics = CheckSettings {
+        collision: None,
+        ..settings.clone()
+    };
+    let mut found = false;
+    let s = Stance::from_spec_preferring(model, holds, spec, ik, tries, |s| {
+        if let Some((cm, env)) = collision {
+            if stance_collides(model, holds, s, cm, env)? {
+                return Ok(true);
+            }
+        }
+        let balanced = check_with(model, holds, s, &statics, None)?.statics_feasible;
+        found = balanced;
+        Ok(!balanced)
+    })?;
+    if found {
+        Ok(s)
+    } else {
+        fallback()
+    }
+}
+
 /// [`collision_free_stance`]'s retraction of the free limbs of `s`, when one is found.
 fn retract_free_limbs(
     model: &Model,

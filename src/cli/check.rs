@@ -14,7 +14,7 @@ use climb::holds::StanceSpec;
 use climb::model::ResourcePaths;
 use climb::stance::IkSettings;
 use climb::statics::{ConeMode, Method};
-use climb::{HoldSet, Stance};
+use climb::HoldSet;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum ConeArg {
@@ -224,16 +224,15 @@ pub fn run(a: CheckArgs) -> Result<i32> {
             ));
             found.stance
         }
-        Some((cm, env)) => climb::check::collision_free_stance(
+        _ => climb::check::balanced_stance(
             &model,
             &holds,
             &spec,
             &IkSettings::default(),
-            cm,
-            env,
+            &settings,
+            collision.as_ref().map(|(c, e)| (c, e)),
             16,
         )?,
-        None => Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?,
     };
     let report = check_with(
         &model,

@@ -104,3 +104,49 @@ fn the_sidecar_marks_joints_passive_and_its_mistakes_are_located() {
         assert!(e.contains(needle), "{e}");
     }
 }
+
+/// A planar three-link arm on a fixed base (pitch joints about y), its wrist passive, its
+/// tip on a wall whose friction is small: the wrist's weight is held by the contact force
+/// alone, which the narrow cone allows only for some angles of the last link — angles the
+/// inverse kinematics alone does not choose (the arm is redundant in the plane).
+const PASSIVE_WRIST: &str = r#"<robot name="pw">
+  <link name="world"/>
+  <joint name="fix" type="fixed"><parent link="world"/><child link="base"/></joint>
+  <link name="base"><inertial><mass value="1"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="1"/></joint>
+  <link name="a"><inertial><origin xyz="0.15 0 0"/><mass value="0.5"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+  <joint name="elbow" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="100" velocity="1"/></joint>
+  <link name="b"><inertial><origin xyz="0.15 0 0"/><mass value="0.5"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial></link>
+  <joint name="wrist" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="0" velocity="1"/></joint>
+  <link name="c"><inertial><origin xyz="0.1 0 0"/><mass value="0.05"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>
+  <joint name="tipj" type="fixed"><parent link="c"/><child link="tip"/><origin xyz="0.2 0 0"/></joint>
+  <link name="tip"/>
+</robot>"#;
+
+#[test]
+fn a_passive_wrist_on_a_hold_is_placed_where_it_balances() {
+    let m = Model::from_urdf_str(PASSIVE_WRIST, &Default::default()).unwrap();
+    // A wall at x = 0.55 facing −x, barely any friction: the tip pushes along +x.
+    let holds = HoldSet::from_yaml(
+        "holds:\n  - {id: wall, position: [0.55, 0, -0.1], normal: [-1, 0, 0], friction: 0.05}\nstances:\n  - {name: push, contacts: {tip: wall}}\n",
+        Path::new("wall.yaml"),
+    )
+    .unwrap();
+    let spec = holds.stance("push").unwrap();
+    assert_eq!(climb::check::free_passive_joints(&m, spec).len(), 1);
+    let settings = CheckSettings::default();
+    let first = Stance::from_spec(&m, &holds, spec, &Default::default()).unwrap();
+    let r = check(&m, &holds, &first, &settings).unwrap();
+    assert_eq!(
+        r.verdict,
+        Verdict::Infeasible,
+        "the first IK solution is not balanced"
+    );
+    let s =
+        climb::check::balanced_stance(&m, &holds, spec, &Default::default(), &settings, None, 32)
+            .unwrap();
+    let r = check(&m, &holds, &s, &settings).unwrap();
+    assert_eq!(r.verdict, Verdict::Feasible, "{:?}", r.diagnosis);
+    let wrist = r.joints.iter().find(|j| j.name == "wrist").unwrap();
+    assert!(wrist.torque.abs() < 1e-6, "{}", wrist.torque);
+}
