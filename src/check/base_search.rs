@@ -309,16 +309,7 @@ fn score(
     };
     let s = match (&report.verdict, report.collisions.is_empty()) {
         (Verdict::Feasible, true) => {
-            let t = report
-                .joints
-                .iter()
-                .filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l))
-                .fold(0.0, f64::max);
-            let f = report
-                .contacts
-                .iter()
-                .filter_map(|c| c.friction_usage)
-                .fold(0.0, f64::max);
+            let (t, f) = report.largest_usages();
             t.max(f).min(1.0)
         }
         _ if report.statics_feasible => {

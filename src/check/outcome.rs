@@ -210,6 +210,23 @@ pub struct SurfaceResult {
 }
 
 impl CheckReport {
+    /// The largest torque usage `|τ|/τmax` (over limited joints) and the largest friction
+    /// usage of the forces found (0 and 0 when none were): one minus their larger is the
+    /// common margin of the default objective.
+    pub fn largest_usages(&self) -> (f64, f64) {
+        let torque = self
+            .joints
+            .iter()
+            .filter_map(|j| j.limit.filter(|l| *l > 0.0).map(|l| j.torque.abs() / l))
+            .fold(0.0, f64::max);
+        let friction = self
+            .contacts
+            .iter()
+            .filter_map(|c| c.friction_usage)
+            .fold(0.0, f64::max);
+        (torque, friction)
+    }
+
     /// The surface contacts of `stance` (whose check this is), their corner forces summed;
     /// empty when no forces were found or the stance has no surface.
     pub fn surfaces(
