@@ -82,12 +82,13 @@ REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 
-from common import tangent_basis  # noqa: E402
+from common import support_point, tangent_basis  # noqa: E402
 
 try:
     import pinocchio_kinematics as pk  # noqa: E402  (Pinocchio -> climb conventions)
 except SystemExit as e:  # pinocchio missing
     sys.exit(str(e))
+pin = pk.pin
 import highspy  # noqa: E402
 import yaml  # noqa: E402
 from scipy.optimize import linprog  # noqa: E402
@@ -155,10 +156,84 @@ def hlinprog(*a, **k):
 
 
 # ----------------------------------------------------------------------------
+# contact points: support points of the feet's collision geometry (Pinocchio's GeometryModel)
+# ----------------------------------------------------------------------------
+def point_jacobian(pr, base, q, link, point):
+    """Climb-convention Jacobian (3 x nv) of the point of `link`'s body that is at world
+    `point`: J = (J_lin − [r]ₓ J_ang)·B, r = point − link origin, Pinocchio's frame Jacobian in
+    LOCAL_WORLD_ALIGNED (ṗ = v_origin + ω × r)."""
+    m, d = pr.model, pr.data
+    fid = m.getFrameId(link, pin.BODY)
+    J6 = pin.computeFrameJacobian(m, d, pr.pin_q(base, q), fid, pin.LOCAL_WORLD_ALIGNED)
+    pin.updateFramePlacement(m, d, fid)
+    r = np.asarray(point, float) - d.oMf[fid].translation
+    return (J6[:3] - pk.skew(r) @ J6[3:]) @ pr.B(base)
+
+
+class FootGeometry:
+    """climb's contact-point convention, re-implemented from Pinocchio's collision model (not
+    from climb): an end effector touches a hold of normal n at the support point of its link's
+    OWN collision shapes toward −n (sphere c + r·d; box: farthest corner, mean on ties;
+    cylinder: rim + cap; capsule: segment end + r·d; mesh: extreme vertices' mean), the
+    deepest shape along d = −n (mean on ties), at the current pose; a link without collision
+    geometry touches at its origin.  Geometry objects are kept when their parent frame is the
+    link's own BODY frame; their number must equal the link's <collision> count in the URDF
+    (Pinocchio must not have merged or dropped any).  Raises RuntimeError when a shape (or a
+    mesh file) cannot be read: the caller then pins the contacts with a sidecar."""
+
+    def __init__(self, pr, urdf, pkgs, links):
+        self.pr = pr
+        try:
+            self.gm = pin.buildGeomFromUrdf(pr.model, urdf, pin.GeometryType.COLLISION, package_dirs=list(pkgs))
+        except Exception as e:  # a mesh assimp/coal cannot load, ...
+            raise RuntimeError(f"Pinocchio cannot build the collision model: {e}")
+        self.gd = pin.GeometryData(self.gm)
+        root = ET.parse(urdf).getroot()
+        ncoll = {l.get("name"): len(l.findall("collision")) for l in root.findall("link")}
+        self.objs = {}
+        for link in links:
+            fid = pr.model.getFrameId(link, pin.BODY)
+            ids = [i for i, o in enumerate(self.gm.geometryObjects) if o.parentFrame == fid]
+            if len(ids) != ncoll.get(link, 0):
+                raise RuntimeError(f"{link}: {len(ids)} Pinocchio collision objects, {ncoll.get(link, 0)} in the URDF")
+            self.objs[link] = [(i, self.shape(self.gm.geometryObjects[i])) for i in ids]
+
+    @staticmethod
+    def shape(o):
+        g = o.geometry
+        t = type(g).__name__
+        if t == "Sphere":
+            return "sphere", dict(r=g.radius)
+        if t == "Box":
+            return "box", dict(half=np.array(g.halfSide, float))
+        if t == "Cylinder":
+            return "cylinder", dict(r=g.radius, L=2 * g.halfLength)
+        if t == "Capsule":
+            return "capsule", dict(r=g.radius, L=2 * g.halfLength)
+        if hasattr(g, "vertices"):  # BVH mesh, vertices scaled by the loader (meshScale)
+            V = np.asarray(g.vertices(), float)
+            if V.ndim != 2 or len(V) == 0:
+                raise RuntimeError(f"{o.name}: mesh without vertices ({o.meshPath})")
+            return "mesh", dict(V=V)
+        raise RuntimeError(f"{o.name}: collision geometry {t} not handled")
+
+    def point(self, base, q, link, n):
+        m, d = self.pr.model, self.pr.data
+        pin.updateGeometryPlacements(m, d, self.gm, self.gd, self.pr.pin_q(base, q))
+        if not self.objs[link]:  # no collision geometry: the link origin
+            return pin.updateFramePlacement(m, d, m.getFrameId(link, pin.BODY)).translation.copy()
+        # world poses of the shapes (oMg), the deepest support point along −n (mean on ties)
+        shapes = [(k, prm, self.gd.oMg[i].rotation, self.gd.oMg[i].translation) for i, (k, prm) in self.objs[link]]
+        return support_point(shapes, np.eye(3), np.zeros(3), n)
+
+
 # ----------------------------------------------------------------------------
 class StaticsLP:
-    def __init__(self, pr, base, q, contacts):
-        """contacts: list of (link, normal, mu).  All in climb coordinates via PinRobot."""
+    def __init__(self, pr, base, q, contacts, geom=None):
+        """contacts: list of (link, normal, mu).  All in climb coordinates via PinRobot.
+        geom: the end effectors' collision geometry (FootGeometry): each contact is at the
+        support point of its link's collision shapes toward −n, with the Jacobian of the
+        body-fixed point there; None: at the link origins (contact points pinned there)."""
         self.pr = pr
         nb = pr.u.nb
         self.nb = nb
@@ -168,8 +243,14 @@ class StaticsLP:
         self.P = P
         self.g = P["g"]  # climb coordinate order (pr.coords)
         self.mass = P["mass"]
-        self.J = {l: P["ee"][l]["J"] for l in links}
-        self.pos = {l: P["ee"][l]["position"] for l in links}
+        if geom is None:
+            self.J = {l: P["ee"][l]["J"] for l in links}
+            self.pos = {l: P["ee"][l]["position"] for l in links}
+        else:
+            self.pos, self.J = {}, {}
+            for l, n, _ in contacts:
+                self.pos[l] = geom.point(base, q, l, n)
+                self.J[l] = point_jacobian(pr, base, q, l, self.pos[l])
         self.contacts = contacts
         m = len(contacts)
         self.E = [pyramid_edges(n, mu) for (_, n, mu) in contacts]
@@ -478,6 +559,26 @@ def make_quadruped_stances(args, rng, label, counter):
             raise RuntimeError(f"{label}: end effector {e['link']} has an offset (not handled)")
     if len(ees) != 4:
         raise RuntimeError(f"{label}: climb finds {len(ees)} end effectors: {ees}")
+    # Contact points (climb's convention): the support point of each foot link's collision
+    # geometry toward the hold's −n at the generated pose (FootGeometry, from Pinocchio's
+    # collision model), where the hold is put; if that geometry cannot be read, the feet are
+    # pinned at their link origins with a sidecar (offset [0, 0, 0]) given to climb.
+    geom, sidecar = None, None
+    kinds = {e.get("contact", "geometry") for e in info["end_effectors"]}
+    try:
+        if kinds == {"offset"}:  # a sidecar next to the URDF pins them already (at the origins)
+            pass
+        elif len(kinds) > 1:
+            raise RuntimeError(f"{label}: contact kinds {sorted(kinds)} mixed (not handled)")
+        else:
+            geom = FootGeometry(pr, path, pkgs, ees)
+    except RuntimeError as e:
+        sidecar = os.path.join(args.workdir, f"{label}_pinned.yaml")
+        with open(sidecar, "w") as f:
+            f.write("# generated by scripts/crosscheck/highs_check.py: contacts pinned at the link origins\n"
+                    "end_effectors:\n" + "".join(f"  - {{link: {l}, offset: [0, 0, 0]}}\n" for l in ees))
+        print(f"note: {label}: foot collision geometry not read ({e}); contacts pinned at the link "
+              f"origins with --sidecar={sidecar}")
     u = pr.u
     out = []
     for si, (kind, nfeet, W) in enumerate(SCENARIOS):
@@ -509,7 +610,6 @@ def make_quadruped_stances(args, rng, label, counter):
             feet.pop(int(rng.integers(0, 4)))
         holds, contacts = [], []
         for f in feet:
-            p = P["ee"][f]["position"]
             if kind == "flat":
                 n = np.array([0.0, 0.0, 1.0])
                 mu = 0.7 if si == 0 else float(rng.uniform(0.3, 1.2))
@@ -521,10 +621,12 @@ def make_quadruped_stances(args, rng, label, counter):
                 az = rng.uniform(-math.pi, math.pi)
                 n = np.array([math.sin(ang) * math.cos(az), math.sin(ang) * math.sin(az), math.cos(ang)])
                 mu = float(rng.uniform(0.3, 1.2))
+            # the hold is where the foot touches it: the support point toward −n (or the origin)
+            p = geom.point(base, q, f, n) if geom is not None else P["ee"][f]["position"]
             hid = f"h_{f}"
             holds.append(dict(id=hid, position=[float(x) for x in p], normal=[float(x) for x in n], friction=mu))
             contacts.append((f, n, mu))
-        lp = StaticsLP(pr, base, q, contacts)
+        lp = StaticsLP(pr, base, q, contacts, geom)
         st, tstar = lp.solve_minmax(1.0)
         if st == 0:
             factor = FACTORS[counter[0] % len(FACTORS)]
@@ -535,7 +637,7 @@ def make_quadruped_stances(args, rng, label, counter):
             T = float(rng.uniform(5, 50))
         out.append(Stance(robot=label, name=f"{kind}{nfeet}_{si}", urdf=path, pkgs=pkgs[:1], pr=pr, lp=lp,
                           base=[float(x) for x in base], q=q, holds=holds, contacts=contacts, T=T, W=W,
-                          factor=factor, stance=None, holds_file=None))
+                          factor=factor, stance=None, holds_file=None, sidecar=sidecar))
     return out
 
 
@@ -559,7 +661,7 @@ def make_lemur_stances(args):
         lp = StaticsLP(pr, s["base"], q, contacts)
         out.append(Stance(robot="lemur", name=name, urdf=LEMUR_URDF, pkgs=[], pr=pr, lp=lp,
                           base=[float(x) for x in s["base"]], q=q, holds=None, contacts=contacts,
-                          T=T, W=W, factor=None, stance=name, holds_file=LEMUR_HOLDS))
+                          T=T, W=W, factor=None, stance=name, holds_file=LEMUR_HOLDS, sidecar=None))
     return out
 
 
@@ -589,6 +691,8 @@ def climb_check_cmd(args, st, holds_path, lp_path):
     cmd += [f"--torque-limit={fmt(st.T)}", f"--centering={fmt(st.W)}", "--objective=torque", "--json",
             f"--export-lp={lp_path}"]
     cmd += [f"--package-path={d}" for d in st.pkgs]
+    if st.sidecar:
+        cmd.append(f"--sidecar={st.sidecar}")
     return cmd
 
 
