@@ -76,9 +76,12 @@ def resolve_uri(fn, urdf_dir, package_dirs):
     if fn.startswith("package://"):
         rest = fn[len("package://"):]
         pkg, _, sub = rest.partition("/")
-        for d in package_dirs:
-            for c in (os.path.join(d, pkg, sub), os.path.join(d, sub) if os.path.basename(d.rstrip("/")) == pkg else None):
-                if c and os.path.isfile(c):
+        for d in package_dirs:  # DIR/PKG/SUB, or DIR/SUB when DIR is the package itself
+            cands = [os.path.join(d, pkg, sub)]
+            if os.path.basename(d.rstrip("/")) == pkg:
+                cands.append(os.path.join(d, sub))
+            for c in cands:
+                if os.path.isfile(c):
                     return c
         raise MeshError(f"{fn}: not found under {list(package_dirs)}")
     if fn.startswith("file://"):

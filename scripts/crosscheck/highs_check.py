@@ -4,8 +4,13 @@
 For ~50 stances of public robot models (example-robot-data quadrupeds: solo12, anymal_b,
 anymal_c, hyq, a1, go1, go2; plus Lemur with its bundled wall stances) this script
 
- 1. writes a hold-set YAML with a hold exactly where each contact foot is (foot positions by
-    Pinocchio forward kinematics at a chosen base pose and joint vector), and runs
+ 1. writes a hold-set YAML with a hold exactly where each contact foot touches it, at a chosen
+    base pose and joint vector: climb's contact point, re-implemented here (FootGeometry), is
+    the support point of the foot link's own collision shapes toward the hold's −n (n: the
+    hold normal; sphere c − r·n, box corner, cylinder rim + cap, capsule end, mesh extreme
+    vertices; the deepest shape), from Pinocchio's collision model and forward kinematics
+    (a robot whose foot geometry cannot be read is pinned at its link origins with a
+    generated --sidecar, and says so), and runs
 
         climb check URDF HOLDS --contacts=LINK=HOLD,... --base=x,y,z,r,p,y --q=NAME=VALUE,...
               --torque-limit=T --centering=W --json --export-lp=FILE [--package-path=DIR]
@@ -19,7 +24,8 @@ anymal_c, hyq, a1, go1, go2; plus Lemur with its bundled wall stances) this scri
     <=> climb exit 1);
  3. builds the same floating-base statics LP independently of climb, from Pinocchio
     (Jacobians/gravity converted to climb's conventions by pinocchio_kinematics.PinRobot:
-    J_climb = J_pin(LOCAL_WORLD_ALIGNED)·B, g_climb = Bᵀ·g_pin, B = blockdiag(Rᵀ, Rᵀ, I)):
+    J_climb = J_pin(LOCAL_WORLD_ALIGNED)·B, g_climb = Bᵀ·g_pin, B = blockdiag(Rᵀ, Rᵀ, I);
+    the contact Jacobian is that of the body point at the support point, J_lin − [r]ₓ J_ang):
         variables   λ_ij ≥ 0 (4-edge pyramid per contact: e_ij = n + μ(cos θ_j t1 + sin θ_j t2),
                     θ_j = 2πj/4, t1 = normalise(a − (a·n)n), a = e_x (e_y if |n·e_x| > 0.9),
                     t2 = n × t1), f_i = Σ_j λ_ij e_ij;
@@ -38,9 +44,10 @@ anymal_c, hyq, a1, go1, go2; plus Lemur with its bundled wall stances) this scri
     glpsol runs with --tmlim 20).  Column d_glpk = raw file, d_glpkc = cleaned copy;
     --glpk-raw-advisory turns raw-file GLPK disagreements into advisories;
  4. checks climb's reported solution in Pinocchio's world: joints equal to the ones given,
-    contact positions equal to Pinocchio's, balance residual Σ J_base,iᵀ f_i − g_base, cone
-    membership |f·t1| + |f·t2| ≤ μ f·n, reported torques equal g − Σ Jᵀ f, |τ| ≤ T, and the
-    reported objective recomputed from the reported torques and forces.
+    contact positions equal to the support points computed here, balance residual
+    Σ J_base,iᵀ f_i − g_base, cone membership |f·t1| + |f·t2| ≤ μ f·n, reported torques equal
+    g − Σ Jᵀ f, |τ| ≤ T, and the reported objective recomputed from the reported torques and
+    forces.
 
 Torque limits are chosen per stance as T = factor · τ*, τ* = min over force distributions of
 max_j |τ_j| (from the Pinocchio LP), factor in [0.5, 0.92] ∪ [1.08, 3], so that both verdicts

@@ -41,10 +41,16 @@ Lemur's bundled stances (holds/lemur_wall.yaml `feasible`; `overloaded` and `thr
 infeasible at 3 N·m, again at --torque-limit=6; holds/flat.yaml `stand`), `feasible` with the
 other force distributions of --centering=1, --objective=min_max_torque_ratio,
 --objective=max_friction_margin and --cone=exact, and two generated 4-foot stances per
-quadruped (holds where the feet are by MuJoCo's forward kinematics, flat ground μ = 0.7, and
+quadruped (holds where the feet touch them at MuJoCo's forward kinematics, flat ground μ = 0.7, and
 rough ground with normals tilted up to 25°, μ in [0.6, 1]; every joint given, --torque-limit=1000),
 the stance's `base`, `joints`, `torques` and `contacts[i].force` are put into MuJoCo at zero
-velocity (contact point = end-effector link origin + climb's offset from `climb robot --json`).
+velocity.  Contact point (climb's convention, re-implemented here from the URDF, not taken from
+climb): the support point toward the hold's −n of the end-effector link's own <collision> shapes
+(sphere c − r·n, box corner, cylinder rim + cap, capsule end, mesh extreme vertices; the deepest
+shape) at the stance's pose, for links `climb robot --json` reports `contact: geometry`; else
+(a sidecar pins it, or no collision geometry) link origin + climb's offset.  A robot whose
+collision mesh cannot be read is pinned at its link origins with a generated --sidecar.
+(`climb kinematics`, part 1, reports link origins + offsets, with no hold.)
 Table 1, exact statics in MuJoCo's model:
   pos     max |MuJoCo contact point − climb's contacts[i].position| (m);
   resF/M  base-wrench residual Σ Jᵢᵀfᵢ + Sᵀτ − qfrc_bias of climb's forces and torques, base
@@ -139,7 +145,7 @@ if hasattr(mujoco, "set_mju_user_warning"):
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.abspath(os.path.join(HERE, "..", ".."))
 sys.path.insert(0, HERE)
-from common import erd_share_dir, rpy_to_R, tangent_basis  # noqa: E402
+from common import MeshError, erd_share_dir, rpy_to_R, support_point, tangent_basis, urdf_link_collisions  # noqa: E402
 
 LEMUR_URDF = os.path.join(REPO, "robots", "lemur.urdf")
 LEMUR_WALL = os.path.join(REPO, "holds", "lemur_wall.yaml")
@@ -293,6 +299,10 @@ class MjRobot:
         self.gravity = np.asarray(gravity, float)
         self.zeroed = set()
         self.offsets = {}  # end-effector link -> contact-point offset in the link frame (climb robot)
+        # end-effector link -> its own URDF <collision> shapes (link frame), for the links climb
+        # reports `contact: geometry`; the others touch at origin + offset (set_contacts)
+        self.shapes = {}
+        self.sidecar = None  # a sidecar given to climb check that pins the contacts (unreadable meshes)
         links = {l.get("name") for l in urdf_root.findall("link")}
         if "world" in links:
             raise CheckError(f"{label}: fixed-base URDFs (a `world` link) are not handled")
@@ -335,11 +345,31 @@ class MjRobot:
         except Exception as e:
             raise CheckError(f"{self.label}: MuJoCo cannot compile the URDF: {e}")
 
+    def set_contacts(self, other):
+        """Take the end effectors' contact data (offsets, shapes, sidecar) of another MjRobot."""
+        self.offsets, self.shapes, self.sidecar = other.offsets, other.shapes, other.sidecar
+
     def ee_point(self, model, data, link):
-        """World position of end effector `link`'s contact point (link origin + climb's offset)."""
+        """World position of end effector `link`'s reference point (link origin + climb's offset):
+        what `climb kinematics` reports (no holds)."""
         b = self.body_id(model, link)
         off = np.asarray(self.offsets.get(link, [0.0, 0.0, 0.0]), float)
         return b, data.xpos[b] + data.xmat[b].reshape(3, 3) @ off
+
+    def contact_point(self, model, data, link, n):
+        """Where end effector `link` touches a hold of normal n, at the current pose (climb's
+        convention, re-implemented here from the URDF, common.support_point): the support point
+        of the link's own collision shapes toward −n (deepest shape; sphere c + r·d, box corner,
+        cylinder rim + cap, capsule end + r·d, mesh extreme vertices), or origin + climb's
+        offset when climb pins it (a sidecar) or the link has no collision geometry.
+        -> (body id, world point, the point in the body (= URDF link) frame)."""
+        b = self.body_id(model, link)
+        Rb, pb = data.xmat[b].reshape(3, 3).copy(), data.xpos[b].copy()
+        if self.shapes.get(link):
+            p = support_point(self.shapes[link], Rb, pb, n)
+        else:
+            p = pb + Rb @ np.asarray(self.offsets.get(link, [0.0, 0.0, 0.0]), float)
+        return b, p, Rb.T @ (p - pb)
 
     def body_id(self, model, name):
         i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
@@ -550,13 +580,14 @@ def quadruped_stances(args, label, rob, srdf, rng):
         mujoco.mj_kinematics(m, d)
         holds = []
         for f in ees:
-            p = rob.ee_point(m, d, f)[1]
             if kind == "flat":
                 n, mu = np.array([0.0, 0.0, 1.0]), 0.7
             else:
                 ang, az = math.radians(rng.uniform(0, 25)), rng.uniform(-math.pi, math.pi)
                 n = np.array([math.sin(ang) * math.cos(az), math.sin(ang) * math.sin(az), math.cos(ang)])
                 mu = float(rng.uniform(0.6, 1.0))
+            # the hold goes where the foot touches it: the support point toward −n
+            p = rob.contact_point(m, d, f, n)[1]
             holds.append(dict(id=f"h_{f}", position=[float(x) for x in p], normal=[float(x) for x in n], friction=mu))
         hp = os.path.join(args.workdir, f"{label}_{kind}4.yaml")
         write_holds(hp, holds, rob.gravity)
@@ -618,14 +649,14 @@ def statics_check(rob, js, holds, hs, cone_exact=False):
     out = dict(pos=0.0, cone=0.0, usage=0.0)
     Js, fs = [], []
     for c in js["contacts"]:
-        b, p = rob.ee_point(m, d, c["link"])
-        p = p.copy()
+        h = holds[c["hold"]]
+        # the contact point (support point toward −n) and the Jacobian of the body point there
+        b, p, _ = rob.contact_point(m, d, c["link"], np.asarray(h["normal"], float))
         out["pos"] = max(out["pos"], float(np.abs(p - np.array(c["position"])).max()))
         J = contact_jac(m, d, b, p)
         f = np.array(c["force"], float)
         Js.append(J)
         fs.append(f)
-        h = holds[c["hold"]]
         out["cone"] = max(out["cone"], cone_violation(f, h, hs, cone_exact))
         n, _, _ = tangent_basis(h["normal"])
         fn = f @ n + float(h.get("max_pull_force", 0.0))
@@ -663,14 +694,15 @@ def make_sim_model(rob, js, holds, mode, mu_scale=1.0, radius=0.005):
     base = js["base"]
     q = {jn: float(v) for jn, v in js["joints"].items()}
     Rf = {}
-    # finger orientations (for the sphere offsets): from a kinematics pass on the plain model
+    # contact points (world, and in the link frame) and finger orientations (for the sphere
+    # offsets): from a kinematics pass on the plain model
     m0 = rob.model
     d0 = mujoco.MjData(m0)
     rob.set_state(m0, d0, base, q)
     mujoco.mj_kinematics(m0, d0)
     for c in js["contacts"]:
-        b = rob.body_id(m0, c["link"])
-        Rf[c["link"]] = (rob.ee_point(m0, d0, c["link"])[1].copy(), d0.xmat[b].reshape(3, 3).copy())
+        b, p, loc = rob.contact_point(m0, d0, c["link"], np.asarray(holds[c["hold"]]["normal"], float))
+        Rf[c["link"]] = (p, d0.xmat[b].reshape(3, 3).copy(), loc)
 
     def edit(spec):
         spec.option.timestep = 5e-4
@@ -688,7 +720,7 @@ def make_sim_model(rob, js, holds, mode, mu_scale=1.0, radius=0.005):
             spec.option.impratio = 100.0
         for i, c in enumerate(js["contacts"]):
             link = c["link"]
-            p, Rl = Rf[link]
+            p, Rl, loc = Rf[link]
             body = spec.body(link)
             h = holds[c["hold"]]
             n = np.asarray(h["normal"], float)
@@ -696,7 +728,7 @@ def make_sim_model(rob, js, holds, mode, mu_scale=1.0, radius=0.005):
             if mode == "connect":
                 s1 = body.add_site()
                 s1.name = f"ee_{i}"
-                s1.pos = list(map(float, rob.offsets.get(link, [0.0, 0.0, 0.0])))
+                s1.pos = list(map(float, loc))  # the contact point, fixed to the link
                 s2 = spec.worldbody.add_site()
                 s2.name = f"hold_{i}"
                 s2.pos = p.tolist()
@@ -713,8 +745,7 @@ def make_sim_model(rob, js, holds, mode, mu_scale=1.0, radius=0.005):
                 g1 = body.add_geom()
                 g1.type = mujoco.mjtGeom.mjGEOM_SPHERE
                 g1.size = [radius, 0, 0]
-                off = np.asarray(rob.offsets.get(link, [0.0, 0.0, 0.0]), float)
-                g1.pos = (off + Rl.T @ (n * (radius - pen))).tolist()
+                g1.pos = (loc + Rl.T @ (n * (radius - pen))).tolist()
                 contact_props(g1, mu, 1, 0)
                 g2 = spec.worldbody.add_geom()
                 g2.type = mujoco.mjtGeom.mjGEOM_BOX
@@ -833,6 +864,8 @@ def stance_runs(args, rob, st, path, pkgs):
         if not any(e.startswith("--objective") for e in extra):
             cmd.append(f"--objective={args.objective}")
         cmd += list(extra) + ["--json"] + [f"--package-path={p}" for p in pkgs]
+        if rob.sidecar:
+            cmd.append(f"--sidecar={rob.sidecar}")
         rc, js = run_json(cmd, args.timeout, ok=(0, 1))
         if rc == 0 and js.get("feasible"):
             out.append((lab, js, cmd))
@@ -846,9 +879,9 @@ def check_stance(args, rob, js, hs, cone_exact=False):
     holds = {h["id"]: h for h in hs["holds"]}
     g = np.asarray(hs.get("gravity", [0, 0, -9.81]), float)
     if np.abs(g - rob.gravity).max() > 0:  # the hold set's gravity rules its stances
-        offsets = rob.offsets
+        rob0 = rob
         rob = MjRobot(rob.label, rob.urdf_root, g)
-        rob.offsets = offsets
+        rob.set_contacts(rob0)
     r = statics_check(rob, js, holds, hs, cone_exact)
     mg = float(rob.model.body_subtreemass[1] * np.linalg.norm(rob.gravity))
     fc = [np.array(c["force"], float) for c in js["contacts"]]
@@ -1032,6 +1065,21 @@ def run(args):
         rob = MjRobot(label, root, gravity)
         _, info = run_json([args.climb, "robot", path, "--json"] + [f"--package-path={p}" for p in pkgs], args.timeout)
         rob.offsets = {e["link"]: e.get("offset", [0.0, 0.0, 0.0]) for e in info.get("end_effectors", [])}
+        # contact points: links climb reports `contact: geometry` touch at the support point of
+        # their own URDF collision shapes (read here, not taken from climb); a mesh this script
+        # cannot read -> the robot's contacts are pinned at the link origins with a sidecar
+        try:
+            rob.shapes = {e["link"]: urdf_link_collisions(path, e["link"], pkgs)
+                          for e in info.get("end_effectors", []) if e.get("contact", "geometry") == "geometry"}
+        except MeshError as e:
+            rob.sidecar = os.path.join(args.workdir, f"{label}_pinned.yaml")
+            with open(rob.sidecar, "w") as f:
+                f.write("# generated by scripts/crosscheck/mujoco_check.py: contacts pinned at the link origins\n"
+                        "end_effectors:\n" + "".join(f"  - {{link: {l}, offset: [0, 0, 0]}}\n" for l in rob.offsets))
+            rob.shapes = {}
+            rob.offsets = {l: [0.0, 0.0, 0.0] for l in rob.offsets}
+            print(f"note: {label}: collision geometry not read ({e}); contacts pinned at the link origins "
+                  f"with --sidecar={rob.sidecar}")
         robots[label] = (path, pkgs, rob, srdf, fixes)
         if fixes and args.verbose:
             for f in fixes:
