@@ -1,0 +1,162 @@
+"""Type stubs of climb (the extension module climb._climb)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Path = Union[str, PathLike[str]]
+_Pose = Union[Sequence[float], Sequence[Sequence[float]], npt.ArrayLike]
+
+class ClimbError(Exception):
+    """An error of climb, with the CLI's one-line message (file, line, element, value)."""
+
+class UrdfError(ClimbError):
+    """A URDF (or its meshes) that cannot be read or is not a valid robot."""
+
+class YamlError(ClimbError):
+    """A hold set, sidecar or scenario that cannot be read or is invalid."""
+
+class UnreachableError(ClimbError):
+    """An end effector that cannot reach its hold (the residual is in the message)."""
+
+class InvalidInputError(ClimbError):
+    """A value or name climb refuses (unknown names, non-finite or out-of-bounds numbers)."""
+
+class Model:
+    """A robot: loaded once from a URDF (and its sidecar), immutable."""
+
+    @staticmethod
+    def from_urdf(
+        path: _Path, sidecar: Optional[_Path] = None, package_paths: Sequence[_Path] = ()
+    ) -> "Model":
+        """Loads a URDF file, with the sidecar NAME.yaml next to it unless `sidecar` names
+        another; `package_paths` are searched for package:// meshes."""
+    @staticmethod
+    def from_urdf_string(
+        text: str, sidecar: Optional[_Path] = None, package_paths: Sequence[_Path] = ()
+    ) -> "Model":
+        """Parses a URDF given as text."""
+    @property
+    def name(self) -> str:
+        """The URDF robot name."""
+    @property
+    def nq(self) -> int:
+        """Number of joint coordinates (the length of q)."""
+    @property
+    def nv(self) -> int:
+        """Number of velocity coordinates (base ones, then joints)."""
+    @property
+    def base_type(self) -> str:
+        """"floating", "planar" or "fixed"."""
+    @property
+    def mass(self) -> float:
+        """Total mass (kg)."""
+    @property
+    def joint_names(self) -> List[str]:
+        """The joint coordinates' names, in q order."""
+    @property
+    def velocity_names(self) -> List[str]:
+        """The velocity coordinates' names (base ones, then joints), in v order."""
+    @property
+    def end_effector_names(self) -> List[str]:
+        """The end-effector links (a surface contact once), in order."""
+    @property
+    def torque_limits(self) -> List[Optional[float]]:
+        """Each joint coordinate's torque limit (None: unlimited; 0: passive)."""
+    @property
+    def warnings(self) -> List[str]:
+        """Warnings of the load."""
+    def joint_index(self, name: str) -> int:
+        """The index in q of joint `name`."""
+    def q_from_dict(self, values: Mapping[str, float]) -> npt.NDArray[np.float64]:
+        """q (length nq) from {joint: value}; joints not named are 0."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The document of `climb robot --json`."""
+
+class HoldSet:
+    """Holds with friction cones, gravity, named stances and obstacles (a hold-set YAML)."""
+
+    @staticmethod
+    def from_yaml(path: _Path) -> "HoldSet":
+        """Reads a hold-set YAML file."""
+    @staticmethod
+    def from_string(text: str, name: str = "<string>") -> "HoldSet":
+        """Parses hold-set YAML text (`name` stands for the file in messages)."""
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> "HoldSet":
+        """From a dict shaped like the YAML."""
+    @property
+    def hold_ids(self) -> List[str]:
+        """The holds' ids, in order."""
+    @property
+    def stance_names(self) -> List[str]:
+        """The named stances."""
+    @property
+    def gravity(self) -> npt.NDArray[np.float64]:
+        """Gravity (m/s², world)."""
+
+class CheckResult:
+    """The result of `check`: the CLI's JSON document, with its main numbers as attributes."""
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the robot can hold the stance (forces, torques, collisions)."""
+    @property
+    def status(self) -> str:
+        """"feasible", "infeasible" or "solver_failure"."""
+    @property
+    def min_max_torque_ratio(self) -> Optional[float]:
+        """The smallest achievable max |τ|/τmax (≤ 1 when the limits can be met)."""
+    @property
+    def friction_margin(self) -> Optional[float]:
+        """1 − the largest friction usage of the reported forces."""
+    @property
+    def objective(self) -> Optional[float]:
+        """The objective's value (J1 + W·J2 of the reported forces)."""
+    @property
+    def torques(self) -> Dict[str, float]:
+        """{joint: τ} (N·m or N)."""
+    @property
+    def joints(self) -> Dict[str, float]:
+        """{joint: q} of the stance."""
+    @property
+    def contacts(self) -> List[Dict[str, Any]]:
+        """Per contact: {"link", "hold", "force", "friction_usage", ...}."""
+    @property
+    def diagnosis(self) -> List[Dict[str, Any]]:
+        """Why not: [{"kind", "message", ...}]."""
+    @property
+    def collisions(self) -> List[Dict[str, Any]]:
+        """[{"a", "b", "depth", "kind"}]."""
+    def to_dict(self) -> Dict[str, Any]:
+        """The whole document, equal to `climb check --json`'s."""
+
+def kinematics(
+    model: Model,
+    base: Optional[_Pose] = None,
+    q: Optional[Union[Mapping[str, float], Sequence[float]]] = None,
+    gravity: Optional[Sequence[float]] = None,
+    dynamics: bool = False,
+    v: Optional[npt.ArrayLike] = None,
+) -> Dict[str, npt.NDArray[np.float64]]:
+    """Contact positions (ne × 3) and Jacobians (ne × 3 × nv), CoM (3) and its Jacobian
+    (3 × nv), gravity (nv); with `dynamics`, mass_matrix (nv × nv) and bias (nv) at `v`."""
+
+def check(
+    model: Model,
+    holds: HoldSet,
+    stance: Optional[str] = None,
+    contacts: Optional[Mapping[str, str]] = None,
+    base: Optional[Union[_Pose, str]] = None,
+    q: Optional[Mapping[str, float]] = None,
+    *,
+    objective: str = "margins",
+    torque_limit: Optional[float] = None,
+    centering: float = 0.0,
+    cone: Optional[str] = None,
+    collision: bool = True,
+    margin: float = 0.0,
+) -> CheckResult:
+    """Can the robot hold this stance? As `climb check` (base may be "auto")."""

@@ -1,0 +1,628 @@
+//! Python bindings of climb: the extension module `climb._climb` behind the Python package
+//! `climb` (`python/climb/__init__.py` re-exports it; `__init__.pyi` types it). Models,
+//! hold sets, kinematics into numpy arrays, and the stance check with the CLI's JSON as a
+//! dict. Every entry point converts climb's errors into the `ClimbError` hierarchy with the
+//! CLI's one-line messages, checks array shapes (`ValueError`), and releases the GIL for the
+//! long calls.
+
+use std::path::PathBuf;
+
+use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyAny, PyDict};
+
+use climb::check::{CheckSettings, Objective};
+use climb::collision::{CollisionModel, CollisionOptions, CollisionSettings, Environment};
+use climb::holds::StanceSpec;
+use climb::model::ResourcePaths;
+use climb::statics::ConeMode;
+
+pyo3::create_exception!(
+    _climb,
+    ClimbError,
+    PyException,
+    "An error of climb, with the CLI's one-line message (file, line, element, value)."
+);
+pyo3::create_exception!(
+    _climb,
+    UrdfError,
+    ClimbError,
+    "A URDF (or its meshes) that cannot be read or is not a valid robot."
+);
+pyo3::create_exception!(
+    _climb,
+    YamlError,
+    ClimbError,
+    "A hold set, sidecar or scenario that cannot be read or is invalid."
+);
+pyo3::create_exception!(
+    _climb,
+    UnreachableError,
+    ClimbError,
+    "An end effector that cannot reach its hold (the residual is in the message)."
+);
+pyo3::create_exception!(
+    _climb,
+    InvalidInputError,
+    ClimbError,
+    "A value or name climb refuses (unknown names, non-finite or out-of-bounds numbers)."
+);
+
+/// climb's error as the Python exception of its kind.
+fn err(e: climb::Error) -> PyErr {
+    let msg = climb::error::one_line(&e.to_string());
+    match e {
+        climb::Error::Yaml { .. } => YamlError::new_err(msg),
+        climb::Error::Unreachable { .. } => UnreachableError::new_err(msg),
+        climb::Error::InvalidInput { .. } | climb::Error::UnknownName { .. } => {
+            InvalidInputError::new_err(msg)
+        }
+        climb::Error::Io { .. } => ClimbError::new_err(msg),
+        _ => UrdfError::new_err(msg),
+    }
+}
+
+fn load(
+    text: Option<&str>,
+    path: Option<PathBuf>,
+    sidecar: Option<PathBuf>,
+    package_paths: Vec<PathBuf>,
+) -> climb::Result<climb::Model> {
+    let mut opts = climb::LoadOptions {
+        resources: ResourcePaths::new(package_paths),
+        ..Default::default()
+    };
+    if let Some(s) = sidecar {
+        opts.sidecar = Some(climb::model::Sidecar::from_file(&s)?);
+    }
+    match (text, path) {
+        (Some(t), _) => climb::Model::from_urdf_str(t, &opts),
+        (None, Some(p)) => climb::Model::from_urdf_file_with(p, &opts),
+        (None, None) => unreachable!("one of text or path"),
+    }
+}
+
+/// A robot: loaded once from a URDF (and its sidecar), immutable.
+#[pyclass(frozen, module = "climb")]
+struct Model {
+    inner: climb::Model,
+    package_paths: Vec<PathBuf>,
+}
+
+#[pymethods]
+impl Model {
+    /// Loads a URDF file, with the sidecar `NAME.yaml` next to it unless `sidecar` names
+    /// another; `package_paths` are searched for `package://` meshes.
+    #[staticmethod]
+    #[pyo3(signature = (path, sidecar=None, package_paths=Vec::new()))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: PathBuf,
+        sidecar: Option<PathBuf>,
+        package_paths: Vec<PathBuf>,
+    ) -> PyResult<Self> {
+        let pp = package_paths.clone();
+        let inner = py
+            .detach(|| load(None, Some(path), sidecar, pp))
+            .map_err(err)?;
+        Ok(Model {
+            inner,
+            package_paths,
+        })
+    }
+
+    /// Parses a URDF given as text (meshes are looked for in `package_paths`).
+    #[staticmethod]
+    #[pyo3(signature = (text, sidecar=None, package_paths=Vec::new()))]
+    fn from_urdf_string(
+        py: Python<'_>,
+        text: &str,
+        sidecar: Option<PathBuf>,
+        package_paths: Vec<PathBuf>,
+    ) -> PyResult<Self> {
+        let pp = package_paths.clone();
+        let text = text.to_string();
+        let inner = py
+            .detach(|| load(Some(&text), None, sidecar, pp))
+            .map_err(err)?;
+        Ok(Model {
+            inner,
+            package_paths,
+        })
+    }
+
+    /// The URDF robot name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.inner.name
+    }
+    /// Number of joint coordinates (the length of `q`).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.inner.nq()
+    }
+    /// Number of velocity coordinates (base ones, then joints).
+    #[getter]
+    fn nv(&self) -> usize {
+        self.inner.nv()
+    }
+    /// "floating", "planar" or "fixed".
+    #[getter]
+    fn base_type(&self) -> &'static str {
+        self.inner.base.kind()
+    }
+    /// Total mass (kg).
+    #[getter]
+    fn mass(&self) -> f64 {
+        self.inner.mass
+    }
+    /// The joint coordinates' names, in `q` order.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        (0..self.inner.nq())
+            .map(|i| self.inner.coordinate_name(i).to_string())
+            .collect()
+    }
+    /// The velocity coordinates' names (base ones, then joints), in `v` order.
+    #[getter]
+    fn velocity_names(&self) -> Vec<String> {
+        self.inner.coordinate_names()
+    }
+    /// The end-effector links (a surface contact once), in order.
+    #[getter]
+    fn end_effector_names(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for id in self.inner.end_effector_ids() {
+            let n = self.inner.end_effector_name(id).to_string();
+            if !out.contains(&n) {
+                out.push(n);
+            }
+        }
+        out
+    }
+    /// Each joint coordinate's torque limit (N·m or N; `None`: unlimited; 0: passive).
+    #[getter]
+    fn torque_limits(&self) -> Vec<Option<f64>> {
+        self.inner.torque_limits(None)
+    }
+    /// Warnings of the load.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.inner.warnings.clone()
+    }
+    /// The index in `q` of joint `name`.
+    fn joint_index(&self, name: &str) -> PyResult<usize> {
+        self.inner.coordinate_index(name).map_err(err)
+    }
+    /// `q` (numpy, length nq) from `{joint: value}`; joints not named are 0.
+    fn q_from_dict<'py>(
+        &self,
+        py: Python<'py>,
+        values: std::collections::HashMap<String, f64>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let q = self
+            .inner
+            .q_from_named(values.iter().map(|(k, v)| (k.as_str(), *v)))
+            .map_err(err)?;
+        Ok(q.into_pyarray(py))
+    }
+    /// The document of `climb robot --json`, as a dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &climb::report::robot_json(&self.inner))
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "climb.Model('{}', base={}, nq={}, end_effectors={:?})",
+            self.inner.name,
+            self.inner.base.kind(),
+            self.inner.nq(),
+            self.end_effector_names()
+        )
+    }
+}
+
+/// Holds with friction cones, gravity, named stances and obstacles (a hold-set YAML).
+#[pyclass(frozen, module = "climb")]
+struct HoldSet {
+    inner: climb::HoldSet,
+}
+
+#[pymethods]
+impl HoldSet {
+    /// Reads a hold-set YAML file.
+    #[staticmethod]
+    fn from_yaml(path: PathBuf) -> PyResult<Self> {
+        Ok(HoldSet {
+            inner: climb::HoldSet::from_file(&path).map_err(err)?,
+        })
+    }
+    /// Parses hold-set YAML text (`name` stands for the file in messages).
+    #[staticmethod]
+    #[pyo3(signature = (text, name="<string>"))]
+    fn from_string(text: &str, name: &str) -> PyResult<Self> {
+        Ok(HoldSet {
+            inner: climb::HoldSet::from_yaml(text, std::path::Path::new(name)).map_err(err)?,
+        })
+    }
+    /// From a dict shaped like the YAML (`{"holds": [...], "stances": [...], ...}`).
+    #[staticmethod]
+    fn from_dict(py: Python<'_>, data: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let json = py.import("json")?;
+        let text: String = json.call_method1("dumps", (data,))?.extract()?;
+        // JSON is YAML: the same loader, checks and messages.
+        Self::from_string(&text, "<dict>")
+    }
+    /// The holds' ids, in order.
+    #[getter]
+    fn hold_ids(&self) -> Vec<String> {
+        self.inner.holds().iter().map(|h| h.id.clone()).collect()
+    }
+    /// The named stances.
+    #[getter]
+    fn stance_names(&self) -> Vec<String> {
+        self.inner.stances.iter().map(|s| s.name.clone()).collect()
+    }
+    /// Gravity (m/s², world).
+    #[getter]
+    fn gravity<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        let g = self.inner.gravity;
+        Array1::from(vec![g.x, g.y, g.z]).into_pyarray(py)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "climb.HoldSet({} holds, stances {:?})",
+            self.inner.holds().len(),
+            self.stance_names()
+        )
+    }
+}
+
+/// A base pose from 6 numbers (x, y, z, roll, pitch, yaw), 7 (x, y, z, qx, qy, qz, qw) or a
+/// 4 × 4 homogeneous matrix.
+fn pose(obj: &Bound<'_, PyAny>) -> PyResult<climb::Iso3> {
+    if let Ok(m) = obj.extract::<Vec<Vec<f64>>>() {
+        if m.len() != 4 || m.iter().any(|r| r.len() != 4) {
+            return Err(PyValueError::new_err("base: a matrix must be 4 × 4"));
+        }
+        let flat: Vec<f64> = m.iter().take(3).flat_map(|r| r.iter().copied()).collect();
+        let rot = climb::math::Mat3::new(
+            flat[0], flat[1], flat[2], flat[4], flat[5], flat[6], flat[8], flat[9], flat[10],
+        );
+        let r = nalgebra::Rotation3::from_matrix(&rot);
+        if (r.matrix() - rot).amax() > 1e-6 || flat.iter().any(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err(
+                "base: the matrix's 3 × 3 block is not a rotation",
+            ));
+        }
+        return Ok(climb::Iso3::from_parts(
+            nalgebra::Translation3::new(flat[3], flat[7], flat[11]),
+            nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+        ));
+    }
+    let v: Vec<f64> = obj
+        .extract()
+        .map_err(|_| PyValueError::new_err("base: give 6 or 7 numbers, or a 4 × 4 matrix"))?;
+    climb::math::iso_from_numbers("base", &v).map_err(err)
+}
+
+/// `q` from a dict `{joint: value}` (others 0) or a sequence of length nq.
+fn joints(model: &climb::Model, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
+    let Some(obj) = obj else {
+        return Ok(vec![0.0; model.nq()]);
+    };
+    if let Ok(d) = obj.cast::<PyDict>() {
+        let named: Vec<(String, f64)> = d
+            .iter()
+            .map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<f64>()?)))
+            .collect::<PyResult<_>>()?;
+        return model
+            .q_from_named(named.iter().map(|(k, v)| (k.as_str(), *v)))
+            .map_err(err);
+    }
+    let q: Vec<f64> = obj
+        .extract()
+        .map_err(|_| PyValueError::new_err("q: give a dict {joint: value} or nq numbers"))?;
+    if q.len() != model.nq() {
+        return Err(PyValueError::new_err(format!(
+            "q: {} values for {} joint coordinates",
+            q.len(),
+            model.nq()
+        )));
+    }
+    Ok(q)
+}
+
+/// Contact kinematics, centre of mass and gravity at `base`, `q` (and with `dynamics`, the
+/// mass matrix and bias forces at velocity `v`), as numpy arrays: `contact_positions`
+/// (ne × 3), `contact_jacobians` (ne × 3 × nv), `com` (3), `com_jacobian` (3 × nv),
+/// `gravity` (nv), and `mass_matrix` (nv × nv), `bias` (nv). The contact points are the end
+/// effectors' fixed points, as `climb kinematics` gives them.
+#[pyfunction]
+#[pyo3(signature = (model, base=None, q=None, gravity=None, dynamics=false, v=None))]
+fn kinematics<'py>(
+    py: Python<'py>,
+    model: &Model,
+    base: Option<&Bound<'py, PyAny>>,
+    q: Option<&Bound<'py, PyAny>>,
+    gravity: Option<[f64; 3]>,
+    dynamics: bool,
+    v: Option<PyReadonlyArray1<'py, f64>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = &model.inner;
+    let base = match base {
+        Some(b) => pose(b)?,
+        None => m.default_base_pose,
+    };
+    let q = joints(m, q)?;
+    let g = climb::Vec3::from(gravity.unwrap_or([0.0, 0.0, -9.81]));
+    let v: Vec<f64> = match v {
+        Some(a) => a.as_slice()?.to_vec(),
+        None => vec![0.0; m.nv()],
+    };
+    if v.len() != m.nv() {
+        return Err(PyValueError::new_err(format!(
+            "v: {} values for {} velocity coordinates",
+            v.len(),
+            m.nv()
+        )));
+    }
+    let mut data = climb::Data::new(m);
+    climb::update_kinematics(m, &mut data, &base, &q, &g).map_err(err)?;
+    climb::com_jacobian(m, &mut data);
+    if dynamics {
+        climb::mass_matrix(m, &mut data);
+        climb::bias_forces(m, &mut data, &v, &g).map_err(err)?;
+    }
+    data.check_finite(m, dynamics).map_err(err)?;
+    let ne = m.end_effectors().len();
+    let nv = m.nv();
+    let out = PyDict::new(py);
+    let mut pos = Array2::zeros((ne, 3));
+    let mut jac = Array3::zeros((ne, 3, nv));
+    for i in 0..ne {
+        for k in 0..3 {
+            pos[(i, k)] = data.contact_positions[i][k];
+            for c in 0..nv {
+                jac[(i, k, c)] = data.contact_jacobians[i][(k, c)];
+            }
+        }
+    }
+    out.set_item("contact_positions", pos.into_pyarray(py))?;
+    out.set_item("contact_jacobians", jac.into_pyarray(py))?;
+    out.set_item(
+        "com",
+        Array1::from(vec![data.com.x, data.com.y, data.com.z]).into_pyarray(py),
+    )?;
+    let cj = Array2::from_shape_fn((3, nv), |(r, c)| data.com_jacobian[(r, c)]);
+    out.set_item("com_jacobian", cj.into_pyarray(py))?;
+    out.set_item(
+        "gravity",
+        Array1::from(data.gravity.as_slice().to_vec()).into_pyarray(py),
+    )?;
+    if dynamics {
+        let mm = Array2::from_shape_fn((nv, nv), |(r, c)| data.mass_matrix[(r, c)]);
+        out.set_item("mass_matrix", mm.into_pyarray(py))?;
+        out.set_item(
+            "bias",
+            Array1::from(data.bias.as_slice().to_vec()).into_pyarray(py),
+        )?;
+    }
+    Ok(out)
+}
+
+/// The result of [`check`]: the CLI's JSON document, with its main numbers as attributes.
+#[pyclass(frozen, module = "climb")]
+struct CheckResult {
+    json: serde_json::Value,
+    text: String,
+}
+
+#[pymethods]
+impl CheckResult {
+    /// Whether the robot can hold the stance (forces, torques, collisions).
+    #[getter]
+    fn feasible(&self) -> bool {
+        self.json["feasible"] == true
+    }
+    /// "feasible", "infeasible" or "solver_failure".
+    #[getter]
+    fn status(&self) -> String {
+        self.json["status"].as_str().unwrap_or("").to_string()
+    }
+    /// The smallest achievable max |τ|/τmax (≤ 1 when the limits can be met), or None.
+    #[getter]
+    fn min_max_torque_ratio(&self) -> Option<f64> {
+        self.json["min_max_torque_ratio"].as_f64()
+    }
+    /// 1 − the largest friction usage of the reported forces, or None.
+    #[getter]
+    fn friction_margin(&self) -> Option<f64> {
+        self.json["friction_margin"].as_f64()
+    }
+    /// The objective's value (J1 + W·J2 of the reported forces), or None.
+    #[getter]
+    fn objective(&self) -> Option<f64> {
+        self.json["objective"].as_f64()
+    }
+    /// `{joint: τ}` (N·m or N).
+    #[getter]
+    fn torques<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json["torques"])
+    }
+    /// `{joint: q}` of the stance.
+    #[getter]
+    fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json["joints"])
+    }
+    /// Per contact: `{"link", "hold", "force", "friction_usage", ...}`.
+    #[getter]
+    fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json["contacts"])
+    }
+    /// Why not: `[{"kind", "message", ...}]`.
+    #[getter]
+    fn diagnosis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json["diagnosis"])
+    }
+    /// `[{"a", "b", "depth", "kind"}]`.
+    #[getter]
+    fn collisions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json["collisions"])
+    }
+    /// The whole document, equal to `climb check --json`'s.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_to_py(py, &self.json)
+    }
+    /// The CLI's text report.
+    fn __str__(&self) -> String {
+        self.text.clone()
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "climb.CheckResult(status='{}', min_max_torque_ratio={:?}, friction_margin={:?})",
+            self.status(),
+            self.min_max_torque_ratio(),
+            self.friction_margin()
+        )
+    }
+}
+
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(|e| ClimbError::new_err(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Can the robot hold this stance? As `climb check`: a named stance of the hold set, or
+/// `contacts` `{end-effector link: hold id}`; `base` (6 or 7 numbers, a 4 × 4 matrix, or
+/// "auto") and `q` (`{joint: value}`) override the stance's; joints of the contact limbs not
+/// given are solved by inverse kinematics. Settings as the CLI's flags. The GIL is released
+/// while it runs.
+#[pyfunction]
+#[pyo3(signature = (model, holds, stance=None, contacts=None, base=None, q=None, *,
+    objective="margins", torque_limit=None, centering=0.0, cone=None, collision=true, margin=0.0))]
+#[allow(clippy::too_many_arguments)]
+fn check(
+    py: Python<'_>,
+    model: &Model,
+    holds: &HoldSet,
+    stance: Option<&str>,
+    contacts: Option<std::collections::BTreeMap<String, String>>,
+    base: Option<&Bound<'_, PyAny>>,
+    q: Option<&Bound<'_, PyDict>>,
+    objective: &str,
+    torque_limit: Option<f64>,
+    centering: f64,
+    cone: Option<&str>,
+    collision: bool,
+    margin: f64,
+) -> PyResult<CheckResult> {
+    let m = &model.inner;
+    let h = &holds.inner;
+    let mut spec = match (stance, contacts) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err("give stance or contacts, not both"))
+        }
+        (Some(n), None) => h.stance(n).map_err(err)?.clone(),
+        (None, Some(c)) => StanceSpec {
+            name: "python".into(),
+            base: None,
+            contacts: c.into_iter().collect(),
+            joints: Vec::new(),
+        },
+        (None, None) => return Err(PyValueError::new_err("give stance=NAME or contacts={...}")),
+    };
+    let auto_base = base
+        .and_then(|b| b.extract::<String>().ok())
+        .is_some_and(|s| s == "auto");
+    if let (Some(b), false) = (base, auto_base) {
+        spec.base = Some(pose(b)?);
+    }
+    if let Some(d) = q {
+        for (k, v) in d.iter() {
+            let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
+            spec.joints.retain(|(n, _)| *n != k);
+            spec.joints.push((k, v));
+        }
+    }
+    let mut settings = CheckSettings {
+        objective: match objective {
+            "margins" => Objective::Margins,
+            "torque" => Objective::Torque,
+            "min_max_torque_ratio" => Objective::MinMaxTorqueRatio,
+            "max_friction_margin" => Objective::MaxFrictionMargin,
+            o => {
+                return Err(PyValueError::new_err(format!(
+                    "objective '{o}': give margins, torque, min_max_torque_ratio or \
+                     max_friction_margin"
+                )))
+            }
+        },
+        centering,
+        ..Default::default()
+    };
+    settings.program.torque_limit = torque_limit;
+    settings.program.cone = match cone {
+        None => ConeMode::AsWritten,
+        Some("pyramid") => ConeMode::Pyramid,
+        Some("exact") => ConeMode::Exact,
+        Some(c) => {
+            return Err(PyValueError::new_err(format!(
+                "cone '{c}': give pyramid or exact"
+            )))
+        }
+    };
+    settings.collision = collision.then(|| CollisionSettings {
+        margin,
+        ..Default::default()
+    });
+    settings.program.validate().map_err(err)?;
+    if let Some(c) = &settings.collision {
+        c.validate().map_err(err)?;
+    }
+    let package_paths = model.package_paths.clone();
+    let run = || -> climb::Result<CheckResult> {
+        let geometry = if !collision || m.links().iter().all(|l| l.collisions.is_empty()) {
+            None
+        } else {
+            let cm = CollisionModel::new(
+                m,
+                &CollisionOptions {
+                    resources: ResourcePaths::new(package_paths),
+                    allowed: Vec::new(),
+                },
+            )?;
+            Some((cm, Environment::from_holds(h)?))
+        };
+        let g = geometry.as_ref().map(|(c, e)| (c, e));
+        let s = if auto_base {
+            climb::check::find_base(m, h, &spec, &settings, g)?.stance
+        } else {
+            climb::check::balanced_stance(m, h, &spec, &Default::default(), &settings, g, 16)?
+        };
+        let report = climb::check::check_with(m, h, &s, &settings, g)?;
+        Ok(CheckResult {
+            json: climb::report::check_json(m, h, &s, &settings, &report),
+            text: climb::report::check_text(m, h, &s, &settings, &report),
+        })
+    };
+    py.detach(run).map_err(err)
+}
+
+/// The `climb._climb` extension module.
+#[pymodule]
+fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ClimbError", py.get_type::<ClimbError>())?;
+    m.add("UrdfError", py.get_type::<UrdfError>())?;
+    m.add("YamlError", py.get_type::<YamlError>())?;
+    m.add("UnreachableError", py.get_type::<UnreachableError>())?;
+    m.add("InvalidInputError", py.get_type::<InvalidInputError>())?;
+    m.add_class::<Model>()?;
+    m.add_class::<HoldSet>()?;
+    m.add_class::<CheckResult>()?;
+    m.add_function(wrap_pyfunction!(kinematics, m)?)?;
+    m.add_function(wrap_pyfunction!(check, m)?)?;
+    Ok(())
+}

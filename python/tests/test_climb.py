@@ -1,0 +1,149 @@
+"""The Python package against the command line's JSON on the bundled robots and stances:
+the same numbers, numpy shapes and dtypes, errors with the CLI's messages."""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+
+import climb
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+LEMUR = str(ROOT / "robots" / "lemur.urdf")
+FREE_FLYER = str(ROOT / "robots" / "free_flyer.urdf")
+WALL = str(ROOT / "holds" / "lemur_wall.yaml")
+CHIMNEY = str(ROOT / "holds" / "chimney.yaml")
+
+
+def cli(*args):
+    """The climb binary's JSON (CLIMB_BIN, else the debug build of the test command)."""
+    exe = os.environ.get("CLIMB_BIN", str(ROOT / "target" / "debug" / "climb"))
+    out = subprocess.run([exe, *args], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode in (0, 1), out.stderr
+    return json.loads(out.stdout)
+
+
+def test_model_names_sizes_and_robot_json():
+    m = climb.Model.from_urdf(LEMUR)
+    assert (m.name, m.nq, m.nv, m.base_type) == ("lemur", 12, 18, "floating")
+    assert m.mass == pytest.approx(7.0, abs=1e-9)
+    assert m.end_effector_names == ["fl_finger", "fr_finger", "rl_finger", "rr_finger"]
+    assert m.joint_names[:3] == ["fl_shoulder", "fl_elbow", "fl_wrist"]
+    assert m.joint_index("rr_wrist") == 11
+    assert m.torque_limits == [3.0] * 12
+    q = m.q_from_dict({"fl_elbow": 0.5})
+    assert q.dtype == np.float64 and q.shape == (12,) and q[1] == 0.5 and q.sum() == 0.5
+    assert m.to_dict() == cli("robot", LEMUR, "--json")
+    ff = climb.Model.from_urdf(FREE_FLYER)
+    assert (ff.base_type, ff.nv) == ("planar", 7)
+    text = pathlib.Path(LEMUR).read_text()
+    assert climb.Model.from_urdf_string(text).nq == 12
+
+
+def test_kinematics_equal_the_cli_json():
+    m = climb.Model.from_urdf(LEMUR)
+    q = {"fl_shoulder": 0.3, "fr_elbow": -0.7, "rl_wrist": 0.2}
+    base = [0.1, -0.2, 0.5, 0.3, -0.1, 1.2]
+    k = climb.kinematics(m, base=base, q=q, dynamics=True)
+    assert k["contact_positions"].shape == (4, 3)
+    assert k["contact_jacobians"].shape == (4, 3, 18)
+    assert k["com_jacobian"].shape == (3, 18)
+    assert k["mass_matrix"].shape == (18, 18) and k["bias"].shape == (18,)
+    assert all(a.dtype == np.float64 for a in k.values())
+    doc = cli(
+        "kinematics",
+        LEMUR,
+        "--base=" + ",".join(map(str, base)),
+        "--q=" + ",".join(f"{n}={v}" for n, v in q.items()),
+        "--dynamics",
+        "--json",
+    )
+    for i, e in enumerate(doc["end_effectors"]):
+        assert np.array_equal(k["contact_positions"][i], e["position"])
+        for j, name in enumerate(m.joint_names):
+            assert np.array_equal(k["contact_jacobians"][i][:, 6 + j], e["jacobian"][name])
+        assert np.array_equal(k["contact_jacobians"][i][:, :6], np.array(e["base_jacobian"]))
+    assert np.array_equal(k["com"], doc["com"])
+    assert np.array_equal(k["mass_matrix"], np.array(doc["mass_matrix"]))
+    assert np.array_equal(k["bias"], doc["bias"])
+    # The gravity vector's joint part, and a 4 × 4 or quaternion base give the same numbers.
+    for j, name in enumerate(m.joint_names):
+        assert k["gravity"][6 + j] == doc["gravity"]["joints"][name]
+    c, s = math.cos(0.5), math.sin(0.5)
+    as_matrix = [[c, -s, 0, 0.1], [s, c, 0, 0.2], [0, 0, 1, 0.3], [0, 0, 0, 1]]
+    as_quaternion = [0.1, 0.2, 0.3, 0, 0, math.sin(0.25), math.cos(0.25)]
+    a = climb.kinematics(m, base=as_matrix)["contact_positions"]
+    b = climb.kinematics(m, base=as_quaternion)["contact_positions"]
+    assert np.allclose(a, b, atol=1e-14)
+
+
+def test_check_equals_the_cli_json_and_reads_as_attributes():
+    m = climb.Model.from_urdf(LEMUR)
+    wall = climb.HoldSet.from_yaml(WALL)
+    assert "feasible" in wall.stance_names and len(wall.hold_ids) >= 4
+    r = climb.check(m, wall, stance="feasible")
+    assert r.feasible and r.status == "feasible"
+    assert r.min_max_torque_ratio == pytest.approx(0.7456, abs=1e-4)
+    assert r.friction_margin == pytest.approx(0.1367, abs=1e-3)
+    assert set(r.torques) == set(m.joint_names)
+    assert r.to_dict() == cli("check", LEMUR, WALL, "--stance", "feasible", "--json")
+    j1 = climb.check(m, wall, stance="feasible", objective="torque")
+    assert j1.objective == pytest.approx(4.7673, abs=1e-4)
+    assert j1.to_dict() == cli(
+        "check", LEMUR, WALL, "--stance", "feasible", "--objective", "torque", "--json"
+    )
+    bad = climb.check(m, wall, stance="overloaded")
+    assert not bad.feasible and bad.diagnosis and "torque" in bad.diagnosis[0]["kind"]
+    assert "INFEASIBLE" in str(bad)
+    # Contacts and joints given in Python; the planar Free-Flyer in its chimney.
+    r = climb.check(
+        m,
+        wall,
+        contacts={"fl_finger": "fl_jug", "rl_finger": "rl_jug", "fr_finger": "fr_ledge"},
+        base="auto",
+    )
+    assert r.feasible
+    ff = climb.check(climb.Model.from_urdf(FREE_FLYER), climb.HoldSet.from_yaml(CHIMNEY), stance="start")
+    assert ff.feasible
+
+
+def test_hold_sets_from_strings_and_dicts_are_checked_the_same_way():
+    d = {
+        "holds": [{"id": "g", "position": [0, 0, 0], "normal": [0, 0, 1], "friction": 0.5}],
+    }
+    h = climb.HoldSet.from_dict(d)
+    assert h.hold_ids == ["g"] and list(h.gravity) == [0, 0, -9.81]
+    d["holds"][0]["friction"] = -1
+    with pytest.raises(climb.YamlError, match="friction"):
+        climb.HoldSet.from_dict(d)
+    with pytest.raises(climb.YamlError, match="<string>"):
+        climb.HoldSet.from_string("holds: [{id: g}]")
+
+
+def test_errors_carry_the_cli_messages_and_python_types():
+    with pytest.raises(climb.ClimbError, match="nope.urdf"):
+        climb.Model.from_urdf("nope.urdf")
+    with pytest.raises(climb.UrdfError, match="<string>:1: invalid URDF: <joint>: missing attribute"):
+        climb.Model.from_urdf_string("<robot name='x'><link name='a'/><joint/></robot>")
+    m = climb.Model.from_urdf(LEMUR)
+    wall = climb.HoldSet.from_yaml(WALL)
+    with pytest.raises(climb.InvalidInputError, match="fl_elbw"):
+        m.q_from_dict({"fl_elbw": 1.0})
+    with pytest.raises(climb.InvalidInputError, match="stance"):
+        climb.check(m, wall, stance="no_such_stance")
+    with pytest.raises(climb.UnreachableError, match="short"):
+        climb.check(m, wall, contacts={"fl_finger": "fl_jug"}, base=[5, 5, 5, 0, 0, 0])
+    with pytest.raises(ValueError, match="9 values for 12"):
+        climb.kinematics(m, q=[0.0] * 9)
+    with pytest.raises(ValueError, match="4 × 4"):
+        climb.kinematics(m, base=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    with pytest.raises(climb.InvalidInputError, match="base"):
+        climb.kinematics(m, base=[float("nan"), 0, 0, 0, 0, 0])
+    with pytest.raises(ValueError, match="objective"):
+        climb.check(m, wall, stance="feasible", objective="fastest")
+    with pytest.raises(TypeError):
+        climb.check(m, "not a hold set", stance="feasible")
