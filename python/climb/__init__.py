@@ -17,6 +17,7 @@ Errors are `ClimbError` (and its kinds `UrdfError`, `YamlError`, `UnreachableErr
 """
 
 from ._climb import (
+    CfcController,
     CheckResult,
     ClimbError,
     HoldSet,
@@ -30,6 +31,7 @@ from ._climb import (
 )
 
 __all__ = [
+    "CfcController",
     "CheckResult",
     "ClimbError",
     "HoldSet",

@@ -1,7 +1,7 @@
 """Type stubs of climb (the extension module climb._climb)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -160,3 +160,50 @@ def check(
     margin: float = 0.0,
 ) -> CheckResult:
     """Can the robot hold this stance? As `climb check` (base may be "auto")."""
+
+class CfcController:
+    """climb's Cartesian Force Convex controller, stepped on the state of any simulator or
+    robot: a PD loop on the chassis pose along a planned trajectory gives the desired wrench,
+    and a linear program per tick turns it into joint torques within their limits and inside
+    the holds' friction cones (planned with μ × friction_margin)."""
+
+    def __init__(
+        self,
+        model: Model,
+        holds: HoldSet,
+        stance: Optional[str] = None,
+        contacts: Optional[Mapping[str, str]] = None,
+        base: Optional[_Pose] = None,
+        q: Optional[Mapping[str, float]] = None,
+        *,
+        trajectory: Sequence[Tuple[float, Sequence[float]]] = (),
+        kp: Optional[Sequence[float]] = None,
+        kd: Optional[Sequence[float]] = None,
+        centering: float = 0.01,
+        friction_margin: float = 0.8,
+        torque_limit: Optional[float] = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        base: npt.NDArray[np.float64],
+        q: npt.NDArray[np.float64],
+        v: npt.NDArray[np.float64],
+        out: Optional[npt.NDArray[np.float64]] = None,
+    ) -> npt.NDArray[np.float64]:
+        """Joint torques (nq) for time t, base pose (x, y, z, qx, qy, qz, qw, or x, y, z,
+        roll, pitch, yaw), q (nq) and v (nv); written into `out` when given."""
+    @property
+    def degraded(self) -> bool:
+        """Whether the last step degraded."""
+    @property
+    def demand(self) -> npt.NDArray[np.float64]:
+        """The torques the last step asked for before clipping."""
+    def planned_force(self, i: int) -> npt.NDArray[np.float64]:
+        """The contact force the last step planned for contact i (world, N)."""
+    @property
+    def start_q(self) -> npt.NDArray[np.float64]:
+        """The stance's joint coordinates."""
+    @property
+    def start_base(self) -> npt.NDArray[np.float64]:
+        """The stance's base pose: x, y, z, qx, qy, qz, qw."""

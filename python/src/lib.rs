@@ -412,11 +412,32 @@ fn kinematics<'py>(
     Ok(out)
 }
 
-/// The result of [`check`]: the CLI's JSON document, with its main numbers as attributes.
+/// The result of [`check`]: the CLI's JSON document, with its main numbers as attributes
+/// (the document is written on first use, not by the check).
 #[pyclass(frozen, module = "climb")]
 struct CheckResult {
-    json: serde_json::Value,
-    text: String,
+    model: Py<Model>,
+    holds: Py<HoldSet>,
+    stance: climb::Stance,
+    settings: CheckSettings,
+    report: climb::check::CheckReport,
+    json: std::sync::OnceLock<serde_json::Value>,
+}
+
+impl CheckResult {
+    fn doc(&self, py: Python<'_>) -> &serde_json::Value {
+        self.json.get_or_init(|| {
+            let (m, h) = (self.model.get(), self.holds.get());
+            let _ = py;
+            climb::report::check_json(
+                &m.inner,
+                &h.inner,
+                &self.stance,
+                &self.settings,
+                &self.report,
+            )
+        })
+    }
 }
 
 #[pymethods]
@@ -424,60 +445,71 @@ impl CheckResult {
     /// Whether the robot can hold the stance (forces, torques, collisions).
     #[getter]
     fn feasible(&self) -> bool {
-        self.json["feasible"] == true
+        self.report.verdict == climb::check::Verdict::Feasible
     }
     /// "feasible", "infeasible" or "solver_failure".
     #[getter]
-    fn status(&self) -> String {
-        self.json["status"].as_str().unwrap_or("").to_string()
+    fn status(&self) -> &'static str {
+        match self.report.verdict {
+            climb::check::Verdict::Feasible => "feasible",
+            climb::check::Verdict::Infeasible => "infeasible",
+            climb::check::Verdict::SolverFailure(_) => "solver_failure",
+        }
     }
     /// The smallest achievable max |τ|/τmax (≤ 1 when the limits can be met), or None.
     #[getter]
     fn min_max_torque_ratio(&self) -> Option<f64> {
-        self.json["min_max_torque_ratio"].as_f64()
+        self.report.min_max_torque_ratio
     }
     /// 1 − the largest friction usage of the reported forces, or None.
     #[getter]
     fn friction_margin(&self) -> Option<f64> {
-        self.json["friction_margin"].as_f64()
+        self.report.friction_margin
     }
     /// The objective's value (J1 + W·J2 of the reported forces), or None.
     #[getter]
     fn objective(&self) -> Option<f64> {
-        self.json["objective"].as_f64()
+        self.report.objective
     }
     /// `{joint: τ}` (N·m or N).
     #[getter]
     fn torques<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json["torques"])
+        json_to_py(py, &self.doc(py)["torques"])
     }
     /// `{joint: q}` of the stance.
     #[getter]
     fn joints<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json["joints"])
+        json_to_py(py, &self.doc(py)["joints"])
     }
     /// Per contact: `{"link", "hold", "force", "friction_usage", ...}`.
     #[getter]
     fn contacts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json["contacts"])
+        json_to_py(py, &self.doc(py)["contacts"])
     }
     /// Why not: `[{"kind", "message", ...}]`.
     #[getter]
     fn diagnosis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json["diagnosis"])
+        json_to_py(py, &self.doc(py)["diagnosis"])
     }
     /// `[{"a", "b", "depth", "kind"}]`.
     #[getter]
     fn collisions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json["collisions"])
+        json_to_py(py, &self.doc(py)["collisions"])
     }
     /// The whole document, equal to `climb check --json`'s.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        json_to_py(py, &self.json)
+        json_to_py(py, self.doc(py))
     }
     /// The CLI's text report.
     fn __str__(&self) -> String {
-        self.text.clone()
+        let (m, h) = (self.model.get(), self.holds.get());
+        climb::report::check_text(
+            &m.inner,
+            &h.inner,
+            &self.stance,
+            &self.settings,
+            &self.report,
+        )
     }
     fn __repr__(&self) -> String {
         format!(
@@ -505,8 +537,8 @@ fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py
 #[allow(clippy::too_many_arguments)]
 fn check(
     py: Python<'_>,
-    model: &Model,
-    holds: &HoldSet,
+    model: Bound<'_, Model>,
+    holds: Bound<'_, HoldSet>,
     stance: Option<&str>,
     contacts: Option<std::collections::BTreeMap<String, String>>,
     base: Option<&Bound<'_, PyAny>>,
@@ -518,8 +550,9 @@ fn check(
     collision: bool,
     margin: f64,
 ) -> PyResult<CheckResult> {
-    let m = &model.inner;
-    let h = &holds.inner;
+    let (model_ref, holds_ref) = (model.get(), holds.get());
+    let m = &model_ref.inner;
+    let h = &holds_ref.inner;
     let mut spec = match (stance, contacts) {
         (Some(_), Some(_)) => {
             return Err(PyValueError::new_err("give stance or contacts, not both"))
@@ -581,8 +614,8 @@ fn check(
     if let Some(c) = &settings.collision {
         c.validate().map_err(err)?;
     }
-    let package_paths = model.package_paths.clone();
-    let run = || -> climb::Result<CheckResult> {
+    let package_paths = model_ref.package_paths.clone();
+    let run = || -> climb::Result<(climb::Stance, climb::check::CheckReport)> {
         let geometry = if !collision || m.links().iter().all(|l| l.collisions.is_empty()) {
             None
         } else {
@@ -602,12 +635,213 @@ fn check(
             climb::check::balanced_stance(m, h, &spec, &Default::default(), &settings, g, 16)?
         };
         let report = climb::check::check_with(m, h, &s, &settings, g)?;
-        Ok(CheckResult {
-            json: climb::report::check_json(m, h, &s, &settings, &report),
-            text: climb::report::check_text(m, h, &s, &settings, &report),
-        })
+        Ok((s, report))
     };
-    py.detach(run).map_err(err)
+    let (stance, report) = py.detach(run).map_err(err)?;
+    Ok(CheckResult {
+        model: model.unbind(),
+        holds: holds.unbind(),
+        stance,
+        settings,
+        report,
+        json: std::sync::OnceLock::new(),
+    })
+}
+
+/// A base pose from a numpy array without allocating: 7 numbers (x, y, z, qx, qy, qz, qw)
+/// or 6 (x, y, z, roll, pitch, yaw).
+fn pose_from_slice(v: &[f64]) -> PyResult<climb::Iso3> {
+    match v.len() {
+        6 | 7 => climb::math::iso_from_numbers("base", v).map_err(err),
+        n => Err(PyValueError::new_err(format!(
+            "base: {n} numbers (give x, y, z, qx, qy, qz, qw or x, y, z, roll, pitch, yaw)"
+        ))),
+    }
+}
+
+/// Climb's Cartesian Force Convex controller, stepped on the state of any simulator or
+/// robot: a PD loop on the chassis pose along a planned trajectory gives the desired wrench,
+/// and a linear program per tick (the warm-started simplex) turns it into joint torques within
+/// their limits and inside the holds' friction cones (planned with μ × `friction_margin`).
+#[pyclass(unsendable, module = "climb")]
+struct CfcController {
+    // Declared first: dropped before the model it borrows.
+    ctrl: climb::control::CfcController<'static>,
+    state: climb::control::State,
+    cmd: climb::control::Command,
+    start_base: climb::Iso3,
+    start_q: Vec<f64>,
+    _model: Box<climb::Model>,
+}
+
+#[pymethods]
+impl CfcController {
+    /// The controller of a stance: `stance` (a name of `holds`) or `contacts` `{link: hold}`
+    /// with `base` and `q` (as `check`); `trajectory` is `[(t, [dx, dy, dz, droll, dpitch,
+    /// dyaw]), …]`, offsets of the chassis pose from the stance's (empty: hold still); gains
+    /// as the CLI's scenario files (`kp`, `kd`: 6 numbers each).
+    #[new]
+    #[pyo3(signature = (model, holds, stance=None, contacts=None, base=None, q=None, *,
+        trajectory=Vec::new(), kp=None, kd=None, centering=0.01, friction_margin=0.8,
+        torque_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: &Model,
+        holds: &HoldSet,
+        stance: Option<&str>,
+        contacts: Option<std::collections::BTreeMap<String, String>>,
+        base: Option<&Bound<'_, PyAny>>,
+        q: Option<&Bound<'_, PyDict>>,
+        trajectory: Vec<(f64, [f64; 6])>,
+        kp: Option<[f64; 6]>,
+        kd: Option<[f64; 6]>,
+        centering: f64,
+        friction_margin: f64,
+        torque_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let owned = Box::new(model.inner.clone());
+        // SAFETY: the model is boxed (its address never moves) and owned by this object,
+        // which drops the controller (declared first) before it; nothing mutates it.
+        let m: &'static climb::Model = unsafe { &*(owned.as_ref() as *const climb::Model) };
+        let h = &holds.inner;
+        let mut spec = match (stance, contacts) {
+            (Some(n), None) => h.stance(n).map_err(err)?.clone(),
+            (None, Some(c)) => StanceSpec {
+                name: "python".into(),
+                base: None,
+                contacts: c.into_iter().collect(),
+                joints: Vec::new(),
+            },
+            _ => return Err(PyValueError::new_err("give stance=NAME or contacts={...}")),
+        };
+        if let Some(b) = base {
+            spec.base = Some(pose(b)?);
+        }
+        if let Some(d) = q {
+            for (k, v) in d.iter() {
+                let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
+                spec.joints.retain(|(n, _)| *n != k);
+                spec.joints.push((k, v));
+            }
+        }
+        let st = climb::Stance::from_spec(m, h, &spec, &Default::default()).map_err(err)?;
+        let defaults = climb::control::CfcGains::default();
+        let gains = climb::control::CfcGains {
+            kp: kp.unwrap_or(defaults.kp),
+            kd: kd.unwrap_or(defaults.kd),
+            centering,
+            friction_margin,
+        };
+        let settings = climb::statics::ProgramSettings {
+            torque_limit,
+            ..Default::default()
+        };
+        let trajectory = climb::control::Trajectory::Waypoints {
+            start: st.base,
+            points: trajectory,
+        };
+        let ctrl =
+            climb::control::CfcController::new(m, h, &st.contacts, trajectory, gains, &settings)
+                .map_err(err)?;
+        Ok(CfcController {
+            ctrl,
+            state: climb::control::State {
+                time: 0.0,
+                base: st.base,
+                q: st.q.clone(),
+                v: vec![0.0; m.nv()],
+            },
+            cmd: climb::control::Command::new(m.nq()),
+            start_base: st.base,
+            start_q: st.q,
+            _model: owned,
+        })
+    }
+
+    /// The torques (length nq) for time `t`, the measured `base` pose (7 numbers: position,
+    /// quaternion x, y, z, w; or 6: position, roll, pitch, yaw), joint coordinates `q` (nq)
+    /// and velocities `v` (nv: base `[v; ω]` in world axes, then joints). Written into `out`
+    /// when given (no allocation at all), else into a new array. A state that is not finite
+    /// is not acted on: the last torques hold (see `degraded`).
+    #[pyo3(signature = (t, base, q, v, out=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        base: PyReadonlyArray1<'py, f64>,
+        q: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
+        out: Option<Bound<'py, numpy::PyArray1<f64>>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        use climb::control::Controller;
+        use numpy::PyArrayMethods;
+        let (nq, nv) = (self.state.q.len(), self.state.v.len());
+        let (q, v) = (q.as_slice()?, v.as_slice()?);
+        if q.len() != nq || v.len() != nv {
+            return Err(PyValueError::new_err(format!(
+                "q and v: {} and {} values for {nq} and {nv} coordinates",
+                q.len(),
+                v.len()
+            )));
+        }
+        self.state.time = t;
+        self.state.base = pose_from_slice(base.as_slice()?)?;
+        self.state.q.copy_from_slice(q);
+        self.state.v.copy_from_slice(v);
+        self.ctrl.step(&self.state, &mut self.cmd);
+        let out = match out {
+            Some(o) => o,
+            None => numpy::PyArray1::zeros(py, nq, false),
+        };
+        {
+            let mut w = out.try_readwrite()?;
+            let slice = w.as_slice_mut()?;
+            if slice.len() != nq {
+                return Err(PyValueError::new_err(format!(
+                    "out: {} values for {nq} joint coordinates",
+                    slice.len()
+                )));
+            }
+            slice.copy_from_slice(&self.cmd.tau);
+        }
+        Ok(out)
+    }
+
+    /// Whether the last step degraded (the desired wrench out of reach, solver trouble, or a
+    /// state not acted on).
+    #[getter]
+    fn degraded(&self) -> bool {
+        self.cmd.degraded
+    }
+    /// The torques the last step asked for before clipping to the limits.
+    #[getter]
+    fn demand<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        Array1::from(self.cmd.demand.clone()).into_pyarray(py)
+    }
+    /// The contact force the last step planned for contact `i` (world, N).
+    fn planned_force<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        if i >= self.ctrl.program().num_contacts() {
+            return Err(PyValueError::new_err(format!("contact {i}: out of range")));
+        }
+        let f = self.ctrl.planned_force(i);
+        Ok(Array1::from(vec![f.x, f.y, f.z]).into_pyarray(py))
+    }
+    /// The stance's joint coordinates (where the controller starts).
+    #[getter]
+    fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        Array1::from(self.start_q.clone()).into_pyarray(py)
+    }
+    /// The stance's base pose: x, y, z, qx, qy, qz, qw.
+    #[getter]
+    fn start_base<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        let t = self.start_base.translation.vector;
+        let r = self.start_base.rotation.coords;
+        Array1::from(vec![t.x, t.y, t.z, r.x, r.y, r.z, r.w]).into_pyarray(py)
+    }
 }
 
 /// The `climb._climb` extension module.
@@ -622,6 +856,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<HoldSet>()?;
     m.add_class::<CheckResult>()?;
+    m.add_class::<CfcController>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     Ok(())

@@ -1,0 +1,68 @@
+"""The CFC controller from Python: torques within limits, forces that balance the robot,
+written into the caller's array, and a state it cannot act on handled as in Rust."""
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import climb
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+LEMUR = str(ROOT / "robots" / "lemur.urdf")
+WALL = str(ROOT / "holds" / "lemur_wall.yaml")
+
+
+@pytest.fixture(scope="module")
+def lemur():
+    return climb.Model.from_urdf(LEMUR), climb.HoldSet.from_yaml(WALL)
+
+
+def test_cfc_at_rest_balances_the_robot_within_its_limits(lemur):
+    m, wall = lemur
+    c = climb.CfcController(m, wall, stance="feasible")
+    base, q = c.start_base, c.start_q
+    assert base.shape == (7,) and q.shape == (12,)
+    tau = c.step(0.0, base, q, np.zeros(m.nv))
+    assert tau.dtype == np.float64 and tau.shape == (12,)
+    assert np.all(np.abs(tau) <= 3.0 + 1e-9) and np.all(np.isfinite(tau))
+    assert not c.degraded
+    # At rest on the trajectory the desired wrench is 0: the planned forces carry the weight.
+    total = sum(c.planned_force(i) for i in range(4))
+    assert total == pytest.approx([0.0, 0.0, m.mass * 9.81], abs=1e-6)
+    # Into the caller's array, the same numbers.
+    out = np.empty(12)
+    r = c.step(0.0, base, q, np.zeros(m.nv), out=out)
+    assert r is out and np.array_equal(out, tau)
+
+
+def test_cfc_pushes_back_against_a_displaced_chassis(lemur):
+    m, wall = lemur
+    c = climb.CfcController(
+        m, wall, stance="feasible", trajectory=[(0.0, [0.0] * 6), (1.0, [0, 0, 0.01, 0, 0, 0])]
+    )
+    base, q = c.start_base, c.start_q
+    still = c.step(0.0, base, q, np.zeros(m.nv)).copy()
+    # Later on the trajectory the chassis should be 1 cm up: the controller asks for more.
+    later = c.step(1.0, base, q, np.zeros(m.nv))
+    assert np.linalg.norm(later - still) > 1e-3
+    assert np.all(np.abs(later) <= 3.0 + 1e-9)
+
+
+def test_cfc_refuses_wrong_sizes_and_holds_on_through_nan(lemur):
+    m, wall = lemur
+    c = climb.CfcController(m, wall, stance="feasible")
+    base, q = c.start_base, c.start_q
+    tau = c.step(0.0, base, q, np.zeros(m.nv)).copy()
+    with pytest.raises(ValueError, match="q and v"):
+        c.step(0.0, base, q[:5], np.zeros(m.nv))
+    with pytest.raises(ValueError, match="base"):
+        c.step(0.0, base[:3], q, np.zeros(m.nv))
+    with pytest.raises(ValueError, match="out"):
+        c.step(0.0, base, q, np.zeros(m.nv), out=np.empty(3))
+    bad = q.copy()
+    bad[2] = np.nan
+    held = c.step(0.01, base, bad, np.zeros(m.nv))
+    assert c.degraded and np.array_equal(held, tau)
+    with pytest.raises(climb.InvalidInputError):
+        climb.CfcController(m, wall, stance="no_such")
