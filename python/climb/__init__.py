@@ -28,6 +28,7 @@ from ._climb import (
     YamlError,
     check,
     kinematics,
+    simulate,
 )
 
 __all__ = [
@@ -42,4 +43,5 @@ __all__ = [
     "YamlError",
     "check",
     "kinematics",
+    "simulate",
 ]

@@ -207,3 +207,10 @@ class CfcController:
     @property
     def start_base(self) -> npt.NDArray[np.float64]:
         """The stance's base pose: x, y, z, qx, qy, qz, qw."""
+
+def simulate(
+    scenario: _Path, controller: str = "cfc", duration: Optional[float] = None
+) -> Dict[str, Any]:
+    """Runs a scenario with climb's simulator: "summary" (the `climb sim --json` document),
+    and numpy series t (n), position and desired (n × 3), error (n), tau and demand (n × nq),
+    friction_usage (n × contacts), with "joints" and "contacts" naming the columns."""

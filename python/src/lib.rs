@@ -20,31 +20,31 @@ use climb::model::ResourcePaths;
 use climb::statics::ConeMode;
 
 pyo3::create_exception!(
-    _climb,
+    climb,
     ClimbError,
     PyException,
     "An error of climb, with the CLI's one-line message (file, line, element, value)."
 );
 pyo3::create_exception!(
-    _climb,
+    climb,
     UrdfError,
     ClimbError,
     "A URDF (or its meshes) that cannot be read or is not a valid robot."
 );
 pyo3::create_exception!(
-    _climb,
+    climb,
     YamlError,
     ClimbError,
     "A hold set, sidecar or scenario that cannot be read or is invalid."
 );
 pyo3::create_exception!(
-    _climb,
+    climb,
     UnreachableError,
     ClimbError,
     "An end effector that cannot reach its hold (the residual is in the message)."
 );
 pyo3::create_exception!(
-    _climb,
+    climb,
     InvalidInputError,
     ClimbError,
     "A value or name climb refuses (unknown names, non-finite or out-of-bounds numbers)."
@@ -844,6 +844,79 @@ impl CfcController {
     }
 }
 
+/// Runs a scenario (`scenarios/*.yaml`) with climb's simulator and a controller ("cfc" or
+/// "joint"; `duration` in seconds instead of the scenario's), the GIL released: the summary
+/// of `climb sim --json` under "summary", and the controller ticks as numpy arrays — `t`
+/// (n), `position` and `desired` chassis positions (n × 3, world), `error` (n), `tau` and
+/// `demand` (n × nq), `friction_usage` (n × contacts; NaN where a contact is free) — with
+/// `joints` and `contacts` naming their columns.
+#[pyfunction]
+#[pyo3(signature = (scenario, controller="cfc", duration=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    scenario: PathBuf,
+    controller: &str,
+    duration: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kind = match controller {
+        "cfc" => climb::sim::ControllerKind::Cfc,
+        "joint" => climb::sim::ControllerKind::Joint,
+        c => {
+            return Err(PyValueError::new_err(format!(
+                "controller '{c}': give cfc or joint"
+            )))
+        }
+    };
+    let run = || -> climb::Result<climb::sim::SimResult> {
+        let mut sc = climb::sim::Scenario::from_file(&scenario)?;
+        if let Some(d) = duration {
+            sc = sc.with_duration(d)?;
+        }
+        climb::sim::simulate_named(&sc, kind, &mut |_| {})
+    };
+    let r = py.detach(run).map_err(err)?;
+    let out = PyDict::new(py);
+    out.set_item(
+        "summary",
+        json_to_py(py, &climb::report::sim_json(std::slice::from_ref(&r)))?,
+    )?;
+    let n = r.ticks.len();
+    let (nq, nc) = (r.joints.len(), r.contacts.len());
+    out.set_item(
+        "t",
+        Array1::from_iter(r.ticks.iter().map(|k| k.time)).into_pyarray(py),
+    )?;
+    let v3 = |f: &dyn Fn(&climb::sim::Tick) -> climb::Vec3| {
+        Array2::from_shape_fn((n, 3), |(i, k)| f(&r.ticks[i])[k])
+    };
+    out.set_item("position", v3(&|k| k.position).into_pyarray(py))?;
+    out.set_item("desired", v3(&|k| k.desired).into_pyarray(py))?;
+    out.set_item(
+        "error",
+        Array1::from_iter(r.ticks.iter().map(|k| k.error)).into_pyarray(py),
+    )?;
+    let cols = |f: &dyn Fn(&climb::sim::Tick) -> &Vec<f64>, m: usize| {
+        Array2::from_shape_fn((n, m), |(i, j)| {
+            f(&r.ticks[i]).get(j).copied().unwrap_or(f64::NAN)
+        })
+    };
+    out.set_item("tau", cols(&|k| &k.tau, nq).into_pyarray(py))?;
+    out.set_item("demand", cols(&|k| &k.demand, nq).into_pyarray(py))?;
+    out.set_item(
+        "friction_usage",
+        cols(&|k| &k.friction_usage, nc).into_pyarray(py),
+    )?;
+    out.set_item("joints", r.joints.clone())?;
+    out.set_item(
+        "contacts",
+        r.contacts
+            .iter()
+            .map(|(l, h)| (l.clone(), h.clone()))
+            .collect::<Vec<_>>(),
+    )?;
+    Ok(out)
+}
+
 /// The `climb._climb` extension module.
 #[pymodule]
 fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -859,5 +932,6 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CfcController>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
     Ok(())
 }

@@ -66,3 +66,31 @@ def test_cfc_refuses_wrong_sizes_and_holds_on_through_nan(lemur):
     assert c.degraded and np.array_equal(held, tau)
     with pytest.raises(climb.InvalidInputError):
         climb.CfcController(m, wall, stance="no_such")
+
+
+def test_simulate_returns_the_cli_summary_and_numpy_series():
+    import json
+    import os
+    import subprocess
+
+    scenario = str(ROOT / "scenarios" / "lemur_maneuver.yaml")
+    r = climb.simulate(scenario, controller="cfc", duration=1.0)
+    exe = os.environ.get("CLIMB_BIN", str(ROOT / "target" / "debug" / "climb"))
+    cli = subprocess.run(
+        [exe, "sim", scenario, "--controller", "cfc", "--duration", "1", "--json"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
+    assert r["summary"] == json.loads(cli.stdout)
+    n = len(r["t"])
+    assert n == 200  # 1 s at 200 Hz
+    assert r["position"].shape == (n, 3) and r["tau"].shape == (n, 12)
+    assert r["friction_usage"].shape == (n, 4) and len(r["contacts"]) == 4
+    assert r["joints"] == climb.Model.from_urdf(LEMUR).joint_names
+    assert np.all(np.abs(r["tau"]) <= 3.0 + 1e-9)
+    assert r["error"].max() == pytest.approx(r["summary"]["max_tracking_error"], rel=1e-12)
+    with pytest.raises(ValueError, match="controller"):
+        climb.simulate(scenario, controller="pid")
+    with pytest.raises(climb.InvalidInputError, match="duration"):
+        climb.simulate(scenario, duration=-1.0)
