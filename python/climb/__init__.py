@@ -27,6 +27,7 @@ from ._climb import (
     UrdfError,
     YamlError,
     check,
+    collide,
     kinematics,
     simulate,
 )
@@ -42,6 +43,7 @@ __all__ = [
     "UrdfError",
     "YamlError",
     "check",
+    "collide",
     "kinematics",
     "simulate",
 ]

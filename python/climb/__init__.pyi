@@ -214,3 +214,13 @@ def simulate(
     """Runs a scenario with climb's simulator: "summary" (the `climb sim --json` document),
     and numpy series t (n), position and desired (n × 3), error (n), tau and demand (n × nq),
     friction_usage (n × contacts), with "joints" and "contacts" naming the columns."""
+
+def collide(
+    model: Model,
+    holds: Optional[HoldSet] = None,
+    stance: Optional[str] = None,
+    base: Optional[_Pose] = None,
+    q: Optional[Union[Mapping[str, float], Sequence[float]]] = None,
+    margin: float = 0.0,
+) -> Dict[str, Any]:
+    """Self- and environment collisions of one configuration, as `climb collide --json`."""

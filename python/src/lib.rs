@@ -844,6 +844,103 @@ impl CfcController {
     }
 }
 
+/// Self- and environment collisions of one configuration, as `climb collide --json` (a
+/// dict): `base` and `q` (as `kinematics`), or a named `stance` of `holds` (its end effectors
+/// excused on their holds' surfaces); `holds` also gives the obstacles. The GIL is released.
+#[pyfunction]
+#[pyo3(signature = (model, holds=None, stance=None, base=None, q=None, margin=0.0))]
+fn collide<'py>(
+    py: Python<'py>,
+    model: &Model,
+    holds: Option<&HoldSet>,
+    stance: Option<&str>,
+    base: Option<&Bound<'py, PyAny>>,
+    q: Option<&Bound<'py, PyAny>>,
+    margin: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let m = &model.inner;
+    let settings = CollisionSettings {
+        margin,
+        ..Default::default()
+    };
+    settings.validate().map_err(err)?;
+    let h = holds.map(|h| &h.inner);
+    let (spec, base, q) = match (stance, h) {
+        (Some(name), Some(h)) => {
+            let mut spec = h.stance(name).map_err(err)?.clone();
+            if let Some(b) = base {
+                spec.base = Some(pose(b)?);
+            }
+            if let Some(d) = q {
+                let d = d.cast::<PyDict>().map_err(|_| {
+                    PyValueError::new_err("q: give a dict {joint: value} with a stance")
+                })?;
+                for (k, v) in d.iter() {
+                    let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
+                    spec.joints.retain(|(n, _)| *n != k);
+                    spec.joints.push((k, v));
+                }
+            }
+            (Some(spec), m.default_base_pose, Vec::new())
+        }
+        (Some(_), None) => return Err(PyValueError::new_err("stance needs holds")),
+        (None, _) => (
+            None,
+            match base {
+                Some(b) => pose(b)?,
+                None => m.default_base_pose,
+            },
+            joints(m, q)?,
+        ),
+    };
+    let package_paths = model.package_paths.clone();
+    let run = || -> climb::Result<serde_json::Value> {
+        let cm = CollisionModel::new(
+            m,
+            &CollisionOptions {
+                resources: ResourcePaths::new(package_paths),
+                allowed: Vec::new(),
+            },
+        )?;
+        let env = match h {
+            Some(h) => Environment::from_holds(h)?,
+            None => Environment::default(),
+        };
+        let mut cd = climb::collision::CollisionData::new(&cm, &env);
+        let stance = match (&spec, h) {
+            (Some(spec), Some(h)) => {
+                let s = climb::Stance::from_spec(m, h, spec, &Default::default())?;
+                cd.exclude_hold_surfaces(
+                    m,
+                    &cm,
+                    &env,
+                    &s.contact_points(h),
+                    settings.hold_surface_tolerance,
+                );
+                Some(s)
+            }
+            _ => None,
+        };
+        let (b, qq) = match &stance {
+            Some(s) => (s.base, s.q.clone()),
+            None => (base, q),
+        };
+        let mut data = climb::Data::new(m);
+        climb::forward_kinematics(m, &mut data, &b, &qq)?;
+        climb::collision::check_collisions(m, &cm, &env, &data, &settings, &mut cd)?;
+        Ok(climb::report::collide_json(&climb::report::CollideQuery {
+            model: m,
+            collision_model: &cm,
+            environment: &env,
+            result: &cd,
+            margin,
+            stance: stance.as_ref(),
+        }))
+    };
+    let doc = py.detach(run).map_err(err)?;
+    json_to_py(py, &doc)
+}
+
 /// Runs a scenario (`scenarios/*.yaml`) with climb's simulator and a controller ("cfc" or
 /// "joint"; `duration` in seconds instead of the scenario's), the GIL released: the summary
 /// of `climb sim --json` under "summary", and the controller ticks as numpy arrays — `t`
@@ -933,5 +1030,6 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(collide, m)?)?;
     Ok(())
 }

@@ -147,3 +147,38 @@ def test_errors_carry_the_cli_messages_and_python_types():
         climb.check(m, wall, stance="feasible", objective="fastest")
     with pytest.raises(TypeError):
         climb.check(m, "not a hold set", stance="feasible")
+
+
+def test_collide_equals_the_cli_json():
+    m = climb.Model.from_urdf(LEMUR)
+    wall = climb.HoldSet.from_yaml(WALL)
+    doc = climb.collide(m, wall, stance="feasible")
+    assert doc == cli("collide", LEMUR, "--holds", WALL, "--stance", "feasible", "--json")
+    folded = climb.collide(m, q={"fl_elbow": 2.2, "fl_wrist": 1.2}, margin=0.01)
+    assert folded == cli("collide", LEMUR, "--q", "fl_elbow=2.2,fl_wrist=1.2", "--margin", "0.01", "--json")
+    with pytest.raises(ValueError, match="stance needs holds"):
+        climb.collide(m, stance="feasible")
+
+
+def test_calls_release_the_gil():
+    # Two threads checking at once on 2 cores take well under twice one thread's time when
+    # the GIL is released during the check (bound generous for a loaded machine).
+    import threading
+    import time
+
+    m = climb.Model.from_urdf(LEMUR)
+    wall = climb.HoldSet.from_yaml(WALL)
+    work = lambda: [climb.check(m, wall, stance="feasible") for _ in range(40)]
+    work()
+    t0 = time.perf_counter()
+    work()
+    one = time.perf_counter() - t0
+    threads = [threading.Thread(target=work) for _ in range(2)]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    two = time.perf_counter() - t0
+    if (os.cpu_count() or 1) >= 2:
+        assert two < 1.8 * one, f"{two:.3f} s for two threads, {one:.3f} s for one"
