@@ -224,3 +224,37 @@ def collide(
     margin: float = 0.0,
 ) -> Dict[str, Any]:
     """Self- and environment collisions of one configuration, as `climb collide --json`."""
+
+class JointController:
+    """The joint-angle baseline: the stance's joint angles planned along the trajectory by
+    inverse kinematics, tracked by a PD per joint on top of the torques holding the stance."""
+
+    def __init__(
+        self,
+        model: Model,
+        holds: HoldSet,
+        stance: Optional[str] = None,
+        contacts: Optional[Mapping[str, str]] = None,
+        base: Optional[_Pose] = None,
+        q: Optional[Mapping[str, float]] = None,
+        *,
+        trajectory: Sequence[Tuple[float, Sequence[float]]] = (),
+        duration: float = 1.0,
+        rate: float = 200.0,
+        kp: float = 60.0,
+        kd: float = 1.5,
+        friction_margin: float = 0.8,
+        torque_limit: Optional[float] = None,
+    ) -> None: ...
+    def step(
+        self,
+        t: float,
+        base: npt.NDArray[np.float64],
+        q: npt.NDArray[np.float64],
+        v: npt.NDArray[np.float64],
+        out: Optional[npt.NDArray[np.float64]] = None,
+    ) -> npt.NDArray[np.float64]:
+        """As CfcController.step."""
+    @property
+    def degraded(self) -> bool:
+        """Whether the last step degraded."""

@@ -307,6 +307,44 @@ fn pose(obj: &Bound<'_, PyAny>) -> PyResult<climb::Iso3> {
     climb::math::iso_from_numbers("base", &v).map_err(err)
 }
 
+/// The stance of the arguments: a named `stance` of `h`, or `contacts` `{link: hold}`; with
+/// `base` and `q` (`{joint: value}`) over it. `base` "auto" is left to the caller.
+fn stance_spec(
+    h: &climb::HoldSet,
+    stance: Option<&str>,
+    contacts: Option<std::collections::BTreeMap<String, String>>,
+    base: Option<&Bound<'_, PyAny>>,
+    q: Option<&Bound<'_, PyDict>>,
+) -> PyResult<StanceSpec> {
+    let mut spec = match (stance, contacts) {
+        (Some(_), Some(_)) => {
+            return Err(PyValueError::new_err("give stance or contacts, not both"))
+        }
+        (Some(n), None) => h.stance(n).map_err(err)?.clone(),
+        (None, Some(c)) => StanceSpec {
+            name: "python".into(),
+            base: None,
+            contacts: c.into_iter().collect(),
+            joints: Vec::new(),
+        },
+        (None, None) => return Err(PyValueError::new_err("give stance=NAME or contacts={...}")),
+    };
+    let auto = base
+        .and_then(|b| b.extract::<String>().ok())
+        .is_some_and(|s| s == "auto");
+    if let (Some(b), false) = (base, auto) {
+        spec.base = Some(pose(b)?);
+    }
+    if let Some(d) = q {
+        for (k, v) in d.iter() {
+            let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
+            spec.joints.retain(|(n, _)| *n != k);
+            spec.joints.push((k, v));
+        }
+    }
+    Ok(spec)
+}
+
 /// `q` from a dict `{joint: value}` (others 0) or a sequence of length nq.
 fn joints(model: &climb::Model, obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<f64>> {
     let Some(obj) = obj else {
@@ -553,32 +591,10 @@ fn check(
     let (model_ref, holds_ref) = (model.get(), holds.get());
     let m = &model_ref.inner;
     let h = &holds_ref.inner;
-    let mut spec = match (stance, contacts) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err("give stance or contacts, not both"))
-        }
-        (Some(n), None) => h.stance(n).map_err(err)?.clone(),
-        (None, Some(c)) => StanceSpec {
-            name: "python".into(),
-            base: None,
-            contacts: c.into_iter().collect(),
-            joints: Vec::new(),
-        },
-        (None, None) => return Err(PyValueError::new_err("give stance=NAME or contacts={...}")),
-    };
+    let spec = stance_spec(h, stance, contacts, base, q)?;
     let auto_base = base
         .and_then(|b| b.extract::<String>().ok())
         .is_some_and(|s| s == "auto");
-    if let (Some(b), false) = (base, auto_base) {
-        spec.base = Some(pose(b)?);
-    }
-    if let Some(d) = q {
-        for (k, v) in d.iter() {
-            let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
-            spec.joints.retain(|(n, _)| *n != k);
-            spec.joints.push((k, v));
-        }
-    }
     let mut settings = CheckSettings {
         objective: match objective {
             "margins" => Objective::Margins,
@@ -659,6 +675,153 @@ fn pose_from_slice(v: &[f64]) -> PyResult<climb::Iso3> {
     }
 }
 
+/// One controller step on a state given as numpy arrays, the torques written into `out`
+/// (or a new array): the common body of the controllers' `step`.
+#[allow(clippy::too_many_arguments)]
+fn step_into<'py>(
+    py: Python<'py>,
+    ctrl: &mut dyn climb::control::Controller,
+    state: &mut climb::control::State,
+    cmd: &mut climb::control::Command,
+    t: f64,
+    base: PyReadonlyArray1<'py, f64>,
+    q: PyReadonlyArray1<'py, f64>,
+    v: PyReadonlyArray1<'py, f64>,
+    out: Option<Bound<'py, numpy::PyArray1<f64>>>,
+) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+    use numpy::PyArrayMethods;
+    let (nq, nv) = (state.q.len(), state.v.len());
+    let (q, v) = (q.as_slice()?, v.as_slice()?);
+    if q.len() != nq || v.len() != nv {
+        return Err(PyValueError::new_err(format!(
+            "q and v: {} and {} values for {nq} and {nv} coordinates",
+            q.len(),
+            v.len()
+        )));
+    }
+    state.time = t;
+    state.base = pose_from_slice(base.as_slice()?)?;
+    state.q.copy_from_slice(q);
+    state.v.copy_from_slice(v);
+    ctrl.step(state, cmd);
+    let out = match out {
+        Some(o) => o,
+        None => numpy::PyArray1::zeros(py, nq, false),
+    };
+    {
+        let mut w = out.try_readwrite()?;
+        let slice = w.as_slice_mut()?;
+        if slice.len() != nq {
+            return Err(PyValueError::new_err(format!(
+                "out: {} values for {nq} joint coordinates",
+                slice.len()
+            )));
+        }
+        slice.copy_from_slice(&cmd.tau);
+    }
+    Ok(out)
+}
+
+/// The joint-angle baseline controller: the stance's joint angles planned along the chassis
+/// trajectory by inverse kinematics (at `rate` Hz for `duration` s), tracked by a PD on each
+/// joint on top of the torques that hold the initial stance, clipped to the limits.
+#[pyclass(unsendable, module = "climb")]
+struct JointController {
+    ctrl: climb::control::JointController,
+    state: climb::control::State,
+    cmd: climb::control::Command,
+}
+
+#[pymethods]
+impl JointController {
+    /// As `CfcController`, with the plan's `duration` (s) and `rate` (Hz) and the joints'
+    /// `kp` (N·m/rad) and `kd` (N·m·s/rad).
+    #[new]
+    #[pyo3(signature = (model, holds, stance=None, contacts=None, base=None, q=None, *,
+        trajectory=Vec::new(), duration=1.0, rate=200.0, kp=60.0, kd=1.5, friction_margin=0.8,
+        torque_limit=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: &Model,
+        holds: &HoldSet,
+        stance: Option<&str>,
+        contacts: Option<std::collections::BTreeMap<String, String>>,
+        base: Option<&Bound<'_, PyAny>>,
+        q: Option<&Bound<'_, PyDict>>,
+        trajectory: Vec<(f64, [f64; 6])>,
+        duration: f64,
+        rate: f64,
+        kp: f64,
+        kd: f64,
+        friction_margin: f64,
+        torque_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let (m, h) = (&model.inner, &holds.inner);
+        let spec = stance_spec(h, stance, contacts, base, q)?;
+        let st = climb::Stance::from_spec(m, h, &spec, &Default::default()).map_err(err)?;
+        let trajectory = climb::control::Trajectory::Waypoints {
+            start: st.base,
+            points: trajectory,
+        };
+        let gains = climb::control::JointGains {
+            kp,
+            kd,
+            friction_margin,
+        };
+        let ctrl = climb::control::JointController::new(
+            m,
+            h,
+            &st,
+            trajectory,
+            duration,
+            rate,
+            gains,
+            torque_limit,
+        )
+        .map_err(err)?;
+        Ok(JointController {
+            ctrl,
+            state: climb::control::State {
+                time: 0.0,
+                base: st.base,
+                q: st.q.clone(),
+                v: vec![0.0; m.nv()],
+            },
+            cmd: climb::control::Command::new(m.nq()),
+        })
+    }
+
+    /// As `CfcController.step`.
+    #[pyo3(signature = (t, base, q, v, out=None))]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        base: PyReadonlyArray1<'py, f64>,
+        q: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
+        out: Option<Bound<'py, numpy::PyArray1<f64>>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        step_into(
+            py,
+            &mut self.ctrl,
+            &mut self.state,
+            &mut self.cmd,
+            t,
+            base,
+            q,
+            v,
+            out,
+        )
+    }
+
+    /// Whether the last step degraded (a state not acted on).
+    #[getter]
+    fn degraded(&self) -> bool {
+        self.cmd.degraded
+    }
+}
+
 /// Climb's Cartesian Force Convex controller, stepped on the state of any simulator or
 /// robot: a PD loop on the chassis pose along a planned trajectory gives the desired wrench,
 /// and a linear program per tick (the warm-started simplex) turns it into joint torques within
@@ -704,26 +867,7 @@ impl CfcController {
         // which drops the controller (declared first) before it; nothing mutates it.
         let m: &'static climb::Model = unsafe { &*(owned.as_ref() as *const climb::Model) };
         let h = &holds.inner;
-        let mut spec = match (stance, contacts) {
-            (Some(n), None) => h.stance(n).map_err(err)?.clone(),
-            (None, Some(c)) => StanceSpec {
-                name: "python".into(),
-                base: None,
-                contacts: c.into_iter().collect(),
-                joints: Vec::new(),
-            },
-            _ => return Err(PyValueError::new_err("give stance=NAME or contacts={...}")),
-        };
-        if let Some(b) = base {
-            spec.base = Some(pose(b)?);
-        }
-        if let Some(d) = q {
-            for (k, v) in d.iter() {
-                let (k, v) = (k.extract::<String>()?, v.extract::<f64>()?);
-                spec.joints.retain(|(n, _)| *n != k);
-                spec.joints.push((k, v));
-            }
-        }
+        let spec = stance_spec(h, stance, contacts, base, q)?;
         let st = climb::Stance::from_spec(m, h, &spec, &Default::default()).map_err(err)?;
         let defaults = climb::control::CfcGains::default();
         let gains = climb::control::CfcGains {
@@ -773,38 +917,17 @@ impl CfcController {
         v: PyReadonlyArray1<'py, f64>,
         out: Option<Bound<'py, numpy::PyArray1<f64>>>,
     ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
-        use climb::control::Controller;
-        use numpy::PyArrayMethods;
-        let (nq, nv) = (self.state.q.len(), self.state.v.len());
-        let (q, v) = (q.as_slice()?, v.as_slice()?);
-        if q.len() != nq || v.len() != nv {
-            return Err(PyValueError::new_err(format!(
-                "q and v: {} and {} values for {nq} and {nv} coordinates",
-                q.len(),
-                v.len()
-            )));
-        }
-        self.state.time = t;
-        self.state.base = pose_from_slice(base.as_slice()?)?;
-        self.state.q.copy_from_slice(q);
-        self.state.v.copy_from_slice(v);
-        self.ctrl.step(&self.state, &mut self.cmd);
-        let out = match out {
-            Some(o) => o,
-            None => numpy::PyArray1::zeros(py, nq, false),
-        };
-        {
-            let mut w = out.try_readwrite()?;
-            let slice = w.as_slice_mut()?;
-            if slice.len() != nq {
-                return Err(PyValueError::new_err(format!(
-                    "out: {} values for {nq} joint coordinates",
-                    slice.len()
-                )));
-            }
-            slice.copy_from_slice(&self.cmd.tau);
-        }
-        Ok(out)
+        step_into(
+            py,
+            &mut self.ctrl,
+            &mut self.state,
+            &mut self.cmd,
+            t,
+            base,
+            q,
+            v,
+            out,
+        )
     }
 
     /// Whether the last step degraded (the desired wrench out of reach, solver trouble, or a
@@ -1027,6 +1150,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<HoldSet>()?;
     m.add_class::<CheckResult>()?;
     m.add_class::<CfcController>()?;
+    m.add_class::<JointController>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

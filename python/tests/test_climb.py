@@ -161,24 +161,24 @@ def test_collide_equals_the_cli_json():
 
 
 def test_calls_release_the_gil():
-    # Two threads checking at once on 2 cores take well under twice one thread's time when
-    # the GIL is released during the check (bound generous for a loaded machine).
+    # One long call (a 3.5 s simulation) in a thread: with the GIL released the main thread
+    # keeps running Python meanwhile; held, it could not run at all until the call returned.
     import threading
-    import time
 
-    m = climb.Model.from_urdf(LEMUR)
-    wall = climb.HoldSet.from_yaml(WALL)
-    work = lambda: [climb.check(m, wall, stance="feasible") for _ in range(40)]
-    work()
-    t0 = time.perf_counter()
-    work()
-    one = time.perf_counter() - t0
-    threads = [threading.Thread(target=work) for _ in range(2)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    two = time.perf_counter() - t0
-    if (os.cpu_count() or 1) >= 2:
-        assert two < 1.8 * one, f"{two:.3f} s for two threads, {one:.3f} s for one"
+    scenario = str(ROOT / "scenarios" / "lemur_maneuver.yaml")
+    started = threading.Event()
+    done = threading.Event()
+
+    def work():
+        started.set()
+        climb.simulate(scenario)
+        done.set()
+
+    t = threading.Thread(target=work)
+    t.start()
+    started.wait()
+    spins = 0
+    while not done.is_set():
+        spins += 1
+    t.join()
+    assert spins > 1000, spins

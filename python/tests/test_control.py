@@ -94,3 +94,17 @@ def test_simulate_returns_the_cli_summary_and_numpy_series():
         climb.simulate(scenario, controller="pid")
     with pytest.raises(climb.InvalidInputError, match="duration"):
         climb.simulate(scenario, duration=-1.0)
+
+
+def test_joint_control_holds_the_stance_torques_at_its_plan(lemur):
+    m, wall = lemur
+    j = climb.JointController(m, wall, stance="feasible", duration=1.0)
+    c = climb.CfcController(m, wall, stance="feasible")
+    tau = j.step(0.0, c.start_base, c.start_q, np.zeros(m.nv))
+    assert tau.shape == (12,) and np.all(np.abs(tau) <= 3.0 + 1e-9) and not j.degraded
+    # On its plan, at rest, the PD adds nothing: the torques are the ones holding the stance.
+    assert np.linalg.norm(tau) > 0.1
+    bad = c.start_q.copy()
+    bad[0] = np.inf
+    j.step(0.005, c.start_base, bad, np.zeros(m.nv))
+    assert j.degraded
