@@ -258,3 +258,36 @@ class JointController:
     @property
     def degraded(self) -> bool:
         """Whether the last step degraded."""
+
+class ForceProgram:
+    """climb's force program for one set of contacts, built once and re-solved at new
+    kinematics; with the simplex, update and solve allocate nothing."""
+
+    def __init__(
+        self,
+        model: Model,
+        holds: HoldSet,
+        stance: Optional[str] = None,
+        contacts: Optional[Mapping[str, str]] = None,
+        *,
+        variant: str = "torque",
+        centering: float = 0.0,
+        torque_limit: Optional[float] = None,
+        solver: str = "simplex",
+    ) -> None: ...
+    def update(
+        self,
+        base: npt.NDArray[np.float64],
+        q: npt.NDArray[np.float64],
+        w_des: Optional[npt.NDArray[np.float64]] = None,
+    ) -> None:
+        """Refreshes the numbers from the configuration and the desired base wrench."""
+    def solve(self) -> str:
+        """"solved", "infeasible" or "failed"."""
+    def forces(self) -> npt.NDArray[np.float64]:
+        """Contact forces of the last solution (contacts × 3, world, N)."""
+    def torques(self) -> npt.NDArray[np.float64]:
+        """Joint torques of the last solution (nq)."""
+    @property
+    def objective(self) -> float:
+        """The last solution's objective value."""

@@ -722,6 +722,148 @@ fn step_into<'py>(
     Ok(out)
 }
 
+/// climb's force program for one set of contacts, built once and re-solved at new
+/// kinematics (your own controller's inner loop): `update(base, q, w_des)` refreshes its
+/// numbers from the configuration and the desired net base wrench (force then moment about
+/// the base origin, world axes; 6, 3 or 0 values), `solve()` returns "solved", "infeasible"
+/// or "failed", and `forces()`, `torques()`, `objective` read the solution. With the simplex
+/// (the default) update and solve allocate nothing.
+#[pyclass(unsendable, module = "climb")]
+struct ForceProgram {
+    program: climb::statics::ForceProgram,
+    data: climb::Data,
+    gravity: climb::Vec3,
+    torques: Vec<f64>,
+    model: Box<climb::Model>,
+}
+
+#[pymethods]
+impl ForceProgram {
+    /// The program of `contacts` `{link: hold}` on `holds` (or of a named `stance`'s):
+    /// `variant` "torque" (J1 + centering·J2) or "min_max_torque_ratio"; `solver` "simplex"
+    /// or "interior-point".
+    #[new]
+    #[pyo3(signature = (model, holds, stance=None, contacts=None, *, variant="torque",
+        centering=0.0, torque_limit=None, solver="simplex"))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: &Model,
+        holds: &HoldSet,
+        stance: Option<&str>,
+        contacts: Option<std::collections::BTreeMap<String, String>>,
+        variant: &str,
+        centering: f64,
+        torque_limit: Option<f64>,
+        solver: &str,
+    ) -> PyResult<Self> {
+        let (m, h) = (&model.inner, &holds.inner);
+        let spec = stance_spec(h, stance, contacts, None, None)?;
+        let mut cs = Vec::new();
+        for (ee, hold) in &spec.contacts {
+            let hid = h.hold(hold).map_err(err)?;
+            for e in m.end_effector_points(ee).map_err(err)? {
+                cs.push(climb::contact::Contact {
+                    end_effector: e,
+                    hold: hid,
+                });
+            }
+        }
+        let variant = match variant {
+            "torque" => climb::statics::Variant::Torque { centering },
+            "min_max_torque_ratio" => climb::statics::Variant::MinMaxTorqueRatio,
+            v => {
+                return Err(PyValueError::new_err(format!(
+                    "variant '{v}': give torque or min_max_torque_ratio"
+                )))
+            }
+        };
+        let method = match solver {
+            "simplex" => climb::statics::Method::Simplex,
+            "interior-point" => climb::statics::Method::InteriorPoint,
+            o => {
+                return Err(PyValueError::new_err(format!(
+                    "solver '{o}': give simplex or interior-point"
+                )))
+            }
+        };
+        let settings = climb::statics::ProgramSettings {
+            torque_limit,
+            method,
+            ..Default::default()
+        };
+        let program =
+            climb::statics::ForceProgram::new(m, h, &cs, variant, &settings).map_err(err)?;
+        let mut data = climb::Data::new(m);
+        data.set_contact_normals(cs.iter().map(|c| (c.end_effector, h.get(c.hold).normal)));
+        Ok(ForceProgram {
+            program,
+            data,
+            gravity: h.gravity,
+            torques: vec![0.0; m.nq()],
+            model: Box::new(m.clone()),
+        })
+    }
+
+    /// Refreshes the program from the configuration (`base`: 7 or 6 numbers; `q`: nq) and
+    /// the desired base wrench `w_des` (default 0).
+    #[pyo3(signature = (base, q, w_des=None))]
+    fn update(
+        &mut self,
+        base: PyReadonlyArray1<'_, f64>,
+        q: PyReadonlyArray1<'_, f64>,
+        w_des: Option<PyReadonlyArray1<'_, f64>>,
+    ) -> PyResult<()> {
+        let m = self.model.as_ref();
+        let base = pose_from_slice(base.as_slice()?)?;
+        let q = q.as_slice()?;
+        if q.len() != m.nq() {
+            return Err(PyValueError::new_err(format!(
+                "q: {} values for {} joint coordinates",
+                q.len(),
+                m.nq()
+            )));
+        }
+        climb::update_kinematics(m, &mut self.data, &base, q, &self.gravity).map_err(err)?;
+        let zero = [0.0; 6];
+        let nb = self.program.num_base_rows();
+        match w_des {
+            Some(w) => self.program.update(&self.data, w.as_slice()?),
+            None => self.program.update(&self.data, &zero[..nb]),
+        }
+        .map_err(err)
+    }
+
+    /// Solves (from the last basis with the simplex): "solved", "infeasible" or "failed".
+    fn solve(&mut self) -> &'static str {
+        let st = self.program.solve();
+        if matches!(st, climb::solve::Status::Solved { .. }) {
+            self.program.joint_torques(&self.data, &mut self.torques);
+        }
+        match st {
+            climb::solve::Status::Solved { .. } => "solved",
+            climb::solve::Status::Infeasible => "infeasible",
+            _ => "failed",
+        }
+    }
+
+    /// The contact forces of the last solution (contacts × 3, world, N).
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let n = self.program.num_contacts();
+        Array2::from_shape_fn((n, 3), |(i, k)| self.program.force(i)[k]).into_pyarray(py)
+    }
+
+    /// The joint torques of the last solution (nq).
+    fn torques<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        Array1::from(self.torques.clone()).into_pyarray(py)
+    }
+
+    /// The last solution's objective value.
+    #[getter]
+    fn objective(&self) -> f64 {
+        self.program.objective()
+    }
+}
+
 /// The joint-angle baseline controller: the stance's joint angles planned along the chassis
 /// trajectory by inverse kinematics (at `rate` Hz for `duration` s), tracked by a PD on each
 /// joint on top of the torques that hold the initial stance, clipped to the limits.
@@ -1151,6 +1293,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CheckResult>()?;
     m.add_class::<CfcController>()?;
     m.add_class::<JointController>()?;
+    m.add_class::<ForceProgram>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -108,3 +108,25 @@ def test_joint_control_holds_the_stance_torques_at_its_plan(lemur):
     bad[0] = np.inf
     j.step(0.005, c.start_base, bad, np.zeros(m.nv))
     assert j.degraded
+
+
+def test_the_force_program_is_built_once_and_re_solved(lemur):
+    m, wall = lemur
+    c = climb.CfcController(m, wall, stance="feasible")
+    p = climb.ForceProgram(m, wall, stance="feasible")
+    p.update(c.start_base, c.start_q)
+    assert p.solve() == "solved"
+    # The paper's J1 optimum of the stance (as `climb check --objective torque`).
+    assert p.objective == pytest.approx(4.7673, abs=1e-4)
+    f, tau = p.forces(), p.torques()
+    assert f.shape == (4, 3) and tau.shape == (12,)
+    assert f.sum(axis=0) == pytest.approx([0, 0, m.mass * 9.81], abs=1e-6)
+    assert np.all(np.abs(tau) <= 3.0 + 1e-9)
+    # Asked to push the chassis up by 40 N as well, it needs more (or cannot).
+    p.update(c.start_base, c.start_q, w_des=np.array([0, 0, 40.0, 0, 0, 0]))
+    st = p.solve()
+    assert st in ("solved", "infeasible")
+    if st == "solved":
+        assert p.forces().sum(axis=0)[2] == pytest.approx(m.mass * 9.81 + 40.0, abs=1e-6)
+    with pytest.raises(ValueError, match="variant"):
+        climb.ForceProgram(m, wall, stance="feasible", variant="fastest")
