@@ -211,9 +211,11 @@ class CfcController:
 def simulate(
     scenario: _Path, controller: str = "cfc", duration: Optional[float] = None
 ) -> Dict[str, Any]:
-    """Runs a scenario with climb's simulator: "summary" (the `climb sim --json` document),
-    and numpy series t (n), position and desired (n × 3), error (n), tau and demand (n × nq),
-    friction_usage (n × contacts), with "joints" and "contacts" naming the columns."""
+    """Runs a scenario with climb's simulator: "summary" (the `climb sim --json` document)
+    and "slips", and numpy series t (n), position and desired (n × 3), orientation (n × 4,
+    quaternion x, y, z, w), q (n × nq), error (n), tau and demand (n × nq), forces
+    (n × contacts × 3), friction_usage (n × contacts), with "joints" and "contacts" naming
+    the columns."""
 
 def collide(
     model: Model,

@@ -1208,10 +1208,11 @@ fn collide<'py>(
 
 /// Runs a scenario (`scenarios/*.yaml`) with climb's simulator and a controller ("cfc" or
 /// "joint"; `duration` in seconds instead of the scenario's), the GIL released: the summary
-/// of `climb sim --json` under "summary", and the controller ticks as numpy arrays — `t`
-/// (n), `position` and `desired` chassis positions (n × 3, world), `error` (n), `tau` and
-/// `demand` (n × nq), `friction_usage` (n × contacts; NaN where a contact is free) — with
-/// `joints` and `contacts` naming their columns.
+/// of `climb sim --json` under "summary" (and its `slips` under "slips"), and the controller
+/// ticks as numpy arrays — `t` (n), `position` and `desired` chassis positions (n × 3, world),
+/// `orientation` (n × 4: quaternion x, y, z, w), `q` (n × nq), `error` (n), `tau` and
+/// `demand` (n × nq), `forces` (n × contacts × 3, world), `friction_usage` (n × contacts;
+/// NaN where a contact is free) — with `joints` and `contacts` naming their columns.
 #[pyfunction]
 #[pyo3(signature = (scenario, controller="cfc", duration=None))]
 fn simulate<'py>(
@@ -1251,17 +1252,36 @@ fn simulate<'py>(
     let v3 = |f: &dyn Fn(&climb::sim::Tick) -> climb::Vec3| {
         Array2::from_shape_fn((n, 3), |(i, k)| f(&r.ticks[i])[k])
     };
-    out.set_item("position", v3(&|k| k.position).into_pyarray(py))?;
-    out.set_item("desired", v3(&|k| k.desired).into_pyarray(py))?;
-    out.set_item(
-        "error",
-        Array1::from_iter(r.ticks.iter().map(|k| k.error)).into_pyarray(py),
-    )?;
     let cols = |f: &dyn Fn(&climb::sim::Tick) -> &Vec<f64>, m: usize| {
         Array2::from_shape_fn((n, m), |(i, j)| {
             f(&r.ticks[i]).get(j).copied().unwrap_or(f64::NAN)
         })
     };
+    out.set_item("position", v3(&|k| k.position).into_pyarray(py))?;
+    out.set_item(
+        "orientation",
+        Array2::from_shape_fn((n, 4), |(i, k)| r.ticks[i].orientation[k]).into_pyarray(py),
+    )?;
+    out.set_item("q", cols(&|k| &k.q, nq).into_pyarray(py))?;
+    out.set_item(
+        "forces",
+        Array3::from_shape_fn((n, nc, 3), |(i, c, k)| {
+            r.ticks[i].forces.get(c).map_or(f64::NAN, |f| f[k])
+        })
+        .into_pyarray(py),
+    )?;
+    out.set_item(
+        "slips",
+        json_to_py(
+            py,
+            &climb::report::sim_json(std::slice::from_ref(&r))["slips"],
+        )?,
+    )?;
+    out.set_item("desired", v3(&|k| k.desired).into_pyarray(py))?;
+    out.set_item(
+        "error",
+        Array1::from_iter(r.ticks.iter().map(|k| k.error)).into_pyarray(py),
+    )?;
     out.set_item("tau", cols(&|k| &k.tau, nq).into_pyarray(py))?;
     out.set_item("demand", cols(&|k| &k.demand, nq).into_pyarray(py))?;
     out.set_item(

@@ -86,6 +86,12 @@ def test_simulate_returns_the_cli_summary_and_numpy_series():
     n = len(r["t"])
     assert n == 200  # 1 s at 200 Hz
     assert r["position"].shape == (n, 3) and r["tau"].shape == (n, 12)
+    assert r["orientation"].shape == (n, 4) and r["q"].shape == (n, 12)
+    assert r["forces"].shape == (n, 4, 3) and r["slips"] == []
+    assert np.allclose(np.linalg.norm(r["orientation"], axis=1), 1.0, atol=1e-12)
+    # Held on the wall: the contact forces carry the weight at every tick after the first
+    # (recorded before any physics step), within the chassis' small accelerations.
+    assert np.allclose(r["forces"][1:].sum(axis=1)[:, 2], 7.0 * 9.81, rtol=0.05)
     assert r["friction_usage"].shape == (n, 4) and len(r["contacts"]) == 4
     assert r["joints"] == climb.Model.from_urdf(LEMUR).joint_names
     assert np.all(np.abs(r["tau"]) <= 3.0 + 1e-9)

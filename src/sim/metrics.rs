@@ -28,6 +28,12 @@ pub struct Tick {
     pub time: f64,
     /// Chassis position (world, m).
     pub position: Vec3,
+    /// Chassis orientation: the unit quaternion `[x, y, z, w]` of `world_from_base`.
+    pub orientation: [f64; 4],
+    /// Joint coordinates (rad or m).
+    pub q: Vec<f64>,
+    /// Contact forces of the holds on the robot (world, N; zero where a contact is free).
+    pub forces: Vec<Vec3>,
     /// Desired chassis position (world, m).
     pub desired: Vec3,
     /// Position tracking error (m).
@@ -155,6 +161,12 @@ impl Observer for Recorder {
         r.ticks.push(Tick {
             time: phys.time,
             position: phys.base.translation.vector,
+            orientation: {
+                let c = phys.base.rotation.coords;
+                [c.x, c.y, c.z, c.w]
+            },
+            q: phys.q.clone(),
+            forces: phys.contacts.iter().map(|c| c.force).collect(),
             desired: cmd.desired.translation.vector,
             error: err,
             tau: cmd.tau.clone(),
