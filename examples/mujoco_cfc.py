@@ -20,24 +20,27 @@ The MuJoCo model
     * Holds: real MuJoCo contacts, no weld or connect constraint. Each hold of the stance is a
       small fixed box pad (half sizes 20 × 20 × 5 mm) whose top face contains the hold point
       and is perpendicular to the hold's normal n. Each fingertip is a sphere of radius
-      TIP_RADIUS (2 mm) fixed to the finger link, centred at origin + r·n (n expressed in the
-      finger frame of the start configuration), so that at the start the sphere's point
-      nearest the pad — where MuJoCo's sphere-box contact acts — IS the finger link origin,
-      Lemur's contact point (robots/lemur.yaml pins it there), sitting on the hold point.
-      Why a sphere tangent at the origin rather than one centred on it: when the finger turns
-      (the joints move during the manoeuvre) a sticking sphere rolls, and the material point
-      that touched at the start only lifts off the pad to second order, r(1 − cos θ) (the cusp
-      of a cycloid), while a sphere's centre would travel r·θ; the tiny radius keeps either
-      effect far below a millimetre. The geometry is a point contact at the hold with a
-      friction cone about n: condim 3 (no torsional/rolling friction), elliptic cones,
-      μ = the hold's friction (0.9) on both geoms. Only tip spheres and pads collide
-      (contype/conaffinity); the rest of the robot has no collision geometry, and the wall
-      itself is not modelled (nothing but the fingertips comes near it).
+      TIP_RADIUS = 0.1 mm fixed to the finger link, centred at origin + r·n (n expressed in the
+      finger frame of the start configuration): at the start the sphere's point nearest the
+      pad — where MuJoCo's sphere-box contact acts — IS the finger link origin, Lemur's
+      contact point (robots/lemur.yaml pins it there), sitting on the hold point. Together: a
+      point contact at the hold with a friction cone about n, condim 3 (no torsional or
+      rolling friction), elliptic cones, μ = the hold's friction (0.9) on both geoms.
+      Why so small a sphere: the fingers turn by 8–21° during the manoeuvre, and a sticking
+      sphere then rolls: the point where the force acts moves r·θ across the pad from the
+      finger origin where climb's controller applies it (the origin itself, a point of the
+      sphere's surface, only lifts r(1 − cos θ), a cycloid's cusp). With r = 2 mm that is
+      0.2–0.5 mm, and enough to push the controller's linear program over the edge of
+      feasibility (it runs at the torque limits): 96 degraded ticks and an orientation error
+      20 times larger while holding after the move. With 0.1 mm it is ≤ 0.03 mm and the run
+      matches climb's. Only tip spheres and pads collide (contype/conaffinity); the rest of
+      the robot has no collision geometry, and the wall itself is not modelled (nothing but
+      the fingertips comes near it).
     * Contact softness: solref (2 ms, damping ratio 1), solimp (0.9999, 0.9999, 1 mm): a stiff,
-      nearly hard contact; impratio 100 makes the frictional constraint stiff as well
-      (MuJoCo's friction is soft: with a low impratio a sticking contact creeps under a
-      tangential load). At 7 kg on four holds the contacts sink by only micrometres. The spheres
-      overlap the pads by 10 nm at t = 0 so that the contacts exist from the first step.
+      nearly hard contact (the tips sink by ~0.05 µm); impratio 100 makes the frictional
+      constraint stiff as well (MuJoCo's friction is soft: with a low impratio a sticking
+      contact creeps under a tangential load). The spheres overlap the pads by 10 nm at t = 0
+      so that the contacts exist from the first step (geom margin 0).
     * timestep 0.5 ms (the scenario's 2000 Hz physics), implicitfast integrator, Newton solver.
       Gravity (0, 0, −9.81) from the hold set.
 
@@ -61,6 +64,8 @@ Metrics (as `climb sim` computes them, at every controller tick)
     peak torque ratio: max |τ| / τmax of the torques the controller commands (those applied:
         they are within ctrlrange); peak demand ratio: before the controller's clipping;
     slip: a fingertip (finger link origin) more than 5 mm from its hold point;
+    force vs plan: |MuJoCo's contact force − ctrl.planned_force(i)| (the plan of the tick that
+        commanded the torques), per hold, in climb's end-effector order;
     fell: tracking error > 0.2 m (climb's rule), no fingertip touching, or a diverged state.
 
 Usage:  python examples/mujoco_cfc.py [--duration S] [--climb PATH]
@@ -89,7 +94,7 @@ import climb
 REPO = Path(__file__).resolve().parents[1]
 SCENARIO = REPO / "scenarios" / "lemur_maneuver.yaml"
 
-TIP_RADIUS = 0.002  # m, fingertip sphere
+TIP_RADIUS = 1e-4  # m, fingertip sphere (0.1 mm: a point, see the module docstring)
 PAD_HALF = (0.02, 0.02, 0.005)  # m, hold pad half sizes (the last along the hold normal)
 INITIAL_OVERLAP = 1e-8  # m, so that the contacts exist at t = 0 (geom margin 0)
 SOLREF = (0.002, 1.0)  # time constant (s), damping ratio
@@ -292,10 +297,18 @@ def build_model(sc, start_base, start_q, joint_names, torque_limit):
     return m, holds
 
 
-def verify_free_joint_velocity(m, seed=0, h=1e-7):
-    """Checks MuJoCo's free-joint velocity convention on model m: qvel[0:3] = velocity of the
-    root body ORIGIN in world axes, qvel[3:6] = angular velocity in the BODY frame. Returns the
-    largest disagreement (finite differences of mj_integratePos, and mj_objectVelocity)."""
+def build_robot_only(scenario=SCENARIO):
+    """The bare robot model (free joint, no contacts) of the scenario."""
+    sc = load_scenario(scenario)
+    return robot_spec(sc["robot"], sc["gravity"]).compile()
+
+
+def verify_free_joint_velocity(m, seed=0, h=1e-6):
+    """Checks MuJoCo's free-joint velocity convention on model m at a random state:
+    qvel[0:3] = velocity of the root body ORIGIN in world axes, qvel[3:6] = angular velocity in
+    the BODY frame (so ω_world = R·qvel[3:6]). Returns the largest disagreement with central
+    finite differences of MuJoCo's own position integration (mj_integratePos) and with
+    mj_objectVelocity (~1e-9: the differences' truncation and rounding)."""
     rng = np.random.default_rng(seed)
     d = mujoco.MjData(m)
     d.qpos[0:3] = rng.normal(size=3)
@@ -303,18 +316,18 @@ def verify_free_joint_velocity(m, seed=0, h=1e-7):
     d.qpos[3:7] /= np.linalg.norm(d.qpos[3:7])
     d.qvel[:] = rng.normal(size=m.nv)
     q0 = d.qpos.copy()
-    q1 = q0.copy()
-    mujoco.mj_integratePos(m, q1, d.qvel, h)
-    v_fd = (q1[0:3] - q0[0:3]) / h  # origin velocity, world axes
-    R0, R1 = quat_to_R(q0[3:7]), quat_to_R(q1[3:7])
-    W = (R1 - R0) / h @ R0.T  # Ṙ Rᵀ = [ω_world]×
-    w_world_fd = np.array([W[2, 1], W[0, 2], W[1, 0]])
+    qp, qm = q0.copy(), q0.copy()
+    mujoco.mj_integratePos(m, qp, d.qvel, h)
+    mujoco.mj_integratePos(m, qm, d.qvel, -h)
+    R = quat_to_R(q0[3:7])
+    v_fd = (qp[0:3] - qm[0:3]) / (2 * h)  # origin velocity, world axes
+    W = (quat_to_R(qp[3:7]) - quat_to_R(qm[3:7])) / (2 * h) @ R.T  # Ṙ Rᵀ = [ω_world]×
+    w_fd = np.array([W[2, 1], W[0, 2], W[1, 0]])
     mujoco.mj_forward(m, d)
-    ov = np.zeros(6)  # [ω; v] at the body frame origin, world axes
+    ov = np.zeros(6)  # [ω; v] of the body frame (origin), world axes
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_BODY, 1, ov, 0)
-    R = quat_to_R(d.qpos[3:7])
     return max(float(np.abs(v_fd - d.qvel[0:3]).max()),
-               float(np.abs(w_world_fd - R @ d.qvel[3:6]).max()),
+               float(np.abs(w_fd - R @ d.qvel[3:6]).max()),
                float(np.abs(ov[3:6] - d.qvel[0:3]).max()),
                float(np.abs(ov[0:3] - R @ d.qvel[3:6]).max()))
 
@@ -331,17 +344,26 @@ def make_controller(sc, cmodel, choldset):
 
 
 def contact_forces(m, d, holds):
-    """Per hold: (normal force N, friction usage |f_t|/(μ f_n)) of the tip-pad contacts."""
-    out = [(0.0, math.nan) for _ in holds]
+    """World force of each hold ON the robot (N), from MuJoCo's tip-pad contacts (zero when
+    the fingertip does not touch its pad)."""
+    out = np.zeros((len(holds), 3))
     f6 = np.zeros(6)
     for k in range(d.ncon):
         c = d.contact[k]
+        g = (int(c.geom[0]), int(c.geom[1]))
         for i, hd in enumerate(holds):
-            if {int(c.geom[0]), int(c.geom[1])} == {hd["tip_geom"], hd["pad_geom"]}:
-                mujoco.mj_contactForce(m, d, k, f6)  # contact frame: normal, tangent 1, tangent 2
-                fn = out[i][0] + f6[0]
-                out[i] = (fn, math.hypot(f6[1], f6[2]) / (hd["mu"] * f6[0]) if f6[0] > 0 else math.inf)
+            if set(g) == {hd["tip_geom"], hd["pad_geom"]}:
+                mujoco.mj_contactForce(m, d, k, f6)  # contact frame (normal first): geom1 on geom2
+                f = c.frame.reshape(3, 3).T @ f6[:3]
+                out[i] += f if g[1] == hd["tip_geom"] else -f
     return out
+
+
+def friction_usage(f, hd):
+    """|f_t| / (μ f_n) of force f on hold hd (the exact cone; inf when not pressing)."""
+    fn = float(f @ hd["normal"])
+    ft = float(np.linalg.norm(f - fn * hd["normal"]))
+    return ft / (hd["mu"] * fn) if fn > 0 else math.inf
 
 
 def run(duration=3.5, scenario=SCENARIO):
@@ -355,6 +377,8 @@ def run(duration=3.5, scenario=SCENARIO):
     tau_max = float(sc["torque_limit"])
     start_base, start_q = ctrl.start_base.copy(), ctrl.start_q.copy()
     joint_names = list(cmodel.joint_names)
+    # the contacts in climb's end-effector order, the order of ctrl.planned_force(i)
+    sc["contacts"] = {f: sc["contacts"][f] for f in cmodel.end_effector_names if f in sc["contacts"]}
 
     m, holds = build_model(sc, start_base, start_q, joint_names, tau_max)
     d = mujoco.MjData(m)
@@ -368,12 +392,13 @@ def run(duration=3.5, scenario=SCENARIO):
     p0 = start_base[0:3].copy()
     R0 = quat_to_R(quat_xyzw_to_wxyz(start_base[3:7]))
     tau = np.zeros(len(joint_names))
+    bad_qacc = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
-    errs, peak_tau, peak_demand, max_usage, max_rot = [], 0.0, 0.0, 0.0, 0.0
+    errs, peak_tau, peak_demand, max_usage, max_rot, max_df = [], 0.0, 0.0, 0.0, 0.0, 0.0
     drift = np.zeros(len(holds))
-    degraded, lost_ticks, limit_rows = 0, 0, 0
+    degraded, lost, limit_rows = 0, 0, 0
     fell, stopped = False, None
-    for k in range(steps + 1):
+    for k in range(steps):
         if k % per_tick == 0:  # a controller tick, on MuJoCo's measured state
             if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
                 fell, stopped = True, f"non-finite state at t = {d.time:.4f} s"
@@ -381,30 +406,38 @@ def run(duration=3.5, scenario=SCENARIO):
             base7, q, v = read_climb_state(d, jmap)
             ctrl.step(d.time, base7, q, v, out=tau)
             d.ctrl[:] = tau  # held until the next tick
+            if k == 0:
+                mujoco.mj_forward(m, d)  # the contact forces under the first command
             degraded += bool(ctrl.degraded)
             peak_tau = max(peak_tau, float(np.abs(tau).max()) / tau_max)
             peak_demand = max(peak_demand, float(np.abs(ctrl.demand).max()) / tau_max)
+            # tracking (as climb sim: base origin vs the planned position at this tick)
             desired = p0 + trajectory_offset(sc["waypoints"], d.time)[0:3]
             err = float(np.linalg.norm(d.qpos[0:3] - desired))
             errs.append(err)
             Rt = quat_to_R(d.qpos[3:7])
             max_rot = max(max_rot, float(np.arccos(np.clip((np.trace(R0.T @ Rt) - 1.0) / 2.0, -1.0, 1.0))))
+            # the holds: fingertip drift, MuJoCo's contact forces (those of the last step, under
+            # the command being replaced) against the plan and the true friction cone
+            forces = contact_forces(m, d, holds)
             for i, hd in enumerate(holds):
                 drift[i] = max(drift[i], float(np.linalg.norm(d.xpos[hd["body"]] - hd["position"])))
-            forces = contact_forces(m, d, holds)
-            touching = [fn > 0 for fn, _ in forces]
-            lost_ticks += sum(not t for t in touching)
-            max_usage = max([max_usage] + [u for (fn, u) in forces if fn > 0])
-            limit_rows = max(limit_rows, int(np.sum(d.efc_type == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)))
+            touching = [float(f @ hd["normal"]) > 0 for f, hd in zip(forces, holds)]
+            lost += touching.count(False)
+            max_usage = max([max_usage] + [friction_usage(f, hd) for f, hd, t in zip(forces, holds, touching) if t])
+            if k > 0:
+                max_df = max(max_df, max(float(np.linalg.norm(f - planned)) for f, planned in zip(forces, planned_prev)))
+            planned_prev = [ctrl.planned_force(i).copy() for i in range(len(holds))]
+            limit_rows = max(limit_rows, int(np.sum(d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT)))
             if err > FALL_TOL or not any(touching):
                 fell, stopped = True, f"fell at t = {d.time:.4f} s"
                 break
-        if k == steps:
-            break
         mujoco.mj_step(m, d)
-        if d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number > 0:
+        if d.warning[bad_qacc].number > 0:
             fell, stopped = True, f"MuJoCo diverged at t = {d.time:.4f} s"
             break
+    if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        fell, stopped = True, "non-finite state at the end"
 
     errs = np.array(errs)
     slipped = [hd["finger"] for hd, x in zip(holds, drift) if x > SLIP_TOL]
@@ -422,8 +455,9 @@ def run(duration=3.5, scenario=SCENARIO):
         fingertip_drift={hd["finger"]: float(x) for hd, x in zip(holds, drift)},
         max_fingertip_drift=float(drift.max()),
         max_friction_usage=max_usage,
+        max_force_vs_plan=max_df,
         contacts_at_start=int(ncon0),
-        contact_lost_ticks=int(lost_ticks),
+        contact_lost_ticks=int(lost),
         joint_limit_rows=limit_rows,
         degraded_ticks=degraded,
         fell=fell,
@@ -446,7 +480,7 @@ def find_climb(explicit=None):
 
 def climb_reference(duration=3.5, scenario=SCENARIO, climb_bin=None):
     """`climb sim SCENARIO --controller cfc --json` (from the repository root), as a dict."""
-    cmd = [find_climb(climb_bin), "sim", str(Path(scenario).resolve().relative_to(REPO)), "--controller", "cfc",
+    cmd = [find_climb(climb_bin), "sim", str(Path(scenario).resolve()), "--controller", "cfc",
            "--duration", repr(float(duration)), "--json"]
     r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
@@ -486,23 +520,19 @@ def main(argv=None):
         ref = None
     if ref is not None:
         print(comparison_table(mj, ref))
-    print(f"MuJoCo: max fingertip drift {1e3 * mj['max_fingertip_drift']:.4f} mm "
-          f"({', '.join(f'{f} {1e3 * x:.4f}' for f, x in mj['fingertip_drift'].items())}), "
-          f"max friction usage {mj['max_friction_usage']:.3f}, max orientation error "
-          f"{math.degrees(mj['max_orientation_error']):.4f}°, final tracking error "
-          f"{1e3 * mj['final_tracking_error']:.4f} mm, contacts at t=0 {mj['contacts_at_start']}, "
-          f"tick-contacts lost {mj['contact_lost_ticks']}, joint-limit rows {mj['joint_limit_rows']}")
+    drift = ", ".join(f"{f} {1e3 * x:.4f}" for f, x in mj["fingertip_drift"].items())
+    print(f"MuJoCo only: fingertip drift from the holds (mm): {drift}")
+    print(f"  max friction usage {mj['max_friction_usage']:.3f} (the controller plans within μ × {load_scenario()['cfc']['friction_margin']}), "
+          f"max |f_MuJoCo − f_planned| {mj['max_force_vs_plan']:.3f} N")
+    print(f"  max chassis rotation {math.degrees(mj['max_orientation_error']):.4f}°, final tracking error "
+          f"{1e3 * mj['final_tracking_error']:.4f} mm")
+    print(f"  contacts at t = 0: {mj['contacts_at_start']}, fingertip-ticks without contact: "
+          f"{mj['contact_lost_ticks']}, joint-limit constraints active (max): {mj['joint_limit_rows']}")
     print(f"free-joint velocity convention check: max error {verify_free_joint_velocity(build_robot_only()):.2e}")
     print(f"wall time of the MuJoCo run: {mj['wall_time']:.2f} s")
     if mj["stopped"]:
         print(f"MuJoCo run stopped: {mj['stopped']}")
     return 0 if not mj["fell"] and not mj["slips"] else 1
-
-
-def build_robot_only(scenario=SCENARIO):
-    """The bare robot model (free joint, no contacts) of the scenario."""
-    sc = load_scenario(scenario)
-    return robot_spec(sc["robot"], sc["gravity"]).compile()
 
 
 if __name__ == "__main__":

@@ -171,8 +171,10 @@ def test_calls_release_the_gil():
 
     def work():
         started.set()
-        climb.simulate(scenario)
-        done.set()
+        try:
+            climb.simulate(scenario)
+        finally:
+            done.set()
 
     t = threading.Thread(target=work)
     t.start()
