@@ -63,6 +63,9 @@ class Model:
     def end_effector_names(self) -> List[str]:
         """The end-effector links (a surface contact once), in order."""
     @property
+    def joint_limits(self) -> npt.NDArray[np.float64]:
+        """Each joint coordinate's position limits (nq × 2; ±inf where unbounded)."""
+    @property
     def torque_limits(self) -> List[Optional[float]]:
         """Each joint coordinate's torque limit (None: unlimited; 0: passive)."""
     @property
@@ -115,6 +118,12 @@ class CheckResult:
     @property
     def objective(self) -> Optional[float]:
         """The objective's value (J1 + W·J2 of the reported forces)."""
+    @property
+    def forces(self) -> npt.NDArray[np.float64]:
+        """The contact forces (contacts × 3, world, N)."""
+    @property
+    def torque_margin(self) -> Optional[float]:
+        """1 − the largest torque usage of the reported forces."""
     @property
     def torques(self) -> Dict[str, float]:
         """{joint: τ} (N·m or N)."""

@@ -182,6 +182,20 @@ impl Model {
         }
         out
     }
+    /// Each joint coordinate's position limits (nq × 2: lower, upper; ±inf where unbounded).
+    #[getter]
+    fn joint_limits<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let m = &self.inner;
+        Array2::from_shape_fn((m.nq(), 2), |(i, k)| {
+            let j = &m.joints()[m.coordinates()[i].idx()];
+            if k == 0 {
+                j.lower
+            } else {
+                j.upper
+            }
+        })
+        .into_pyarray(py)
+    }
     /// Each joint coordinate's torque limit (N·m or N; `None`: unlimited; 0: passive).
     #[getter]
     fn torque_limits(&self) -> Vec<Option<f64>> {
@@ -508,6 +522,19 @@ impl CheckResult {
     #[getter]
     fn objective(&self) -> Option<f64> {
         self.report.objective
+    }
+    /// The contact forces (contacts × 3, world, N; a surface's corners each), or an empty
+    /// (0 × 3) array when no forces were found.
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray2<f64>> {
+        let c = &self.report.contacts;
+        Array2::from_shape_fn((c.len(), 3), |(i, k)| c[i].force[k]).into_pyarray(py)
+    }
+    /// 1 − the largest torque usage |τ|/τmax of the reported forces, or None.
+    #[getter]
+    fn torque_margin(&self) -> Option<f64> {
+        (self.report.verdict == climb::check::Verdict::Feasible)
+            .then(|| 1.0 - self.report.largest_usages().0)
     }
     /// `{joint: τ}` (N·m or N).
     #[getter]

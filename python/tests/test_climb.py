@@ -90,6 +90,9 @@ def test_check_equals_the_cli_json_and_reads_as_attributes():
     assert r.min_max_torque_ratio == pytest.approx(0.7456, abs=1e-4)
     assert r.friction_margin == pytest.approx(0.1367, abs=1e-3)
     assert set(r.torques) == set(m.joint_names)
+    assert r.forces.shape == (4, 3) and r.forces.sum(axis=0)[2] == pytest.approx(7 * 9.81)
+    assert r.torque_margin == pytest.approx(r.friction_margin, abs=1e-3)  # the common margin
+    assert m.joint_limits.shape == (12, 2) and m.joint_limits[0].tolist() == [-1.2, 1.2]
     assert r.to_dict() == cli("check", LEMUR, WALL, "--stance", "feasible", "--json")
     j1 = climb.check(m, wall, stance="feasible", objective="torque")
     assert j1.objective == pytest.approx(4.7673, abs=1e-4)
