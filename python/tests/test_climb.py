@@ -187,3 +187,28 @@ def test_calls_release_the_gil():
         spins += 1
     t.join()
     assert spins > 1000, spins
+
+
+def test_a_public_robot_reads_the_same_from_python_as_from_the_cli():
+    # Go1 from example-robot-data (fetched by scripts/test): floating base, meshes absent.
+    erd = ROOT / "target" / "example-robot-data" / "6.0.0" / "robots"
+    go1 = erd / "go1_description" / "urdf" / "go1.urdf"
+    if not go1.is_file():
+        pytest.skip("example-robot-data not fetched (scripts/fetch-example-robot-data)")
+    m = climb.Model.from_urdf(str(go1))
+    assert m.end_effector_names == ["FR_foot", "FL_foot", "RR_foot", "RL_foot"]
+    assert m.to_dict() == cli("robot", str(go1), "--json")
+    q = {"FR_thigh_joint": 0.8, "FR_calf_joint": -1.5, "RL_hip_joint": 0.1}
+    k = climb.kinematics(m, q=q, base=[0, 0, 0.3, 0.05, -0.02, 0.4], dynamics=True)
+    doc = cli(
+        "kinematics",
+        str(go1),
+        "--q=" + ",".join(f"{n}={v}" for n, v in q.items()),
+        "--base=0,0,0.3,0.05,-0.02,0.4",
+        "--dynamics",
+        "--json",
+    )
+    for i, e in enumerate(doc["end_effectors"]):
+        assert np.array_equal(k["contact_positions"][i], e["position"])
+    assert np.array_equal(k["mass_matrix"], np.array(doc["mass_matrix"]))
+    assert np.array_equal(k["bias"], doc["bias"])
