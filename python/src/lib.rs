@@ -322,14 +322,15 @@ fn pose(obj: &Bound<'_, PyAny>) -> PyResult<climb::Iso3> {
 }
 
 /// The stance of the arguments: a named `stance` of `h`, or `contacts` `{link: hold}`; with
-/// `base` and `q` (`{joint: value}`) over it. `base` "auto" is left to the caller.
+/// `base` and `q` (`{joint: value}`) over it; and whether `base` is "auto" (left to the
+/// caller).
 fn stance_spec(
     h: &climb::HoldSet,
     stance: Option<&str>,
     contacts: Option<std::collections::BTreeMap<String, String>>,
     base: Option<&Bound<'_, PyAny>>,
     q: Option<&Bound<'_, PyDict>>,
-) -> PyResult<StanceSpec> {
+) -> PyResult<(StanceSpec, bool)> {
     let mut spec = match (stance, contacts) {
         (Some(_), Some(_)) => {
             return Err(PyValueError::new_err("give stance or contacts, not both"))
@@ -356,7 +357,7 @@ fn stance_spec(
             spec.joints.push((k, v));
         }
     }
-    Ok(spec)
+    Ok((spec, auto))
 }
 
 /// `q` from a dict `{joint: value}` (others 0) or a sequence of length nq.
@@ -618,10 +619,7 @@ fn check(
     let (model_ref, holds_ref) = (model.get(), holds.get());
     let m = &model_ref.inner;
     let h = &holds_ref.inner;
-    let spec = stance_spec(h, stance, contacts, base, q)?;
-    let auto_base = base
-        .and_then(|b| b.extract::<String>().ok())
-        .is_some_and(|s| s == "auto");
+    let (spec, auto_base) = stance_spec(h, stance, contacts, base, q)?;
     let mut settings = CheckSettings {
         objective: match objective {
             "margins" => Objective::Margins,
@@ -784,7 +782,7 @@ impl ForceProgram {
         solver: &str,
     ) -> PyResult<Self> {
         let (m, h) = (&model.inner, &holds.inner);
-        let spec = stance_spec(h, stance, contacts, None, None)?;
+        let (spec, _) = stance_spec(h, stance, contacts, None, None)?;
         let mut cs = Vec::new();
         for (ee, hold) in &spec.contacts {
             let hid = h.hold(hold).map_err(err)?;
@@ -926,7 +924,12 @@ impl JointController {
         torque_limit: Option<f64>,
     ) -> PyResult<Self> {
         let (m, h) = (&model.inner, &holds.inner);
-        let spec = stance_spec(h, stance, contacts, base, q)?;
+        let (spec, auto) = stance_spec(h, stance, contacts, base, q)?;
+        if auto {
+            return Err(PyValueError::new_err(
+                "base \"auto\" is for check: give the controller the pose check found",
+            ));
+        }
         let st = climb::Stance::from_spec(m, h, &spec, &Default::default()).map_err(err)?;
         let trajectory = climb::control::Trajectory::Waypoints {
             start: st.base,
@@ -1036,7 +1039,12 @@ impl CfcController {
         // which drops the controller (declared first) before it; nothing mutates it.
         let m: &'static climb::Model = unsafe { &*(owned.as_ref() as *const climb::Model) };
         let h = &holds.inner;
-        let spec = stance_spec(h, stance, contacts, base, q)?;
+        let (spec, auto) = stance_spec(h, stance, contacts, base, q)?;
+        if auto {
+            return Err(PyValueError::new_err(
+                "base \"auto\" is for check: give the controller the pose check found",
+            ));
+        }
         let st = climb::Stance::from_spec(m, h, &spec, &Default::default()).map_err(err)?;
         let defaults = climb::control::CfcGains::default();
         let gains = climb::control::CfcGains {

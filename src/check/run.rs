@@ -74,6 +74,21 @@ fn linear_program(
     ForceProgram::new(model, holds, &stance.contacts, variant, &simplex).map(Some)
 }
 
+/// The program a search re-solves many times: the warm simplex when it is linear, else the
+/// interior point (structure only; update before solving).
+fn searched_program(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    variant: Variant,
+    ps: &ProgramSettings,
+) -> Result<ForceProgram> {
+    match linear_program(model, holds, stance, variant, ps)? {
+        Some(p) => Ok(p),
+        None => ForceProgram::new(model, holds, &stance.contacts, variant, ps),
+    }
+}
+
 fn min_max_ratio(
     model: &Model,
     holds: &HoldSet,
@@ -586,10 +601,7 @@ fn common_margin(
     r: f64,
 ) -> Result<f64> {
     let zero = [0.0; 6];
-    let mut p = match linear_program(model, holds, stance, variant, ps)? {
-        Some(p) => p,
-        None => ForceProgram::new(model, holds, &stance.contacts, variant, ps)?,
-    };
+    let mut p = searched_program(model, holds, stance, variant, ps)?;
     let w = &zero[..p.num_base_rows()];
     let mut holds_at = |s: f64| -> Result<bool> {
         p.set_torque_scale(1.0 - s);
@@ -633,10 +645,7 @@ fn adhesion_needed(
         for c in &stance.contacts {
             pulled.hold_mut(c.hold).max_pull_force = holds.get(c.hold).max_pull_force + a;
         }
-        let mut p = match linear_program(model, pulled, stance, variant, ps)? {
-            Some(p) => p,
-            None => ForceProgram::new(model, pulled, &stance.contacts, variant, ps)?,
-        };
+        let mut p = searched_program(model, pulled, stance, variant, ps)?;
         p.update(data, &zero[..p.num_base_rows()])?;
         Ok(matches!(p.solve_robust(), Status::Solved { .. }))
     };
@@ -679,10 +688,7 @@ fn friction_scale_needed(
         return Ok(None);
     }
     let variant = Variant::Torque { centering: 0.0 };
-    let mut p = match linear_program(model, holds, stance, variant, ps)? {
-        Some(p) => p,
-        None => ForceProgram::new(model, holds, &stance.contacts, variant, ps)?,
-    };
+    let mut p = searched_program(model, holds, stance, variant, ps)?;
     let zero = [0.0; 6];
     let w = &zero[..p.num_base_rows()];
     let mut holds_at = |rho: f64| -> Result<bool> {
