@@ -66,11 +66,13 @@ pub mod holds;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod region;
 pub mod report;
 pub mod sim;
 pub mod solve;
 pub mod stance;
 pub mod statics;
+pub mod sweep;
 
 /// The types and functions of a normal session: `use climb::prelude::*;`.
 pub mod prelude {

@@ -143,79 +143,271 @@ pub fn check_with(
     settings: &CheckSettings,
     collision: Option<(&CollisionModel, &Environment)>,
 ) -> Result<CheckReport> {
-    let mut data = stance.kinematics(model, holds)?;
-    let base_ps = &settings.program;
-    let ps = base_ps;
-    let ratio = min_max_ratio(model, holds, stance, &data, ps)?;
+    Checker::default().check(model, holds, stance, settings, collision)
+}
 
-    let variant = match settings.objective {
-        Objective::MinMaxTorqueRatio => Variant::MinMaxTorqueRatio,
-        Objective::Torque | Objective::Margins => Variant::Torque {
-            centering: settings.centering,
-        },
-        Objective::MaxFrictionMargin => Variant::Torque { centering: 0.0 },
-    };
-    // Margins first: the torque limits at 1 − s* of themselves, s* the largest common margin.
+/// What a cached program was built for: the contacts, the program settings and variant, and
+/// every number of the hold set a program keeps (the external wrench; the contacted holds'
+/// cones and limits, not their positions, which reach the program through the kinematics).
+#[derive(Clone, Debug, PartialEq)]
+struct ProgramKey {
+    contacts: Vec<crate::contact::Contact>,
+    program: ProgramSettings,
+    variant: Variant,
+    wext: [f64; 6],
+    holds: Vec<HoldCone>,
+}
+
+/// A hold's numbers that a program keeps: normal, μ, cone, normal-force limit, adhesion.
+type HoldCone = (Vec3, Option<f64>, crate::holds::ConeSpec, Option<f64>, f64);
+
+impl ProgramKey {
+    fn new(holds: &HoldSet, stance: &Stance, ps: &ProgramSettings, variant: Variant) -> Self {
+        ProgramKey {
+            contacts: stance.contacts.clone(),
+            program: ps.clone(),
+            variant,
+            wext: holds.external_wrench,
+            holds: stance
+                .contacts
+                .iter()
+                .map(|c| {
+                    let h = holds.get(c.hold);
+                    (
+                        h.normal,
+                        h.friction,
+                        h.cone.clone(),
+                        h.max_normal_force,
+                        h.max_pull_force,
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A simplex program kept between checks with its warm basis.
+#[derive(Debug)]
+struct Cached {
+    key: ProgramKey,
+    program: ForceProgram,
+}
+
+/// The simplex program of `variant` for the stance from `slot`, built when the slot holds
+/// none for this key.
+fn cached<'c>(
+    slot: &'c mut Option<Cached>,
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    variant: Variant,
+    ps: &ProgramSettings,
+) -> Result<&'c mut ForceProgram> {
+    let key = ProgramKey::new(holds, stance, ps, variant);
+    if slot.as_ref().is_none_or(|c| c.key != key) {
+        let simplex = ProgramSettings {
+            method: crate::statics::Method::Simplex,
+            torque_scale: 1.0,
+            ..ps.clone()
+        };
+        let program = ForceProgram::new(model, holds, &stance.contacts, variant, &simplex)?;
+        *slot = Some(Cached { key, program });
+    }
+    let p = &mut slot.as_mut().expect("just filled").program;
+    p.set_torque_scale(1.0);
+    p.set_friction_scale(1.0);
+    Ok(p)
+}
+
+/// A stance checker that keeps its force programs between checks: checking many stances
+/// of one contact set (a sweep, a search, a support region) builds each program once and
+/// re-solves it from the last optimal basis, the way a control tick does. [`check`] and
+/// [`check_with`] use a fresh one; the answers are the same either way (tested).
+///
+/// Linear programs (pyramid and edge cones, the default) are solved by the warm simplex
+/// only; exact cones by the interior point, not cached.
+///
+/// ```
+/// use climb::{Model, HoldSet, Stance, check::{Checker, CheckSettings}};
+/// let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+/// let holds = HoldSet::from_file("holds/lemur_wall.yaml").unwrap();
+/// let s = Stance::from_spec(&model, &holds, holds.stance("feasible").unwrap(), &Default::default()).unwrap();
+/// let mut checker = Checker::default();
+/// let settings = CheckSettings { collision: None, ..Default::default() };
+/// for dz in [0.0, 0.002, 0.004] {
+///     let mut moved = s.clone();
+///     moved.base.translation.vector.z += dz;
+///     let r = checker.check(&model, &holds, &moved, &settings, None).unwrap();
+///     assert!(r.min_max_torque_ratio.is_some());
+/// }
+/// ```
+#[derive(Debug, Default)]
+pub struct Checker {
+    ratio: Option<Cached>,
+    main: Option<Cached>,
+}
+
+impl Checker {
+    /// Checks `stance` as [`check_with`] does, re-using this checker's programs when the
+    /// contacts, holds' cones and settings are those of the last check.
+    ///
+    /// # Errors
+    /// As [`check`].
+    pub fn check(
+        &mut self,
+        model: &Model,
+        holds: &HoldSet,
+        stance: &Stance,
+        settings: &CheckSettings,
+        collision: Option<(&CollisionModel, &Environment)>,
+    ) -> Result<CheckReport> {
+        let data = stance.kinematics(model, holds)?;
+        let variant = match settings.objective {
+            Objective::MinMaxTorqueRatio => Variant::MinMaxTorqueRatio,
+            Objective::Torque | Objective::Margins => Variant::Torque {
+                centering: settings.centering,
+            },
+            Objective::MaxFrictionMargin => Variant::Torque { centering: 0.0 },
+        };
+        if settings.program.method != crate::statics::Method::InteriorPoint
+            && ForceProgram::is_linear(model, holds, &stance.contacts, &settings.program)?
+        {
+            self.check_linear(model, holds, stance, settings, collision, data, variant)
+        } else {
+            let mut solved = solve_interior(model, holds, stance, settings, &data, variant)?;
+            finish(
+                model,
+                holds,
+                stance,
+                settings,
+                collision,
+                data,
+                &mut solved.main,
+                solved.status,
+                solved.ratio,
+                solved.rho_star,
+            )
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn check_linear(
+        &mut self,
+        model: &Model,
+        holds: &HoldSet,
+        stance: &Stance,
+        settings: &CheckSettings,
+        collision: Option<(&CollisionModel, &Environment)>,
+        data: Data,
+        variant: Variant,
+    ) -> Result<CheckReport> {
+        let ps = &settings.program;
+        let zero = [0.0; 6];
+        let nb = model.base.nv();
+        let w = &zero[..nb];
+        // The min-max ratio: exact at any scale of the robot by the simplex (the interior
+        // point said "solved" at twice the ratio once forces were 1e4 times Lemur's).
+        let ratio = {
+            let p = cached(
+                &mut self.ratio,
+                model,
+                holds,
+                stance,
+                Variant::MinMaxTorqueRatio,
+                ps,
+            )?;
+            if p.limited().is_empty() {
+                None
+            } else {
+                match p.resolve(&data, w)? {
+                    Status::Solved { .. } => Some(achieved_ratio(model, &data, p)),
+                    _ => None,
+                }
+            }
+        };
+        let main: &mut ForceProgram = if variant == Variant::MinMaxTorqueRatio {
+            self.ratio.as_mut().map(|c| &mut c.program).expect("built")
+        } else {
+            cached(&mut self.main, model, holds, stance, variant, ps)?
+        };
+        let mut status = if variant == Variant::MinMaxTorqueRatio {
+            main.status()
+        } else {
+            // Margins first: the torque limits at 1 − s* of themselves, s* the largest
+            // common margin; at 1 when that does not solve after all.
+            let mut st = Status::Failed;
+            if let Some(r) = ratio.filter(|r| settings.objective == Objective::Margins && *r <= 1.0)
+            {
+                let s = common_margin(main, &data, r)?;
+                main.set_torque_scale(1.0 - s);
+                main.set_friction_scale(1.0);
+                st = main.resolve(&data, w)?;
+            }
+            if !matches!(st, Status::Solved { .. }) {
+                main.set_torque_scale(1.0);
+                main.set_friction_scale(1.0);
+                st = main.resolve(&data, w)?;
+            }
+            if st == Status::Failed {
+                st = main.solve_robust();
+            }
+            st
+        };
+        let mut rho_star = None;
+        if matches!(
+            settings.objective,
+            Objective::MaxFrictionMargin | Objective::Margins
+        ) && matches!(status, Status::Solved { .. })
+        {
+            let (rho, st) = friction_margin(main, &data)?;
+            rho_star = Some(rho);
+            status = st;
+        }
+        finish(
+            model, holds, stance, settings, collision, data, main, status, ratio, rho_star,
+        )
+    }
+}
+
+/// The main program of a check with exact cones, solved by the interior point.
+struct Solved {
+    main: ForceProgram,
+    status: Status,
+    ratio: Option<f64>,
+    rho_star: Option<f64>,
+}
+
+fn solve_interior(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    data: &Data,
+    variant: Variant,
+) -> Result<Solved> {
+    let base_ps = &settings.program;
+    let ratio = min_max_ratio(model, holds, stance, data, base_ps)?;
     let margin_settings;
     let ps = match ratio {
         Some(r) if settings.objective == Objective::Margins && r <= 1.0 => {
-            let s = common_margin(model, holds, stance, &data, base_ps, variant, r)?;
+            // The search by the warm simplex when the program is linear (the interior point
+            // asked for), as for the ratio.
+            let mut p = searched_program(model, holds, stance, variant, base_ps)?;
+            let s = common_margin(&mut p, data, r)?;
             margin_settings = ProgramSettings {
                 torque_scale: 1.0 - s,
                 ..base_ps.clone()
             };
             &margin_settings
         }
-        _ => ps,
+        _ => base_ps,
     };
-    // The min-max objective's program, when linear, by the simplex too (as the ratio above);
-    // the margins' too (their friction search re-solves it warm).
-    let linear =
-        if variant == Variant::MinMaxTorqueRatio || settings.objective == Objective::Margins {
-            linear_program(model, holds, stance, variant, ps)?
-        } else {
-            None
-        };
-    let main_is_linear = linear.is_some();
-    let (mut main, mut status) = match linear {
-        Some(mut p) => {
-            let st = p.resolve(&data, &[0.0; 6][..p.num_base_rows()])?;
-            (p, st)
-        }
-        None => {
-            let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, ps, &data)?;
-            let st = p.solve_robust();
-            (p, st)
-        }
-    };
-    // The interior point's J1 optimum (the centre of the optimal face) is reported when it is
-    // the optimum: a linear program is re-solved by the simplex, and its vertex taken when the
-    // interior point stopped short of it (it did, by 26 %, on a robot 1e4 times the bundled
-    // one's mass, while saying "solved").
+    let mut main = ForceProgram::build(model, holds, &stance.contacts, variant, ps, data)?;
+    let mut status = main.solve_robust();
     if ps.torque_scale < 1.0 && !matches!(status, Status::Solved { .. }) {
-        // The limits at the ratio were too tight for the solver after all: at 1.
-        let mut p = ForceProgram::build(model, holds, &stance.contacts, variant, base_ps, &data)?;
-        status = p.solve_robust();
-        main = p;
-    }
-    if matches!(settings.objective, Objective::Torque | Objective::Margins)
-        && ps.method != crate::statics::Method::Simplex
-        && !main_is_linear
-    {
-        if let Some(mut exact) = linear_program(model, holds, stance, variant, ps)? {
-            let st = exact.resolve(&data, &[0.0; 6][..exact.num_base_rows()])?;
-            let better = match (status, st) {
-                (Status::Solved { .. }, Status::Solved { .. }) => {
-                    main.objective() > exact.objective() * (1.0 + 1e-6) + 1e-9
-                }
-                (_, Status::Solved { .. }) => true,
-                _ => false,
-            };
-            if better {
-                main = exact;
-                status = st;
-            }
-        }
+        // The limits at the margin were too tight for the solver after all: at 1.
+        main = ForceProgram::build(model, holds, &stance.contacts, variant, base_ps, data)?;
+        status = main.solve_robust();
     }
     let mut rho_star = None;
     if matches!(
@@ -223,11 +415,34 @@ pub fn check_with(
         Objective::MaxFrictionMargin | Objective::Margins
     ) && matches!(status, Status::Solved { .. })
     {
-        let (rho, st) = friction_margin(&mut main, &data)?;
+        let (rho, st) = friction_margin(&mut main, data)?;
         rho_star = Some(rho);
         status = st;
     }
+    Ok(Solved {
+        main,
+        status,
+        ratio,
+        rho_star,
+    })
+}
 
+/// The report of a solved main program: results, verification, diagnosis, collisions.
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    settings: &CheckSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+    mut data: Data,
+    main: &mut ForceProgram,
+    status: Status,
+    ratio: Option<f64>,
+    rho_star: Option<f64>,
+) -> Result<CheckReport> {
+    let base_ps = &settings.program;
+    let ps = base_ps;
     let mut report = CheckReport {
         verdict: Verdict::Infeasible,
         objective: None,
@@ -258,20 +473,20 @@ pub fn check_with(
     match status {
         Status::Solved { .. } => {
             main.polish();
-            fill_results(model, holds, stance, &data, &main, &limits, &mut report);
+            fill_results(model, holds, stance, &data, main, &limits, &mut report);
             // The min-max objective lifts the limits to s·τmax: its solution is checked against
             // those, and the stance holds only when s ≤ 1.
             let lifted = |p: &ForceProgram| match settings.objective {
                 Objective::MinMaxTorqueRatio => p.objective().max(1.0),
                 _ => 1.0,
             };
-            let mut violation = verify(&main, &report, &limits, lifted(&main));
+            let mut violation = verify(main, &report, &limits, lifted(main));
             if violation.is_some() {
                 // Once more with iterative refinement before calling it a failure.
                 if matches!(main.refine_and_resolve(), Status::Solved { .. }) {
                     main.polish();
-                    fill_results(model, holds, stance, &data, &main, &limits, &mut report);
-                    violation = verify(&main, &report, &limits, lifted(&main));
+                    fill_results(model, holds, stance, &data, main, &limits, &mut report);
+                    violation = verify(main, &report, &limits, lifted(main));
                 }
             }
             if let Some(v) = violation {
@@ -326,8 +541,10 @@ pub fn check_with(
             )?;
         }
         Status::Failed => {
-            let raw = main.solver().map(|s| s.raw_status()).unwrap_or_default();
-            report.verdict = Verdict::SolverFailure(format!("clarabel stopped with status {raw}"));
+            report.verdict = Verdict::SolverFailure(match main.solver() {
+                Some(s) => format!("clarabel stopped with status {}", s.raw_status()),
+                None => "the simplex reached its iteration limit or a singular basis".into(),
+            });
         }
     }
     report.statics_feasible = report.verdict == Verdict::Feasible;
@@ -568,8 +785,9 @@ pub fn write_lp(
 }
 
 /// Bisection on the friction scale: the smallest ρ whose cones μ·ρ still hold the stance,
-/// then a solve a hair inside it (at the optimum itself the feasible set is a point), with
-/// iterative refinement, so the reported forces are accurate.
+/// then a solve a hair inside it (at the optimum itself the feasible set is a point): by the
+/// simplex (a vertex, exact), or with the interior point's iterative refinement on, so the
+/// reported forces are accurate.
 fn friction_margin(main: &mut ForceProgram, data: &Data) -> Result<(f64, Status)> {
     let zero = [0.0; 6];
     let w = &zero[..main.num_base_rows()];
@@ -585,24 +803,22 @@ fn friction_margin(main: &mut ForceProgram, data: &Data) -> Result<(f64, Status)
     let rho = (hi + 1e-6).min(1.0);
     main.set_friction_scale(rho);
     main.update(data, w)?;
-    Ok((rho, main.refine_and_resolve()))
+    // A simplex vertex is exact; an interior point is refined.
+    let st = if main.simplex().is_some() {
+        main.solve_robust()
+    } else {
+        main.refine_and_resolve()
+    };
+    Ok((rho, st))
 }
 
 /// The largest common margin `s` in [0, 1 − r] (`r`, the smallest achievable torque ratio):
 /// every torque within (1 − s)·τmax and every force inside the cone of (1 − s)·μ, by
 /// bisection to 1e-4 (the holding end). 0 when even s = 0 does not solve.
-fn common_margin(
-    model: &Model,
-    holds: &HoldSet,
-    stance: &Stance,
-    data: &Data,
-    ps: &ProgramSettings,
-    variant: Variant,
-    r: f64,
-) -> Result<f64> {
+fn common_margin(p: &mut ForceProgram, data: &Data, r: f64) -> Result<f64> {
     let zero = [0.0; 6];
-    let mut p = searched_program(model, holds, stance, variant, ps)?;
-    let w = &zero[..p.num_base_rows()];
+    let nb = p.num_base_rows();
+    let w = &zero[..nb];
     let mut holds_at = |s: f64| -> Result<bool> {
         p.set_torque_scale(1.0 - s);
         p.set_friction_scale(1.0 - s);

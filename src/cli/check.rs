@@ -24,6 +24,8 @@ enum ConeArg {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum SolverArg {
+    /// The warm simplex for pyramid and edge cones, the interior point for exact cones.
+    Auto,
     /// clarabel's interior-point method (any program; the centre of a non-unique optimum).
     InteriorPoint,
     /// climb's warm-started simplex (pyramid cones only; a vertex of the optimum), as the
@@ -40,13 +42,9 @@ enum ObjectiveArg {
     MaxFrictionMargin,
 }
 
-/// Arguments of `climb check`.
+/// The stance flags shared by `check`, `sweep` and `region`.
 #[derive(Args, Debug)]
-pub struct CheckArgs {
-    #[command(flatten)]
-    source: RobotSource,
-    /// The hold set (YAML).
-    holds: PathBuf,
+pub struct StanceFlags {
     /// A named stance of the hold set.
     #[arg(long, conflicts_with = "contacts")]
     stance: Option<String>,
@@ -61,6 +59,55 @@ pub struct CheckArgs {
     /// limbs are solved by inverse kinematics).
     #[arg(long, allow_hyphen_values = true, value_name = "NAME=VALUE,...")]
     q: Option<String>,
+}
+
+impl StanceFlags {
+    /// The stance spec of the flags, and whether `--base auto` was given.
+    pub fn spec(&self, holds: &HoldSet) -> Result<(StanceSpec, bool)> {
+        let mut spec = match (&self.stance, &self.contacts) {
+            (Some(n), _) => holds.stance(n)?.clone(),
+            (None, Some(c)) => {
+                let mut contacts = Vec::new();
+                for item in c.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                    let (l, h) = item
+                        .split_once('=')
+                        .with_context(|| format!("--contacts: '{item}' is not LINK=HOLD"))?;
+                    contacts.push((l.trim().to_string(), h.trim().to_string()));
+                }
+                StanceSpec {
+                    name: "cli".into(),
+                    base: None,
+                    contacts,
+                    joints: Vec::new(),
+                }
+            }
+            (None, None) => bail!("give --stance NAME or --contacts LINK=HOLD,..."),
+        };
+        let auto_base = self.base.as_deref().map(str::trim) == Some("auto");
+        if let (Some(b), false) = (&self.base, auto_base) {
+            spec.base = Some(parse_pose("--base", b)?);
+        }
+        if let Some(q) = &self.q {
+            for (n, v) in parse_named("--q", q)? {
+                spec.joints.retain(|(m, _)| *m != n);
+                spec.joints.push((n, v));
+            }
+        }
+        Ok((spec, auto_base))
+    }
+
+    /// The joints given by `--q` (a sweep holds these; the stance's own are its start).
+    pub fn held_joints(&self) -> Result<Vec<(String, f64)>> {
+        match &self.q {
+            Some(q) => parse_named("--q", q),
+            None => Ok(Vec::new()),
+        }
+    }
+}
+
+/// The check flags shared by `check` and `sweep`.
+#[derive(Args, Debug)]
+pub struct CheckFlags {
     /// Torque limit for every joint (N·m), overriding URDF effort and sidecar.
     #[arg(long = "torque-limit", value_name = "V", allow_hyphen_values = true)]
     torque_limit: Option<f64>,
@@ -75,8 +122,9 @@ pub struct CheckArgs {
     /// Friction cones: the holds' pyramids (default as written) or exact circular cones.
     #[arg(long, value_enum)]
     cone: Option<ConeArg>,
-    /// The solver of the force programs.
-    #[arg(long, value_enum, default_value = "interior-point")]
+    /// The solver of the force programs (auto: the warm simplex for pyramid and edge cones,
+    /// the interior point for exact cones).
+    #[arg(long, value_enum, default_value = "auto")]
     solver: SolverArg,
     /// What to optimise among the force distributions that hold the stance (margins: the
     /// smallest max torque ratio, then the largest friction margin, then J1; torque: the
@@ -90,6 +138,89 @@ pub struct CheckArgs {
     /// penetration up to |M| is allowed).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     margin: f64,
+}
+
+impl CheckFlags {
+    /// The check settings of the flags, their numbers checked and named by flag.
+    pub fn settings(&self) -> Result<CheckSettings> {
+        climb::statics::Variant::Torque {
+            centering: self.centering,
+        }
+        .validate()
+        .context("--centering")?;
+        let limit = climb::statics::ProgramSettings {
+            torque_limit: self.torque_limit,
+            ..Default::default()
+        };
+        limit.validate().context("--torque-limit")?;
+        let margin = CollisionSettings {
+            margin: self.margin,
+            ..Default::default()
+        };
+        margin.validate().context("--margin")?;
+        let mut settings = CheckSettings {
+            objective: match self.objective {
+                ObjectiveArg::Margins => Objective::Margins,
+                ObjectiveArg::Torque => Objective::Torque,
+                ObjectiveArg::MinMaxTorqueRatio => Objective::MinMaxTorqueRatio,
+                ObjectiveArg::MaxFrictionMargin => Objective::MaxFrictionMargin,
+            },
+            centering: self.centering,
+            ..Default::default()
+        };
+        settings.program.torque_limit = self.torque_limit;
+        settings.program.cone = match self.cone {
+            None => ConeMode::AsWritten,
+            Some(ConeArg::Pyramid) => ConeMode::Pyramid,
+            Some(ConeArg::Exact) => ConeMode::Exact,
+        };
+        settings.program.method = match self.solver {
+            SolverArg::Auto => Method::Auto,
+            SolverArg::InteriorPoint => Method::InteriorPoint,
+            SolverArg::Simplex => Method::Simplex,
+        };
+        settings.collision = (!self.no_collision).then(|| CollisionSettings {
+            margin: self.margin,
+            ..Default::default()
+        });
+        Ok(settings)
+    }
+
+    /// The collision model and environment, built once (`None` with `--no-collision` or a
+    /// robot without collision shapes).
+    pub fn collision(
+        &self,
+        model: &climb::Model,
+        holds: &HoldSet,
+        source: &RobotSource,
+    ) -> Result<Option<(CollisionModel, Environment)>> {
+        if self.no_collision || model.links().iter().all(|l| l.collisions.is_empty()) {
+            return Ok(None);
+        }
+        let cm = CollisionModel::new(
+            model,
+            &CollisionOptions {
+                resources: ResourcePaths::new(source.package_path.clone()),
+                allowed: Vec::new(),
+            },
+        )
+        .context("collision check of the stance (skip it with --no-collision)")?;
+        let env = Environment::from_holds(holds)?;
+        Ok(Some((cm, env)))
+    }
+}
+
+/// Arguments of `climb check`.
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    source: RobotSource,
+    /// The hold set (YAML).
+    holds: PathBuf,
+    #[command(flatten)]
+    stance: StanceFlags,
+    #[command(flatten)]
+    flags: CheckFlags,
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
@@ -101,101 +232,28 @@ pub struct CheckArgs {
     svg: Option<PathBuf>,
 }
 
-/// Runs `climb check`.
-pub fn run(a: CheckArgs) -> Result<i32> {
-    // The numbers of the flags, checked by the library and named here by their flags.
-    climb::statics::Variant::Torque {
-        centering: a.centering,
-    }
-    .validate()
-    .context("--centering")?;
-    let limit = climb::statics::ProgramSettings {
-        torque_limit: a.torque_limit,
-        ..Default::default()
-    };
-    limit.validate().context("--torque-limit")?;
-    let margin = CollisionSettings {
-        margin: a.margin,
-        ..Default::default()
-    };
-    margin.validate().context("--margin")?;
-    let model = a.source.load()?;
+/// Loads the robot and hold set, saying their warnings.
+pub fn load(source: &RobotSource, holds: &std::path::Path) -> Result<(climb::Model, HoldSet)> {
+    let model = source.load()?;
     for w in &model.warnings {
         super::warn(w);
     }
-    let holds = HoldSet::from_file(&a.holds)?;
-    for w in &holds.warnings {
-        super::warn(&format!("{}: {w}", a.holds.display()));
+    let set = HoldSet::from_file(holds)?;
+    for w in &set.warnings {
+        super::warn(&format!("{}: {w}", holds.display()));
     }
-    let mut spec = match (&a.stance, &a.contacts) {
-        (Some(n), _) => holds.stance(n)?.clone(),
-        (None, Some(c)) => {
-            let mut contacts = Vec::new();
-            for item in c.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                let (l, h) = item
-                    .split_once('=')
-                    .with_context(|| format!("--contacts: '{item}' is not LINK=HOLD"))?;
-                contacts.push((l.trim().to_string(), h.trim().to_string()));
-            }
-            StanceSpec {
-                name: "cli".into(),
-                base: None,
-                contacts,
-                joints: Vec::new(),
-            }
-        }
-        (None, None) => bail!("give --stance NAME or --contacts LINK=HOLD,..."),
-    };
-    let auto_base = a.base.as_deref().map(str::trim) == Some("auto");
-    if let (Some(b), false) = (&a.base, auto_base) {
-        spec.base = Some(parse_pose("--base", b)?);
-    }
-    if let Some(q) = &a.q {
-        for (n, v) in parse_named("--q", q)? {
-            spec.joints.retain(|(m, _)| *m != n);
-            spec.joints.push((n, v));
-        }
-    }
+    Ok((model, set))
+}
+
+/// Runs `climb check`.
+pub fn run(a: CheckArgs) -> Result<i32> {
+    // The numbers of the flags, checked by the library and named here by their flags.
+    let settings = a.flags.settings()?;
+    let (model, holds) = load(&a.source, &a.holds)?;
+    let (spec, auto_base) = a.stance.spec(&holds)?;
     // Collision model and environment, built once: the inverse kinematics prefers
     // collision-free solutions and the check reports what still collides.
-    let collision = if a.no_collision || model.links().iter().all(|l| l.collisions.is_empty()) {
-        None
-    } else {
-        let cm = CollisionModel::new(
-            &model,
-            &CollisionOptions {
-                resources: ResourcePaths::new(a.source.package_path.clone()),
-                allowed: Vec::new(),
-            },
-        )
-        .context("collision check of the stance (skip it with --no-collision)")?;
-        let env = Environment::from_holds(&holds)?;
-        Some((cm, env))
-    };
-    let mut settings = CheckSettings {
-        objective: match a.objective {
-            ObjectiveArg::Margins => Objective::Margins,
-            ObjectiveArg::Torque => Objective::Torque,
-            ObjectiveArg::MinMaxTorqueRatio => Objective::MinMaxTorqueRatio,
-            ObjectiveArg::MaxFrictionMargin => Objective::MaxFrictionMargin,
-        },
-        centering: a.centering,
-        ..Default::default()
-    };
-    settings.program.torque_limit = a.torque_limit;
-    settings.program.cone = match a.cone {
-        None => ConeMode::AsWritten,
-        Some(ConeArg::Pyramid) => ConeMode::Pyramid,
-        Some(ConeArg::Exact) => ConeMode::Exact,
-    };
-    settings.program.method = match a.solver {
-        SolverArg::InteriorPoint => Method::InteriorPoint,
-        SolverArg::Simplex => Method::Simplex,
-    };
-    settings.collision = (!a.no_collision).then(|| CollisionSettings {
-        margin: a.margin,
-        ..Default::default()
-    });
+    let collision = a.flags.collision(&model, &holds, &a.source)?;
     let stance = match &collision {
         _ if auto_base => {
             use std::io::IsTerminal;
@@ -251,7 +309,7 @@ pub fn run(a: CheckArgs) -> Result<i32> {
             &mut buf,
             &format!(
                 "climb force program (J1 + W*J2, W = {}) of stance '{}' of {} for robot '{}'",
-                a.centering,
+                settings.centering,
                 stance.name,
                 a.holds.display(),
                 model.name

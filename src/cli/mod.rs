@@ -4,8 +4,10 @@ mod args;
 mod check;
 mod collide;
 mod kinematics;
+mod region;
 mod robot;
 mod sim;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -29,6 +31,12 @@ enum Command {
     Collide(collide::CollideArgs),
     /// Simulate a scenario with the CFC or joint-angle controller.
     Sim(sim::SimArgs),
+    /// The stance check over a grid or random samples of base pose, holds, friction,
+    /// torque limit, external wrench or joint angles, on every core.
+    Sweep(sweep::SweepArgs),
+    /// The torque-limited and friction-only support regions of a stance (where its centre of
+    /// mass may be).
+    Region(region::RegionArgs),
 }
 
 /// Writes `text` to standard output. A closed pipe (`climb … | head`) is not an error: the
@@ -66,7 +74,8 @@ fn emit_line(text: &str) -> anyhow::Result<()> {
 /// without the usage block and tips.
 fn usage_error_line(e: &clap::Error) -> String {
     if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-        return "no command given: one of robot, kinematics, check, collide, sim".into();
+        return "no command given: one of robot, kinematics, check, collide, sim, sweep, region"
+            .into();
     }
     let text = e.render().to_string();
     let parts: Vec<&str> = text
@@ -100,6 +109,8 @@ pub fn run() -> i32 {
         Command::Check(a) => check::run(a),
         Command::Collide(a) => collide::run(a),
         Command::Sim(a) => sim::run(a),
+        Command::Sweep(a) => sweep::run(a),
+        Command::Region(a) => region::run(a),
     };
     match result {
         Ok(code) => {

@@ -6,13 +6,17 @@ mod check;
 mod collide;
 mod json;
 mod kinematics;
+mod region;
 mod robot;
 mod sim;
 mod stance_svg;
+mod sweep;
 
 pub use check::{check_json, check_text};
 pub use collide::{collide_json, collide_text, CollideQuery};
 pub use kinematics::{kinematics_json, kinematics_text};
+pub use region::{region_json_doc, region_svg, region_text};
 pub use robot::{leaves_json, leaves_text, robot_json, robot_text};
 pub use sim::{sim_csv, sim_json, sim_svg, sim_text};
 pub use stance_svg::stance_svg;
+pub use sweep::{sweep_point_json, sweep_summary_json, sweep_summary_text, sweep_svg, HeatMap};

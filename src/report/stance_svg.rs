@@ -7,7 +7,7 @@ use crate::model::Model;
 use crate::stance::Stance;
 
 /// Colour of a usage ratio: green (0) through yellow to red (1), purple above the limit.
-fn usage_colour(u: Option<f64>) -> String {
+pub(super) fn usage_colour(u: Option<f64>) -> String {
     match u {
         None => "#888888".into(),
         Some(u) if u > 1.0 + 1e-9 => "#8e24aa".into(),

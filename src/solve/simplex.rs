@@ -93,6 +93,18 @@ pub struct Simplex {
     binv: Vec<f64>,
     /// Scratch for the inversion.
     bmat: Vec<f64>,
+    /// The inversion's split into singleton and general columns (see `invert`): per row its
+    /// singleton position, per position its row and value, the general positions, the
+    /// uncovered rows and each row's index among them, `B[row, C]` of singleton rows, and
+    /// `C_R⁻¹`.
+    row_single: Vec<usize>,
+    pos_row: Vec<usize>,
+    pos_d: Vec<f64>,
+    cpos: Vec<usize>,
+    crow: Vec<usize>,
+    crow_index: Vec<usize>,
+    bsing: Vec<f64>,
+    cinv: Vec<f64>,
     rhs: Vec<f64>,
     y: Vec<f64>,
     alpha: Vec<f64>,
@@ -174,6 +186,14 @@ impl Simplex {
             head: vec![0; m],
             binv: vec![0.0; m * m],
             bmat: vec![0.0; m * m],
+            row_single: vec![usize::MAX; m],
+            pos_row: vec![usize::MAX; m],
+            pos_d: vec![0.0; m],
+            cpos: vec![0; m],
+            crow: vec![0; m],
+            crow_index: vec![0; m],
+            bsing: vec![0.0; m * m],
+            cinv: vec![0.0; m * m],
             rhs: vec![0.0; m],
             y: vec![0.0; m],
             alpha: vec![0.0; m],
@@ -589,12 +609,130 @@ impl Simplex {
         }
     }
 
-    /// Inverts the basis from scratch (Gauss–Jordan, partial pivoting); false when it is
-    /// singular.
+    /// Inverts the basis from scratch; false when it is singular.
+    ///
+    /// The bases of force programs are mostly singleton columns (logicals, split torques,
+    /// bounds' slacks: one nonzero each). With the positions `S` of singleton columns (each in
+    /// a row of its own, `B[ρ(p), p] = d_p`) and the rest `C` square on the rows `R` that no
+    /// singleton covers, `B x = y` splits into `x_C = C_R⁻¹ y_R` and
+    /// `x_p = (y_ρ(p) − B[ρ(p), C] x_C) / d_p`: only `C_R` is inverted (Gauss–Jordan, partial
+    /// pivoting), `2c³ + s·c²` operations for `2m³` (Lemur's J1 basis: c ≈ 10 of 18).
+    /// Anything else falls back to the dense inversion.
     fn invert(&mut self) -> bool {
         let m = self.m;
-        self.bmat.fill(0.0);
+        // Singleton positions and their rows (`usize::MAX`: a general column).
+        self.row_single.fill(usize::MAX);
+        let mut s = 0;
+        for pos in 0..m {
+            let j = self.head[pos];
+            let (row, d) = if j >= self.n {
+                (j - self.n, 1.0)
+            } else {
+                let mut found = (usize::MAX, 0.0);
+                let mut count = 0;
+                for e in self.col_start[j]..self.col_start[j + 1] {
+                    let v = self.val[self.ent_src[e]];
+                    if v != 0.0 {
+                        count += 1;
+                        found = (self.ent_row[e], v);
+                    }
+                }
+                if count != 1 {
+                    self.pos_row[pos] = usize::MAX;
+                    continue;
+                }
+                found
+            };
+            if d.abs() < 1e-11 || self.row_single[row] != usize::MAX {
+                self.pos_row[pos] = usize::MAX;
+                continue;
+            }
+            self.row_single[row] = pos;
+            self.pos_row[pos] = row;
+            self.pos_d[pos] = d;
+            s += 1;
+        }
+        let c = m - s;
+        if s == 0 || 2 * c > m + m / 2 {
+            return self.invert_dense();
+        }
+        // The general positions and the uncovered rows, in order.
+        let (mut nc, mut nr) = (0, 0);
+        for pos in 0..m {
+            if self.pos_row[pos] == usize::MAX {
+                self.cpos[nc] = pos;
+                nc += 1;
+            }
+        }
+        for row in 0..m {
+            if self.row_single[row] == usize::MAX {
+                self.crow_index[row] = nr;
+                self.crow[nr] = row;
+                nr += 1;
+            } else {
+                self.crow_index[row] = usize::MAX;
+            }
+        }
+        if nc != c || nr != c {
+            return self.invert_dense();
+        }
+        // C_R (c × c, row-major in `bmat`) and, for the singleton rows, B[ρ(p), C] (row
+        // `ρ(p)` of the m × c `bsing`).
+        self.bmat[..c * c].fill(0.0);
+        self.bsing[..m * c].fill(0.0);
+        for (k, &pos) in self.cpos[..c].iter().enumerate() {
+            let j = self.head[pos];
+            if j >= self.n {
+                let row = j - self.n;
+                match self.crow_index[row] {
+                    usize::MAX => self.bsing[row * c + k] = 1.0,
+                    i => self.bmat[i * c + k] = 1.0,
+                }
+            } else {
+                for e in self.col_start[j]..self.col_start[j + 1] {
+                    let row = self.ent_row[e];
+                    let v = self.val[self.ent_src[e]];
+                    match self.crow_index[row] {
+                        usize::MAX => self.bsing[row * c + k] += v,
+                        i => self.bmat[i * c + k] += v,
+                    }
+                }
+            }
+        }
+        // C_R⁻¹ into `cinv` (c × c): rows are general positions (in `cpos` order), columns
+        // uncovered rows (in `crow` order).
+        if !gauss_jordan(&mut self.bmat[..c * c], &mut self.cinv[..c * c], c) {
+            return false;
+        }
         self.binv.fill(0.0);
+        for (k, &pos) in self.cpos[..c].iter().enumerate() {
+            for (i, &row) in self.crow[..c].iter().enumerate() {
+                self.binv[pos * m + row] = self.cinv[k * c + i];
+            }
+        }
+        for pos in 0..m {
+            let row = self.pos_row[pos];
+            if row == usize::MAX {
+                continue;
+            }
+            let inv = 1.0 / self.pos_d[pos];
+            self.binv[pos * m + row] = inv;
+            for (i, &r) in self.crow[..c].iter().enumerate() {
+                let mut acc = 0.0;
+                for k in 0..c {
+                    acc += self.bsing[row * c + k] * self.cinv[k * c + i];
+                }
+                self.binv[pos * m + r] = -inv * acc;
+            }
+        }
+        true
+    }
+
+    /// Inverts the basis from scratch (Gauss–Jordan, partial pivoting); false when it is
+    /// singular.
+    fn invert_dense(&mut self) -> bool {
+        let m = self.m;
+        self.bmat.fill(0.0);
         for (pos, &j) in self.head.iter().enumerate() {
             if j >= self.n {
                 self.bmat[(j - self.n) * m + pos] = 1.0;
@@ -604,46 +742,52 @@ impl Simplex {
                 }
             }
         }
-        for r in 0..m {
-            self.binv[r * m + r] = 1.0;
-        }
-        // [B | I] → [I | B⁻¹] by row operations. Column `pos` of B is basic position `pos`,
-        // so row `pos` of the result is that position's row of B⁻¹.
-        for k in 0..m {
-            let mut p = k;
-            let mut best = self.bmat[k * m + k].abs();
-            for r in k + 1..m {
-                let v = self.bmat[r * m + k].abs();
-                if v > best {
-                    best = v;
-                    p = r;
-                }
-            }
-            if best < 1e-11 {
-                return false;
-            }
-            if p != k {
-                for c in 0..m {
-                    self.bmat.swap(p * m + c, k * m + c);
-                    self.binv.swap(p * m + c, k * m + c);
-                }
-            }
-            let inv = 1.0 / self.bmat[k * m + k];
-            for c in 0..m {
-                self.bmat[k * m + c] *= inv;
-                self.binv[k * m + c] *= inv;
-            }
-            for r in 0..m {
-                let f = self.bmat[r * m + k];
-                if r == k || f == 0.0 {
-                    continue;
-                }
-                for c in 0..m {
-                    self.bmat[r * m + c] -= f * self.bmat[k * m + c];
-                    self.binv[r * m + c] -= f * self.binv[k * m + c];
-                }
-            }
-        }
-        true
+        gauss_jordan(&mut self.bmat, &mut self.binv, m)
     }
+}
+
+/// `inv = a⁻¹` for the row-major `k × k` matrix `a` (destroyed), by Gauss–Jordan with
+/// partial pivoting on `[a | I]`; false when a pivot is below 1e-11 (singular). Column `p` of
+/// `a` becomes row `p` of `inv`.
+fn gauss_jordan(a: &mut [f64], inv: &mut [f64], m: usize) -> bool {
+    inv.fill(0.0);
+    for r in 0..m {
+        inv[r * m + r] = 1.0;
+    }
+    for k in 0..m {
+        let mut p = k;
+        let mut best = a[k * m + k].abs();
+        for r in k + 1..m {
+            let v = a[r * m + k].abs();
+            if v > best {
+                best = v;
+                p = r;
+            }
+        }
+        if best < 1e-11 {
+            return false;
+        }
+        if p != k {
+            for c in 0..m {
+                a.swap(p * m + c, k * m + c);
+                inv.swap(p * m + c, k * m + c);
+            }
+        }
+        let piv = 1.0 / a[k * m + k];
+        for c in 0..m {
+            a[k * m + c] *= piv;
+            inv[k * m + c] *= piv;
+        }
+        for r in 0..m {
+            let f = a[r * m + k];
+            if r == k || f == 0.0 {
+                continue;
+            }
+            for c in 0..m {
+                a[r * m + c] -= f * a[k * m + c];
+                inv[r * m + c] -= f * inv[k * m + c];
+            }
+        }
+    }
+    true
 }

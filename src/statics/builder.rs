@@ -174,6 +174,7 @@ impl Builder {
     /// compresses the entries into columns, merging duplicates.
     pub(crate) fn finish(self) -> Layout {
         let mut order: Vec<usize> = (0..self.rows.len()).collect();
+        // Stable: rows keep their order within a kind.
         order.sort_by_key(|&r| match self.rows[r].kind {
             RowKind::Eq => 0,
             RowKind::Le => 1,
@@ -194,25 +195,28 @@ impl Builder {
         }
         let n = self.names.len();
         let m = self.rows.len();
-        let mut trip: Vec<(usize, usize, Coef)> = Vec::new();
+        let mut rows = self.rows;
+        let mut trip: Vec<(usize, usize, usize, Coef)> =
+            Vec::with_capacity(rows.iter().map(|r| r.entries.len()).sum());
         let mut rhs = Vec::with_capacity(m);
         let mut row_names = Vec::with_capacity(m);
         let mut row_kinds = Vec::with_capacity(m);
         for (newr, &r) in order.iter().enumerate() {
-            let row = &self.rows[r];
+            let row = &mut rows[r];
             for &(col, coef) in &row.entries {
-                trip.push((col, newr, coef));
+                trip.push((col, newr, trip.len(), coef));
             }
             rhs.push(row.rhs);
-            row_names.push(row.name.clone());
+            row_names.push(std::mem::take(&mut row.name));
             row_kinds.push(row.kind);
         }
-        trip.sort_by_key(|t| (t.0, t.1));
+        // Column-major; duplicates keep the order they were written in (the index).
+        trip.sort_unstable_by_key(|t| (t.0, t.1, t.2));
         let mut colptr = vec![0usize; n + 1];
-        let mut rowval = Vec::new();
-        let mut terms = Vec::new();
+        let mut rowval = Vec::with_capacity(trip.len());
+        let mut terms = Vec::with_capacity(trip.len());
         let mut last: Option<(usize, usize)> = None;
-        for (col, row, coef) in trip {
+        for (col, row, _, coef) in trip {
             if last != Some((col, row)) {
                 rowval.push(row);
                 colptr[col + 1] += 1;

@@ -20,9 +20,12 @@ use crate::solve::{SolveSettings, Solver, Status};
 /// Which solver a force program uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Method {
-    /// clarabel's interior-point method (default): any program, exact cones included; on a
-    /// non-unique optimum it returns the centre of the optimal face.
+    /// The simplex for a linear program (every cone a pyramid or given edges), the interior
+    /// point when it has an exact cone (default).
     #[default]
+    Auto,
+    /// clarabel's interior-point method: any program, exact cones included; on a non-unique
+    /// optimum it returns the centre of the optimal face.
     InteriorPoint,
     /// The warm-started simplex of [`crate::solve::simplex`] (linear programs only: pyramid
     /// or explicit-edge cones): allocation-free re-solves from the last basis, for control
@@ -47,7 +50,7 @@ pub struct ProgramSettings {
     pub explicit_torques: bool,
     /// Interior-point settings.
     pub solve: SolveSettings,
-    /// The solver (default: interior point).
+    /// The solver (default: [`Method::Auto`], the simplex for linear programs).
     pub method: Method,
     /// The J1 program's torque limits ([`Variant::Torque`]) times this factor, in (0, 1]
     /// (default 1; the margin-first check searches it, see
@@ -62,7 +65,7 @@ impl Default for ProgramSettings {
             torque_limit: None,
             explicit_torques: true,
             solve: SolveSettings::default(),
-            method: Method::InteriorPoint,
+            method: Method::Auto,
             torque_scale: 1.0,
         }
     }
@@ -146,7 +149,6 @@ impl ForceProgram {
         settings.solve.validate()?;
         variant.validate()?;
         settings.validate_torque_limit()?;
-        let use_simplex = settings.method == Method::Simplex;
         let cones = contacts
             .iter()
             .map(|c| {
@@ -159,6 +161,11 @@ impl ForceProgram {
                 )
             })
             .collect::<Result<Vec<_>>>()?;
+        let use_simplex = match settings.method {
+            Method::Simplex => true,
+            Method::Auto => !cones.iter().any(|c| c.is_exact()),
+            Method::InteriorPoint => false,
+        };
         let limited: Vec<(usize, f64)> = (0..model.nq())
             .filter_map(|i| model.torque_limit(i, settings.torque_limit).map(|t| (i, t)))
             .collect();
@@ -307,6 +314,15 @@ impl ForceProgram {
     /// variants ignore it.
     pub fn set_torque_scale(&mut self, k: f64) {
         self.torque_scale = k;
+    }
+
+    /// Sets the cost of variable `v` (the direction a support region is probed in:
+    /// [`Variant::ComShift`]); the simplex takes it at its next solve, warm from the last
+    /// basis.
+    pub fn set_cost(&mut self, v: super::VarId, cost: f64) {
+        self.layout.cost[v.0] = cost;
+        // The interior point takes its costs at set-up: rebuilt at its next solve.
+        self.solver = None;
     }
 
     /// Scales every friction coefficient by `rho` (> 0) from the next update on (used by the

@@ -34,6 +34,21 @@ pub enum Variant {
     /// Control fallback: the achievable base wrench nearest (1-norm) to the desired one
     /// under every cone and torque limit.
     NearestWrench,
+    /// Support regions: two free variables `δ` (the centre of mass moved by `δ₀·u₀ + δ₁·u₁`
+    /// in a plane) whose gravity moment enters the base balance through `columns` (the
+    /// base rows of the pure moment `u_k × m·g`), each within `±reach`; every cone, the
+    /// torque limits when `torque_limits`; no cost until [`ForceProgram::set_cost`] gives
+    /// one (the direction a region is probed in).
+    ///
+    /// [`ForceProgram::set_cost`]: super::ForceProgram::set_cost
+    ComShift {
+        /// The base rows of the moment of each unit shift.
+        columns: [[f64; 6]; 2],
+        /// Largest |δ_k| (m).
+        reach: f64,
+        /// Torque limits kept (the torque-limited region) or dropped (friction only).
+        torque_limits: bool,
+    },
 }
 
 impl Variant {
@@ -47,6 +62,20 @@ impl Variant {
                 return Err(Error::invalid(
                     "centering weight",
                     format!("{centering} (it must be finite and non-negative)"),
+                ));
+            }
+        }
+        if let Variant::ComShift { columns, reach, .. } = self {
+            if !(reach.is_finite() && *reach > 0.0) {
+                return Err(Error::invalid(
+                    "centre-of-mass reach",
+                    format!("{reach} (it must be finite and positive)"),
+                ));
+            }
+            if columns.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(Error::invalid(
+                    "centre-of-mass shift columns",
+                    format!("{columns:?} (they must be finite)"),
                 ));
             }
         }
@@ -86,6 +115,8 @@ pub struct Handles {
     pub wrench_slack: Vec<(VarId, VarId)>,
     /// The max torque ratio `s` (min-max ratio).
     pub ratio: Option<VarId>,
+    /// The centre-of-mass shift `δ₀, δ₁` ([`Variant::ComShift`]; empty otherwise).
+    pub com: Vec<VarId>,
 }
 
 /// How torques are written: split `τ = τ⁺ − τ⁻` for the simplex, as variables (`explicit`)
@@ -152,17 +183,37 @@ pub(crate) fn build(
             h.wrench_slack.push((p, m));
         }
     }
-    balance_rows(&mut b, model, &tq, &h.wrench_slack);
+    let mut shift = Vec::new();
+    if let Variant::ComShift { columns, reach, .. } = variant {
+        for (k, col) in columns.iter().enumerate() {
+            let d = b.var(format!("com_shift_{k}"), 0.0);
+            b.upper_rhs(d, Rhs::c(reach));
+            b.row(
+                RowKind::Le,
+                format!("com_shift_low_{k}"),
+                vec![(d.0, Coef::Const(-1.0))],
+                Rhs::c(reach),
+            );
+            h.com.push(d);
+            shift.push((d, *col));
+        }
+    }
+    balance_rows(&mut b, model, &tq, &h.wrench_slack, &shift);
     h.overload = hold_rows(&mut b, cones, &y, variant, &ee);
     match variant {
         Variant::Torque { centering } => {
-            torque_rows(&mut b, &tq, limited, form, &jname);
+            torque_rows(&mut b, &tq, limited, form, &jname, 1.0);
             if centering > 0.0 {
                 centering_rows(&mut b, cones, &y, centering, form, &ee);
             }
         }
         Variant::MinMaxTorqueRatio => {
             h.ratio = Some(min_max_ratio_rows(&mut b, &tq, limited, form, &jname));
+        }
+        Variant::ComShift { torque_limits, .. } => {
+            if torque_limits {
+                torque_rows(&mut b, &tq, limited, form, &jname, 0.0);
+            }
         }
         Variant::TorqueElastic { cap } => {
             h.excess = torque_elastic_rows(&mut b, &tq, limited, cap, &jname);
@@ -179,15 +230,28 @@ pub(crate) fn build(
     (b, h)
 }
 
-/// Base balance `Σ J_base,iᵀ fᵢ (+ slack) = g_base + w_des − w_ext` (6, 3 or 0 rows);
-/// `−Σ J_baseᵀ f0` (adhesion offsets) is subtracted at each update.
-fn balance_rows(b: &mut Builder, model: &Model, tq: &TorqueExpr, slack: &[(VarId, VarId)]) {
+/// Base balance `Σ J_base,iᵀ fᵢ (+ slack) (+ Σ_k col_k δ_k) = g_base + w_des − w_ext` (6, 3
+/// or 0 rows); `−Σ J_baseᵀ f0` (adhesion offsets) is subtracted at each update. A centre of
+/// mass moved by `δ` adds the gravity moment `δ × m·g` to the robot, so the contacts must
+/// supply its opposite: `col_k`, the rows of `u_k × m·g`, moves to the left.
+fn balance_rows(
+    b: &mut Builder,
+    model: &Model,
+    tq: &TorqueExpr,
+    slack: &[(VarId, VarId)],
+    shift: &[(VarId, [f64; 6])],
+) {
     let names = model.base.coordinate_names();
     for r in 0..model.base.nv() {
         let mut e = tq.base_terms(r);
         if let Some(&(p, m)) = slack.get(r) {
             e.push((p.0, Coef::Const(1.0)));
             e.push((m.0, Coef::Const(-1.0)));
+        }
+        for (d, col) in shift {
+            if col[r] != 0.0 {
+                e.push((d.0, Coef::Const(col[r])));
+            }
         }
         let rhs = Rhs::c(0.0)
             .with(Src::Gq(r), 1.0)
@@ -239,17 +303,18 @@ fn hold_rows(
     overload
 }
 
-/// J1 = Σ_j |τ_j|/τmax_j under `|τ_j| ≤ k·τmax_j` (`k` the program's torque scale), in the
-/// solver's form.
+/// J1 = Σ_j |τ_j|/τmax_j (times `cost`; 0: the limits alone) under `|τ_j| ≤ k·τmax_j` (`k`
+/// the program's torque scale), in the solver's form.
 fn torque_rows(
     b: &mut Builder,
     tq: &TorqueExpr,
     limited: &[(usize, f64)],
     form: Form,
     jname: &dyn Fn(usize) -> String,
+    cost: f64,
 ) {
     for &(j, tmax) in limited {
-        let w = if tmax > 0.0 { 1.0 / tmax } else { 0.0 };
+        let w = if tmax > 0.0 { cost / tmax } else { 0.0 };
         let name = jname(j);
         if form.simplex {
             // τ_j = τ⁺ − τ⁻, 0 ≤ τ± ≤ τmax, cost (τ⁺ + τ⁻)/τmax: at the optimum one of them
