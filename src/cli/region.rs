@@ -24,7 +24,12 @@ pub struct RegionArgs {
     #[command(flatten)]
     flags: CheckFlags,
     /// Stop when the outer polygon's area exceeds the inner one's by less than this fraction.
-    #[arg(long, default_value_t = 1e-3, value_name = "T")]
+    #[arg(
+        long,
+        default_value_t = 1e-3,
+        value_name = "T",
+        allow_hyphen_values = true
+    )]
     tolerance: f64,
     /// Print one JSON document on stdout.
     #[arg(long)]
