@@ -13,8 +13,10 @@
 //!   variable; every other row gets a logical variable (`[0, 0]` for equalities, `[0, ∞)` for
 //!   inequalities), so the first basis is the identity.
 //! - The basis inverse is kept explicitly (the bases are small and dense) and updated by
-//!   one Gauss–Jordan pivot per iteration; it is recomputed from scratch at the start of every
-//!   solve (the matrix changed) and every [`REFACTOR`] pivots.
+//!   one Gauss–Jordan pivot per iteration; it is recomputed from scratch at the start of a
+//!   solve whose matrix changed (kept when only `b` or `c` moved), every [`REFACTOR`]
+//!   pivots, and before an optimum is accepted; singleton columns (logicals, split torques)
+//!   are eliminated first, so only the rest of the basis is inverted densely.
 //! - One composite phase: while some basic variable is out of its bounds the cost is the
 //!   gradient of the sum of infeasibilities (phase 1), then `c` (phase 2). A warm basis that
 //!   the new numbers left slightly infeasible is repaired by a few phase-1 pivots.
@@ -111,6 +113,9 @@ pub struct Simplex {
     cb: Vec<f64>,
     /// The values of the last solve's column entries (copied from the caller).
     val: Vec<f64>,
+    /// `binv` is the fresh inverse of the basis `head` over `val` (the last solve ended
+    /// optimal or infeasible with a fresh inversion): a solve with the same values keeps it.
+    factored: bool,
     settings: SimplexSettings,
     iterations: usize,
     status: Status,
@@ -199,6 +204,7 @@ impl Simplex {
             alpha: vec![0.0; m],
             cb: vec![0.0; m],
             val: vec![0.0; rowval.len()],
+            factored: false,
             settings,
             iterations: 0,
             status: Status::Failed,
@@ -233,6 +239,7 @@ impl Simplex {
     }
 
     fn slack_basis(&mut self) {
+        self.factored = false;
         for j in 0..self.n {
             self.state[j] = State::AtLower;
         }
@@ -274,6 +281,10 @@ impl Simplex {
                 b.iter().fold(0.0f64, |a, v| a.max(v.abs()))
             };
         let tol = self.settings.primal_tolerance * scale;
+        // The matrix unchanged (only b or c moved: a desired wrench, a bound, a cost): the
+        // last inverse still holds, as a simplex keeps its factorisation.
+        let keep = self.factored && self.val.as_slice() == values;
+        self.factored = false;
         self.val.copy_from_slice(values);
         // Bounds.
         for j in 0..n {
@@ -310,7 +321,7 @@ impl Simplex {
                 self.place_nonbasic(j);
             }
         }
-        if !self.invert() {
+        if !keep && !self.invert() {
             self.slack_basis();
             for j in 0..n + m {
                 if self.state[j] != State::Basic {
@@ -396,6 +407,7 @@ impl Simplex {
                     fresh = true;
                     continue;
                 }
+                self.factored = true;
                 return if phase1 {
                     Status::Infeasible
                 } else {

@@ -115,9 +115,9 @@ pub struct ForceProgram {
     /// Current numbers of `A` (one per nonzero of the layout) and `b`.
     pub(super) nz: Vec<f64>,
     pub(super) b: Vec<f64>,
-    /// Per contact: the generator matrix `F` (3 × generators) and `G = Jᵀ F` (nv × gens).
+    /// Per contact: the generator matrix `F` (3 × generators); the program's entries
+    /// `G = Jᵀ F` are formed entry by entry at each update (only those of its pattern).
     pub(super) gens: Vec<DMatrix<f64>>,
-    g: Vec<DMatrix<f64>>,
     gq: DVector<f64>,
     f0q: DVector<f64>,
     wdes: [f64; 6],
@@ -195,7 +195,6 @@ impl ForceProgram {
         };
         let nv = model.nv();
         let gens = cones.iter().map(|c| DMatrix::zeros(3, c.ngen())).collect();
-        let g = cones.iter().map(|c| DMatrix::zeros(nv, c.ngen())).collect();
         let mut p = ForceProgram {
             variant,
             contacts: cones,
@@ -207,7 +206,6 @@ impl ForceProgram {
             xsol: vec![0.0; layout.var_names.len()],
             layout,
             gens,
-            g,
             gq: DVector::zeros(nv),
             f0q: DVector::zeros(nv),
             wdes: [0.0; 6],
@@ -350,10 +348,8 @@ impl ForceProgram {
         self.wdes[..self.nb].copy_from_slice(w_des);
         self.gq.copy_from(&data.gravity);
         self.f0q.fill(0.0);
-        for (ci, c) in self.contacts.iter().enumerate() {
+        for c in &self.contacts {
             let j = &data.contact_jacobians[c.contact.end_effector.idx()];
-            // G = Jᵀ F
-            self.g[ci].gemm_tr(1.0, j, &self.gens[ci], 0.0);
             if c.adhesion != 0.0 {
                 let f0 = c.normal * (-c.adhesion);
                 super::torques::add_jacobian_transpose(j, &f0, 1.0, 0, self.f0q.as_mut_slice());
@@ -368,7 +364,13 @@ impl ForceProgram {
                     q,
                     gen,
                     scale,
-                } => scale * self.g[contact][(q, gen)],
+                } => {
+                    // G[q, gen] = J[:, q] · F[:, gen] (both column-major, 3 rows).
+                    let ee = self.contacts[contact].contact.end_effector.idx();
+                    let j = &data.contact_jacobians[ee].as_slice()[3 * q..3 * q + 3];
+                    let f = &self.gens[contact].as_slice()[3 * gen..3 * gen + 3];
+                    scale * (j[0] * f[0] + j[1] * f[1] + j[2] * f[2])
+                }
                 Coef::MuN { contact, k } => {
                     let c = &self.contacts[contact];
                     -c.mu.unwrap_or(0.0) * self.friction_scale * c.normal[k]
