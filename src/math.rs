@@ -337,6 +337,21 @@ pub fn lu_solve_in_place(
     true
 }
 
+/// A uniform number in [0, 1) from the counters `(seed, i, k)`: SplitMix64's finaliser over
+/// a mix of the three. Counter-based, so draw `k` of item `i` is the same whoever computes
+/// it, in any order (sweep points and Monte Carlo trials split across threads, shards and
+/// machines).
+pub fn counter_uniform(seed: u64, i: u64, k: u64) -> f64 {
+    let mut z = seed
+        .wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+        .wrapping_add(k.wrapping_mul(0xD1B5_4A32_D192_ED03))
+        .wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -311,7 +311,7 @@ impl Sweep {
             }
             Sampling::Random { seed, .. } => {
                 for (k, a) in self.axes.iter().enumerate() {
-                    let u = uniform(seed, i as u64, k as u64);
+                    let u = crate::math::counter_uniform(seed, i as u64, k as u64);
                     out[k] = a.lo + (a.hi - a.lo) * u;
                 }
             }
@@ -335,20 +335,6 @@ impl Sweep {
         let last = blocks * (index + 1) / count;
         Ok((first * BLOCK).min(self.len())..(last * BLOCK).min(self.len()))
     }
-}
-
-/// A uniform number in [0, 1) from (seed, point, axis): SplitMix64's finaliser over a mix
-/// of the three (a counter-based generator, so any shard draws point `i` alike; a stream
-/// generator would have to be advanced to `i`).
-fn uniform(seed: u64, i: u64, k: u64) -> f64 {
-    let mut z = seed
-        .wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15))
-        .wrapping_add(k.wrapping_mul(0xD1B5_4A32_D192_ED03))
-        .wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
 /// What a point came to.

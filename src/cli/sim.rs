@@ -1,4 +1,5 @@
-//! `climb sim SCENARIO [--controller cfc|joint] [--compare] [--csv FILE] [--svg FILE] [--json]`.
+//! `climb sim SCENARIO [--controller cfc|joint] [--compare] [--csv FILE] [--svg FILE] [--json]`,
+//! and Monte Carlo: `climb sim SCENARIO --trials N [--seed S] [--shard I/N] [--jsonl FILE]`.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -19,9 +20,9 @@ enum Which {
 pub struct SimArgs {
     /// The scenario (YAML).
     scenario: PathBuf,
-    /// The controller to run.
-    #[arg(long, value_enum, default_value = "cfc")]
-    controller: Which,
+    /// The controller to run (default: cfc; with --trials, both).
+    #[arg(long, value_enum)]
+    controller: Option<Which>,
     /// Run both controllers and print the comparison.
     #[arg(long)]
     compare: bool,
@@ -39,6 +40,23 @@ pub struct SimArgs {
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
+    /// Monte Carlo: N trials, each drawing its disturbances from the scenario's `trials:`
+    /// distributions, in parallel; the success rate of each controller with its 95 %
+    /// interval (--svg: the histogram of tracking errors).
+    #[arg(long, value_name = "N")]
+    trials: Option<usize>,
+    /// Seed of the trials' draws.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run shard I of N (0-based) of the trials: a contiguous, deterministic share.
+    #[arg(long, value_name = "I/N", requires = "trials")]
+    shard: Option<String>,
+    /// Write one JSON line per trial to FILE (`-`: stdout, the summary then goes to stderr).
+    #[arg(long, value_name = "FILE", requires = "trials")]
+    jsonl: Option<PathBuf>,
+    /// Worker threads for the trials (default: every core).
+    #[arg(long, value_name = "N", requires = "trials")]
+    threads: Option<usize>,
 }
 
 /// Runs `climb sim`.
@@ -47,14 +65,15 @@ pub fn run(a: SimArgs) -> Result<i32> {
     if let Some(d) = a.duration {
         sc = sc.with_duration(d).context("--duration")?;
     }
-    let kinds: Vec<ControllerKind> = if a.compare {
-        vec![ControllerKind::Cfc, ControllerKind::Joint]
-    } else {
-        vec![match a.controller {
-            Which::Cfc => ControllerKind::Cfc,
-            Which::Joint => ControllerKind::Joint,
-        }]
+    let kinds: Vec<ControllerKind> = match a.controller {
+        _ if a.compare => vec![ControllerKind::Cfc, ControllerKind::Joint],
+        None if a.trials.is_some() => vec![ControllerKind::Cfc, ControllerKind::Joint],
+        None | Some(Which::Cfc) => vec![ControllerKind::Cfc],
+        Some(Which::Joint) => vec![ControllerKind::Joint],
     };
+    if let Some(n) = a.trials {
+        return trials(&a, &sc, &kinds, n);
+    }
     let show = !a.json && std::io::stderr().is_terminal();
     let mut results = Vec::new();
     for k in &kinds {
@@ -116,4 +135,103 @@ pub fn run(a: SimArgs) -> Result<i32> {
     } else {
         0
     })
+}
+
+/// `--trials N`: the Monte Carlo run.
+fn trials(a: &SimArgs, sc: &Scenario, kinds: &[ControllerKind], n: usize) -> Result<i32> {
+    use std::io::Write;
+    if n == 0 {
+        anyhow::bail!("--trials: 0 trials");
+    }
+    if a.threads == Some(0) {
+        anyhow::bail!("--threads: 0 threads");
+    }
+    if a.csv.is_some() {
+        anyhow::bail!("--csv: not with --trials (each trial's line is in --jsonl)");
+    }
+    let range = match &a.shard {
+        Some(s) => {
+            let (i, k) = s
+                .split_once('/')
+                .and_then(|(i, k)| Some((i.trim().parse().ok()?, k.trim().parse().ok()?)))
+                .ok_or_else(|| anyhow::anyhow!("--shard: '{s}' is not I/N"))?;
+            climb::sim::shard(n, i, k).context("--shard")?
+        }
+        None => 0..n,
+    };
+    let to_stdout = a.jsonl.as_deref() == Some(std::path::Path::new("-"));
+    let mut out: Option<Box<dyn Write + Send>> = match &a.jsonl {
+        None => None,
+        Some(_) if to_stdout => Some(Box::new(std::io::BufWriter::new(std::io::stdout()))),
+        Some(p) => Some(Box::new(std::io::BufWriter::new(
+            std::fs::File::create(p)
+                .with_context(|| format!("--jsonl: cannot write {}", p.display()))?,
+        ))),
+    };
+    let bar = (!a.json && !to_stdout && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(range.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {eta} left")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let progress = |k: usize| {
+        if let Some(b) = &bar {
+            b.set_position(k as u64);
+        }
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| anyhow::anyhow!("cannot start the worker threads: {e}"))?;
+    let mut closed = false;
+    let summary = pool.install(|| {
+        climb::sim::run_trials(sc, kinds, a.seed, range.clone(), &progress, |t| {
+            if let Some(w) = out.as_mut().filter(|_| !closed) {
+                match writeln!(w, "{}", climb::report::trial_json(t)) {
+                    Ok(()) => {}
+                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => closed = true,
+                    Err(e) => {
+                        return Err(climb::Error::InvalidInput {
+                            what: "--jsonl".into(),
+                            value: format!("cannot write: {e}"),
+                        })
+                    }
+                }
+            }
+            Ok(())
+        })
+    });
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let summary = summary?;
+    if let Some(mut w) = out.take() {
+        if let Err(e) = w.flush() {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                anyhow::bail!("--jsonl: cannot write: {e}");
+            }
+        }
+    }
+    if let Some(path) = &a.svg {
+        std::fs::write(path, climb::report::trials_svg(sc, &summary))
+            .with_context(|| format!("--svg: cannot write {}", path.display()))?;
+    }
+    let text = if a.json {
+        format!(
+            "{}\n",
+            serde_json::to_string(&climb::report::trials_summary_json(
+                &summary, a.seed, &range
+            ))?
+        )
+    } else {
+        climb::report::trials_summary_text(sc, &summary, a.seed)
+    };
+    if to_stdout {
+        eprint!("{text}");
+    } else {
+        super::emit(&text)?;
+    }
+    Ok(0)
 }

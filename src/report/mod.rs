@@ -11,6 +11,7 @@ mod robot;
 mod sim;
 mod stance_svg;
 mod sweep;
+mod trials;
 
 pub use check::{check_json, check_text};
 pub use collide::{collide_json, collide_text, CollideQuery};
@@ -20,3 +21,4 @@ pub use robot::{leaves_json, leaves_text, robot_json, robot_text};
 pub use sim::{sim_csv, sim_json, sim_svg, sim_text};
 pub use stance_svg::stance_svg;
 pub use sweep::{sweep_point_json, sweep_summary_json, sweep_summary_text, sweep_svg, HeatMap};
+pub use trials::{trial_json, trials_summary_json, trials_summary_text, trials_svg};

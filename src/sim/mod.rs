@@ -9,6 +9,7 @@ mod metrics;
 mod physics;
 mod run;
 mod scenario;
+mod trials;
 
 pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
@@ -16,4 +17,9 @@ pub use controllers::{
 pub use metrics::{progress, Recorder, SimResult, SlipRecord, Tick};
 pub use physics::{ContactMode, Event, Physics, SimContact};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
-pub use scenario::{Disturbances, Push, Scenario, MAX_DURATION, MAX_RATE, MAX_STEPS};
+pub use scenario::{
+    Disturbances, Push, PushDist, Scenario, TrialSpec, MAX_DURATION, MAX_RATE, MAX_STEPS,
+};
+pub use trials::{
+    run_trials, shard, succeeded, wilson, ControllerStats, TrialResult, TrialSummary,
+};

@@ -55,6 +55,46 @@ struct RawScenario {
     joint: Option<RawJoint>,
     #[serde(default)]
     disturbances: Option<RawDisturbances>,
+    #[serde(default)]
+    trials: Option<RawTrials>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTrials {
+    #[serde(default)]
+    hold_offsets: Option<RawOffsetDist>,
+    #[serde(default)]
+    friction_scale: Option<[f64; 2]>,
+    #[serde(default)]
+    sensor_noise: Option<RawNoiseDist>,
+    #[serde(default)]
+    push: Option<RawPushDist>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOffsetDist {
+    radius: f64,
+    #[serde(default)]
+    holds: Option<Vec<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNoiseDist {
+    #[serde(default)]
+    q: f64,
+    #[serde(default)]
+    base: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPushDist {
+    time: [f64; 2],
+    duration: f64,
+    force: f64,
 }
 
 #[derive(Deserialize)]
@@ -150,6 +190,42 @@ pub struct Disturbances {
     pub push: Option<Push>,
 }
 
+/// The distributions Monte Carlo trials draw their disturbances from (the scenario's
+/// `trials:` section); each trial adds its draw to the scenario's own disturbances.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct TrialSpec {
+    /// Holds displaced by up to `radius` (m) in a uniformly random direction (in the robot's
+    /// plane for a planar base), the distance uniform in `[0, radius]`: `(radius, hold ids)`
+    /// (the ids default to the stance's holds).
+    pub hold_offsets: Option<(f64, Vec<String>)>,
+    /// True μ scaled by a factor uniform in `[lo, hi]`.
+    pub friction_scale: Option<(f64, f64)>,
+    /// Joint-angle and base-position noise standard deviations (rad, m), each trial its own
+    /// noise.
+    pub sensor_noise: Option<(f64, f64)>,
+    /// A push of `force` N in a uniformly random direction (planar bases: in their plane),
+    /// starting uniformly in `[t0, t1]`, lasting `duration`.
+    pub push: Option<PushDist>,
+}
+
+/// A random push ([`TrialSpec::push`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PushDist {
+    /// Start window (s).
+    pub time: (f64, f64),
+    /// Length (s).
+    pub duration: f64,
+    /// Magnitude (N).
+    pub force: f64,
+}
+
+impl TrialSpec {
+    /// Whether the scenario draws nothing.
+    pub fn is_empty(&self) -> bool {
+        *self == TrialSpec::default()
+    }
+}
+
 /// The longest simulated time a scenario may ask for (s): an hour.
 pub const MAX_DURATION: f64 = 3600.0;
 /// The fastest physics or controller rate a scenario may ask for (Hz).
@@ -193,6 +269,8 @@ pub struct Scenario {
     pub joint: JointGains,
     /// Disturbances.
     pub disturbances: Disturbances,
+    /// What Monte Carlo trials draw (empty without a `trials:` section).
+    pub trials: TrialSpec,
 }
 
 impl Scenario {
@@ -314,15 +392,13 @@ impl Scenario {
             .map_err(|e| err("stance", e.to_string()))?
             .clone();
         let stance = Stance::from_spec(&model, &holds, &spec, &IkSettings::default())?;
-        let (d, true_holds) = disturbances(raw.disturbances.unwrap_or_default(), &holds, &err)?;
-        // The robot starts on the TRUE holds: the contact limbs re-solved from the stance's
-        // angles.
-        let true_stance = Stance::builder(&model, &true_holds)
-            .name(&spec.name)
-            .base(stance.base)
-            .contacts(stance.contact_names(&model, &holds))
-            .warm_start(&stance.q)
-            .build()?;
+        let d = disturbances(raw.disturbances.unwrap_or_default(), &holds, &err)?;
+        let true_holds = true_holds(&holds, &d);
+        let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
+        let trials = match raw.trials {
+            Some(t) => trial_spec(t, &holds, &stance, &model, &err)?,
+            None => TrialSpec::default(),
+        };
         let trajectory = trajectory(raw.trajectory, stance.base, &err)?;
         let (cfc, joint) = gains(raw.cfc, raw.joint, &err)?;
         let sc = Scenario {
@@ -341,6 +417,7 @@ impl Scenario {
             cfc,
             joint,
             disturbances: d,
+            trials,
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -361,13 +438,183 @@ impl Scenario {
     }
 }
 
-/// The disturbances of a scenario and the holds as they really are (offsets and friction
-/// scale applied to the believed ones).
+/// The holds as they really are: the believed ones with the offsets and friction scale of
+/// `d` applied.
+fn true_holds(holds: &HoldSet, d: &Disturbances) -> HoldSet {
+    let mut t = holds.clone();
+    for (id, off) in &d.hold_offsets {
+        if let Ok(i) = t.hold(id) {
+            t.hold_mut(i).position += off;
+        }
+    }
+    t.with_friction_scaled(d.friction_scale)
+}
+
+/// The robot starts on the TRUE holds: the contact limbs re-solved from the stance's angles.
+fn true_stance(model: &Model, holds: &HoldSet, truth: &HoldSet, stance: &Stance) -> Result<Stance> {
+    Stance::builder(model, truth)
+        .name(&stance.name)
+        .base(stance.base)
+        .contacts(stance.contact_names(model, holds))
+        .warm_start(&stance.q)
+        .build()
+}
+
+/// The `trials:` section, checked: no negative spread, known holds.
+fn trial_spec(
+    t: RawTrials,
+    holds: &HoldSet,
+    stance: &Stance,
+    model: &Model,
+    err: &dyn Fn(&str, String) -> Error,
+) -> Result<TrialSpec> {
+    let mut spec = TrialSpec::default();
+    if let Some(o) = t.hold_offsets {
+        if !(o.radius.is_finite() && o.radius >= 0.0 && o.radius <= 1e3) {
+            return Err(err(
+                "trials.hold_offsets",
+                format!(
+                    "radius {} must be a finite number from 0 to 1e3 m",
+                    o.radius
+                ),
+            ));
+        }
+        let ids = match o.holds {
+            Some(ids) => {
+                for id in &ids {
+                    holds
+                        .hold(id)
+                        .map_err(|e| err("trials.hold_offsets", e.to_string()))?;
+                }
+                ids
+            }
+            None => stance
+                .contact_names(model, holds)
+                .into_iter()
+                .map(|(_, h)| h)
+                .collect(),
+        };
+        spec.hold_offsets = Some((o.radius, ids));
+    }
+    if let Some([lo, hi]) = t.friction_scale {
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi >= lo && hi <= 1e3) {
+            return Err(err(
+                "trials.friction_scale",
+                format!("[{lo}, {hi}] must be a range 0 < lo ≤ hi ≤ 1e3"),
+            ));
+        }
+        spec.friction_scale = Some((lo, hi));
+    }
+    if let Some(n) = t.sensor_noise {
+        if !(n.q.is_finite() && n.base.is_finite() && n.q >= 0.0 && n.base >= 0.0) {
+            return Err(err(
+                "trials.sensor_noise",
+                format!(
+                    "q {} and base {}: standard deviations must be finite and ≥ 0",
+                    n.q, n.base
+                ),
+            ));
+        }
+        spec.sensor_noise = Some((n.q, n.base));
+    }
+    if let Some(p) = t.push {
+        let [t0, t1] = p.time;
+        let window = t0.is_finite() && t1.is_finite() && t1 >= t0;
+        let length = p.duration.is_finite() && p.duration >= 0.0;
+        let force = p.force.is_finite() && p.force >= 0.0 && p.force <= 1e9;
+        if !(window && length && force) {
+            return Err(err(
+                "trials.push",
+                format!(
+                    "time [{t0}, {t1}] must be a range, duration {} ≥ 0 and force {} from 0 to 1e9 N",
+                    p.duration, p.force
+                ),
+            ));
+        }
+        spec.push = Some(PushDist {
+            time: (t0, t1),
+            duration: p.duration,
+            force: p.force,
+        });
+    }
+    Ok(spec)
+}
+
+impl Scenario {
+    /// Trial `i` of a Monte Carlo run seeded `seed`: the scenario with this trial's draw from
+    /// [`Scenario::trials`] added to its own disturbances (offsets added, friction scales
+    /// multiplied, noise and push replaced), the true holds and the robot's start re-solved.
+    /// The draw depends on `(seed, i)` alone.
+    ///
+    /// # Errors
+    /// A start out of reach on the displaced holds ([`Error::Unreachable`]).
+    pub fn trial(&self, seed: u64, i: u64) -> Result<Scenario> {
+        let t = &self.trials;
+        let mut d = self.disturbances.clone();
+        let mut k = 0u64;
+        let mut u = || {
+            k += 1;
+            crate::math::counter_uniform(seed, i, k)
+        };
+        let planar = match &self.model.base {
+            crate::model::Base::Planar { tangents, .. } => Some(*tangents),
+            _ => None,
+        };
+        let direction = |u: &mut dyn FnMut() -> f64| -> Vec3 {
+            match planar {
+                Some(tn) => {
+                    let a = std::f64::consts::TAU * u();
+                    tn[0] * a.cos() + tn[1] * a.sin()
+                }
+                None => {
+                    let z = 2.0 * u() - 1.0;
+                    let a = std::f64::consts::TAU * u();
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    Vec3::new(r * a.cos(), r * a.sin(), z)
+                }
+            }
+        };
+        if let Some((radius, ids)) = &t.hold_offsets {
+            for id in ids {
+                let off = direction(&mut u) * (radius * u());
+                match d.hold_offsets.iter_mut().find(|(h, _)| h == id) {
+                    Some((_, o)) => *o += off,
+                    None => d.hold_offsets.push((id.clone(), off)),
+                }
+            }
+        }
+        if let Some((lo, hi)) = t.friction_scale {
+            d.friction_scale *= lo + (hi - lo) * u();
+        }
+        if let Some(n) = t.sensor_noise {
+            d.sensor_noise = n;
+            d.noise_seed = seed ^ i.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EED;
+        }
+        if let Some(p) = &t.push {
+            let f = direction(&mut u) * p.force;
+            d.push = Some(Push {
+                time: p.time.0 + (p.time.1 - p.time.0) * u(),
+                duration: p.duration,
+                force: f,
+            });
+        }
+        let truth = true_holds(&self.holds, &d);
+        let start = true_stance(&self.model, &self.holds, &truth, &self.stance)?;
+        Ok(Scenario {
+            true_holds: truth,
+            true_stance: start,
+            disturbances: d,
+            ..self.clone()
+        })
+    }
+}
+
+/// The disturbances of a scenario (checked).
 fn disturbances(
     rd: RawDisturbances,
     holds: &HoldSet,
     err: &dyn Fn(&str, String) -> Error,
-) -> Result<(Disturbances, HoldSet)> {
+) -> Result<Disturbances> {
     let mut d = Disturbances {
         friction_scale: rd.friction_scale.unwrap_or(1.0),
         ..Default::default()
@@ -378,9 +625,8 @@ fn disturbances(
             format!("{} must be > 0", d.friction_scale),
         ));
     }
-    let mut true_holds = holds.clone();
     for (id, off) in &rd.hold_offsets {
-        let i = true_holds
+        holds
             .hold(id)
             .map_err(|e| err("disturbances.hold_offsets", e.to_string()))?;
         if off.iter().any(|v| !v.is_finite()) {
@@ -389,10 +635,8 @@ fn disturbances(
                 format!("{id}: {off:?} is not finite"),
             ));
         }
-        true_holds.hold_mut(i).position += Vec3::from(*off);
         d.hold_offsets.push((id.clone(), Vec3::from(*off)));
     }
-    let true_holds = true_holds.with_friction_scaled(d.friction_scale);
     if let Some(n) = rd.sensor_noise {
         if !(n.q >= 0.0 && n.base >= 0.0 && n.q.is_finite() && n.base.is_finite()) {
             return Err(err(
@@ -420,7 +664,7 @@ fn disturbances(
             force: Vec3::from(p.force),
         });
     }
-    Ok((d, true_holds))
+    Ok(d)
 }
 
 /// The planned chassis path (waypoints or a sinusoid) from `start`.

@@ -17,3 +17,4 @@ mod sim;
 mod simplex;
 mod surface;
 mod sweep;
+mod trials;
