@@ -88,6 +88,23 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
+    // Only the desired wrench changes (the kinematics kept): the like-for-like of an LP
+    // solver's warm re-solve after a change of bounds (benches/glpk_resolve.py).
+    let w2 = [3.0, -2.0, 8.0, 0.2, -0.3, 0.1];
+    let mut flip = false;
+    c.bench_function(
+        "lemur wall: set_desired_wrench + solve, simplex, the wrench changed every solve (warm)",
+        |b| {
+            b.iter(|| {
+                flip = !flip;
+                p.set_desired_wrench(black_box(if flip { &w2 } else { &w }))
+                    .unwrap();
+                let st = p.solve();
+                assert!(matches!(st, climb::solve::Status::Solved { .. }));
+                black_box(st)
+            })
+        },
+    );
     let mut cold = j1(&simplex);
     c.bench_function(
         "lemur wall: re-solve, simplex from the logical basis (cold)",

@@ -293,6 +293,9 @@ class ForceProgram:
         w_des: Optional[npt.NDArray[np.float64]] = None,
     ) -> None:
         """Refreshes the numbers from the configuration and the desired base wrench."""
+    def set_desired_wrench(self, w_des: npt.NDArray[np.float64]) -> None:
+        """Changes only the desired base wrench (the last update's kinematics kept): the
+        simplex re-solves from its last factorisation."""
     def solve(self) -> str:
         """"solved", "infeasible" or "failed"."""
     def forces(self) -> npt.NDArray[np.float64]:

@@ -858,6 +858,15 @@ impl ForceProgram {
         .map_err(err)
     }
 
+    /// Changes only the desired base wrench, the kinematics of the last `update` kept: the
+    /// simplex's next solve keeps its factorisation (as an LP solver re-solving after a
+    /// change of bounds).
+    fn set_desired_wrench(&mut self, w_des: PyReadonlyArray1<'_, f64>) -> PyResult<()> {
+        self.program
+            .set_desired_wrench(w_des.as_slice()?)
+            .map_err(err)
+    }
+
     /// Solves (from the last basis with the simplex): "solved", "infeasible" or "failed".
     fn solve(&mut self) -> &'static str {
         let st = self.program.solve();

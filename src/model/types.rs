@@ -324,6 +324,22 @@ pub struct Model {
 }
 
 impl Model {
+    /// Which joint coordinates move the body `b` (those of the joints from the base to it,
+    /// a mimic joint's source included): the columns of a point Jacobian on `b` that can be
+    /// nonzero, besides the base's.
+    pub fn chain_coordinates(&self, b: BodyId) -> Vec<bool> {
+        let mut on = vec![false; self.nq()];
+        let mut body = b;
+        while let Some(ji) = self.bodies[body.idx()].joint {
+            on[self.joints[ji.idx()].coordinate.index()] = true;
+            match self.bodies[body.idx()].parent {
+                Some(p) => body = p,
+                None => break,
+            }
+        }
+        on
+    }
+
     /// Number of joint coordinates (independent 1-DoF joints; the length of `q`).
     #[inline]
     pub fn nq(&self) -> usize {

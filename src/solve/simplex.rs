@@ -30,6 +30,10 @@ use super::Status;
 /// Pivots between two fresh inversions of the basis.
 pub const REFACTOR: usize = 32;
 
+/// Pivots since the last fresh inversion beyond which an optimum is confirmed on a fresh
+/// inverse (fewer: on the updated one, its basic values recomputed).
+const CONFIRM_FRESH: usize = 4;
+
 /// Degenerate pivots in a row before Bland's rule takes over.
 const DEGENERATE_RUN: usize = 30;
 
@@ -113,9 +117,11 @@ pub struct Simplex {
     cb: Vec<f64>,
     /// The values of the last solve's column entries (copied from the caller).
     val: Vec<f64>,
-    /// `binv` is the fresh inverse of the basis `head` over `val` (the last solve ended
-    /// optimal or infeasible with a fresh inversion): a solve with the same values keeps it.
+    /// `binv` is the inverse of the basis `head` over `val` (the last solve ended optimal or
+    /// infeasible): a solve with the same values keeps it.
     factored: bool,
+    /// Pivots applied to `binv` since it was last inverted from scratch.
+    updates: usize,
     settings: SimplexSettings,
     iterations: usize,
     status: Status,
@@ -205,6 +211,7 @@ impl Simplex {
             cb: vec![0.0; m],
             val: vec![0.0; rowval.len()],
             factored: false,
+            updates: 0,
             settings,
             iterations: 0,
             status: Status::Failed,
@@ -264,7 +271,9 @@ impl Simplex {
 
     fn run(&mut self, values: &[f64], b: &[f64], c: &[f64]) -> Status {
         let (m, n) = (self.m, self.n);
-        if values.iter().chain(b).chain(c).any(|v| !v.is_finite()) {
+        // Branch-free folds (vectorised): a solve's fixed costs are most of a warm re-solve.
+        let finite = |v: &[f64]| v.iter().fold(true, |ok, x| ok & x.is_finite());
+        if !(finite(values) && finite(b) && finite(c)) {
             return Status::Failed;
         }
         // Feasibility relative to the size of the equality right-hand sides (the balance:
@@ -283,7 +292,13 @@ impl Simplex {
         let tol = self.settings.primal_tolerance * scale;
         // The matrix unchanged (only b or c moved: a desired wrench, a bound, a cost): the
         // last inverse still holds, as a simplex keeps its factorisation.
-        let keep = self.factored && self.val.as_slice() == values;
+        let keep = self.factored
+            && self.updates < REFACTOR
+            && self
+                .val
+                .iter()
+                .zip(values)
+                .fold(true, |same, (a, b)| same & (a.to_bits() == b.to_bits()));
         self.factored = false;
         self.val.copy_from_slice(values);
         // Bounds.
@@ -334,7 +349,6 @@ impl Simplex {
         }
         self.basic_values();
         let limit = self.settings.max_iterations.unwrap_or(50 * (m + n + 1));
-        let mut since_refactor = 0;
         let mut degenerate = 0;
         // Basic values straight from a fresh inverse (no pivot since).
         let mut fresh = true;
@@ -363,13 +377,17 @@ impl Simplex {
                     self.cb[r] = if j < n { c[j] } else { 0.0 };
                 }
             }
-            // y = B⁻ᵀ c_B.
-            for k in 0..m {
-                let mut s = 0.0;
-                for r in 0..m {
-                    s += self.cb[r] * self.binv[r * m + k];
+            // y = B⁻ᵀ c_B = Σ_r c_B[r] · (row r of B⁻¹): contiguous rows, zero costs skipped
+            // (the edge weights of J1 cost nothing).
+            self.y.fill(0.0);
+            for r in 0..m {
+                let c = self.cb[r];
+                if c != 0.0 {
+                    let row = &self.binv[r * m..(r + 1) * m];
+                    for (y, b) in self.y.iter_mut().zip(row) {
+                        *y += c * b;
+                    }
                 }
-                self.y[k] = s;
             }
             // Pricing.
             let bland = degenerate >= DEGENERATE_RUN;
@@ -398,9 +416,10 @@ impl Simplex {
                 }
             }
             let Some((q, dir)) = best else {
-                // Optimal for the current phase: confirm once with fresh basic values.
+                // Optimal for the current phase: confirm once with basic values recomputed
+                // from the basis (on a fresh inverse after more than a few pivots).
                 if !fresh {
-                    if !self.invert() {
+                    if self.updates > CONFIRM_FRESH && !self.invert() {
                         return Status::Failed;
                     }
                     self.basic_values();
@@ -484,9 +503,8 @@ impl Simplex {
                     self.pivot(p);
                     self.head[p] = q;
                     self.state[q] = State::Basic;
-                    since_refactor += 1;
-                    if since_refactor >= REFACTOR {
-                        since_refactor = 0;
+                    self.updates += 1;
+                    if self.updates >= REFACTOR {
                         if !self.invert() {
                             return Status::Failed;
                         }
@@ -529,6 +547,7 @@ impl Simplex {
         }
     }
 
+    #[inline]
     fn place_nonbasic(&mut self, j: usize) {
         let (l, u) = (self.lo[j], self.up[j]);
         let st = match self.state[j] {
@@ -576,20 +595,26 @@ impl Simplex {
         }
     }
 
-    /// Basis change in row `p` with pivot column `alpha`.
+    /// Basis change in row `p` with pivot column `alpha` (row operations on contiguous rows
+    /// of the inverse).
     fn pivot(&mut self, p: usize) {
         let m = self.m;
-        let inv = 1.0 / self.alpha[p];
-        for k in 0..m {
-            self.binv[p * m + k] *= inv;
+        let alpha = &self.alpha;
+        let inv = 1.0 / alpha[p];
+        let (before, rest) = self.binv.split_at_mut(p * m);
+        let (prow, after) = rest.split_at_mut(m);
+        for v in prow.iter_mut() {
+            *v *= inv;
         }
-        for r in 0..m {
-            let a = self.alpha[r];
-            if r == p || a == 0.0 {
-                continue;
-            }
-            for k in 0..m {
-                self.binv[r * m + k] -= a * self.binv[p * m + k];
+        let rows = before
+            .chunks_exact_mut(m)
+            .zip(&alpha[..p])
+            .chain(after.chunks_exact_mut(m).zip(&alpha[p + 1..]));
+        for (row, &a) in rows {
+            if a != 0.0 {
+                for (x, y) in row.iter_mut().zip(prow.iter()) {
+                    *x -= a * y;
+                }
             }
         }
     }
@@ -613,10 +638,8 @@ impl Simplex {
             }
         }
         for r in 0..m {
-            let mut s = 0.0;
-            for k in 0..m {
-                s += self.binv[r * m + k] * self.cb[k];
-            }
+            let row = &self.binv[r * m..(r + 1) * m];
+            let s: f64 = row.iter().zip(&self.cb).map(|(a, b)| a * b).sum();
             self.x[self.head[r]] = s;
         }
     }
@@ -631,6 +654,14 @@ impl Simplex {
     /// pivoting), `2c³ + s·c²` operations for `2m³` (Lemur's J1 basis: c ≈ 10 of 18).
     /// Anything else falls back to the dense inversion.
     fn invert(&mut self) -> bool {
+        let ok = self.invert_structured();
+        if ok {
+            self.updates = 0;
+        }
+        ok
+    }
+
+    fn invert_structured(&mut self) -> bool {
         let m = self.m;
         // Singleton positions and their rows (`usize::MAX`: a general column).
         self.row_single.fill(usize::MAX);
@@ -729,12 +760,20 @@ impl Simplex {
             }
             let inv = 1.0 / self.pos_d[pos];
             self.binv[pos * m + row] = inv;
-            for (i, &r) in self.crow[..c].iter().enumerate() {
-                let mut acc = 0.0;
-                for k in 0..c {
-                    acc += self.bsing[row * c + k] * self.cinv[k * c + i];
+            // acc = B[ρ(p), C] · C_R⁻¹, row by row of C_R⁻¹ (contiguous), zeros skipped
+            // (`alpha` is scratch here: every pivot recomputes it).
+            let acc = &mut self.alpha[..c];
+            acc.fill(0.0);
+            for k in 0..c {
+                let f = self.bsing[row * c + k];
+                if f != 0.0 {
+                    for (a, v) in acc.iter_mut().zip(&self.cinv[k * c..(k + 1) * c]) {
+                        *a += f * v;
+                    }
                 }
-                self.binv[pos * m + r] = -inv * acc;
+            }
+            for (&r, a) in self.crow[..c].iter().zip(acc.iter()) {
+                self.binv[pos * m + r] = -inv * a;
             }
         }
         true

@@ -281,6 +281,9 @@ pub(crate) struct TorqueExpr<'a> {
     pub(crate) y: &'a [VarRange],
     /// Index of the first joint coordinate in a velocity vector.
     pub(crate) offset: usize,
+    /// Per contact, the joint coordinates that move its end effector: `(Jᵢᵀ Fᵢ)[j]` is
+    /// structurally zero for the others, which get no entry (Lemur: 3 of 12 per foot).
+    pub(crate) chains: &'a [Vec<bool>],
 }
 
 impl TorqueExpr<'_> {
@@ -288,6 +291,9 @@ impl TorqueExpr<'_> {
     pub(crate) fn terms(&self, j: usize, k: f64) -> Entries {
         let mut v = Vec::new();
         for (ci, c) in self.cones.iter().enumerate() {
+            if !self.chains[ci][j] {
+                continue;
+            }
             for gen in 0..c.ngen() {
                 v.push((
                     self.y[ci].start + gen,

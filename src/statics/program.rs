@@ -377,6 +377,34 @@ impl ForceProgram {
                 }
             };
         }
+        self.fill_rhs();
+        match &mut self.solver {
+            Some(s) => s.update(&self.nz, &self.b, None)?,
+            None if self.simplex.is_some() => {}
+            None => self.solver = Some(self.build_solver()?),
+        }
+        Ok(())
+    }
+
+    /// Changes only the desired base wrench (the kinematics of the last
+    /// [`update`](Self::update) kept): the right-hand sides are refreshed, the matrix is
+    /// not, so the simplex's next solve starts from its last factorisation, as an LP solver
+    /// re-solves after a change of bounds. Does not allocate.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when `w_des` has the wrong length or is not finite.
+    pub fn set_desired_wrench(&mut self, w_des: &[f64]) -> Result<()> {
+        check_vec("desired base wrench", w_des, self.nb)?;
+        self.wdes[..self.nb].copy_from_slice(w_des);
+        self.fill_rhs();
+        if let Some(s) = &mut self.solver {
+            s.update(&self.nz, &self.b, None)?;
+        }
+        Ok(())
+    }
+
+    /// `b` from the sources of every right-hand side.
+    fn fill_rhs(&mut self) {
         for (r, rhs) in self.layout.rhs.iter().enumerate() {
             let mut v = rhs.constant;
             for &(src, k) in &rhs.terms[..rhs.len] {
@@ -395,12 +423,6 @@ impl ForceProgram {
             }
             self.b[r] = v;
         }
-        match &mut self.solver {
-            Some(s) => s.update(&self.nz, &self.b, None)?,
-            None if self.simplex.is_some() => {}
-            None => self.solver = Some(self.build_solver()?),
-        }
-        Ok(())
     }
 
     /// The last solution's objective value `qᵀx` (the program's own, e.g. J1 + W·J2).

@@ -167,10 +167,18 @@ pub(crate) fn build(
         h.slip.push(VarRange { start: mid, end });
         y.push(VarRange { start, end });
     }
+    let chains: Vec<Vec<bool>> = cones
+        .iter()
+        .map(|c| {
+            let ee = &model.end_effectors()[c.contact.end_effector.idx()];
+            model.chain_coordinates(ee.body)
+        })
+        .collect();
     let tq = TorqueExpr {
         cones,
         y: &y,
         offset: model.joint_offset(),
+        chains: &chains,
     };
     let jname = |i: usize| model.coordinate_name(i).to_string();
 
