@@ -29,6 +29,9 @@ so that machine noise hits all of them alike):
                     basis statuses are kept but the factorisation is rebuilt, as a control tick
                     whose Jacobians changed needs;
   (c)  GLPK cold:   glp_std_basis + the new bounds + glp_simplex;
+  (e)  climb warm, wrench only: p.set_desired_wrench(w) + p.solve(): only the right-hand
+                    side changes and climb keeps its factorisation, as (a) does (the
+                    like-for-like of (a));
   (d)  climb warm:  climb.ForceProgram(..., variant="torque", solver="simplex"), then
                     p.update(base, q, w) + p.solve(): this recomputes the kinematics and every
                     coefficient from (base, q) each call and includes the Python call overhead,
@@ -41,7 +44,8 @@ and swig part of a GLPK tick) and climb's p.update alone (kinematics, coefficien
 Prints machine info, GLPK's LP size, the objective of both solvers at w = 0 and at w2
 (checked to agree within 1e-6 relative, also after every timed batch; exit 1 otherwise), then
 a table of the median and mean over batches of the µs per solve, with GLPK pivots per solve,
-and the ratios GLPK warm / climb warm and GLPK reload / climb warm.
+and the ratios GLPK warm / climb warm (wrench only: the like-for-like), GLPK reload / climb
+update+solve, and GLPK warm / climb update+solve.
 """
 
 import argparse
@@ -299,6 +303,17 @@ def main():
             bad |= solve() != "solved"
         return bad
 
+    set_wrench = prog.set_desired_wrench
+
+    def climb_wrench():
+        # The like-for-like of (a): only the right-hand side changes (the kinematics of the
+        # last update kept), and climb keeps its factorisation as GLPK does.
+        bad = 0
+        for w in wseq:
+            set_wrench(w)
+            bad |= solve() != "solved"
+        return bad
+
     def bounds_only():
         for r in seq:
             for i, b in zip(bal, r):
@@ -317,6 +332,7 @@ def main():
         ("(b) GLPK reload", reload, True),
         ("(c) GLPK cold", cold, True),
         ("(d) climb warm (update+solve)", climb_warm, False),
+        ("(e) climb warm (wrench+solve)", climb_wrench, False),
         ("  of (a): 6 set_row_bnds alone", bounds_only, True),
         ("  of (d): update alone", update_only, False),
     ]
@@ -348,11 +364,13 @@ def main():
         piv = f"{pivots[name] / (args.batches * n):.2f}" if is_glpk else "-"
         print(f"{name:32} {statistics.median(t):10.2f} {statistics.mean(t):9.2f} "
               f"{min(t):6.1f}-{max(t):<6.1f} {piv:>13}")
-    cw = times["(d) climb warm (update+solve)"]
-    for name in ("(a) GLPK warm (primal)", "(a') GLPK warm (dual)", "(b) GLPK reload"):
-        t = times[name]
-        print(f"{name.split(' ', 1)[1]} / climb warm: median {statistics.median(t) / statistics.median(cw):.2f}x, "
-              f"mean {statistics.mean(t) / statistics.mean(cw):.2f}x")
+    med = {k: statistics.median(v) for k, v in times.items()}
+    mean = {k: statistics.mean(v) for k, v in times.items()}
+    for g, c in (("(a) GLPK warm (primal)", "(e) climb warm (wrench+solve)"),
+                 ("(a') GLPK warm (dual)", "(e) climb warm (wrench+solve)"),
+                 ("(b) GLPK reload", "(d) climb warm (update+solve)"),
+                 ("(a) GLPK warm (primal)", "(d) climb warm (update+solve)")):
+        print(f"{g} / {c}: median {med[g] / med[c]:.2f}x, mean {mean[g] / mean[c]:.2f}x")
     return 0
 
 

@@ -32,6 +32,8 @@ from ._climb import (
     collide,
     kinematics,
     simulate,
+    sweep,
+    trials,
 )
 
 __all__ = [
@@ -50,4 +52,6 @@ __all__ = [
     "collide",
     "kinematics",
     "simulate",
+    "sweep",
+    "trials",
 ]

@@ -226,6 +226,43 @@ def simulate(
     (n × contacts × 3), friction_usage (n × contacts), with "joints" and "contacts" naming
     the columns."""
 
+def sweep(
+    model: Model,
+    holds: HoldSet,
+    vary: Mapping[str, Sequence[float]],
+    stance: Optional[str] = None,
+    contacts: Optional[Mapping[str, str]] = None,
+    base: Optional[Any] = None,
+    q: Optional[Mapping[str, float]] = None,
+    *,
+    samples: Optional[int] = None,
+    seed: int = 0,
+    shard: Optional[Tuple[int, int]] = None,
+    objective: str = "margins",
+    torque_limit: Optional[float] = None,
+    centering: float = 0.0,
+    cone: Optional[str] = None,
+    collision: bool = True,
+    margin: float = 0.0,
+) -> Dict[str, Any]:
+    """The stance check over a grid (`vary`: {param: (lo, hi, n)}, the last fastest) or
+    `samples` random points ({param: (lo, hi)}), on every core: {"points": [one dict per
+    point, as `climb sweep --jsonl` lines], "summary": {...}}. `shard=(i, n)`: the i-th of n
+    contiguous shares. The stance's joints start each point's inverse kinematics; `q` holds
+    joints."""
+
+def trials(
+    scenario: _Path,
+    n: int,
+    *,
+    seed: int = 0,
+    shard: Optional[Tuple[int, int]] = None,
+    controllers: Sequence[str] = ("cfc", "joint"),
+) -> Dict[str, Any]:
+    """Monte Carlo trials of a scenario with a `trials:` section, on every core:
+    {"trials": [one dict per trial, as `climb sim --trials --jsonl` lines], "summary":
+    {...}} (success rates with Wilson 95 % intervals per controller)."""
+
 def collide(
     model: Model,
     holds: Optional[HoldSet] = None,

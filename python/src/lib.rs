@@ -620,6 +620,39 @@ fn check(
     let m = &model_ref.inner;
     let h = &holds_ref.inner;
     let (spec, auto_base) = stance_spec(h, stance, contacts, base, q)?;
+    let settings = check_settings(objective, torque_limit, centering, cone, collision, margin)?;
+    let package_paths = model_ref.package_paths.clone();
+    let run = || -> climb::Result<(climb::Stance, climb::check::CheckReport)> {
+        let geometry = geometry(m, h, &package_paths, collision)?;
+        let g = geometry.as_ref().map(|(c, e)| (c, e));
+        let s = if auto_base {
+            climb::check::find_base(m, h, &spec, &settings, g)?.stance
+        } else {
+            climb::check::balanced_stance(m, h, &spec, &Default::default(), &settings, g, 16)?
+        };
+        let report = climb::check::check_with(m, h, &s, &settings, g)?;
+        Ok((s, report))
+    };
+    let (stance, report) = py.detach(run).map_err(err)?;
+    Ok(CheckResult {
+        model: model.unbind(),
+        holds: holds.unbind(),
+        stance,
+        settings,
+        report,
+        json: std::sync::OnceLock::new(),
+    })
+}
+
+/// The check settings of the keyword arguments shared by `check`, `sweep`.
+fn check_settings(
+    objective: &str,
+    torque_limit: Option<f64>,
+    centering: f64,
+    cone: Option<&str>,
+    collision: bool,
+    margin: f64,
+) -> PyResult<CheckSettings> {
     let mut settings = CheckSettings {
         objective: match objective {
             "margins" => Objective::Margins,
@@ -655,38 +688,184 @@ fn check(
     if let Some(c) = &settings.collision {
         c.validate().map_err(err)?;
     }
-    let package_paths = model_ref.package_paths.clone();
-    let run = || -> climb::Result<(climb::Stance, climb::check::CheckReport)> {
-        let geometry = if !collision || m.links().iter().all(|l| l.collisions.is_empty()) {
-            None
-        } else {
-            let cm = CollisionModel::new(
-                m,
-                &CollisionOptions {
-                    resources: ResourcePaths::new(package_paths),
-                    allowed: Vec::new(),
-                },
-            )?;
-            Some((cm, Environment::from_holds(h)?))
+    Ok(settings)
+}
+
+/// The collision model and environment of a robot on holds (`None` without collision shapes
+/// or when not asked).
+fn geometry(
+    m: &climb::Model,
+    h: &climb::HoldSet,
+    package_paths: &[PathBuf],
+    collision: bool,
+) -> climb::Result<Option<(CollisionModel, Environment)>> {
+    if !collision || m.links().iter().all(|l| l.collisions.is_empty()) {
+        return Ok(None);
+    }
+    let cm = CollisionModel::new(
+        m,
+        &CollisionOptions {
+            resources: ResourcePaths::new(package_paths.to_vec()),
+            allowed: Vec::new(),
+        },
+    )?;
+    Ok(Some((cm, Environment::from_holds(h)?)))
+}
+
+/// `climb sweep` from Python: the stance check at every point of a grid (`vary` maps each
+/// parameter to `(lo, hi, n)`, the last one fastest) or of `samples` random points (`vary`
+/// maps to `(lo, hi)`), on every core, the GIL released. Parameters as the CLI's:
+/// `base.x|y|z|roll|pitch|yaw`, `hold.ID.x|y|z`, `friction`, `torque_limit`,
+/// `wrench.fx|…|tz`, `joint.NAME`. The stance's own joints start every point's inverse
+/// kinematics; `q` holds joints. `shard=(i, n)` runs the i-th of n contiguous shares (the
+/// shares' points, concatenated, are the whole sweep's). Returns `{"points": [one dict per
+/// point, as the CLI's JSON lines], "summary": {...}}`.
+#[pyfunction]
+#[pyo3(signature = (model, holds, vary, stance=None, contacts=None, base=None, q=None, *,
+    samples=None, seed=0, shard=None, objective="margins", torque_limit=None, centering=0.0,
+    cone=None, collision=true, margin=0.0))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    model: Bound<'py, Model>,
+    holds: Bound<'py, HoldSet>,
+    vary: &Bound<'py, PyDict>,
+    stance: Option<&str>,
+    contacts: Option<std::collections::BTreeMap<String, String>>,
+    base: Option<&Bound<'py, PyAny>>,
+    q: Option<&Bound<'py, PyDict>>,
+    samples: Option<usize>,
+    seed: u64,
+    shard: Option<(usize, usize)>,
+    objective: &str,
+    torque_limit: Option<f64>,
+    centering: f64,
+    cone: Option<&str>,
+    collision: bool,
+    margin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use climb::sweep::{Axis, Param, Sampling, Sweep};
+    let (model_ref, holds_ref) = (model.get(), holds.get());
+    let (m, h) = (&model_ref.inner, &holds_ref.inner);
+    let settings = check_settings(objective, torque_limit, centering, cone, collision, margin)?;
+    let (mut spec, auto) = stance_spec(h, stance, contacts, base, None)?;
+    if auto {
+        return Err(PyValueError::new_err(
+            "base='auto': a sweep needs a nominal base pose",
+        ));
+    }
+    let start = std::mem::take(&mut spec.joints);
+    if let Some(d) = q {
+        for (k, v) in d.iter() {
+            spec.joints
+                .push((k.extract::<String>()?, v.extract::<f64>()?));
+        }
+    }
+    let mut axes = Vec::new();
+    for (k, v) in vary.iter() {
+        let name: String = k.extract()?;
+        let vals: Vec<f64> = v.extract()?;
+        let param = Param::parse(m, h, &name).map_err(err)?;
+        let (lo, hi, n) = match (vals.as_slice(), samples) {
+            ([lo, hi], Some(_)) => (*lo, *hi, 1),
+            ([lo, hi, n], _) if *n >= 0.0 && n.fract() == 0.0 => (*lo, *hi, *n as usize),
+            ([v], _) => (*v, *v, 1),
+            _ => {
+                return Err(PyValueError::new_err(format!(
+                    "vary['{name}']: give (lo, hi, n) (or (lo, hi) with samples)"
+                )))
+            }
         };
-        let g = geometry.as_ref().map(|(c, e)| (c, e));
-        let s = if auto_base {
-            climb::check::find_base(m, h, &spec, &settings, g)?.stance
-        } else {
-            climb::check::balanced_stance(m, h, &spec, &Default::default(), &settings, g, 16)?
-        };
-        let report = climb::check::check_with(m, h, &s, &settings, g)?;
-        Ok((s, report))
+        axes.push(Axis { param, lo, hi, n });
+    }
+    let sw = Sweep {
+        spec,
+        start,
+        axes,
+        sampling: match samples {
+            Some(samples) => Sampling::Random { samples, seed },
+            None => Sampling::Grid,
+        },
     };
-    let (stance, report) = py.detach(run).map_err(err)?;
-    Ok(CheckResult {
-        model: model.unbind(),
-        holds: holds.unbind(),
-        stance,
-        settings,
-        report,
-        json: std::sync::OnceLock::new(),
-    })
+    sw.validate(m, h).map_err(err)?;
+    let range = match shard {
+        Some((i, n)) => sw.shard_range(i, n).map_err(err)?,
+        None => 0..sw.len(),
+    };
+    let pp = model_ref.package_paths.clone();
+    let run = || -> climb::Result<(Vec<serde_json::Value>, serde_json::Value)> {
+        let geo = geometry(m, h, &pp, collision)?;
+        let mut lines = Vec::new();
+        let summary = climb::sweep::run(
+            m,
+            h,
+            &sw,
+            &settings,
+            geo.as_ref().map(|(c, e)| (c, e)),
+            range.clone(),
+            &|_| {},
+            |r| {
+                lines.push(climb::report::sweep_point_json(m, h, &sw, r));
+                Ok(())
+            },
+        )?;
+        Ok((
+            lines,
+            climb::report::sweep_summary_json(m, h, &sw, &summary, &range),
+        ))
+    };
+    let (lines, summary) = py.detach(run).map_err(err)?;
+    let out = PyDict::new(py);
+    out.set_item("points", json_to_py(py, &serde_json::Value::Array(lines))?)?;
+    out.set_item("summary", json_to_py(py, &summary)?)?;
+    Ok(out)
+}
+
+/// `climb sim --trials` from Python: trials `shard` (default all of `0..n`) of the
+/// scenario's Monte Carlo distributions seeded `seed`, each with every controller of
+/// `controllers`, on every core, the GIL released. Returns `{"trials": [one dict per trial,
+/// as the CLI's JSON lines], "summary": {...}}`.
+#[pyfunction]
+#[pyo3(signature = (scenario, n, *, seed=0, shard=None, controllers=vec!["cfc".to_string(), "joint".to_string()]))]
+fn trials<'py>(
+    py: Python<'py>,
+    scenario: PathBuf,
+    n: usize,
+    seed: u64,
+    shard: Option<(usize, usize)>,
+    controllers: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let kinds = controllers
+        .iter()
+        .map(|c| match c.as_str() {
+            "cfc" => Ok(climb::sim::ControllerKind::Cfc),
+            "joint" => Ok(climb::sim::ControllerKind::Joint),
+            c => Err(PyValueError::new_err(format!(
+                "controller '{c}': give cfc or joint"
+            ))),
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    if n == 0 {
+        return Err(PyValueError::new_err("n: 0 trials"));
+    }
+    let range = match shard {
+        Some((i, k)) => climb::sim::shard(n, i, k).map_err(err)?,
+        None => 0..n,
+    };
+    let run = || -> climb::Result<(Vec<serde_json::Value>, serde_json::Value)> {
+        let sc = climb::sim::Scenario::from_file(&scenario)?;
+        let mut lines = Vec::new();
+        let s = climb::sim::run_trials(&sc, &kinds, seed, range.clone(), &|_| {}, |t| {
+            lines.push(climb::report::trial_json(t));
+            Ok(())
+        })?;
+        Ok((lines, climb::report::trials_summary_json(&s, seed, &range)))
+    };
+    let (lines, summary) = py.detach(run).map_err(err)?;
+    let out = PyDict::new(py);
+    out.set_item("trials", json_to_py(py, &serde_json::Value::Array(lines))?)?;
+    out.set_item("summary", json_to_py(py, &summary)?)?;
+    Ok(out)
 }
 
 /// A base pose from a numpy array without allocating: 7 numbers (x, y, z, qx, qy, qz, qw)
@@ -1362,5 +1541,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(collide, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(trials, m)?)?;
     Ok(())
 }
