@@ -51,10 +51,14 @@ fn bench(c: &mut Criterion) {
         )
         .unwrap()
     };
-    let mut p = j1(&ProgramSettings::default());
+    let interior = ProgramSettings {
+        method: Method::InteriorPoint,
+        ..Default::default()
+    };
+    let mut p = j1(&interior);
     let w = [0.0; 6];
     c.bench_function(
-        "lemur wall: re-solve the built J1 program (update + solve, defaults)",
+        "lemur wall: re-solve the built J1 program (update + solve), clarabel",
         |b| b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap())),
     );
     let simplex = ProgramSettings {
@@ -115,12 +119,13 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
-    let mut fast = ProgramSettings::default();
+    let mut fast = interior.clone();
     fast.solve.iterative_refinement = true;
     let mut p = j1(&fast);
-    c.bench_function("lemur wall: re-solve, iterative refinement on", |b| {
-        b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap()))
-    });
+    c.bench_function(
+        "lemur wall: re-solve, clarabel, iterative refinement on",
+        |b| b.iter(|| black_box(p.resolve(&data, black_box(&w)).unwrap())),
+    );
 }
 
 /// Talos standing on two soles (4 corners each, 8 cones), base lowered 8 cm and turned 0.3

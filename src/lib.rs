@@ -6,8 +6,9 @@
 //! of Cartesian Force Convex control ([`statics`], solved by clarabel or climb's own
 //! warm-started simplex in [`solve`]) and the stance check built on it ([`check`]);
 //! collision queries ([`collision`]); the CFC and joint-angle controllers ([`control`]) and a
-//! contact-dynamics simulator that runs any controller ([`sim`]); reports and pictures
-//! ([`report`]).
+//! contact-dynamics simulator that runs any controller, with Monte Carlo trials ([`sim`]);
+//! many stances at once: parallel sweeps of the check ([`sweep`]) and support regions
+//! ([`region`]); reports and pictures ([`report`]).
 //!
 //! Conventions (frames, units, signs, base coordinates) are those of the README's
 //! "Conventions" section; every quantity's frame and unit is stated where it is defined.
@@ -77,7 +78,8 @@ pub mod sweep;
 /// The types and functions of a normal session: `use climb::prelude::*;`.
 pub mod prelude {
     pub use crate::check::{
-        check, check_with, Cause, CheckReport, CheckSettings, Diagnosis, Objective, Verdict,
+        check, check_with, Cause, CheckReport, CheckSettings, Checker, Diagnosis, Objective,
+        Verdict,
     };
     pub use crate::contact::Contact;
     pub use crate::control::{
