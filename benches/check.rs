@@ -37,6 +37,40 @@ fn bench(c: &mut Criterion) {
     c.bench_function("lemur wall: full check (J1 program + min-max ratio)", |b| {
         b.iter(|| check(&model, &holds, black_box(&stance), &j1_settings).unwrap())
     });
+    // The robot's collision model built once (as the CLI, a sweep or any program checking
+    // more than one stance does), the check itself from scratch every time.
+    let cm = climb::collision::CollisionModel::new(&model, &Default::default()).unwrap();
+    let env = climb::collision::Environment::from_holds(&holds).unwrap();
+    c.bench_function(
+        "lemur wall: full check (J1 program + min-max ratio), the collision model built once",
+        |b| {
+            b.iter(|| {
+                climb::check::check_with(
+                    &model,
+                    &holds,
+                    black_box(&stance),
+                    &j1_settings,
+                    Some((&cm, &env)),
+                )
+                .unwrap()
+            })
+        },
+    );
+    c.bench_function(
+        "lemur wall: full check (default), the collision model built once",
+        |b| {
+            b.iter(|| {
+                climb::check::check_with(
+                    &model,
+                    &holds,
+                    black_box(&stance),
+                    &settings,
+                    Some((&cm, &env)),
+                )
+                .unwrap()
+            })
+        },
+    );
     let mut data = Data::new(&model);
     climb::update_kinematics(&model, &mut data, &stance.base, &stance.q, &holds.gravity).unwrap();
     // The stance's J1 program (W = 0) with the given settings.

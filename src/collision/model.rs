@@ -208,11 +208,23 @@ impl CollisionModel {
         let mut data = crate::data::Data::new(model);
         let q0 = vec![0.0; model.nq()];
         crate::kinematics::forward_kinematics(model, &mut data, &Iso3::identity(), &q0)?;
+        // Bounding boxes first: only the pairs whose boxes meet get the exact test.
+        let placed: Vec<_> = cm
+            .shapes
+            .iter()
+            .map(|sh| {
+                let pose = to_pose(&(data.world_from_body[sh.body.idx()] * sh.body_from_shape));
+                let aabb = sh.shape.compute_aabb(&pose);
+                (pose, aabb)
+            })
+            .collect();
         for &(i, j) in &cm.pairs {
             let (si, sj) = (&cm.shapes[i], &cm.shapes[j]);
-            let pi = to_pose(&(data.world_from_body[si.body.idx()] * si.body_from_shape));
-            let pj = to_pose(&(data.world_from_body[sj.body.idx()] * sj.body_from_shape));
-            if let Ok(Some(c)) = parry3d_f64::query::contact(&pi, &*si.shape, &pj, &*sj.shape, 0.0)
+            let ((pi, ai), (pj, aj)) = (&placed[i], &placed[j]);
+            if !parry3d_f64::bounding_volume::BoundingVolume::intersects(ai, aj) {
+                continue;
+            }
+            if let Ok(Some(c)) = parry3d_f64::query::contact(pi, &*si.shape, pj, &*sj.shape, 0.0)
             {
                 if c.dist <= 0.0 {
                     reason
