@@ -330,7 +330,7 @@ impl Checker {
         } else {
             cached(&mut self.main, model, holds, stance, variant, ps)?
         };
-        let mut status = if variant == Variant::MinMaxTorqueRatio {
+        let status = if variant == Variant::MinMaxTorqueRatio {
             main.status()
         } else {
             // Margins first: the torque limits at 1 − s* of themselves, s* the largest
@@ -353,16 +353,7 @@ impl Checker {
             }
             st
         };
-        let mut rho_star = None;
-        if matches!(
-            settings.objective,
-            Objective::MaxFrictionMargin | Objective::Margins
-        ) && matches!(status, Status::Solved { .. })
-        {
-            let (rho, st) = friction_margin(main, &data)?;
-            rho_star = Some(rho);
-            status = st;
-        }
+        let (status, rho_star) = friction_search(settings, main, &data, status)?;
         finish(
             model, holds, stance, settings, collision, data, main, status, ratio, rho_star,
         )
@@ -409,16 +400,7 @@ fn solve_interior(
         main = ForceProgram::build(model, holds, &stance.contacts, variant, base_ps, data)?;
         status = main.solve_robust();
     }
-    let mut rho_star = None;
-    if matches!(
-        settings.objective,
-        Objective::MaxFrictionMargin | Objective::Margins
-    ) && matches!(status, Status::Solved { .. })
-    {
-        let (rho, st) = friction_margin(&mut main, data)?;
-        rho_star = Some(rho);
-        status = st;
-    }
+    let (status, rho_star) = friction_search(settings, &mut main, data, status)?;
     Ok(Solved {
         main,
         status,
@@ -782,6 +764,25 @@ pub fn write_lp(
         centering: settings.centering,
     };
     ForceProgram::build(model, holds, &stance.contacts, variant, &ps, &data)?.write_lp(out, title)
+}
+
+/// The friction search of the objectives that make one (the friction margin and the default
+/// margins), on the main program once it solved: its status after, and ρ*.
+fn friction_search(
+    settings: &CheckSettings,
+    main: &mut ForceProgram,
+    data: &Data,
+    status: Status,
+) -> Result<(Status, Option<f64>)> {
+    let wants = matches!(
+        settings.objective,
+        Objective::MaxFrictionMargin | Objective::Margins
+    );
+    if wants && matches!(status, Status::Solved { .. }) {
+        let (rho, st) = friction_margin(main, data)?;
+        return Ok((st, Some(rho)));
+    }
+    Ok((status, None))
 }
 
 /// Bisection on the friction scale: the smallest ρ whose cones μ·ρ still hold the stance,

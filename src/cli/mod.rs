@@ -7,6 +7,7 @@ mod kinematics;
 mod region;
 mod robot;
 mod sim;
+mod stream;
 mod sweep;
 
 use clap::{Parser, Subcommand};

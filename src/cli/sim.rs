@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 
+use super::stream;
 use climb::sim::{simulate_named, ControllerKind, Scenario};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -139,80 +140,47 @@ pub fn run(a: SimArgs) -> Result<i32> {
 
 /// `--trials N`: the Monte Carlo run.
 fn trials(a: &SimArgs, sc: &Scenario, kinds: &[ControllerKind], n: usize) -> Result<i32> {
-    use std::io::Write;
     if n == 0 {
         anyhow::bail!("--trials: 0 trials");
-    }
-    if a.threads == Some(0) {
-        anyhow::bail!("--threads: 0 threads");
     }
     if a.csv.is_some() {
         anyhow::bail!("--csv: not with --trials (each trial's line is in --jsonl)");
     }
     let range = match &a.shard {
         Some(s) => {
-            let (i, k) = s
-                .split_once('/')
-                .and_then(|(i, k)| Some((i.trim().parse().ok()?, k.trim().parse().ok()?)))
-                .ok_or_else(|| anyhow::anyhow!("--shard: '{s}' is not I/N"))?;
+            let (i, k) = stream::parse_shard(s)?;
             climb::sim::shard(n, i, k).context("--shard")?
         }
         None => 0..n,
     };
-    let to_stdout = a.jsonl.as_deref() == Some(std::path::Path::new("-"));
-    let mut out: Option<Box<dyn Write + Send>> = match &a.jsonl {
-        None => None,
-        Some(_) if to_stdout => Some(Box::new(std::io::BufWriter::new(std::io::stdout()))),
-        Some(p) => Some(Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p)
-                .with_context(|| format!("--jsonl: cannot write {}", p.display()))?,
-        ))),
-    };
-    let bar = (!a.json && !to_stdout && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(range.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {eta} left")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
+    let to_stdout = stream::to_stdout(a.jsonl.as_ref());
+    let mut out = stream::JsonLines::open(a.jsonl.as_ref())?;
+    let bar = stream::progress_bar(a.json || to_stdout, range.len(), "trials");
     let progress = |k: usize| {
         if let Some(b) = &bar {
             b.set_position(k as u64);
         }
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| anyhow::anyhow!("cannot start the worker threads: {e}"))?;
-    let mut closed = false;
+    let pool = stream::pool(a.threads)?;
     let summary = pool.install(|| {
-        climb::sim::run_trials(sc, kinds, a.seed, range.clone(), &progress, |t| {
-            if let Some(w) = out.as_mut().filter(|_| !closed) {
-                match writeln!(w, "{}", climb::report::trial_json(t)) {
-                    Ok(()) => {}
-                    Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => closed = true,
-                    Err(e) => {
-                        return Err(climb::Error::InvalidInput {
-                            what: "--jsonl".into(),
-                            value: format!("cannot write: {e}"),
-                        })
-                    }
-                }
-            }
-            Ok(())
-        })
+        climb::sim::run_trials(
+            sc,
+            kinds,
+            a.seed,
+            range.clone(),
+            &progress,
+            |t| match &mut out {
+                Some(w) => w.line(&climb::report::trial_json(t)),
+                None => Ok(()),
+            },
+        )
     });
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     let summary = summary?;
-    if let Some(mut w) = out.take() {
-        if let Err(e) = w.flush() {
-            if e.kind() != std::io::ErrorKind::BrokenPipe {
-                anyhow::bail!("--jsonl: cannot write: {e}");
-            }
-        }
+    if let Some(w) = out.take() {
+        w.finish()?;
     }
     if let Some(path) = &a.svg {
         std::fs::write(path, climb::report::trials_svg(sc, &summary))
@@ -228,10 +196,6 @@ fn trials(a: &SimArgs, sc: &Scenario, kinds: &[ControllerKind], n: usize) -> Res
     } else {
         climb::report::trials_summary_text(sc, &summary, a.seed)
     };
-    if to_stdout {
-        eprint!("{text}");
-    } else {
-        super::emit(&text)?;
-    }
+    stream::summary(&text, to_stdout)?;
     Ok(0)
 }

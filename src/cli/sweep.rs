@@ -3,7 +3,6 @@
 //! of parameters, on every core. Exit 0 when the sweep ran (infeasible points are results),
 //! 2 on bad input.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -11,6 +10,7 @@ use clap::{Args, ValueEnum};
 
 use super::args::RobotSource;
 use super::check::{load, CheckFlags, StanceFlags};
+use super::stream;
 use climb::report::HeatMap;
 use climb::sweep::{Axis, Param, Sampling, Sweep};
 
@@ -99,35 +99,13 @@ fn parse_range(flag: &str, s: &str, random: bool) -> Result<(f64, f64, usize)> {
     }
 }
 
-/// Parses `I/N`.
-fn parse_shard(s: &str) -> Result<(usize, usize)> {
-    let (i, n) = s
-        .split_once('/')
-        .ok_or_else(|| anyhow!("--shard: '{s}' is not I/N"))?;
-    let i: usize = i
-        .trim()
-        .parse()
-        .map_err(|_| anyhow!("--shard: '{i}' is not a shard index (in '{s}')"))?;
-    let n: usize = n
-        .trim()
-        .parse()
-        .map_err(|_| anyhow!("--shard: '{n}' is not a shard count (in '{s}')"))?;
-    if n == 0 || i >= n {
-        bail!("--shard: {i}/{n} is out of range (give I/N with 0 ≤ I < N)");
-    }
-    Ok((i, n))
-}
-
 /// Runs `climb sweep`.
 pub fn run(a: SweepArgs) -> Result<i32> {
     let settings = a.flags.settings()?;
     if a.samples == Some(0) {
         bail!("--samples: 0 points");
     }
-    if a.threads == Some(0) {
-        bail!("--threads: 0 threads");
-    }
-    let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+    let shard = a.shard.as_deref().map(stream::parse_shard).transpose()?;
     let (model, holds) = load(&a.source, &a.holds)?;
     let (mut spec, auto_base) = a.stance.spec(&holds)?;
     // The stance's joints start every point's inverse kinematics; `--q` ones are held.
@@ -165,37 +143,16 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let collision = a.flags.collision(&model, &holds, &a.source)?;
     let collision = collision.as_ref().map(|(c, e)| (c, e));
 
-    let to_stdout = a.jsonl.as_deref() == Some(std::path::Path::new("-"));
-    let mut out: Option<Box<dyn Write + Send>> = match &a.jsonl {
-        None => None,
-        Some(_) if to_stdout => Some(Box::new(std::io::BufWriter::new(std::io::stdout()))),
-        Some(p) => Some(Box::new(std::io::BufWriter::new(
-            std::fs::File::create(p)
-                .with_context(|| format!("--jsonl: cannot write {}", p.display()))?,
-        ))),
-    };
-    let mut pipe_closed = false;
+    let to_stdout = stream::to_stdout(a.jsonl.as_ref());
+    let mut out = stream::JsonLines::open(a.jsonl.as_ref())?;
     let mut kept = Vec::new();
-    use std::io::IsTerminal;
-    let bar = (!a.json && !to_stdout && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(range.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} points, {per_sec}, {eta} left",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
+    let bar = stream::progress_bar(a.json || to_stdout, range.len(), "points");
     let progress = |n: usize| {
         if let Some(b) = &bar {
             b.set_position(n as u64);
         }
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| anyhow!("cannot start the worker threads: {e}"))?;
+    let pool = stream::pool(a.threads)?;
     let svg = a.svg.is_some();
     let summary = pool.install(|| {
         climb::sweep::run(
@@ -207,18 +164,8 @@ pub fn run(a: SweepArgs) -> Result<i32> {
             range.clone(),
             &progress,
             |r| {
-                if let Some(w) = out.as_mut().filter(|_| !pipe_closed) {
-                    let line = climb::report::sweep_point_json(&model, &holds, &sweep, r);
-                    match writeln!(w, "{line}") {
-                        Ok(()) => {}
-                        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => pipe_closed = true,
-                        Err(e) => {
-                            return Err(climb::Error::InvalidInput {
-                                what: "--jsonl".into(),
-                                value: format!("cannot write: {e}"),
-                            })
-                        }
-                    }
+                if let Some(w) = out.as_mut() {
+                    w.line(&climb::report::sweep_point_json(&model, &holds, &sweep, r))?;
                 }
                 if svg && kept.len() < 1_000_000 {
                     kept.push(r.clone());
@@ -231,13 +178,8 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         b.finish_and_clear();
     }
     let summary = summary?;
-    if let Some(mut w) = out.take() {
-        match w.flush() {
-            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                bail!("--jsonl: cannot write: {e}")
-            }
-            _ => {}
-        }
+    if let Some(w) = out.take() {
+        w.finish()?;
     }
     if let Some(path) = &a.svg {
         let nominal = sweep.nominal(&model, &holds).ok();
@@ -250,20 +192,12 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         std::fs::write(path, svg)
             .with_context(|| format!("--svg: cannot write {}", path.display()))?;
     }
-    if a.json {
+    let text = if a.json {
         let doc = climb::report::sweep_summary_json(&model, &holds, &sweep, &summary, &range);
-        if to_stdout {
-            eprintln!("{doc}");
-        } else {
-            super::emit_line(&serde_json::to_string(&doc)?)?;
-        }
+        format!("{}\n", serde_json::to_string(&doc)?)
     } else {
-        let text = climb::report::sweep_summary_text(&model, &holds, &sweep, &summary, &range);
-        if to_stdout {
-            eprint!("{text}");
-        } else {
-            super::emit(&text)?;
-        }
-    }
+        climb::report::sweep_summary_text(&model, &holds, &sweep, &summary, &range)
+    };
+    stream::summary(&text, to_stdout)?;
     Ok(0)
 }

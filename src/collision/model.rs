@@ -224,8 +224,7 @@ impl CollisionModel {
             if !parry3d_f64::bounding_volume::BoundingVolume::intersects(ai, aj) {
                 continue;
             }
-            if let Ok(Some(c)) = parry3d_f64::query::contact(pi, &*si.shape, pj, &*sj.shape, 0.0)
-            {
+            if let Ok(Some(c)) = parry3d_f64::query::contact(pi, &*si.shape, pj, &*sj.shape, 0.0) {
                 if c.dist <= 0.0 {
                     reason
                         .entry(key(si.link, sj.link))
