@@ -69,8 +69,9 @@ pub struct Region {
     /// Signed distance of the stance's own centre of mass (the origin) to the inner
     /// polygon's boundary (m): positive inside, negative outside.
     pub margin: f64,
-    /// False when the region reaches the program's bound on the shift (10 times the reach
-    /// of the contacts): then it is cut there, and unbounded for all the program knows.
+    /// False when the region reaches the program's bound on the shift (1 m plus 10 times the
+    /// farthest contact's distance from the centre of mass): then it is cut there, and
+    /// unbounded for all the program knows.
     pub bounded: bool,
     /// Linear programs solved.
     pub lps: usize,
@@ -237,7 +238,7 @@ fn project(p: &mut ForceProgram, reach: f64, rs: &RegionSettings) -> Result<Regi
             }
         }
     };
-    let empty = |status| Region {
+    let empty = |status, lps| Region {
         status,
         vertices: Vec::new(),
         outer: Vec::new(),
@@ -245,18 +246,19 @@ fn project(p: &mut ForceProgram, reach: f64, rs: &RegionSettings) -> Result<Regi
         outer_area: 0.0,
         margin: f64::NEG_INFINITY,
         bounded: true,
-        lps: 0,
+        lps,
     };
     let mut probes = Vec::new();
     for k in 0..4 {
         match support(p, k as f64 * std::f64::consts::FRAC_PI_2) {
             Some(pr) => probes.push(pr),
             None => {
-                return Ok(empty(if failed {
+                let status = if failed {
                     RegionStatus::SolverFailure
                 } else {
                     RegionStatus::Empty
-                }))
+                };
+                return Ok(empty(status, lps));
             }
         }
     }
@@ -296,7 +298,8 @@ fn project(p: &mut ForceProgram, reach: f64, rs: &RegionSettings) -> Result<Regi
             angle += std::f64::consts::TAU;
         }
         let Some(mut pr) = support(p, angle) else {
-            return Ok(empty(RegionStatus::SolverFailure));
+            // The region was not empty a moment ago: a numerical failure.
+            return Ok(empty(RegionStatus::SolverFailure, lps));
         };
         pr.angle = angle.rem_euclid(std::f64::consts::TAU);
         probes.insert(i + 1, pr);

@@ -532,10 +532,14 @@ pub fn run(
                 |w, blk| {
                     // A fresh checker per block: a point's result never depends on where
                     // the blocks of other threads ended.
+                    // A range that starts inside a block replays the block's first points
+                    // (not reported), so that every point has its full run's history.
                     w.checker = Checker::default();
-                    let lo = (blk * BLOCK).max(range.start);
                     let hi = ((blk + 1) * BLOCK).min(range.end);
-                    (lo..hi).map(|i| run_point(&shared, w, i)).collect()
+                    (blk * BLOCK..hi)
+                        .map(|i| run_point(&shared, w, i))
+                        .filter(|r| r.index >= range.start)
+                        .collect()
                 },
             )
             .collect();

@@ -20,7 +20,8 @@ paths given, so the paths must be readable by every worker::
 
 from __future__ import annotations
 
-from typing import Any, Dict, Mapping, Optional, Sequence
+import math
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 
 def _sweep_shard(i: int, count: int, urdf: str, holds: str, vary: Mapping[str, Sequence[float]],
@@ -36,6 +37,19 @@ def _trials_shard(i: int, count: int, scenario: str, n: int, kwargs: Dict[str, A
     import climb
 
     return climb.trials(scenario, n, shard=(i, count), **kwargs)
+
+
+def _wilson(s: int, n: int, z: float = 1.959963984540054) -> Tuple[float, float]:
+    """The Wilson score interval of s successes in n (as climb's summary)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = s / n
+    z2 = z * z
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    lo = 0.0 if s == 0 else max(0.0, centre - half)
+    hi = 1.0 if s == n else min(1.0, centre + half)
+    return (lo, hi)
 
 
 def _shards(client: Any, shards: Optional[int]) -> int:
@@ -86,7 +100,8 @@ def trials(client: Any, scenario: str, n: int, *, shards: Optional[int] = None,
     twice the workers) run on the cluster of ``client``. Keyword arguments are
     :func:`climb.trials`'s (``seed``, ``controllers``). Returns ``{"trials": [...],
     "summary": {...}}``: the trials identical to the local call's, the summary re-derived
-    from them (success counts and rates per controller)."""
+    from them (per controller: trials, successes, success rate and its 95 % Wilson
+    interval, falls, trials with slips)."""
     count = _shards(client, shards)
     futures = client.map(_trials_shard, range(count), count=count, scenario=str(scenario),
                          n=n, kwargs=dict(kwargs), pure=False)
@@ -103,6 +118,7 @@ def trials(client: Any, scenario: str, n: int, *, shards: Optional[int] = None,
             c["trials_with_slips"] += int(run["slips"] > 0)
     for c in controllers.values():
         c["success_rate"] = c["successes"] / c["trials"] if c["trials"] else None
+        c["success_rate_95"] = list(_wilson(c["successes"], c["trials"]))
     summary = {"trials": len(lines), "not_started": sum(not t["started"] for t in lines),
                "controllers": controllers, "shards": len(parts)}
     return {"trials": lines, "summary": summary}

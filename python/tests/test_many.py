@@ -67,5 +67,7 @@ def test_dask_local_cluster_gives_the_local_results():
         t = climb.dask.trials(client, TRIALS, 4, seed=9)
         here = climb.trials(TRIALS, 4, seed=9)
         assert t["trials"] == here["trials"]
-        assert t["summary"]["controllers"]["cfc"]["successes"] == \
-            here["summary"]["controllers"]["cfc"]["successes"]
+        for c in ("cfc", "joint"):
+            mine, theirs = t["summary"]["controllers"][c], here["summary"]["controllers"][c]
+            assert mine["successes"] == theirs["successes"]
+            assert mine["success_rate_95"] == pytest.approx(theirs["success_rate_95"], abs=1e-12)

@@ -10,7 +10,7 @@
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion};
 
 use super::outcome::{CheckReport, CheckSettings, Verdict};
-use super::run::check_with;
+use super::run::Checker;
 use crate::collision::{CollisionModel, Environment};
 use crate::data::Data;
 use crate::error::{Error, Result};
@@ -138,9 +138,22 @@ pub fn find_base(
 
     let mut evaluations = 0usize;
     let mut best: Option<(f64, Iso3)> = None;
-    let score_of = |pose: &Iso3, evaluations: &mut usize| -> Result<f64> {
+    // One checker for every candidate: their contacts are the same, so its programs are
+    // built once and re-solved warm.
+    let mut checker = Checker::default();
+    let mut score_of = |pose: &Iso3, evaluations: &mut usize| -> Result<f64> {
         *evaluations += 1;
-        score(model, holds, spec, pose, &ik, settings, collision).map(|(s, _)| s)
+        score(
+            &mut checker,
+            model,
+            holds,
+            spec,
+            pose,
+            &ik,
+            settings,
+            collision,
+        )
+        .map(|(s, _)| s)
     };
     let flip = Rotation3::from_axis_angle(&Vec3::x_axis(), std::f64::consts::PI);
     for flipped in [false, true] {
@@ -222,7 +235,16 @@ pub fn find_base(
     }
     simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
     let pose = pose_of(&simplex[0].0);
-    let (s, found) = score(model, holds, spec, &pose, &ik, settings, collision)?;
+    let (s, found) = score(
+        &mut Checker::default(),
+        model,
+        holds,
+        spec,
+        &pose,
+        &ik,
+        settings,
+        collision,
+    )?;
     let found = match found {
         Some(f) => f,
         None => {
@@ -278,8 +300,9 @@ fn fit_rotation(e: &[Vec3], p: &[Vec3], n: &Vec3) -> Rotation3<f64> {
 
 /// The score of `spec` at `base` (see the module doc) and, when every hold is reached, the
 /// stance and its check.
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 fn score(
+    checker: &mut Checker,
     model: &Model,
     holds: &HoldSet,
     spec: &StanceSpec,
@@ -301,7 +324,7 @@ fn score(
         Err(Error::Unreachable { distance, .. }) => return Ok((1e3 + distance, None)),
         Err(e) => return Err(e),
     };
-    let report = match check_with(model, holds, &stance, settings, collision) {
+    let report = match checker.check(model, holds, &stance, settings, collision) {
         Ok(r) => r,
         // A pose whose numbers the check refuses (out of bounds) is merely a bad candidate.
         Err(Error::InvalidInput { .. }) => return Ok((1e4, None)),

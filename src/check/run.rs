@@ -151,6 +151,8 @@ pub fn check_with(
 /// cones and limits, not their positions, which reach the program through the kinematics).
 #[derive(Clone, Debug, PartialEq)]
 struct ProgramKey {
+    /// The model: its address and name (a checker may serve several models).
+    model: (usize, String),
     contacts: Vec<crate::contact::Contact>,
     program: ProgramSettings,
     variant: Variant,
@@ -162,8 +164,15 @@ struct ProgramKey {
 type HoldCone = (Vec3, Option<f64>, crate::holds::ConeSpec, Option<f64>, f64);
 
 impl ProgramKey {
-    fn new(holds: &HoldSet, stance: &Stance, ps: &ProgramSettings, variant: Variant) -> Self {
+    fn new(
+        model: &Model,
+        holds: &HoldSet,
+        stance: &Stance,
+        ps: &ProgramSettings,
+        variant: Variant,
+    ) -> Self {
         ProgramKey {
+            model: (model as *const Model as usize, model.name.clone()),
             contacts: stance.contacts.clone(),
             program: ps.clone(),
             variant,
@@ -203,18 +212,20 @@ fn cached<'c>(
     variant: Variant,
     ps: &ProgramSettings,
 ) -> Result<&'c mut ForceProgram> {
-    let key = ProgramKey::new(holds, stance, ps, variant);
-    if slot.as_ref().is_none_or(|c| c.key != key) {
-        let simplex = ProgramSettings {
-            method: crate::statics::Method::Simplex,
-            torque_scale: 1.0,
-            ..ps.clone()
-        };
-        let program = ForceProgram::new(model, holds, &stance.contacts, variant, &simplex)?;
+    let key = ProgramKey::new(model, holds, stance, ps, variant);
+    // Rebuilt for another key, or after a fallback to the interior point (which would
+    // otherwise follow every later update of the program).
+    if slot
+        .as_ref()
+        .is_none_or(|c| c.key != key || c.program.solver().is_some())
+    {
+        let program = linear_program(model, holds, stance, variant, ps)?.ok_or_else(|| {
+            crate::error::Error::invalid("checker", "a cached program must be linear")
+        })?;
         *slot = Some(Cached { key, program });
     }
     let p = &mut slot.as_mut().expect("just filled").program;
-    p.set_torque_scale(1.0);
+    p.set_torque_scale(ps.torque_scale);
     p.set_friction_scale(1.0);
     Ok(p)
 }
@@ -316,13 +327,14 @@ impl Checker {
                 Variant::MinMaxTorqueRatio,
                 ps,
             )?;
-            if p.limited().is_empty() {
-                None
-            } else {
-                match p.resolve(&data, w)? {
-                    Status::Solved { .. } => Some(achieved_ratio(model, &data, p)),
-                    _ => None,
+            // Solved even without a limited joint: it is the main program of the min-max
+            // objective (then its figure is not reported).
+            let st = p.resolve(&data, w)?;
+            match st {
+                Status::Solved { .. } if !p.limited().is_empty() => {
+                    Some(achieved_ratio(model, &data, p))
                 }
+                _ => None,
             }
         };
         let main: &mut ForceProgram = if variant == Variant::MinMaxTorqueRatio {

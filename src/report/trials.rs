@@ -72,7 +72,7 @@ fn stats_json(s: &ControllerStats) -> Value {
 /// The summary as one JSON document: `{"trials", "not_started", "seed", "first", "end",
 /// "controllers": {name: {"trials", "successes", "success_rate", "success_rate_95": [lo,
 /// hi] (Wilson), "fell", "trials_with_slips", "slips", "max_tracking_error": {"median",
-/// "p90", "max"}}}, "seconds"}`.
+/// "p90", "max"}}}, "seconds"}`; the quantiles are `null` when no trial ran.
 pub fn trials_summary_json(s: &TrialSummary, seed: u64, range: &std::ops::Range<usize>) -> Value {
     let mut c = Map::new();
     for st in &s.controllers {

@@ -133,8 +133,9 @@ pub fn shard(n: usize, index: usize, count: usize) -> Result<Range<usize>> {
 /// every core, handing each trial to `sink` in order and the number done to `progress`.
 ///
 /// # Errors
-/// A scenario without a `trials:` section; the sink's errors. A trial's own failure to
-/// start is its [`TrialResult::start_error`].
+/// A scenario without a `trials:` section; a simulation that cannot run; the sink's errors.
+/// A trial whose start is out of reach on its drawn holds is its
+/// [`TrialResult::start_error`].
 pub fn run_trials(
     sc: &Scenario,
     kinds: &[ControllerKind],
@@ -174,7 +175,7 @@ pub fn run_trials(
         let results: Vec<TrialResult> = (next..end)
             .into_par_iter()
             .map(|i| one_trial(sc, kinds, seed, i))
-            .collect();
+            .collect::<Result<_>>()?;
         for r in &results {
             summary.trials += 1;
             if r.start_error.is_some() {
@@ -200,39 +201,31 @@ pub fn run_trials(
     Ok(summary)
 }
 
-fn one_trial(sc: &Scenario, kinds: &[ControllerKind], seed: u64, i: usize) -> TrialResult {
+/// Trial `i`: its draw, then every controller on it. A start out of reach on the drawn
+/// holds is the trial's result (not started); a simulation that cannot run is an error of
+/// the whole batch (the scenario, not the draw, is wrong).
+fn one_trial(sc: &Scenario, kinds: &[ControllerKind], seed: u64, i: usize) -> Result<TrialResult> {
     let trial = match sc.trial(seed, i as u64) {
         Ok(t) => t,
         Err(e) => {
-            return TrialResult {
+            return Ok(TrialResult {
                 trial: i,
                 disturbances: sc.disturbances.clone(),
                 start_error: Some(e.to_string()),
                 runs: Vec::new(),
-            }
+            })
         }
     };
     let mut runs = Vec::with_capacity(kinds.len());
     for k in kinds {
-        match simulate_named(&trial, *k, &mut |_| {}) {
-            Ok(mut r) => {
-                r.ticks = Vec::new();
-                runs.push(r);
-            }
-            Err(e) => {
-                return TrialResult {
-                    trial: i,
-                    disturbances: trial.disturbances,
-                    start_error: Some(e.to_string()),
-                    runs: Vec::new(),
-                }
-            }
-        }
+        let mut r = simulate_named(&trial, *k, &mut |_| {})?;
+        r.ticks = Vec::new();
+        runs.push(r);
     }
-    TrialResult {
+    Ok(TrialResult {
         trial: i,
         disturbances: trial.disturbances,
         start_error: None,
         runs,
-    }
+    })
 }

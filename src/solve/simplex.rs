@@ -15,8 +15,9 @@
 //! - The basis inverse is kept explicitly (the bases are small and dense) and updated by
 //!   one Gauss–Jordan pivot per iteration; it is recomputed from scratch at the start of a
 //!   solve whose matrix changed (kept when only `b` or `c` moved), every [`REFACTOR`]
-//!   pivots, and before an optimum is accepted; singleton columns (logicals, split torques)
-//!   are eliminated first, so only the rest of the basis is inverted densely.
+//!   pivots, and before an optimum is accepted after more than a few pivots (after fewer,
+//!   the basic values are recomputed on the updated inverse); singleton columns (logicals,
+//!   split torques) are eliminated first, so only the rest of the basis is inverted densely.
 //! - One composite phase: while some basic variable is out of its bounds the cost is the
 //!   gradient of the sum of infeasibilities (phase 1), then `c` (phase 2). A warm basis that
 //!   the new numbers left slightly infeasible is repaired by a few phase-1 pivots.

@@ -156,6 +156,8 @@ fn shards_and_threads_give_the_same_lines_and_samples_are_reproducible() {
         sharded.extend(one_thread.install(|| collect(&m, &h, &sw, &cs, r)));
     }
     assert_eq!(whole, sharded);
+    // A range starting inside a block replays its first points: the same lines.
+    assert_eq!(collect(&m, &h, &sw, &cs, 70..90), whole[70..90].to_vec());
     for r in &whole {
         assert!((-0.05..=0.05).contains(&r.values[0]));
         assert!((0.01..=1.5).contains(&r.values[1]));
