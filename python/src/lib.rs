@@ -699,17 +699,14 @@ fn geometry(
     package_paths: &[PathBuf],
     collision: bool,
 ) -> climb::Result<Option<(CollisionModel, Environment)>> {
-    if !collision || m.links().iter().all(|l| l.collisions.is_empty()) {
+    if !collision {
         return Ok(None);
     }
-    let cm = CollisionModel::new(
-        m,
-        &CollisionOptions {
-            resources: ResourcePaths::new(package_paths.to_vec()),
-            allowed: Vec::new(),
-        },
-    )?;
-    Ok(Some((cm, Environment::from_holds(h)?)))
+    let opts = CollisionOptions {
+        resources: ResourcePaths::new(package_paths.to_vec()),
+        allowed: Vec::new(),
+    };
+    climb::collision::geometry(m, h, &opts)
 }
 
 /// `climb sweep` from Python: the stance check at every point of a grid (`vary` maps each

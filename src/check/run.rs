@@ -41,14 +41,17 @@ pub fn check(
     stance: &Stance,
     settings: &CheckSettings,
 ) -> Result<CheckReport> {
-    match &settings.collision {
-        Some(_) if model.links.iter().any(|l| !l.collisions.is_empty()) => {
-            let cm = CollisionModel::new(model, &Default::default())?;
-            let env = Environment::from_holds(holds)?;
-            check_with(model, holds, stance, settings, Some((&cm, &env)))
-        }
-        _ => check_with(model, holds, stance, settings, None),
-    }
+    let geometry = match settings.collision {
+        Some(_) => crate::collision::geometry(model, holds, &Default::default())?,
+        None => None,
+    };
+    check_with(
+        model,
+        holds,
+        stance,
+        settings,
+        geometry.as_ref().map(|(c, e)| (c, e)),
+    )
 }
 
 /// The smallest achievable max torque ratio, solved tightly (1e-10, refined: it is a

@@ -194,19 +194,15 @@ impl CheckFlags {
         holds: &HoldSet,
         source: &RobotSource,
     ) -> Result<Option<(CollisionModel, Environment)>> {
-        if self.no_collision || model.links().iter().all(|l| l.collisions.is_empty()) {
+        if self.no_collision {
             return Ok(None);
         }
-        let cm = CollisionModel::new(
-            model,
-            &CollisionOptions {
-                resources: ResourcePaths::new(source.package_path.clone()),
-                allowed: Vec::new(),
-            },
-        )
-        .context("collision check of the stance (skip it with --no-collision)")?;
-        let env = Environment::from_holds(holds)?;
-        Ok(Some((cm, env)))
+        let opts = CollisionOptions {
+            resources: ResourcePaths::new(source.package_path.clone()),
+            allowed: Vec::new(),
+        };
+        climb::collision::geometry(model, holds, &opts)
+            .context("collision check of the stance (skip it with --no-collision)")
     }
 }
 

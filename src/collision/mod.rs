@@ -11,3 +11,22 @@ mod query;
 pub use environment::{Environment, Obstacle};
 pub use model::{to_pose, CollisionModel, CollisionOptions, LinkShape, PairReason};
 pub use query::{check_collisions, other_name, CollisionData, CollisionSettings, Hit, Other};
+
+/// The collision model of `model` and the environment of `holds`, built once for the checks
+/// of a session, or `None` when the robot has no collision shapes.
+///
+/// # Errors
+/// As [`CollisionModel::new`] and [`Environment::from_holds`].
+pub fn geometry(
+    model: &crate::model::Model,
+    holds: &crate::holds::HoldSet,
+    opts: &CollisionOptions,
+) -> crate::error::Result<Option<(CollisionModel, Environment)>> {
+    if model.links().iter().all(|l| l.collisions.is_empty()) {
+        return Ok(None);
+    }
+    Ok(Some((
+        CollisionModel::new(model, opts)?,
+        Environment::from_holds(holds)?,
+    )))
+}
