@@ -243,8 +243,8 @@ pub struct Scenario {
     pub file: PathBuf,
     /// Description.
     pub description: String,
-    /// The robot.
-    pub model: Model,
+    /// The robot (shared: a scenario's trials and controllers borrow it, never copy it).
+    pub model: std::sync::Arc<Model>,
     /// The holds the controller believes in.
     pub holds: HoldSet,
     /// The holds as they are (offsets and friction scale applied).
@@ -404,7 +404,7 @@ impl Scenario {
         let sc = Scenario {
             file: path.to_path_buf(),
             description: raw.description.unwrap_or_default(),
-            model,
+            model: std::sync::Arc::new(model),
             holds,
             true_holds,
             stance,
