@@ -294,7 +294,6 @@ impl Simplex {
         // The matrix unchanged (only b or c moved: a desired wrench, a bound, a cost): the
         // last inverse still holds, as a simplex keeps its factorisation.
         let keep = self.factored
-            && self.updates < REFACTOR
             && self
                 .val
                 .iter()

@@ -88,3 +88,12 @@ pub fn random_config(model: &Model, rng: &mut impl rand::Rng) -> (Iso3, Vec<f64>
 pub fn repo(path: &str) -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
+
+/// Runs the `climb` binary the tests built, from the repository root.
+pub fn climb(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_climb"))
+        .args(args)
+        .current_dir(repo(""))
+        .output()
+        .unwrap()
+}

@@ -6,15 +6,7 @@ use std::process::{Command, Output};
 use approx::assert_relative_eq;
 use serde_json::Value;
 
-use crate::common::repo;
-
-fn climb(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_climb"))
-        .args(args)
-        .current_dir(repo(""))
-        .output()
-        .unwrap()
-}
+use crate::common::{climb, repo};
 
 fn json_of(o: &Output) -> Value {
     assert_eq!(

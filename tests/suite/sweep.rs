@@ -1,7 +1,7 @@
 //! `climb::sweep` and `climb sweep`: every point is the check of its stance, shards and
 //! threads do not change a line, random samples are reproducible, bad input is exit 2.
 
-use std::process::Command;
+use crate::common::climb;
 
 use approx::assert_relative_eq;
 use climb::check::{check_with, CheckSettings, Objective, Verdict};
@@ -198,13 +198,6 @@ fn an_unreachable_point_is_a_result_naming_the_limb() {
     assert_eq!(l.kind, "reach");
     assert!(l.value > 0.5, "{l:?}");
     assert!(res[1].message.as_ref().unwrap().contains("cannot reach"));
-}
-
-fn climb(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_climb"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! with the whole run, statistics re-derived from the lines, CFC ahead of joint control on
 //! displaced holds, and bad distributions as exit 2.
 
-use std::process::Command;
+use crate::common::climb;
 
 use climb::sim::{run_trials, shard, wilson, ControllerKind, Scenario, TrialResult};
 
@@ -85,13 +85,6 @@ fn wilson_intervals_match_the_formula() {
     assert_eq!(lo, 0.0);
     assert!((hi - 0.277_531).abs() < 1e-5, "{hi}");
     assert_eq!(wilson(10, 10, 1.96).1, 1.0);
-}
-
-fn climb(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_climb"))
-        .args(args)
-        .output()
-        .unwrap()
 }
 
 #[test]
