@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
 use crate::math::{Force, Inertia, Iso3, Motion, Vec3};
-use crate::model::{EndEffectorId, Model};
+use crate::model::{CoordinateTree, EndEffectorId, Model};
 
 /// Results and scratch of the kinematics and dynamics algorithms for one [`Model`].
 ///
@@ -61,6 +61,16 @@ pub struct Data {
     pub acceleration: Vec<Motion>,
     /// Spatial force transmitted by each body's joint (RNEA).
     pub force: Vec<Force>,
+    /// The factor `L` of `M = Lᵀ·D·L` (unit lower triangular;
+    /// [`mass_matrix_factor`](crate::dynamics::mass_matrix_factor)) stored along the tree:
+    /// row `i`'s entries below the diagonal at [`mass_tree`](Self::mass_tree)`.range(i)`, in
+    /// the order of `mass_tree.ancestors(i)` (the only ones that can be nonzero).
+    pub mass_factor: Vec<f64>,
+    /// `D` of `M = Lᵀ·D·L` (nv).
+    pub mass_pivots: Vec<f64>,
+    /// The coordinate tree whose branches make `M`, and its factor, sparse
+    /// ([`Model::coordinate_tree`]), set by [`Data::new`].
+    pub mass_tree: CoordinateTree,
 }
 
 impl Data {
@@ -76,6 +86,7 @@ impl Data {
         let nj = model.joints.len();
         let nv = model.nv();
         let ne = model.end_effectors.len();
+        let tree = model.coordinate_tree().clone();
         Data {
             world_from_base: model.default_base_pose,
             world_from_body: vec![Iso3::identity(); nb],
@@ -99,6 +110,9 @@ impl Data {
             velocity: vec![Motion::ZERO; nb],
             acceleration: vec![Motion::ZERO; nb],
             force: vec![Force::ZERO; nb],
+            mass_factor: vec![0.0; tree.entries()],
+            mass_pivots: vec![0.0; nv],
+            mass_tree: tree,
         }
     }
 }

@@ -49,7 +49,7 @@ pub fn mass_matrix(model: &Model, data: &mut Data) {
         data.composite[p].add(&c);
     }
     let m = &mut data.mass_matrix;
-    m.fill(0.0);
+    m.as_mut_slice().fill(0.0);
     let off = model.joint_offset();
     let nbase = model.base.nv();
     let s0 = base_subspace(model, &data.world_from_base.translation.vector);
@@ -101,6 +101,12 @@ pub fn rnea(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) 
     check_vec("velocity v", v, nv)?;
     check_vec("acceleration a", a, nv)?;
     body_inertias(model, data);
+    rnea_passes(model, data, v, a, g_acc);
+    Ok(())
+}
+
+/// The two passes of [`rnea`] on checked inputs, with `data.body_inertia` already current.
+fn rnea_passes(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) {
     let nbase = model.base.nv();
     let p = data.world_from_base.translation.vector;
     let s0 = base_subspace(model, &p);
@@ -145,7 +151,7 @@ pub fn rnea(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) 
         f += vb.cross_force(&i.apply(&vb));
         data.force[b] = f;
     }
-    data.tau.fill(0.0);
+    data.tau.as_mut_slice().fill(0.0);
     for ji in (0..model.joints.len()).rev() {
         let j = &model.joints[ji];
         let b = j.body.idx();
@@ -161,7 +167,6 @@ pub fn rnea(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec3) 
     for k in 0..nbase {
         data.tau[k] = s0[k].dot(&f0);
     }
-    Ok(())
 }
 
 /// Bias forces `h(q, v)` (Coriolis, centrifugal and gravity; length nv) into `data.bias`:
@@ -174,7 +179,7 @@ pub fn bias_forces(model: &Model, data: &mut Data, v: &[f64], g_acc: &Vec3) -> R
     check_vec("velocity v", v, nv)?;
     // Zero acceleration without allocating: reuse `bias` as the zero vector.
     let mut zero = std::mem::take(&mut data.bias);
-    zero.fill(0.0);
+    zero.as_mut_slice().fill(0.0);
     let r = rnea(model, data, v, zero.as_slice(), g_acc);
     zero.copy_from(&data.tau);
     data.bias = zero;
@@ -192,7 +197,7 @@ pub fn kinetic_energy(model: &Model, data: &mut Data, v: &[f64]) -> Result<f64> 
     check_vec("velocity v", v, nv)?;
     let zeros = std::mem::take(&mut data.bias);
     let mut zero = zeros;
-    zero.fill(0.0);
+    zero.as_mut_slice().fill(0.0);
     let r = rnea(model, data, v, zero.as_slice(), &Vec3::zeros());
     data.bias = zero;
     r?;
@@ -225,17 +230,165 @@ pub fn contact_bias_accelerations(
         ));
     }
     let mut zero = std::mem::take(&mut data.bias);
-    zero.fill(0.0);
+    zero.as_mut_slice().fill(0.0);
     let r = rnea(model, data, v, zero.as_slice(), &Vec3::zeros());
     data.bias = zero;
     r?;
+    point_accelerations(model, data, &Vec3::zeros(), out);
+    Ok(())
+}
+
+/// `J̇·v` of every end effector's contact point into `out` from the body velocities and
+/// accelerations of an RNEA pass at zero joint acceleration under gravity `g_acc` (which
+/// shifts every body's spatial acceleration by `−g_acc`, added back here).
+fn point_accelerations(model: &Model, data: &Data, g_acc: &Vec3, out: &mut [Vec3]) {
     for (i, e) in model.end_effectors.iter().enumerate() {
         let b = e.body.idx();
         let p = (data.world_from_body[b] * Point3::from(data.contact_points[i])).coords;
         let vb = data.velocity[b];
         let ab = data.acceleration[b];
         let vp = vb.lin + vb.ang.cross(&p);
-        out[i] = ab.lin + ab.ang.cross(&p) + vb.ang.cross(&vp);
+        out[i] = ab.lin + ab.ang.cross(&p) + vb.ang.cross(&vp) + g_acc;
     }
+}
+
+/// What a physics step needs of the dynamics at one state, in one pass over the tree each:
+/// the mass matrix ([`mass_matrix`]), the bias forces `h(q, v)` under `g_acc` into
+/// `data.bias` ([`bias_forces`]) and the contact points' `J̇·v` into `out`
+/// ([`contact_bias_accelerations`]), sharing the body inertias and one RNEA (the
+/// velocity-product accelerations are those under gravity shifted by `g_acc`). Requires
+/// [`forward_kinematics`](crate::forward_kinematics) and the contact kinematics. Does not
+/// allocate.
+///
+/// # Errors
+/// As [`contact_bias_accelerations`].
+pub fn step_dynamics(
+    model: &Model,
+    data: &mut Data,
+    v: &[f64],
+    g_acc: &Vec3,
+    out: &mut [Vec3],
+) -> Result<()> {
+    check_vec("velocity v", v, model.nv())?;
+    if out.len() < model.end_effectors.len() {
+        return Err(crate::Error::invalid("step_dynamics out", "too short"));
+    }
+    mass_matrix(model, data);
+    let mut zero = std::mem::take(&mut data.bias);
+    zero.as_mut_slice().fill(0.0);
+    rnea_passes(model, data, v, zero.as_slice(), g_acc);
+    zero.copy_from(&data.tau);
+    data.bias = zero;
+    point_accelerations(model, data, g_acc, out);
     Ok(())
+}
+
+/// Factors the mass matrix of the last [`mass_matrix`] as `M = Lᵀ·D·L` into
+/// `data.mass_factor` and `data.mass_pivots`, along the coordinate tree `data.mass_tree`
+/// (Featherstone's LTDL, *Rigid Body Dynamics Algorithms* Table 6.3): the work and the factor
+/// follow the tree's branches, with no fill-in, O(n·d²) for depth d instead of the dense
+/// O(n³); each row is stored along its chain, so that the update of an ancestor's row is one
+/// contiguous run. `false` (the factor then unusable) when a pivot is not positive, not
+/// finite or below 1e-13 of its diagonal entry: `M` singular or too ill-conditioned to trust
+/// (a massless link), when a caller must fall back to a method that does not need `M⁻¹`.
+/// Does not allocate.
+pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
+    let n = model.nv();
+    let m = data.mass_matrix.as_slice();
+    let tree = &data.mass_tree;
+    let l = &mut data.mass_factor;
+    let d = &mut data.mass_pivots;
+    // M is symmetric and column-major: its column i is row i.
+    for i in 0..n {
+        let mi = &m[i * n..(i + 1) * n];
+        d[i] = mi[i];
+        for (x, &j) in l[tree.range(i)].iter_mut().zip(tree.ancestors(i)) {
+            *x = mi[j];
+        }
+    }
+    for k in (0..n).rev() {
+        let dk = d[k];
+        if !(dk.is_finite() && dk > 0.0 && dk > 1e-13 * m[k * n + k].abs()) {
+            return false;
+        }
+        let inv = 1.0 / dk;
+        let rk = tree.range(k);
+        // Rows of ancestors lie before row k in the flat list.
+        let (lo, hi) = l.split_at_mut(rk.start);
+        let lk = &mut hi[..rk.len()];
+        for (t, &i) in tree.ancestors(k).iter().enumerate() {
+            let lki = lk[t];
+            let a = lki * inv;
+            d[i] -= a * lki;
+            // The ancestors of i are the rest of k's chain.
+            for (x, y) in lo[tree.range(i)].iter_mut().zip(&lk[t + 1..]) {
+                *x -= a * y;
+            }
+            lk[t] = a;
+        }
+    }
+    true
+}
+
+/// `x ← L⁻ᵀ·x` with the factor of the last successful [`mass_matrix_factor`] (the first
+/// half of [`mass_matrix_solve`]): for a row `j` of a Jacobian, `(j·L⁻¹)ᵀ`, so that
+/// `J·M⁻¹·Kᵀ = (J·L⁻¹)·D⁻¹·(K·L⁻¹)ᵀ`. With `support` (ascending, closed under the tree's
+/// ancestors, holding every nonzero of `x`: the base and a body's chain, for a point
+/// Jacobian on that body) only those entries are read and written, and the result is
+/// zero elsewhere (Featherstone: `J·L⁻¹` is as sparse as `J`). `x` may hold numbers or, for
+/// three right-hand sides at once (the rows of a point Jacobian), [`Vec3`]s. Does not
+/// allocate.
+pub fn mass_matrix_solve_lt<T>(model: &Model, data: &Data, x: &mut [T], support: Option<&[usize]>)
+where
+    T: Copy + std::ops::SubAssign + std::ops::Mul<f64, Output = T>,
+{
+    let tree = &data.mass_tree;
+    let one = |i: usize, x: &mut [T]| {
+        let xi = x[i];
+        for (&j, &lij) in tree
+            .ancestors(i)
+            .iter()
+            .zip(&data.mass_factor[tree.range(i)])
+        {
+            x[j] -= xi * lij;
+        }
+    };
+    match support {
+        Some(s) => s.iter().rev().for_each(|&i| one(i, x)),
+        None => (0..model.nv()).rev().for_each(|i| one(i, x)),
+    }
+}
+
+/// `D`'s entry `i` of the last successful [`mass_matrix_factor`].
+#[inline]
+pub fn mass_matrix_pivot(data: &Data, i: usize) -> f64 {
+    data.mass_pivots[i]
+}
+
+/// `x ← L⁻¹·x` with the factor of the last successful [`mass_matrix_factor`] (the second
+/// half of [`mass_matrix_solve`]: `M⁻¹·Jᵀ·f = L⁻¹·D⁻¹·(J·L⁻¹)ᵀ·f`). Does not allocate.
+pub fn mass_matrix_solve_l(model: &Model, data: &Data, x: &mut [f64]) {
+    let tree = &data.mass_tree;
+    for i in 0..model.nv() {
+        let mut s = x[i];
+        for (&j, &lij) in tree
+            .ancestors(i)
+            .iter()
+            .zip(&data.mass_factor[tree.range(i)])
+        {
+            s -= lij * x[j];
+        }
+        x[i] = s;
+    }
+}
+
+/// Solves `M·x = b` in place (`x` holds `b`, length nv) with the factor of the last
+/// successful [`mass_matrix_factor`]: `x = L⁻¹·D⁻¹·L⁻ᵀ·b`, along the tree. Does not
+/// allocate.
+pub fn mass_matrix_solve(model: &Model, data: &Data, x: &mut [f64]) {
+    mass_matrix_solve_lt(model, data, x, None);
+    for (xi, d) in x.iter_mut().zip(&data.mass_pivots) {
+        *xi /= d;
+    }
+    mass_matrix_solve_l(model, data, x);
 }

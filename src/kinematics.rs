@@ -110,7 +110,7 @@ pub fn point_jacobian(
         (3, model.nv()),
         "point_jacobian: out must be 3 × nv"
     );
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let o_base = data.world_from_base.translation.vector;
     let r = p - o_base;
     let cols = model.base.jacobian_columns(&r);
@@ -151,7 +151,7 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
         (6, model.nv()),
         "frame_jacobian: out must be 6 × nv"
     );
-    out.fill(0.0);
+    out.as_mut_slice().fill(0.0);
     let l = &model.links[link.idx()];
     let p = world_from_link(model, data, link).translation.vector;
     let o_base = data.world_from_base.translation.vector;
@@ -247,7 +247,7 @@ pub fn center_of_mass(model: &Model, data: &mut Data) {
 pub fn com_jacobian(model: &Model, data: &mut Data) {
     let total = data.subtree_mass[0];
     let jc = &mut data.com_jacobian;
-    jc.fill(0.0);
+    jc.as_mut_slice().fill(0.0);
     if total <= 0.0 {
         return;
     }
@@ -284,7 +284,7 @@ pub fn gravity(model: &Model, data: &mut Data, g_acc: &Vec3) {
     let f = -g_acc * total;
     let r = data.com - data.world_from_base.translation.vector;
     let moment = r.cross(&f);
-    data.gravity.fill(0.0);
+    data.gravity.as_mut_slice().fill(0.0);
     let rows = model
         .base
         .wrench_to_rows(&[f.x, f.y, f.z, moment.x, moment.y, moment.z]);

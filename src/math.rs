@@ -337,6 +337,55 @@ pub fn lu_solve_in_place(
     true
 }
 
+/// Solves `A x = b` in place for a symmetric positive definite `A` by `A = L·D·Lᵀ` (the
+/// square-root-free Cholesky): `a` is `n × n` column-major, of which the lower triangle is
+/// read and overwritten by `L` (unit diagonal) with `D` on the diagonal; `b` becomes `x`.
+/// `false` (and `a`, `b` spoilt) when a pivot is not positive and finite or falls below
+/// 1e-12 of its diagonal entry: `A` is not (numerically) positive definite, and the caller
+/// should take an LU of a fresh copy. Half the work of [`lu_solve_in_place`];
+/// allocation-free.
+pub fn cholesky_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
+    for j in 0..n {
+        let (left, right) = a.split_at_mut(j * n);
+        let col = &mut right[..n];
+        let diag = col[j];
+        // col[j..] -= Σ_k L[j][k]·d_k·L[j..][k].
+        for k in 0..j {
+            let ck = &left[k * n..(k + 1) * n];
+            let f = ck[j] * ck[k];
+            for (x, l) in col[j..].iter_mut().zip(&ck[j..]) {
+                *x -= f * l;
+            }
+        }
+        let d = col[j];
+        if !(d.is_finite() && d > 1e-12 * diag.abs()) {
+            return false;
+        }
+        let inv = 1.0 / d;
+        for x in &mut col[j + 1..] {
+            *x *= inv;
+        }
+    }
+    // L y = b, D z = y, Lᵀ x = z.
+    for j in 0..n {
+        let col = &a[j * n..(j + 1) * n];
+        let y = b[j];
+        for (x, l) in b[j + 1..].iter_mut().zip(&col[j + 1..]) {
+            *x -= y * l;
+        }
+    }
+    for j in (0..n).rev() {
+        let col = &a[j * n..(j + 1) * n];
+        let mut s = b[j] / col[j];
+        for (x, l) in b[j + 1..].iter().zip(&col[j + 1..]) {
+            s -= x * l;
+        }
+        b[j] = s;
+    }
+    true
+}
+
 /// A uniform number in [0, 1) from the counters `(seed, i, k)`: SplitMix64's finaliser over
 /// a mix of the three. Counter-based, so draw `k` of item `i` is the same whoever computes
 /// it, in any order (sweep points and Monte Carlo trials split across threads, shards and

@@ -24,8 +24,9 @@ pub use limbs::Sidecar;
 pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{
-    Body, BodyId, Coordinate, EndEffector, EndEffectorId, Geometry, Inertial, Joint, JointId,
-    JointKind, Link, LinkId, Model, Shape, SurfacePoint, MAX_TORQUE_LIMIT, MIN_TORQUE_LIMIT,
+    Body, BodyId, Coordinate, CoordinateTree, EndEffector, EndEffectorId, Geometry, Inertial,
+    Joint, JointId, JointKind, Link, LinkId, Model, Shape, SurfacePoint, MAX_TORQUE_LIMIT,
+    MIN_TORQUE_LIMIT,
 };
 
 pub use crate::math::tangent_basis;

@@ -321,6 +321,45 @@ pub struct Model {
     pub fixed_joints: Vec<String>,
     /// Link pairs the sidecar allows to touch.
     pub allowed_collisions: Vec<(String, String)>,
+    /// The coordinate tree of the mass matrix ([`coordinate_tree`](Self::coordinate_tree)).
+    pub(crate) coordinate_tree: CoordinateTree,
+}
+
+const NONE: usize = usize::MAX;
+
+/// The tree of a model's velocity coordinates along which its mass matrix is sparse
+/// ([`Model::coordinate_tree`]): each coordinate's ancestors, nearest first.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CoordinateTree {
+    start: Vec<usize>,
+    chain: Vec<usize>,
+}
+
+impl CoordinateTree {
+    /// The ancestors of coordinate `i`, nearest first (all smaller than `i`): the only `j < i`
+    /// with `M[i][j]` possibly nonzero.
+    #[inline]
+    pub fn ancestors(&self, i: usize) -> &[usize] {
+        &self.chain[self.start[i]..self.start[i + 1]]
+    }
+    /// Where coordinate `i`'s ancestors sit in the tree's flat list of all chains (whose
+    /// length is [`entries`](Self::entries)): the layout of a factor stored along the tree.
+    #[inline]
+    pub fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
+    }
+    /// The total length of the chains: the number of entries of `L` below the diagonal.
+    pub fn entries(&self) -> usize {
+        self.chain.len()
+    }
+    /// The number of coordinates.
+    pub fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+    /// Whether there are none (a fixed base without joints).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }
 
 impl Model {
@@ -338,6 +377,68 @@ impl Model {
             }
         }
         on
+    }
+
+    /// The tree of the velocity coordinates that the mass matrix's sparsity follows
+    /// (Featherstone's λ, *Rigid Body Dynamics Algorithms* §6.5): the parent of coordinate
+    /// `i` is the largest `j < i` such that `M[i][j]` can be nonzero. The base coordinates
+    /// form a chain; a joint coordinate couples to the base and to the joints on its body's
+    /// path and below it. When every coordinate `M` couples `i` to before it lies on the chain
+    /// from `i` (so that `M = LᵀDL` makes no fill-in outside it), that is the tree; otherwise
+    /// (a mimic joint driving two branches, coordinates out of tree order) the chain
+    /// `i − 1, i − 2, …`: dense, and still exact.
+    pub fn coordinate_tree(&self) -> &CoordinateTree {
+        &self.coordinate_tree
+    }
+
+    /// Computes [`coordinate_tree`](Self::coordinate_tree) from the bodies and joints (once,
+    /// when the model is built).
+    pub(crate) fn compute_coordinate_tree(&self) -> CoordinateTree {
+        let nv = self.nv();
+        let off = self.joint_offset();
+        let mut coupled = vec![false; nv * nv];
+        for i in 0..nv {
+            for j in 0..nv {
+                if i < off || j < off {
+                    coupled[i * nv + j] = true;
+                }
+            }
+        }
+        for j in &self.joints {
+            let a = off + j.coordinate.index();
+            for (k, on) in self.chain_coordinates(j.body).into_iter().enumerate() {
+                if on {
+                    coupled[a * nv + off + k] = true;
+                    coupled[(off + k) * nv + a] = true;
+                }
+            }
+        }
+        let mut parents: Vec<usize> = (0..nv)
+            .map(|i| (0..i).rev().find(|&j| coupled[i * nv + j]).unwrap_or(NONE))
+            .collect();
+        let on_chain = |parents: &[usize], i: usize, j: usize| {
+            let mut k = parents[i];
+            while k != NONE && k > j {
+                k = parents[k];
+            }
+            k == j
+        };
+        let tree =
+            (0..nv).all(|i| (0..i).all(|j| !coupled[i * nv + j] || on_chain(&parents, i, j)));
+        if !tree {
+            parents = (0..nv).map(|i| i.checked_sub(1).unwrap_or(NONE)).collect();
+        }
+        let mut start = vec![0];
+        let mut chain = Vec::new();
+        for i in 0..nv {
+            let mut k = parents[i];
+            while k != NONE {
+                chain.push(k);
+                k = parents[k];
+            }
+            start.push(chain.len());
+        }
+        CoordinateTree { start, chain }
     }
 
     /// Number of joint coordinates (independent 1-DoF joints; the length of `q`).

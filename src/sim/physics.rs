@@ -106,8 +106,26 @@ struct Work {
     vdot: Vec<f64>,
     /// KKT matrix, column-major, leading dimension `nv + rows`, capacity for every row.
     kkt: Vec<f64>,
-    /// Right-hand side, then solution.
+    /// Right-hand side, then solution: accelerations (nv), then the rows' multipliers.
     sol: Vec<f64>,
+    /// `M⁻¹` times the generalized forces without contacts (nv).
+    x0: Vec<f64>,
+    /// Per row, `Z_r = r·J·L⁻¹` and `D⁻¹·Z_d` on its contact's support, compact:
+    /// `rows × nv`, row-major.
+    y: Vec<f64>,
+    z: Vec<f64>,
+    /// Per contact, `J·L⁻¹` on its support, compact (`contacts × nv`).
+    wc: Vec<Vec3>,
+    /// Per contact, `J·M⁻¹·rhs0` (world).
+    jx0: Vec<Vec3>,
+    /// Scratch: one `Vec3` per velocity coordinate.
+    dense3: Vec<Vec3>,
+    /// `D⁻¹` (nv).
+    pivot_inv: Vec<f64>,
+    /// Per row, the constraint acceleration it asks for.
+    b: Vec<f64>,
+    /// The rows' system `J_r·M⁻¹·J_dᵀ` (column-major).
+    schur: Vec<f64>,
     /// Row swaps of the factorisation.
     swaps: Vec<(usize, usize)>,
     /// Per contact force of the pass.
@@ -116,6 +134,11 @@ struct Work {
     point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
+    /// Per contact, the coordinates its Jacobian can be nonzero on (ascending).
+    support: Vec<Vec<usize>>,
+    /// Per pair of contacts `(a, b)` at `a·nc + b`, how many coordinates both can be nonzero
+    /// on: the first that many of each one's support.
+    common: Vec<usize>,
 }
 
 impl std::fmt::Debug for Physics<'_> {
@@ -152,6 +175,43 @@ impl<'m> Physics<'m> {
         let ne = model.end_effectors.len();
         let nv = model.nv();
         let nc = contacts.len();
+        // The coordinates each contact's Jacobian (and its `J·L⁻¹`) can be nonzero on: the
+        // base, its body's chain, closed under the mass matrix's tree.
+        let support: Vec<Vec<usize>> = contacts
+            .iter()
+            .map(|c| {
+                let body = model.end_effectors[c.end_effector.idx()].body;
+                let mut on = vec![false; nv];
+                let chain = model.chain_coordinates(body);
+                for i in 0..nv {
+                    let moves = i < model.joint_offset() || chain[i - model.joint_offset()];
+                    if moves {
+                        on[i] = true;
+                        for &j in data.mass_tree.ancestors(i) {
+                            on[j] = true;
+                        }
+                    }
+                }
+                (0..nv).filter(|&i| on[i]).collect()
+            })
+            .collect();
+        // Two chains of the tree share their root end: the coordinates both move are a
+        // prefix of each (ancestors have the smaller indices).
+        let prefix = |a: &[usize], b: &[usize]| a.iter().zip(b).take_while(|(x, y)| x == y).count();
+        let shared = |a: &[usize], b: &[usize]| a.iter().filter(|i| b.contains(i)).count();
+        let chains = (0..nc * nc).all(|p| {
+            let (a, b) = (&support[p / nc], &support[p % nc]);
+            prefix(a, b) == shared(a, b)
+        });
+        // (Not so only for a tree this code does not know: then every coordinate.)
+        let support = if chains {
+            support
+        } else {
+            vec![(0..nv).collect(); nc]
+        };
+        let common: Vec<usize> = (0..nc * nc)
+            .map(|p| prefix(&support[p / nc], &support[p % nc]))
+            .collect();
         let dim = nv + 3 * nc;
         let work = Work {
             rows: Vec::with_capacity(3 * nc),
@@ -160,11 +220,22 @@ impl<'m> Physics<'m> {
             vdot: vec![0.0; nv],
             kkt: vec![0.0; dim * dim],
             sol: vec![0.0; dim],
+            x0: vec![0.0; nv],
+            y: vec![0.0; 3 * nc * nv],
+            wc: vec![Vec3::zeros(); nc * nv],
+            jx0: vec![Vec3::zeros(); nc],
+            dense3: vec![Vec3::zeros(); nv],
+            z: vec![0.0; 3 * nc * nv],
+            pivot_inv: vec![0.0; nv],
+            b: vec![0.0; 3 * nc],
+            schur: vec![0.0; 9 * nc * nc],
             swaps: Vec::with_capacity(dim),
             force: vec![Vec3::zeros(); nc],
             point_v: vec![Vec3::zeros(); nc],
             // A contact changes mode at most twice a step (stick → slide → free).
             events: Vec::with_capacity(2 * nc),
+            support,
+            common,
         };
         Ok(Physics {
             model,
@@ -215,14 +286,13 @@ impl<'m> Physics<'m> {
     pub fn step(&mut self, tau: &[f64], dt: f64) -> Result<&[Event]> {
         let m = self.model;
         let nv = m.nv();
+        let nc = self.contacts.len();
         let off = m.joint_offset();
         let w = &mut self.work;
         w.events.clear();
         crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
         crate::kinematics::contact_jacobians(m, &mut self.data);
-        crate::dynamics::mass_matrix(m, &mut self.data);
-        crate::dynamics::contact_bias_accelerations(m, &mut self.data, &self.v, &mut self.dj)?;
-        crate::dynamics::bias_forces(m, &mut self.data, &self.v, &self.gravity)?;
+        crate::dynamics::step_dynamics(m, &mut self.data, &self.v, &self.gravity, &mut self.dj)?;
         for i in 0..nv {
             w.rhs0[i] = -self.data.bias[i];
         }
@@ -239,6 +309,34 @@ impl<'m> Physics<'m> {
             w.rhs0[k] += wb[k];
         }
         w.v.copy_from_slice(&self.v);
+        // With M = LᵀDL the contact forces come from the small system of the constraint rows
+        // (the Schur complement `J_r·M⁻¹·J_dᵀ`); a singular M (a massless link) takes the
+        // whole KKT system instead.
+        let factored = crate::dynamics::mass_matrix_factor(m, &mut self.data);
+        if factored {
+            w.x0.copy_from_slice(&w.rhs0);
+            crate::dynamics::mass_matrix_solve(m, &self.data, &mut w.x0);
+            for (i, p) in w.pivot_inv.iter_mut().enumerate() {
+                *p = 1.0 / crate::dynamics::mass_matrix_pivot(&self.data, i);
+            }
+            // Per contact, W = J·L⁻¹ on its support (as sparse as J: Featherstone), compact,
+            // and J·x0. The rows' Z = r·W follow for any mode.
+            for (ci, c) in self.contacts.iter().enumerate() {
+                let jac = self.data.contact_jacobians[c.end_effector.idx()].as_slice();
+                let sup = &w.support[ci];
+                let mut jx0 = Vec3::zeros();
+                for &i in sup {
+                    let col = Vec3::from_column_slice(&jac[3 * i..3 * i + 3]);
+                    w.dense3[i] = col;
+                    jx0 += col * w.x0[i];
+                }
+                w.jx0[ci] = jx0;
+                crate::dynamics::mass_matrix_solve_lt(m, &self.data, &mut w.dense3, Some(sup));
+                for (t, &i) in sup.iter().enumerate() {
+                    w.wc[ci * nv + t] = w.dense3[i];
+                }
+            }
+        }
         let (kp, kd) = self.stabilisation;
         w.vdot.fill(0.0);
         for _pass in 0..4 {
@@ -247,47 +345,130 @@ impl<'m> Physics<'m> {
                 Self::rows(m, i, c, &mut w.rows);
             }
             let nr = w.rows.len();
-            let dim = nv + nr;
-            let kkt = &mut w.kkt[..dim * dim];
-            kkt.fill(0.0);
-            for c in 0..nv {
-                for r in 0..nv {
-                    kkt[c * dim + r] = self.data.mass_matrix[(r, c)];
-                }
-            }
-            let sol = &mut w.sol[..dim];
-            sol[..nv].copy_from_slice(&w.rhs0);
             for (c, pv) in self.contacts.iter().zip(w.point_v.iter_mut()) {
                 if c.mode != ContactMode::Free {
                     *pv = point_velocity(&self.data.contact_jacobians[c.end_effector.idx()], &w.v);
                 }
             }
-            for (k, (ci, r, d)) in w.rows.iter().enumerate() {
+            // The Baumgarte-stabilised acceleration each row asks for.
+            for (k, (ci, r, _)) in w.rows.iter().enumerate() {
                 let c = &self.contacts[*ci];
-                let j = &self.data.contact_jacobians[c.end_effector.idx()];
                 let p = self.data.contact_positions[c.end_effector.idx()];
-                let pdv = w.point_v[*ci];
-                for col in 0..nv {
-                    let jr = r.x * j[(0, col)] + r.y * j[(1, col)] + r.z * j[(2, col)];
-                    let jd = d.x * j[(0, col)] + d.y * j[(1, col)] + d.z * j[(2, col)];
-                    kkt[col * dim + nv + k] = jr;
-                    kkt[(nv + k) * dim + col] = -jd;
-                }
                 let e = r.dot(&(p - c.anchor));
-                sol[nv + k] = -r.dot(&self.dj[c.end_effector.idx()]) - kp * e - kd * r.dot(&pdv);
+                w.b[k] =
+                    -r.dot(&self.dj[c.end_effector.idx()]) - kp * e - kd * r.dot(&w.point_v[*ci]);
             }
-            if !crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps) {
+            let solved = if factored {
+                // J_r·M⁻¹·J_dᵀ = Z_r·D⁻¹·Z_dᵀ with Z = r·W, over the two contacts' common
+                // support (a prefix of both: the chains share their root end); then λ from
+                // (J_r·M⁻¹·J_dᵀ)·λ = b − J_r·x0 and v̇ = M⁻¹·(rhs0 + Σ Jᵀ·f).
+                let symmetric = w.rows.iter().all(|(_, r, d)| r == d);
+                for (k, (ci, r, d)) in w.rows.iter().enumerate() {
+                    let sup = &w.support[*ci];
+                    let wc = &w.wc[ci * nv..ci * nv + sup.len()];
+                    let (yk, zk) = (&mut w.y[k * nv..], &mut w.z[k * nv..]);
+                    for (t, (wt, &i)) in wc.iter().zip(sup).enumerate() {
+                        yk[t] = r.dot(wt);
+                        zk[t] = d.dot(wt) * w.pivot_inv[i];
+                    }
+                }
+                let sol = &mut w.sol[nv..nv + nr];
+                for k in 0..nr {
+                    let ck = w.rows[k].0;
+                    let yk = &w.y[k * nv..(k + 1) * nv];
+                    for l in (if symmetric { k } else { 0 })..nr {
+                        let len = w.common[ck * nc + w.rows[l].0];
+                        let zl = &w.z[l * nv..l * nv + len];
+                        let a: f64 = yk[..len].iter().zip(zl).map(|(y, z)| y * z).sum();
+                        // Column-major (l, k); for the symmetric case its lower triangle.
+                        w.schur[k * nr + l] = a;
+                    }
+                    sol[k] = w.b[k] - w.rows[k].1.dot(&w.jx0[ck]);
+                }
+                let mut ok = symmetric && {
+                    w.b[..nr].copy_from_slice(sol);
+                    crate::math::cholesky_solve_in_place(&mut w.schur, nr, sol)
+                };
+                if !ok {
+                    if symmetric {
+                        // Not positive definite after all (redundant rows): LU of the whole.
+                        sol.copy_from_slice(&w.b[..nr]);
+                        for k in 0..nr {
+                            for l in k..nr {
+                                let len = w.common[w.rows[k].0 * nc + w.rows[l].0];
+                                let a: f64 = w.y[k * nv..k * nv + len]
+                                    .iter()
+                                    .zip(&w.z[l * nv..l * nv + len])
+                                    .map(|(y, z)| y * z)
+                                    .sum();
+                                w.schur[k * nr + l] = a;
+                                w.schur[l * nr + k] = a;
+                            }
+                        }
+                    } else {
+                        // Entry (k, l) was written at k·nr + l: transpose to column-major.
+                        for k in 0..nr {
+                            for l in 0..k {
+                                w.schur.swap(k * nr + l, l * nr + k);
+                            }
+                        }
+                    }
+                    ok = crate::math::lu_solve_in_place(&mut w.schur, nr, sol, &mut w.swaps);
+                }
+                ok
+            } else {
+                let dim = nv + nr;
+                let kkt = &mut w.kkt[..dim * dim];
+                kkt.fill(0.0);
+                for c in 0..nv {
+                    for r in 0..nv {
+                        kkt[c * dim + r] = self.data.mass_matrix[(r, c)];
+                    }
+                }
+                for (k, (ci, r, d)) in w.rows.iter().enumerate() {
+                    let j = &self.data.contact_jacobians[self.contacts[*ci].end_effector.idx()];
+                    for col in 0..nv {
+                        let jc = j.column(col);
+                        kkt[col * dim + nv + k] = r.x * jc[0] + r.y * jc[1] + r.z * jc[2];
+                        kkt[(nv + k) * dim + col] = -(d.x * jc[0] + d.y * jc[1] + d.z * jc[2]);
+                    }
+                }
+                let sol = &mut w.sol[..dim];
+                sol[..nv].copy_from_slice(&w.rhs0);
+                sol[nv..].copy_from_slice(&w.b[..nr]);
+                let ok = crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps);
+                w.vdot.copy_from_slice(&sol[..nv]);
+                ok
+            };
+            if !solved {
                 return Err(Error::invalid(
                     "simulation",
                     format!("singular contact dynamics at t = {:.4} s", self.time),
                 ));
             }
-            w.vdot.copy_from_slice(&sol[..nv]);
+            let sol = &w.sol;
             // Contact forces and mode changes.
             let mut changed = false;
             w.force.fill(Vec3::zeros());
             for (k, (ci, _, d)) in w.rows.iter().enumerate() {
                 w.force[*ci] += d * sol[nv + k];
+            }
+            if factored {
+                // M⁻¹·Σ Jᵀ·f = L⁻¹·D⁻¹·Σ Wᵀ·f.
+                w.vdot.fill(0.0);
+                for (ci, f) in w.force.iter().enumerate() {
+                    let sup = &w.support[ci];
+                    for (wt, &i) in w.wc[ci * nv..ci * nv + sup.len()].iter().zip(sup) {
+                        w.vdot[i] += wt.dot(f);
+                    }
+                }
+                for (a, p) in w.vdot.iter_mut().zip(&w.pivot_inv) {
+                    *a *= p;
+                }
+                crate::dynamics::mass_matrix_solve_l(m, &self.data, &mut w.vdot);
+                for (a, x) in w.vdot.iter_mut().zip(&w.x0) {
+                    *a += x;
+                }
             }
             for (i, c) in self.contacts.iter_mut().enumerate() {
                 c.force = w.force[i];
@@ -339,8 +520,14 @@ impl<'m> Physics<'m> {
         }
         self.time += dt;
         // Sliding contacts stick again once their tangential velocity has died out.
-        crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
-        crate::kinematics::contact_jacobians(m, &mut self.data);
+        let sliding = self
+            .contacts
+            .iter()
+            .any(|c| matches!(c.mode, ContactMode::Slide { .. }));
+        if sliding {
+            crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
+            crate::kinematics::contact_jacobians(m, &mut self.data);
+        }
         w.v.copy_from_slice(&self.v);
         for c in &mut self.contacts {
             if let ContactMode::Slide { direction } = c.mode {

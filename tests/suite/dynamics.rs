@@ -230,3 +230,88 @@ fn momentum(model: &Model, data: &mut Data, s: &State) -> Vec3 {
     let p = &data.com_jacobian * DVector::from_column_slice(&s.v) * model.mass;
     Vec3::new(p[0], p[1], p[2])
 }
+
+#[test]
+fn the_tree_factor_of_the_mass_matrix_solves_it() {
+    // M = LᵀDL along the coordinate tree against nalgebra's dense LU, on Lemur, the free
+    // flyer and random trees with mimic joints (a mimic driving two branches makes the tree
+    // fall back to the dense chain, which must be exact too).
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut sparse, mut dense) = (0, 0);
+    for model in models() {
+        let n = model.nv();
+        if n == 0 {
+            continue;
+        }
+        let tree = model.coordinate_tree();
+        if tree.entries() < n * (n - 1) / 2 {
+            sparse += 1;
+        } else {
+            dense += 1;
+        }
+        let mut data = Data::new(&model);
+        for _ in 0..3 {
+            let (b, q) = random_config(&model, &mut rng);
+            climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
+            climb::mass_matrix(&model, &mut data);
+            assert!(
+                climb::dynamics::mass_matrix_factor(&model, &mut data),
+                "{}: factor failed on a positive definite M",
+                model.name
+            );
+            let rhs: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let want = data
+                .mass_matrix
+                .clone()
+                .lu()
+                .solve(&DVector::from_column_slice(&rhs))
+                .unwrap();
+            let mut x = rhs.clone();
+            climb::dynamics::mass_matrix_solve(&model, &data, &mut x);
+            let err = (DVector::from_column_slice(&x) - &want).amax();
+            assert!(
+                err <= 1e-9 * (1.0 + want.amax()),
+                "{}: |x − M⁻¹b| = {err}",
+                model.name
+            );
+            // The halves: bᵀM⁻¹b = Σ yᵢ²/Dᵢ with y = L⁻ᵀb.
+            let mut y = rhs.clone();
+            climb::dynamics::mass_matrix_solve_lt(&model, &data, &mut y, None);
+            let quad: f64 = (0..n)
+                .map(|i| y[i] * y[i] / climb::dynamics::mass_matrix_pivot(&data, i))
+                .sum();
+            let bmb = DVector::from_column_slice(&rhs).dot(&want);
+            assert_relative_eq!(quad, bmb, max_relative = 1e-9, epsilon = 1e-12);
+        }
+    }
+    assert!(sparse >= 10 && dense >= 1, "sparse {sparse}, dense {dense}");
+    // Lemur: 6 base coordinates in a chain (15 entries), four limbs of three joints each on
+    // the base (6 + 7 + 8 entries): 99 of the 153 below the diagonal.
+    let lemur = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    assert_eq!(lemur.coordinate_tree().entries(), 99);
+    assert_eq!(lemur.coordinate_tree().ancestors(9), &[5, 4, 3, 2, 1, 0]);
+}
+
+#[test]
+fn ldlt_solves_symmetric_positive_definite_systems_and_refuses_others() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for n in [1usize, 2, 5, 12, 17] {
+        let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.1;
+        let rhs = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let want = spd.clone().lu().solve(&rhs).unwrap();
+        let mut m = spd.as_slice().to_vec();
+        let mut x = rhs.as_slice().to_vec();
+        assert!(climb::math::cholesky_solve_in_place(&mut m, n, &mut x));
+        let err = (DVector::from_column_slice(&x) - &want).amax();
+        assert!(err < 1e-10 * (1.0 + want.amax()), "n = {n}: {err}");
+        if n > 1 {
+            // Indefinite: refused (the caller takes an LU).
+            let mut ind = spd.clone();
+            ind[(n - 1, n - 1)] = -ind[(n - 1, n - 1)] - 10.0;
+            let mut m = ind.as_slice().to_vec();
+            let mut x = rhs.as_slice().to_vec();
+            assert!(!climb::math::cholesky_solve_in_place(&mut m, n, &mut x));
+        }
+    }
+}

@@ -667,3 +667,209 @@ fn regression_a_scenario_edited_in_code_is_bounded_too() {
     sc.duration = f64::NAN;
     assert!(climb::sim::Simulation::new(&sc).is_err());
 }
+
+/// One physics step's acceleration `v̇ = (v⁺ − v)/dt` and contact forces against the
+/// equations of motion built here from the dynamics functions (not from the step's own
+/// solve): `M·v̇ + h = Sᵀτ + Σ Jᵀf`, and per held contact `r·(J·v̇ + J̇·v + kd·J·v) = 0` along
+/// each row it holds (the anchor is where the contact starts, so no position term). For a
+/// sliding contact the force must lie along `n − μ·d` and only the normal row holds.
+fn assert_step_obeys_equations_of_motion(
+    m: &Model,
+    p: &mut Physics,
+    tau: &[f64],
+    dt: f64,
+    sliding: &[(usize, Vec3)],
+) -> bool {
+    let (base, q, v) = (p.base, p.q.clone(), p.v.clone());
+    for &(i, d) in sliding {
+        p.contacts[i].mode = climb::sim::ContactMode::Slide { direction: d };
+    }
+    let modes: Vec<_> = p.contacts.iter().map(|c| c.mode).collect();
+    let g = p.gravity;
+    p.step(tau, dt).unwrap();
+    if !p.events().is_empty() {
+        // A mode changed within the step: not the system set up here.
+        return false;
+    }
+    let vdot: Vec<f64> = p.v.iter().zip(&v).map(|(a, b)| (a - b) / dt).collect();
+    let mut data = Data::new(m);
+    data.set_contact_normals(p.contacts.iter().map(|c| (c.end_effector, c.hold.normal)));
+    climb::forward_kinematics(m, &mut data, &base, &q).unwrap();
+    climb::kinematics::contact_jacobians(m, &mut data);
+    climb::mass_matrix(m, &mut data);
+    let mut dj = vec![Vec3::zeros(); m.end_effectors().len()];
+    climb::dynamics::contact_bias_accelerations(m, &mut data, &v, &mut dj).unwrap();
+    climb::bias_forces(m, &mut data, &v, &g).unwrap();
+    let nv = m.nv();
+    let mvdot = &data.mass_matrix * DVector::from_column_slice(&vdot);
+    let mut res = mvdot.clone() + &data.bias;
+    for (j, t) in tau.iter().enumerate() {
+        res[m.joint_offset() + j] -= t;
+    }
+    for c in &p.contacts {
+        let jac = &data.contact_jacobians[c.end_effector.idx()];
+        res -= jac.transpose() * nalgebra::Vector3::from(c.force);
+    }
+    let scale = 1.0 + mvdot.amax() + data.bias.amax();
+    assert!(
+        res.amax() <= 1e-9 * scale,
+        "{}: equations of motion off by {} (scale {scale})",
+        m.name,
+        res.amax()
+    );
+    let kd = p.stabilisation.1;
+    let vv = DVector::from_column_slice(&v);
+    let vd = DVector::from_column_slice(&vdot);
+    for (c, mode) in p.contacts.iter().zip(&modes) {
+        let jac = &data.contact_jacobians[c.end_effector.idx()];
+        let acc: Vec3 =
+            (jac * &vd + jac * &vv * kd).fixed_rows::<3>(0).into_owned() + dj[c.end_effector.idx()];
+        let n = c.hold.normal;
+        let scale = 1.0 + (jac * &vd).amax();
+        match mode {
+            climb::sim::ContactMode::Stick => {
+                assert!(
+                    acc.norm() <= 1e-8 * scale,
+                    "stuck contact accelerates {acc:?}"
+                );
+            }
+            climb::sim::ContactMode::Slide { direction } => {
+                assert!(
+                    acc.dot(&n).abs() <= 1e-8 * scale,
+                    "normal {:e}",
+                    acc.dot(&n)
+                );
+                let along = n - direction * c.hold.friction.unwrap();
+                let off = c.force.cross(&along.normalize()).norm();
+                assert!(
+                    off <= 1e-9 * (1.0 + c.force.norm()),
+                    "sliding force {:?}",
+                    c.force
+                );
+                assert!(c.force.norm() > 1e-3);
+            }
+            climb::sim::ContactMode::Free => {}
+        }
+    }
+    assert_eq!(vdot.len(), nv);
+    true
+}
+
+#[test]
+fn a_physics_step_obeys_the_equations_of_motion_sticking_and_sliding() {
+    let sc = scenario("lemur_maneuver");
+    let m = &*sc.model;
+    let contacts: Vec<_> = sc
+        .true_stance
+        .contacts
+        .iter()
+        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
+        .collect();
+    let physics = |rng: &mut ChaCha8Rng| {
+        let mut p = Physics::new(
+            m,
+            sc.true_stance.base,
+            sc.true_stance.q.clone(),
+            Vec3::new(0.0, 0.0, -9.81),
+            contacts.clone(),
+            vec![None; m.nq()],
+        )
+        .unwrap();
+        for v in &mut p.v {
+            *v = rng.random_range(-1e-4..1e-4);
+        }
+        // The torques CFC holds the stance with.
+        let mut cfc = climb::sim::cfc_controller(&sc).unwrap();
+        let mut cmd = Command::new(m.nq());
+        let state = State {
+            time: 0.0,
+            base: p.base,
+            q: p.q.clone(),
+            v: p.v.clone(),
+        };
+        cfc.step(&state, &mut cmd);
+        (p, cmd.tau.clone())
+    };
+    let (mut p, tau) = physics(&mut ChaCha8Rng::seed_from_u64(3));
+    assert!(assert_step_obeys_equations_of_motion(
+        m,
+        &mut p,
+        &tau,
+        5e-4,
+        &[]
+    ));
+    let stuck: Vec<Vec3> = p.contacts.iter().map(|c| c.force).collect();
+    // Each contact in turn sliding against its stuck tangential force (where the others
+    // then hold without slipping themselves).
+    let mut slid = 0;
+    for (i, f) in stuck.iter().enumerate() {
+        let (mut p, tau) = physics(&mut ChaCha8Rng::seed_from_u64(3));
+        let n = p.contacts[i].hold.normal;
+        let ft = f - n * f.dot(&n);
+        if assert_step_obeys_equations_of_motion(m, &mut p, &tau, 5e-4, &[(i, -ft.normalize())]) {
+            slid += 1;
+        }
+    }
+    assert!(slid >= 2, "only {slid} contacts could slide alone");
+}
+
+#[test]
+fn a_massless_link_in_contact_steps_by_the_whole_kkt_system() {
+    // The tip link has no inertial: M is singular (no LᵀDL), the KKT system is not (the tip's
+    // joint moves the contact), and the step must fall back to it, obeying the same equations.
+    // (Let go, the tip would have no dynamics at all: that is an error, not this test.)
+    let urdf = r#"<robot name="massless_tip">
+      <link name="base"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.02" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="arm"><inertial><origin xyz="0.1 0 0"/><mass value="0.5"/><inertia ixx="0.001" iyy="0.002" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="tip"/>
+      <link name="tip_end"/>
+      <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0.1 0 0"/><axis xyz="0 1 0"/><limit effort="5" lower="-3" upper="3" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="arm"/><child link="tip"/><origin xyz="0.2 0 0"/><axis xyz="0 1 0"/><limit effort="5" lower="-3" upper="3" velocity="1"/></joint>
+      <joint name="fix" type="fixed"><parent link="tip"/><child link="tip_end"/><origin xyz="0.05 0 0"/></joint>
+    </robot>"#;
+    let sidecar = climb::model::Sidecar::from_yaml(
+        "end_effectors:\n  - link: tip_end\n",
+        std::path::Path::new("inline.yaml"),
+    )
+    .unwrap();
+    let opts = climb::model::LoadOptions {
+        sidecar: Some(sidecar),
+        ..Default::default()
+    };
+    let m = Model::from_urdf_str(urdf, &opts).unwrap();
+    assert_eq!(m.end_effectors().len(), 1, "{:?}", m.warnings);
+    let holds = climb::HoldSet::from_yaml(
+        "gravity: [0, 0, -9.81]\nholds:\n  - id: h\n    position: [0.35, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.8\n",
+        std::path::Path::new("inline.yaml"),
+    )
+    .unwrap();
+    let hid = holds.hold("h").unwrap();
+    let mut data = Data::new(&m);
+    let base = climb::iso_from_pose(&[0.0, 0.0, 0.3, 0.0, 0.0, 0.0]);
+    // The tip points straight down onto the hold: a massless link carries its force along
+    // itself (no torque at j2), here the hold's normal.
+    let q = vec![0.4, std::f64::consts::FRAC_PI_2 - 0.4];
+    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
+    climb::mass_matrix(&m, &mut data);
+    assert!(!climb::dynamics::mass_matrix_factor(&m, &mut data));
+    let e = m.end_effector_ids().next().unwrap();
+    let mut p = Physics::new(
+        &m,
+        base,
+        q,
+        Vec3::new(0.0, 0.0, -9.81),
+        vec![(e, holds.get(hid).clone(), hid)],
+        vec![None; m.nq()],
+    )
+    .unwrap();
+    for (k, v) in p.v.iter_mut().enumerate() {
+        *v = 0.01 * (k as f64 - 3.0);
+    }
+    assert!(assert_step_obeys_equations_of_motion(
+        &m,
+        &mut p,
+        &[0.3, 0.0],
+        5e-4,
+        &[]
+    ));
+}

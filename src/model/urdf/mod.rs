@@ -226,7 +226,9 @@ fn build(
         joint_index,
         fixed_joints,
         allowed_collisions: Vec::new(),
+        coordinate_tree: CoordinateTree::default(),
     };
+    model.coordinate_tree = model.compute_coordinate_tree();
     if let Some(s) = sidecar {
         s.apply_limits(&mut model)?;
     }
