@@ -68,6 +68,32 @@ fn bench(c: &mut Criterion) {
             })
         },
     );
+    // Ticks as the scenario runs them: the 700 states the controller measured in a CFC run
+    // of lemur_maneuver (the physics' contact-consistent states, velocities included), each
+    // tick a new state.
+    struct Measured(Vec<State>);
+    impl climb::sim::Observer for Measured {
+        fn tick(&mut self, t: &climb::sim::TickView<'_, '_>) {
+            self.0.push(t.state.clone());
+        }
+    }
+    let mut measured = Measured(Vec::new());
+    let mut run_cfc = climb::sim::cfc_controller(&sc).unwrap();
+    climb::sim::Simulation::new(&sc)
+        .unwrap()
+        .run(&mut run_cfc, &mut measured, f64::INFINITY);
+    let measured = measured.0;
+    let mut j = 0;
+    c.bench_function(
+        "lemur: one CFC tick as the scenario runs it (its 700 measured states in turn)",
+        |b| {
+            b.iter(|| {
+                j = (j + 1) % measured.len();
+                cfc.step(black_box(&measured[j]), &mut cmd);
+                black_box(cmd.tau[0])
+            })
+        },
+    );
     c.bench_function(
         "lemur: one CFC tick, the same state every tick (W = 0)",
         |b| {

@@ -39,15 +39,38 @@ pub struct LinkShape {
     pub body_from_shape: Iso3,
     /// The parry shape.
     pub shape: SharedShape,
+    /// What it is, for [`description`](Self::description).
+    source: ShapeSource,
+}
+
+/// What a shape was made from (formatted only when a report asks).
+#[derive(Clone, Debug)]
+enum ShapeSource {
+    Box(Vec3),
+    Sphere(f64),
+    Cylinder(f64, f64),
+    Capsule(f64, f64),
+    Mesh(PathBuf, usize),
+}
+
+impl LinkShape {
     /// What it is (`box 0.2×0.04×0.03`, `mesh meshes/a.stl (hull of 120 points)`).
-    pub description: String,
+    pub fn description(&self) -> String {
+        match &self.source {
+            ShapeSource::Box(size) => format!("box {}×{}×{}", size.x, size.y, size.z),
+            ShapeSource::Sphere(r) => format!("sphere r {r}"),
+            ShapeSource::Cylinder(r, h) => format!("cylinder r {r} l {h}"),
+            ShapeSource::Capsule(r, h) => format!("capsule r {r} l {h}"),
+            ShapeSource::Mesh(file, n) => format!("mesh {} (hull of {n} points)", file.display()),
+        }
+    }
 }
 
 impl std::fmt::Debug for LinkShape {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LinkShape")
             .field("link", &self.link)
-            .field("description", &self.description)
+            .field("description", &self.description())
             .finish()
     }
 }
@@ -162,7 +185,7 @@ impl CollisionModel {
             let (ba, bb) = (model.links[a.idx()].body, model.links[b.idx()].body);
             model.bodies[ba.idx()].parent == Some(bb) || model.bodies[bb.idx()].parent == Some(ba)
         };
-        let mut reason: HashMap<(u32, u32), PairReason> = HashMap::new();
+        let mut reason = Reasons::default();
         let key = |a: LinkId, b: LinkId| if a.0 < b.0 { (a.0, b.0) } else { (b.0, a.0) };
         for (a, b) in allowed {
             reason.insert(key(a, b), PairReason::Allowed);
@@ -175,9 +198,6 @@ impl CollisionModel {
         for (i, &a) in with_shapes.iter().enumerate() {
             for &b in &with_shapes[i + 1..] {
                 let k = key(a, b);
-                if reason.contains_key(&k) {
-                    continue;
-                }
                 if model.links[a.idx()].body == model.links[b.idx()].body {
                     reason.insert(k, PairReason::SameBody);
                 } else if adjacent(a, b) {
@@ -191,14 +211,29 @@ impl CollisionModel {
             pairs: Vec::new(),
             disabled: Vec::new(),
         };
-        let candidate = |cm: &CollisionModel, reason: &HashMap<(u32, u32), PairReason>| {
+        // A link's shapes are contiguous: decide per link pair, then take its shape pairs.
+        let runs: Vec<(LinkId, usize, usize)> = {
+            let mut v: Vec<(LinkId, usize, usize)> = Vec::new();
+            for (i, sh) in cm.shapes.iter().enumerate() {
+                match v.last_mut() {
+                    Some(r) if r.0 == sh.link => r.2 = i + 1,
+                    _ => v.push((sh.link, i, i + 1)),
+                }
+            }
+            v
+        };
+        let candidate = |cm: &CollisionModel, reason: &Reasons| {
             let mut pairs = Vec::new();
-            for i in 0..cm.shapes.len() {
-                for j in i + 1..cm.shapes.len() {
-                    if cm.shapes[i].body != cm.shapes[j].body
-                        && !reason.contains_key(&key(cm.shapes[i].link, cm.shapes[j].link))
-                    {
-                        pairs.push((i, j));
+            let mut later = Vec::new();
+            for (k, &(a, sa, ea)) in runs.iter().enumerate() {
+                later.clear();
+                later.extend(runs[k + 1..].iter().filter(|&&(b, sb, _)| {
+                    cm.shapes[sa].body != cm.shapes[sb].body && !reason.contains(key(a, b))
+                }));
+                // (i, j) in lexicographic order, as shape pairs are listed.
+                for i in sa..ea {
+                    for &(_, sb, eb) in &later {
+                        pairs.extend((sb..eb).map(|j| (i, j)));
                     }
                 }
             }
@@ -226,21 +261,36 @@ impl CollisionModel {
             }
             if let Ok(Some(c)) = parry3d_f64::query::contact(pi, &*si.shape, pj, &*sj.shape, 0.0) {
                 if c.dist <= 0.0 {
-                    reason
-                        .entry(key(si.link, sj.link))
-                        .or_insert(PairReason::TouchAtZero);
+                    reason.insert(key(si.link, sj.link), PairReason::TouchAtZero);
                 }
             }
         }
         cm.pairs = candidate(&cm, &reason);
-        let mut disabled: Vec<(LinkId, LinkId, PairReason)> = reason
+        // Already in link order.
+        cm.disabled = reason
+            .0
             .into_iter()
             .filter(|(_, r)| *r != PairReason::SameBody)
             .map(|((a, b), r)| (LinkId(a), LinkId(b), r))
             .collect();
-        disabled.sort_by_key(|d| (d.0, d.1));
-        cm.disabled = disabled;
         Ok(cm)
+    }
+}
+
+/// The link pairs not checked and why, by `(lower id, higher id)`, sorted: a few, looked up
+/// for every pair of shapes (a binary search beats hashing the pair).
+#[derive(Default)]
+struct Reasons(Vec<((u32, u32), PairReason)>);
+
+impl Reasons {
+    fn contains(&self, k: (u32, u32)) -> bool {
+        self.0.binary_search_by_key(&k, |e| e.0).is_ok()
+    }
+    /// The first reason given for a pair stands.
+    fn insert(&mut self, k: (u32, u32), r: PairReason) {
+        if let Err(i) = self.0.binary_search_by_key(&k, |e| e.0) {
+            self.0.insert(i, (k, r));
+        }
     }
 }
 
@@ -266,7 +316,7 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
                 },
                 (e, _) => e,
             };
-            let (shape, turn, description) =
+            let (shape, turn, source) =
                 shape_of(l, g, opts, &urdf_dir, &mut cache).map_err(at_line)?;
             let body_from_shape = if turn {
                 // parry's cylinder axis is y; URDF's is z: Rx(π/2) maps y onto z.
@@ -279,7 +329,7 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
                 body: l.body,
                 body_from_shape,
                 shape,
-                description,
+                source,
             });
         }
     }
@@ -287,14 +337,14 @@ fn link_shapes(model: &Model, opts: &CollisionOptions) -> Result<Vec<LinkShape>>
 }
 
 /// The parry shape of one `<collision>` element: (shape, turned from parry's y axis to z,
-/// description).
+/// what it was made from).
 fn shape_of(
     l: &crate::model::Link,
     g: &crate::model::Geometry,
     opts: &CollisionOptions,
     urdf_dir: &std::path::Path,
     cache: &mut HashMap<(PathBuf, [u64; 3]), (SharedShape, usize)>,
-) -> Result<(SharedShape, bool, String)> {
+) -> Result<(SharedShape, bool, ShapeSource)> {
     Ok(match &g.shape {
         Shape::Box { size } => {
             for k in 0..3 {
@@ -303,13 +353,13 @@ fn shape_of(
             (
                 SharedShape::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0),
                 false,
-                format!("box {}×{}×{}", size.x, size.y, size.z),
+                ShapeSource::Box(*size),
             )
         }
         Shape::Sphere { radius } => (
             SharedShape::ball(positive(&l.name, "sphere radius", *radius)?),
             false,
-            format!("sphere r {radius}"),
+            ShapeSource::Sphere(*radius),
         ),
         Shape::Cylinder { radius, length } => {
             let r = positive(&l.name, "cylinder radius", *radius)?;
@@ -317,7 +367,7 @@ fn shape_of(
             (
                 SharedShape::cylinder(h / 2.0, r),
                 true,
-                format!("cylinder r {r} l {h}"),
+                ShapeSource::Cylinder(r, h),
             )
         }
         Shape::Capsule { radius, length } => {
@@ -326,7 +376,7 @@ fn shape_of(
             (
                 SharedShape::capsule_z(h / 2.0, r),
                 false,
-                format!("capsule r {r} l {h}"),
+                ShapeSource::Capsule(r, h),
             )
         }
         Shape::Mesh { uri, path, scale } => {
@@ -387,11 +437,7 @@ fn shape_of(
                     v
                 }
             };
-            (
-                s,
-                false,
-                format!("mesh {} (hull of {n} points)", file.display()),
-            )
+            (s, false, ShapeSource::Mesh(file, n))
         }
     })
 }

@@ -76,7 +76,7 @@ fn urdf_cylinders_stand_along_z_not_parrys_y() {
     assert_relative_eq!(distance(&m, 0.0, 1.0), 1.0 - 0.5 - 0.1, epsilon = 1e-6);
     assert_relative_eq!(distance(&m, 1.0, 0.0), 1.0 - 0.1 - 0.1, epsilon = 1e-6);
     let cm = CollisionModel::new(&m, &Default::default()).unwrap();
-    assert!(cm.shapes[0].description.starts_with("cylinder"));
+    assert!(cm.shapes[0].description().starts_with("cylinder"));
     // Along y (where parry's own axis points) the cylinder is only 0.1 thick: a sphere 1 m
     // off along y is 0.8 m away, not the 0.4 m of a cylinder left standing along y.
     let m = two_shapes_along(
@@ -271,7 +271,9 @@ fn mesh_robots_load_stl_obj_and_binary_stl_as_hulls() {
         .unwrap();
         let cm = CollisionModel::new(&m, &Default::default()).unwrap();
         assert!(
-            cm.shapes.iter().all(|s| s.description.contains("hull of")),
+            cm.shapes
+                .iter()
+                .all(|s| s.description().contains("hull of")),
             "{:?}",
             cm.shapes
         );
