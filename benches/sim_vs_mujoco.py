@@ -11,8 +11,10 @@
     timed over 7000 steps (3.5 simulated s) from the scenario's start — the engine's bare
     step, no contacts and no controller (the cheapest MuJoCo can be on this robot).
   * climb: scenarios/lemur_maneuver.yaml under CFC (2000 Hz physics, 200 Hz controller),
-    `climb.simulate(..., "cfc")`: contacts with slip detection, the controller's linear
-    program every tick, the recording of every tick and its conversion to numpy included.
+    loaded once (`climb.Scenario`, as MuJoCo's model is compiled once), then
+    `climb.simulate(scenario, "cfc")` timed: contacts with slip detection, the controller's
+    linear program every tick, the recording of every tick and its conversion to numpy
+    included.
 
 Prints both in µs per physics step and simulated seconds per wall second (best of the
 repeats, and the median), and their ratio. The paper claims of the run (completes, peak
@@ -60,10 +62,13 @@ def main():
         for _ in range(steps):
             mujoco.mj_step(m, d)
         mj.append((time.perf_counter() - t0) / steps)
+    # Loaded once, as MuJoCo's model is compiled once above: the runs are timed, not the
+    # file's parsing and validation (about 1.5 ms).
+    sc = climb.Scenario(SCENARIO)
     cl = []
     for _ in range(args.repeats):
         t0 = time.perf_counter()
-        r = climb.simulate(str(SCENARIO), "cfc")
+        r = climb.simulate(sc, "cfc")
         dt = time.perf_counter() - t0
         s = r["summary"]
         if not (s["completed"] and not s["slips"] and abs(s["peak_torque_ratio"] - 1.0) < 1e-6):

@@ -217,10 +217,25 @@ class CfcController:
     def start_base(self) -> npt.NDArray[np.float64]:
         """The stance's base pose: x, y, z, qx, qy, qz, qw."""
 
+class Scenario:
+    """A simulation scenario (scenarios/*.yaml): loaded and validated once, immutable, to
+    run any number of times."""
+
+    def __init__(self, path: _Path) -> None: ...
+    @property
+    def duration(self) -> float:
+        """Simulated duration (s)."""
+    @property
+    def physics_rate(self) -> float:
+        """Physics rate (Hz)."""
+    @property
+    def controller_rate(self) -> float:
+        """Controller rate (Hz)."""
+
 def simulate(
-    scenario: _Path, controller: str = "cfc", duration: Optional[float] = None
+    scenario: Union[_Path, Scenario], controller: str = "cfc", duration: Optional[float] = None
 ) -> Dict[str, Any]:
-    """Runs a scenario with climb's simulator: "summary" (the `climb sim --json` document)
+    """Runs a scenario (loaded, or its file) with climb's simulator: "summary" (the `climb sim --json` document)
     and "slips", and numpy series t (n), position and desired (n × 3), orientation (n × 4,
     quaternion x, y, z, w), q (n × nq), error (n), tau and demand (n × nq), forces
     (n × contacts × 3), friction_usage (n × contacts), with "joints" and "contacts" naming

@@ -1426,18 +1426,68 @@ fn collide<'py>(
     json_to_py(py, &doc)
 }
 
-/// Runs a scenario (`scenarios/*.yaml`) with climb's simulator and a controller ("cfc" or
-/// "joint"; `duration` in seconds instead of the scenario's), the GIL released: the summary
+/// Runs a scenario (a [`Scenario`] or the path of its file, `scenarios/*.yaml`) with climb's
+/// simulator and a controller ("cfc" or "joint"; `duration` in seconds instead of the
+/// scenario's), the GIL released: the summary
 /// of `climb sim --json` under "summary" (and its `slips` under "slips"), and the controller
 /// ticks as numpy arrays — `t` (n), `position` and `desired` chassis positions (n × 3, world),
 /// `orientation` (n × 4: quaternion x, y, z, w), `q` (n × nq), `error` (n), `tau` and
 /// `demand` (n × nq), `forces` (n × contacts × 3, world), `friction_usage` (n × contacts;
 /// NaN where a contact is free) — with `joints` and `contacts` naming their columns.
+/// A simulation scenario (`scenarios/*.yaml`): loaded and validated once (robot, holds, plan
+/// and its inverse kinematics, disturbances), immutable, to run any number of times.
+#[pyclass(frozen, module = "climb")]
+struct Scenario {
+    inner: climb::sim::Scenario,
+}
+
+#[pymethods]
+impl Scenario {
+    /// Loads and validates a scenario file.
+    #[new]
+    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let inner = py
+            .detach(|| climb::sim::Scenario::from_file(&path))
+            .map_err(err)?;
+        Ok(Scenario { inner })
+    }
+    /// Simulated duration (s).
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration
+    }
+    /// Physics rate (Hz).
+    #[getter]
+    fn physics_rate(&self) -> f64 {
+        self.inner.physics_rate
+    }
+    /// Controller rate (Hz).
+    #[getter]
+    fn controller_rate(&self) -> f64 {
+        self.inner.controller_rate
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Scenario('{}', {} s at {} Hz)",
+            self.inner.file.display(),
+            self.inner.duration,
+            self.inner.physics_rate
+        )
+    }
+}
+
+/// A scenario argument: a loaded [`Scenario`] or the path of its file.
+#[derive(FromPyObject)]
+enum ScenarioArg<'py> {
+    Loaded(Bound<'py, Scenario>),
+    Path(PathBuf),
+}
+
 #[pyfunction]
 #[pyo3(signature = (scenario, controller="cfc", duration=None))]
 fn simulate<'py>(
     py: Python<'py>,
-    scenario: PathBuf,
+    scenario: ScenarioArg<'py>,
     controller: &str,
     duration: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -1450,12 +1500,26 @@ fn simulate<'py>(
             )))
         }
     };
+    let (loaded, path) = match &scenario {
+        ScenarioArg::Loaded(s) => (Some(&s.get().inner), None),
+        ScenarioArg::Path(p) => (None, Some(p.clone())),
+    };
     let run = || -> climb::Result<climb::sim::SimResult> {
-        let mut sc = climb::sim::Scenario::from_file(&scenario)?;
-        if let Some(d) = duration {
-            sc = sc.with_duration(d)?;
+        let file;
+        let sc = match (loaded, path) {
+            (Some(s), _) => s,
+            (None, Some(p)) => {
+                file = climb::sim::Scenario::from_file(p)?;
+                &file
+            }
+            (None, None) => unreachable!("a scenario or a path"),
+        };
+        match duration {
+            Some(d) => {
+                climb::sim::simulate_named(&sc.clone().with_duration(d)?, kind, &mut |_| {})
+            }
+            None => climb::sim::simulate_named(sc, kind, &mut |_| {}),
         }
-        climb::sim::simulate_named(&sc, kind, &mut |_| {})
     };
     let r = py.detach(run).map_err(err)?;
     let out = PyDict::new(py);
@@ -1534,6 +1598,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CfcController>()?;
     m.add_class::<JointController>()?;
     m.add_class::<ForceProgram>()?;
+    m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -68,6 +68,22 @@ def test_cfc_refuses_wrong_sizes_and_holds_on_through_nan(lemur):
         climb.CfcController(m, wall, stance="no_such")
 
 
+def test_a_loaded_scenario_runs_as_its_file_does():
+    path = ROOT / "scenarios" / "lemur_maneuver.yaml"
+    sc = climb.Scenario(path)
+    assert (sc.duration, sc.physics_rate, sc.controller_rate) == (3.5, 2000.0, 200.0)
+    assert "lemur_maneuver.yaml" in repr(sc)
+    a = climb.simulate(sc, "cfc", duration=0.5)
+    b = climb.simulate(str(path), "cfc", duration=0.5)
+    assert a["summary"] == b["summary"]
+    assert np.array_equal(a["tau"], b["tau"]) and len(a["t"]) == 100
+    # A shorter run leaves the loaded scenario as it was: the next one is whole.
+    assert climb.simulate(sc, "joint", duration=1.0)["summary"]["duration"] == pytest.approx(1.0)
+    assert climb.simulate(sc, "cfc")["summary"]["duration"] == pytest.approx(3.5)
+    with pytest.raises(climb.ClimbError, match="nope.yaml"):
+        climb.Scenario(ROOT / "scenarios" / "nope.yaml")
+
+
 def test_simulate_returns_the_cli_summary_and_numpy_series():
     import json
     import os
