@@ -1,7 +1,9 @@
 //! Joint-space dynamics for the simulator: the mass matrix by the composite-rigid-body
 //! algorithm (CRBA) and generalized forces by recursive Newton–Euler (RNEA), both in world
 //! spatial coordinates (see [`crate::math`]), so that `M·v̇ + h = Sᵀτ + Σ Jᵢᵀfᵢ` in the
-//! velocity coordinates of conventions.md. Written by hand: no maintained Rust crate does
+//! velocity coordinates of conventions.md; and the factor `M = LᵀDL` along the tree of the
+//! coordinates (Featherstone's branch-induced sparsity) with its solves, which the physics
+//! step's contact solve is built on. Written by hand: no maintained Rust crate does
 //! floating-base rigid-body dynamics from a URDF tree without allocating.
 
 use nalgebra::Point3;

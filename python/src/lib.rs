@@ -1515,9 +1515,7 @@ fn simulate<'py>(
             (None, None) => unreachable!("a scenario or a path"),
         };
         match duration {
-            Some(d) => {
-                climb::sim::simulate_named(&sc.clone().with_duration(d)?, kind, &mut |_| {})
-            }
+            Some(d) => climb::sim::simulate_named(&sc.clone().with_duration(d)?, kind, &mut |_| {}),
             None => climb::sim::simulate_named(sc, kind, &mut |_| {}),
         }
     };

@@ -321,44 +321,104 @@ pub struct Model {
     pub fixed_joints: Vec<String>,
     /// Link pairs the sidecar allows to touch.
     pub allowed_collisions: Vec<(String, String)>,
-    /// The coordinate tree of the mass matrix ([`coordinate_tree`](Self::coordinate_tree)).
-    pub(crate) coordinate_tree: CoordinateTree,
+    /// The coordinate tree of the mass matrix ([`coordinate_tree`](Self::coordinate_tree)),
+    /// worked out when first asked for (a [`Data`](crate::Data) is made): loading a model
+    /// stays linear in its size.
+    pub(crate) coordinate_tree: std::sync::OnceLock<CoordinateTree>,
 }
 
 const NONE: usize = usize::MAX;
 
 /// The tree of a model's velocity coordinates along which its mass matrix is sparse
 /// ([`Model::coordinate_tree`]): each coordinate's ancestors, nearest first.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct CoordinateTree {
-    start: Vec<usize>,
-    chain: Vec<usize>,
+    n: usize,
+    layout: TreeLayout,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum TreeLayout {
+    /// Every chain, one after the other (`start[i]..start[i + 1]` is coordinate i's).
+    Tree {
+        start: Vec<usize>,
+        chain: Vec<usize>,
+    },
+    /// Every coordinate below all the earlier ones: `n − 1, …, 0`, of which coordinate i's
+    /// chain is the last i entries.
+    Dense { descending: Vec<usize> },
 }
 
 impl CoordinateTree {
+    /// The tree of `parents` of `n` coordinates (each parent smaller than its child), or the
+    /// dense chain.
+    fn new(n: usize, parents: Option<Vec<usize>>) -> CoordinateTree {
+        let dense = CoordinateTree {
+            n,
+            layout: TreeLayout::Dense {
+                descending: (0..n).rev().collect(),
+            },
+        };
+        let Some(parents) = parents else {
+            return dense;
+        };
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        let mut chain = Vec::new();
+        for &p in &parents {
+            let mut k = p;
+            while k != NONE {
+                chain.push(k);
+                k = parents[k];
+            }
+            start.push(chain.len());
+        }
+        if chain.len() == n * n.saturating_sub(1) / 2 {
+            // One chain: the dense layout, without storing it.
+            return dense;
+        }
+        CoordinateTree {
+            n,
+            layout: TreeLayout::Tree { start, chain },
+        }
+    }
+
     /// The ancestors of coordinate `i`, nearest first (all smaller than `i`): the only `j < i`
     /// with `M[i][j]` possibly nonzero.
     #[inline]
     pub fn ancestors(&self, i: usize) -> &[usize] {
-        &self.chain[self.start[i]..self.start[i + 1]]
+        match &self.layout {
+            TreeLayout::Tree { start, chain } => &chain[start[i]..start[i + 1]],
+            TreeLayout::Dense { descending } => &descending[self.n - i..],
+        }
     }
     /// Where coordinate `i`'s ancestors sit in the tree's flat list of all chains (whose
     /// length is [`entries`](Self::entries)): the layout of a factor stored along the tree.
     #[inline]
     pub fn range(&self, i: usize) -> std::ops::Range<usize> {
-        self.start[i]..self.start[i + 1]
+        match &self.layout {
+            TreeLayout::Tree { start, .. } => start[i]..start[i + 1],
+            TreeLayout::Dense { .. } => i * i.saturating_sub(1) / 2..i * (i + 1) / 2,
+        }
     }
     /// The total length of the chains: the number of entries of `L` below the diagonal.
     pub fn entries(&self) -> usize {
-        self.chain.len()
+        match &self.layout {
+            TreeLayout::Tree { chain, .. } => chain.len(),
+            TreeLayout::Dense { .. } => self.n * self.n.saturating_sub(1) / 2,
+        }
+    }
+    /// Whether `M` is taken as dense (no coordinate tree found, or the tree is one chain).
+    pub fn is_dense(&self) -> bool {
+        matches!(self.layout, TreeLayout::Dense { .. })
     }
     /// The number of coordinates.
     pub fn len(&self) -> usize {
-        self.start.len().saturating_sub(1)
+        self.n
     }
     /// Whether there are none (a fixed base without joints).
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.n == 0
     }
 }
 
@@ -382,63 +442,71 @@ impl Model {
     /// The tree of the velocity coordinates that the mass matrix's sparsity follows
     /// (Featherstone's λ, *Rigid Body Dynamics Algorithms* §6.5): the parent of coordinate
     /// `i` is the largest `j < i` such that `M[i][j]` can be nonzero. The base coordinates
-    /// form a chain; a joint coordinate couples to the base and to the joints on its body's
-    /// path and below it. When every coordinate `M` couples `i` to before it lies on the chain
-    /// from `i` (so that `M = LᵀDL` makes no fill-in outside it), that is the tree; otherwise
-    /// (a mimic joint driving two branches, coordinates out of tree order) the chain
-    /// `i − 1, i − 2, …`: dense, and still exact.
+    /// form a chain; a joint's coordinate hangs below the coordinate of the joint above its
+    /// body (the base's last at the top). That is the tree when every pair of coordinates
+    /// `M` couples (a joint and one on its path to the base) lies on one chain of it: always
+    /// without mimic joints when parents come before children, and checked pair by pair with
+    /// them (a mimic joint driving two branches couples them). Otherwise the chain
+    /// `i − 1, i − 2, …`: dense, and still exact. Worked out on the first call, in time linear
+    /// in the model (plus the pairs of a model with mimic joints).
     pub fn coordinate_tree(&self) -> &CoordinateTree {
-        &self.coordinate_tree
+        self.coordinate_tree
+            .get_or_init(|| CoordinateTree::new(self.nv(), self.coordinate_parents()))
     }
 
-    /// Computes [`coordinate_tree`](Self::coordinate_tree) from the bodies and joints (once,
-    /// when the model is built).
-    pub(crate) fn compute_coordinate_tree(&self) -> CoordinateTree {
+    /// The parents of [`coordinate_tree`](Self::coordinate_tree), or `None` for the dense
+    /// chain.
+    fn coordinate_parents(&self) -> Option<Vec<usize>> {
         let nv = self.nv();
         let off = self.joint_offset();
-        let mut coupled = vec![false; nv * nv];
-        for i in 0..nv {
-            for j in 0..nv {
-                if i < off || j < off {
-                    coupled[i * nv + j] = true;
-                }
-            }
+        let coordinate = |j: JointId| off + self.joints[j.idx()].coordinate.index();
+        let mut parents = vec![NONE; nv];
+        for (i, p) in parents.iter_mut().enumerate().take(off).skip(1) {
+            *p = i - 1;
         }
-        for j in &self.joints {
-            let a = off + j.coordinate.index();
-            for (k, on) in self.chain_coordinates(j.body).into_iter().enumerate() {
-                if on {
-                    coupled[a * nv + off + k] = true;
-                    coupled[(off + k) * nv + a] = true;
-                }
-            }
-        }
-        let mut parents: Vec<usize> = (0..nv)
-            .map(|i| (0..i).rev().find(|&j| coupled[i * nv + j]).unwrap_or(NONE))
-            .collect();
-        let on_chain = |parents: &[usize], i: usize, j: usize| {
-            let mut k = parents[i];
-            while k != NONE && k > j {
-                k = parents[k];
-            }
-            k == j
+        let top = off.checked_sub(1).unwrap_or(NONE);
+        let above = |j: &Joint| match self.bodies[j.body.idx()].parent {
+            Some(p) => self.bodies[p.idx()].joint.map_or(top, coordinate),
+            None => top,
         };
-        let tree =
-            (0..nv).all(|i| (0..i).all(|j| !coupled[i * nv + j] || on_chain(&parents, i, j)));
-        if !tree {
-            parents = (0..nv).map(|i| i.checked_sub(1).unwrap_or(NONE)).collect();
-        }
-        let mut start = vec![0];
-        let mut chain = Vec::new();
-        for i in 0..nv {
-            let mut k = parents[i];
-            while k != NONE {
-                chain.push(k);
-                k = parents[k];
+        for j in &self.joints {
+            if let Coordinate::Independent(i) = j.coordinate {
+                let p = above(j);
+                if p != NONE && p >= off + i {
+                    return None;
+                }
+                parents[off + i] = p;
             }
-            start.push(chain.len());
         }
-        CoordinateTree { start, chain }
+        if self
+            .joints
+            .iter()
+            .any(|j| matches!(j.coordinate, Coordinate::Mimic { .. }))
+        {
+            // Every joint against every joint on its path, within a budget of chain steps.
+            let mut budget: usize = 50_000_000;
+            for (ji, j) in self.joints.iter().enumerate() {
+                let a = coordinate(JointId(ji as u32));
+                let mut body = self.bodies[j.body.idx()].parent;
+                while let Some(b) = body {
+                    let Some(jb) = self.bodies[b.idx()].joint else {
+                        break;
+                    };
+                    let c = coordinate(jb);
+                    let (hi, lo) = (a.max(c), a.min(c));
+                    let mut k = hi;
+                    while k != NONE && k > lo {
+                        k = parents[k];
+                        budget = budget.checked_sub(1)?;
+                    }
+                    if k != lo {
+                        return None;
+                    }
+                    body = self.bodies[b.idx()].parent;
+                }
+            }
+        }
+        Some(parents)
     }
 
     /// Number of joint coordinates (independent 1-DoF joints; the length of `q`).

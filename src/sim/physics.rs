@@ -4,7 +4,9 @@
 //! slip — the contact then slides (normal constraint plus Coulomb friction against the
 //! sliding direction) until it sticks again; a contact that would have to pull harder than
 //! its adhesion lets go. Motor torques are clipped at the limits. Semi-implicit Euler on a
-//! fixed step; deterministic.
+//! fixed step; deterministic. The constrained accelerations come from the mass matrix's
+//! tree factor and the small system of the contact rows (`J·M⁻¹·Jᵀ`, from `J·L⁻¹`, as sparse
+//! as `J`), or from the whole KKT system when `M` is singular.
 //!
 //! Written by hand: contact-switching dynamics on climb's own model and base coordinates;
 //! physics engines (rapier) would need the model rebuilt in their own representation.

@@ -244,10 +244,13 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
             continue;
         }
         let tree = model.coordinate_tree();
-        if tree.entries() < n * (n - 1) / 2 {
-            sparse += 1;
-        } else {
+        assert_eq!(tree.len(), n);
+        if tree.is_dense() {
+            assert_eq!(tree.entries(), n * (n - 1) / 2);
             dense += 1;
+        } else {
+            assert!(tree.entries() < n * (n - 1) / 2);
+            sparse += 1;
         }
         let mut data = Data::new(&model);
         for _ in 0..3 {
@@ -290,6 +293,10 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
     let lemur = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
     assert_eq!(lemur.coordinate_tree().entries(), 99);
     assert_eq!(lemur.coordinate_tree().ancestors(9), &[5, 4, 3, 2, 1, 0]);
+    assert_eq!(
+        lemur.coordinate_tree().ancestors(8),
+        &[7, 6, 5, 4, 3, 2, 1, 0]
+    );
 }
 
 #[test]
@@ -313,5 +320,67 @@ fn ldlt_solves_symmetric_positive_definite_systems_and_refuses_others() {
             let mut x = rhs.as_slice().to_vec();
             assert!(!climb::math::cholesky_solve_in_place(&mut m, n, &mut x));
         }
+    }
+}
+
+#[test]
+fn a_mimic_joint_across_branches_makes_the_mass_matrix_dense_and_along_one_keeps_the_tree() {
+    // A palm with two two-link fingers. b's tip mimics a's tip (across branches: M couples
+    // a's tip coordinate to b's root, which is not on its chain), or a's tip mimics a's root
+    // (along one branch: the tree stands).
+    let urdf = |mimic_parent: &str| {
+        let link = |n: &str| {
+            format!(
+                r#"<link name="{n}"><inertial><origin xyz="0.05 0 0"/><mass value="0.2"/><inertia ixx="1e-4" iyy="2e-4" izz="2e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>"#
+            )
+        };
+        let joint = |n: &str, p: &str, c: &str, extra: &str| {
+            format!(
+                r#"<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="0.1 0.02 0"/><axis xyz="0 0 1"/><limit effort="1" lower="-2" upper="2" velocity="1"/>{extra}</joint>"#
+            )
+        };
+        let mimic = |of: &str, k: &str| {
+            if mimic_parent == k {
+                format!(r#"<mimic joint="{of}" multiplier="-0.5"/>"#)
+            } else {
+                String::new()
+            }
+        };
+        [
+            link("palm"),
+            link("a1"),
+            link("a2"),
+            link("b1"),
+            link("b2"),
+            joint("ja1", "palm", "a1", ""),
+            joint("ja2", "a1", "a2", &mimic("ja1", "a")),
+            joint("jb1", "palm", "b1", ""),
+            joint("jb2", "b1", "b2", &mimic("ja2", "b")),
+        ]
+        .iter()
+        .fold("<robot name=\"hand\">".to_string(), |s, e| s + e)
+            + "</robot>"
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    for (mimic, dense) in [("b", true), ("a", false), ("none", false)] {
+        let model = Model::from_urdf_str(&urdf(mimic), &Default::default()).unwrap();
+        assert_eq!(model.coordinate_tree().is_dense(), dense, "mimic {mimic}");
+        let mut data = Data::new(&model);
+        let (b, q) = random_config(&model, &mut rng);
+        climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
+        climb::mass_matrix(&model, &mut data);
+        assert!(climb::dynamics::mass_matrix_factor(&model, &mut data));
+        let n = model.nv();
+        let rhs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
+        let want = data
+            .mass_matrix
+            .clone()
+            .lu()
+            .solve(&DVector::from_column_slice(&rhs))
+            .unwrap();
+        let mut x = rhs.clone();
+        climb::dynamics::mass_matrix_solve(&model, &data, &mut x);
+        let err = (DVector::from_column_slice(&x) - &want).amax();
+        assert!(err <= 1e-9 * (1.0 + want.amax()), "mimic {mimic}: {err}");
     }
 }

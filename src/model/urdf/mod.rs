@@ -226,9 +226,8 @@ fn build(
         joint_index,
         fixed_joints,
         allowed_collisions: Vec::new(),
-        coordinate_tree: CoordinateTree::default(),
+        coordinate_tree: std::sync::OnceLock::new(),
     };
-    model.coordinate_tree = model.compute_coordinate_tree();
     if let Some(s) = sidecar {
         s.apply_limits(&mut model)?;
     }
