@@ -231,6 +231,32 @@ fn momentum(model: &Model, data: &mut Data, s: &State) -> Vec3 {
     Vec3::new(p[0], p[1], p[2])
 }
 
+/// The mass matrix at the state of the last forward kinematics, factored along the tree and
+/// solved for `rhs`, against nalgebra's dense LU (to 1e-9 relative); returns `M⁻¹·rhs`.
+fn assert_tree_solve_is_lus(model: &Model, data: &mut Data, rhs: &[f64]) -> DVector<f64> {
+    climb::mass_matrix(model, data);
+    assert!(
+        climb::dynamics::mass_matrix_factor(model, data),
+        "{}: factor failed on a positive definite M",
+        model.name
+    );
+    let want = data
+        .mass_matrix
+        .clone()
+        .lu()
+        .solve(&DVector::from_column_slice(rhs))
+        .unwrap();
+    let mut x = rhs.to_vec();
+    climb::dynamics::mass_matrix_solve(model, data, &mut x);
+    let err = (DVector::from_column_slice(&x) - &want).amax();
+    assert!(
+        err <= 1e-9 * (1.0 + want.amax()),
+        "{}: |x − M⁻¹b| = {err}",
+        model.name
+    );
+    want
+}
+
 #[test]
 fn the_tree_factor_of_the_mass_matrix_solves_it() {
     // M = LᵀDL along the coordinate tree against nalgebra's dense LU, on Lemur, the free
@@ -256,27 +282,8 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
         for _ in 0..3 {
             let (b, q) = random_config(&model, &mut rng);
             climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
-            climb::mass_matrix(&model, &mut data);
-            assert!(
-                climb::dynamics::mass_matrix_factor(&model, &mut data),
-                "{}: factor failed on a positive definite M",
-                model.name
-            );
             let rhs: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
-            let want = data
-                .mass_matrix
-                .clone()
-                .lu()
-                .solve(&DVector::from_column_slice(&rhs))
-                .unwrap();
-            let mut x = rhs.clone();
-            climb::dynamics::mass_matrix_solve(&model, &data, &mut x);
-            let err = (DVector::from_column_slice(&x) - &want).amax();
-            assert!(
-                err <= 1e-9 * (1.0 + want.amax()),
-                "{}: |x − M⁻¹b| = {err}",
-                model.name
-            );
+            let want = assert_tree_solve_is_lus(&model, &mut data, &rhs);
             // The halves: bᵀM⁻¹b = Σ yᵢ²/Dᵢ with y = L⁻ᵀb.
             let mut y = rhs.clone();
             climb::dynamics::mass_matrix_solve_lt(&model, &data, &mut y, None);
@@ -368,19 +375,7 @@ fn a_mimic_joint_across_branches_makes_the_mass_matrix_dense_and_along_one_keeps
         let mut data = Data::new(&model);
         let (b, q) = random_config(&model, &mut rng);
         climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
-        climb::mass_matrix(&model, &mut data);
-        assert!(climb::dynamics::mass_matrix_factor(&model, &mut data));
-        let n = model.nv();
-        let rhs: Vec<f64> = (0..n).map(|i| 1.0 + i as f64).collect();
-        let want = data
-            .mass_matrix
-            .clone()
-            .lu()
-            .solve(&DVector::from_column_slice(&rhs))
-            .unwrap();
-        let mut x = rhs.clone();
-        climb::dynamics::mass_matrix_solve(&model, &data, &mut x);
-        let err = (DVector::from_column_slice(&x) - &want).amax();
-        assert!(err <= 1e-9 * (1.0 + want.amax()), "mimic {mimic}: {err}");
+        let rhs: Vec<f64> = (0..model.nv()).map(|i| 1.0 + i as f64).collect();
+        assert_tree_solve_is_lus(&model, &mut data, &rhs);
     }
 }

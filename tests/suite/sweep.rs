@@ -320,3 +320,41 @@ fn cli_bad_sweeps_are_exit_2_naming_the_input() {
         assert!(o.stdout.is_empty());
     }
 }
+
+#[test]
+fn a_point_whose_solver_fails_is_reported_as_such_never_dropped_nor_feasible() {
+    // The interior point given two iterations cannot finish: every point is a genuine
+    // solver failure, each in its line and counted as one.
+    let (m, h) = (lemur(), wall());
+    let sw = wall_sweep(
+        &h,
+        vec![axis(&m, &h, "base.z", 0.49, 0.51, 3)],
+        Sampling::Grid,
+    );
+    let mut cs = CheckSettings {
+        collision: None,
+        objective: Objective::Torque,
+        ..Default::default()
+    };
+    cs.program.method = climb::statics::Method::InteriorPoint;
+    cs.program.solve.max_iterations = 2;
+    let mut lines = Vec::new();
+    let summary = run(&m, &h, &sw, &cs, None, 0..3, &|_| {}, |r| {
+        lines.push(r.clone());
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(lines.len(), 3);
+    for r in &lines {
+        assert_eq!(r.status, PointStatus::SolverFailure, "{r:?}");
+        assert!(
+            r.message.as_deref().unwrap_or("").contains("clarabel"),
+            "{r:?}"
+        );
+        assert!(r.objective.is_none() && r.friction_margin.is_none());
+    }
+    assert_eq!(
+        (summary.solver_failures, summary.feasible, summary.points),
+        (3, 0, 3)
+    );
+}
