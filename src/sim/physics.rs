@@ -65,6 +65,11 @@ pub enum Event {
         /// Contact index.
         contact: usize,
     },
+    /// Free contact `i` reached its hold's surface and sticks there.
+    Touch {
+        /// Contact index.
+        contact: usize,
+    },
 }
 
 /// The physical world of one robot (borrowing its model). [`step`](Physics::step) allocates
@@ -92,8 +97,82 @@ pub struct Physics<'m> {
     pub tmax: Vec<Option<f64>>,
     /// Baumgarte stiffness (1/s²) and damping (1/s) of the contact constraints.
     pub stabilisation: (f64, f64),
+    /// How far from a hold's position, in its surface, a free contact point touches it (m;
+    /// default 0.02): the hold's size.
+    pub capture_radius: f64,
     dj: Vec<Vec3>,
     work: Work,
+}
+
+impl Work {
+    /// Every buffer of a step with `contacts` (all of them made at once: the most rows).
+    fn new(model: &Model, data: &Data, contacts: &[SimContact]) -> Work {
+        let nv = model.nv();
+        let nc = contacts.len();
+        // The coordinates each contact's Jacobian (and its `J·L⁻¹`) can be nonzero on: the
+        // base, its body's chain, closed under the mass matrix's tree.
+        let support: Vec<Vec<usize>> = contacts
+            .iter()
+            .map(|c| {
+                let body = model.end_effectors[c.end_effector.idx()].body;
+                let mut on = vec![false; nv];
+                let chain = model.chain_coordinates(body);
+                for i in 0..nv {
+                    let moves = i < model.joint_offset() || chain[i - model.joint_offset()];
+                    if moves {
+                        on[i] = true;
+                        for &j in data.mass_tree.ancestors(i) {
+                            on[j] = true;
+                        }
+                    }
+                }
+                (0..nv).filter(|&i| on[i]).collect()
+            })
+            .collect();
+        // Two chains of the tree share their root end: the coordinates both move are a
+        // prefix of each (ancestors have the smaller indices).
+        let prefix = |a: &[usize], b: &[usize]| a.iter().zip(b).take_while(|(x, y)| x == y).count();
+        let shared = |a: &[usize], b: &[usize]| a.iter().filter(|i| b.contains(i)).count();
+        let chains = (0..nc * nc).all(|p| {
+            let (a, b) = (&support[p / nc], &support[p % nc]);
+            prefix(a, b) == shared(a, b)
+        });
+        // (Not so only for a tree this code does not know: then every coordinate.)
+        let support = if chains {
+            support
+        } else {
+            vec![(0..nv).collect(); nc]
+        };
+        let common: Vec<usize> = (0..nc * nc)
+            .map(|p| prefix(&support[p / nc], &support[p % nc]))
+            .collect();
+        let dim = nv + 3 * nc;
+        Work {
+            rows: Vec::with_capacity(3 * nc),
+            rhs0: vec![0.0; nv],
+            v: DVector::zeros(nv),
+            vdot: vec![0.0; nv],
+            kkt: vec![0.0; dim * dim],
+            sol: vec![0.0; dim],
+            x0: vec![0.0; nv],
+            y: vec![0.0; 3 * nc * nv],
+            wc: vec![Vec3::zeros(); nc * nv],
+            jx0: vec![Vec3::zeros(); nc],
+            dense3: vec![Vec3::zeros(); nv],
+            z: vec![0.0; 3 * nc * nv],
+            pivot_inv: vec![0.0; nv],
+            b: vec![0.0; 3 * nc],
+            schur: vec![0.0; 9 * nc * nc],
+            swaps: Vec::with_capacity(dim),
+            force: vec![Vec3::zeros(); nc],
+            point_v: vec![Vec3::zeros(); nc],
+            // A contact changes mode at most three times a step (touch → stick → slide →
+            // free).
+            events: Vec::with_capacity(3 * nc),
+            support,
+            common,
+        }
+    }
 }
 
 /// The step's buffers, sized once.
@@ -175,70 +254,7 @@ impl<'m> Physics<'m> {
             })
             .collect();
         let ne = model.end_effectors.len();
-        let nv = model.nv();
-        let nc = contacts.len();
-        // The coordinates each contact's Jacobian (and its `J·L⁻¹`) can be nonzero on: the
-        // base, its body's chain, closed under the mass matrix's tree.
-        let support: Vec<Vec<usize>> = contacts
-            .iter()
-            .map(|c| {
-                let body = model.end_effectors[c.end_effector.idx()].body;
-                let mut on = vec![false; nv];
-                let chain = model.chain_coordinates(body);
-                for i in 0..nv {
-                    let moves = i < model.joint_offset() || chain[i - model.joint_offset()];
-                    if moves {
-                        on[i] = true;
-                        for &j in data.mass_tree.ancestors(i) {
-                            on[j] = true;
-                        }
-                    }
-                }
-                (0..nv).filter(|&i| on[i]).collect()
-            })
-            .collect();
-        // Two chains of the tree share their root end: the coordinates both move are a
-        // prefix of each (ancestors have the smaller indices).
-        let prefix = |a: &[usize], b: &[usize]| a.iter().zip(b).take_while(|(x, y)| x == y).count();
-        let shared = |a: &[usize], b: &[usize]| a.iter().filter(|i| b.contains(i)).count();
-        let chains = (0..nc * nc).all(|p| {
-            let (a, b) = (&support[p / nc], &support[p % nc]);
-            prefix(a, b) == shared(a, b)
-        });
-        // (Not so only for a tree this code does not know: then every coordinate.)
-        let support = if chains {
-            support
-        } else {
-            vec![(0..nv).collect(); nc]
-        };
-        let common: Vec<usize> = (0..nc * nc)
-            .map(|p| prefix(&support[p / nc], &support[p % nc]))
-            .collect();
-        let dim = nv + 3 * nc;
-        let work = Work {
-            rows: Vec::with_capacity(3 * nc),
-            rhs0: vec![0.0; nv],
-            v: DVector::zeros(nv),
-            vdot: vec![0.0; nv],
-            kkt: vec![0.0; dim * dim],
-            sol: vec![0.0; dim],
-            x0: vec![0.0; nv],
-            y: vec![0.0; 3 * nc * nv],
-            wc: vec![Vec3::zeros(); nc * nv],
-            jx0: vec![Vec3::zeros(); nc],
-            dense3: vec![Vec3::zeros(); nv],
-            z: vec![0.0; 3 * nc * nv],
-            pivot_inv: vec![0.0; nv],
-            b: vec![0.0; 3 * nc],
-            schur: vec![0.0; 9 * nc * nc],
-            swaps: Vec::with_capacity(dim),
-            force: vec![Vec3::zeros(); nc],
-            point_v: vec![Vec3::zeros(); nc],
-            // A contact changes mode at most twice a step (stick → slide → free).
-            events: Vec::with_capacity(2 * nc),
-            support,
-            common,
-        };
+        let work = Work::new(model, &data, &contacts);
         Ok(Physics {
             model,
             data,
@@ -255,8 +271,52 @@ impl<'m> Physics<'m> {
                 2.0 * 2.0 * std::f64::consts::PI * 30.0,
             ),
             dj: vec![Vec3::zeros(); ne],
+            capture_radius: 0.02,
             work,
         })
+    }
+
+    /// Adds a contact that is not made yet: end effector `end_effector` on `hold`, free
+    /// until its contact point reaches the hold's surface (the plane through the hold's
+    /// position normal to it, within [`capture_radius`](Self::capture_radius) of the
+    /// position) moving toward it, when it sticks there ([`Event::Touch`]); it lets go as
+    /// any contact does, and touches again the same way. Its index is returned. Set-up: the
+    /// step's buffers are re-sized here (this allocates; the steps after it do not).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for an end effector the model does not have.
+    pub fn add_touchable(
+        &mut self,
+        end_effector: EndEffectorId,
+        hold: Hold,
+        hold_id: HoldId,
+    ) -> Result<usize> {
+        if end_effector.idx() >= self.model.end_effectors.len() {
+            return Err(Error::invalid(
+                "touchable contact",
+                format!(
+                    "end effector {} of {}",
+                    end_effector.idx(),
+                    self.model.end_effectors.len()
+                ),
+            ));
+        }
+        // Its support point (for contact geometry) is taken toward the first hold it was
+        // given.
+        let normal = &mut self.data.contact_normals[end_effector.idx()];
+        if normal.is_none() {
+            *normal = Some(hold.normal);
+        }
+        self.contacts.push(SimContact {
+            end_effector,
+            anchor: hold.position,
+            hold,
+            hold_id,
+            mode: ContactMode::Free,
+            force: Vec3::zeros(),
+        });
+        self.work = Work::new(self.model, &self.data, &self.contacts);
+        Ok(self.contacts.len() - 1)
     }
 
     /// Appends the constraint rows of contact `i` to `out`: directions (world) with the force
@@ -294,6 +354,28 @@ impl<'m> Physics<'m> {
         w.events.clear();
         crate::kinematics::forward_kinematics(m, &mut self.data, &self.base, &self.q)?;
         crate::kinematics::contact_jacobians(m, &mut self.data);
+        w.v.copy_from_slice(&self.v);
+        // Free contacts that reached their hold's surface, moving toward it, stick there.
+        for (i, c) in self.contacts.iter_mut().enumerate() {
+            if c.mode != ContactMode::Free {
+                continue;
+            }
+            let e = c.end_effector.idx();
+            let n = c.hold.normal;
+            let off = self.data.contact_positions[e] - c.hold.position;
+            let depth = n.dot(&off);
+            let lateral = (off - n * depth).norm();
+            let vn = n.dot(&point_velocity(&self.data.contact_jacobians[e], &w.v));
+            if depth <= 0.0
+                && depth > -self.capture_radius
+                && lateral <= self.capture_radius
+                && vn <= 0.0
+            {
+                c.mode = ContactMode::Stick;
+                c.anchor = self.data.contact_positions[e] - n * depth;
+                w.events.push(Event::Touch { contact: i });
+            }
+        }
         crate::dynamics::step_dynamics(m, &mut self.data, &self.v, &self.gravity, &mut self.dj)?;
         for i in 0..nv {
             w.rhs0[i] = -self.data.bias[i];
@@ -310,7 +392,6 @@ impl<'m> Physics<'m> {
         for k in 0..m.base.nv() {
             w.rhs0[k] += wb[k];
         }
-        w.v.copy_from_slice(&self.v);
         // With M = LᵀDL the contact forces come from the small system of the constraint rows
         // (the Schur complement `J_r·M⁻¹·J_dᵀ`); a singular M (a massless link) takes the
         // whole KKT system instead.

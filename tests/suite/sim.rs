@@ -873,3 +873,135 @@ fn a_massless_link_in_contact_steps_by_the_whole_kkt_system() {
         &[]
     ));
 }
+
+/// A three-joint arm on a fixed base (yaw, then two pitches), its tip the end effector.
+fn arm() -> Model {
+    let link = |n: &str, l: f64| {
+        format!(
+            r#"<link name="{n}"><inertial><origin xyz="{} 0 0"/><mass value="0.5"/><inertia ixx="1e-3" iyy="2e-3" izz="2e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>"#,
+            l / 2.0
+        )
+    };
+    let joint = |n: &str, p: &str, c: &str, x: f64, axis: &str| {
+        format!(
+            r#"<joint name="{n}" type="revolute"><parent link="{p}"/><child link="{c}"/><origin xyz="{x} 0 0"/><axis xyz="{axis}"/><limit effort="20" lower="-3" upper="3" velocity="5"/></joint>"#
+        )
+    };
+    let urdf = [
+        "<robot name=\"arm\"><link name=\"world\"/>".to_string(),
+        link("l1", 0.05),
+        link("l2", 0.25),
+        link("l3", 0.2),
+        "<link name=\"tip\"/>".into(),
+        joint("j1", "world", "l1", 0.0, "0 0 1"),
+        joint("j2", "l1", "l2", 0.05, "0 1 0"),
+        joint("j3", "l2", "l3", 0.25, "0 1 0"),
+        r#"<joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.2 0 0"/></joint></robot>"#.into(),
+    ]
+    .concat();
+    let sidecar = climb::model::Sidecar::from_yaml(
+        "end_effectors:\n  - link: tip\n",
+        std::path::Path::new("arm.yaml"),
+    )
+    .unwrap();
+    let opts = climb::model::LoadOptions {
+        sidecar: Some(sidecar),
+        ..Default::default()
+    };
+    Model::from_urdf_str(&urdf, &opts).unwrap()
+}
+
+#[test]
+fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_again() {
+    let m = arm();
+    assert_eq!(m.base.kind(), "fixed");
+    let holds = climb::HoldSet::from_yaml(
+        "gravity: [0, 0, -9.81]\nholds:\n  - id: ledge\n    position: [0.4, 0.04, -0.15]\n    normal: [0, 0, 1]\n    friction: 2.0\n",
+        std::path::Path::new("ledge.yaml"),
+    )
+    .unwrap();
+    let hid = holds.hold("ledge").unwrap();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let mut p = Physics::new(
+        &m,
+        m.default_base_pose,
+        vec![0.1, 0.0, 0.3],
+        g,
+        vec![],
+        vec![None; 3],
+    )
+    .unwrap();
+    p.capture_radius = 0.5;
+    let e = m.end_effector_ids().next().unwrap();
+    let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+    let dt = 5e-4;
+    let mut events = Vec::new();
+    let run =
+        |p: &mut Physics, tau: &[f64], steps: usize, events: &mut Vec<(f64, climb::sim::Event)>| {
+            for _ in 0..steps {
+                p.step(tau, dt).unwrap();
+                events.extend(p.events().iter().map(|e| (p.time, e.clone())));
+            }
+        };
+    // Limp, it falls onto the ledge and comes to rest on it.
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Free);
+    run(&mut p, &[0.0; 3], 1200, &mut events);
+    let touched = events
+        .iter()
+        .position(|(_, e)| *e == climb::sim::Event::Touch { contact: i })
+        .expect("the tip never touched the ledge");
+    // The impact may slide the tip (it arrives swinging), never lifts it.
+    assert!(
+        events[touched + 1..]
+            .iter()
+            .all(|(_, e)| matches!(e, climb::sim::Event::Slip { .. })),
+        "{events:?}"
+    );
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+    let tip = p.contact_point(i).unwrap();
+    assert!((tip.z + 0.15).abs() < 1e-4, "tip at {tip:?}");
+    assert!(
+        p.v.iter().all(|v| v.abs() < 1e-3),
+        "still moving: {:?}",
+        p.v
+    );
+    // At rest the hold carries the arm: Jᵀf = g(q), checked with the statics functions.
+    let mut data = Data::new(&m);
+    let (base, q) = (p.base, p.q.clone());
+    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
+    climb::kinematics::contact_jacobians(&m, &mut data);
+    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
+    let f = p.contacts[i].force;
+    let jtf = data.contact_jacobians[e.idx()].transpose() * nalgebra::Vector3::from(f);
+    let err = (jtf - &data.bias).amax();
+    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    assert!(f.z > 0.5, "the ledge must push up: {f:?}");
+    // Lifted (shoulder and elbow pitch up), it lets go and leaves the ledge.
+    events.clear();
+    run(&mut p, &[0.0, -4.0, -1.5], 60, &mut events);
+    assert!(
+        events
+            .iter()
+            .any(|(_, e)| *e == climb::sim::Event::Release { contact: i }),
+        "{events:?}"
+    );
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Free);
+    assert!(p.contact_point(i).unwrap().z > -0.14);
+    // Let go again, it falls back and touches once more: steps that make contact allocate
+    // nothing either.
+    let (n, touches) = allocations(|| {
+        let mut touches = 0;
+        for _ in 0..1200 {
+            p.step(&[0.0; 3], dt).unwrap();
+            touches += p
+                .events()
+                .iter()
+                .filter(|e| **e == climb::sim::Event::Touch { contact: i })
+                .count();
+        }
+        touches
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    assert!(touches >= 1);
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+}
