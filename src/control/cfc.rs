@@ -169,6 +169,18 @@ impl<'m> CfcController<'m> {
         )
     }
 
+    /// Bounds contact `i`'s normal force by `limit` (N; `None`: its hold's own limit) from
+    /// the next tick on, in the main program and the fallback: ramped to 0 over a few ticks,
+    /// the other contacts take the load and the limb can lift. Needs the controller built
+    /// with [`ProgramSettings::normal_limits`]. Does not allocate.
+    ///
+    /// # Errors
+    /// As [`ForceProgram::set_normal_limit`].
+    pub fn set_normal_limit(&mut self, i: usize, limit: Option<f64>) -> Result<()> {
+        self.program.set_normal_limit(i, limit)?;
+        self.fallback.set_normal_limit(i, limit)
+    }
+
     /// The main force program (J1 + W·J2), as last solved.
     pub fn program(&self) -> &ForceProgram {
         &self.program

@@ -77,6 +77,8 @@ pub(crate) enum Src {
     Wext(usize),
     /// The program's torque-limit scale (1 unless set).
     TorqueScale,
+    /// Contact `i`'s normal-force limit (its hold's, or one set per solve).
+    NormalLimit(usize),
 }
 
 /// A right-hand side: a constant plus up to three scaled sources.

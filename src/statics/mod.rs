@@ -37,3 +37,7 @@ pub use cones::{ConeMode, ContactCone};
 pub use program::{ForceProgram, Method, ProgramSettings};
 pub use torques::{add_jacobian_transpose, generalized_contact_force, joint_torques};
 pub use variants::{Handles, Variant};
+
+/// The normal-force limit of a contact whose hold has none, in a program that gives every
+/// contact a limit row ([`ProgramSettings::normal_limits`]): 1e9 N, beyond any robot.
+pub const NO_NORMAL_LIMIT: f64 = 1e9;

@@ -56,6 +56,10 @@ pub struct ProgramSettings {
     /// (default 1; the margin-first check searches it, see
     /// [`ForceProgram::set_torque_scale`]).
     pub torque_scale: f64,
+    /// Give every contact a normal-force limit row, not only those whose hold has a
+    /// `max_normal_force`, so that [`ForceProgram::set_normal_limit`] can bound any contact
+    /// per solve (a controller unloading a limb before it lifts it; default: false).
+    pub normal_limits: bool,
 }
 
 impl Default for ProgramSettings {
@@ -67,6 +71,7 @@ impl Default for ProgramSettings {
             solve: SolveSettings::default(),
             method: Method::Auto,
             torque_scale: 1.0,
+            normal_limits: false,
         }
     }
 }
@@ -124,6 +129,8 @@ pub struct ForceProgram {
     wext: [f64; 6],
     pub(super) friction_scale: f64,
     pub(super) torque_scale: f64,
+    /// Per contact, the normal-force limit of its row (if it has one).
+    normal_limit: Vec<f64>,
     pub(super) settings: SolveSettings,
     pub(super) solver: Option<Solver>,
     pub(super) simplex: Option<Simplex>,
@@ -172,6 +179,7 @@ impl ForceProgram {
         let form = Form {
             simplex: use_simplex,
             explicit: settings.explicit_torques && !use_simplex,
+            normal_limits: settings.normal_limits,
         };
         let (builder, handles) = variants::build(model, &cones, &limited, variant, form);
         let layout = builder.finish();
@@ -195,6 +203,10 @@ impl ForceProgram {
         };
         let nv = model.nv();
         let gens = cones.iter().map(|c| DMatrix::zeros(3, c.ngen())).collect();
+        let normal_limit = cones
+            .iter()
+            .map(|c| c.max_normal.unwrap_or(super::NO_NORMAL_LIMIT))
+            .collect();
         let mut p = ForceProgram {
             variant,
             contacts: cones,
@@ -212,6 +224,7 @@ impl ForceProgram {
             wext: model.base.wrench_to_rows(&holds.external_wrench),
             friction_scale: 1.0,
             torque_scale: settings.torque_scale,
+            normal_limit,
             settings: settings.solve.clone(),
             solver: None,
             simplex,
@@ -386,6 +399,51 @@ impl ForceProgram {
         Ok(())
     }
 
+    /// Bounds contact `i`'s normal force by `limit` (N, ≥ 0; `None`: its hold's own
+    /// `max_normal_force`, or none) from the next solve on, as the desired wrench changes:
+    /// the right-hand sides are refreshed, the matrix is not (the simplex re-solves warm).
+    /// Ramped to 0, the other contacts take the load: a limb unloaded before it lifts.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a contact index out of range, a negative or non-finite
+    /// limit, or a program without a limit row for the contact (build it with
+    /// [`ProgramSettings::normal_limits`]).
+    pub fn set_normal_limit(&mut self, i: usize, limit: Option<f64>) -> Result<()> {
+        let Some(c) = self.contacts.get(i) else {
+            return Err(Error::invalid(
+                "normal-force limit contact",
+                format!("{i} of {} contacts", self.contacts.len()),
+            ));
+        };
+        let has_row = self.layout.rhs.iter().any(|r| {
+            r.terms[..r.len]
+                .iter()
+                .any(|(src, _)| matches!(src, Src::NormalLimit(k) if *k == i))
+        });
+        if !has_row {
+            return Err(Error::invalid(
+                "normal-force limit",
+                format!("contact {i} has no limit row (build the program with normal_limits)"),
+            ));
+        }
+        let v = match limit {
+            Some(v) if v.is_finite() && v >= 0.0 => v.min(super::NO_NORMAL_LIMIT),
+            Some(v) => {
+                return Err(Error::invalid(
+                    "normal-force limit",
+                    format!("{v} (it must be finite and ≥ 0)"),
+                ))
+            }
+            None => c.max_normal.unwrap_or(super::NO_NORMAL_LIMIT),
+        };
+        self.normal_limit[i] = v;
+        self.fill_rhs();
+        if let Some(s) = &mut self.solver {
+            s.update(&self.nz, &self.b, None)?;
+        }
+        Ok(())
+    }
+
     /// Changes only the desired base wrench (the kinematics of the last
     /// [`update`](Self::update) kept): the right-hand sides are refreshed, the matrix is
     /// not, so the simplex's next solve starts from its last factorisation, as an LP solver
@@ -414,6 +472,7 @@ impl ForceProgram {
                     Src::Wdes(i) => self.wdes[i],
                     Src::Wext(i) => self.wext[i],
                     Src::TorqueScale => self.torque_scale,
+                    Src::NormalLimit(c) => self.normal_limit[c],
                 };
             }
             // Base rows (the first `nb` rows) also carry −Σ J_baseᵀ f0; torque and

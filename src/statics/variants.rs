@@ -125,6 +125,8 @@ pub struct Handles {
 pub(crate) struct Form {
     pub(crate) simplex: bool,
     pub(crate) explicit: bool,
+    /// Every contact gets a normal-force limit row (not only those whose hold has one).
+    pub(crate) normal_limits: bool,
 }
 
 /// Writes the whole program of `variant` over `cones`; `limited` lists the torque-limited
@@ -207,7 +209,7 @@ pub(crate) fn build(
         }
     }
     balance_rows(&mut b, model, &tq, &h.wrench_slack, &shift);
-    h.overload = hold_rows(&mut b, cones, &y, variant, &ee);
+    h.overload = hold_rows(&mut b, cones, &y, variant, form.normal_limits, &ee);
     match variant {
         Variant::Torque { centering } => {
             torque_rows(&mut b, &tq, limited, form, &jname, 1.0);
@@ -270,23 +272,29 @@ fn balance_rows(
 }
 
 /// Per contact: `λ ≥ 0` (slack generators too) and the hold's normal-force limit
-/// `f_n ≤ f_max` (apex shifted by the adhesion), relaxed by an overload slack in the torque
-/// and friction diagnoses; the wrench diagnosis drops the limit.
+/// `f_n ≤ f_max` (apex shifted by the adhesion; its value a source of the right-hand side,
+/// so that it can change per solve), relaxed by an overload slack in the torque and friction
+/// diagnoses; the wrench diagnosis drops the limit. With `all_limits` every contact gets the
+/// row, its limit [`NO_NORMAL_LIMIT`](super::NO_NORMAL_LIMIT) unless its hold has one.
 fn hold_rows(
     b: &mut Builder,
     cones: &[ContactCone],
     y: &[VarRange],
     variant: Variant,
+    all_limits: bool,
     ee: &dyn Fn(&ContactCone) -> String,
 ) -> Vec<Option<VarId>> {
     let mut overload = Vec::with_capacity(cones.len());
-    for (c, yr) in cones.iter().zip(y) {
+    for (ci, (c, yr)) in cones.iter().zip(y).enumerate() {
         let first = if c.exact { c.ncone() } else { 0 };
         for gen in first..c.ngen() {
             b.nonneg(VarId(yr.start + gen));
         }
         let mut slack = None;
-        if let (Some(fmax), false) = (c.max_normal, variant == Variant::WrenchElastic) {
+        let limit = c
+            .max_normal
+            .or(all_limits.then_some(super::NO_NORMAL_LIMIT));
+        if let (Some(fmax), false) = (limit, variant == Variant::WrenchElastic) {
             let mut e: Vec<(usize, Coef)> = (0..c.ncone())
                 .map(|gen| (yr.start + gen, Coef::Const(c.normal_coefficient(gen))))
                 .collect();
@@ -303,7 +311,7 @@ fn hold_rows(
                 RowKind::Le,
                 format!("max_normal_{}", ee(c)),
                 e,
-                Rhs::c(fmax + c.adhesion),
+                Rhs::c(c.adhesion).with(Src::NormalLimit(ci), 1.0),
             );
         }
         overload.push(slack);

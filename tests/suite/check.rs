@@ -1364,3 +1364,56 @@ fn the_pull_an_upside_down_stance_needs_is_bracketed_exactly() {
     let (_, r) = run(&m, &holds("flat"), "stand", &CheckSettings::default());
     assert_eq!(r.adhesion_needed, None);
 }
+
+#[test]
+fn a_contact_unloaded_by_its_normal_limit_hands_its_load_to_the_others() {
+    // The Lemur wall stance's J1 program with a limit row on every contact: contact 3's
+    // normal force bounded to half of what it carried, then to nothing; the others take
+    // the load (the forces still carry the weight), and lifting the bound restores the
+    // first solution. Torque limits raised to 10 N·m: on three limbs Lemur needs 3.8.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let s = Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default()).unwrap();
+    let mut data = Data::new(&m);
+    climb::update_kinematics(&m, &mut data, &s.base, &s.q, &h.gravity).unwrap();
+    let ps = climb::statics::ProgramSettings {
+        torque_limit: Some(10.0),
+        normal_limits: true,
+        ..Default::default()
+    };
+    let variant = Variant::Torque { centering: 0.0 };
+    let mut p = ForceProgram::build(&m, &h, &s.contacts, variant, &ps, &data).unwrap();
+    let normal = |p: &ForceProgram, i: usize| p.force(i).dot(&h.get(s.contacts[i].hold).normal);
+    let weight = |p: &ForceProgram| (0..4).map(|i| p.force(i)).sum::<Vec3>();
+    let w = Vec3::new(0.0, 0.0, m.mass * 9.81);
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    let (j0, f3) = (p.objective(), normal(&p, 3));
+    assert!(f3 > 1.0, "contact 3 carries {f3} N");
+    for limit in [0.5 * f3, 0.0] {
+        p.set_normal_limit(3, Some(limit)).unwrap();
+        assert!(matches!(p.solve(), Status::Solved { .. }), "limit {limit}");
+        assert!(normal(&p, 3) <= limit + 1e-7, "{} > {limit}", normal(&p, 3));
+        assert!(
+            (weight(&p) - w).norm() < 1e-6 * w.norm(),
+            "{:?}",
+            weight(&p)
+        );
+        assert!(p.objective() >= j0 - 1e-9);
+    }
+    assert!(
+        p.force(3).norm() < 1e-7,
+        "unloaded contact still pushes {:?}",
+        p.force(3)
+    );
+    p.set_normal_limit(3, None).unwrap();
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    assert_relative_eq!(p.objective(), j0, max_relative = 1e-9);
+    // Bad limits, and a program without the rows, are refused.
+    for bad in [Some(-1.0), Some(f64::NAN), Some(f64::INFINITY)] {
+        assert!(p.set_normal_limit(3, bad).is_err(), "{bad:?}");
+    }
+    assert!(p.set_normal_limit(4, Some(1.0)).is_err());
+    let ps0 = climb::statics::ProgramSettings::default();
+    let mut q = ForceProgram::build(&m, &h, &s.contacts, variant, &ps0, &data).unwrap();
+    assert!(q.set_normal_limit(0, Some(1.0)).is_err());
+}

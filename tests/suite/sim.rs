@@ -1005,3 +1005,61 @@ fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_a
     assert!(touches >= 1);
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
 }
+
+#[test]
+fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
+    let sc = scenario("lemur_maneuver");
+    let m = &*sc.model;
+    let ps = ProgramSettings {
+        torque_limit: Some(10.0),
+        normal_limits: true,
+        ..Default::default()
+    };
+    let mut cfc = CfcController::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    let state = State {
+        time: 0.0,
+        base: sc.stance.base,
+        q: sc.stance.q.clone(),
+        v: vec![0.0; m.nv()],
+    };
+    let mut cmd = Command::new(m.nq());
+    cfc.step(&state, &mut cmd);
+    let n3 = sc.holds.get(sc.stance.contacts[3].hold).normal;
+    let f0 = cfc.planned_force(3).dot(&n3);
+    assert!(f0 > 1.0 && !cmd.degraded, "{f0}");
+    // Ten ticks from the load it carries down to nothing: each tick within its bound.
+    let (n, worst) = allocations(|| {
+        let mut worst = f64::NEG_INFINITY;
+        for k in (0..=10).rev() {
+            let limit = f0 * k as f64 / 10.0;
+            cfc.set_normal_limit(3, Some(limit)).unwrap();
+            cfc.step(&state, &mut cmd);
+            worst = worst.max(cfc.planned_force(3).dot(&n3) - limit);
+            assert!(!cmd.degraded, "degraded at {limit} N");
+        }
+        worst
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    assert!(worst <= 1e-7, "over its bound by {worst} N");
+    assert!(cfc.planned_force(3).norm() < 1e-7);
+    assert!(cmd.tau.iter().all(|t| t.abs() <= 10.0 + 1e-9));
+    // Without the limit rows the controller says so.
+    let mut plain = CfcController::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        sc.trajectory.clone(),
+        sc.cfc.clone(),
+        &ProgramSettings::default(),
+    )
+    .unwrap();
+    assert!(plain.set_normal_limit(3, Some(0.0)).is_err());
+}
