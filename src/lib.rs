@@ -67,6 +67,7 @@ pub mod holds;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod plan;
 pub mod region;
 pub mod report;
 pub mod sim;

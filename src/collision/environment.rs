@@ -39,6 +39,24 @@ pub struct Environment {
 }
 
 impl Environment {
+    /// The direction away from the obstacle nearest to `p` (world, unit): from its surface's
+    /// closest point to `p`, or out of it when `p` is inside. `None` without obstacles (or
+    /// on a surface, where no direction is defined).
+    pub fn away_from_nearest(&self, p: &crate::math::Vec3) -> Option<crate::math::Vec3> {
+        let pt = Vector::new(p.x, p.y, p.z);
+        let (proj, _) = self
+            .obstacles
+            .iter()
+            .map(|o| {
+                let proj = o.shape.project_point(&o.pose, pt, false);
+                (proj, (proj.point - pt).length())
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        let d = crate::math::Vec3::new(p.x - proj.point.x, p.y - proj.point.y, p.z - proj.point.z);
+        let d = if proj.is_inside { -d } else { d };
+        d.try_normalize(1e-12)
+    }
+
     /// The obstacles of `holds` (`environment:` section).
     ///
     /// # Errors

@@ -11,6 +11,7 @@ mod example_robot_data;
 mod fuzz;
 mod kinematics;
 mod passive;
+mod plan;
 mod region;
 mod robots;
 mod sim;

@@ -1,0 +1,653 @@
+//! A limb's move from its hold to another, the chassis and the other limbs still: lift off
+//! along the old hold's normal and approach along the new one's, in Cartesian steps (each an
+//! inverse-kinematics solution warm from the last, the other contacts kept on their holds,
+//! checked for reach and joint continuity), and between them a transfer in joint space (where
+//! a wrist may turn over, away from the holds): straight when that is collision-free, else
+//! found by RRT-Connect. Every sample is checked for collisions, the moving limb excused
+//! against the surfaces only near its holds; the first sample that fails says why. Written
+//! here: a sampling planner for one limb needs only the collision query climb has (no
+//! maintained Rust motion-planning crate takes a URDF tree and parry shapes).
+
+use crate::check::stance_collides;
+use crate::collision::{CollisionModel, Environment};
+use crate::data::Data;
+use crate::error::{Error, Result};
+use crate::holds::{HoldId, HoldSet};
+use crate::math::Vec3;
+use crate::model::{EndEffectorId, Model};
+use crate::stance::{IkSettings, Stance};
+
+/// How a limb move is laid out and sampled.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimbMoveSettings {
+    /// Lift-off and approach distance along each hold's normal (m; default 0.03).
+    pub lift: f64,
+    /// Most configurations the transfer's search may sample (default 4000).
+    pub max_samples: usize,
+    /// Seed of the search's random samples (the same seed, the same path).
+    pub seed: u64,
+    /// Largest distance between consecutive samples of the contact point (m; default 0.01),
+    /// in the transfer too.
+    pub step: f64,
+    /// Largest change of any joint between consecutive samples (rad or m; default 0.3): a
+    /// larger one is a jump to another inverse-kinematics branch, not a continuous motion.
+    pub max_joint_step: f64,
+}
+
+impl Default for LimbMoveSettings {
+    fn default() -> Self {
+        LimbMoveSettings {
+            lift: 0.03,
+            max_samples: 4000,
+            seed: 0,
+            step: 0.01,
+            max_joint_step: 0.3,
+        }
+    }
+}
+
+/// A limb move found: the contact point's path and the joint coordinates at every sample
+/// (the first the stance's, the last with the limb on its new hold).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimbMove {
+    /// The moving end effector.
+    pub end_effector: EndEffectorId,
+    /// Its hold before and after.
+    pub from: HoldId,
+    /// The hold it moves to.
+    pub to: HoldId,
+    /// Where the contact point is at each sample (world, m).
+    pub points: Vec<Vec3>,
+    /// The joint coordinates at each sample.
+    pub q: Vec<Vec<f64>>,
+    /// Length of the contact point's path (m).
+    pub length: f64,
+}
+
+/// A part of a limb move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Off the old hold along its normal.
+    Lift,
+    /// Between the lifted points, in joint space.
+    Transfer,
+    /// Onto the new hold along its normal (samples counted from the hold back).
+    Approach,
+}
+
+impl Phase {
+    /// `lift`, `transfer` or `approach`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Phase::Lift => "lift",
+            Phase::Transfer => "transfer",
+            Phase::Approach => "approach",
+        }
+    }
+}
+
+/// Why no move was found: the first sample of the path that fails.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Blocked {
+    /// The limb cannot reach the sample's point (continuously from the last one).
+    Reach {
+        /// Where in the move.
+        phase: Phase,
+        /// Sample index within the phase.
+        sample: usize,
+        /// The point (world, m).
+        point: Vec3,
+        /// Distance left (m).
+        distance: f64,
+    },
+    /// Reaching it needs a jump of a joint (another inverse-kinematics branch).
+    Jump {
+        /// Where in the move.
+        phase: Phase,
+        /// Sample index within the phase.
+        sample: usize,
+        /// The joint.
+        joint: String,
+        /// Its change (rad or m).
+        change: f64,
+    },
+    /// The robot collides there (with itself or the environment).
+    Collision {
+        /// Where in the move.
+        phase: Phase,
+        /// Sample index within the phase.
+        sample: usize,
+        /// The contact point there (world, m).
+        point: Vec3,
+    },
+}
+
+impl std::fmt::Display for Blocked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let at = |p: &Vec3| format!("[{:.4}, {:.4}, {:.4}]", p.x, p.y, p.z);
+        match self {
+            Blocked::Reach {
+                phase,
+                sample,
+                point,
+                distance,
+            } => write!(
+                f,
+                "{} sample {sample} at {} is out of reach by {distance:.4} m",
+                phase.as_str(),
+                at(point)
+            ),
+            Blocked::Jump {
+                phase,
+                sample,
+                joint,
+                change,
+            } => write!(
+                f,
+                "{} sample {sample} needs {joint} to jump by {change:.3}",
+                phase.as_str()
+            ),
+            Blocked::Collision {
+                phase,
+                sample,
+                point,
+            } => write!(
+                f,
+                "{} sample {sample} at {} collides",
+                phase.as_str(),
+                at(point)
+            ),
+        }
+    }
+}
+
+/// The move of `limb` (in contact in `stance`) from its hold to `to`, the base and the other
+/// contacts fixed; collisions checked against `collision` when given. The transfer between
+/// the lifted points is the straight joint-space segment when it is collision-free, else a
+/// path found by RRT-Connect in the limb's own joints (seeded: deterministic). `Ok(Err(blocked))` when no continuous, reachable,
+/// collision-free path of this shape exists (the first candidate's block): a result, not an
+/// error.
+///
+/// # Errors
+/// [`Error::InvalidInput`] for a limb not in contact in `stance`, `to` its own hold or a hold
+/// another limb of the stance is on, or settings that are not positive and finite; errors of
+/// the kinematics.
+pub fn limb_move(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    limb: EndEffectorId,
+    to: HoldId,
+    settings: &LimbMoveSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+) -> Result<std::result::Result<LimbMove, Blocked>> {
+    let s = settings;
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if !(positive(s.lift) && positive(s.step) && positive(s.max_joint_step)) {
+        return Err(Error::invalid(
+            "limb move settings",
+            format!(
+                "lift {}, step {}, max_joint_step {} (each must be finite and > 0)",
+                s.lift, s.step, s.max_joint_step
+            ),
+        ));
+    }
+    let name = model.end_effector_name(limb).to_string();
+    let Some(from) = stance
+        .contacts
+        .iter()
+        .find(|c| c.end_effector == limb)
+        .map(|c| c.hold)
+    else {
+        return Err(Error::invalid(
+            "limb move",
+            format!("{name} is not in contact in stance '{}'", stance.name),
+        ));
+    };
+    if let Some(c) = stance.contacts.iter().find(|c| c.hold == to) {
+        return Err(Error::invalid(
+            "limb move target",
+            format!(
+                "hold '{}' already holds {}",
+                holds.get(to).id,
+                model.end_effector_name(c.end_effector)
+            ),
+        ));
+    }
+    let mut mv = Mover {
+        model,
+        holds,
+        stance,
+        limb,
+        to,
+        settings,
+        collision,
+        scratch: holds.clone(),
+        contacts: stance
+            .contacts
+            .iter()
+            .map(|c| {
+                let hold = if c.end_effector == limb { to } else { c.hold };
+                (
+                    model.end_effector_name(c.end_effector).to_string(),
+                    holds.get(hold).id.clone(),
+                )
+            })
+            .collect(),
+        fk: Data::new(model),
+    };
+    let (h0, h1) = (holds.get(from), holds.get(to));
+    let p0 = mv.point_at(&stance.q)?;
+    // Lift-off: p0 → p0 + lift·n0 in Cartesian steps.
+    let n_lift = mv.segments(s.lift);
+    let mut q = vec![stance.q.clone()];
+    for k in 1..=n_lift {
+        let point = p0 + h0.normal * (s.lift * k as f64 / n_lift as f64);
+        match mv.reach(point, &q[k - 1], Phase::Lift, k, true)? {
+            Ok(next) => q.push(next),
+            Err(b) => return Ok(Err(b)),
+        }
+    }
+    // Approach, solved backwards from the limb on its new hold (on whatever branch reaches
+    // it): h1 + lift·n1 → h1.
+    let on_new = match mv.reach(h1.position, &stance.q, Phase::Approach, 0, false)? {
+        Ok(q) => q,
+        Err(b) => return Ok(Err(b)),
+    };
+    let n_approach = mv.segments(s.lift);
+    let mut approach = vec![on_new];
+    for k in 1..=n_approach {
+        let point = h1.position + h1.normal * (s.lift * k as f64 / n_approach as f64);
+        match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
+            Ok(next) => approach.push(next),
+            Err(b) => return Ok(Err(b)),
+        }
+    }
+    approach.reverse();
+    for (k, qk) in q.iter().enumerate().skip(1) {
+        if let Some(b) = mv.collides(qk, Phase::Lift, k, false)? {
+            return Ok(Err(b));
+        }
+    }
+    for (k, qk) in approach.iter().rev().enumerate() {
+        if let Some(b) = mv.collides(qk, Phase::Approach, k, false)? {
+            return Ok(Err(b));
+        }
+    }
+    // The transfer, in the limb's own joints (those no other contact's limb moves).
+    let (qa, qb) = (q[n_lift].clone(), approach[0].clone());
+    let others: Vec<bool> = {
+        let mut on = vec![false; model.nq()];
+        for c in stance.contacts.iter().filter(|c| c.end_effector != limb) {
+            let body = model.end_effectors()[c.end_effector.idx()].body;
+            for (i, m) in model.chain_coordinates(body).into_iter().enumerate() {
+                on[i] |= m;
+            }
+        }
+        on
+    };
+    let body = model.end_effectors()[limb.idx()].body;
+    let coords: Vec<usize> = model
+        .chain_coordinates(body)
+        .into_iter()
+        .enumerate()
+        .filter(|&(i, m)| m && !others[i])
+        .map(|(i, _)| i)
+        .collect();
+    let samples = match mv.transfer(&qa, &qb, &coords)? {
+        Ok(samples) => samples,
+        Err(b) => return Ok(Err(b)),
+    };
+    q.extend(samples);
+    q.extend(approach);
+    let mut points = Vec::with_capacity(q.len());
+    for qk in &q {
+        points.push(mv.point_at(qk)?);
+    }
+    let length = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    Ok(Ok(LimbMove {
+        end_effector: limb,
+        from,
+        to,
+        points,
+        q,
+        length,
+    }))
+}
+
+/// What a limb move's samples are computed with.
+struct Mover<'a> {
+    model: &'a Model,
+    holds: &'a HoldSet,
+    stance: &'a Stance,
+    limb: EndEffectorId,
+    to: HoldId,
+    settings: &'a LimbMoveSettings,
+    collision: Option<(&'a CollisionModel, &'a Environment)>,
+    /// The hold set with the target hold moved to where the limb is sent.
+    scratch: HoldSet,
+    /// The stance's contacts with the limb on the target, by name.
+    contacts: Vec<(String, String)>,
+    fk: Data,
+}
+
+impl Mover<'_> {
+    fn segments(&self, len: f64) -> usize {
+        ((len / self.settings.step).ceil() as usize).max(1)
+    }
+
+    fn point_at(&mut self, q: &[f64]) -> Result<Vec3> {
+        crate::kinematics::forward_kinematics(self.model, &mut self.fk, &self.stance.base, q)?;
+        crate::kinematics::contact_positions(self.model, &mut self.fk);
+        Ok(self.fk.contact_positions[self.limb.idx()])
+    }
+
+    /// The limb at `point` (the others on their holds), warm from `warm`; with `stepped`, a
+    /// joint change beyond the continuity bound is a jump.
+    fn reach(
+        &mut self,
+        point: Vec3,
+        warm: &[f64],
+        phase: Phase,
+        sample: usize,
+        stepped: bool,
+    ) -> Result<std::result::Result<Vec<f64>, Blocked>> {
+        self.scratch.hold_mut(self.to).position = point;
+        let built = Stance::builder(self.model, &self.scratch)
+            .name(format!(
+                "{} {} sample {sample}",
+                self.model.end_effector_name(self.limb),
+                phase.as_str()
+            ))
+            .contacts(self.contacts.iter().cloned())
+            .base(self.stance.base)
+            .warm_start(warm)
+            .ik(IkSettings::default())
+            .build();
+        let q = match built {
+            Ok(st) => st.q,
+            Err(Error::Unreachable { distance, .. }) => {
+                return Ok(Err(Blocked::Reach {
+                    phase,
+                    sample,
+                    point,
+                    distance,
+                }))
+            }
+            Err(e) => return Err(e),
+        };
+        if stepped {
+            if let Some((i, change)) = q
+                .iter()
+                .zip(warm)
+                .map(|(a, b)| a - b)
+                .enumerate()
+                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            {
+                if change.abs() > self.settings.max_joint_step {
+                    return Ok(Err(Blocked::Jump {
+                        phase,
+                        sample,
+                        joint: self.model.coordinate_name(i).to_string(),
+                        change,
+                    }));
+                }
+            }
+        }
+        Ok(Ok(q))
+    }
+
+    /// Whether the robot at `q` collides; off the holds (`free`) the limb is not excused
+    /// against any surface, near them it is, as a stance's end effectors are on theirs.
+    fn collides(
+        &mut self,
+        q: &[f64],
+        phase: Phase,
+        sample: usize,
+        free: bool,
+    ) -> Result<Option<Blocked>> {
+        let Some((cm, env)) = self.collision else {
+            return Ok(None);
+        };
+        let point = self.point_at(q)?;
+        let near_new = phase == Phase::Approach && sample == 0;
+        self.scratch.hold_mut(self.to).position = if near_new {
+            self.holds.get(self.to).position
+        } else {
+            point
+        };
+        let at = Stance {
+            name: String::new(),
+            base: self.stance.base,
+            q: q.to_vec(),
+            contacts: self
+                .stance
+                .contacts
+                .iter()
+                .filter(|c| !(free && c.end_effector == self.limb))
+                .map(|c| crate::contact::Contact {
+                    end_effector: c.end_effector,
+                    hold: if c.end_effector == self.limb {
+                        self.to
+                    } else {
+                        c.hold
+                    },
+                })
+                .collect(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        };
+        Ok(
+            stance_collides(self.model, &self.scratch, &at, cm, env)?.then_some(
+                Blocked::Collision {
+                    phase,
+                    sample,
+                    point,
+                },
+            ),
+        )
+    }
+
+    /// Whether the straight joint-space segment `a → b` is collision-free, checked every
+    /// 0.05 rad (or m) of its largest joint change.
+    fn segment_free(&mut self, a: &[f64], b: &[f64]) -> Result<bool> {
+        let span = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        let n = ((span / 0.05).ceil() as usize).max(1);
+        for k in 1..=n {
+            let u = k as f64 / n as f64;
+            let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + (y - x) * u).collect();
+            if self.collides(&q, Phase::Transfer, k, true)?.is_some() {
+                return Ok(false);
+            }
+        }
+        Ok(true)
+    }
+
+    /// The transfer's samples from `qa` to `qb` (both excluded), moving only `coords`: the
+    /// straight joint-space segment when it is collision-free, else a path found by
+    /// RRT-Connect (Kuffner and LaValle 2000) within the joint limits, shortcut, then
+    /// resampled finely enough for the joints' and the contact point's steps. Blocked when
+    /// the search runs out of samples (reported at the lifted point it started from).
+    fn transfer(
+        &mut self,
+        qa: &[f64],
+        qb: &[f64],
+        coords: &[usize],
+    ) -> Result<std::result::Result<Vec<Vec<f64>>, Blocked>> {
+        let mut path = vec![qa.to_vec(), qb.to_vec()];
+        if self.collision.is_some() && !self.segment_free(qa, qb)? {
+            match self.connect(qa, qb, coords)? {
+                Some(p) => path = p,
+                None => {
+                    return Ok(Err(Blocked::Collision {
+                        phase: Phase::Transfer,
+                        sample: 0,
+                        point: self.point_at(qa)?,
+                    }))
+                }
+            }
+        }
+        // Resampled: every step within both bounds.
+        let mut out = Vec::new();
+        for w in path.windows(2) {
+            let (q0, q1) = (&w[0], &w[1]);
+            let lerp =
+                |u: f64| -> Vec<f64> { q0.iter().zip(q1).map(|(a, b)| a + (b - a) * u).collect() };
+            let span = q0
+                .iter()
+                .zip(q1)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let (pa, pb) = (self.point_at(q0)?, self.point_at(q1)?);
+            let mut n = self
+                .segments((pb - pa).norm())
+                .max((span / self.settings.max_joint_step).ceil() as usize);
+            // Refine until no contact-point step exceeds `step` (the point's path may bow).
+            loop {
+                let mut longest: f64 = 0.0;
+                let mut last = pa;
+                for k in 1..=n {
+                    let p = self.point_at(&lerp(k as f64 / n as f64))?;
+                    longest = longest.max((p - last).norm());
+                    last = p;
+                }
+                if longest <= self.settings.step || n > 10_000 {
+                    break;
+                }
+                n = (n as f64 * (longest / self.settings.step)).ceil() as usize + 1;
+            }
+            out.extend((1..=n).map(|k| lerp(k as f64 / n as f64)));
+        }
+        // The last is qb: where the approach starts.
+        out.pop();
+        Ok(Ok(out))
+    }
+
+    /// RRT-Connect between `qa` and `qb` in `coords` (the rest of the configuration as in
+    /// `qa`), steps of at most 0.2 rad (or m) per joint, then shortcut; `None` when
+    /// `max_samples` run out.
+    fn connect(
+        &mut self,
+        qa: &[f64],
+        qb: &[f64],
+        coords: &[usize],
+    ) -> Result<Option<Vec<Vec<f64>>>> {
+        const STEP: f64 = 0.2;
+        let limits: Vec<(f64, f64)> = coords
+            .iter()
+            .map(|&i| {
+                let j = &self.model.joints()[self.model.coordinates()[i].idx()];
+                (
+                    j.lower.max(-std::f64::consts::PI),
+                    j.upper.min(std::f64::consts::PI),
+                )
+            })
+            .collect();
+        let dist = |a: &[f64], b: &[f64]| {
+            coords
+                .iter()
+                .map(|&i| (a[i] - b[i]).abs())
+                .fold(0.0, f64::max)
+        };
+        // Trees of (configuration, parent).
+        let mut trees: [Vec<(Vec<f64>, usize)>; 2] = [
+            vec![(qa.to_vec(), usize::MAX)],
+            vec![(qb.to_vec(), usize::MAX)],
+        ];
+        let seed = self.settings.seed;
+        for it in 0..self.settings.max_samples {
+            let mut target = qa.to_vec();
+            for (k, &i) in coords.iter().enumerate() {
+                let u = crate::math::counter_uniform(seed, it as u64, k as u64);
+                target[i] = limits[k].0 + (limits[k].1 - limits[k].0) * u;
+            }
+            let (a, b) = if it % 2 == 0 { (0, 1) } else { (1, 0) };
+            // Extend tree a one step toward the sample.
+            let Some(new) = self.extend(&mut trees[a], &target, &dist, STEP)? else {
+                continue;
+            };
+            // Connect tree b toward it, step after step.
+            let goal = trees[a][new].0.clone();
+            loop {
+                match self.extend(&mut trees[b], &goal, &dist, STEP)? {
+                    Some(reached) if dist(&trees[b][reached].0, &goal) < 1e-12 => {
+                        let walk = |t: &Vec<(Vec<f64>, usize)>, mut k: usize| {
+                            let mut v = Vec::new();
+                            while k != usize::MAX {
+                                v.push(t[k].0.clone());
+                                k = t[k].1;
+                            }
+                            v
+                        };
+                        let (mut from_a, from_b) = (walk(&trees[a], new), walk(&trees[b], reached));
+                        from_a.reverse();
+                        // from_a ends at the meeting point, from_b starts there.
+                        let mut path: Vec<Vec<f64>> = from_a
+                            .into_iter()
+                            .chain(from_b.into_iter().skip(1))
+                            .collect();
+                        if a == 1 {
+                            path.reverse();
+                        }
+                        return Ok(Some(self.shortcut(path, seed)?));
+                    }
+                    Some(_) => continue,
+                    None => break,
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// One RRT step from the tree's nearest node toward `target` (at most `step`): the new
+    /// node's index, or `None` when the step collides.
+    fn extend(
+        &mut self,
+        tree: &mut Vec<(Vec<f64>, usize)>,
+        target: &[f64],
+        dist: &dyn Fn(&[f64], &[f64]) -> f64,
+        step: f64,
+    ) -> Result<Option<usize>> {
+        let (near, d) = tree
+            .iter()
+            .enumerate()
+            .map(|(k, (q, _))| (k, dist(q, target)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("trees are never empty");
+        let from = tree[near].0.clone();
+        let u = if d > step { step / d } else { 1.0 };
+        let q: Vec<f64> = from
+            .iter()
+            .zip(target)
+            .map(|(a, b)| a + (b - a) * u)
+            .collect();
+        if !self.segment_free(&from, &q)? {
+            return Ok(None);
+        }
+        tree.push((q, near));
+        Ok(Some(tree.len() - 1))
+    }
+
+    /// Shortcuts: 64 random pairs of a path's configurations joined directly when the
+    /// segment between them is collision-free.
+    fn shortcut(&mut self, mut path: Vec<Vec<f64>>, seed: u64) -> Result<Vec<Vec<f64>>> {
+        for t in 0..64u64 {
+            if path.len() < 3 {
+                break;
+            }
+            let n = path.len();
+            let pick = |k: u64| {
+                ((crate::math::counter_uniform(seed ^ 0x5eed, t, k) * n as f64) as usize).min(n - 1)
+            };
+            let (i, j) = (pick(0).min(pick(1)), pick(0).max(pick(1)));
+            if j > i + 1 && self.segment_free(&path[i], &path[j])? {
+                path.drain(i + 1..j);
+            }
+        }
+        Ok(path)
+    }
+}
