@@ -1063,3 +1063,137 @@ fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
     .unwrap();
     assert!(plain.set_normal_limit(3, Some(0.0)).is_err());
 }
+
+#[test]
+fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_still() {
+    // Lemur on the wall (torque limits 10 N·m: on three limbs it needs 3.8), the chassis
+    // held where it is. Over 0.3 s CFC ramps the rr finger's normal-force bound to 0: the
+    // physical contact force follows it down while the three others take the load; then a
+    // joint PD lifts the finger off along its ledge's normal (the first samples of a limb
+    // move) and the contact lets go, the chassis still and nothing slipping.
+    let sc = scenario("lemur_maneuver");
+    let m = &*sc.model;
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let contacts: Vec<_> = sc
+        .true_stance
+        .contacts
+        .iter()
+        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
+        .collect();
+    let tmax = vec![Some(10.0); m.nq()];
+    let mut p = Physics::new(
+        m,
+        sc.true_stance.base,
+        sc.true_stance.q.clone(),
+        g,
+        contacts,
+        tmax,
+    )
+    .unwrap();
+    let still = climb::control::Trajectory::Waypoints {
+        start: sc.stance.base,
+        points: vec![(0.0, [0.0; 6])],
+    };
+    let ps = ProgramSettings {
+        torque_limit: Some(10.0),
+        normal_limits: true,
+        ..Default::default()
+    };
+    let mut cfc = CfcController::new(
+        m,
+        &sc.holds,
+        &sc.stance.contacts,
+        still,
+        sc.cfc.clone(),
+        &ps,
+    )
+    .unwrap();
+    let rr = sc.stance.contacts[3].end_effector;
+    assert_eq!(m.end_effector_name(rr), "rr_finger");
+    // Where the lift-off takes the finger: 3 cm along its ledge's normal.
+    let ledge = sc.stance.contacts[3].hold;
+    let near = sc.holds.hold("rr_far").unwrap();
+    let lift = climb::plan::LimbMoveSettings::default();
+    let mv = climb::plan::limb_move(m, &sc.holds, &sc.stance, rr, near, &lift, None)
+        .unwrap()
+        .unwrap();
+    let n_lift = (lift.lift / lift.step).ceil() as usize;
+    let lifted = mv.q[n_lift].clone();
+    let rr_joints: Vec<usize> = m
+        .chain_coordinates(m.end_effectors()[rr.idx()].body)
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &on)| on.then_some(i))
+        .collect();
+    let base0 = p.base.translation.vector;
+    let mut q_unloaded = p.q.clone();
+    let mut cmd = Command::new(m.nq());
+    let (mut slips, mut released, mut f0) = (0, None, 0.0);
+    let (dt, per_tick, unload) = (5e-4, 10, 0.3);
+    for tick in 0..200 {
+        let t = tick as f64 * dt * per_tick as f64;
+        let state = State {
+            time: t,
+            base: p.base,
+            q: p.q.clone(),
+            v: p.v.clone(),
+        };
+        if tick == 0 {
+            cfc.step(&state, &mut cmd);
+            f0 = cfc.planned_force(3).dot(&sc.holds.get(ledge).normal);
+        }
+        let limit = f0 * (1.0 - t / unload).max(0.0);
+        cfc.set_normal_limit(3, Some(limit)).unwrap();
+        cfc.step(&state, &mut cmd);
+        assert!(!cmd.degraded, "degraded at {t} s");
+        let mut tau = cmd.tau.clone();
+        if t >= unload + 0.05 {
+            // Lift: the finger's joints led to the lifted configuration along a smoothstep
+            // over 0.3 s (a gentle PD: the limb's reaction on the chassis stays small).
+            let u = ((t - unload - 0.05) / 0.3).min(1.0);
+            let w = u * u * (3.0 - 2.0 * u);
+            for &i in &rr_joints {
+                let target = q_unloaded[i] + (lifted[i] - q_unloaded[i]) * w;
+                tau[i] += 2.0 * (target - p.q[i]) - 0.05 * p.v[m.joint_offset() + i];
+            }
+        } else {
+            q_unloaded.clone_from(&p.q);
+        }
+        for _ in 0..per_tick {
+            p.step(&tau, dt).unwrap();
+            for e in p.events() {
+                match e {
+                    climb::sim::Event::Slip { .. } => slips += 1,
+                    climb::sim::Event::Release { contact: 3 } => {
+                        released = released.or(Some(p.time))
+                    }
+                    // (Unloaded, it may let go and touch again before it is lifted.)
+                    climb::sim::Event::Touch { contact: 3 } => {}
+                    other => panic!("{other:?} at {} s", p.time),
+                }
+            }
+        }
+        if (unload..unload + 0.05).contains(&t) {
+            // Unloaded: the hold hardly pushes any more.
+            let f = p.contacts[3].force.norm();
+            assert!(
+                f < 0.05 * f0 + 0.05,
+                "rr still carries {f} N at {t} s (of {f0} N)"
+            );
+        }
+    }
+    assert_eq!(slips, 0);
+    let t_release = released.expect("the finger never let go");
+    assert!(
+        t_release > unload,
+        "let go at {t_release} s, before it was unloaded"
+    );
+    assert_eq!(p.contacts[3].mode, climb::sim::ContactMode::Free);
+    let lifted_by = (p.contact_point(3).unwrap() - sc.true_holds.get(ledge).position).norm();
+    assert!(
+        lifted_by > 0.01,
+        "the finger is {lifted_by} m off its ledge"
+    );
+    let drift = (p.base.translation.vector - base0).norm();
+    assert!(drift < 0.002, "the chassis drifted {drift} m");
+}
