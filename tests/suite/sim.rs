@@ -1006,24 +1006,30 @@ fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_a
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
 }
 
-#[test]
-fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
-    let sc = scenario("lemur_maneuver");
-    let m = &*sc.model;
+/// CFC on a scenario's stance with a normal-force limit row on every contact, at 10 N·m
+/// (on three limbs Lemur's wall stance needs 3.8).
+fn unloading_cfc(sc: &Scenario, trajectory: climb::control::Trajectory) -> CfcController<'_> {
     let ps = ProgramSettings {
         torque_limit: Some(10.0),
         normal_limits: true,
         ..Default::default()
     };
-    let mut cfc = CfcController::new(
-        m,
+    CfcController::new(
+        &sc.model,
         &sc.holds,
         &sc.stance.contacts,
-        sc.trajectory.clone(),
+        trajectory,
         sc.cfc.clone(),
         &ps,
     )
-    .unwrap();
+    .unwrap()
+}
+
+#[test]
+fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
+    let sc = scenario("lemur_maneuver");
+    let m = &*sc.model;
+    let mut cfc = unloading_cfc(&sc, sc.trajectory.clone());
     let state = State {
         time: 0.0,
         base: sc.stance.base,
@@ -1094,20 +1100,7 @@ fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_s
         start: sc.stance.base,
         points: vec![(0.0, [0.0; 6])],
     };
-    let ps = ProgramSettings {
-        torque_limit: Some(10.0),
-        normal_limits: true,
-        ..Default::default()
-    };
-    let mut cfc = CfcController::new(
-        m,
-        &sc.holds,
-        &sc.stance.contacts,
-        still,
-        sc.cfc.clone(),
-        &ps,
-    )
-    .unwrap();
+    let mut cfc = unloading_cfc(&sc, still);
     let rr = sc.stance.contacts[3].end_effector;
     assert_eq!(m.end_effector_name(rr), "rr_finger");
     // Where the lift-off takes the finger: 3 cm along its ledge's normal.
