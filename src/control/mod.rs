@@ -4,10 +4,12 @@
 
 mod cfc;
 mod joint;
+mod step;
 mod trajectory;
 
 pub use cfc::{CfcController, CfcGains};
 pub use joint::{plan_joint_path, JointController, JointGains};
+pub use step::{StepController, StepPhase, StepTiming};
 pub use trajectory::Trajectory;
 
 use crate::math::Iso3;

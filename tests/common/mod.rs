@@ -97,3 +97,26 @@ pub fn climb(args: &[&str]) -> std::process::Output {
         .output()
         .unwrap()
 }
+
+/// Lemur on its wall stance; the wall's holds with `holds` (YAML list entries) added first
+/// and `obstacles` (environment entries) last.
+pub fn lemur_wall_with(
+    holds: &str,
+    obstacles: &str,
+) -> (climb::Model, climb::HoldSet, climb::Stance) {
+    let m = climb::Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let path = repo("holds/lemur_wall.yaml");
+    let text = std::fs::read_to_string(&path).unwrap().replacen(
+        "holds:\n",
+        &format!("holds:\n{holds}"),
+        1,
+    ) + obstacles;
+    let h = climb::HoldSet::from_yaml(&text, &path).unwrap();
+    let s = climb::Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default())
+        .unwrap();
+    (m, h, s)
+}
+
+/// Two more ledges like Lemur's rr_ledge (for [`lemur_wall_with`]): `rr_near` 5 cm up and
+/// along, `rr_side` 4 cm along.
+pub const NEAR_LEDGES: &str = "  - id: rr_near\n    position: [0.0, -0.34, 0.22]\n    normal: [0.8, 0.0, 0.6]\n    friction: 0.9\n  - id: rr_side\n    position: [0.0, -0.26, 0.19]\n    normal: [0.8, 0.0, 0.6]\n    friction: 0.9\n";

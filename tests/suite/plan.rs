@@ -6,25 +6,7 @@ use climb::collision::{CollisionModel, Environment};
 use climb::plan::{limb_move, Blocked, LimbMoveSettings, Phase};
 use climb::{Data, HoldSet, Model, Stance, Vec3};
 
-use crate::common::repo;
-
-/// Lemur on its wall stance; the wall's holds with `holds` (YAML list entries) added first
-/// and `obstacles` (environment entries) last.
-fn wall_with(holds: &str, obstacles: &str) -> (Model, HoldSet, Stance) {
-    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
-    let path = repo("holds/lemur_wall.yaml");
-    let text = std::fs::read_to_string(&path).unwrap().replacen(
-        "holds:\n",
-        &format!("holds:\n{holds}"),
-        1,
-    ) + obstacles;
-    let h = HoldSet::from_yaml(&text, &path).unwrap();
-    let s = Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default()).unwrap();
-    (m, h, s)
-}
-
-/// Two more ledges like rr's: 5 cm up and along, and 4 cm along.
-const NEAR: &str = "  - id: rr_near\n    position: [0.0, -0.34, 0.22]\n    normal: [0.8, 0.0, 0.6]\n    friction: 0.9\n  - id: rr_side\n    position: [0.0, -0.26, 0.19]\n    normal: [0.8, 0.0, 0.6]\n    friction: 0.9\n";
+use crate::common::{lemur_wall_with as wall_with, NEAR_LEDGES as NEAR};
 
 fn setup() -> (Model, HoldSet, Stance) {
     wall_with(NEAR, "")

@@ -1190,3 +1190,150 @@ fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_s
     let drift = (p.base.translation.vector - base0).norm();
     assert!(drift < 0.002, "the chassis drifted {drift} m");
 }
+
+/// What a simulated step did.
+struct StepRun {
+    events: Vec<(f64, climb::sim::Event)>,
+    phase: climb::control::StepPhase,
+    /// The new ledge's contact (index, mode, force along the hold normal).
+    new: (usize, climb::sim::ContactMode, f64),
+    /// The old ledge's contact mode.
+    old: climb::sim::ContactMode,
+    drift: f64,
+    allocated: usize,
+}
+
+/// Lemur steps its rr finger from rr_ledge to rr_near under [`StepController`], the
+/// chassis held still, at 10 N·m (three limbs need 3.8); the real rr_near is `shift` away
+/// from where the plan and the controller believe it is.
+fn lemur_step(shift: Vec3) -> StepRun {
+    let (m, h, s) = crate::common::lemur_wall_with(crate::common::NEAR_LEDGES, "");
+    let gains = scenario("lemur_maneuver").cfc;
+    let cm = climb::collision::CollisionModel::new(&m, &Default::default()).unwrap();
+    let env = climb::collision::Environment::from_holds(&h).unwrap();
+    let rr = m.end_effector("rr_finger").unwrap();
+    let near = h.hold("rr_near").unwrap();
+    let mv = climb::plan::limb_move(&m, &h, &s, rr, near, &Default::default(), Some((&cm, &env)))
+        .unwrap()
+        .unwrap();
+    let contacts: Vec<_> = s
+        .contacts
+        .iter()
+        .map(|c| (c.end_effector, h.get(c.hold).clone(), c.hold))
+        .collect();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let mut p = Physics::new(
+        &m,
+        s.base,
+        s.q.clone(),
+        g,
+        contacts,
+        vec![Some(10.0); m.nq()],
+    )
+    .unwrap();
+    let mut real = h.get(near).clone();
+    real.position += shift;
+    let new = p.add_touchable(rr, real, near).unwrap();
+    let still = climb::control::Trajectory::Waypoints {
+        start: s.base,
+        points: vec![(0.0, [0.0; 6])],
+    };
+    let ps = ProgramSettings {
+        torque_limit: Some(10.0),
+        ..Default::default()
+    };
+    let timing = climb::control::StepTiming::default();
+    let mut step = climb::control::StepController::new(
+        &m,
+        &h,
+        &s.contacts,
+        mv,
+        still,
+        gains,
+        &ps,
+        timing.clone(),
+        0.0,
+    )
+    .unwrap();
+    let base0 = p.base.translation.vector;
+    let mut state = State {
+        time: 0.0,
+        base: p.base,
+        q: p.q.clone(),
+        v: p.v.clone(),
+    };
+    let mut cmd = Command::new(m.nq());
+    let (dt, per_tick) = (5e-4, 10);
+    let (mut events, mut drift, mut allocated) = (Vec::new(), 0.0f64, 0);
+    let total = timing.unload + timing.swing + timing.reach + timing.load + 0.3;
+    for tick in 0..(total / (dt * per_tick as f64)).round() as usize {
+        state.time = p.time;
+        state.base = p.base;
+        state.q.copy_from_slice(&p.q);
+        state.v.copy_from_slice(&p.v);
+        let (n, _) = allocations(|| step.step(&state, &mut cmd));
+        if tick > 0 {
+            allocated += n;
+        }
+        assert!(cmd
+            .tau
+            .iter()
+            .all(|t| t.is_finite() && t.abs() <= 10.0 + 1e-9));
+        for _ in 0..per_tick {
+            p.step(&cmd.tau, dt).unwrap();
+            events.extend(p.events().iter().map(|e| (p.time, e.clone())));
+        }
+        drift = drift.max((p.base.translation.vector - base0).norm());
+    }
+    let c = &p.contacts[new];
+    StepRun {
+        events,
+        phase: step.phase(),
+        new: (new, c.mode, c.force.dot(&c.hold.normal)),
+        old: p.contacts[3].mode,
+        drift,
+        allocated,
+    }
+}
+
+#[test]
+fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
+    // Unload, swing along the planned limb move, touch the new ledge (a contact the simulator
+    // makes), load it, hold: nothing slips, every tick allocation-free.
+    let r = lemur_step(Vec3::zeros());
+    assert_eq!(r.allocated, 0, "ticks allocated {} times", r.allocated);
+    assert_eq!(r.phase, climb::control::StepPhase::Hold);
+    let slips: Vec<_> = r
+        .events
+        .iter()
+        .filter(|(_, e)| matches!(e, climb::sim::Event::Slip { .. }))
+        .collect();
+    assert!(slips.is_empty(), "{slips:?}");
+    let at = |e: climb::sim::Event| r.events.iter().find(|(_, x)| *x == e).map(|(t, _)| *t);
+    let released = at(climb::sim::Event::Release { contact: 3 }).expect("never let go");
+    let touched = at(climb::sim::Event::Touch { contact: r.new.0 }).expect("never touched");
+    assert!(released < 0.35 && touched > 1.0, "{released} {touched}");
+    assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+    assert!(r.new.2 > 1.0, "the new ledge carries {} N", r.new.2);
+    assert_eq!(r.old, climb::sim::ContactMode::Free);
+    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+}
+
+#[test]
+fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
+    // The real ledge 4 cm aside (beyond its 2 cm size): the finger reaches the planned point
+    // and, pressed, sinks through it; the step says it missed, CFC keeps the chassis on the
+    // three others, nothing slips and nothing falls.
+    let r = lemur_step(Vec3::new(0.0, -0.04, 0.0));
+    assert_eq!(r.phase, climb::control::StepPhase::Missed);
+    assert_eq!(r.new.1, climb::sim::ContactMode::Free);
+    assert!(
+        r.events
+            .iter()
+            .all(|(_, e)| !matches!(e, climb::sim::Event::Slip { .. })),
+        "{:?}",
+        r.events
+    );
+    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+    assert_eq!(r.allocated, 0);
+}

@@ -1,0 +1,325 @@
+//! One climbing step under CFC (#14): a limb unloaded, moved to a new hold and loaded there
+//! while CFC holds the chassis on the others. Phases on the step's clock: **unload** (the
+//! limb's normal-force bound ramped from its load to 0), **swing** (the limb's joints led
+//! along its [`LimbMove`] by a PD about the force program's own torques, the limb carrying
+//! no force) until its contact point is measured on the new hold, **load** (its bound there
+//! ramped from 0 to the load it had), and **hold**; a limb that has not reached its hold a
+//! while after the swing's end, or that sinks through where the hold should be when it is
+//! pressed on it (it reached the planned point and felt nothing), has **missed** it, and the
+//! chassis stays on the others. The
+//! force programs of both stances are built at set-up; a tick allocates nothing.
+
+use super::{CfcController, CfcGains, Command, Controller, State, Trajectory};
+use crate::contact::Contact;
+use crate::error::{Error, Result};
+use crate::holds::HoldSet;
+use crate::model::Model;
+use crate::plan::LimbMove;
+use crate::statics::ProgramSettings;
+
+/// Durations of a step's phases (s) and the swing's joint gains.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepTiming {
+    /// Unloading the limb (default 0.3 s).
+    pub unload: f64,
+    /// Moving it (default 1.0 s).
+    pub swing: f64,
+    /// Loading it on the new hold (default 0.3 s).
+    pub load: f64,
+    /// Bandwidth of the swing's joint PD (rad/s; default 20): each of the limb's joints
+    /// follows as a second-order system of this natural frequency, its gains scaled by its
+    /// own inertia `M_jj` (so that light distal joints stay stable at the controller's rate).
+    pub bandwidth: f64,
+    /// Its damping ratio (default 1: critical).
+    pub damping: f64,
+    /// How long after the swing's end the limb may take to reach its hold before it has
+    /// missed it (default 0.5 s).
+    pub reach: f64,
+    /// How near its hold the contact point must be measured to count as on it (m; default
+    /// 0.002).
+    pub touch: f64,
+}
+
+impl Default for StepTiming {
+    fn default() -> Self {
+        StepTiming {
+            unload: 0.3,
+            swing: 1.0,
+            load: 0.3,
+            bandwidth: 20.0,
+            damping: 1.0,
+            reach: 0.5,
+            touch: 0.002,
+        }
+    }
+}
+
+/// Where a step is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StepPhase {
+    /// The limb's load handed to the others.
+    Unload,
+    /// The limb moving.
+    Swing,
+    /// The limb taking load on its new hold.
+    Load,
+    /// Done: the new stance held.
+    Hold,
+    /// The limb did not find its new hold (it did not get there a while after the swing's
+    /// end, or, pressed on it, sank through where it should be): the chassis held on the
+    /// others, the limb kept at the move's end.
+    Missed,
+}
+
+/// A limb's step under CFC ([`step`](Controller::step) with the step's time from `start`).
+pub struct StepController<'m> {
+    model: &'m Model,
+    before: CfcController<'m>,
+    after: CfcController<'m>,
+    /// The limb's index among the contacts (the same in both stances).
+    index: usize,
+    /// Torque limits per joint coordinate (the motors').
+    tmax: Vec<Option<f64>>,
+    limb_move: LimbMove,
+    /// The limb's joint coordinates (the ones the swing drives).
+    joints: Vec<usize>,
+    timing: StepTiming,
+    start: f64,
+    /// The limb's normal force when the unloading starts (N).
+    load: Option<f64>,
+    /// When its contact point was first measured on the new hold (step time, s).
+    touched: Option<f64>,
+    /// Whether it sank through where its hold should be (then it has missed it).
+    missed: bool,
+    /// For measuring where the limb is.
+    data: crate::data::Data,
+    /// Its new hold (position, normal).
+    hold: (crate::math::Vec3, crate::math::Vec3),
+    phase: StepPhase,
+}
+
+impl std::fmt::Debug for StepController<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StepController")
+            .field("phase", &self.phase)
+            .finish()
+    }
+}
+
+impl<'m> StepController<'m> {
+    /// The step of `limb_move` from the stance on `contacts`, the chassis held on
+    /// `trajectory` throughout, starting at time `start` (s). `settings` are the force
+    /// programs' (their normal-force rows are added here).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] when the move's limb is not on its `from` hold in `contacts`,
+    /// or a duration or gain is not finite and positive; as [`CfcController::new`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: &'m Model,
+        holds: &HoldSet,
+        contacts: &[Contact],
+        limb_move: LimbMove,
+        trajectory: Trajectory,
+        gains: CfcGains,
+        settings: &ProgramSettings,
+        timing: StepTiming,
+        start: f64,
+    ) -> Result<StepController<'m>> {
+        let tm = &timing;
+        let values = [
+            tm.unload,
+            tm.swing,
+            tm.load,
+            tm.bandwidth,
+            tm.damping,
+            tm.reach,
+            tm.touch,
+        ];
+        if !values.iter().all(|v| v.is_finite() && *v > 0.0) || !start.is_finite() {
+            return Err(Error::invalid(
+                "step timing",
+                format!("{timing:?} from {start} s (every one must be finite and > 0)"),
+            ));
+        }
+        let i0 = contacts
+            .iter()
+            .position(|c| c.end_effector == limb_move.end_effector && c.hold == limb_move.from)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "step",
+                    format!(
+                        "{} is not on hold '{}' in the stance",
+                        model.end_effector_name(limb_move.end_effector),
+                        holds.get(limb_move.from).id
+                    ),
+                )
+            })?;
+        let mut next = contacts.to_vec();
+        next[i0].hold = limb_move.to;
+        let ps = ProgramSettings {
+            normal_limits: true,
+            ..settings.clone()
+        };
+        let before = CfcController::new(
+            model,
+            holds,
+            contacts,
+            trajectory.clone(),
+            gains.clone(),
+            &ps,
+        )?;
+        let mut after = CfcController::new(model, holds, &next, trajectory, gains, &ps)?;
+        after.set_normal_limit(i0, Some(0.0))?;
+        let body = model.end_effectors()[limb_move.end_effector.idx()].body;
+        let joints = model
+            .chain_coordinates(body)
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, on)| on.then_some(i))
+            .collect();
+        let hold = (
+            holds.get(limb_move.to).position,
+            holds.get(limb_move.to).normal,
+        );
+        let mut data = crate::data::Data::new(model);
+        data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
+        Ok(StepController {
+            model,
+            before,
+            after,
+            index: i0,
+            tmax: model.torque_limits(settings.torque_limit),
+            limb_move,
+            joints,
+            timing,
+            start,
+            load: None,
+            touched: None,
+            missed: false,
+            data,
+            hold,
+            phase: StepPhase::Unload,
+        })
+    }
+
+    /// Where the step is (after the last tick).
+    pub fn phase(&self) -> StepPhase {
+        self.phase
+    }
+
+    /// The joint coordinates the swing leads the limb through at step time `t` (s from the
+    /// swing's start): the move's samples at even spacing, blended by a smoothstep in time.
+    fn swing_target(&self, t: f64, out_index: usize) -> f64 {
+        let q = &self.limb_move.q;
+        let u = (t / self.timing.swing).clamp(0.0, 1.0);
+        let s = u * u * (3.0 - 2.0 * u) * (q.len() - 1) as f64;
+        let k = (s.floor() as usize).min(q.len() - 2);
+        let f = s - k as f64;
+        q[k][out_index] + (q[k + 1][out_index] - q[k][out_index]) * f
+    }
+}
+
+impl Controller for StepController<'_> {
+    fn name(&self) -> &'static str {
+        "cfc-step"
+    }
+
+    fn step(&mut self, state: &State, cmd: &mut Command) {
+        if !state.is_valid(self.model.nq(), self.model.nv()) {
+            // CFC's own handling of a state it cannot act on (the last good torques).
+            self.before.step(state, cmd);
+            return;
+        }
+        let t = state.time - self.start;
+        let tm = &self.timing;
+        let swing_end = tm.unload + tm.swing;
+        // From the swing on: where the limb is, and its joints' inertias.
+        let measured = t >= tm.unload
+            && crate::kinematics::forward_kinematics(
+                self.model,
+                &mut self.data,
+                &state.base,
+                &state.q,
+            )
+            .is_ok();
+        if measured {
+            crate::kinematics::contact_positions(self.model, &mut self.data);
+            crate::dynamics::mass_matrix(self.model, &mut self.data);
+            // On its new hold? (Only once the swing has brought it there, not in passing.)
+            let e = self.limb_move.end_effector.idx();
+            let (at, _) = self.hold;
+            let p = self.data.contact_positions[e];
+            if self.touched.is_none()
+                && t >= swing_end - 0.1 * tm.swing
+                && (p - at).norm() <= tm.touch
+            {
+                self.touched = Some(t);
+            }
+            // Pressed on, it sinks through where the hold should be: nothing there.
+            let (_, n) = self.hold;
+            if self.touched.is_some() && n.dot(&(p - at)) < -2.0 * tm.touch {
+                self.missed = true;
+            }
+        }
+        self.phase = match self.touched {
+            _ if self.missed => StepPhase::Missed,
+            Some(t1) if t < t1 + tm.load => StepPhase::Load,
+            Some(_) => StepPhase::Hold,
+            None if t < tm.unload => StepPhase::Unload,
+            None if t < swing_end + tm.reach => StepPhase::Swing,
+            None => StepPhase::Missed,
+        };
+        let i = self.index;
+        match self.phase {
+            StepPhase::Unload | StepPhase::Swing | StepPhase::Missed => {
+                let load = match self.load {
+                    Some(f) => f,
+                    None => {
+                        // The load it carries now, as the program plans it.
+                        self.before.step(state, cmd);
+                        let f = self.before.planned_force(i).norm();
+                        self.load = Some(f);
+                        f
+                    }
+                };
+                let share = (1.0 - t / tm.unload).clamp(0.0, 1.0);
+                // A bound set on a contact it has is never an error.
+                let _ = self.before.set_normal_limit(i, Some(load * share));
+                self.before.step(state, cmd);
+            }
+            StepPhase::Load | StepPhase::Hold => {
+                let load = self.load.unwrap_or(0.0);
+                let t1 = self.touched.unwrap_or(swing_end);
+                let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
+                let limit = if self.phase == StepPhase::Hold {
+                    None
+                } else {
+                    Some(load.max(1.0) * share)
+                };
+                let _ = self.after.set_normal_limit(i, limit);
+                self.after.step(state, cmd);
+            }
+        }
+        // From the swing on, the limb's joints follow the move (its end after the swing): a PD
+        // about the program's torques, which carry the limb's weight and, loading, press it on
+        // its hold.
+        if measured && self.phase != StepPhase::Unload {
+            let off = self.model.joint_offset();
+            let ts = t - tm.unload;
+            let (w, z) = (tm.bandwidth, tm.damping);
+            for &j in &self.joints {
+                let target = self.swing_target(ts, j);
+                let inertia = self.data.mass_matrix[(off + j, off + j)];
+                let pd = inertia * (w * w * (target - state.q[j]) - 2.0 * z * w * state.v[off + j]);
+                let tau = cmd.tau[j] + pd;
+                // Within the motors' limits, as every command.
+                cmd.tau[j] = match self.tmax[j] {
+                    Some(l) => tau.clamp(-l, l),
+                    None => tau,
+                };
+                cmd.demand[j] = tau;
+            }
+        }
+    }
+}
