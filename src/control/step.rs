@@ -81,7 +81,8 @@ pub struct StepController<'m> {
     /// Torque limits per joint coordinate (the motors').
     tmax: Vec<Option<f64>>,
     limb_move: LimbMove,
-    /// The limb's joint coordinates (the ones the swing drives).
+    /// The limb's own joint coordinates (the ones the swing drives; no other contact's limb
+    /// moves them).
     joints: Vec<usize>,
     timing: StepTiming,
     start: f64,
@@ -113,7 +114,8 @@ impl<'m> StepController<'m> {
     ///
     /// # Errors
     /// [`Error::InvalidInput`] when the move's limb is not on its `from` hold in `contacts`,
-    /// or a duration or gain is not finite and positive; as [`CfcController::new`].
+    /// the move has fewer than two samples or samples of the wrong length, or a duration or
+    /// gain is not finite and positive; as [`CfcController::new`].
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: &'m Model,
@@ -171,12 +173,33 @@ impl<'m> StepController<'m> {
         )?;
         let mut after = CfcController::new(model, holds, &next, trajectory, gains, &ps)?;
         after.set_normal_limit(i0, Some(0.0))?;
+        if limb_move.q.len() < 2 || limb_move.q.iter().any(|q| q.len() != model.nq()) {
+            return Err(Error::invalid(
+                "step limb move",
+                format!(
+                    "{} samples (at least 2 of {} joint coordinates each)",
+                    limb_move.q.len(),
+                    model.nq()
+                ),
+            ));
+        }
+        // The limb's own joints: those no other contact's limb moves.
+        let mut others = vec![false; model.nq()];
+        for c in contacts
+            .iter()
+            .filter(|c| c.end_effector != limb_move.end_effector)
+        {
+            let body = model.end_effectors()[c.end_effector.idx()].body;
+            for (k, on) in model.chain_coordinates(body).into_iter().enumerate() {
+                others[k] |= on;
+            }
+        }
         let body = model.end_effectors()[limb_move.end_effector.idx()].body;
         let joints = model
             .chain_coordinates(body)
             .into_iter()
             .enumerate()
-            .filter_map(|(i, on)| on.then_some(i))
+            .filter_map(|(k, on)| (on && !others[k]).then_some(k))
             .collect();
         let hold = (
             holds.get(limb_move.to).position,

@@ -1337,3 +1337,59 @@ fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
     assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
     assert_eq!(r.allocated, 0);
 }
+
+#[test]
+fn a_step_refuses_bad_timing_a_limb_not_on_its_hold_and_a_move_without_samples() {
+    let (m, h, s) = crate::common::lemur_wall_with(crate::common::NEAR_LEDGES, "");
+    let rr = m.end_effector("rr_finger").unwrap();
+    let mv = climb::plan::limb_move(
+        &m,
+        &h,
+        &s,
+        rr,
+        h.hold("rr_near").unwrap(),
+        &Default::default(),
+        None,
+    )
+    .unwrap()
+    .unwrap();
+    let still = climb::control::Trajectory::Waypoints {
+        start: s.base,
+        points: vec![(0.0, [0.0; 6])],
+    };
+    let make = |mv: climb::plan::LimbMove, timing: climb::control::StepTiming| {
+        climb::control::StepController::new(
+            &m,
+            &h,
+            &s.contacts,
+            mv,
+            still.clone(),
+            Default::default(),
+            &ProgramSettings::default(),
+            timing,
+            0.0,
+        )
+        .map(|_| ())
+    };
+    assert!(make(mv.clone(), Default::default()).is_ok());
+    for bad in [f64::NAN, 0.0, -1.0, f64::INFINITY] {
+        let timing = climb::control::StepTiming {
+            swing: bad,
+            ..Default::default()
+        };
+        let e = make(mv.clone(), timing).unwrap_err();
+        assert!(e.to_string().contains("step timing"), "{e}");
+    }
+    let mut short = mv.clone();
+    short.q.truncate(1);
+    assert!(make(short, Default::default())
+        .unwrap_err()
+        .to_string()
+        .contains("samples"));
+    let mut elsewhere = mv;
+    elsewhere.from = h.hold("fl_far").unwrap();
+    assert!(make(elsewhere, Default::default())
+        .unwrap_err()
+        .to_string()
+        .contains("is not on hold"));
+}
