@@ -827,16 +827,7 @@ fn a_massless_link_in_contact_steps_by_the_whole_kkt_system() {
       <joint name="j2" type="revolute"><parent link="arm"/><child link="tip"/><origin xyz="0.2 0 0"/><axis xyz="0 1 0"/><limit effort="5" lower="-3" upper="3" velocity="1"/></joint>
       <joint name="fix" type="fixed"><parent link="tip"/><child link="tip_end"/><origin xyz="0.05 0 0"/></joint>
     </robot>"#;
-    let sidecar = climb::model::Sidecar::from_yaml(
-        "end_effectors:\n  - link: tip_end\n",
-        std::path::Path::new("inline.yaml"),
-    )
-    .unwrap();
-    let opts = climb::model::LoadOptions {
-        sidecar: Some(sidecar),
-        ..Default::default()
-    };
-    let m = Model::from_urdf_str(urdf, &opts).unwrap();
+    let m = with_end_effector(urdf, "tip_end");
     assert_eq!(m.end_effectors().len(), 1, "{:?}", m.warnings);
     let holds = climb::HoldSet::from_yaml(
         "gravity: [0, 0, -9.81]\nholds:\n  - id: h\n    position: [0.35, 0, 0]\n    normal: [0, 0, 1]\n    friction: 0.8\n",
@@ -899,16 +890,21 @@ fn arm() -> Model {
         r#"<joint name="jt" type="fixed"><parent link="l3"/><child link="tip"/><origin xyz="0.2 0 0"/></joint></robot>"#.into(),
     ]
     .concat();
+    with_end_effector(&urdf, "tip")
+}
+
+/// The model of `urdf` with `link` its one end effector (a sidecar's `end_effectors`).
+fn with_end_effector(urdf: &str, link: &str) -> Model {
     let sidecar = climb::model::Sidecar::from_yaml(
-        "end_effectors:\n  - link: tip\n",
-        std::path::Path::new("arm.yaml"),
+        &format!("end_effectors:\n  - link: {link}\n"),
+        std::path::Path::new("inline.yaml"),
     )
     .unwrap();
     let opts = climb::model::LoadOptions {
         sidecar: Some(sidecar),
         ..Default::default()
     };
-    Model::from_urdf_str(&urdf, &opts).unwrap()
+    Model::from_urdf_str(urdf, &opts).unwrap()
 }
 
 #[test]
