@@ -361,12 +361,6 @@ where
     }
 }
 
-/// `D`'s entry `i` of the last successful [`mass_matrix_factor`].
-#[inline]
-pub fn mass_matrix_pivot(data: &Data, i: usize) -> f64 {
-    data.mass_pivots[i]
-}
-
 /// `x ← L⁻¹·x` with the factor of the last successful [`mass_matrix_factor`] (the second
 /// half of [`mass_matrix_solve`]: `M⁻¹·Jᵀ·f = L⁻¹·D⁻¹·(J·L⁻¹)ᵀ·f`). Does not allocate.
 pub fn mass_matrix_solve_l(model: &Model, data: &Data, x: &mut [f64]) {

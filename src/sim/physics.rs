@@ -276,6 +276,18 @@ impl<'m> Physics<'m> {
         })
     }
 
+    /// The contacts of `stance` on `holds`, as [`new`](Self::new) takes them.
+    pub fn contacts_of(
+        stance: &crate::stance::Stance,
+        holds: &crate::holds::HoldSet,
+    ) -> Vec<(EndEffectorId, Hold, HoldId)> {
+        stance
+            .contacts
+            .iter()
+            .map(|c| (c.end_effector, holds.get(c.hold).clone(), c.hold))
+            .collect()
+    }
+
     /// Adds a contact that is not made yet: end effector `end_effector` on `hold`, free
     /// until its contact point reaches the hold's surface (the plane through the hold's
     /// position normal to it, within [`capture_radius`](Self::capture_radius) of the
@@ -399,8 +411,8 @@ impl<'m> Physics<'m> {
         if factored {
             w.x0.copy_from_slice(&w.rhs0);
             crate::dynamics::mass_matrix_solve(m, &self.data, &mut w.x0);
-            for (i, p) in w.pivot_inv.iter_mut().enumerate() {
-                *p = 1.0 / crate::dynamics::mass_matrix_pivot(&self.data, i);
+            for (p, d) in w.pivot_inv.iter_mut().zip(&self.data.mass_pivots) {
+                *p = 1.0 / d;
             }
             // Per contact, W = J·L⁻¹ on its support (as sparse as J: Featherstone), compact,
             // and J·x0. The rows' Z = r·W follow for any mode.

@@ -121,12 +121,7 @@ impl<'s> Simulation<'s> {
         }
         let m = &sc.model;
         let tmax = m.torque_limits(sc.torque_limit);
-        let contacts = sc
-            .true_stance
-            .contacts
-            .iter()
-            .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
-            .collect();
+        let contacts = Physics::contacts_of(&sc.true_stance, &sc.true_holds);
         let physics = Physics::new(
             m,
             sc.true_stance.base,

@@ -287,9 +287,7 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
             // The halves: bᵀM⁻¹b = Σ yᵢ²/Dᵢ with y = L⁻ᵀb.
             let mut y = rhs.clone();
             climb::dynamics::mass_matrix_solve_lt(&model, &data, &mut y, None);
-            let quad: f64 = (0..n)
-                .map(|i| y[i] * y[i] / climb::dynamics::mass_matrix_pivot(&data, i))
-                .sum();
+            let quad: f64 = (0..n).map(|i| y[i] * y[i] / data.mass_pivots[i]).sum();
             let bmb = DVector::from_column_slice(&rhs).dot(&want);
             assert_relative_eq!(quad, bmb, max_relative = 1e-9, epsilon = 1e-12);
         }

@@ -332,12 +332,7 @@ fn free_motion_without_control_conserves_energy_and_held_motion_does_not_gain_an
     // Hanging on the wall holds with the motors off: the contacts do no work, energy can
     // only be lost (the robot sags on its joints), never gained.
     let sc = scenario("lemur_maneuver");
-    let contacts = sc
-        .true_stance
-        .contacts
-        .iter()
-        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
-        .collect();
+    let contacts = Physics::contacts_of(&sc.true_stance, &sc.true_holds);
     let mut p = Physics::new(
         &m,
         sc.true_stance.base,
@@ -759,12 +754,7 @@ fn assert_step_obeys_equations_of_motion(
 fn a_physics_step_obeys_the_equations_of_motion_sticking_and_sliding() {
     let sc = scenario("lemur_maneuver");
     let m = &*sc.model;
-    let contacts: Vec<_> = sc
-        .true_stance
-        .contacts
-        .iter()
-        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
-        .collect();
+    let contacts = Physics::contacts_of(&sc.true_stance, &sc.true_holds);
     let physics = |rng: &mut ChaCha8Rng| {
         let mut p = Physics::new(
             m,
@@ -1076,12 +1066,7 @@ fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_s
     let sc = scenario("lemur_maneuver");
     let m = &*sc.model;
     let g = Vec3::new(0.0, 0.0, -9.81);
-    let contacts: Vec<_> = sc
-        .true_stance
-        .contacts
-        .iter()
-        .map(|c| (c.end_effector, sc.true_holds.get(c.hold).clone(), c.hold))
-        .collect();
+    let contacts = Physics::contacts_of(&sc.true_stance, &sc.true_holds);
     let tmax = vec![Some(10.0); m.nq()];
     let mut p = Physics::new(
         m,
@@ -1212,11 +1197,7 @@ fn lemur_step(shift: Vec3) -> StepRun {
     let mv = climb::plan::limb_move(&m, &h, &s, rr, near, &Default::default(), Some((&cm, &env)))
         .unwrap()
         .unwrap();
-    let contacts: Vec<_> = s
-        .contacts
-        .iter()
-        .map(|c| (c.end_effector, h.get(c.hold).clone(), c.hold))
-        .collect();
+    let contacts = Physics::contacts_of(&s, &h);
     let g = Vec3::new(0.0, 0.0, -9.81);
     let mut p = Physics::new(
         &m,
