@@ -19,5 +19,5 @@ pub use outcome::{
 };
 pub use run::{
     balanced_stance, check, check_with, collision_free_stance, free_passive_joints,
-    stance_collides, write_lp, Checker,
+    stance_collides, stance_collision, write_lp, Checker,
 };

@@ -582,10 +582,36 @@ pub fn stance_collides(
     cm: &CollisionModel,
     env: &Environment,
 ) -> Result<bool> {
+    Ok(stance_collision(model, holds, stance, cm, env)?.is_some())
+}
+
+/// The deepest collision of `stance` as [`stance_collides`] finds them, in words (`link with
+/// other, depth D m`), or `None`.
+///
+/// # Errors
+/// As [`check_collisions`].
+pub fn stance_collision(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    cm: &CollisionModel,
+    env: &Environment,
+) -> Result<Option<String>> {
     let mut data = Data::new(model);
     let cs = CollisionSettings::default();
     let cd = query_stance(model, holds, stance, (cm, env), &cs, &mut data)?;
-    Ok(!cd.hits.is_empty())
+    Ok(cd
+        .hits
+        .iter()
+        .min_by(|a, b| a.distance.total_cmp(&b.distance))
+        .map(|h| {
+            format!(
+                "{} with {}, {:.4} m deep",
+                model.links[h.a.idx()].name,
+                crate::collision::other_name(model, env, &h.b),
+                -h.distance
+            )
+        }))
 }
 
 /// A stance of `spec`, preferring a collision-free inverse-kinematics solution: up to

@@ -4,6 +4,7 @@ mod args;
 mod check;
 mod collide;
 mod kinematics;
+mod plan;
 mod region;
 mod robot;
 mod sim;
@@ -38,6 +39,9 @@ enum Command {
     /// The torque-limited and friction-only support regions of a stance (where its centre of
     /// mass may be).
     Region(region::RegionArgs),
+    /// Plan a climb over the stance graph: one limb at a time from hold to hold, each
+    /// stance held with margin, to a height or a set of holds.
+    Plan(plan::PlanArgs),
 }
 
 /// Writes `text` to standard output. A closed pipe (`climb … | head`) is not an error: the
@@ -112,6 +116,7 @@ pub fn run() -> i32 {
         Command::Sim(a) => sim::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Region(a) => region::run(a),
+        Command::Plan(a) => plan::run(a),
     };
     match result {
         Ok(code) => {

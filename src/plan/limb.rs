@@ -1,14 +1,16 @@
 //! A limb's move from its hold to another, the chassis and the other limbs still: lift off
-//! along the old hold's normal and approach along the new one's, in Cartesian steps (each an
+//! along the old hold's normal and approach along the new one's (each turned halfway away
+//! from the nearest obstacle's surface when it runs along it), in Cartesian steps (each an
 //! inverse-kinematics solution warm from the last, the other contacts kept on their holds,
-//! checked for reach and joint continuity), and between them a transfer in joint space (where
-//! a wrist may turn over, away from the holds): straight when that is collision-free, else
-//! found by RRT-Connect. Every sample is checked for collisions, the moving limb excused
+//! checked for reach and joint continuity), and between them a transfer: first the contact
+//! point on the straight line between the lifted points, in the same Cartesian steps (the limb
+//! keeps its branch); when that fails, in joint space (where a wrist may turn over, away from
+//! the holds): straight when that is collision-free, else found by RRT-Connect. Every sample is checked for collisions, the moving limb excused
 //! against the surfaces only near its holds; the first sample that fails says why. Written
 //! here: a sampling planner for one limb needs only the collision query climb has (no
 //! maintained Rust motion-planning crate takes a URDF tree and parry shapes).
 
-use crate::check::stance_collides;
+use crate::check::stance_collision;
 use crate::collision::{CollisionModel, Environment};
 use crate::data::Data;
 use crate::error::{Error, Result};
@@ -119,6 +121,10 @@ pub enum Blocked {
         sample: usize,
         /// The contact point there (world, m).
         point: Vec3,
+        /// The deepest collision there, in words (`link with other, depth D m`); for a
+        /// transfer that found no path, that of its start or end when one collides, else
+        /// `no collision-free path found`.
+        with: String,
     },
 }
 
@@ -151,9 +157,10 @@ impl std::fmt::Display for Blocked {
                 phase,
                 sample,
                 point,
+                with,
             } => write!(
                 f,
-                "{} sample {sample} at {} collides",
+                "{} sample {sample} at {} collides ({with})",
                 phase.as_str(),
                 at(point)
             ),
@@ -163,10 +170,11 @@ impl std::fmt::Display for Blocked {
 
 /// The move of `limb` (in contact in `stance`) from its hold to `to`, the base and the other
 /// contacts fixed; collisions checked against `collision` when given. The transfer between
-/// the lifted points is the straight joint-space segment when it is collision-free, else a
-/// path found by RRT-Connect in the limb's own joints (seeded: deterministic). `Ok(Err(blocked))` when no continuous, reachable,
-/// collision-free path of this shape exists (the first candidate's block): a result, not an
-/// error.
+/// the lifted points is the contact point's straight line when every sample of it is
+/// reached continuously and collision-free, else the straight joint-space segment when that
+/// is collision-free, else a path found by RRT-Connect in the limb's own joints (seeded:
+/// deterministic). `Ok(Err(blocked))` when no continuous, reachable, collision-free path of
+/// this shape exists (the first candidate's block): a result, not an error.
 ///
 /// # Errors
 /// [`Error::InvalidInput`] for a limb not in contact in `stance`, `to` its own hold or a hold
@@ -237,69 +245,80 @@ pub fn limb_move(
         fk: Data::new(model),
     };
     let (h0, h1) = (holds.get(from), holds.get(to));
+    let (d0, d1) = (
+        lift_direction(h0, &stance.base, collision.map(|c| c.1)),
+        lift_direction(h1, &stance.base, collision.map(|c| c.1)),
+    );
     let p0 = mv.point_at(&stance.q)?;
     // Lift-off: p0 → p0 + lift·n0 in Cartesian steps.
     let n_lift = mv.segments(s.lift);
     let mut q = vec![stance.q.clone()];
     for k in 1..=n_lift {
-        let point = p0 + h0.normal * (s.lift * k as f64 / n_lift as f64);
+        let point = p0 + d0 * (s.lift * k as f64 / n_lift as f64);
         match mv.reach(point, &q[k - 1], Phase::Lift, k, true)? {
             Ok(next) => q.push(next),
             Err(b) => return Ok(Err(b)),
         }
     }
-    // Approach, solved backwards from the limb on its new hold (on whatever branch reaches
-    // it): h1 + lift·n1 → h1.
-    let on_new = match mv.reach(h1.position, &stance.q, Phase::Approach, 0, false)? {
-        Ok(q) => q,
-        Err(b) => return Ok(Err(b)),
-    };
-    let n_approach = mv.segments(s.lift);
-    let mut approach = vec![on_new];
-    for k in 1..=n_approach {
-        let point = h1.position + h1.normal * (s.lift * k as f64 / n_approach as f64);
-        match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
-            Ok(next) => approach.push(next),
-            Err(b) => return Ok(Err(b)),
-        }
-    }
-    approach.reverse();
     for (k, qk) in q.iter().enumerate().skip(1) {
         if let Some(b) = mv.collides(qk, Phase::Lift, k, false)? {
             return Ok(Err(b));
         }
     }
-    for (k, qk) in approach.iter().rev().enumerate() {
-        if let Some(b) = mv.collides(qk, Phase::Approach, k, false)? {
-            return Ok(Err(b));
-        }
-    }
-    // The transfer, in the limb's own joints (those no other contact's limb moves).
-    let (qa, qb) = (q[n_lift].clone(), approach[0].clone());
-    let others: Vec<bool> = {
-        let mut on = vec![false; model.nq()];
-        for c in stance.contacts.iter().filter(|c| c.end_effector != limb) {
-            let body = model.end_effectors()[c.end_effector.idx()].body;
-            for (i, m) in model.chain_coordinates(body).into_iter().enumerate() {
-                on[i] |= m;
+    // First choice: the contact point straight from the lifted point to the one above the
+    // new hold and down onto it, every joint continuous (the limb keeps its branch: a wrist
+    // that would turn over near a wall cannot).
+    if let Some(rest) = mv.cartesian(&q[n_lift], h1.position + d1 * s.lift, h1.position, n_lift)? {
+        q.extend(rest);
+    } else {
+        // Else: approach solved backwards from the limb on its new hold (on whatever branch reaches
+        // it): h1 + lift·n1 → h1.
+        let on_new = match mv.reach(h1.position, &stance.q, Phase::Approach, 0, false)? {
+            Ok(q) => q,
+            Err(b) => return Ok(Err(b)),
+        };
+        let n_approach = mv.segments(s.lift);
+        let mut approach = vec![on_new];
+        for k in 1..=n_approach {
+            let point = h1.position + d1 * (s.lift * k as f64 / n_approach as f64);
+            match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
+                Ok(next) => approach.push(next),
+                Err(b) => return Ok(Err(b)),
             }
         }
-        on
-    };
-    let body = model.end_effectors()[limb.idx()].body;
-    let coords: Vec<usize> = model
-        .chain_coordinates(body)
-        .into_iter()
-        .enumerate()
-        .filter(|&(i, m)| m && !others[i])
-        .map(|(i, _)| i)
-        .collect();
-    let samples = match mv.transfer(&qa, &qb, &coords)? {
-        Ok(samples) => samples,
-        Err(b) => return Ok(Err(b)),
-    };
-    q.extend(samples);
-    q.extend(approach);
+        approach.reverse();
+        for (k, qk) in approach.iter().rev().enumerate() {
+            if let Some(b) = mv.collides(qk, Phase::Approach, k, false)? {
+                return Ok(Err(b));
+            }
+        }
+        // The transfer, in the limb's own joints (those no other contact's limb moves).
+        let (qa, qb) = (q[n_lift].clone(), approach[0].clone());
+        let others: Vec<bool> = {
+            let mut on = vec![false; model.nq()];
+            for c in stance.contacts.iter().filter(|c| c.end_effector != limb) {
+                let body = model.end_effectors()[c.end_effector.idx()].body;
+                for (i, m) in model.chain_coordinates(body).into_iter().enumerate() {
+                    on[i] |= m;
+                }
+            }
+            on
+        };
+        let body = model.end_effectors()[limb.idx()].body;
+        let coords: Vec<usize> = model
+            .chain_coordinates(body)
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, m)| m && !others[i])
+            .map(|(i, _)| i)
+            .collect();
+        let samples = match mv.transfer(&qa, &qb, &coords)? {
+            Ok(samples) => samples,
+            Err(b) => return Ok(Err(b)),
+        };
+        q.extend(samples);
+        q.extend(approach);
+    }
     let mut points = Vec::with_capacity(q.len());
     for qk in &q {
         points.push(mv.point_at(qk)?);
@@ -313,6 +332,29 @@ pub fn limb_move(
         q,
         length,
     }))
+}
+
+/// The direction a limb lifts off `hold` (and approaches it): its normal, turned halfway
+/// toward the direction away from the nearest obstacle when the normal runs along that
+/// obstacle's surface (a shelf on a wall: lifted straight up, the finger would graze the
+/// wall). The obstacle is looked for from just off the hold, on the robot's side.
+fn lift_direction(
+    hold: &crate::holds::Hold,
+    base: &crate::math::Iso3,
+    env: Option<&Environment>,
+) -> Vec3 {
+    let n = hold.normal;
+    let side = (base.translation.vector - hold.position)
+        .try_normalize(1e-9)
+        .unwrap_or(n);
+    let probe = hold.position + n * 0.005 + side * 0.005;
+    let Some(w) = env.and_then(|e| e.away_from_nearest(&probe)) else {
+        return n;
+    };
+    if n.dot(&w) >= 0.7 {
+        return n;
+    }
+    (n + w).try_normalize(1e-9).unwrap_or(n)
 }
 
 /// What a limb move's samples are computed with.
@@ -438,14 +480,53 @@ impl Mover<'_> {
             solved: Vec::new(),
         };
         Ok(
-            stance_collides(self.model, &self.scratch, &at, cm, env)?.then_some(
+            stance_collision(self.model, &self.scratch, &at, cm, env)?.map(|with| {
                 Blocked::Collision {
                     phase,
                     sample,
                     point,
-                },
-            ),
+                    with,
+                }
+            }),
         )
+    }
+
+    /// The samples from `q0` (the lifted limb) with the contact point on the straight line to
+    /// `above` and then to `hold` (the target's position), every sample reached warm from the
+    /// last without a jump and collision-free (the limb excused only on its last sample);
+    /// `None` when one is not.
+    fn cartesian(
+        &mut self,
+        q0: &[f64],
+        above: Vec3,
+        hold: Vec3,
+        n_down: usize,
+    ) -> Result<Option<Vec<Vec<f64>>>> {
+        let start = self.point_at(q0)?;
+        let n = self.segments((above - start).norm());
+        let mut out: Vec<Vec<f64>> = Vec::with_capacity(n + n_down);
+        let total = n + n_down;
+        for k in 1..=total {
+            let point = if k <= n {
+                start + (above - start) * (k as f64 / n as f64)
+            } else {
+                above + (hold - above) * ((k - n) as f64 / n_down as f64)
+            };
+            let warm = out.last().map_or(q0.to_vec(), |q| q.clone());
+            let (phase, sample) = if k <= n {
+                (Phase::Transfer, k)
+            } else {
+                (Phase::Approach, total - k)
+            };
+            let Ok(q) = self.reach(point, &warm, phase, sample, true)? else {
+                return Ok(None);
+            };
+            if self.collides(&q, phase, sample, k < total)?.is_some() {
+                return Ok(None);
+            }
+            out.push(q);
+        }
+        Ok(Some(out))
     }
 
     /// Whether the straight joint-space segment `a → b` is collision-free, checked every
@@ -483,11 +564,21 @@ impl Mover<'_> {
             match self.connect(qa, qb, coords)? {
                 Some(p) => path = p,
                 None => {
+                    // Its start or end colliding says more than a search that ran out.
+                    for q in [qa, qb] {
+                        if let Some(b) = self.collides(q, Phase::Transfer, 0, true)? {
+                            return Ok(Err(b));
+                        }
+                    }
                     return Ok(Err(Blocked::Collision {
                         phase: Phase::Transfer,
                         sample: 0,
                         point: self.point_at(qa)?,
-                    }))
+                        with: format!(
+                            "no collision-free path found in {} samples",
+                            self.settings.max_samples
+                        ),
+                    }));
                 }
             }
         }

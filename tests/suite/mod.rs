@@ -3,6 +3,7 @@
 mod allocation;
 mod check;
 mod cli;
+mod climb_plan;
 mod collision;
 mod contact_geometry;
 mod corpus;

@@ -1,0 +1,129 @@
+//! `climb plan URDF HOLDS --stance NAME | --contacts … --goal GOAL [--json]`: a climb's
+//! plan over the stance graph (`climb::plan::plan_climb`). Exit 0 with a plan, 1 when none
+//! was found (the furthest node and what blocked it), 2 bad input.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+use clap::Args;
+
+use super::args::RobotSource;
+use super::check::{load, CheckFlags, StanceFlags};
+use climb::plan::{Goal, PlanSettings};
+
+/// Arguments of `climb plan`.
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    source: RobotSource,
+    /// The hold set (YAML).
+    holds: PathBuf,
+    #[command(flatten)]
+    stance: StanceFlags,
+    #[command(flatten)]
+    flags: CheckFlags,
+    /// What to reach: height=H (the chassis, m along −gravity), height=H@LINK (that end
+    /// effector's hold), holds=HOLD,LINK:HOLD,… or stance=NAME.
+    #[arg(long, value_name = "GOAL")]
+    goal: String,
+    /// A valid stance's min-max torque ratio is at most 1 − this.
+    #[arg(
+        long,
+        default_value_t = 0.1,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    torque_margin: f64,
+    /// Every friction coefficient times this in the planner's force programs (CFC's friction
+    /// margin).
+    #[arg(
+        long,
+        default_value_t = 0.8,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
+    friction_scale: f64,
+    /// Lift-off and approach distance (m).
+    #[arg(
+        long,
+        default_value_t = 0.02,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    lift: f64,
+    /// Nodes expanded at most.
+    #[arg(long, default_value_t = 200, value_name = "N")]
+    max_nodes: usize,
+    /// Seconds of search at most.
+    #[arg(
+        long,
+        default_value_t = 60.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
+    max_time: f64,
+    /// Print one JSON document on stdout.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `climb plan`.
+pub fn run(a: PlanArgs) -> Result<i32> {
+    let check = a.flags.settings()?;
+    let (model, holds) = load(&a.source, &a.holds)?;
+    let (spec, auto_base) = a.stance.spec(&holds)?;
+    if auto_base {
+        bail!("--base auto: give the start's base pose (climb check --base auto finds one)");
+    }
+    let collision = a.flags.collision(&model, &holds, &a.source)?;
+    let geometry = collision.as_ref().map(|(c, e)| (c, e));
+    let start = match geometry {
+        Some((cm, env)) => climb::check::collision_free_stance(
+            &model,
+            &holds,
+            &spec,
+            &Default::default(),
+            cm,
+            env,
+            16,
+        )?,
+        None => climb::Stance::from_spec(&model, &holds, &spec, &Default::default())?,
+    };
+    let goal = Goal::parse(&model, &holds, &a.goal)?;
+    let settings = PlanSettings {
+        program: check.program.clone(),
+        torque_margin: a.torque_margin,
+        friction_scale: a.friction_scale,
+        limb_move: climb::plan::LimbMoveSettings {
+            lift: a.lift,
+            ..Default::default()
+        },
+        max_nodes: a.max_nodes,
+        max_time: a.max_time,
+        ..Default::default()
+    };
+    let r = climb::plan::plan_climb(&model, &holds, &start, &goal, &settings, geometry)?;
+    let described = goal.describe(&model, &holds);
+    match r {
+        Ok(plan) => {
+            if a.json {
+                let doc = climb::report::plan_json(&model, &holds, &plan);
+                super::emit_line(&serde_json::to_string(&doc)?)?;
+            } else {
+                super::emit(&climb::report::plan_text(&model, &holds, &plan))?;
+            }
+            Ok(0)
+        }
+        Err(none) => {
+            if a.json {
+                let doc = climb::report::no_plan_json(&model, &holds, &described, &none);
+                super::emit_line(&serde_json::to_string(&doc)?)?;
+            } else {
+                super::emit(&climb::report::no_plan_text(
+                    &model, &holds, &described, &none,
+                ))?;
+            }
+            Ok(1)
+        }
+    }
+}

@@ -1,0 +1,1209 @@
+//! The stance-graph planner of a climb: from a start stance to a goal (holds to hold, or a
+//! height for the chassis or a limb), one limb moved at a time.
+//!
+//! A **node** assigns every contact limb to a hold (the start's limbs; a limb off its hold is
+//! the intermediate node of a step). A **step** is the pair of edges lift and place, with the
+//! chassis shift before them: the chassis moves (on every limb) to a pose where the
+//! supporting limbs hold the robot alone, the limb lifts, moves to its new hold, and is
+//! placed. A node is valid when its stance holds **with margin**: inverse kinematics reaches
+//! every hold, the force program's min-max torque ratio with every friction coefficient
+//! scaled by `friction_scale` is at most `1 − torque_margin`, and nothing collides. A step
+//! is valid when (1) the stances before (all limbs, at the step's chassis pose), during
+//! (the supporting limbs) and after it (the limb on its new hold) are, (2) the shift from the
+//! last pose is, sampled every `shift_step` (inverse kinematics continuous from sample to
+//! sample), and (3) [`limb_move`] finds the limb's path, on which the supporting stance stays
+//! valid at every sample.
+//!
+//! The chassis pose of a step keeps the start's orientation; its position is searched:
+//! shifts toward the centroid of the holds after the step and of the supporting holds, the
+//! best refined by Nelder–Mead on the worst of the three ratios. The search is weighted A*
+//! (cost: steps; heuristic: the goal's remaining distance over the best progress a step can
+//! make, times `weight`; ties to the larger margin) with lazy edges: a step's cheap part
+//! (the three stances) is checked when it is generated, its costly part (shift and limb
+//! path) when it is taken from the queue. Written here: no planning crate searches stance
+//! graphs over a force program.
+
+use std::collections::{BinaryHeap, HashMap, HashSet};
+use std::time::Instant;
+
+use super::{limb_move, LimbMove, LimbMoveSettings};
+use crate::check::stance_collides;
+use crate::collision::{CollisionModel, Environment};
+use crate::contact::Contact;
+use crate::error::{Error, Result};
+use crate::holds::{HoldId, HoldSet};
+use crate::math::{Iso3, Vec3};
+use crate::model::{EndEffectorId, Model};
+use crate::stance::{IkSettings, Stance};
+use crate::statics::{ForceProgram, ProgramSettings, Variant};
+
+/// What a climb is to reach.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Goal {
+    /// Every listed hold held, by the given end effector or by any.
+    Holds(Vec<(Option<EndEffectorId>, HoldId)>),
+    /// The chassis (`end_effector: None`) or an end effector's hold at least `height` high
+    /// (m, along −gravity; world z when there is no gravity).
+    Height {
+        /// Whose height: the chassis origin's, or this end effector's hold's.
+        end_effector: Option<EndEffectorId>,
+        /// The height to reach (m).
+        height: f64,
+    },
+}
+
+impl Goal {
+    /// Parses `height=H` (the chassis), `height=H@LINK` (an end effector's hold),
+    /// `holds=HOLD,LINK:HOLD,…` (held by any limb, or by the given one) or `stance=NAME` (the
+    /// contacts of a stance of the hold set).
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for another form, a height that is not finite, unknown end
+    /// effectors, holds or stances (named).
+    pub fn parse(model: &Model, holds: &HoldSet, text: &str) -> Result<Goal> {
+        let bad = |why: String| Error::invalid("--goal", why);
+        let (key, value) = text.split_once('=').ok_or_else(|| {
+            bad(format!(
+                "'{text}': expected height=H, height=H@LINK, holds=HOLD,LINK:HOLD,… or stance=NAME"
+            ))
+        })?;
+        match key.trim() {
+            "height" => {
+                let (h, who) = match value.split_once('@') {
+                    Some((h, l)) => (h, Some(model.end_effector(l.trim())?)),
+                    None => (value, None),
+                };
+                let height: f64 = h
+                    .trim()
+                    .parse()
+                    .map_err(|_| bad(format!("height '{h}' is not a number")))?;
+                if !height.is_finite() || height.abs() > crate::math::MAX_LENGTH {
+                    return Err(bad(format!("height {height} is not a finite length")));
+                }
+                Ok(Goal::Height {
+                    end_effector: who,
+                    height,
+                })
+            }
+            "holds" => {
+                let mut out = Vec::new();
+                for item in value.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                    out.push(match item.split_once(':') {
+                        Some((l, h)) => {
+                            (Some(model.end_effector(l.trim())?), holds.hold(h.trim())?)
+                        }
+                        None => (None, holds.hold(item)?),
+                    });
+                }
+                if out.is_empty() {
+                    return Err(bad(format!("'{text}' names no hold")));
+                }
+                Ok(Goal::Holds(out))
+            }
+            "stance" => {
+                let spec = holds.stance(value.trim())?;
+                let mut out = Vec::new();
+                for (l, h) in &spec.contacts {
+                    out.push((Some(model.end_effector(l)?), holds.hold(h)?));
+                }
+                Ok(Goal::Holds(out))
+            }
+            other => Err(bad(format!(
+                "unknown goal '{other}' (height, holds or stance)"
+            ))),
+        }
+    }
+
+    /// The goal in words (as `--goal` takes it).
+    pub fn describe(&self, model: &Model, holds: &HoldSet) -> String {
+        match self {
+            Goal::Height {
+                end_effector: None,
+                height,
+            } => format!("height={height}"),
+            Goal::Height {
+                end_effector: Some(e),
+                height,
+            } => format!("height={height}@{}", model.end_effector_name(*e)),
+            Goal::Holds(list) => format!(
+                "holds={}",
+                list.iter()
+                    .map(|(e, h)| match e {
+                        Some(e) => format!("{}:{}", model.end_effector_name(*e), holds.get(*h).id),
+                        None => holds.get(*h).id.clone(),
+                    })
+                    .collect::<Vec<_>>()
+                    .join(",")
+            ),
+        }
+    }
+
+    /// How far the node of `contacts` at `base` is from the goal (m; 0 when reached).
+    fn remaining(&self, holds: &HoldSet, up: &Vec3, contacts: &[Contact], base: &Iso3) -> f64 {
+        match self {
+            Goal::Height {
+                end_effector: None,
+                height,
+            } => (height - up.dot(&base.translation.vector)).max(0.0),
+            Goal::Height {
+                end_effector: Some(e),
+                height,
+            } => contacts
+                .iter()
+                .find(|c| c.end_effector == *e)
+                .map_or(f64::INFINITY, |c| {
+                    (height - up.dot(&holds.get(c.hold).position)).max(0.0)
+                }),
+            Goal::Holds(list) => list
+                .iter()
+                .map(|(e, h)| {
+                    let target = holds.get(*h).position;
+                    contacts
+                        .iter()
+                        .filter(|c| e.is_none_or(|e| c.end_effector == e))
+                        .map(|c| {
+                            if c.hold == *h {
+                                0.0
+                            } else {
+                                (holds.get(c.hold).position - target).norm()
+                            }
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                })
+                .sum(),
+        }
+    }
+}
+
+/// How a climb is planned.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSettings {
+    /// The force programs' settings (torque limit, cones).
+    pub program: ProgramSettings,
+    /// A valid stance's min-max torque ratio is at most `1 − torque_margin` (default 0.1).
+    pub torque_margin: f64,
+    /// … with every friction coefficient times this (default 0.8, CFC's friction margin).
+    pub friction_scale: f64,
+    /// Check collisions (default: true, when the robot has shapes).
+    pub collision: bool,
+    /// The limb moves' settings.
+    pub limb_move: LimbMoveSettings,
+    /// Largest distance between samples of a chassis shift (m; default 0.01).
+    pub shift_step: f64,
+    /// Largest distance a limb moves in a step (m; default: the limb's length).
+    pub max_move: Option<f64>,
+    /// Candidate steps generated per node (those toward the goal, the shortest moves first;
+    /// default 4).
+    pub branching: usize,
+    /// Weight of the A* heuristic (default 2; 1 is plain A*).
+    pub weight: f64,
+    /// Nodes expanded at most (default 200).
+    pub max_nodes: usize,
+    /// Seconds of search at most (default 60).
+    pub max_time: f64,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            program: ProgramSettings::default(),
+            torque_margin: 0.1,
+            friction_scale: 0.8,
+            collision: true,
+            limb_move: LimbMoveSettings::default(),
+            shift_step: 0.01,
+            max_move: None,
+            branching: 4,
+            weight: 2.0,
+            max_nodes: 200,
+            max_time: 60.0,
+        }
+    }
+}
+
+/// A sample of a chassis shift: the chassis pose and every joint coordinate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShiftSample {
+    /// `world_from_base`.
+    pub base: Iso3,
+    /// Joint coordinates (the contacts on their holds).
+    pub q: Vec<f64>,
+}
+
+/// One step of a climb.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanStep {
+    /// The contacts before the step (the moving limb on its old hold).
+    pub contacts: Vec<Contact>,
+    /// The chassis shift to the step's pose, every limb on its hold (the first sample the
+    /// last step's end, the last at [`base`](Self::base)).
+    pub shift: Vec<ShiftSample>,
+    /// The chassis pose during the step.
+    pub base: Iso3,
+    /// The limb's move (its samples at [`base`](Self::base)).
+    pub limb_move: LimbMove,
+    /// Min-max torque ratios (friction scaled) before, during (the supporting limbs, the
+    /// worst sample of the move) and after the step.
+    pub ratios: [f64; 3],
+}
+
+impl PlanStep {
+    /// The contacts after the step.
+    pub fn contacts_after(&self) -> Vec<Contact> {
+        self.contacts
+            .iter()
+            .map(|c| Contact {
+                end_effector: c.end_effector,
+                hold: if c.end_effector == self.limb_move.end_effector {
+                    self.limb_move.to
+                } else {
+                    c.hold
+                },
+            })
+            .collect()
+    }
+
+    /// The supporting contacts (all but the moving limb's).
+    pub fn supporting(&self) -> Vec<Contact> {
+        self.contacts
+            .iter()
+            .filter(|c| c.end_effector != self.limb_move.end_effector)
+            .copied()
+            .collect()
+    }
+}
+
+/// What a search did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SearchStats {
+    /// Nodes expanded.
+    pub nodes_expanded: usize,
+    /// Candidate steps generated (each: a chassis pose searched).
+    pub candidates: usize,
+    /// Stances checked (inverse kinematics and a force program).
+    pub checks: usize,
+    /// Limb moves planned.
+    pub limb_moves: usize,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+}
+
+/// A climb's plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClimbPlan {
+    /// The start stance.
+    pub start: Stance,
+    /// The steps, in order.
+    pub steps: Vec<PlanStep>,
+    /// The goal.
+    pub goal: Goal,
+    /// What the search did.
+    pub stats: SearchStats,
+}
+
+impl ClimbPlan {
+    /// The stance after step `k` (`None`: the start): contacts, chassis pose, joints.
+    pub fn stance_after(&self, k: Option<usize>) -> Stance {
+        match k {
+            None => self.start.clone(),
+            Some(k) => {
+                let s = &self.steps[k];
+                Stance {
+                    name: format!("after step {}", k + 1),
+                    base: s.base,
+                    q: s.limb_move.q.last().cloned().unwrap_or_default(),
+                    contacts: s.contacts_after(),
+                    residuals: Vec::new(),
+                    solved: Vec::new(),
+                }
+            }
+        }
+    }
+}
+
+/// Why no plan was found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NoPlan {
+    /// The node nearest the goal that was reached (its stance).
+    pub furthest: Stance,
+    /// Steps to it.
+    pub furthest_steps: usize,
+    /// Its distance from the goal (m).
+    pub remaining: f64,
+    /// Why the search stopped (budget, or every step tried).
+    pub stopped: String,
+    /// What blocked the steps tried from the furthest node, a line per candidate.
+    pub blocked: Vec<String>,
+    /// What the search did.
+    pub stats: SearchStats,
+}
+
+/// A step generated and checked in its cheap part.
+#[derive(Clone, Debug)]
+struct Pending {
+    limb: EndEffectorId,
+    to: HoldId,
+    base: Iso3,
+    q_before: Vec<f64>,
+    ratios: [f64; 3],
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    contacts: Vec<Contact>,
+    base: Iso3,
+    q: Vec<f64>,
+    steps: usize,
+    parent: Option<usize>,
+    pending: Option<Pending>,
+    step: Option<PlanStep>,
+    remaining: f64,
+    /// What blocked the steps tried from here.
+    blocked: Vec<String>,
+    /// Whether its steps were tried.
+    expanded: bool,
+}
+
+/// Queue entry: smaller priority first, then the larger margin.
+#[derive(PartialEq)]
+struct Entry(f64, f64, usize);
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Entry {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        o.0.total_cmp(&self.0)
+            .then(o.1.total_cmp(&self.1))
+            .then(o.2.cmp(&self.2))
+    }
+}
+
+/// Plans a climb of `model` on `holds` from `start` to `goal`: `Ok(Ok(plan))`, or
+/// `Ok(Err(why))` when the search found none within its budget (a result, not an error).
+///
+/// # Errors
+/// [`Error::InvalidInput`] for settings out of range, a start stance without contacts or
+/// one that does not hold with margin (named), a goal naming end effectors the start does
+/// not have in contact; errors of the kinematics and the force program.
+pub fn plan_climb(
+    model: &Model,
+    holds: &HoldSet,
+    start: &Stance,
+    goal: &Goal,
+    settings: &PlanSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+) -> Result<std::result::Result<ClimbPlan, NoPlan>> {
+    let s = settings;
+    let unit = |v: f64| v.is_finite() && (0.0..1.0).contains(&v);
+    if !(unit(s.torque_margin)
+        && s.friction_scale.is_finite()
+        && s.friction_scale > 0.0
+        && s.friction_scale <= 1.0
+        && s.shift_step.is_finite()
+        && s.shift_step > 0.0
+        && s.weight.is_finite()
+        && s.weight >= 1.0
+        && s.max_time.is_finite()
+        && s.max_time > 0.0
+        && s.branching > 0
+        && s.max_move.is_none_or(|m| m.is_finite() && m > 0.0))
+    {
+        return Err(Error::invalid(
+            "plan settings",
+            format!(
+                "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), shift step {}, \
+                 weight {} (≥ 1), time {} s, branching {}, max move {:?}",
+                s.torque_margin,
+                s.friction_scale,
+                s.shift_step,
+                s.weight,
+                s.max_time,
+                s.branching,
+                s.max_move
+            ),
+        ));
+    }
+    s.program.validate()?;
+    if start.contacts.is_empty() {
+        return Err(Error::invalid(
+            "plan start",
+            format!("stance '{}' has no contacts", start.name),
+        ));
+    }
+    if let Goal::Holds(list) = goal {
+        for (e, _) in list {
+            if let Some(e) = e {
+                if !start.contacts.iter().any(|c| c.end_effector == *e) {
+                    return Err(Error::invalid(
+                        "--goal",
+                        format!(
+                            "{} is not a contact limb of stance '{}'",
+                            model.end_effector_name(*e),
+                            start.name
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    if let Goal::Height {
+        end_effector: Some(e),
+        ..
+    } = goal
+    {
+        if !start.contacts.iter().any(|c| c.end_effector == *e) {
+            return Err(Error::invalid(
+                "--goal",
+                format!(
+                    "{} is not a contact limb of stance '{}'",
+                    model.end_effector_name(*e),
+                    start.name
+                ),
+            ));
+        }
+    }
+    let clock = Instant::now();
+    let up = {
+        let g = -holds.gravity;
+        if g.norm() > 0.0 {
+            g.normalize()
+        } else {
+            Vec3::z()
+        }
+    };
+    let mut p = Planner {
+        model,
+        holds,
+        settings,
+        collision: if settings.collision { collision } else { None },
+        programs: HashMap::new(),
+        stats: SearchStats::default(),
+        ik: IkSettings {
+            restarts: 2,
+            ..IkSettings::default()
+        },
+        basis: search_basis(holds, &start.contacts),
+    };
+    let threshold = 1.0 - s.torque_margin;
+    let r0 = p.ratio(&start.contacts, &start.base, &start.q)?;
+    if r0 > threshold {
+        return Err(Error::invalid(
+            "plan start",
+            format!(
+                "stance '{}' does not hold with margin: min-max torque ratio {} with friction \
+                 × {} (at most {threshold})",
+                start.name,
+                fmt_ratio(r0),
+                s.friction_scale
+            ),
+        ));
+    }
+    if p.collides(&start.contacts, &start.base, &start.q)? {
+        return Err(Error::invalid(
+            "plan start",
+            format!("stance '{}' collides", start.name),
+        ));
+    }
+    // The best progress a step can make: the longest limb move.
+    let reach = |e: EndEffectorId| s.max_move.unwrap_or_else(|| limb_length(model, e));
+    let best_step = start
+        .contacts
+        .iter()
+        .map(|c| reach(c.end_effector))
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    // A step moves one limb of n by at most `best_step`: the chassis and the holds' centroid
+    // follow by about 1/n of it.
+    let per_step = best_step / start.contacts.len() as f64;
+    let heuristic = |remaining: f64| s.weight * remaining / per_step;
+    let mut nodes = vec![Node {
+        contacts: start.contacts.clone(),
+        base: start.base,
+        q: start.q.clone(),
+        steps: 0,
+        parent: None,
+        pending: None,
+        step: None,
+        remaining: goal.remaining(holds, &up, &start.contacts, &start.base),
+        blocked: Vec::new(),
+        expanded: false,
+    }];
+    let mut open = BinaryHeap::new();
+    open.push(Entry(heuristic(nodes[0].remaining), 0.0, 0));
+    let mut closed: HashSet<Vec<(u32, u32)>> = HashSet::new();
+    let mut furthest = 0usize;
+    let stopped;
+    loop {
+        let Some(Entry(_, _, i)) = open.pop() else {
+            stopped = "every step from the nodes reached was tried".to_string();
+            break;
+        };
+        if clock.elapsed().as_secs_f64() > s.max_time {
+            stopped = format!("the time budget of {} s ran out", s.max_time);
+            break;
+        }
+        if p.stats.nodes_expanded >= s.max_nodes {
+            stopped = format!("the budget of {} nodes ran out", s.max_nodes);
+            break;
+        }
+        let key = key_of(&nodes[i].contacts);
+        if closed.contains(&key) {
+            continue;
+        }
+        // The step's costly part: the shift and the limb's path.
+        if let Some(pending) = nodes[i].pending.take() {
+            let parent = nodes[i].parent.expect("a step has a parent");
+            match p.complete(&nodes[parent], &pending)? {
+                Ok(step) => {
+                    nodes[i].q = step
+                        .limb_move
+                        .q
+                        .last()
+                        .cloned()
+                        .expect("moves have samples");
+                    nodes[i].step = Some(step);
+                }
+                Err(why) => {
+                    let line = format!(
+                        "{} to {}: {why}",
+                        model.end_effector_name(pending.limb),
+                        holds.get(pending.to).id
+                    );
+                    nodes[parent].blocked.push(line);
+                    continue;
+                }
+            }
+        }
+        closed.insert(key);
+        let (r, rf) = (nodes[i].remaining, nodes[furthest].remaining);
+        if r < rf - 1e-12 || (r <= rf + 1e-12 && nodes[i].steps > nodes[furthest].steps) {
+            furthest = i;
+        }
+        if nodes[i].remaining <= 1e-9 {
+            let mut steps = Vec::new();
+            let mut k = i;
+            while let Some(parent) = nodes[k].parent {
+                steps.push(nodes[k].step.take().expect("taken nodes have their step"));
+                k = parent;
+            }
+            steps.reverse();
+            p.stats.seconds = clock.elapsed().as_secs_f64();
+            return Ok(Ok(ClimbPlan {
+                start: start.clone(),
+                steps,
+                goal: goal.clone(),
+                stats: p.stats,
+            }));
+        }
+        p.stats.nodes_expanded += 1;
+        nodes[i].expanded = true;
+        // Candidate steps: a contact limb to a free hold within its reach that brings the goal
+        // nearer, the shortest moves first.
+        let node = nodes[i].clone();
+        let mut candidates = Vec::new();
+        for c in &node.contacts {
+            let from = holds.get(c.hold).position;
+            for (k, h) in holds.holds().iter().enumerate() {
+                let to = HoldId(k as u32);
+                if node.contacts.iter().any(|o| o.hold == to)
+                    || (h.position - from).norm() > reach(c.end_effector)
+                {
+                    continue;
+                }
+                let after: Vec<Contact> = node
+                    .contacts
+                    .iter()
+                    .map(|o| Contact {
+                        end_effector: o.end_effector,
+                        hold: if o.end_effector == c.end_effector {
+                            to
+                        } else {
+                            o.hold
+                        },
+                    })
+                    .collect();
+                if closed.contains(&key_of(&after)) {
+                    continue;
+                }
+                // The chassis goes with the holds' centroid: its remaining distance is
+                // judged there.
+                let shift = centroid(holds, &after) - centroid(holds, &node.contacts);
+                let moved = Iso3::from_parts(
+                    (node.base.translation.vector + shift).into(),
+                    node.base.rotation,
+                );
+                // Reached there by inverse kinematics (within a few centimetres: the chassis
+                // position is searched later).
+                if p.solve(&after, &moved, &node.q)?.is_err_and(|d| d > 0.05) {
+                    continue;
+                }
+                let remaining = goal.remaining(holds, &up, &after, &moved);
+                if remaining >= node.remaining - 1e-9 {
+                    continue;
+                }
+                // Short moves first: a limb at full stretch has no room for its path.
+                candidates.push(((h.position - from).norm(), c.end_effector, to));
+            }
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        candidates.truncate(s.branching);
+        for (_, limb, to) in candidates {
+            p.stats.candidates += 1;
+            match p.place(&node, limb, to)? {
+                Ok(pending) => {
+                    let after: Vec<Contact> = node
+                        .contacts
+                        .iter()
+                        .map(|o| Contact {
+                            end_effector: o.end_effector,
+                            hold: if o.end_effector == limb { to } else { o.hold },
+                        })
+                        .collect();
+                    let remaining = goal.remaining(holds, &up, &after, &pending.base);
+                    let margin = 1.0 - pending.ratios.iter().fold(0.0f64, |a, b| a.max(*b));
+                    let steps = node.steps + 1;
+                    nodes.push(Node {
+                        contacts: after,
+                        base: pending.base,
+                        q: pending.q_before.clone(),
+                        steps,
+                        parent: Some(i),
+                        pending: Some(pending),
+                        step: None,
+                        remaining,
+                        blocked: Vec::new(),
+                        expanded: false,
+                    });
+                    open.push(Entry(
+                        steps as f64 + heuristic(remaining),
+                        margin,
+                        nodes.len() - 1,
+                    ));
+                }
+                Err(why) => nodes[i].blocked.push(format!(
+                    "{} to {}: {why}",
+                    model.end_effector_name(limb),
+                    holds.get(to).id
+                )),
+            }
+        }
+    }
+    p.stats.seconds = clock.elapsed().as_secs_f64();
+    let f = &nodes[furthest];
+    Ok(Err(NoPlan {
+        furthest: Stance {
+            name: format!("furthest node ({} steps)", f.steps),
+            base: f.base,
+            q: f.q.clone(),
+            contacts: f.contacts.clone(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        },
+        furthest_steps: f.steps,
+        remaining: f.remaining,
+        stopped,
+        blocked: if !f.expanded {
+            vec!["its steps were not tried before the search stopped".to_string()]
+        } else if f.blocked.is_empty() {
+            vec!["no free hold toward the goal within the limbs' reach".to_string()]
+        } else {
+            f.blocked.clone()
+        },
+        stats: p.stats,
+    }))
+}
+
+/// The chassis's search directions: the plane of `contacts`' holds (three or more that span
+/// one), else the three axes.
+fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
+    let axes = vec![Vec3::x(), Vec3::y(), Vec3::z()];
+    if contacts.len() < 3 {
+        return axes;
+    }
+    let c = centroid(holds, contacts);
+    let mut cov = nalgebra::Matrix3::zeros();
+    for k in contacts {
+        let d = holds.get(k.hold).position - c;
+        cov += d * d.transpose();
+    }
+    let eig = cov.symmetric_eigen();
+    let mut order = [0usize, 1, 2];
+    order.sort_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
+    if eig.eigenvalues[order[1]] < 1e-6 * eig.eigenvalues[order[0]].max(1e-12) {
+        return axes;
+    }
+    vec![
+        eig.eigenvectors.column(order[0]).into_owned(),
+        eig.eigenvectors.column(order[1]).into_owned(),
+    ]
+}
+
+/// A ratio for messages (∞ when the program has no solution).
+fn fmt_ratio(r: f64) -> String {
+    if r.is_finite() {
+        format!("{r:.3}")
+    } else {
+        "∞ (no forces hold it)".to_string()
+    }
+}
+
+fn key_of(contacts: &[Contact]) -> Vec<(u32, u32)> {
+    let mut k: Vec<(u32, u32)> = contacts
+        .iter()
+        .map(|c| (c.end_effector.0, c.hold.0))
+        .collect();
+    k.sort_unstable();
+    k
+}
+
+fn centroid(holds: &HoldSet, contacts: &[Contact]) -> Vec3 {
+    contacts
+        .iter()
+        .map(|c| holds.get(c.hold).position)
+        .sum::<Vec3>()
+        / contacts.len().max(1) as f64
+}
+
+/// The length of an end effector's limb from its first joint: the later joints' offsets and its
+/// contact point's (m).
+pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
+    let ee = &model.end_effectors()[e.idx()];
+    ee.limb
+        .iter()
+        .skip(1)
+        .map(|j| {
+            model.bodies()[model.joints()[j.idx()].body.idx()]
+                .parent_from_joint
+                .translation
+                .vector
+                .norm()
+        })
+        .sum::<f64>()
+        + ee.body_point.norm()
+}
+
+/// A chassis pose's score: the worst ratio, the three ratios, the three stances' joints
+/// (`None` when one is out of reach).
+type Scored = (f64, [f64; 3], Option<[Vec<f64>; 3]>);
+
+/// The planner's state: its cached force programs and counters.
+struct Planner<'a> {
+    model: &'a Model,
+    holds: &'a HoldSet,
+    settings: &'a PlanSettings,
+    collision: Option<(&'a CollisionModel, &'a Environment)>,
+    programs: HashMap<Vec<(u32, u32)>, ForceProgram>,
+    stats: SearchStats,
+    ik: IkSettings,
+    /// The directions the chassis is moved in (unit, orthogonal): the plane of the start's
+    /// holds when they span one (the chassis keeps its distance from the wall), else all.
+    basis: Vec<Vec3>,
+}
+
+impl Planner<'_> {
+    /// The min-max torque ratio of `contacts` at (`base`, `q`), friction scaled (∞ when no
+    /// forces hold it).
+    fn ratio(&mut self, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Result<f64> {
+        self.stats.checks += 1;
+        let stance = Stance {
+            name: String::new(),
+            base: *base,
+            q: q.to_vec(),
+            contacts: contacts.to_vec(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        };
+        let data = stance.kinematics(self.model, self.holds)?;
+        let key: Vec<(u32, u32)> = contacts
+            .iter()
+            .map(|c| (c.end_effector.0, c.hold.0))
+            .collect();
+        let p = match self.programs.entry(key) {
+            std::collections::hash_map::Entry::Occupied(o) => o.into_mut(),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                let mut p = ForceProgram::new(
+                    self.model,
+                    self.holds,
+                    contacts,
+                    Variant::MinMaxTorqueRatio,
+                    &self.settings.program,
+                )?;
+                p.set_friction_scale(self.settings.friction_scale);
+                v.insert(p)
+            }
+        };
+        let nb = self.model.base.nv();
+        let status = p.resolve(&data, &[0.0; 6][..nb])?;
+        if !matches!(status, crate::solve::Status::Solved { .. }) {
+            return Ok(f64::INFINITY);
+        }
+        let mut tau = vec![0.0; self.model.nq()];
+        p.joint_torques(&data, &mut tau);
+        Ok(p.limited()
+            .iter()
+            .map(|&(j, tmax)| {
+                if tmax > 0.0 {
+                    tau[j].abs() / tmax
+                } else if tau[j].abs() < 1e-9 {
+                    0.0
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(0.0, f64::max))
+    }
+
+    fn collides(&mut self, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Result<bool> {
+        let Some((cm, env)) = self.collision else {
+            return Ok(false);
+        };
+        let stance = Stance {
+            name: String::new(),
+            base: *base,
+            q: q.to_vec(),
+            contacts: contacts.to_vec(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        };
+        stance_collides(self.model, self.holds, &stance, cm, env)
+    }
+
+    /// The joints that put `contacts` on their holds at `base`, warm from `warm`; `Err` with
+    /// the distance left when a hold is out of reach.
+    fn solve(
+        &self,
+        contacts: &[Contact],
+        base: &Iso3,
+        warm: &[f64],
+    ) -> Result<std::result::Result<Vec<f64>, f64>> {
+        let names: Vec<(String, String)> = contacts
+            .iter()
+            .map(|c| {
+                (
+                    self.model.end_effector_name(c.end_effector).to_string(),
+                    self.holds.get(c.hold).id.clone(),
+                )
+            })
+            .collect();
+        match Stance::builder(self.model, self.holds)
+            .name("plan")
+            .contacts(names)
+            .base(*base)
+            .warm_start(warm)
+            .ik(self.ik.clone())
+            .build()
+        {
+            Ok(s) => Ok(Ok(s.q)),
+            Err(Error::Unreachable { distance, .. }) => Ok(Err(distance)),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The worst ratio of the three stances of a step at `base` (10 + the distance left when
+    /// one is out of reach), and their joints.
+    fn score(&mut self, sets: &[Vec<Contact>; 3], base: &Iso3, warm: &[f64]) -> Result<Scored> {
+        let mut qs: Vec<Vec<f64>> = Vec::with_capacity(3);
+        let mut ratios = [f64::INFINITY; 3];
+        let mut worst: f64 = 0.0;
+        for (k, contacts) in sets.iter().enumerate() {
+            // The supporting stance keeps the lifted limb where it was (just off its hold).
+            let from = if k == 1 { &qs[0] } else { warm };
+            let q = match self.solve(contacts, base, from)? {
+                Ok(q) => q,
+                // Out of reach: graded by the distance left, for the search.
+                Err(distance) => return Ok((10.0 + distance, ratios, None)),
+            };
+            ratios[k] = self.ratio(contacts, base, &q)?;
+            worst = worst.max(ratios[k].min(9.0));
+            qs.push(q);
+        }
+        let qs: [Vec<f64>; 3] = qs.try_into().expect("three stances");
+        Ok((worst, ratios, Some(qs)))
+    }
+
+    /// The cheap part of a step of `limb` to `to` from `node`: a chassis pose where the
+    /// stances before, during and after it hold with margin and do not collide.
+    fn place(
+        &mut self,
+        node: &Node,
+        limb: EndEffectorId,
+        to: HoldId,
+    ) -> Result<std::result::Result<Pending, String>> {
+        let before = node.contacts.clone();
+        let support: Vec<Contact> = before
+            .iter()
+            .filter(|c| c.end_effector != limb)
+            .copied()
+            .collect();
+        let after: Vec<Contact> = before
+            .iter()
+            .map(|c| Contact {
+                end_effector: c.end_effector,
+                hold: if c.end_effector == limb { to } else { c.hold },
+            })
+            .collect();
+        let c0 = centroid(self.holds, &before);
+        let basis = self.basis.clone();
+        let project = |d: Vec3| basis.iter().map(|e| e * e.dot(&d)).sum::<Vec3>();
+        let d_after = project(centroid(self.holds, &after) - c0);
+        let d_support = project(centroid(self.holds, &support) - c0);
+        let sets = [before.clone(), support.clone(), after.clone()];
+        let threshold = 1.0 - self.settings.torque_margin;
+        let at = |t: Vec3| Iso3::from_parts(t.into(), node.base.rotation);
+        let t0 = node.base.translation.vector;
+        let mut best: Option<(f64, Vec3)> = None;
+        // Halfway toward both centroids first; the grid only when that does not do.
+        let grid = [
+            (0.5, 0.5),
+            (0.0, 0.0),
+            (1.0, 0.0),
+            (0.0, 1.0),
+            (1.0, 1.0),
+            (0.5, 0.0),
+            (0.0, 0.5),
+            (1.0, 0.5),
+            (0.5, 1.0),
+        ];
+        for (a, b) in grid {
+            let t = t0 + d_after * a + d_support * b;
+            let (f, _, _) = self.score(&sets, &at(t), &node.q)?;
+            if best.is_none_or(|(g, _)| f < g) {
+                best = Some((f, t));
+            }
+            if f <= threshold - 0.05 {
+                break;
+            }
+        }
+        let (mut fbest, mut tbest) = best.expect("candidates");
+        if fbest > threshold - 0.05 {
+            // Nelder–Mead over the position in the search's directions, 2 cm steps, at most
+            // 40 iterations.
+            let dims = basis.len();
+            let mut simplex: Vec<(Vec3, f64)> = vec![(tbest, fbest)];
+            for e in basis.clone() {
+                let t = tbest + e * 0.02;
+                let (f, _, _) = self.score(&sets, &at(t), &node.q)?;
+                simplex.push((t, f));
+            }
+            for _ in 0..40 {
+                simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+                if simplex[0].1 <= threshold - 0.05 || simplex[dims].1 - simplex[0].1 < 1e-4 {
+                    break;
+                }
+                let c = simplex[..dims].iter().map(|v| v.0).sum::<Vec3>() / dims as f64;
+                let worst = simplex[dims].0;
+                let xr = c + (c - worst);
+                let (fr, _, _) = self.score(&sets, &at(xr), &node.q)?;
+                if fr < simplex[0].1 {
+                    let xe = c + (c - worst) * 2.0;
+                    let (fe, _, _) = self.score(&sets, &at(xe), &node.q)?;
+                    simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
+                } else if fr < simplex[dims - 1].1 {
+                    simplex[dims] = (xr, fr);
+                } else {
+                    let xc = c + (worst - c) * 0.5;
+                    let (fc, _, _) = self.score(&sets, &at(xc), &node.q)?;
+                    if fc < simplex[dims].1 {
+                        simplex[dims] = (xc, fc);
+                    } else {
+                        let x0 = simplex[0].0;
+                        for v in simplex.iter_mut().skip(1) {
+                            v.0 = x0 + (v.0 - x0) * 0.5;
+                            v.1 = self.score(&sets, &at(v.0), &node.q)?.0;
+                        }
+                    }
+                }
+            }
+            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+            (tbest, fbest) = simplex[0];
+        }
+        let base = at(tbest);
+        let (_, ratios, qs) = self.score(&sets, &base, &node.q)?;
+        let names = ["before it", "on the supporting limbs", "after it"];
+        let Some(qs) = qs else {
+            return Ok(Err(format!(
+                "no chassis position tried reaches every hold (best at [{:.3}, {:.3}, {:.3}])",
+                tbest.x, tbest.y, tbest.z
+            )));
+        };
+        if fbest > threshold {
+            let k = (0..3)
+                .max_by(|a, b| ratios[*a].total_cmp(&ratios[*b]))
+                .expect("three");
+            return Ok(Err(format!(
+                "no chassis position tried holds the stance {} with margin (best min-max \
+                 torque ratio {} at [{:.3}, {:.3}, {:.3}], at most {threshold})",
+                names[k],
+                fmt_ratio(ratios[k]),
+                tbest.x,
+                tbest.y,
+                tbest.z
+            )));
+        }
+        // (The supporting stance's lifted limb is still at its hold: the limb's path is
+        // checked instead.)
+        for k in [0, 2] {
+            if self.collides(&sets[k], &base, &qs[k])? {
+                return Ok(Err(format!(
+                    "the stance {} collides at [{:.3}, {:.3}, {:.3}]",
+                    names[k], tbest.x, tbest.y, tbest.z
+                )));
+            }
+        }
+        let [q_before, _, _] = qs;
+        Ok(Ok(Pending {
+            limb,
+            to,
+            base,
+            q_before,
+            ratios,
+        }))
+    }
+
+    /// The costly part of a step: the shift from `parent`'s pose and the limb's path.
+    fn complete(
+        &mut self,
+        parent: &Node,
+        pending: &Pending,
+    ) -> Result<std::result::Result<PlanStep, String>> {
+        let threshold = 1.0 - self.settings.torque_margin;
+        let contacts = parent.contacts.clone();
+        let (a, b) = (
+            parent.base.translation.vector,
+            pending.base.translation.vector,
+        );
+        let n = (((b - a).norm() / self.settings.shift_step).ceil() as usize).max(1);
+        let mut shift = vec![ShiftSample {
+            base: parent.base,
+            q: parent.q.clone(),
+        }];
+        // Sample k of n, with up to three halvings of a step where a joint would jump (a
+        // near-singular stretch moves the joints fast).
+        let mut u = 0.0f64;
+        let du = 1.0 / n as f64;
+        while u < 1.0 - 1e-12 {
+            let mut h = du.min(1.0 - u);
+            let warm = shift.last().expect("samples").q.clone();
+            let mut found = None;
+            let mut why = String::new();
+            for _ in 0..4 {
+                let t = a + (b - a) * (u + h);
+                let base = Iso3::from_parts(t.into(), parent.base.rotation);
+                let Ok(q) = self.solve(&contacts, &base, &warm)? else {
+                    why = format!(
+                        "the shift loses a hold at [{:.3}, {:.3}, {:.3}]",
+                        t.x, t.y, t.z
+                    );
+                    break;
+                };
+                let jump = q
+                    .iter()
+                    .zip(&warm)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f64::max);
+                if jump > self.settings.limb_move.max_joint_step {
+                    why = format!(
+                        "the shift needs a joint to jump by {jump:.3} at [{:.3}, {:.3}, {:.3}]",
+                        t.x, t.y, t.z
+                    );
+                    h *= 0.5;
+                    continue;
+                }
+                found = Some((t, base, q));
+                break;
+            }
+            let Some((t, base, q)) = found else {
+                return Ok(Err(why));
+            };
+            let r = self.ratio(&contacts, &base, &q)?;
+            if r > threshold {
+                return Ok(Err(format!(
+                    "the shift does not hold with margin at [{:.3}, {:.3}, {:.3}] (min-max \
+                     torque ratio {})",
+                    t.x,
+                    t.y,
+                    t.z,
+                    fmt_ratio(r)
+                )));
+            }
+            if self.collides(&contacts, &base, &q)? {
+                return Ok(Err(format!(
+                    "the shift collides at [{:.3}, {:.3}, {:.3}]",
+                    t.x, t.y, t.z
+                )));
+            }
+            shift.push(ShiftSample { base, q });
+            u += h;
+        }
+        let at_base = Stance {
+            name: "step".to_string(),
+            base: pending.base,
+            q: shift.last().expect("samples").q.clone(),
+            contacts: contacts.clone(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        };
+        self.stats.limb_moves += 1;
+        let mv = match limb_move(
+            self.model,
+            self.holds,
+            &at_base,
+            pending.limb,
+            pending.to,
+            &self.settings.limb_move,
+            self.collision,
+        )? {
+            Ok(mv) => mv,
+            Err(b) => return Ok(Err(format!("the limb's path is blocked: {b}"))),
+        };
+        // The supporting limbs hold the robot all along the limb's path.
+        let support: Vec<Contact> = contacts
+            .iter()
+            .filter(|c| c.end_effector != pending.limb)
+            .copied()
+            .collect();
+        let mut worst: f64 = 0.0;
+        let last = mv.q.len() - 1;
+        for (k, q) in mv.q.iter().enumerate().skip(1).take(last.saturating_sub(1)) {
+            let r = self.ratio(&support, &pending.base, q)?;
+            if r > threshold {
+                let p = mv.points[k];
+                return Ok(Err(format!(
+                    "the supporting limbs do not hold with margin at sample {k} of the limb's \
+                     path, its point at [{:.3}, {:.3}, {:.3}] (min-max torque ratio {})",
+                    p.x,
+                    p.y,
+                    p.z,
+                    fmt_ratio(r)
+                )));
+            }
+            worst = worst.max(r);
+        }
+        let after = PlanStep {
+            contacts: contacts.clone(),
+            shift,
+            base: pending.base,
+            limb_move: mv,
+            ratios: [pending.ratios[0], worst.max(pending.ratios[1]), 0.0],
+        };
+        let r_after = self.ratio(
+            &after.contacts_after(),
+            &pending.base,
+            &after.limb_move.q[last],
+        )?;
+        if r_after > threshold {
+            return Ok(Err(format!(
+                "the stance after it does not hold with margin on the limb's branch (min-max \
+                 torque ratio {})",
+                fmt_ratio(r_after)
+            )));
+        }
+        Ok(Ok(PlanStep {
+            ratios: [after.ratios[0], after.ratios[1], r_after],
+            ..after
+        }))
+    }
+}

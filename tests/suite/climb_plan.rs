@@ -1,0 +1,399 @@
+//! Climbing plans over the stance graph (#14): every step of a plan found re-verified
+//! independently of the planner (forward kinematics for the holds, the full stance check for
+//! the forces, joint continuity), an unreachable goal reported with its furthest node, and
+//! bad goals refused. The wall is made here, not a bundled file.
+
+use climb::check::{CheckSettings, Checker, Objective};
+use climb::plan::{plan_climb, Goal, PlanSettings};
+use climb::{Data, HoldSet, Model, Stance};
+
+use crate::common::repo;
+
+/// A wall of shelves (normal up) and sloping ledges in two columns 0.26 m either side of
+/// Lemur's middle, 9 cm apart, jittered; Lemur at its start stance on the lowest four.
+fn wall() -> (Model, HoldSet, Stance) {
+    let mut text = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
+    let hold = |t: &mut String, id: &str, y: f64, z: f64, n: &str| {
+        t.push_str(&format!(
+            "  - {{id: {id}, position: [0, {y}, {z}], normal: {n}, friction: 0.9}}\n"
+        ))
+    };
+    let (shelf, ledge) = ("[0, 0, 1]", "[0.196, 0, 0.981]");
+    hold(&mut text, "fl_start", 0.26, 0.80, shelf);
+    hold(&mut text, "rl_start", -0.26, 0.80, shelf);
+    hold(&mut text, "fr_start", 0.26, 0.20, ledge);
+    hold(&mut text, "rr_start", -0.26, 0.20, ledge);
+    let jitter = [0.012, -0.02, 0.007, 0.018, -0.011, 0.0, -0.016, 0.009];
+    for (side, s) in [("l", 1.0), ("r", -1.0)] {
+        for k in 0..8 {
+            let z = 0.29 + 0.09 * k as f64 + 0.5 * jitter[(k + 3) % 8];
+            if (z - 0.8).abs() < 0.04 {
+                continue;
+            }
+            let n = if z > 0.8 && k % 2 == 0 { shelf } else { ledge };
+            hold(
+                &mut text,
+                &format!("{side}{k}"),
+                s * (0.26 + jitter[k]),
+                z,
+                n,
+            );
+        }
+    }
+    text.push_str(
+        "stances:\n  - name: start\n    base: [0.06, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]\n    \
+         contacts: {fl_finger: fl_start, rl_finger: rl_start, fr_finger: fr_start, rr_finger: rr_start}\n\
+         environment:\n  - name: wall\n    half_space: {point: [0.0, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}\n",
+    );
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_yaml(&text, &repo("holds/test_wall.yaml")).unwrap();
+    let s = Stance::from_spec(&m, &h, h.stance("start").unwrap(), &Default::default()).unwrap();
+    (m, h, s)
+}
+
+fn settings() -> PlanSettings {
+    PlanSettings {
+        program: climb::statics::ProgramSettings {
+            torque_limit: Some(3.0),
+            ..Default::default()
+        },
+        limb_move: climb::plan::LimbMoveSettings {
+            lift: 0.02,
+            ..Default::default()
+        },
+        ..Default::default()
+    }
+}
+
+/// The largest distance of `contacts`' points from their holds at (`base`, `q`), by forward
+/// kinematics.
+fn off_holds(
+    m: &Model,
+    h: &HoldSet,
+    base: &climb::Iso3,
+    q: &[f64],
+    contacts: &[climb::contact::Contact],
+) -> f64 {
+    let mut d = Data::new(m);
+    climb::forward_kinematics(m, &mut d, base, q).unwrap();
+    climb::kinematics::contact_positions(m, &mut d);
+    contacts
+        .iter()
+        .map(|c| (d.contact_positions[c.end_effector.idx()] - h.get(c.hold).position).norm())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_planned_climb_is_re_verified_step_by_step() {
+    let (m, h, s) = wall();
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    let set = settings();
+    let plan = plan_climb(&m, &h, &s, &goal, &set, Some((&geo.0, &geo.1)))
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
+    assert!(plan.steps.len() >= 3, "{} steps", plan.steps.len());
+    assert!(plan.stats.nodes_expanded >= plan.steps.len());
+    // The chassis ends at least 0.6 m up; it started at 0.5.
+    let end = plan.steps.last().unwrap().base.translation.z;
+    assert!(end >= 0.6 - 1e-9, "the chassis ends at {end} m");
+    // Independent re-check: the full stance check on holds with the planner's friction scale,
+    // the min-max torque ratio at most 1 − margin, nothing colliding.
+    let scaled = h.with_friction_scaled(set.friction_scale);
+    let cs = CheckSettings {
+        objective: Objective::MinMaxTorqueRatio,
+        program: set.program.clone(),
+        ..Default::default()
+    };
+    let mut checker = Checker::default();
+    // (The limb's path is checked for collisions by the limb move: near its holds the limb is
+    // excused against their surfaces, as a stance's end effectors are on theirs.)
+    let mut ok = |contacts: &[climb::contact::Contact],
+                  base: climb::Iso3,
+                  q: &[f64],
+                  what: &str,
+                  collide: bool| {
+        let st = Stance {
+            name: what.to_string(),
+            base,
+            q: q.to_vec(),
+            contacts: contacts.to_vec(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        };
+        let r = checker
+            .check(&m, &scaled, &st, &cs, Some((&geo.0, &geo.1)))
+            .unwrap();
+        let ratio = r.min_max_torque_ratio.unwrap();
+        assert!(ratio <= 0.9 + 1e-6, "{what}: ratio {ratio}");
+        assert!(
+            !collide || r.collisions.is_empty(),
+            "{what}: {:?}",
+            r.collisions
+        );
+        ratio
+    };
+    let mut last = (s.base, s.q.clone(), s.contacts.clone());
+    for (k, step) in plan.steps.iter().enumerate() {
+        // The step starts where the last one ended; the shift keeps every limb on its hold,
+        // holds with margin and moves no joint by more than the continuity bound.
+        assert_eq!(step.contacts, last.2, "step {k}");
+        let first = &step.shift[0];
+        assert!((first.base.translation.vector - last.0.translation.vector).norm() < 1e-12);
+        assert_eq!(first.q, last.1);
+        for w in step.shift.windows(2) {
+            let jump = w[0]
+                .q
+                .iter()
+                .zip(&w[1].q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(jump <= 0.3 + 1e-12, "step {k}: shift jump {jump}");
+            let moved = (w[1].base.translation.vector - w[0].base.translation.vector).norm();
+            assert!(
+                moved <= set.shift_step + 1e-9,
+                "step {k}: shift step {moved}"
+            );
+        }
+        for x in &step.shift {
+            assert!(
+                off_holds(&m, &h, &x.base, &x.q, &step.contacts) < 2e-4,
+                "step {k}"
+            );
+            ok(
+                &step.contacts,
+                x.base,
+                &x.q,
+                &format!("step {k} shift"),
+                true,
+            );
+        }
+        assert!(
+            (step.shift.last().unwrap().base.translation.vector - step.base.translation.vector)
+                .norm()
+                < 1e-9
+        );
+        // The limb's path: the supporting limbs on their holds and holding the robot at every
+        // sample, the limb's point where the path says.
+        let mv = &step.limb_move;
+        let support = step.supporting();
+        assert_eq!(support.len(), step.contacts.len() - 1);
+        let mut d = Data::new(&m);
+        for (j, (q, p)) in mv.q.iter().zip(&mv.points).enumerate() {
+            assert!(
+                off_holds(&m, &h, &step.base, q, &support) < 2e-4,
+                "step {k} sample {j}"
+            );
+            climb::forward_kinematics(&m, &mut d, &step.base, q).unwrap();
+            climb::kinematics::contact_positions(&m, &mut d);
+            assert!((d.contact_positions[mv.end_effector.idx()] - p).norm() < 1e-9);
+            if j > 0 && j + 1 < mv.q.len() {
+                let r = ok(
+                    &support,
+                    step.base,
+                    q,
+                    &format!("step {k} sample {j}"),
+                    false,
+                );
+                assert!(
+                    r <= step.ratios[1] + 1e-6,
+                    "step {k}: {r} > the plan's {}",
+                    step.ratios[1]
+                );
+            }
+        }
+        for w in mv.q.windows(2) {
+            let jump = w[0]
+                .iter()
+                .zip(&w[1])
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            assert!(jump <= 0.3 + 1e-12, "step {k}: limb jump {jump}");
+        }
+        // It ends on its new hold.
+        let after = step.contacts_after();
+        let q_end = mv.q.last().unwrap();
+        assert!(
+            off_holds(&m, &h, &step.base, q_end, &after) < 2e-4,
+            "step {k} end"
+        );
+        ok(&after, step.base, q_end, &format!("step {k} after"), true);
+        last = (step.base, q_end.clone(), after);
+    }
+}
+
+#[test]
+fn an_unreachable_goal_is_a_result_with_the_furthest_node_and_why() {
+    let (m, h, s) = wall();
+    let goal = Goal::parse(&m, &h, "height=3").unwrap();
+    let set = PlanSettings {
+        max_nodes: 3,
+        ..settings()
+    };
+    let n = plan_climb(&m, &h, &s, &goal, &set, None)
+        .unwrap()
+        .unwrap_err();
+    assert!(n.stopped.contains("3 nodes"), "{}", n.stopped);
+    assert!(n.furthest_steps >= 1);
+    // It started 2.5 m short.
+    assert!(
+        n.remaining <= 2.5 + 1e-9 && n.remaining > 2.0,
+        "{}",
+        n.remaining
+    );
+    assert!(!n.blocked.is_empty());
+    assert_eq!(n.stats.nodes_expanded, 3);
+    // A hold that no limb can ever reach from where it is: every step tried, then stopped.
+    let far = "  - {id: moon, position: [0, 0, 9], normal: [0, 0, 1], friction: 0.9}\n";
+    let text = std::fs::read_to_string(repo("holds/lemur_wall.yaml")).unwrap();
+    let text = text.replacen("holds:\n", &format!("holds:\n{far}"), 1);
+    let h2 = HoldSet::from_yaml(&text, &repo("holds/x.yaml")).unwrap();
+    let s2 =
+        Stance::from_spec(&m, &h2, h2.stance("feasible").unwrap(), &Default::default()).unwrap();
+    let goal = Goal::parse(&m, &h2, "holds=moon").unwrap();
+    let lax = PlanSettings {
+        friction_scale: 1.0,
+        torque_margin: 0.0,
+        program: climb::statics::ProgramSettings {
+            torque_limit: Some(10.0),
+            ..Default::default()
+        },
+        ..settings()
+    };
+    let n = plan_climb(&m, &h2, &s2, &goal, &lax, None)
+        .unwrap()
+        .unwrap_err();
+    assert_eq!(n.furthest_steps, 0);
+    assert!(n.stopped.contains("every step"), "{}", n.stopped);
+    assert!(n.blocked[0].contains("no free hold"), "{:?}", n.blocked);
+}
+
+#[test]
+fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
+    let (m, h, s) = wall();
+    for (g, says) in [
+        ("height=abc", "not a number"),
+        ("height=inf", "finite"),
+        ("holds=nope", "nope"),
+        ("holds=", "names no hold"),
+        ("holds=no_finger:l1", "no_finger"),
+        ("stance=none", "none"),
+        ("altitude=1", "unknown goal"),
+        ("1.2", "expected"),
+    ] {
+        let e = Goal::parse(&m, &h, g).unwrap_err().to_string();
+        assert!(e.contains(says), "{g}: {e}");
+    }
+    let g = Goal::parse(&m, &h, "holds=fl_finger:l5,r4").unwrap();
+    assert_eq!(g.describe(&m, &h), "holds=fl_finger:l5,r4");
+    assert_eq!(
+        Goal::parse(&m, &h, "height=1@rr_finger")
+            .unwrap()
+            .describe(&m, &h),
+        "height=1@rr_finger"
+    );
+    // At 1 N·m nothing holds: the start is refused, named.
+    let weak = PlanSettings {
+        program: climb::statics::ProgramSettings {
+            torque_limit: Some(1.0),
+            ..Default::default()
+        },
+        ..settings()
+    };
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    let e = plan_climb(&m, &h, &s, &goal, &weak, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("does not hold with margin") && e.contains("start"),
+        "{e}"
+    );
+    let bad = PlanSettings {
+        torque_margin: 1.5,
+        ..settings()
+    };
+    assert!(plan_climb(&m, &h, &s, &goal, &bad, None).is_err());
+    // A goal limb that is not in contact.
+    let lifted = Stance {
+        contacts: s.contacts[..3].to_vec(),
+        ..s.clone()
+    };
+    let who = m.end_effector_name(s.contacts[3].end_effector).to_string();
+    let goal = Goal::parse(&m, &h, &format!("height=1@{who}")).unwrap();
+    let e = plan_climb(&m, &h, &lifted, &goal, &settings(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a contact limb"), "{e}");
+}
+
+#[test]
+fn climb_plan_exits_0_with_a_plan_1_without_one_and_2_on_bad_input() {
+    // The test wall, written out for the CLI.
+    let (_, h, _) = wall();
+    let dir = std::env::temp_dir().join(format!("climb_plan_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("wall.yaml");
+    let mut text = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
+    for x in h.holds() {
+        text.push_str(&format!(
+            "  - {{id: {}, position: [{}, {}, {}], normal: [{}, {}, {}], friction: 0.9}}\n",
+            x.id, x.position.x, x.position.y, x.position.z, x.normal.x, x.normal.y, x.normal.z
+        ));
+    }
+    text.push_str(
+        "stances:\n  - name: start\n    base: [0.06, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]\n    \
+         contacts: {fl_finger: fl_start, rl_finger: rl_start, fr_finger: fr_start, rr_finger: rr_start}\n\
+         environment:\n  - name: wall\n    half_space: {point: [0.0, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}\n",
+    );
+    std::fs::write(&file, text).unwrap();
+    let f = file.to_str().unwrap();
+    let run = |goal: &str, extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "robots/lemur.urdf",
+            f,
+            "--stance",
+            "start",
+            "--goal",
+            goal,
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        crate::common::climb(&args)
+    };
+    let o = run("height=0.6", &[]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["found"], true);
+    let steps = doc["steps"].as_array().unwrap();
+    assert!(steps.len() >= 3);
+    assert!(doc["height_gain"].as_f64().unwrap() >= 0.1 - 1e-9);
+    let nq = doc["joints"].as_array().unwrap().len();
+    assert_eq!(steps[0]["limb_path"]["q"][0].as_array().unwrap().len(), nq);
+    assert!(doc["stats"]["nodes_expanded"].as_u64().unwrap() >= 3);
+    // Out of reach within the budget: a result, exit 1, with the furthest node.
+    let o = run("height=3", &["--max-nodes", "2"]);
+    assert_eq!(o.status.code(), Some(1));
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["found"], false);
+    assert!(doc["stopped"].as_str().unwrap().contains("2 nodes"));
+    assert!(doc["furthest"]["base"].is_array());
+    // Bad goals: exit 2, named.
+    for (goal, says) in [
+        ("holds=nope", "nope"),
+        ("height=x", "not a number"),
+        ("up=1", "unknown goal"),
+    ] {
+        let o = run(goal, &[]);
+        assert_eq!(o.status.code(), Some(2), "{goal}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(says), "{goal}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
