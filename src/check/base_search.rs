@@ -116,21 +116,8 @@ pub fn find_base(
     };
     let r0 = fit_rotation(&e, &p, &nbar);
     let reach = model
-        .end_effectors()
-        .iter()
-        .map(|ee| {
-            ee.limb
-                .iter()
-                .map(|j| {
-                    model.bodies()[model.joints()[j.idx()].body.idx()]
-                        .parent_from_joint
-                        .translation
-                        .vector
-                        .norm()
-                })
-                .sum::<f64>()
-                + ee.body_point.norm()
-        })
+        .end_effector_ids()
+        .map(|e| model.limb_reach(e))
         .fold(0.0, f64::max)
         .max(1e-3);
     let ebar: Vec3 = e.iter().sum::<Vec3>() / e.len() as f64;

@@ -665,6 +665,33 @@ impl Model {
     pub fn end_effector_name(&self, i: EndEffectorId) -> &str {
         &self.links[self.end_effectors[i.idx()].link.idx()].name
     }
+    /// How far end effector `e`'s contact point can be from the base origin at most (m): its
+    /// limb's joint offsets and its contact point's, summed.
+    pub fn limb_reach(&self, e: EndEffectorId) -> f64 {
+        let ee = &self.end_effectors[e.idx()];
+        ee.limb
+            .iter()
+            .map(|j| {
+                self.bodies[self.joints[j.idx()].body.idx()]
+                    .parent_from_joint
+                    .translation
+                    .vector
+                    .norm()
+            })
+            .sum::<f64>()
+            + ee.body_point.norm()
+    }
+    /// The offset of end effector `e`'s first limb joint from its parent body (m; 0 for a
+    /// limb without joints).
+    pub fn limb_root_offset(&self, e: EndEffectorId) -> f64 {
+        self.end_effectors[e.idx()].limb.first().map_or(0.0, |j| {
+            self.bodies[self.joints[j.idx()].body.idx()]
+                .parent_from_joint
+                .translation
+                .vector
+                .norm()
+        })
+    }
     /// The ids of every end effector, in order.
     pub fn end_effector_ids(&self) -> impl ExactSizeIterator<Item = EndEffectorId> {
         (0..self.end_effectors.len() as u32).map(EndEffectorId)

@@ -433,37 +433,22 @@ pub fn plan_climb(
             format!("stance '{}' has no contacts", start.name),
         ));
     }
-    if let Goal::Holds(list) = goal {
-        for (e, _) in list {
-            if let Some(e) = e {
-                if !start.contacts.iter().any(|c| c.end_effector == *e) {
-                    return Err(Error::invalid(
-                        "--goal",
-                        format!(
-                            "{} is not a contact limb of stance '{}'",
-                            model.end_effector_name(*e),
-                            start.name
-                        ),
-                    ));
-                }
-            }
-        }
-    }
-    if let Goal::Height {
-        end_effector: Some(e),
-        ..
-    } = goal
+    let goal_limbs: Vec<EndEffectorId> = match goal {
+        Goal::Holds(list) => list.iter().filter_map(|(e, _)| *e).collect(),
+        Goal::Height { end_effector, .. } => end_effector.iter().copied().collect(),
+    };
+    if let Some(e) = goal_limbs
+        .iter()
+        .find(|e| !start.contacts.iter().any(|c| c.end_effector == **e))
     {
-        if !start.contacts.iter().any(|c| c.end_effector == *e) {
-            return Err(Error::invalid(
-                "--goal",
-                format!(
-                    "{} is not a contact limb of stance '{}'",
-                    model.end_effector_name(*e),
-                    start.name
-                ),
-            ));
-        }
+        return Err(Error::invalid(
+            "--goal",
+            format!(
+                "{} is not a contact limb of stance '{}'",
+                model.end_effector_name(*e),
+                start.name
+            ),
+        ));
     }
     let clock = Instant::now();
     let up = {
@@ -770,19 +755,7 @@ fn centroid(holds: &HoldSet, contacts: &[Contact]) -> Vec3 {
 /// The length of an end effector's limb from its first joint: the later joints' offsets and its
 /// contact point's (m).
 pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
-    let ee = &model.end_effectors()[e.idx()];
-    ee.limb
-        .iter()
-        .skip(1)
-        .map(|j| {
-            model.bodies()[model.joints()[j.idx()].body.idx()]
-                .parent_from_joint
-                .translation
-                .vector
-                .norm()
-        })
-        .sum::<f64>()
-        + ee.body_point.norm()
+    model.limb_reach(e) - model.limb_root_offset(e)
 }
 
 /// A chassis pose's score: the worst ratio, the three ratios, the three stances' joints
