@@ -758,6 +758,18 @@ pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
     model.limb_reach(e) - model.limb_root_offset(e)
 }
 
+/// The stance of `contacts` at (`base`, `q`), as the planner checks it.
+fn stance_at(contacts: &[Contact], base: &Iso3, q: &[f64]) -> Stance {
+    Stance {
+        name: String::new(),
+        base: *base,
+        q: q.to_vec(),
+        contacts: contacts.to_vec(),
+        residuals: Vec::new(),
+        solved: Vec::new(),
+    }
+}
+
 /// A chassis pose's score: the worst ratio, the three ratios, the three stances' joints
 /// (`None` when one is out of reach).
 type Scored = (f64, [f64; 3], Option<[Vec<f64>; 3]>);
@@ -781,14 +793,7 @@ impl Planner<'_> {
     /// forces hold it).
     fn ratio(&mut self, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Result<f64> {
         self.stats.checks += 1;
-        let stance = Stance {
-            name: String::new(),
-            base: *base,
-            q: q.to_vec(),
-            contacts: contacts.to_vec(),
-            residuals: Vec::new(),
-            solved: Vec::new(),
-        };
+        let stance = stance_at(contacts, base, q);
         let data = stance.kinematics(self.model, self.holds)?;
         let key: Vec<(u32, u32)> = contacts
             .iter()
@@ -833,14 +838,7 @@ impl Planner<'_> {
         let Some((cm, env)) = self.collision else {
             return Ok(false);
         };
-        let stance = Stance {
-            name: String::new(),
-            base: *base,
-            q: q.to_vec(),
-            contacts: contacts.to_vec(),
-            residuals: Vec::new(),
-            solved: Vec::new(),
-        };
+        let stance = stance_at(contacts, base, q);
         stance_collides(self.model, self.holds, &stance, cm, env)
     }
 
