@@ -16,11 +16,15 @@
 //!
 //! The chassis pose of a step keeps the start's orientation; its position is searched:
 //! shifts toward the centroid of the holds after the step and of the supporting holds, the
-//! best refined by Nelder–Mead on the worst of the three ratios. The search is weighted A*
-//! (cost: steps; heuristic: the goal's remaining distance over the best progress a step can
-//! make, times `weight`; ties to the larger margin) with lazy edges: a step's cheap part
-//! (the three stances) is checked when it is generated, its costly part (shift and limb
-//! path) when it is taken from the queue. Written here: no planning crate searches stance
+//! best refined by Nelder–Mead on the worst of the three ratios; when the limb's path fails
+//! there, poses 3 cm away are tried. The search is weighted A* (cost: steps; heuristic, for
+//! a height: what every limb must still rise, relative to the chassis as at the start, over
+//! a limb's length; else the goal's remaining distance over what a step can make; times
+//! `weight`; ties to the larger margin) with lazy edges: a step's cheap part (the three
+//! stances) is checked when it is generated, its costly part (shift and limb path) when it
+//! is taken from the queue. Candidate steps keep the posture near the start's (each hold,
+//! relative to the chassis, within `posture_tolerance` of where it was): a robot stretched
+//! between a limb left behind and the others runs out of moves. Written here: no planning crate searches stance
 //! graphs over a force program.
 
 use std::collections::{BinaryHeap, HashMap, HashSet};
@@ -192,10 +196,14 @@ pub struct PlanSettings {
     pub shift_step: f64,
     /// Largest distance a limb moves in a step (m; default: the limb's length).
     pub max_move: Option<f64>,
+    /// How far a limb's hold may be from where it was at the start relative to the chassis,
+    /// along −gravity, after a step (m; default: 0.3 of the limb's length).
+    pub posture_tolerance: Option<f64>,
     /// Candidate steps generated per node (those toward the goal, the shortest moves first;
     /// default 4).
     pub branching: usize,
-    /// Weight of the A* heuristic (default 2; 1 is plain A*).
+    /// Weight of the A* heuristic (default 8: nearly greedy; 1 is plain A*, which on a wall of
+    /// 40 holds expands hundreds of nodes where 8 expands about 50).
     pub weight: f64,
     /// Nodes expanded at most (default 200).
     pub max_nodes: usize,
@@ -213,8 +221,9 @@ impl Default for PlanSettings {
             limb_move: LimbMoveSettings::default(),
             shift_step: 0.01,
             max_move: None,
+            posture_tolerance: None,
             branching: 4,
-            weight: 2.0,
+            weight: 8.0,
             max_nodes: 200,
             max_time: 60.0,
         }
@@ -324,7 +333,7 @@ impl ClimbPlan {
 /// Why no plan was found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NoPlan {
-    /// The node nearest the goal that was reached (its stance).
+    /// The node reached with the fewest steps estimated to go (its stance).
     pub furthest: Stance,
     /// Steps to it.
     pub furthest_steps: usize,
@@ -466,8 +475,11 @@ pub fn plan_climb(
         collision: if settings.collision { collision } else { None },
         programs: HashMap::new(),
         stats: SearchStats::default(),
+        // Warm starts converge in tens of iterations when the holds are in reach; a pose
+        // out of reach is common in the search and should fail fast.
         ik: IkSettings {
             restarts: 2,
+            max_iterations: 60,
             ..IkSettings::default()
         },
         basis: search_basis(holds, &start.contacts),
@@ -500,10 +512,45 @@ pub fn plan_climb(
         .map(|c| reach(c.end_effector))
         .fold(0.0, f64::max)
         .max(1e-3);
-    // A step moves one limb of n by at most `best_step`: the chassis and the holds' centroid
-    // follow by about 1/n of it.
-    let per_step = best_step / start.contacts.len() as f64;
-    let heuristic = |remaining: f64| s.weight * remaining / per_step;
+    // Steps still needed, estimated. For the chassis's height: every limb must still rise to
+    // where it is, relative to the chassis, at the start, by at most `best_step` a step (a
+    // limb left behind costs its own steps: the search does not stretch the robot). Else:
+    // one limb of n moves by at most `best_step`, the holds' centroid by 1/n of it.
+    let start_offset: Vec<(EndEffectorId, f64)> = start
+        .contacts
+        .iter()
+        .map(|c| {
+            let z = up.dot(&holds.get(c.hold).position);
+            (c.end_effector, z - up.dot(&start.base.translation.vector))
+        })
+        .collect();
+    let n = start.contacts.len() as f64;
+    let posture = |e: EndEffectorId| {
+        s.posture_tolerance
+            .unwrap_or_else(|| POSTURE * limb_length(model, e))
+    };
+    let heuristic = |contacts: &[Contact], remaining: f64| -> f64 {
+        let steps = match goal {
+            Goal::Height {
+                end_effector: None,
+                height,
+            } => {
+                contacts
+                    .iter()
+                    .map(|c| {
+                        let off = start_offset
+                            .iter()
+                            .find(|(e, _)| *e == c.end_effector)
+                            .map_or(0.0, |o| o.1);
+                        (height + off - up.dot(&holds.get(c.hold).position)).max(0.0)
+                    })
+                    .sum::<f64>()
+                    / best_step
+            }
+            _ => remaining * n / best_step,
+        };
+        s.weight * steps
+    };
     let mut nodes = vec![Node {
         contacts: start.contacts.clone(),
         base: start.base,
@@ -517,7 +564,11 @@ pub fn plan_climb(
         expanded: false,
     }];
     let mut open = BinaryHeap::new();
-    open.push(Entry(heuristic(nodes[0].remaining), 0.0, 0));
+    open.push(Entry(
+        heuristic(&start.contacts, nodes[0].remaining),
+        0.0,
+        0,
+    ));
     let mut closed: HashSet<Vec<(u32, u32)>> = HashSet::new();
     let mut furthest = 0usize;
     let stopped;
@@ -543,6 +594,9 @@ pub fn plan_climb(
             let parent = nodes[i].parent.expect("a step has a parent");
             match p.complete(&nodes[parent], &pending)? {
                 Ok(step) => {
+                    // (A repaired step is at another pose than the one it was queued with.)
+                    nodes[i].base = step.base;
+                    nodes[i].remaining = goal.remaining(holds, &up, &nodes[i].contacts, &step.base);
                     nodes[i].q = step
                         .limb_move
                         .q
@@ -563,8 +617,11 @@ pub fn plan_climb(
             }
         }
         closed.insert(key);
-        let (r, rf) = (nodes[i].remaining, nodes[furthest].remaining);
-        if r < rf - 1e-12 || (r <= rf + 1e-12 && nodes[i].steps > nodes[furthest].steps) {
+        // The furthest: the fewest steps estimated to go (a limb moved up counts before the
+        // chassis follows), then the most taken.
+        let togo = |n: &Node| heuristic(&n.contacts, n.remaining);
+        let (r, rf) = (togo(&nodes[i]), togo(&nodes[furthest]));
+        if r < rf - 1e-9 || (r <= rf + 1e-9 && nodes[i].steps > nodes[furthest].steps) {
             furthest = i;
         }
         if nodes[i].remaining <= 1e-9 {
@@ -629,6 +686,18 @@ pub fn plan_climb(
                 if remaining >= node.remaining - 1e-9 {
                     continue;
                 }
+                // The posture stays near the start's: the limb's hold, relative to the
+                // chassis moved with the holds, within the tolerance of where it was at the
+                // start (a robot stretched between a limb left behind and the others has no
+                // move left).
+                let off = start_offset
+                    .iter()
+                    .find(|(e, _)| *e == c.end_effector)
+                    .map_or(0.0, |o| o.1);
+                let rel = up.dot(&(h.position - moved.translation.vector));
+                if (rel - off).abs() > posture(c.end_effector) {
+                    continue;
+                }
                 // Short moves first: a limb at full stretch has no room for its path.
                 candidates.push(((h.position - from).norm(), c.end_effector, to));
             }
@@ -650,6 +719,7 @@ pub fn plan_climb(
                     let remaining = goal.remaining(holds, &up, &after, &pending.base);
                     let margin = 1.0 - pending.ratios.iter().fold(0.0f64, |a, b| a.max(*b));
                     let steps = node.steps + 1;
+                    let priority = steps as f64 + heuristic(&after, remaining);
                     nodes.push(Node {
                         contacts: after,
                         base: pending.base,
@@ -662,11 +732,7 @@ pub fn plan_climb(
                         blocked: Vec::new(),
                         expanded: false,
                     });
-                    open.push(Entry(
-                        steps as f64 + heuristic(remaining),
-                        margin,
-                        nodes.len() - 1,
-                    ));
+                    open.push(Entry(priority, margin, nodes.len() - 1));
                 }
                 Err(why) => nodes[i].blocked.push(format!(
                     "{} to {}: {why}",
@@ -725,6 +791,12 @@ fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
         eig.eigenvectors.column(order[1]).into_owned(),
     ]
 }
+
+/// How far the chassis is moved to repair a step whose limb path fails (m).
+const REPAIR: f64 = 0.03;
+
+/// The default posture tolerance, a fraction of the limb's length.
+const POSTURE: f64 = 0.3;
 
 /// A ratio for messages (∞ when the program has no solution).
 fn fmt_ratio(r: f64) -> String {
@@ -1034,8 +1106,71 @@ impl Planner<'_> {
         }))
     }
 
-    /// The costly part of a step: the shift from `parent`'s pose and the limb's path.
+    /// The costly part of a step: the shift from `parent`'s pose and the limb's path, at the
+    /// pose found for it or, when that fails, at one of the four poses `REPAIR` m from it in
+    /// the search's directions where the step's stances are valid too (a limb near the edge of
+    /// its workspace at one pose has room a few centimetres away). The first failure's reason
+    /// when none does.
     fn complete(
+        &mut self,
+        parent: &Node,
+        pending: &Pending,
+    ) -> Result<std::result::Result<PlanStep, String>> {
+        let first = match self.complete_at(parent, pending)? {
+            Ok(step) => return Ok(Ok(step)),
+            Err(why) => why,
+        };
+        let sets = {
+            let before = parent.contacts.clone();
+            let support: Vec<Contact> = before
+                .iter()
+                .filter(|c| c.end_effector != pending.limb)
+                .copied()
+                .collect();
+            let after: Vec<Contact> = before
+                .iter()
+                .map(|c| Contact {
+                    end_effector: c.end_effector,
+                    hold: if c.end_effector == pending.limb {
+                        pending.to
+                    } else {
+                        c.hold
+                    },
+                })
+                .collect();
+            [before, support, after]
+        };
+        let threshold = 1.0 - self.settings.torque_margin;
+        for e in self.basis.clone() {
+            for sign in [1.0, -1.0] {
+                let t = pending.base.translation.vector + e * (sign * REPAIR);
+                let base = Iso3::from_parts(t.into(), pending.base.rotation);
+                let (f, ratios, qs) = self.score(&sets, &base, &parent.q)?;
+                let Some([q_before, _, q_after]) = qs else {
+                    continue;
+                };
+                if f > threshold
+                    || self.collides(&sets[0], &base, &q_before)?
+                    || self.collides(&sets[2], &base, &q_after)?
+                {
+                    continue;
+                }
+                let alt = Pending {
+                    base,
+                    q_before,
+                    ratios,
+                    ..pending.clone()
+                };
+                if let Ok(step) = self.complete_at(parent, &alt)? {
+                    return Ok(Ok(step));
+                }
+            }
+        }
+        Ok(Err(first))
+    }
+
+    /// [`complete`](Self::complete) at the pose of `pending`.
+    fn complete_at(
         &mut self,
         parent: &Node,
         pending: &Pending,

@@ -236,13 +236,9 @@ fn an_unreachable_goal_is_a_result_with_the_furthest_node_and_why() {
         .unwrap()
         .unwrap_err();
     assert!(n.stopped.contains("3 nodes"), "{}", n.stopped);
-    assert!(n.furthest_steps >= 1);
-    // It started 2.5 m short.
-    assert!(
-        n.remaining <= 2.5 + 1e-9 && n.remaining > 2.0,
-        "{}",
-        n.remaining
-    );
+    assert!(n.furthest_steps >= 1, "{n:?}");
+    // It started 2.5 m short (the chassis may sink a little to let a limb go).
+    assert!(n.remaining < 2.6 && n.remaining > 2.0, "{}", n.remaining);
     assert!(!n.blocked.is_empty());
     assert_eq!(n.stats.nodes_expanded, 3);
     // A hold that no limb can ever reach from where it is: every step tried, then stopped.
