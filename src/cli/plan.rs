@@ -1,10 +1,11 @@
 //! `climb plan URDF HOLDS --stance NAME | --contacts … --goal GOAL [--json]`: a climb's
 //! plan over the stance graph (`climb::plan::plan_climb`). Exit 0 with a plan, 1 when none
-//! was found (the furthest node and what blocked it), 2 bad input.
+//! was found (the furthest node and what blocked it), 2 bad input. `--out FILE` writes the
+//! plan file (`climb::plan::plan_yaml`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 
 use super::args::RobotSource;
@@ -65,6 +66,31 @@ pub struct PlanArgs {
     /// Print one JSON document on stdout.
     #[arg(long)]
     json: bool,
+    /// Write the plan file (YAML) that `climb sim` runs and `climb check --plan` re-verifies.
+    #[arg(long, value_name = "FILE")]
+    out: Option<PathBuf>,
+}
+
+/// `target` as a path relative to the folder `dir` (both made absolute first); `target`
+/// made absolute when they share no root.
+fn relative(target: &Path, dir: &Path) -> Result<String> {
+    let t = std::fs::canonicalize(target)
+        .with_context(|| format!("cannot resolve {}", target.display()))?;
+    let d =
+        std::fs::canonicalize(dir).with_context(|| format!("cannot resolve {}", dir.display()))?;
+    let (tc, dc): (Vec<_>, Vec<_>) = (t.components().collect(), d.components().collect());
+    let common = tc.iter().zip(&dc).take_while(|(a, b)| a == b).count();
+    if common == 0 {
+        return Ok(t.display().to_string());
+    }
+    let mut out = PathBuf::new();
+    for _ in common..dc.len() {
+        out.push("..");
+    }
+    for c in &tc[common..] {
+        out.push(c);
+    }
+    Ok(out.display().to_string())
 }
 
 /// Runs `climb plan`.
@@ -106,6 +132,23 @@ pub fn run(a: PlanArgs) -> Result<i32> {
     let described = goal.describe(&model, &holds);
     match r {
         Ok(plan) => {
+            if let Some(out) = &a.out {
+                let dir = match out.parent() {
+                    Some(p) if !p.as_os_str().is_empty() => p,
+                    _ => Path::new("."),
+                };
+                let text = climb::plan::plan_yaml(
+                    &model,
+                    &holds,
+                    &plan,
+                    &relative(&a.source.urdf, dir)?,
+                    &relative(&a.holds, dir)?,
+                    check.program.torque_limit,
+                    &Default::default(),
+                )?;
+                std::fs::write(out, text)
+                    .with_context(|| format!("--out: cannot write {}", out.display()))?;
+            }
             if a.json {
                 let doc = climb::report::plan_json(&model, &holds, &plan);
                 super::emit_line(&serde_json::to_string(&doc)?)?;

@@ -3,11 +3,13 @@
 //! `step(&mut self, &State, &mut Command)`: no allocation, no I/O, no panic, bounded time.
 
 mod cfc;
+mod climb;
 mod joint;
 mod step;
 mod trajectory;
 
 pub use cfc::{CfcController, CfcGains};
+pub use climb::{climb_trajectory, schedule, ClimbController, StepWindow, SETTLE};
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{StepController, StepPhase, StepTiming};
 pub use trajectory::Trajectory;

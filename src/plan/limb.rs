@@ -254,7 +254,7 @@ pub fn limb_move(
     let n_lift = mv.segments(s.lift);
     let mut q = vec![stance.q.clone()];
     for k in 1..=n_lift {
-        let point = p0 + d0 * (s.lift * k as f64 / n_lift as f64);
+        let point = off_hold(p0, h0.normal, d0, s.lift * k as f64 / n_lift as f64);
         match mv.reach(point, &q[k - 1], Phase::Lift, k, true)? {
             Ok(next) => q.push(next),
             Err(b) => return Ok(Err(b)),
@@ -268,7 +268,7 @@ pub fn limb_move(
     // First choice: the contact point straight from the lifted point to the one above the
     // new hold and down onto it, every joint continuous (the limb keeps its branch: a wrist
     // that would turn over near a wall cannot).
-    if let Some(rest) = mv.cartesian(&q[n_lift], h1.position + d1 * s.lift, h1.position, n_lift)? {
+    if let Some(rest) = mv.cartesian(&q[n_lift], (h1.position, h1.normal, d1), n_lift)? {
         q.extend(rest);
     } else {
         // Else: approach solved backwards from the limb on its new hold (on whatever branch reaches
@@ -280,7 +280,12 @@ pub fn limb_move(
         let n_approach = mv.segments(s.lift);
         let mut approach = vec![on_new];
         for k in 1..=n_approach {
-            let point = h1.position + d1 * (s.lift * k as f64 / n_approach as f64);
+            let point = off_hold(
+                h1.position,
+                h1.normal,
+                d1,
+                s.lift * k as f64 / n_approach as f64,
+            );
             match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
                 Ok(next) => approach.push(next),
                 Err(b) => return Ok(Err(b)),
@@ -355,6 +360,17 @@ fn lift_direction(
         return n;
     }
     (n + w).try_normalize(1e-9).unwrap_or(n)
+}
+
+/// How far a limb comes off (or onto) its hold along the hold's own normal before it turns
+/// to its lift direction (m): pulled straight off, the contact lets go without sliding;
+/// set straight down, it lands without a tangential push.
+pub const BREAK_AWAY: f64 = 0.005;
+
+/// The point `s` along a lift-off from `p` (normal `n`, lift direction `d`): along `n` for
+/// the first [`BREAK_AWAY`], then along `d`.
+fn off_hold(p: Vec3, n: Vec3, d: Vec3, s: f64) -> Vec3 {
+    p + n * s.min(BREAK_AWAY) + d * (s - BREAK_AWAY).max(0.0)
 }
 
 /// What a limb move's samples are computed with.
@@ -492,17 +508,20 @@ impl Mover<'_> {
     }
 
     /// The samples from `q0` (the lifted limb) with the contact point on the straight line to
-    /// `above` and then to `hold` (the target's position), every sample reached warm from the
-    /// last without a jump and collision-free (the limb excused only on its last sample);
+    /// the lifted point above the target hold (`hold`: position, normal, lift direction) and
+    /// then down onto it as a lift-off in reverse, every sample reached warm from the last
+    /// without a jump and collision-free (the limb excused near the hold on the way down);
     /// `None` when one is not.
     fn cartesian(
         &mut self,
         q0: &[f64],
-        above: Vec3,
-        hold: Vec3,
+        hold: (Vec3, Vec3, Vec3),
         n_down: usize,
     ) -> Result<Option<Vec<Vec<f64>>>> {
+        let (h, n1, d1) = hold;
+        let lift = self.settings.lift;
         let start = self.point_at(q0)?;
+        let above = off_hold(h, n1, d1, lift);
         let n = self.segments((above - start).norm());
         let mut out: Vec<Vec<f64>> = Vec::with_capacity(n + n_down);
         let total = n + n_down;
@@ -510,7 +529,7 @@ impl Mover<'_> {
             let point = if k <= n {
                 start + (above - start) * (k as f64 / n as f64)
             } else {
-                above + (hold - above) * ((k - n) as f64 / n_down as f64)
+                off_hold(h, n1, d1, lift * (1.0 - (k - n) as f64 / n_down as f64))
             };
             let warm = out.last().map_or(q0.to_vec(), |q| q.clone());
             let (phase, sample) = if k <= n {
@@ -521,7 +540,10 @@ impl Mover<'_> {
             let Ok(q) = self.reach(point, &warm, phase, sample, true)? else {
                 return Ok(None);
             };
-            if self.collides(&q, phase, sample, k < total)?.is_some() {
+            if self
+                .collides(&q, phase, sample, phase == Phase::Transfer)?
+                .is_some()
+            {
                 return Ok(None);
             }
             out.push(q);

@@ -3,10 +3,14 @@
 //! ([`plan_climb`]).
 
 mod climb;
+mod file;
 mod limb;
 
 pub use climb::{
     limb_length, plan_climb, ClimbPlan, Goal, NoPlan, PlanSettings, PlanStep, SearchStats,
     ShiftSample,
 };
-pub use limb::{limb_move, Blocked, LimbMove, LimbMoveSettings, Phase};
+pub use file::{
+    plan_sources, plan_yaml, read_plan, step_durations, PlanFile, PlanTiming, MAX_PHASE, ON_HOLD,
+};
+pub use limb::{limb_move, Blocked, LimbMove, LimbMoveSettings, Phase, BREAK_AWAY};

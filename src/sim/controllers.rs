@@ -64,11 +64,40 @@ pub fn joint_controller(sc: &Scenario) -> Result<JointController> {
     )
 }
 
-/// The named controller `kind` of `sc`.
+/// The named controller `kind` of `sc`: for a climb, CFC's [`ClimbController`](crate::control::ClimbController)
+/// or the joint-angle controller of its plan ([`JointController::for_climb`]).
 ///
 /// # Errors
 /// As [`cfc_controller`] and [`joint_controller`].
 pub fn controller(sc: &Scenario, kind: ControllerKind) -> Result<Box<dyn Controller + '_>> {
+    if let Some(climb) = &sc.climb {
+        let settings = ProgramSettings {
+            torque_limit: sc.torque_limit,
+            ..Default::default()
+        };
+        return Ok(match kind {
+            ControllerKind::Cfc => Box::new(crate::control::ClimbController::new(
+                &sc.model,
+                &sc.holds,
+                &climb.plan,
+                &climb.windows,
+                sc.cfc.clone(),
+                &settings,
+                &climb.timing,
+            )?),
+            ControllerKind::Joint => Box::new(JointController::for_climb(
+                &sc.model,
+                &sc.holds,
+                &climb.plan,
+                &climb.windows,
+                &climb.timing,
+                sc.duration,
+                sc.controller_rate,
+                sc.joint.clone(),
+                sc.torque_limit,
+            )?),
+        });
+    }
     Ok(match kind {
         ControllerKind::Cfc => Box::new(cfc_controller(sc)?),
         ControllerKind::Joint => Box::new(joint_controller(sc)?),

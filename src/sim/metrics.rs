@@ -97,7 +97,16 @@ impl Recorder {
     /// An empty record of a run of `sc` by the controller named `controller`.
     pub fn new(sc: &Scenario, controller: &str) -> Recorder {
         let m = &sc.model;
-        let contacts = sc.true_stance.contact_names(m, &sc.holds);
+        let contacts: Vec<(String, String)> = sc
+            .sim_contacts()
+            .into_iter()
+            .map(|(e, h)| {
+                (
+                    m.end_effector_name(e).to_string(),
+                    sc.holds.get(h).id.clone(),
+                )
+            })
+            .collect();
         Recorder {
             sq: 0.0,
             last_slip: vec![None; contacts.len()],

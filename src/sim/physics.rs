@@ -19,6 +19,9 @@ use crate::holds::{Hold, HoldId};
 use crate::math::{Iso3, Vec3};
 use crate::model::{EndEffectorId, Model};
 
+/// How fast a free contact point must move toward its hold's surface to touch it (m/s).
+pub const TOUCH_SPEED: f64 = 1e-6;
+
 /// How a contact currently holds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ContactMode {
@@ -378,10 +381,12 @@ impl<'m> Physics<'m> {
             let depth = n.dot(&off);
             let lateral = (off - n * depth).norm();
             let vn = n.dot(&point_velocity(&self.data.contact_jacobians[e], &w.v));
+            // (Moving toward it by more than round-off: a contact that has just let go sits on
+            // the surface at rest, and would otherwise touch again at once.)
             if depth <= 0.0
                 && depth > -self.capture_radius
                 && lateral <= self.capture_radius
-                && vn <= 0.0
+                && vn < -TOUCH_SPEED
             {
                 c.mode = ContactMode::Stick;
                 c.anchor = self.data.contact_positions[e] - n * depth;

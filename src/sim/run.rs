@@ -122,7 +122,7 @@ impl<'s> Simulation<'s> {
         let m = &sc.model;
         let tmax = m.torque_limits(sc.torque_limit);
         let contacts = Physics::contacts_of(&sc.true_stance, &sc.true_holds);
-        let physics = Physics::new(
+        let mut physics = Physics::new(
             m,
             sc.true_stance.base,
             sc.true_stance.q.clone(),
@@ -130,6 +130,10 @@ impl<'s> Simulation<'s> {
             contacts,
             tmax,
         )?;
+        // A climb: every hold a limb of the plan goes to can be touched by it.
+        for &(e, h) in &sc.sim_contacts()[physics.contacts.len()..] {
+            physics.add_touchable(e, sc.true_holds.get(h).clone(), h)?;
+        }
         let state = State {
             time: 0.0,
             base: physics.base,

@@ -43,12 +43,16 @@ struct RawScenario {
     robot: Option<String>,
     holds: Option<String>,
     stance: Option<String>,
-    duration: f64,
+    #[serde(default)]
+    plan: Option<String>,
+    #[serde(default)]
+    duration: Option<f64>,
     physics_rate: f64,
     controller_rate: f64,
     #[serde(default)]
     torque_limit: Option<f64>,
-    trajectory: RawTrajectory,
+    #[serde(default)]
+    trajectory: Option<RawTrajectory>,
     #[serde(default)]
     cfc: Option<RawCfc>,
     #[serde(default)]
@@ -271,6 +275,49 @@ pub struct Scenario {
     pub disturbances: Disturbances,
     /// What Monte Carlo trials draw (empty without a `trials:` section).
     pub trials: TrialSpec,
+    /// The climb it runs, when it runs a plan (`plan:`): then the stance is the plan's
+    /// start and the trajectory its chassis path.
+    pub climb: Option<std::sync::Arc<Climb>>,
+}
+
+/// A climb a scenario runs: its plan, when each step happens, the steps' timing.
+#[derive(Clone, Debug)]
+pub struct Climb {
+    /// The plan file.
+    pub file: PathBuf,
+    /// The plan (on the believed holds).
+    pub plan: crate::plan::ClimbPlan,
+    /// Each step's window.
+    pub windows: Vec<crate::control::StepWindow>,
+    /// The step phases' durations (each step's swing is its own).
+    pub timing: crate::control::StepTiming,
+}
+
+impl Scenario {
+    /// The contacts the simulation has, in its order: the start stance's, then (a climb)
+    /// every (limb, hold) a step of the plan goes to that is not one of them.
+    pub fn sim_contacts(&self) -> Vec<(crate::model::EndEffectorId, crate::holds::HoldId)> {
+        let mut out: Vec<_> = self
+            .true_stance
+            .contacts
+            .iter()
+            .map(|c| (c.end_effector, c.hold))
+            .collect();
+        if let Some(climb) = &self.climb {
+            for s in &climb.plan.steps {
+                let key = (s.limb_move.end_effector, s.limb_move.to);
+                if !out.contains(&key) {
+                    out.push(key);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Whether a scenario or plan file's text is a plan file (it has a top-level `steps:`).
+pub fn is_plan_file(text: &str) -> bool {
+    text.lines().any(|l| l.starts_with("steps:"))
 }
 
 impl Scenario {
@@ -311,6 +358,9 @@ impl Scenario {
     pub fn from_file(path: impl AsRef<Path>) -> Result<Scenario> {
         let path = path.as_ref();
         let text = crate::files::read_text(path, crate::files::MAX_YAML_BYTES, "scenario")?;
+        if is_plan_file(&text) {
+            return Scenario::from_plan(path);
+        }
         let raw: RawScenario = crate::files::parse_yaml(&text, path)?;
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
@@ -324,8 +374,16 @@ impl Scenario {
                 .map(|i| (i + 1, 1)),
             message: format!("{field}: {msg}"),
         };
+        if raw.duration.is_none() && raw.plan.is_none() {
+            return Err(err(
+                "duration",
+                "missing (give the run's length in s)".into(),
+            ));
+        }
+        // A climb's length is its plan's (checked below with the same bounds).
+        let given_duration = raw.duration.unwrap_or(1.0);
         for (f, v) in [
-            ("duration", raw.duration),
+            ("duration", given_duration),
             ("physics_rate", raw.physics_rate),
             ("controller_rate", raw.controller_rate),
         ] {
@@ -337,7 +395,7 @@ impl Scenario {
             }
         }
         for (f, v, max, unit) in [
-            ("duration", raw.duration, MAX_DURATION, "s"),
+            ("duration", given_duration, MAX_DURATION, "s"),
             ("physics_rate", raw.physics_rate, MAX_RATE, "Hz"),
             ("controller_rate", raw.controller_rate, MAX_RATE, "Hz"),
         ] {
@@ -350,13 +408,13 @@ impl Scenario {
                 ));
             }
         }
-        let steps = raw.duration * raw.physics_rate;
+        let steps = given_duration * raw.physics_rate;
         if steps > MAX_STEPS {
             return Err(err(
                 "duration",
                 format!(
                     "{} s at {} Hz is {steps:.3e} physics steps, more than the maximum of {MAX_STEPS:.0e} (shorten the run or lower physics_rate)",
-                    raw.duration, raw.physics_rate
+                    given_duration, raw.physics_rate
                 ),
             ));
         }
@@ -383,6 +441,9 @@ impl Scenario {
             Some(s) if !s.trim().is_empty() => Ok(s.clone()),
             _ => Err(err(f, "missing (give a file name)".into())),
         };
+        if let Some(plan) = &raw.plan {
+            return Scenario::with_plan(path, &dir.join(plan), raw, &err);
+        }
         let (robot, hold_file) = (given("robot", &raw.robot)?, given("holds", &raw.holds)?);
         let stance_name = given("stance", &raw.stance)?;
         let model = Model::from_urdf_file(dir.join(&robot))?;
@@ -399,7 +460,13 @@ impl Scenario {
             Some(t) => trial_spec(t, &holds, &stance, &model, &err)?,
             None => TrialSpec::default(),
         };
-        let trajectory = trajectory(raw.trajectory, stance.base, &err)?;
+        let Some(raw_trajectory) = raw.trajectory else {
+            return Err(err(
+                "trajectory",
+                "missing (give waypoints or a sinusoid, or a plan)".into(),
+            ));
+        };
+        let trajectory = trajectory(raw_trajectory, stance.base, &err)?;
         let (cfc, joint) = gains(raw.cfc, raw.joint, &err)?;
         let sc = Scenario {
             file: path.to_path_buf(),
@@ -409,7 +476,7 @@ impl Scenario {
             true_holds,
             stance,
             true_stance,
-            duration: raw.duration,
+            duration: given_duration,
             physics_rate: raw.physics_rate,
             controller_rate: raw.controller_rate,
             torque_limit: raw.torque_limit,
@@ -418,6 +485,7 @@ impl Scenario {
             joint,
             disturbances: d,
             trials,
+            climb: None,
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -435,6 +503,110 @@ impl Scenario {
             )
         })?;
         Ok(sc)
+    }
+}
+
+impl Scenario {
+    /// A plan file run as a scenario: its robot and holds, 2 kHz physics, CFC at 200 Hz,
+    /// default gains, the torque limit it was planned at, no disturbances.
+    ///
+    /// # Errors
+    /// As [`crate::plan::read_plan`] and the files it names.
+    pub fn from_plan(path: &Path) -> Result<Scenario> {
+        let raw = RawScenario {
+            description: None,
+            robot: None,
+            holds: None,
+            stance: None,
+            plan: Some(path.display().to_string()),
+            duration: None,
+            physics_rate: 2000.0,
+            controller_rate: 200.0,
+            torque_limit: None,
+            trajectory: None,
+            cfc: None,
+            joint: None,
+            disturbances: None,
+            trials: None,
+        };
+        let err = |field: &str, msg: String| Error::Yaml {
+            file: path.to_path_buf(),
+            location: None,
+            message: format!("{field}: {msg}"),
+        };
+        Scenario::with_plan(path, path, raw, &err)
+    }
+
+    /// The scenario `raw` of `file` running the plan `plan` (robot and holds the scenario's
+    /// when it gives them, else the plan's).
+    fn with_plan(
+        file: &Path,
+        plan: &Path,
+        raw: RawScenario,
+        err: &dyn Fn(&str, String) -> Error,
+    ) -> Result<Scenario> {
+        if raw.stance.is_some() || raw.trajectory.is_some() {
+            return Err(err(
+                if raw.stance.is_some() {
+                    "stance"
+                } else {
+                    "trajectory"
+                },
+                "a climb starts at its plan's start and follows its plan (leave it out)".into(),
+            ));
+        }
+        if raw.trials.is_some() {
+            return Err(err("trials", "not yet for a climb".into()));
+        }
+        let dir = file.parent().unwrap_or(Path::new("."));
+        let (plan_robot, plan_holds, plan_limit) = crate::plan::plan_sources(plan)?;
+        let robot = raw.robot.as_ref().map_or(plan_robot, |r| dir.join(r));
+        let hold_file = raw.holds.as_ref().map_or(plan_holds, |h| dir.join(h));
+        let model = Model::from_urdf_file(&robot)?;
+        let holds = HoldSet::from_file(&hold_file)?;
+        let pf = crate::plan::read_plan(plan, &model, &holds)?;
+        let timing = crate::control::StepTiming::default();
+        let windows = crate::control::schedule(&pf.durations, &timing);
+        let end = windows.last().map_or(0.0, |w| w.end) + 1.0;
+        let duration = raw.duration.unwrap_or(end);
+        if !(duration.is_finite() && duration > 0.0 && duration <= MAX_DURATION)
+            || duration * raw.physics_rate > MAX_STEPS
+        {
+            return Err(err(
+                "duration",
+                format!("{duration} s: the climb must be finite, at most {MAX_DURATION} s and {MAX_STEPS:.0e} physics steps"),
+            ));
+        }
+        let stance = pf.plan.start.clone();
+        let d = disturbances(raw.disturbances.unwrap_or_default(), &holds, err)?;
+        let true_holds = true_holds(&holds, &d);
+        let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
+        let trajectory = crate::control::climb_trajectory(&pf.plan, &windows);
+        let (cfc, joint) = gains(raw.cfc, raw.joint, err)?;
+        Ok(Scenario {
+            file: file.to_path_buf(),
+            description: raw.description.unwrap_or_default(),
+            model: std::sync::Arc::new(model),
+            holds,
+            true_holds,
+            stance,
+            true_stance,
+            duration,
+            physics_rate: raw.physics_rate,
+            controller_rate: raw.controller_rate,
+            torque_limit: raw.torque_limit.or(plan_limit),
+            trajectory,
+            cfc,
+            joint,
+            disturbances: d,
+            trials: TrialSpec::default(),
+            climb: Some(std::sync::Arc::new(Climb {
+                file: pf.file,
+                plan: pf.plan,
+                windows,
+                timing,
+            })),
+        })
     }
 }
 

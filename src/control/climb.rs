@@ -1,0 +1,195 @@
+//! A whole climb under CFC (#14): a plan's steps in turn, each a chassis shift on every limb
+//! (CFC on the step's contacts, the chassis led along the planned shift) and then the step
+//! itself ([`StepController`]: unload, swing, touch-down, load). Every controller is built at
+//! set-up; a tick picks the one whose window it is in and allocates nothing. A step that has
+//! not reached its hold phase when its window ends (its hold missed) stops the climb there:
+//! its controller keeps the chassis on the other limbs from then on.
+
+use super::{
+    CfcController, CfcGains, Command, Controller, State, StepController, StepPhase, StepTiming,
+    Trajectory,
+};
+use crate::error::Result;
+use crate::holds::HoldSet;
+use crate::model::Model;
+use crate::plan::ClimbPlan;
+use crate::statics::ProgramSettings;
+
+/// When a step of a climb happens (s from the climb's start).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepWindow {
+    /// The chassis shift starts.
+    pub shift: f64,
+    /// The step starts (the shift is done): its limb is unloaded from here.
+    pub step: f64,
+    /// The swing's duration (s).
+    pub swing: f64,
+    /// The step's window ends: its limb is on its new hold and loaded, or it missed.
+    pub end: f64,
+}
+
+/// Settling time after a step's loading, before the next shift (s).
+pub const SETTLE: f64 = 0.2;
+
+/// The windows of a climb's steps, one after the other from 0, with the `(shift, swing)`
+/// durations of each and the step phases' `timing` (its `swing` replaced by the step's): a
+/// step takes unload + swing + reach + load + [`SETTLE`].
+pub fn schedule(durations: &[(f64, f64)], timing: &StepTiming) -> Vec<StepWindow> {
+    let mut t = 0.0;
+    durations
+        .iter()
+        .map(|&(shift, swing)| {
+            let start = t;
+            let step = start + shift;
+            let end = step + timing.unload + swing + timing.reach + timing.load + SETTLE;
+            t = end;
+            StepWindow {
+                shift: start,
+                step,
+                swing,
+                end,
+            }
+        })
+        .collect()
+}
+
+/// The chassis path of a climb: still during each step, smoothstep-blended along each
+/// shift (offsets from the start's pose; the plan keeps the chassis's orientation).
+pub fn climb_trajectory(plan: &ClimbPlan, windows: &[StepWindow]) -> Trajectory {
+    let start = plan.start.base;
+    let offset = |b: &crate::math::Iso3| {
+        let d = b.translation.vector - start.translation.vector;
+        [d.x, d.y, d.z, 0.0, 0.0, 0.0]
+    };
+    let mut points = vec![(0.0, [0.0; 6])];
+    let mut last = start;
+    for (s, w) in plan.steps.iter().zip(windows) {
+        points.push((w.shift, offset(&last)));
+        points.push((w.step, offset(&s.base)));
+        last = s.base;
+    }
+    // Times strictly increasing (a shift of zero length still has its window).
+    points.dedup_by(|b, a| (b.0 - a.0).abs() < 1e-12);
+    Trajectory::Waypoints { start, points }
+}
+
+/// A climb's controller (see the module doc).
+pub struct ClimbController<'m> {
+    shifts: Vec<CfcController<'m>>,
+    steps: Vec<StepController<'m>>,
+    windows: Vec<StepWindow>,
+    /// The step the climb stopped at (its hold missed), once it has.
+    stopped: Option<usize>,
+}
+
+impl std::fmt::Debug for ClimbController<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ClimbController")
+            .field("steps", &self.steps.len())
+            .field("stopped", &self.stopped)
+            .finish()
+    }
+}
+
+impl<'m> ClimbController<'m> {
+    /// The controller of `plan` on `holds` (those it believes in), its steps in `windows`
+    /// ([`schedule`]), CFC's `gains` and programs' `settings`, the steps' `timing`.
+    ///
+    /// # Errors
+    /// [`crate::Error::InvalidInput`] for a plan without steps or windows that do not match
+    /// it; as [`CfcController::new`] and [`StepController::new`].
+    pub fn new(
+        model: &'m Model,
+        holds: &HoldSet,
+        plan: &ClimbPlan,
+        windows: &[StepWindow],
+        gains: CfcGains,
+        settings: &ProgramSettings,
+        timing: &StepTiming,
+    ) -> Result<ClimbController<'m>> {
+        if plan.steps.is_empty() || windows.len() != plan.steps.len() {
+            return Err(crate::Error::invalid(
+                "climb",
+                format!(
+                    "{} steps and {} windows (at least one step, a window each)",
+                    plan.steps.len(),
+                    windows.len()
+                ),
+            ));
+        }
+        let trajectory = climb_trajectory(plan, windows);
+        let mut shifts = Vec::with_capacity(plan.steps.len());
+        let mut steps = Vec::with_capacity(plan.steps.len());
+        for (s, w) in plan.steps.iter().zip(windows) {
+            shifts.push(CfcController::new(
+                model,
+                holds,
+                &s.contacts,
+                trajectory.clone(),
+                gains.clone(),
+                settings,
+            )?);
+            steps.push(StepController::new(
+                model,
+                holds,
+                &s.contacts,
+                s.limb_move.clone(),
+                trajectory.clone(),
+                gains.clone(),
+                settings,
+                StepTiming {
+                    swing: w.swing,
+                    ..timing.clone()
+                },
+                w.step,
+            )?);
+        }
+        Ok(ClimbController {
+            shifts,
+            steps,
+            windows: windows.to_vec(),
+            stopped: None,
+        })
+    }
+
+    /// The step the climb stopped at because its limb missed its hold, if it did.
+    pub fn stopped(&self) -> Option<usize> {
+        self.stopped
+    }
+
+    /// Where step `k` is (after the last tick).
+    pub fn step_phase(&self, k: usize) -> Option<StepPhase> {
+        self.steps.get(k).map(|s| s.phase())
+    }
+}
+
+impl Controller for ClimbController<'_> {
+    fn name(&self) -> &'static str {
+        "cfc"
+    }
+
+    fn step(&mut self, state: &State, cmd: &mut Command) {
+        if let Some(k) = self.stopped {
+            self.steps[k].step(state, cmd);
+            return;
+        }
+        let t = state.time;
+        // The step whose window this is (the last one after the climb).
+        let k = self
+            .windows
+            .iter()
+            .position(|w| t < w.end)
+            .unwrap_or(self.windows.len() - 1);
+        // The one before it must have reached its hold.
+        if k > 0 && self.steps[k - 1].phase() != StepPhase::Hold {
+            self.stopped = Some(k - 1);
+            self.steps[k - 1].step(state, cmd);
+            return;
+        }
+        if t < self.windows[k].step {
+            self.shifts[k].step(state, cmd);
+        } else {
+            self.steps[k].step(state, cmd);
+        }
+    }
+}
