@@ -1,7 +1,7 @@
 # A climbing wall for Lemur (robots/lemur.urdf), #14: the plane x = 0 (solid behind it, free space
 # x > 0), gravity -z, two columns of holds 0.26 m either side of the middle (jittered by up to
 # 2.5 cm across and 1.5 cm up), rows about 9 cm apart from z = 0.2 to 1.95 m: 40 holds.
-# Below 0.5 m the holds are sloping ledges (normal [0.2, 0, 0.98], 11.5 deg out of the wall),
+# Below 0.5 m the holds are sloping ledges (normal [0.196, 0, 0.981], 11.3 deg out of the wall),
 # above it flat-topped jugs (normal up). mu = 0.9 (rubber on rock).
 # Why these normals: with ledges facing out ([0.8, 0, 0.6], holds/lemur_wall.yaml) Lemur cannot
 # lift an upper limb at any chassis pose (the third hold would have to push straight up).
@@ -12,11 +12,11 @@ gravity: [0.0, 0.0, -9.81]
 holds:
   - {id: fl_start, position: [0.0, 0.260, 0.800], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: rl_start, position: [0.0, -0.260, 0.800], normal: [0, 0, 1], friction: 0.9}   # jug
-  - {id: fr_start, position: [0.0, 0.260, 0.200], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: rr_start, position: [0.0, -0.260, 0.200], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: l01, position: [0.0, 0.247, 0.291], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: l02, position: [0.0, 0.253, 0.383], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: l03, position: [0.0, 0.266, 0.457], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
+  - {id: fr_start, position: [0.0, 0.260, 0.200], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: rr_start, position: [0.0, -0.260, 0.200], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: l01, position: [0.0, 0.247, 0.291], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: l02, position: [0.0, 0.253, 0.383], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: l03, position: [0.0, 0.266, 0.457], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
   - {id: l04, position: [0.0, 0.236, 0.570], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: l05, position: [0.0, 0.248, 0.642], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: l06, position: [0.0, 0.285, 0.739], normal: [0, 0, 1], friction: 0.9}   # jug
@@ -32,9 +32,9 @@ holds:
   - {id: l16, position: [0.0, 0.271, 1.743], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: l17, position: [0.0, 0.255, 1.829], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: l18, position: [0.0, 0.257, 1.923], normal: [0, 0, 1], friction: 0.9}   # jug
-  - {id: r01, position: [0.0, -0.279, 0.278], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: r02, position: [0.0, -0.242, 0.372], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
-  - {id: r03, position: [0.0, -0.283, 0.468], normal: [0.2, 0.0, 0.98], friction: 0.9}   # ledge
+  - {id: r01, position: [0.0, -0.279, 0.278], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: r02, position: [0.0, -0.242, 0.372], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
+  - {id: r03, position: [0.0, -0.283, 0.468], normal: [0.19612, 0.0, 0.98058], friction: 0.9}   # ledge
   - {id: r04, position: [0.0, -0.266, 0.554], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: r05, position: [0.0, -0.260, 0.647], normal: [0, 0, 1], friction: 0.9}   # jug
   - {id: r06, position: [0.0, -0.253, 0.743], normal: [0, 0, 1], friction: 0.9}   # jug

@@ -226,6 +226,92 @@ pub struct CheckArgs {
     /// Draw the stance (front and side views) as SVG to FILE.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
+    /// Re-check every step of the plan file PLAN (made by `climb plan --out`) instead of a
+    /// stance: exit 0 when every step holds, 1 when one does not.
+    #[arg(long, value_name = "PLAN", conflicts_with_all = ["export_lp", "svg"])]
+    plan: Option<PathBuf>,
+}
+
+/// `climb check … --plan PLAN`: every step re-checked (`climb::plan::verify`).
+fn run_plan(a: &CheckArgs, plan: &std::path::Path) -> Result<i32> {
+    let settings = a.flags.settings()?;
+    let (model, holds) = load(&a.source, &a.holds)?;
+    let pf = climb::plan::read_plan(plan, &model, &holds)?;
+    let collision = a.flags.collision(&model, &holds, &a.source)?;
+    let checks = climb::plan::verify(
+        &model,
+        &holds,
+        &pf.plan,
+        &settings,
+        collision.as_ref().map(|(c, e)| (c, e)),
+    )?;
+    let ok = checks.iter().all(|c| c.holds());
+    let ratio = |r: &climb::check::CheckReport| r.min_max_torque_ratio.unwrap_or(f64::INFINITY);
+    if a.json {
+        let num = |v: f64| {
+            if v.is_finite() {
+                serde_json::json!(v)
+            } else {
+                serde_json::Value::Null
+            }
+        };
+        let steps: Vec<serde_json::Value> = pf
+            .plan
+            .steps
+            .iter()
+            .zip(&checks)
+            .map(|(s, c)| {
+                serde_json::json!({
+                    "limb": model.end_effector_name(s.limb_move.end_effector),
+                    "from": holds.get(s.limb_move.from).id,
+                    "to": holds.get(s.limb_move.to).id,
+                    "holds": c.holds(),
+                    "before": {"feasible": c.before.feasible(), "min_max_torque_ratio": num(ratio(&c.before)), "collisions": c.before.collisions.len()},
+                    "during": {"min_max_torque_ratio": num(c.during.0), "sample": c.during.1},
+                    "after": {"feasible": c.after.feasible(), "min_max_torque_ratio": num(ratio(&c.after)), "collisions": c.after.collisions.len()},
+                })
+            })
+            .collect();
+        let doc =
+            serde_json::json!({"plan": plan.display().to_string(), "holds": ok, "steps": steps});
+        super::emit_line(&serde_json::to_string(&doc)?)?;
+    } else {
+        let mut out = format!(
+            "plan {} ({} steps) on {}: {}\n  step  limb          from -> to            before         during (worst sample)   after\n",
+            plan.display(),
+            checks.len(),
+            a.holds.display(),
+            if ok { "EVERY STEP HOLDS" } else { "A STEP DOES NOT HOLD" }
+        );
+        for (k, (s, c)) in pf.plan.steps.iter().zip(&checks).enumerate() {
+            let show = |r: &climb::check::CheckReport| {
+                format!(
+                    "{} {:.3}{}",
+                    if r.feasible() { "ok" } else { "NO" },
+                    ratio(r),
+                    if r.collisions.is_empty() {
+                        ""
+                    } else {
+                        " collides"
+                    }
+                )
+            };
+            out.push_str(&format!(
+                "  {:>4}  {:<12}  {:<8} -> {:<8}  {:<13}  {:.3} (sample {:>3})     {}{}\n",
+                k + 1,
+                model.end_effector_name(s.limb_move.end_effector),
+                holds.get(s.limb_move.from).id,
+                holds.get(s.limb_move.to).id,
+                show(&c.before),
+                c.during.0,
+                c.during.1,
+                show(&c.after),
+                if c.holds() { "" } else { "   <- does not hold" }
+            ));
+        }
+        super::emit(&out)?;
+    }
+    Ok(if ok { 0 } else { 1 })
 }
 
 /// Loads the robot and hold set, saying their warnings.
@@ -243,6 +329,9 @@ pub fn load(source: &RobotSource, holds: &std::path::Path) -> Result<(climb::Mod
 
 /// Runs `climb check`.
 pub fn run(a: CheckArgs) -> Result<i32> {
+    if let Some(plan) = &a.plan {
+        return run_plan(&a, plan);
+    }
     // The numbers of the flags, checked by the library and named here by their flags.
     let settings = a.flags.settings()?;
     let (model, holds) = load(&a.source, &a.holds)?;

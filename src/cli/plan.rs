@@ -30,7 +30,7 @@ pub struct PlanArgs {
     /// A valid stance's min-max torque ratio is at most 1 − this.
     #[arg(
         long,
-        default_value_t = 0.1,
+        default_value_t = 0.2,
         value_name = "M",
         allow_hyphen_values = true
     )]

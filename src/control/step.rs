@@ -26,7 +26,7 @@ pub struct StepTiming {
     pub swing: f64,
     /// Loading it on the new hold (default 0.3 s).
     pub load: f64,
-    /// Bandwidth of the swing's joint PD (rad/s; default 20): each of the limb's joints
+    /// Bandwidth of the swing's joint PD (rad/s; default 10): each of the limb's joints
     /// follows as a second-order system of this natural frequency, its gains scaled by its
     /// own inertia `M_jj` (so that light distal joints stay stable at the controller's rate).
     pub bandwidth: f64,
@@ -46,7 +46,7 @@ impl Default for StepTiming {
             unload: 0.3,
             swing: 1.0,
             load: 0.3,
-            bandwidth: 20.0,
+            bandwidth: 10.0,
             damping: 1.0,
             reach: 0.5,
             touch: 0.002,
@@ -92,6 +92,10 @@ pub struct StepController<'m> {
     touched: Option<f64>,
     /// Whether it sank through where its hold should be (then it has missed it).
     missed: bool,
+    /// The limb's offset from the move's first sample when the swing started.
+    q_from: Vec<f64>,
+    /// Whether the swing has started (its offset measured).
+    swinging: bool,
     /// For measuring where the limb is.
     data: crate::data::Data,
     /// Its new hold (position, normal).
@@ -220,6 +224,8 @@ impl<'m> StepController<'m> {
             load: None,
             touched: None,
             missed: false,
+            q_from: vec![0.0; model.nq()],
+            swinging: false,
             data,
             hold,
             phase: StepPhase::Unload,
@@ -330,9 +336,21 @@ impl Controller for StepController<'_> {
         if measured && self.phase != StepPhase::Unload {
             let off = self.model.joint_offset();
             let ts = t - tm.unload;
+            // The swing's first tick: how far the limb is from the move's first sample (the
+            // chassis is never exactly where the plan put it), an offset that fades out over
+            // the swing, so that the limb leaves its hold from where it is instead of being
+            // pushed along it to where the plan thought it was.
+            if !self.swinging {
+                for &j in &self.joints {
+                    self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
+                }
+                self.swinging = true;
+            }
+            let u = (ts / tm.swing).clamp(0.0, 1.0);
+            let fade = 1.0 - u * u * (3.0 - 2.0 * u);
             let (w, z) = (tm.bandwidth, tm.damping);
             for &j in &self.joints {
-                let target = self.swing_target(ts, j);
+                let target = self.swing_target(ts, j) + self.q_from[j] * fade;
                 let inertia = self.data.mass_matrix[(off + j, off + j)];
                 let pd = inertia * (w * w * (target - state.q[j]) - 2.0 * z * w * state.v[off + j]);
                 let tau = cmd.tau[j] + pd;

@@ -184,7 +184,8 @@ impl Goal {
 pub struct PlanSettings {
     /// The force programs' settings (torque limit, cones).
     pub program: ProgramSettings,
-    /// A valid stance's min-max torque ratio is at most `1 − torque_margin` (default 0.1).
+    /// A valid stance's min-max torque ratio is at most `1 − torque_margin` (default 0.2: CFC
+    /// needs the headroom for its chassis PD and tracking errors when a limb lets go).
     pub torque_margin: f64,
     /// … with every friction coefficient times this (default 0.8, CFC's friction margin).
     pub friction_scale: f64,
@@ -215,7 +216,7 @@ impl Default for PlanSettings {
     fn default() -> Self {
         PlanSettings {
             program: ProgramSettings::default(),
-            torque_margin: 0.1,
+            torque_margin: 0.2,
             friction_scale: 0.8,
             collision: true,
             limb_move: LimbMoveSettings::default(),

@@ -490,3 +490,102 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
         durations,
     })
 }
+
+/// A step of a plan re-checked: its stances before and after by the full stance check, and
+/// the supporting limbs at every sample of the limb's path by their min-max torque ratio.
+#[derive(Clone, Debug)]
+pub struct StepCheck {
+    /// The check of the stance before the step (every limb, at the step's chassis pose).
+    pub before: crate::check::CheckReport,
+    /// The largest min-max torque ratio of the supporting limbs over the limb's path (∞
+    /// when no forces hold one sample), and that sample.
+    pub during: (f64, usize),
+    /// The check of the stance after it.
+    pub after: crate::check::CheckReport,
+}
+
+impl StepCheck {
+    /// Whether the step holds: both stances feasible and collision-free, the supporting
+    /// limbs within their torque limits all along the path.
+    pub fn holds(&self) -> bool {
+        self.before.feasible()
+            && self.after.feasible()
+            && self.before.collisions.is_empty()
+            && self.after.collisions.is_empty()
+            && self.during.0 <= 1.0
+    }
+}
+
+/// Re-checks every step of `plan` on `holds` with `settings` (the user's cones, limits,
+/// objective and collision settings), independently of how it was planned: the shift's last
+/// sample and the step's end by [`Checker::check`](crate::check::Checker::check), every path
+/// sample of the supporting limbs by the min-max torque ratio.
+///
+/// # Errors
+/// As [`Checker::check`](crate::check::Checker::check).
+pub fn verify(
+    model: &Model,
+    holds: &HoldSet,
+    plan: &ClimbPlan,
+    settings: &crate::check::CheckSettings,
+    collision: Option<(
+        &crate::collision::CollisionModel,
+        &crate::collision::Environment,
+    )>,
+) -> Result<Vec<StepCheck>> {
+    let stance = |contacts: &[Contact], base: &Iso3, q: &[f64]| Stance {
+        name: "plan".into(),
+        base: *base,
+        q: q.to_vec(),
+        contacts: contacts.to_vec(),
+        residuals: Vec::new(),
+        solved: Vec::new(),
+    };
+    let mut checker = crate::check::Checker::default();
+    let mut ratio_checker = crate::check::Checker::default();
+    let ratio_settings = crate::check::CheckSettings {
+        objective: crate::check::Objective::MinMaxTorqueRatio,
+        collision: None,
+        ..settings.clone()
+    };
+    let mut out = Vec::with_capacity(plan.steps.len());
+    for s in &plan.steps {
+        let q0 = &s.shift.last().expect("a shift has samples").q;
+        let before = checker.check(
+            model,
+            holds,
+            &stance(&s.contacts, &s.base, q0),
+            settings,
+            collision,
+        )?;
+        let support = s.supporting();
+        let mut during = (0.0f64, 0usize);
+        for (k, q) in s.limb_move.q.iter().enumerate().skip(1) {
+            let r = ratio_checker.check(
+                model,
+                holds,
+                &stance(&support, &s.base, q),
+                &ratio_settings,
+                None,
+            )?;
+            let v = r.min_max_torque_ratio.unwrap_or(f64::INFINITY);
+            if v > during.0 {
+                during = (v, k);
+            }
+        }
+        let end = s.limb_move.q.last().expect("two samples");
+        let after = checker.check(
+            model,
+            holds,
+            &stance(&s.contacts_after(), &s.base, end),
+            settings,
+            collision,
+        )?;
+        out.push(StepCheck {
+            before,
+            during,
+            after,
+        });
+    }
+    Ok(out)
+}

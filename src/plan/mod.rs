@@ -1,6 +1,7 @@
 //! Climbing plans (#14): how a limb moves from one hold to another while the others hold on
 //! ([`limb_move`]), and the stance-graph search that strings such moves into a climb
-//! ([`plan_climb`]).
+//! ([`plan_climb`]), its plan files ([`plan_yaml`], [`read_plan`]) and their re-check
+//! ([`verify`]).
 
 mod climb;
 mod file;
@@ -11,6 +12,7 @@ pub use climb::{
     ShiftSample,
 };
 pub use file::{
-    plan_sources, plan_yaml, read_plan, step_durations, PlanFile, PlanTiming, MAX_PHASE, ON_HOLD,
+    plan_sources, plan_yaml, read_plan, step_durations, verify, PlanFile, PlanTiming, StepCheck,
+    MAX_PHASE, ON_HOLD,
 };
 pub use limb::{limb_move, Blocked, LimbMove, LimbMoveSettings, Phase, BREAK_AWAY};

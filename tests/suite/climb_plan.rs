@@ -127,7 +127,10 @@ fn a_planned_climb_is_re_verified_step_by_step() {
             .check(&m, &scaled, &st, &cs, Some((&geo.0, &geo.1)))
             .unwrap();
         let ratio = r.min_max_torque_ratio.unwrap();
-        assert!(ratio <= 0.9 + 1e-6, "{what}: ratio {ratio}");
+        assert!(
+            ratio <= 1.0 - set.torque_margin + 1e-6,
+            "{what}: ratio {ratio}"
+        );
         assert!(
             !collide || r.collisions.is_empty(),
             "{what}: {:?}",
