@@ -3,7 +3,8 @@
 //! itself ([`StepController`]: unload, swing, touch-down, load). Every controller is built at
 //! set-up; a tick picks the one whose window it is in and allocates nothing. A step that has
 //! not reached its hold phase when its window ends (its hold missed) stops the climb there:
-//! its controller keeps the chassis on the other limbs from then on.
+//! its controller keeps the chassis on the other limbs from then on, where it was (the clock
+//! it is handed stops, so the chassis is not led on along the rest of the climb).
 
 use super::{
     CfcController, CfcGains, Command, Controller, State, StepController, StepPhase, StepTiming,
@@ -78,8 +79,12 @@ pub struct ClimbController<'m> {
     shifts: Vec<CfcController<'m>>,
     steps: Vec<StepController<'m>>,
     windows: Vec<StepWindow>,
-    /// The step the climb stopped at (its hold missed), once it has.
+    /// The step the climb stopped at (its hold missed), once it has, and when.
     stopped: Option<usize>,
+    stopped_at: f64,
+    /// The state handed to the stopped step: time held at the stop, so that the chassis is
+    /// held where it was instead of led on along the rest of the climb.
+    frozen: Option<State>,
 }
 
 impl std::fmt::Debug for ClimbController<'_> {
@@ -149,6 +154,13 @@ impl<'m> ClimbController<'m> {
             steps,
             windows: windows.to_vec(),
             stopped: None,
+            stopped_at: 0.0,
+            frozen: Some(State {
+                time: 0.0,
+                base: plan.start.base,
+                q: plan.start.q.clone(),
+                v: vec![0.0; model.nv()],
+            }),
         })
     }
 
@@ -170,7 +182,16 @@ impl Controller for ClimbController<'_> {
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
         if let Some(k) = self.stopped {
-            self.steps[k].step(state, cmd);
+            match self.frozen.as_mut() {
+                Some(f) if f.q.len() == state.q.len() && f.v.len() == state.v.len() => {
+                    f.time = self.stopped_at;
+                    f.base = state.base;
+                    f.q.copy_from_slice(&state.q);
+                    f.v.copy_from_slice(&state.v);
+                    self.steps[k].step(f, cmd);
+                }
+                _ => self.steps[k].step(state, cmd),
+            }
             return;
         }
         let t = state.time;
@@ -183,6 +204,7 @@ impl Controller for ClimbController<'_> {
         // The one before it must have reached its hold.
         if k > 0 && self.steps[k - 1].phase() != StepPhase::Hold {
             self.stopped = Some(k - 1);
+            self.stopped_at = t;
             self.steps[k - 1].step(state, cmd);
             return;
         }

@@ -11,7 +11,7 @@ mod trajectory;
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{climb_trajectory, schedule, ClimbController, StepWindow, SETTLE};
 pub use joint::{plan_joint_path, JointController, JointGains};
-pub use step::{StepController, StepPhase, StepTiming};
+pub use step::{StepController, StepPhase, StepTiming, STOPPED_LAG, STOPPED_SPEED};
 pub use trajectory::Trajectory;
 
 use crate::math::Iso3;

@@ -3,7 +3,10 @@
 //! limb's normal-force bound ramped from its load to 0), **swing** (the limb's joints led
 //! along its [`LimbMove`] by a PD about the force program's own torques, the limb carrying
 //! no force) until its contact point is measured on the new hold, **load** (its bound there
-//! ramped from 0 to the load it had), and **hold**; a limb that has not reached its hold a
+//! ramped from 0 to the load it had), and **hold**. The limb is on its hold when its contact
+//! point is measured there, or when, near the swing's end, it stops short behind its moving
+//! target (at a fifth of its speed or less, 3 mm behind a target moving at 2 mm/s or more: a
+//! hold nearer than believed stops it). A limb that has not reached its hold a
 //! while after the swing's end, or that sinks through where the hold should be when it is
 //! pressed on it (it reached the planned point and felt nothing), has **missed** it, and the
 //! chassis stays on the others. The
@@ -16,6 +19,14 @@ use crate::holds::HoldSet;
 use crate::model::Model;
 use crate::plan::LimbMove;
 use crate::statics::ProgramSettings;
+
+/// How far behind its target a stopped contact point must be to count as stopped by a hold
+/// nearer than believed (m).
+pub const STOPPED_LAG: f64 = 0.003;
+
+/// How fast the target must move for a contact point at a fifth of its speed or less to
+/// count as stopped (m/s).
+pub const STOPPED_SPEED: f64 = 0.002;
 
 /// Durations of a step's phases (s) and the swing's joint gains.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,6 +103,8 @@ pub struct StepController<'m> {
     touched: Option<f64>,
     /// Whether it sank through where its hold should be (then it has missed it).
     missed: bool,
+    /// The contact point at the last tick, and that tick's time (for its speed).
+    last_point: Option<(crate::math::Vec3, f64)>,
     /// The limb's offset from the move's first sample when the swing started.
     q_from: Vec<f64>,
     /// Whether the swing has started (its offset measured).
@@ -224,6 +237,7 @@ impl<'m> StepController<'m> {
             load: None,
             touched: None,
             missed: false,
+            last_point: None,
             q_from: vec![0.0; model.nq()],
             swinging: false,
             data,
@@ -235,6 +249,16 @@ impl<'m> StepController<'m> {
     /// Where the step is (after the last tick).
     pub fn phase(&self) -> StepPhase {
         self.phase
+    }
+
+    /// The contact point the swing leads the limb through at `t` (s from the swing's start),
+    /// as [`swing_target`](Self::swing_target) the joints.
+    fn swing_point(&self, t: f64) -> crate::math::Vec3 {
+        let p = &self.limb_move.points;
+        let u = (t / self.timing.swing).clamp(0.0, 1.0);
+        let s = u * u * (3.0 - 2.0 * u) * (p.len() - 1) as f64;
+        let k = (s.floor() as usize).min(p.len() - 2);
+        p[k] + (p[k + 1] - p[k]) * (s - k as f64)
     }
 
     /// The joint coordinates the swing leads the limb through at step time `t` (s from the
@@ -279,9 +303,22 @@ impl Controller for StepController<'_> {
             let e = self.limb_move.end_effector.idx();
             let (at, _) = self.hold;
             let p = self.data.contact_positions[e];
+            // Or stopped short of it by a hold that is nearer than believed: near the swing's
+            // end, hardly moving while its target moves on, and behind it.
+            let ts = t - tm.unload;
+            let target = self.swing_point(ts);
+            let target_speed = (target - self.swing_point(ts - 0.01)).norm() / 0.01;
+            let speed = match self.last_point {
+                Some((p0, t0)) if state.time > t0 => (p - p0).norm() / (state.time - t0),
+                _ => f64::INFINITY,
+            };
+            self.last_point = Some((p, state.time));
+            let stopped = ts >= 0.8 * tm.swing
+                && target_speed > STOPPED_SPEED
+                && speed < 0.2 * target_speed
+                && (target - p).norm() > STOPPED_LAG;
             if self.touched.is_none()
-                && t >= swing_end - 0.1 * tm.swing
-                && (p - at).norm() <= tm.touch
+                && ((t >= swing_end - 0.1 * tm.swing && (p - at).norm() <= tm.touch) || stopped)
             {
                 self.touched = Some(t);
             }

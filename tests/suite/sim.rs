@@ -1297,6 +1297,20 @@ fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
 }
 
 #[test]
+fn a_hold_nearer_than_believed_stops_the_limb_short_and_is_loaded() {
+    // The real ledge 1.5 cm out along its normal: the finger is stopped short of the planned
+    // point, hardly moving while its target goes on; the step counts it as on its hold and
+    // loads it there, the chassis held still.
+    let r = lemur_step(Vec3::new(0.8, 0.0, 0.6) * 0.015);
+    assert_eq!(r.phase, climb::control::StepPhase::Hold);
+    assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+    assert!(r.new.2 > 1.0, "the nearer ledge carries {} N", r.new.2);
+    assert_eq!(r.old, climb::sim::ContactMode::Free);
+    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+    assert_eq!(r.allocated, 0);
+}
+
+#[test]
 fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
     // The real ledge 4 cm aside (beyond its 2 cm size): the finger reaches the planned point
     // and, pressed, sinks through it; the step says it missed, CFC keeps the chassis on the
