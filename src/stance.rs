@@ -164,6 +164,19 @@ impl Rng {
 }
 
 impl Stance {
+    /// The stance of `contacts` at `base` with joint coordinates `q`, as given (nothing solved:
+    /// no residuals, no coordinate chosen by inverse kinematics).
+    pub fn at(name: impl Into<String>, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Stance {
+        Stance {
+            name: name.into(),
+            base: *base,
+            q: q.to_vec(),
+            contacts: contacts.to_vec(),
+            residuals: Vec::new(),
+            solved: Vec::new(),
+        }
+    }
+
     /// The contacts as `(end-effector link, hold id)` names.
     pub fn contact_names(&self, model: &Model, holds: &HoldSet) -> Vec<(String, String)> {
         self.contacts

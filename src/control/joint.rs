@@ -95,15 +95,7 @@ fn static_torques(
     friction_margin: f64,
     torque_limit: Option<f64>,
 ) -> Result<Vec<f64>> {
-    let stance = Stance {
-        name: String::new(),
-        base: *base,
-        q: q.to_vec(),
-        contacts: contacts.to_vec(),
-        residuals: Vec::new(),
-        solved: Vec::new(),
-    };
-    let data = stance.kinematics(model, holds)?;
+    let data = Stance::at("", contacts, base, q).kinematics(model, holds)?;
     let settings = crate::statics::ProgramSettings {
         torque_limit,
         ..Default::default()

@@ -260,26 +260,16 @@ pub struct PlanStep {
 impl PlanStep {
     /// The contacts after the step.
     pub fn contacts_after(&self) -> Vec<Contact> {
-        self.contacts
-            .iter()
-            .map(|c| Contact {
-                end_effector: c.end_effector,
-                hold: if c.end_effector == self.limb_move.end_effector {
-                    self.limb_move.to
-                } else {
-                    c.hold
-                },
-            })
-            .collect()
+        moved(
+            &self.contacts,
+            self.limb_move.end_effector,
+            self.limb_move.to,
+        )
     }
 
     /// The supporting contacts (all but the moving limb's).
     pub fn supporting(&self) -> Vec<Contact> {
-        self.contacts
-            .iter()
-            .filter(|c| c.end_effector != self.limb_move.end_effector)
-            .copied()
-            .collect()
+        without(&self.contacts, self.limb_move.end_effector)
     }
 }
 
@@ -309,26 +299,6 @@ pub struct ClimbPlan {
     pub goal: Goal,
     /// What the search did.
     pub stats: SearchStats,
-}
-
-impl ClimbPlan {
-    /// The stance after step `k` (`None`: the start): contacts, chassis pose, joints.
-    pub fn stance_after(&self, k: Option<usize>) -> Stance {
-        match k {
-            None => self.start.clone(),
-            Some(k) => {
-                let s = &self.steps[k];
-                Stance {
-                    name: format!("after step {}", k + 1),
-                    base: s.base,
-                    q: s.limb_move.q.last().cloned().unwrap_or_default(),
-                    contacts: s.contacts_after(),
-                    residuals: Vec::new(),
-                    solved: Vec::new(),
-                }
-            }
-        }
-    }
 }
 
 /// Why no plan was found.
@@ -656,18 +626,7 @@ pub fn plan_climb(
                 {
                     continue;
                 }
-                let after: Vec<Contact> = node
-                    .contacts
-                    .iter()
-                    .map(|o| Contact {
-                        end_effector: o.end_effector,
-                        hold: if o.end_effector == c.end_effector {
-                            to
-                        } else {
-                            o.hold
-                        },
-                    })
-                    .collect();
+                let after = moved(&node.contacts, c.end_effector, to);
                 if closed.contains(&key_of(&after)) {
                     continue;
                 }
@@ -709,14 +668,7 @@ pub fn plan_climb(
             p.stats.candidates += 1;
             match p.place(&node, limb, to)? {
                 Ok(pending) => {
-                    let after: Vec<Contact> = node
-                        .contacts
-                        .iter()
-                        .map(|o| Contact {
-                            end_effector: o.end_effector,
-                            hold: if o.end_effector == limb { to } else { o.hold },
-                        })
-                        .collect();
+                    let after = moved(&node.contacts, limb, to);
                     let remaining = goal.remaining(holds, &up, &after, &pending.base);
                     let margin = 1.0 - pending.ratios.iter().fold(0.0f64, |a, b| a.max(*b));
                     let steps = node.steps + 1;
@@ -746,14 +698,12 @@ pub fn plan_climb(
     p.stats.seconds = clock.elapsed().as_secs_f64();
     let f = &nodes[furthest];
     Ok(Err(NoPlan {
-        furthest: Stance {
-            name: format!("furthest node ({} steps)", f.steps),
-            base: f.base,
-            q: f.q.clone(),
-            contacts: f.contacts.clone(),
-            residuals: Vec::new(),
-            solved: Vec::new(),
-        },
+        furthest: Stance::at(
+            format!("furthest node ({} steps)", f.steps),
+            &f.contacts,
+            &f.base,
+            &f.q,
+        ),
         furthest_steps: f.steps,
         remaining: f.remaining,
         stopped,
@@ -833,14 +783,27 @@ pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
 
 /// The stance of `contacts` at (`base`, `q`), as the planner checks it.
 fn stance_at(contacts: &[Contact], base: &Iso3, q: &[f64]) -> Stance {
-    Stance {
-        name: String::new(),
-        base: *base,
-        q: q.to_vec(),
-        contacts: contacts.to_vec(),
-        residuals: Vec::new(),
-        solved: Vec::new(),
-    }
+    Stance::at("", contacts, base, q)
+}
+
+/// `contacts` without `limb`'s (the supporting ones of its step).
+fn without(contacts: &[Contact], limb: EndEffectorId) -> Vec<Contact> {
+    contacts
+        .iter()
+        .filter(|c| c.end_effector != limb)
+        .copied()
+        .collect()
+}
+
+/// `contacts` with `limb` moved to hold `to`.
+fn moved(contacts: &[Contact], limb: EndEffectorId, to: HoldId) -> Vec<Contact> {
+    contacts
+        .iter()
+        .map(|c| Contact {
+            end_effector: c.end_effector,
+            hold: if c.end_effector == limb { to } else { c.hold },
+        })
+        .collect()
 }
 
 /// A chassis pose's score: the worst ratio, the three ratios, the three stances' joints
@@ -977,18 +940,8 @@ impl Planner<'_> {
         to: HoldId,
     ) -> Result<std::result::Result<Pending, String>> {
         let before = node.contacts.clone();
-        let support: Vec<Contact> = before
-            .iter()
-            .filter(|c| c.end_effector != limb)
-            .copied()
-            .collect();
-        let after: Vec<Contact> = before
-            .iter()
-            .map(|c| Contact {
-                end_effector: c.end_effector,
-                hold: if c.end_effector == limb { to } else { c.hold },
-            })
-            .collect();
+        let support = without(&before, limb);
+        let after = moved(&before, limb, to);
         let c0 = centroid(self.holds, &before);
         let basis = self.basis.clone();
         let project = |d: Vec3| basis.iter().map(|e| e * e.dot(&d)).sum::<Vec3>();
@@ -1121,26 +1074,11 @@ impl Planner<'_> {
             Ok(step) => return Ok(Ok(step)),
             Err(why) => why,
         };
-        let sets = {
-            let before = parent.contacts.clone();
-            let support: Vec<Contact> = before
-                .iter()
-                .filter(|c| c.end_effector != pending.limb)
-                .copied()
-                .collect();
-            let after: Vec<Contact> = before
-                .iter()
-                .map(|c| Contact {
-                    end_effector: c.end_effector,
-                    hold: if c.end_effector == pending.limb {
-                        pending.to
-                    } else {
-                        c.hold
-                    },
-                })
-                .collect();
-            [before, support, after]
-        };
+        let sets = [
+            parent.contacts.clone(),
+            without(&parent.contacts, pending.limb),
+            moved(&parent.contacts, pending.limb, pending.to),
+        ];
         let threshold = 1.0 - self.settings.torque_margin;
         for e in self.basis.clone() {
             for sign in [1.0, -1.0] {
@@ -1245,14 +1183,12 @@ impl Planner<'_> {
             shift.push(ShiftSample { base, q });
             u += h;
         }
-        let at_base = Stance {
-            name: "step".to_string(),
-            base: pending.base,
-            q: shift.last().expect("samples").q.clone(),
-            contacts: contacts.clone(),
-            residuals: Vec::new(),
-            solved: Vec::new(),
-        };
+        let at_base = Stance::at(
+            "step",
+            &contacts,
+            &pending.base,
+            &shift.last().expect("samples").q,
+        );
         self.stats.limb_moves += 1;
         let mv = match limb_move(
             self.model,

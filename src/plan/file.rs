@@ -331,14 +331,12 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
     if contacts.is_empty() {
         return Err(err("start.contacts", "no contacts".into()));
     }
-    let start = Stance {
-        name: "start".into(),
-        base: iso_from_pose(&raw.start.base),
-        q: raw.start.q.clone(),
-        contacts: contacts.clone(),
-        residuals: Vec::new(),
-        solved: Vec::new(),
-    };
+    let start = Stance::at(
+        "start",
+        &contacts,
+        &iso_from_pose(&raw.start.base),
+        &raw.start.q,
+    );
     off_holds("start", &start.base, &start.q, &contacts)?;
     let goal = Goal::parse(model, holds, &raw.goal).map_err(|e| err("goal", e.to_string()))?;
     let mut steps = Vec::with_capacity(raw.steps.len());
@@ -533,14 +531,8 @@ pub fn verify(
         &crate::collision::Environment,
     )>,
 ) -> Result<Vec<StepCheck>> {
-    let stance = |contacts: &[Contact], base: &Iso3, q: &[f64]| Stance {
-        name: "plan".into(),
-        base: *base,
-        q: q.to_vec(),
-        contacts: contacts.to_vec(),
-        residuals: Vec::new(),
-        solved: Vec::new(),
-    };
+    let stance =
+        |contacts: &[Contact], base: &Iso3, q: &[f64]| Stance::at("plan", contacts, base, q);
     let mut checker = crate::check::Checker::default();
     let mut ratio_checker = crate::check::Checker::default();
     let ratio_settings = crate::check::CheckSettings {
