@@ -288,6 +288,22 @@ def collide(
 ) -> Dict[str, Any]:
     """Self- and environment collisions of one configuration, as `climb collide --json`."""
 
+def plan(
+    model: Model,
+    holds: HoldSet,
+    stance: str,
+    goal: str,
+    torque_limit: Optional[float] = None,
+    torque_margin: float = 0.2,
+    friction_scale: float = 0.8,
+    max_nodes: int = 200,
+    out: Optional[str] = None,
+    robot_file: Optional[str] = None,
+    holds_file: Optional[str] = None,
+) -> Dict[str, Any]:
+    """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
+    plan file (naming `robot_file` and `holds_file`, relative to its folder)."""
+
 class JointController:
     """The joint-angle baseline: the stance's joint angles planned along the trajectory by
     inverse kinematics, tracked by a PD per joint on top of the torques holding the stance."""

@@ -1329,6 +1329,95 @@ impl CfcController {
     }
 }
 
+/// A climb's plan over the stance graph, as `climb plan --json` (a dict: `found`, the steps
+/// with their chassis poses, shifts and limb paths, or the furthest node and what blocked
+/// it): from the named `stance` of `holds` to `goal` (`height=H`, `height=H@LINK`,
+/// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
+/// `robot` and `holds` as given (paths relative to `out`'s folder). The GIL is released.
+#[pyfunction]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None))]
+#[allow(clippy::too_many_arguments)]
+fn plan<'py>(
+    py: Python<'py>,
+    model: &Model,
+    holds: &HoldSet,
+    stance: &str,
+    goal: &str,
+    torque_limit: Option<f64>,
+    torque_margin: f64,
+    friction_scale: f64,
+    max_nodes: usize,
+    out: Option<PathBuf>,
+    robot_file: Option<String>,
+    holds_file: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (m, h) = (&model.inner, &holds.inner);
+    let package_paths = model.package_paths.clone();
+    let run = || -> climb::Result<serde_json::Value> {
+        let spec = h.stance(stance)?;
+        let geometry = climb::collision::geometry(
+            m,
+            h,
+            &CollisionOptions {
+                resources: ResourcePaths::new(package_paths),
+                allowed: Vec::new(),
+            },
+        )?;
+        let start = match &geometry {
+            Some((cm, env)) => {
+                climb::check::collision_free_stance(m, h, spec, &Default::default(), cm, env, 16)?
+            }
+            None => climb::Stance::from_spec(m, h, spec, &Default::default())?,
+        };
+        let g = climb::plan::Goal::parse(m, h, goal)?;
+        let settings = climb::plan::PlanSettings {
+            program: climb::statics::ProgramSettings {
+                torque_limit,
+                ..Default::default()
+            },
+            torque_margin,
+            friction_scale,
+            limb_move: climb::plan::LimbMoveSettings {
+                lift: 0.02,
+                ..Default::default()
+            },
+            max_nodes,
+            ..Default::default()
+        };
+        let r = climb::plan::plan_climb(
+            m,
+            h,
+            &start,
+            &g,
+            &settings,
+            geometry.as_ref().map(|(c, e)| (c, e)),
+        )?;
+        Ok(match r {
+            Ok(p) => {
+                if let Some(out) = &out {
+                    let text = climb::plan::plan_yaml(
+                        m,
+                        h,
+                        &p,
+                        robot_file.as_deref().unwrap_or(""),
+                        holds_file.as_deref().unwrap_or(""),
+                        torque_limit,
+                        &Default::default(),
+                    )?;
+                    std::fs::write(out, text).map_err(|source| climb::Error::Io {
+                        path: out.clone(),
+                        source,
+                    })?;
+                }
+                climb::report::plan_json(m, h, &p)
+            }
+            Err(n) => climb::report::no_plan_json(m, h, &g.describe(m, h), &n),
+        })
+    };
+    let doc = py.detach(run).map_err(err)?;
+    json_to_py(py, &doc)
+}
+
 /// Self- and environment collisions of one configuration, as `climb collide --json` (a
 /// dict): `base` and `q` (as `kinematics`), or a named `stance` of `holds` (its end effectors
 /// excused on their holds' surfaces); `holds` also gives the obstacles. The GIL is released.
@@ -1601,6 +1690,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(collide, m)?)?;
+    m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(trials, m)?)?;
     Ok(())

@@ -152,3 +152,38 @@ def test_the_force_program_is_built_once_and_re_solved(lemur):
         assert p.forces().sum(axis=0)[2] == pytest.approx(m.mass * 9.81 + 40.0, abs=1e-6)
     with pytest.raises(ValueError, match="variant"):
         climb.ForceProgram(m, wall, stance="feasible", variant="fastest")
+
+
+def test_plan_equals_the_cli_and_its_file_runs_as_a_climb(tmp_path):
+    # The bundled climb's first 0.1 m: the same plan as `climb plan --json`, and the plan file
+    # it writes runs in the simulator under CFC without a fall.
+    import json
+    import os
+    import subprocess
+
+    model = climb.Model.from_urdf(str(ROOT / "robots/lemur.urdf"))
+    holds = climb.HoldSet.from_yaml(str(ROOT / "holds/lemur_climb_wall.yaml"))
+    out = tmp_path / "plan.yaml"
+    doc = climb.plan(
+        model, holds, "start", "height=0.6", torque_limit=3.0, out=str(out),
+        robot_file=str(ROOT / "robots/lemur.urdf"),
+        holds_file=str(ROOT / "holds/lemur_climb_wall.yaml"),
+    )
+    assert doc["found"] is True
+    assert len(doc["steps"]) >= 2
+    assert doc["height_gain"] >= 0.1 - 1e-9
+    exe = os.environ.get("CLIMB_BIN", str(ROOT / "target/debug/climb"))
+    cli = subprocess.run(
+        [exe, "plan", "robots/lemur.urdf", "holds/lemur_climb_wall.yaml", "--stance", "start",
+         "--goal", "height=0.6", "--torque-limit", "3", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )
+    cli_doc = json.loads(cli.stdout)
+    assert [(s["limb"], s["to"]) for s in cli_doc["steps"]] == [(s["limb"], s["to"]) for s in doc["steps"]]
+    assert cli_doc["steps"][0]["limb_path"]["q"] == doc["steps"][0]["limb_path"]["q"]
+    r = climb.simulate(str(out), "cfc")
+    assert r["summary"]["fell"] is False
+    assert r["summary"]["completed"] is True
+    # A bad goal is the CLI's error.
+    with pytest.raises(climb.InvalidInputError, match="unknown goal"):
+        climb.plan(model, holds, "start", "up=1")
