@@ -122,7 +122,10 @@ pub fn run(a: SimArgs) -> Result<i32> {
         }
     }
     if let Some(path) = &a.svg {
-        std::fs::write(path, climb::report::sim_svg(&sc, &results))
+        // A climb: the wall with each step's stance and per-step usage; else the time series.
+        let svg = climb::report::climb_svg(&sc, &results)
+            .unwrap_or_else(|| climb::report::sim_svg(&sc, &results));
+        std::fs::write(path, svg)
             .with_context(|| format!("--svg: cannot write {}", path.display()))?;
     }
     if a.json {

@@ -20,7 +20,7 @@ pub use kinematics::{kinematics_json, kinematics_text};
 pub use plan::{height_gain, no_plan_json, no_plan_text, plan_json, plan_text};
 pub use region::{region_json_doc, region_svg, region_text};
 pub use robot::{leaves_json, leaves_text, robot_json, robot_text};
-pub use sim::{sim_csv, sim_json, sim_svg, sim_text};
+pub use sim::{climb_svg, sim_csv, sim_json, sim_svg, sim_text};
 pub use stance_svg::stance_svg;
 pub use sweep::{sweep_point_json, sweep_summary_json, sweep_summary_text, sweep_svg, HeatMap};
 pub use trials::{trial_json, trials_summary_json, trials_summary_text, trials_svg};

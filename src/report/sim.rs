@@ -131,7 +131,7 @@ pub fn sim_svg(sc: &Scenario, results: &[SimResult]) -> String {
     let _ = writeln!(
         s,
         "<text x=\"10\" y=\"18\" font-size=\"14\">{}</text>",
-        sc.description
+        escape(&sc.description)
     );
     let palette = [
         "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
@@ -267,4 +267,175 @@ pub fn sim_svg(sc: &Scenario, results: &[SimResult]) -> String {
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// `text` safe inside an SVG element or attribute.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// The picture of a climb (`climb sim --svg` of a plan): the wall seen from the robot's side
+/// (the plane of the start's holds, gravity down), every hold, each step's stance (the
+/// chassis where the plan puts it, lines to its contacts), the planned and simulated chassis
+/// paths per controller; and per step, bars of the largest torque usage and friction usage
+/// of each controller during that step's window.
+pub fn climb_svg(sc: &Scenario, results: &[SimResult]) -> Option<String> {
+    use std::fmt::Write;
+    let climb = sc.climb.as_ref()?;
+    let plan = &climb.plan;
+    let holds = &sc.holds;
+    // Axes: across (horizontal in the wall) and up (against gravity).
+    let up = if holds.gravity.norm() > 0.0 {
+        -holds.gravity.normalize()
+    } else {
+        crate::math::Vec3::z()
+    };
+    let normal = {
+        let mut n = crate::math::Vec3::zeros();
+        for c in &plan.start.contacts {
+            n += holds.get(c.hold).normal;
+        }
+        // The wall's normal: the start base's offset from its holds, off the up direction.
+        let c0: crate::math::Vec3 = plan
+            .start
+            .contacts
+            .iter()
+            .map(|c| holds.get(c.hold).position)
+            .sum::<crate::math::Vec3>()
+            / plan.start.contacts.len().max(1) as f64;
+        let d = plan.start.base.translation.vector - c0;
+        let d = d - up * up.dot(&d);
+        if d.norm() > 1e-9 {
+            d.normalize()
+        } else {
+            (n - up * up.dot(&n))
+                .try_normalize(1e-9)
+                .unwrap_or(crate::math::Vec3::x())
+        }
+    };
+    let across = up
+        .cross(&normal)
+        .try_normalize(1e-9)
+        .unwrap_or(crate::math::Vec3::y());
+    let uv = |p: &crate::math::Vec3| (across.dot(p), up.dot(p));
+    let pts: Vec<(f64, f64)> = holds.holds().iter().map(|h| uv(&h.position)).collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for (x, y) in pts.iter().chain(
+        plan.steps
+            .iter()
+            .map(|s| uv(&s.base.translation.vector))
+            .collect::<Vec<_>>()
+            .iter(),
+    ) {
+        x0 = x0.min(*x);
+        x1 = x1.max(*x);
+        y0 = y0.min(*y);
+        y1 = y1.max(*y);
+    }
+    let (w, pad) = (420.0, 40.0);
+    let scale = (w - 2.0 * pad) / (x1 - x0).max(1e-6);
+    let h = (y1 - y0) * scale + 2.0 * pad;
+    let px = |x: f64| pad + (x - x0) * scale;
+    let py = |y: f64| h - pad - (y - y0) * scale;
+    let n = plan.steps.len().max(1);
+    let bar_w = 560.0;
+    let total_w = w + bar_w + 20.0;
+    let mut s = String::new();
+    let _ = writeln!(s, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{total_w}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\"><rect width=\"100%\" height=\"100%\" fill=\"white\"/>", h.max(300.0) + 30.0);
+    let _ = writeln!(s, "<text x=\"10\" y=\"16\" font-size=\"13\">{} — {} steps, the wall seen from the robot</text>", escape(&sc.description), plan.steps.len());
+    for (k, (x, y)) in pts.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#888\"><title>{}</title></circle>",
+            px(*x),
+            py(*y),
+            escape(&holds.holds()[k].id)
+        );
+    }
+    // Each step's stance: chassis and its contacts after the step.
+    for (k, st) in plan.steps.iter().enumerate() {
+        let (bx, by) = uv(&st.base.translation.vector);
+        let shade = 0.25 + 0.6 * (k as f64 / n as f64);
+        for c in st.contacts_after() {
+            let (hx, hy) = uv(&holds.get(c.hold).position);
+            let _ = writeln!(s, "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#1f77b4\" stroke-opacity=\"{shade:.2}\" stroke-width=\"0.8\"/>", px(bx), py(by), px(hx), py(hy));
+        }
+        let _ = writeln!(s, "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2\" fill=\"#1f77b4\"><title>step {}: {} to {}</title></circle>", px(bx), py(by), k + 1, escape(sc.model.end_effector_name(st.limb_move.end_effector)), escape(&holds.get(st.limb_move.to).id));
+    }
+    let colors = ["#d62728", "#2ca02c", "#9467bd"];
+    for (ci, r) in results.iter().enumerate() {
+        let path: Vec<String> = r
+            .ticks
+            .iter()
+            .step_by(10)
+            .map(|t| {
+                let (x, y) = uv(&t.position);
+                format!("{:.1},{:.1}", px(x), py(y))
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\"/>",
+            path.join(" "),
+            colors[ci % 3]
+        );
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"{}\">{} ({})</text>",
+            pad,
+            h - 8.0 - 14.0 * ci as f64,
+            colors[ci % 3],
+            r.controller,
+            if r.completed {
+                "completed"
+            } else if r.fell {
+                "fell"
+            } else {
+                "stopped"
+            }
+        );
+    }
+    // Per step: the largest torque usage and friction usage in its window.
+    let ox = w + 20.0;
+    let _ = writeln!(s, "<text x=\"{ox}\" y=\"34\">per step: largest torque usage (solid) and friction usage (light), 0 to 1</text>");
+    let row = 22.0;
+    let bw = (bar_w - 60.0) / n as f64;
+    for (ci, r) in results.iter().enumerate() {
+        let top = 50.0 + ci as f64 * (row * 5.0);
+        let _ = writeln!(
+            s,
+            "<text x=\"{ox}\" y=\"{:.1}\" fill=\"{}\">{}</text>",
+            top - 2.0,
+            colors[ci % 3],
+            r.controller
+        );
+        for (k, win) in climb.windows.iter().enumerate() {
+            let mut tq: f64 = 0.0;
+            let mut fr: f64 = 0.0;
+            for t in r
+                .ticks
+                .iter()
+                .filter(|t| t.time >= win.shift && t.time < win.end)
+            {
+                for (j, l) in r.limits.iter().enumerate() {
+                    if let Some(l) = l.filter(|l| *l > 0.0) {
+                        tq = tq.max(t.tau[j].abs() / l);
+                    }
+                }
+                for u in t.friction_usage.iter().filter(|u| u.is_finite()) {
+                    fr = fr.max(*u);
+                }
+            }
+            let x = ox + 40.0 + k as f64 * bw;
+            let hh = row * 4.0;
+            let _ = writeln!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{}\" fill-opacity=\"0.3\"><title>step {}: friction {:.2}</title></rect>", x, top + hh * (1.0 - fr.min(1.0)), (bw * 0.45).max(0.5), hh * fr.min(1.0), colors[ci % 3], k + 1, fr);
+            let _ = writeln!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{}\"><title>step {}: torque {:.2}</title></rect>", x + bw * 0.45, top + hh * (1.0 - tq.min(1.0)), (bw * 0.45).max(0.5), hh * tq.min(1.0), colors[ci % 3], k + 1, tq);
+        }
+        let _ = writeln!(s, "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#000\" stroke-width=\"0.5\"/>", ox + 40.0, top + row * 4.0, ox + bar_w - 20.0, top + row * 4.0);
+    }
+    s.push_str("</svg>\n");
+    Some(s)
 }

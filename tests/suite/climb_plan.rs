@@ -491,7 +491,29 @@ fn a_plan_file_reads_back_as_written_and_bad_ones_are_refused_naming_the_step() 
         .unwrap_err()
         .to_string();
     assert!(e.contains("not for these holds"), "{e}");
-    // The CLI: `climb sim` of a broken plan is exit 2.
+    // The CLI: `climb sim` of the plan draws the climb: every hold, every step's chassis.
+    let svg = dir.join("climb.svg");
+    let o = crate::common::climb(&[
+        "sim",
+        dir.join("plan.yaml").to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let drawn = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawn.starts_with("<svg") && drawn.trim_end().ends_with("</svg>"));
+    assert_eq!(
+        drawn.matches("r=\"3\" fill=\"#888\"").count(),
+        h.holds().len()
+    );
+    assert_eq!(drawn.matches("<title>step ").count(), 3 * plan.steps.len());
+    assert!(drawn.contains(&format!("{} steps", plan.steps.len())));
+    // `climb sim` of a broken plan is exit 2.
     std::fs::write(
         dir.join("bad.yaml"),
         text.replacen("limb: \"", "limb: \"no_", 1),
