@@ -401,6 +401,15 @@ pub fn counter_uniform(seed: u64, i: u64, k: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// The largest `|a_i − b_i|` (the ∞-norm of the difference; 0 for empty slices): how far a
+/// configuration moves from another in its fastest coordinate.
+pub fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

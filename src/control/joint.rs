@@ -78,8 +78,8 @@ pub struct JointController {
     tmax: Vec<Option<f64>>,
     off: usize,
     trajectory: Trajectory,
-    hold: Vec<f64>,
-    /// The static torques fed forward from each tick on (the first from tick 0).
+    /// The static torques fed forward from each tick on (the first from tick 0: those that
+    /// hold the initial stance, also commanded on a state it cannot act on).
     feedforward: Vec<(usize, Vec<f64>)>,
 }
 
@@ -163,8 +163,7 @@ impl JointController {
             tmax,
             off: model.joint_offset(),
             trajectory,
-            feedforward: vec![(0, hold.clone())],
-            hold,
+            feedforward: vec![(0, hold)],
         })
     }
 
@@ -287,7 +286,6 @@ impl JointController {
                 )?,
             ));
         }
-        let hold = feedforward[0].1.clone();
         Ok(JointController {
             table,
             rate,
@@ -295,7 +293,6 @@ impl JointController {
             tmax,
             off: model.joint_offset(),
             trajectory: super::climb_trajectory(plan, windows),
-            hold,
             feedforward,
         })
     }
@@ -312,12 +309,12 @@ impl Controller for JointController {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
-        let nq = self.hold.len();
+        let nq = self.tmax.len();
         cmd.fit(nq);
         if !state.is_valid(nq, self.off + nq) {
             // Not acted on: the torques that hold the initial stance.
             cmd.degraded = true;
-            clip(&self.hold, &self.tmax, &mut cmd.tau);
+            clip(&self.feedforward[0].1, &self.tmax, &mut cmd.tau);
             cmd.demand.copy_from_slice(&cmd.tau);
             return;
         }

@@ -1144,11 +1144,7 @@ impl Planner<'_> {
                     );
                     break;
                 };
-                let jump = q
-                    .iter()
-                    .zip(&warm)
-                    .map(|(x, y)| (x - y).abs())
-                    .fold(0.0, f64::max);
+                let jump = crate::math::max_abs_difference(&q, &warm);
                 if jump > self.settings.limb_move.max_joint_step {
                     why = format!(
                         "the shift needs a joint to jump by {jump:.3} at [{:.3}, {:.3}, {:.3}]",

@@ -415,12 +415,7 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
         }
         let first = &shift[0];
         let gap = (first.base.translation.vector - base.translation.vector).norm()
-            + first
-                .q
-                .iter()
-                .zip(&q)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            + crate::math::max_abs_difference(&first.q, &q);
         if gap > 1e-6 {
             return Err(err(
                 &at("shift"),

@@ -554,11 +554,7 @@ impl Mover<'_> {
     /// Whether the straight joint-space segment `a → b` is collision-free, checked every
     /// 0.05 rad (or m) of its largest joint change.
     fn segment_free(&mut self, a: &[f64], b: &[f64]) -> Result<bool> {
-        let span = a
-            .iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max);
+        let span = crate::math::max_abs_difference(a, b);
         let n = ((span / 0.05).ceil() as usize).max(1);
         for k in 1..=n {
             let u = k as f64 / n as f64;
@@ -610,11 +606,7 @@ impl Mover<'_> {
             let (q0, q1) = (&w[0], &w[1]);
             let lerp =
                 |u: f64| -> Vec<f64> { q0.iter().zip(q1).map(|(a, b)| a + (b - a) * u).collect() };
-            let span = q0
-                .iter()
-                .zip(q1)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let span = crate::math::max_abs_difference(q0, q1);
             let (pa, pb) = (self.point_at(q0)?, self.point_at(q1)?);
             let mut n = self
                 .segments((pb - pa).norm())
