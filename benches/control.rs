@@ -35,6 +35,7 @@ fn bench(c: &mut Criterion) {
         base,
         q: sc.stance.q.clone(),
         v: vec![0.0; m.nv()],
+        forces: Vec::new(),
     };
     let mut cmd = Command::new(m.nq());
     // Ticks along the planned path: contact-consistent states 5 ms apart (the controller's
@@ -54,6 +55,7 @@ fn bench(c: &mut Criterion) {
                 base,
                 q,
                 v: vec![0.0; m.nv()],
+                forces: Vec::new(),
             }
         })
         .collect();

@@ -1143,6 +1143,7 @@ impl JointController {
                 base: st.base,
                 q: st.q.clone(),
                 v: vec![0.0; m.nv()],
+                forces: Vec::new(),
             },
             cmd: climb::control::Command::new(m.nq()),
         })
@@ -1256,6 +1257,7 @@ impl CfcController {
                 base: st.base,
                 q: st.q.clone(),
                 v: vec![0.0; m.nv()],
+                forces: Vec::new(),
             },
             cmd: climb::control::Command::new(m.nq()),
             start_base: st.base,

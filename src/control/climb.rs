@@ -34,7 +34,8 @@ pub const SETTLE: f64 = 0.2;
 
 /// The windows of a climb's steps, one after the other from 0, with the `(shift, swing)`
 /// durations of each and the step phases' `timing` (its `swing` replaced by the step's): a
-/// step takes unload + swing + reach + load + [`SETTLE`].
+/// step takes unload + [`BREAK_TIME`](super::step::BREAK_TIME) + swing + reach + load +
+/// [`SETTLE`].
 pub fn schedule(durations: &[(f64, f64)], timing: &StepTiming) -> Vec<StepWindow> {
     let mut t = 0.0;
     durations
@@ -42,7 +43,13 @@ pub fn schedule(durations: &[(f64, f64)], timing: &StepTiming) -> Vec<StepWindow
         .map(|&(shift, swing)| {
             let start = t;
             let step = start + shift;
-            let end = step + timing.unload + swing + timing.reach + timing.load + SETTLE;
+            let end = step
+                + timing.unload
+                + super::step::BREAK_TIME
+                + swing
+                + timing.reach
+                + timing.load
+                + SETTLE;
             t = end;
             StepWindow {
                 shift: start,
@@ -144,7 +151,7 @@ impl<'m> ClimbController<'m> {
                 settings,
                 StepTiming {
                     swing: w.swing,
-                    ..timing.clone()
+                    ..*timing
                 },
                 w.step,
             )?);
@@ -160,6 +167,7 @@ impl<'m> ClimbController<'m> {
                 base: plan.start.base,
                 q: plan.start.q.clone(),
                 v: vec![0.0; model.nv()],
+                forces: vec![crate::math::Vec3::zeros(); model.end_effectors().len()],
             }),
         })
     }
@@ -188,6 +196,9 @@ impl Controller for ClimbController<'_> {
                     f.base = state.base;
                     f.q.copy_from_slice(&state.q);
                     f.v.copy_from_slice(&state.v);
+                    // (Within its capacity, one per end effector: no allocation.)
+                    f.forces.clear();
+                    f.forces.extend_from_slice(&state.forces);
                     self.steps[k].step(f, cmd);
                 }
                 _ => self.steps[k].step(state, cmd),

@@ -11,7 +11,10 @@ mod trajectory;
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{climb_trajectory, schedule, ClimbController, StepWindow, SETTLE};
 pub use joint::{plan_joint_path, JointController, JointGains};
-pub use step::{StepController, StepPhase, StepTiming, STOPPED_LAG, STOPPED_SPEED};
+pub use step::{
+    StepController, StepPhase, StepTiming, BREAK_DISTANCE, BREAK_FORCE, BREAK_LOAD, BREAK_TIME,
+    PRESS_FORCE, SEARCH_RAMP, STOPPED_LAG, STOPPED_SPEED, TOUCH_FORCE,
+};
 pub use trajectory::Trajectory;
 
 use crate::math::Iso3;
@@ -27,6 +30,10 @@ pub struct State {
     pub q: Vec<f64>,
     /// Velocity coordinates (conventions.md: base then joints).
     pub v: Vec<f64>,
+    /// The sensed contact force on each end effector (world, N: what the holds push on the
+    /// robot with), one per end effector in the model's order, or empty when the robot senses
+    /// none. Only a climb's steps read it (their touch-down); the simulator fills it.
+    pub forces: Vec<crate::math::Vec3>,
 }
 
 impl State {
@@ -40,6 +47,7 @@ impl State {
             && self.time.is_finite()
             && base
             && self.q.iter().chain(&self.v).all(|x| x.is_finite())
+            && self.forces.iter().all(|f| f.iter().all(|x| x.is_finite()))
     }
 }
 

@@ -1,16 +1,39 @@
 //! One climbing step under CFC (#14): a limb unloaded, moved to a new hold and loaded there
-//! while CFC holds the chassis on the others. Phases on the step's clock: **unload** (the
-//! limb's normal-force bound ramped from its load to 0), **swing** (the limb's joints led
-//! along its [`LimbMove`] by a PD about the force program's own torques, the limb carrying
-//! no force) until its contact point is measured on the new hold, **load** (its bound there
-//! ramped from 0 to the load it had), and **hold**. The limb is on its hold when its contact
-//! point is measured there, or when, near the swing's end, it stops short behind its moving
-//! target (at a fifth of its speed or less, 3 mm behind a target moving at 2 mm/s or more: a
-//! hold nearer than believed stops it). A limb that has not reached its hold a
-//! while after the swing's end, or that sinks through where the hold should be when it is
-//! pressed on it (it reached the planned point and felt nothing), has **missed** it, and the
-//! chassis stays on the others. The
-//! force programs of both stances are built at set-up; a tick allocates nothing.
+//! while CFC holds the chassis on the others. Phases on the step's clock:
+//! - **unload**: the limb's normal-force bound ramped from its load down to [`BREAK_LOAD`] (or,
+//!   sensing its force, until that force is halfway from the program's friction margin to the
+//!   cone's edge), then to 0 while the limb **breaks away**: pulled off along its hold's
+//!   normal through `Jᵀ` by the load it still has and [`BREAK_FORCE`] more (a step in the
+//!   force, so that its normal force crosses zero at once instead of dwindling to nothing under
+//!   whatever tangential force the rest of the robot leaves on it: that is where a finger slips
+//!   as it lets go), its joints only damped, until it is [`BREAK_DISTANCE`] off (or
+//!   [`BREAK_TIME`] has passed);
+//! - **swing**: the limb's joints led along its [`LimbMove`] to the hold by a PD about the
+//!   force program's own torques (which carry the limb's weight; the limb carries no force).
+//!   Without force sensing, the limb is on its hold when its contact point is measured there
+//!   near the swing's end, or when it stops short behind its moving target (at a fifth of its
+//!   speed or less, [`STOPPED_LAG`] behind a target moving at [`STOPPED_SPEED`] or more: a
+//!   hold nearer than believed stops it). A robot that senses its contact forces
+//!   ([`State::forces`]) is on its hold when it feels [`TOUCH_FORCE`] along the hold's
+//!   normal. At the swing's end it **lands**: held there and pressed on along the hold's
+//!   inward normal by [`PRESS_FORCE`] through `Jᵀ`, ramped in over the `load` time (a force
+//!   along the normal: the joint PD alone would meet the hold at whatever angle its gains make
+//!   with the normal, and a force outside the cone slips however small it is). Feeling
+//!   nothing still, it **searches**: its contact point led on along the inward normal from
+//!   the swing's end (a straight line resolved into joint targets by damped least squares
+//!   each tick, the rates fed forward, the joints stiffened to at least
+//!   `stiffness_floor`, the press fading out over [`SEARCH_RAMP`]) up to
+//!   [`search`](StepTiming::search) past where the hold was believed: a hold lower than
+//!   believed is found;
+//! - **load**: its bound on the new hold ramped from 0 to the load it had, the press handed
+//!   over to the program, the joints held where they touched (without force sensing, led on
+//!   to the swing's end), their stiffness fading out;
+//! - **hold**: an ordinary contact of the new stance.
+//!
+//! A limb that has not reached its hold [`reach`](StepTiming::reach) after the swing's end
+//! (its landing and search done), or that sinks through where it touched when it is pressed
+//! on (it felt something that gave way), has **missed** it, and the chassis stays on the
+//! others. The force programs of both stances are built at set-up; a tick allocates nothing.
 
 use super::{CfcController, CfcGains, Command, Controller, State, Trajectory};
 use crate::contact::Contact;
@@ -28,8 +51,33 @@ pub const STOPPED_LAG: f64 = 0.003;
 /// count as stopped (m/s).
 pub const STOPPED_SPEED: f64 = 0.002;
 
+/// The normal-force bound below which an unloading limb breaks away (N).
+pub const BREAK_LOAD: f64 = 0.5;
+
+/// The force a limb is pulled off its hold with along the hold's normal, beyond the normal
+/// force it still carries when it breaks away (N), so that its normal force goes below zero
+/// in one step.
+pub const BREAK_FORCE: f64 = 1.0;
+
+/// How far off its hold, along the normal, a breaking-away limb must be before its swing
+/// starts (m).
+pub const BREAK_DISTANCE: f64 = 0.001;
+
+/// The longest a break-away lasts before the swing starts anyway (s).
+pub const BREAK_TIME: f64 = 0.1;
+
+/// The sensed normal force at which a limb is on its hold (N).
+pub const TOUCH_FORCE: f64 = 0.5;
+
+/// The force a limb is pressed on its hold with, along the hold's inward normal, as it lands
+/// (N), handed over to the force program while it loads.
+pub const PRESS_FORCE: f64 = 1.0;
+
+/// The time over which a search reaches its speed (s).
+pub const SEARCH_RAMP: f64 = 0.1;
+
 /// Durations of a step's phases (s) and the swing's joint gains.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepTiming {
     /// Unloading the limb (default 0.3 s).
     pub unload: f64,
@@ -44,11 +92,15 @@ pub struct StepTiming {
     /// Its damping ratio (default 1: critical).
     pub damping: f64,
     /// How long after the swing's end the limb may take to reach its hold before it has
-    /// missed it (default 0.5 s).
+    /// missed it (default 3 s): with force sensing, its landing (`load`) and search.
     pub reach: f64,
-    /// How near its hold the contact point must be measured to count as on it (m; default
-    /// 0.002).
+    /// How near its hold the contact point must be measured to count as on it, without force
+    /// sensing (m; default 0.002).
     pub touch: f64,
+    /// How far past where its hold was believed, along the hold's inward normal, a limb that
+    /// senses its forces searches for it (m; default 0.025): at `search / (reach − load −
+    /// SEARCH_RAMP / 2)` m/s (under 1 cm/s by default).
+    pub search: f64,
 }
 
 impl Default for StepTiming {
@@ -59,8 +111,9 @@ impl Default for StepTiming {
             load: 0.3,
             bandwidth: 10.0,
             damping: 1.0,
-            reach: 0.5,
+            reach: 3.0,
             touch: 0.002,
+            search: 0.025,
         }
     }
 }
@@ -77,8 +130,8 @@ pub enum StepPhase {
     /// Done: the new stance held.
     Hold,
     /// The limb did not find its new hold (it did not get there a while after the swing's
-    /// end, or, pressed on it, sank through where it should be): the chassis held on the
-    /// others, the limb kept at the move's end.
+    /// end, or, pressed on it, sank through where it touched): the chassis held on the
+    /// others, the limb kept where its swing or search ended.
     Missed,
 }
 
@@ -99,20 +152,42 @@ pub struct StepController<'m> {
     start: f64,
     /// The limb's normal force when the unloading starts (N).
     load: Option<f64>,
-    /// When its contact point was first measured on the new hold (step time, s).
-    touched: Option<f64>,
-    /// Whether it sank through where its hold should be (then it has missed it).
+    /// When the break-away started (step time, s), where the contact point was then, and
+    /// the force it is pulled off with (N).
+    break_start: Option<(f64, crate::math::Vec3, f64)>,
+    /// When the swing proper started (the break-away done; step time, s).
+    swing_start: Option<f64>,
+    /// When the limb was first found on the new hold (step time, s), and where.
+    touched: Option<(f64, crate::math::Vec3)>,
+    /// Whether it sank through where it touched (then it has missed it).
     missed: bool,
     /// The contact point at the last tick, and that tick's time (for its speed).
     last_point: Option<(crate::math::Vec3, f64)>,
     /// The limb's offset from the move's first sample when the swing started.
     q_from: Vec<f64>,
-    /// Whether the swing has started (its offset measured).
-    swinging: bool,
-    /// For measuring where the limb is.
+    /// The joints where the limb touched its hold (held there while it loads).
+    q_touch: Vec<f64>,
+    /// When the landing started (step time, s), and the joints it holds.
+    landing: Option<f64>,
+    q_land: Vec<f64>,
+    /// The search's joint targets (all coordinates; the limb's are the ones that move) and
+    /// their rates.
+    q_search: Vec<f64>,
+    v_search: Vec<f64>,
+    /// When the search started (step time, s).
+    search_from: Option<f64>,
+    /// For measuring where the limb is, and for the search's targets.
     data: crate::data::Data,
-    /// Its new hold (position, normal).
+    target: crate::data::Data,
+    /// Its new hold (position, normal), and the normal and friction of the hold it leaves.
     hold: (crate::math::Vec3, crate::math::Vec3),
+    from_normal: crate::math::Vec3,
+    from_friction: Option<f64>,
+    /// The friction usage (sensed tangential over normal force, over the hold's μ) at which
+    /// the unloading limb, if it senses its force, breaks away whatever its bound: halfway
+    /// from the force program's friction margin to the cone's edge. Its tangential force is
+    /// then not falling with its normal force, and would soon leave the cone.
+    break_usage: f64,
     phase: StepPhase,
 }
 
@@ -154,6 +229,7 @@ impl<'m> StepController<'m> {
             tm.damping,
             tm.reach,
             tm.touch,
+            tm.search,
         ];
         if !values.iter().all(|v| v.is_finite() && *v > 0.0) || !start.is_finite() {
             return Err(Error::invalid(
@@ -188,6 +264,7 @@ impl<'m> StepController<'m> {
             gains.clone(),
             &ps,
         )?;
+        let gains_margin = gains.friction_margin;
         let mut after = CfcController::new(model, holds, &next, trajectory, gains, &ps)?;
         after.set_normal_limit(i0, Some(0.0))?;
         if limb_move.q.len() < 2 || limb_move.q.iter().any(|q| q.len() != model.nq()) {
@@ -224,6 +301,8 @@ impl<'m> StepController<'m> {
         );
         let mut data = crate::data::Data::new(model);
         data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
+        let from_normal = holds.get(limb_move.from).normal;
+        let from_friction = holds.get(limb_move.from).friction;
         Ok(StepController {
             model,
             before,
@@ -235,13 +314,24 @@ impl<'m> StepController<'m> {
             timing,
             start,
             load: None,
+            break_start: None,
+            swing_start: None,
             touched: None,
             missed: false,
             last_point: None,
             q_from: vec![0.0; model.nq()],
-            swinging: false,
+            q_touch: vec![0.0; model.nq()],
+            landing: None,
+            q_land: vec![0.0; model.nq()],
+            q_search: vec![0.0; model.nq()],
+            v_search: vec![0.0; model.nq()],
+            search_from: None,
+            target: data.clone(),
             data,
             hold,
+            from_normal,
+            from_friction,
+            break_usage: 0.5 * (1.0 + gains_margin),
             phase: StepPhase::Unload,
         })
     }
@@ -261,7 +351,7 @@ impl<'m> StepController<'m> {
         p[k] + (p[k + 1] - p[k]) * (s - k as f64)
     }
 
-    /// The joint coordinates the swing leads the limb through at step time `t` (s from the
+    /// The joint coordinate `out_index` the swing leads the limb through at `t` (s from the
     /// swing's start): the move's samples at even spacing, blended by a smoothstep in time.
     fn swing_target(&self, t: f64, out_index: usize) -> f64 {
         let q = &self.limb_move.q;
@@ -270,6 +360,91 @@ impl<'m> StepController<'m> {
         let k = (s.floor() as usize).min(q.len() - 2);
         let f = s - k as f64;
         q[k][out_index] + (q[k + 1][out_index] - q[k][out_index]) * f
+    }
+}
+
+impl StepController<'_> {
+    /// How far past the believed hold the search has led the contact point `tau` s into it,
+    /// and how fast (m, m/s): speeding up over [`SEARCH_RAMP`], then steady, up to
+    /// [`search`](StepTiming::search).
+    fn search_depth(&self, tau: f64) -> (f64, f64) {
+        let tm = &self.timing;
+        let length = tm.search;
+        let speed = length / (tm.reach - tm.load - 0.5 * SEARCH_RAMP).max(SEARCH_RAMP);
+        let (d, v) = if tau < SEARCH_RAMP {
+            (
+                speed * tau * tau / (2.0 * SEARCH_RAMP),
+                speed * tau / SEARCH_RAMP,
+            )
+        } else {
+            (speed * (tau - 0.5 * SEARCH_RAMP), speed)
+        };
+        if d >= length {
+            (length, 0.0)
+        } else {
+            (d.max(0.0), v.max(0.0))
+        }
+    }
+
+    /// One damped-least-squares step of the search's joint targets toward the contact point
+    /// `depth` past the move's end along the hold's inward normal, and their rates for the
+    /// point moving at `speed` (the limb's joints only; no allocation): a straight line
+    /// resolved into joint targets, which the joints' PD follows with the rates fed forward.
+    /// The targets are the chassis's measured pose's.
+    fn search_targets(&mut self, base: &crate::math::Iso3, depth: f64, speed: f64) {
+        use nalgebra::{Matrix3, Vector3};
+        let m = self.model;
+        if crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search).is_err()
+        {
+            return;
+        }
+        crate::kinematics::contact_jacobians(m, &mut self.target);
+        let e = self.limb_move.end_effector.idx();
+        let (_, n) = self.hold;
+        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let err = end - n * depth - self.target.contact_positions[e];
+        let jac = &self.target.contact_jacobians[e];
+        let off = m.joint_offset();
+        // (J Jᵀ + λ² I) over the limb's columns; λ = 1 cm keeps it regular at full stretch,
+        // where the line runs out of reach (the targets then come to rest, not run away).
+        let mut a = Matrix3::identity() * 1e-4;
+        for &j in &self.joints {
+            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            a += c * c.transpose();
+        }
+        let Some(inv) = a.try_inverse() else { return };
+        let (y, w) = (inv * err, inv * (-n * speed));
+        for &j in &self.joints {
+            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            self.q_search[j] += c.dot(&y);
+            self.v_search[j] = c.dot(&w);
+        }
+    }
+
+    /// The least inertia a searching joint's PD gains are scaled by: a tenth of the limb's
+    /// largest joint inertia `M_jj` (needs the measurement). Led down a line with nothing to
+    /// press on, Lemur's wrist, of a hundredth of its shoulder's inertia, yielded a radian to
+    /// a hundredth of a newton-metre of unmodelled torque and ran away. (Not on the swing:
+    /// there the stiffer wrist met its hold at an angle, and the fingers slipped as they
+    /// touched.)
+    fn stiffness_floor(&self) -> f64 {
+        let off = self.model.joint_offset();
+        0.1 * self
+            .joints
+            .iter()
+            .map(|&j| self.data.mass_matrix[(off + j, off + j)])
+            .fold(0.0, f64::max)
+    }
+
+    /// `τ += Jᵀ·f` on the limb's joints (`f` at its contact point, world; needs the
+    /// measurement's contact Jacobians).
+    fn push(&self, f: &crate::math::Vec3, tau: &mut [f64]) {
+        let e = self.limb_move.end_effector.idx();
+        let jac = &self.data.contact_jacobians[e];
+        let off = self.model.joint_offset();
+        for &j in &self.joints {
+            tau[j] += jac[(0, off + j)] * f.x + jac[(1, off + j)] * f.y + jac[(2, off + j)] * f.z;
+        }
     }
 }
 
@@ -285,10 +460,45 @@ impl Controller for StepController<'_> {
             return;
         }
         let t = state.time - self.start;
-        let tm = &self.timing;
-        let swing_end = tm.unload + tm.swing;
-        // From the swing on: where the limb is, and its joints' inertias.
-        let measured = t >= tm.unload
+        let tm = self.timing;
+        let i = self.index;
+        let e = self.limb_move.end_effector.idx();
+        let (at, n) = self.hold;
+        // The load it carries when the unloading starts, as the program plans it.
+        let load = match self.load {
+            Some(f) => f,
+            None => {
+                self.before.step(state, cmd);
+                let f = self.before.planned_force(i).norm();
+                self.load = Some(f);
+                f
+            }
+        };
+        let share = (1.0 - t / tm.unload).clamp(0.0, 1.0);
+        // The robot senses its contact forces: it touches by force, and searches.
+        let sensed = state.forces.len() == self.model.end_effectors().len();
+        // Broken away, or breaking away now: its bound down to BREAK_LOAD, or its sensed force
+        // near the edge of its cone.
+        let usage = match (sensed, self.from_friction) {
+            (true, Some(mu)) if mu > 0.0 => {
+                let f = state.forces[e];
+                let fnrm = f.dot(&self.from_normal);
+                let ft = (f - self.from_normal * fnrm).norm();
+                if fnrm > 0.0 {
+                    ft / (mu * fnrm)
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        };
+        let bound = load * share;
+        let moving = self.break_start.is_some()
+            || bound <= BREAK_LOAD
+            || t >= tm.unload
+            || (t > 0.0 && usage >= self.break_usage);
+        // From the break-away on: where the limb is, its Jacobian and its joints' inertias.
+        let measured = moving
             && crate::kinematics::forward_kinematics(
                 self.model,
                 &mut self.data,
@@ -297,66 +507,87 @@ impl Controller for StepController<'_> {
             )
             .is_ok();
         if measured {
-            crate::kinematics::contact_positions(self.model, &mut self.data);
+            crate::kinematics::contact_jacobians(self.model, &mut self.data);
             crate::dynamics::mass_matrix(self.model, &mut self.data);
-            // On its new hold? (Only once the swing has brought it there, not in passing.)
-            let e = self.limb_move.end_effector.idx();
-            let (at, _) = self.hold;
             let p = self.data.contact_positions[e];
-            // Or stopped short of it by a hold that is nearer than believed: near the swing's
-            // end, hardly moving while its target moves on, and behind it.
-            let ts = t - tm.unload;
-            let target = self.swing_point(ts);
-            let target_speed = (target - self.swing_point(ts - 0.01)).norm() / 0.01;
-            let speed = match self.last_point {
-                Some((p0, t0)) if state.time > t0 => (p - p0).norm() / (state.time - t0),
-                _ => f64::INFINITY,
-            };
-            self.last_point = Some((p, state.time));
-            let stopped = ts >= 0.8 * tm.swing
-                && target_speed > STOPPED_SPEED
-                && speed < 0.2 * target_speed
-                && (target - p).norm() > STOPPED_LAG;
-            if self.touched.is_none()
-                && ((t >= swing_end - 0.1 * tm.swing && (p - at).norm() <= tm.touch) || stopped)
+            let (tb, p0, _) = *self.break_start.get_or_insert((t, p, bound + BREAK_FORCE));
+            if self.swing_start.is_none()
+                && (self.from_normal.dot(&(p - p0)) >= BREAK_DISTANCE || t - tb >= BREAK_TIME)
             {
-                self.touched = Some(t);
+                self.swing_start = Some(t);
             }
-            // Pressed on, it sinks through where the hold should be: nothing there.
-            let (_, n) = self.hold;
-            if self.touched.is_some() && n.dot(&(p - at)) < -2.0 * tm.touch {
-                self.missed = true;
+            if let (Some(t0), None) = (self.swing_start, self.touched) {
+                let ts = t - t0;
+                let found = if sensed {
+                    // Pressed on something, near where the hold should be.
+                    let pressed = ts >= 0.5 * tm.swing
+                        && state.forces[e].dot(&n) > TOUCH_FORCE
+                        && (p - at).norm() <= 2.0 * tm.search;
+                    if !pressed && self.landing.is_none() && ts >= tm.swing {
+                        // The swing done and nothing felt: land where it ends, pressed on.
+                        self.landing = Some(t);
+                        self.q_land.copy_from_slice(&state.q);
+                        for &j in &self.joints {
+                            self.q_land[j] = self.swing_target(tm.swing, j);
+                        }
+                    } else if let (false, Some(tl), None) =
+                        (pressed, self.landing, self.search_from)
+                    {
+                        // Landed and still nothing: search on past it.
+                        if t - tl >= tm.load {
+                            self.search_from = Some(t);
+                            self.q_search.copy_from_slice(&self.q_land);
+                        }
+                    }
+                    pressed
+                } else {
+                    // Measured on it once the swing has brought it there, not in passing; or
+                    // stopped short of it by a hold that is nearer than believed: near the
+                    // swing's end, hardly moving while its target moves on, and behind it.
+                    let target = self.swing_point(ts);
+                    let target_speed = (target - self.swing_point(ts - 0.01)).norm() / 0.01;
+                    let speed = match self.last_point {
+                        Some((p1, t1)) if state.time > t1 => (p - p1).norm() / (state.time - t1),
+                        _ => f64::INFINITY,
+                    };
+                    let stopped = ts >= 0.8 * tm.swing
+                        && target_speed > STOPPED_SPEED
+                        && speed < 0.2 * target_speed
+                        && (target - p).norm() > STOPPED_LAG;
+                    (ts >= 0.9 * tm.swing && (p - at).norm() <= tm.touch) || stopped
+                };
+                if found {
+                    self.touched = Some((t, p));
+                    self.q_touch.copy_from_slice(&state.q);
+                }
+            }
+            self.last_point = Some((p, state.time));
+            // Pressed on, it sinks through where it touched: nothing holds it there.
+            if let Some((_, p1)) = self.touched {
+                if n.dot(&(p - p1)) < -2.0 * tm.touch {
+                    self.missed = true;
+                }
             }
         }
-        self.phase = match self.touched {
+        let swing_end = self.swing_start.map(|t0| t0 + tm.swing);
+        self.phase = match (self.touched, swing_end) {
             _ if self.missed => StepPhase::Missed,
-            Some(t1) if t < t1 + tm.load => StepPhase::Load,
-            Some(_) => StepPhase::Hold,
-            None if t < tm.unload => StepPhase::Unload,
-            None if t < swing_end + tm.reach => StepPhase::Swing,
-            None => StepPhase::Missed,
+            (Some((t1, _)), _) if t < t1 + tm.load => StepPhase::Load,
+            (Some(_), _) => StepPhase::Hold,
+            (None, None) => StepPhase::Unload,
+            (None, Some(te)) if t < te + tm.reach => StepPhase::Swing,
+            (None, Some(_)) => StepPhase::Missed,
         };
-        let i = self.index;
         match self.phase {
             StepPhase::Unload | StepPhase::Swing | StepPhase::Missed => {
-                let load = match self.load {
-                    Some(f) => f,
-                    None => {
-                        // The load it carries now, as the program plans it.
-                        self.before.step(state, cmd);
-                        let f = self.before.planned_force(i).norm();
-                        self.load = Some(f);
-                        f
-                    }
-                };
-                let share = (1.0 - t / tm.unload).clamp(0.0, 1.0);
-                // A bound set on a contact it has is never an error.
-                let _ = self.before.set_normal_limit(i, Some(load * share));
+                // Broken away, it carries nothing. A bound set on a contact it has is never
+                // an error.
+                let bound = if moving { 0.0 } else { bound };
+                let _ = self.before.set_normal_limit(i, Some(bound));
                 self.before.step(state, cmd);
             }
             StepPhase::Load | StepPhase::Hold => {
-                let load = self.load.unwrap_or(0.0);
-                let t1 = self.touched.unwrap_or(swing_end);
+                let t1 = self.touched.map_or(t, |(t1, _)| t1);
                 let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
                 let limit = if self.phase == StepPhase::Hold {
                     None
@@ -367,37 +598,109 @@ impl Controller for StepController<'_> {
                 self.after.step(state, cmd);
             }
         }
-        // From the swing on, the limb's joints follow the move (its end after the swing): a PD
-        // about the program's torques, which carry the limb's weight and, loading, press it on
-        // its hold.
-        if measured && self.phase != StepPhase::Unload {
-            let off = self.model.joint_offset();
-            let ts = t - tm.unload;
+        if !measured || self.phase == StepPhase::Hold {
+            return;
+        }
+        // The limb's joints, about the program's torques (which carry the limb's weight): a
+        // PD toward their targets (with rates), its stiffness times `weight`; and `force` at
+        // the contact point.
+        let off = self.model.joint_offset();
+        let (w, z) = (tm.bandwidth, tm.damping);
+        let ts = self.swing_start.map_or(0.0, |t0| t - t0);
+        if self.phase == StepPhase::Swing && self.swing_start == Some(t) {
             // The swing's first tick: how far the limb is from the move's first sample (the
             // chassis is never exactly where the plan put it), an offset that fades out over
             // the swing, so that the limb leaves its hold from where it is instead of being
             // pushed along it to where the plan thought it was.
-            if !self.swinging {
-                for &j in &self.joints {
-                    self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
-                }
-                self.swinging = true;
-            }
-            let u = (ts / tm.swing).clamp(0.0, 1.0);
-            let fade = 1.0 - u * u * (3.0 - 2.0 * u);
-            let (w, z) = (tm.bandwidth, tm.damping);
             for &j in &self.joints {
-                let target = self.swing_target(ts, j) + self.q_from[j] * fade;
-                let inertia = self.data.mass_matrix[(off + j, off + j)];
-                let pd = inertia * (w * w * (target - state.q[j]) - 2.0 * z * w * state.v[off + j]);
-                let tau = cmd.tau[j] + pd;
-                // Within the motors' limits, as every command.
-                cmd.tau[j] = match self.tmax[j] {
-                    Some(l) => tau.clamp(-l, l),
-                    None => tau,
-                };
-                cmd.demand[j] = tau;
+                self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
             }
+        }
+        #[derive(Clone, Copy)]
+        enum Target {
+            Here,
+            Touch,
+            Land,
+            Search,
+            Swing,
+        }
+        let (target, weight, force) = match self.phase {
+            // Breaking away: pulled off along the normal, only damped.
+            StepPhase::Unload => (
+                Target::Here,
+                0.0,
+                self.from_normal * self.break_start.map_or(0.0, |(_, _, f)| f),
+            ),
+            // Held where it touched (without force sensing, where it was led, which it may not
+            // have reached), the press handed over to the program.
+            StepPhase::Load => {
+                let t1 = self.touched.map_or(t, |(t1, _)| t1);
+                let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
+                let to = if sensed { Target::Touch } else { Target::Swing };
+                (to, 1.0 - share, -n * PRESS_FORCE * (1.0 - share))
+            }
+            _ if self.search_from.is_some() => {
+                // Searching (or, missed, holding where the search ended, no longer pressing).
+                let t2 = self.search_from.unwrap_or(t);
+                let (depth, speed) = self.search_depth(t - t2);
+                let searching = self.phase == StepPhase::Swing;
+                let speed = if searching { speed } else { 0.0 };
+                self.search_targets(&state.base, depth, speed);
+                // (The landing's press fading out: pressed on and led down a line, the limb
+                // would be pushed centimetres ahead of it.)
+                let press = if searching {
+                    PRESS_FORCE * (1.0 - (t - t2) / SEARCH_RAMP).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (Target::Search, 1.0, -n * press)
+            }
+            _ if self.landing.is_some() => {
+                // Landing: held at the swing's end, the press ramped in (missed there: held,
+                // no longer pressing).
+                let tl = self.landing.unwrap_or(t);
+                let r = if self.phase == StepPhase::Swing {
+                    ((t - tl) / tm.load).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (Target::Land, 1.0, -n * PRESS_FORCE * r)
+            }
+            _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
+        };
+        let u = (ts / tm.swing).clamp(0.0, 1.0);
+        let fade = 1.0 - u * u * (3.0 - 2.0 * u);
+        // Each joint's stiffness is its inertia times the bandwidth squared (searching, at least
+        // the floor's), its damping critical for its own inertia; searching, the line's rates
+        // are fed forward.
+        let floor = self.stiffness_floor();
+        for &j in &self.joints {
+            let (q, rate) = match target {
+                Target::Here => (state.q[j], 0.0),
+                Target::Touch => (self.q_touch[j], 0.0),
+                Target::Land => (self.q_land[j], 0.0),
+                Target::Search => (self.q_search[j], self.v_search[j]),
+                Target::Swing => (self.swing_target(ts, j) + self.q_from[j] * fade, 0.0),
+            };
+            let inertia = self.data.mass_matrix[(off + j, off + j)];
+            let stiffness = match target {
+                Target::Search => inertia.max(floor),
+                _ => inertia,
+            } * w
+                * w;
+            let damping = 2.0 * z * (stiffness * inertia).sqrt();
+            cmd.tau[j] +=
+                weight * stiffness * (q - state.q[j]) + damping * (rate - state.v[off + j]);
+        }
+        self.push(&force, &mut cmd.tau);
+        for &j in &self.joints {
+            let tau = cmd.tau[j];
+            // Within the motors' limits, as every command.
+            cmd.tau[j] = match self.tmax[j] {
+                Some(l) => tau.clamp(-l, l),
+                None => tau,
+            };
+            cmd.demand[j] = tau;
         }
     }
 }

@@ -382,9 +382,12 @@ impl<'m> Physics<'m> {
             let lateral = (off - n * depth).norm();
             let vn = n.dot(&point_velocity(&self.data.contact_jacobians[e], &w.v));
             // (Moving toward it by more than round-off: a contact that has just let go sits on
-            // the surface at rest, and would otherwise touch again at once.)
+            // the surface at rest, and would otherwise touch again at once. And through it in
+            // this step, within a tenth of a millimetre: a point already under the surface
+            // that comes within the hold's radius from the side is beside the hold, not on it,
+            // and caught there it would be pulled up to the surface at once.)
             if depth <= 0.0
-                && depth > -self.capture_radius
+                && depth >= 2.0 * vn * dt - 1e-4
                 && lateral <= self.capture_radius
                 && vn < -TOUCH_SPEED
             {

@@ -139,6 +139,11 @@ impl<'s> Simulation<'s> {
             base: physics.base,
             q: physics.q.clone(),
             v: physics.v.clone(),
+            forces: if sc.force_sensors {
+                vec![Vec3::zeros(); m.end_effectors().len()]
+            } else {
+                Vec::new()
+            },
         };
         Ok(Simulation {
             scenario: sc,
@@ -203,6 +208,15 @@ impl<'s> Simulation<'s> {
                         Vec3::new(n.gauss(), n.gauss(), n.gauss()) * bn;
                 }
                 state.v.copy_from_slice(&phys.v);
+                // Each end effector's force sensor: the sum of its contacts' forces.
+                for f in &mut state.forces {
+                    *f = Vec3::zeros();
+                }
+                for c in &phys.contacts {
+                    if let Some(f) = state.forces.get_mut(c.end_effector.idx()) {
+                        *f += c.force;
+                    }
+                }
                 controller.step(state, &mut self.cmd);
                 observer.tick(&TickView {
                     physics: phys,

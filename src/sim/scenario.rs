@@ -61,6 +61,8 @@ struct RawScenario {
     disturbances: Option<RawDisturbances>,
     #[serde(default)]
     trials: Option<RawTrials>,
+    #[serde(default)]
+    force_sensors: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -278,6 +280,11 @@ pub struct Scenario {
     /// The climb it runs, when it runs a plan (`plan:`): then the stance is the plan's
     /// start and the trajectory its chassis path.
     pub climb: Option<std::sync::Arc<Climb>>,
+    /// Whether the robot senses each end effector's contact force (`force_sensors:`, default
+    /// true): the controllers are handed them in [`State::forces`](crate::control::State),
+    /// which a climb's touch-down uses (it searches for a hold lower than believed only when
+    /// it can feel it).
+    pub force_sensors: bool,
 }
 
 /// A climb a scenario runs: its plan, when each step happens, the steps' timing.
@@ -486,6 +493,7 @@ impl Scenario {
             disturbances: d,
             trials,
             climb: None,
+            force_sensors: raw.force_sensors.unwrap_or(true),
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -528,6 +536,7 @@ impl Scenario {
             joint: None,
             disturbances: None,
             trials: None,
+            force_sensors: None,
         };
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
@@ -606,6 +615,7 @@ impl Scenario {
                 windows,
                 timing,
             })),
+            force_sensors: raw.force_sensors.unwrap_or(true),
         })
     }
 }

@@ -552,11 +552,38 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
     let mut ev = Events(Vec::new());
     // Warm up one tick, then count the allocations of the rest.
     sim.run(ctl.as_mut(), &mut ev, 0.01);
-    let (n, end) = crate::common::alloc::allocations(|| {
-        sim.run(ctl.as_mut(), &mut climb::sim::NoObserver, sc.duration)
-    });
+    // Counting slips and contact changes as they happen (no allocation).
+    #[derive(Default)]
+    struct Count {
+        slips: usize,
+        touches: usize,
+        releases: usize,
+    }
+    impl climb::sim::Observer for Count {
+        fn event(&mut self, _: f64, e: &climb::sim::Event) {
+            match e {
+                climb::sim::Event::Slip { .. } => self.slips += 1,
+                climb::sim::Event::Touch { .. } => self.touches += 1,
+                climb::sim::Event::Release { .. } => self.releases += 1,
+            }
+        }
+    }
+    let mut count = Count::default();
+    let (n, end) =
+        crate::common::alloc::allocations(|| sim.run(ctl.as_mut(), &mut count, sc.duration));
     assert!(!end.fell && end.stopped.is_none(), "{end:?}");
     assert_eq!(n, 0, "the climb's ticks allocated {n} times");
+    // No slip: every limb let go of its hold and set down on the next one without sliding
+    // (broken away at once; landed pressed on along the normal). Each step one release and
+    // one touch: no chatter.
+    assert_eq!(count.slips, 0, "{} slip records", count.slips);
+    assert_eq!(count.touches, plan.steps.len(), "{} touches", count.touches);
+    assert_eq!(
+        count.releases,
+        plan.steps.len(),
+        "{} releases",
+        count.releases
+    );
     let _ = ev;
     // Every step's limb is on its new hold at the end, each sticking and loaded.
     let phys = &sim.physics;
@@ -584,6 +611,21 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
     assert!(
         off < 0.01,
         "the chassis ends {off} m from the plan's last pose"
+    );
+    // Without force sensors (touch by position, no search) the same climb completes too,
+    // without a slip.
+    let blind = climb::sim::Scenario {
+        force_sensors: false,
+        ..sc.clone()
+    };
+    let mut ctl = climb::sim::controller(&blind, climb::sim::ControllerKind::Cfc).unwrap();
+    let mut count = Count::default();
+    let r = climb::sim::simulate(&blind, ctl.as_mut(), &mut count).unwrap();
+    assert!(r.completed && !r.fell, "{:?} {}", r.stopped, r.progress);
+    assert_eq!(
+        count.slips, 0,
+        "{} slip records without force sensing",
+        count.slips
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -354,6 +354,7 @@ fn fuzz_library_api_with_hostile_numbers() {
             base,
             q: q.clone(),
             v: v.clone(),
+            forces: Vec::new(),
         };
         let what = format!("library case {case}");
         guarded(&what, &format!("{state:?}"), Duration::from_secs(5), || {

@@ -110,6 +110,7 @@ fn random_state(sc: &Scenario, rng: &mut ChaCha8Rng) -> State {
         base,
         q,
         v,
+        forces: Vec::new(),
     }
 }
 
@@ -776,6 +777,7 @@ fn a_physics_step_obeys_the_equations_of_motion_sticking_and_sliding() {
             base: p.base,
             q: p.q.clone(),
             v: p.v.clone(),
+            forces: Vec::new(),
         };
         cfc.step(&state, &mut cmd);
         (p, cmd.tau.clone())
@@ -1021,6 +1023,7 @@ fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
         base: sc.stance.base,
         q: sc.stance.q.clone(),
         v: vec![0.0; m.nv()],
+        forces: Vec::new(),
     };
     let mut cmd = Command::new(m.nq());
     cfc.step(&state, &mut cmd);
@@ -1111,6 +1114,7 @@ fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_s
             base: p.base,
             q: p.q.clone(),
             v: p.v.clone(),
+            forces: Vec::new(),
         };
         if tick == 0 {
             cfc.step(&state, &mut cmd);
@@ -1172,6 +1176,9 @@ fn in_the_simulator_cfc_unloads_a_limb_then_it_lifts_off_while_the_robot_holds_s
     assert!(drift < 0.002, "the chassis drifted {drift} m");
 }
 
+/// The swing's duration of [`lemur_step`] (s): a planned limb move's, at 5 cm/s.
+const STEP_SWING: f64 = 2.5;
+
 /// What a simulated step did.
 struct StepRun {
     events: Vec<(f64, climb::sim::Event)>,
@@ -1186,8 +1193,9 @@ struct StepRun {
 
 /// Lemur steps its rr finger from rr_ledge to rr_near under [`StepController`], the
 /// chassis held still, at 10 N·m (three limbs need 3.8); the real rr_near is `shift` away
-/// from where the plan and the controller believe it is.
-fn lemur_step(shift: Vec3) -> StepRun {
+/// from where the plan and the controller believe it is. With `sensed`, the controller is
+/// handed each end effector's contact force (the sum of its contacts' in the simulator).
+fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
     let (m, h, s) = crate::common::lemur_wall_with(crate::common::NEAR_LEDGES, "");
     let gains = scenario("lemur_maneuver").cfc;
     let cm = climb::collision::CollisionModel::new(&m, &Default::default()).unwrap();
@@ -1219,7 +1227,10 @@ fn lemur_step(shift: Vec3) -> StepRun {
         torque_limit: Some(10.0),
         ..Default::default()
     };
-    let timing = climb::control::StepTiming::default();
+    let timing = climb::control::StepTiming {
+        swing: STEP_SWING,
+        ..Default::default()
+    };
     let mut step = climb::control::StepController::new(
         &m,
         &h,
@@ -1228,7 +1239,7 @@ fn lemur_step(shift: Vec3) -> StepRun {
         still,
         gains,
         &ps,
-        timing.clone(),
+        timing,
         0.0,
     )
     .unwrap();
@@ -1238,16 +1249,31 @@ fn lemur_step(shift: Vec3) -> StepRun {
         base: p.base,
         q: p.q.clone(),
         v: p.v.clone(),
+        forces: Vec::new(),
     };
     let mut cmd = Command::new(m.nq());
     let (dt, per_tick) = (5e-4, 10);
     let (mut events, mut drift, mut allocated) = (Vec::new(), 0.0f64, 0);
-    let total = timing.unload + timing.swing + timing.reach + timing.load + 0.3;
+    if sensed {
+        state.forces = vec![Vec3::zeros(); m.end_effectors().len()];
+    }
+    let total = timing.unload
+        + climb::control::BREAK_TIME
+        + timing.swing
+        + timing.reach
+        + timing.load
+        + 0.3;
     for tick in 0..(total / (dt * per_tick as f64)).round() as usize {
         state.time = p.time;
         state.base = p.base;
         state.q.copy_from_slice(&p.q);
         state.v.copy_from_slice(&p.v);
+        if sensed {
+            state.forces.fill(Vec3::zeros());
+            for c in &p.contacts {
+                state.forces[c.end_effector.idx()] += c.force;
+            }
+        }
         let (n, _) = allocations(|| step.step(&state, &mut cmd));
         if tick > 0 {
             allocated += n;
@@ -1275,58 +1301,116 @@ fn lemur_step(shift: Vec3) -> StepRun {
 
 #[test]
 fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
-    // Unload, swing along the planned limb move, touch the new ledge (a contact the simulator
-    // makes), load it, hold: nothing slips, every tick allocation-free.
-    let r = lemur_step(Vec3::zeros());
-    assert_eq!(r.allocated, 0, "ticks allocated {} times", r.allocated);
-    assert_eq!(r.phase, climb::control::StepPhase::Hold);
-    let slips: Vec<_> = r
-        .events
-        .iter()
-        .filter(|(_, e)| matches!(e, climb::sim::Event::Slip { .. }))
-        .collect();
-    assert!(slips.is_empty(), "{slips:?}");
-    let at = |e: climb::sim::Event| r.events.iter().find(|(_, x)| *x == e).map(|(t, _)| *t);
-    let released = at(climb::sim::Event::Release { contact: 3 }).expect("never let go");
-    let touched = at(climb::sim::Event::Touch { contact: r.new.0 }).expect("never touched");
-    assert!(released < 0.35 && touched > 1.0, "{released} {touched}");
-    assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
-    assert!(r.new.2 > 1.0, "the new ledge carries {} N", r.new.2);
-    assert_eq!(r.old, climb::sim::ContactMode::Free);
-    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+    // Unload, break away, swing along the planned limb move, touch the new ledge (a contact
+    // the simulator makes), load it, hold: nothing slips, every tick allocation-free; with
+    // force sensing (touch by force after a slow straight approach) and without (touch by
+    // position).
+    for sensed in [true, false] {
+        let r = lemur_step(Vec3::zeros(), sensed);
+        assert_eq!(r.allocated, 0, "ticks allocated {} times", r.allocated);
+        assert_eq!(r.phase, climb::control::StepPhase::Hold, "sensed {sensed}");
+        let slips: Vec<_> = r
+            .events
+            .iter()
+            .filter(|(_, e)| matches!(e, climb::sim::Event::Slip { .. }))
+            .collect();
+        // Without force sensing, nothing slips. Sensing force, the finger lands at the swing's
+        // end pressed on by a force that is ramped in while its joint PD, lagging, brings it
+        // the last millimetres: on this ledge (its normal 37° above the horizontal) it slides
+        // for a few milliseconds as it meets it (3 slip records, measured), then sticks.
+        if sensed {
+            assert!(slips.len() <= 3, "{slips:?}");
+        } else {
+            assert!(slips.is_empty(), "{slips:?}");
+        }
+        let at = |e: climb::sim::Event| r.events.iter().find(|(_, x)| *x == e).map(|(t, _)| *t);
+        let released = at(climb::sim::Event::Release { contact: 3 }).expect("never let go");
+        let touched = at(climb::sim::Event::Touch { contact: r.new.0 }).expect("never touched");
+        assert!(released < 0.35 && touched > 1.0, "{released} {touched}");
+        // Let go once (broken away, it does not touch its old ledge again).
+        let e = climb::sim::Event::Release { contact: 3 };
+        let n = r.events.iter().filter(|(_, x)| *x == e).count();
+        assert_eq!(n, 1, "sensed {sensed}: {e:?} {n} times");
+        assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+        assert!(r.new.2 > 1.0, "the new ledge carries {} N", r.new.2);
+        assert_eq!(r.old, climb::sim::ContactMode::Free);
+        assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+    }
 }
 
 #[test]
 fn a_hold_nearer_than_believed_stops_the_limb_short_and_is_loaded() {
-    // The real ledge 1.5 cm out along its normal: the finger is stopped short of the planned
-    // point, hardly moving while its target goes on; the step counts it as on its hold and
-    // loads it there, the chassis held still.
-    let r = lemur_step(Vec3::new(0.8, 0.0, 0.6) * 0.015);
+    // The real ledge 1.5 cm out along its normal: the finger meets it before the planned
+    // point. Sensing force, it feels it; without, it is stopped short, hardly moving while
+    // its target goes on. Either way the step counts it as on its hold and loads it there,
+    // the chassis held still.
+    for sensed in [true, false] {
+        let r = lemur_step(Vec3::new(0.8, 0.0, 0.6) * 0.015, sensed);
+        assert_eq!(r.phase, climb::control::StepPhase::Hold, "sensed {sensed}");
+        assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+        assert!(r.new.2 > 1.0, "the nearer ledge carries {} N", r.new.2);
+        assert_eq!(r.old, climb::sim::ContactMode::Free);
+        assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+        assert_eq!(r.allocated, 0);
+    }
+}
+
+#[test]
+fn a_hold_lower_than_believed_is_found_by_searching_past_it_when_forces_are_sensed() {
+    // The real ledge 1.5 cm further in along its normal (behind where the plan has it): the
+    // finger reaches the planned point and feels nothing. Sensing force, it lands there on
+    // nothing, searches on along the normal, meets the ledge 1.5 cm on and loads it there;
+    // without force sensing it cannot tell a lower hold from none and misses it, the chassis
+    // held either way.
+    let shift = -Vec3::new(0.8, 0.0, 0.6) * 0.015;
+    let r = lemur_step(shift, true);
     assert_eq!(r.phase, climb::control::StepPhase::Hold);
     assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
-    assert!(r.new.2 > 1.0, "the nearer ledge carries {} N", r.new.2);
+    assert!(r.new.2 > 1.0, "the lower ledge carries {} N", r.new.2);
     assert_eq!(r.old, climb::sim::ContactMode::Free);
     assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
     assert_eq!(r.allocated, 0);
+    // Found where it is: the finger's contact is on the real ledge, 1.5 cm past the believed.
+    let touched = r
+        .events
+        .iter()
+        .find(|(_, e)| *e == climb::sim::Event::Touch { contact: r.new.0 })
+        .map(|(t, _)| *t)
+        .expect("never touched");
+    let timing = climb::control::StepTiming::default();
+    assert!(
+        touched > timing.unload + STEP_SWING + timing.load,
+        "touched at {touched} s, before the search"
+    );
+    let blind = lemur_step(shift, false);
+    assert_eq!(blind.phase, climb::control::StepPhase::Missed);
+    assert_eq!(blind.new.1, climb::sim::ContactMode::Free);
+    assert!(blind.drift < 0.003, "the chassis drifted {} m", blind.drift);
 }
 
 #[test]
 fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
     // The real ledge 4 cm aside (beyond its 2 cm size): the finger reaches the planned point
-    // and, pressed, sinks through it; the step says it missed, CFC keeps the chassis on the
-    // three others, nothing slips and nothing falls.
-    let r = lemur_step(Vec3::new(0.0, -0.04, 0.0));
-    assert_eq!(r.phase, climb::control::StepPhase::Missed);
-    assert_eq!(r.new.1, climb::sim::ContactMode::Free);
-    assert!(
-        r.events
-            .iter()
-            .all(|(_, e)| !matches!(e, climb::sim::Event::Slip { .. })),
-        "{:?}",
-        r.events
-    );
-    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
-    assert_eq!(r.allocated, 0);
+    // and, searching on (or, without force sensing, pressed), finds nothing; the step says it
+    // missed, CFC keeps the chassis on the three others, nothing slips and nothing falls.
+    for sensed in [true, false] {
+        let r = lemur_step(Vec3::new(0.0, -0.04, 0.0), sensed);
+        assert_eq!(
+            r.phase,
+            climb::control::StepPhase::Missed,
+            "sensed {sensed}"
+        );
+        assert_eq!(r.new.1, climb::sim::ContactMode::Free);
+        assert!(
+            r.events
+                .iter()
+                .all(|(_, e)| !matches!(e, climb::sim::Event::Slip { .. })),
+            "{:?}",
+            r.events
+        );
+        assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+        assert_eq!(r.allocated, 0);
+    }
 }
 
 #[test]
