@@ -66,8 +66,9 @@ pub const BREAK_DISTANCE: f64 = 0.001;
 /// The longest a break-away lasts before the swing starts anyway (s).
 pub const BREAK_TIME: f64 = 0.1;
 
-/// The sensed normal force at which a limb is on its hold (N).
-pub const TOUCH_FORCE: f64 = 0.5;
+/// The sensed normal force at which a limb is on its hold (N). (At 0.3 N and above, one of
+/// three generated walls' climbs stopped at a missed hold; at 0.1 and 0.2 none did.)
+pub const TOUCH_FORCE: f64 = 0.2;
 
 /// The force a limb is pressed on its hold with, along the hold's inward normal, as it lands
 /// (N), handed over to the force program while it loads.
