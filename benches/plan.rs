@@ -1,6 +1,7 @@
 //! Planning speed (#14): the bundled climb, `climb plan robots/lemur.urdf
-//! holds/lemur_climb_wall.yaml --stance start --goal height=1.5 --torque-limit 3` (38 limb
-//! moves, 1 m), planned from scratch each time, collision model and environment built once.
+//! holds/lemur_climb_wall.yaml --stance start --goal height=1.5 --torque-limit 3 --lift 0.035`
+//! (41 limb moves, 1 m), planned from scratch each time, collision model and environment built
+//! once.
 //!
 //! `cargo bench --bench plan`; figures go in the README.
 
@@ -30,11 +31,15 @@ fn bench(c: &mut Criterion) {
             torque_limit: Some(3.0),
             ..Default::default()
         },
+        limb_move: climb::plan::LimbMoveSettings {
+            lift: 0.035,
+            ..Default::default()
+        },
         ..Default::default()
     };
     let mut g = c.benchmark_group("plan");
     g.sample_size(10);
-    g.bench_function("lemur climbing wall: 1 m (38 moves), from scratch", |b| {
+    g.bench_function("lemur climbing wall: 1 m (41 moves), from scratch", |b| {
         b.iter(|| {
             let p = plan_climb(
                 &model,

@@ -13,7 +13,7 @@ pub use climb::{climb_trajectory, schedule, ClimbController, StepWindow, SETTLE}
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
     StepController, StepPhase, StepTiming, BREAK_DISTANCE, BREAK_FORCE, BREAK_LOAD, BREAK_TIME,
-    PRESS_FORCE, SEARCH_RAMP, STOPPED_LAG, STOPPED_SPEED, TOUCH_FORCE,
+    BREAK_USAGE, PRESS_FORCE, SEARCH_RAMP, STOPPED_LAG, STOPPED_SPEED, TOUCH_FORCE,
 };
 pub use trajectory::Trajectory;
 

@@ -1,8 +1,8 @@
 //! One climbing step under CFC (#14): a limb unloaded, moved to a new hold and loaded there
 //! while CFC holds the chassis on the others. Phases on the step's clock:
 //! - **unload**: the limb's normal-force bound ramped from its load down to [`BREAK_LOAD`] (or,
-//!   sensing its force, until that force is halfway from the program's friction margin to the
-//!   cone's edge), then to 0 while the limb **breaks away**: pulled off along its hold's
+//!   sensing its force, until that force is [`BREAK_USAGE`] of the way from the program's
+//!   friction margin to the cone's edge), then to 0 while the limb **breaks away**: pulled off along its hold's
 //!   normal through `Jᵀ` by the load it still has and [`BREAK_FORCE`] more (a step in the
 //!   force, so that its normal force crosses zero at once instead of dwindling to nothing under
 //!   whatever tangential force the rest of the robot leaves on it: that is where a finger slips
@@ -58,6 +58,12 @@ pub const BREAK_LOAD: f64 = 0.5;
 /// force it still carries when it breaks away (N), so that its normal force goes below zero
 /// in one step.
 pub const BREAK_FORCE: f64 = 1.0;
+
+/// How far from the force program's friction margin toward the cone's edge an unloading
+/// contact's sensed friction usage may go before the limb breaks away whatever its bound
+/// (0.88 of μ with CFC's default margin 0.8). It is read once a tick: halfway (0.9 of μ), one
+/// release of the bundled climb slid within the 5 ms before the next tick.
+pub const BREAK_USAGE: f64 = 0.4;
 
 /// How far off its hold, along the normal, a breaking-away limb must be before its swing
 /// starts (m).
@@ -185,9 +191,10 @@ pub struct StepController<'m> {
     from_normal: crate::math::Vec3,
     from_friction: Option<f64>,
     /// The friction usage (sensed tangential over normal force, over the hold's μ) at which
-    /// the unloading limb, if it senses its force, breaks away whatever its bound: halfway
-    /// from the force program's friction margin to the cone's edge. Its tangential force is
-    /// then not falling with its normal force, and would soon leave the cone.
+    /// the unloading limb, if it senses its force, breaks away whatever its bound:
+    /// [`BREAK_USAGE`] of the way from the force program's friction margin to the cone's edge.
+    /// Its tangential force is then not falling with its normal force, and would soon leave
+    /// the cone.
     break_usage: f64,
     phase: StepPhase,
 }
@@ -332,7 +339,7 @@ impl<'m> StepController<'m> {
             hold,
             from_normal,
             from_friction,
-            break_usage: 0.5 * (1.0 + gains_margin),
+            break_usage: gains_margin + BREAK_USAGE * (1.0 - gains_margin),
             phase: StepPhase::Unload,
         })
     }

@@ -202,7 +202,7 @@ pub struct Disturbances {
 pub struct TrialSpec {
     /// Holds displaced by up to `radius` (m) in a uniformly random direction (in the robot's
     /// plane for a planar base), the distance uniform in `[0, radius]`: `(radius, hold ids)`
-    /// (the ids default to the stance's holds).
+    /// (the ids default to the stance's holds; a climb's, to every hold its plan uses).
     pub hold_offsets: Option<(f64, Vec<String>)>,
     /// True μ scaled by a factor uniform in `[lo, hi]`.
     pub friction_scale: Option<(f64, f64)>,
@@ -464,7 +464,14 @@ impl Scenario {
         let true_holds = true_holds(&holds, &d);
         let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
         let trials = match raw.trials {
-            Some(t) => trial_spec(t, &holds, &stance, &model, &err)?,
+            Some(t) => {
+                let on = stance
+                    .contact_names(&model, &holds)
+                    .into_iter()
+                    .map(|(_, h)| h)
+                    .collect();
+                trial_spec(t, &holds, on, &err)?
+            }
             None => TrialSpec::default(),
         };
         let Some(raw_trajectory) = raw.trajectory else {
@@ -564,9 +571,6 @@ impl Scenario {
                 "a climb starts at its plan's start and follows its plan (leave it out)".into(),
             ));
         }
-        if raw.trials.is_some() {
-            return Err(err("trials", "not yet for a climb".into()));
-        }
         let dir = file.parent().unwrap_or(Path::new("."));
         let (plan_robot, plan_holds, plan_limit) = crate::plan::plan_sources(plan)?;
         let robot = raw.robot.as_ref().map_or(plan_robot, |r| dir.join(r));
@@ -587,6 +591,22 @@ impl Scenario {
             ));
         }
         let stance = pf.plan.start.clone();
+        // Trials displace, by default, every hold the climb uses.
+        let mut used: Vec<String> = stance
+            .contact_names(&model, &holds)
+            .into_iter()
+            .map(|(_, h)| h)
+            .collect();
+        for s in &pf.plan.steps {
+            let id = holds.get(s.limb_move.to).id.clone();
+            if !used.contains(&id) {
+                used.push(id);
+            }
+        }
+        let trials = match raw.trials {
+            Some(t) => trial_spec(t, &holds, used, err)?,
+            None => TrialSpec::default(),
+        };
         let d = disturbances(raw.disturbances.unwrap_or_default(), &holds, err)?;
         let true_holds = true_holds(&holds, &d);
         let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
@@ -608,7 +628,7 @@ impl Scenario {
             cfc,
             joint,
             disturbances: d,
-            trials: TrialSpec::default(),
+            trials,
             climb: Some(std::sync::Arc::new(Climb {
                 file: pf.file,
                 plan: pf.plan,
@@ -642,12 +662,12 @@ fn true_stance(model: &Model, holds: &HoldSet, truth: &HoldSet, stance: &Stance)
         .build()
 }
 
-/// The `trials:` section, checked: no negative spread, known holds.
+/// The `trials:` section, checked: no negative spread, known holds. Hold offsets apply to
+/// `default_holds` unless the section names its own.
 fn trial_spec(
     t: RawTrials,
     holds: &HoldSet,
-    stance: &Stance,
-    model: &Model,
+    default_holds: Vec<String>,
     err: &dyn Fn(&str, String) -> Error,
 ) -> Result<TrialSpec> {
     let mut spec = TrialSpec::default();
@@ -670,11 +690,7 @@ fn trial_spec(
                 }
                 ids
             }
-            None => stance
-                .contact_names(model, holds)
-                .into_iter()
-                .map(|(_, h)| h)
-                .collect(),
+            None => default_holds,
         };
         spec.hold_offsets = Some((o.radius, ids));
     }

@@ -451,6 +451,38 @@ fn a_plan_file_reads_back_as_written_and_bad_ones_are_refused_naming_the_step() 
         assert!((a.limb_move.length - b.limb_move.length).abs() < 1e-9);
         assert_eq!(a.shift.len(), b.shift.len());
     }
+    // A climb scenario with a `trials:` section: by default every hold the plan uses is
+    // displaced, each trial within the radius, the believed holds untouched.
+    std::fs::write(
+        dir.join("trials.yaml"),
+        "plan: plan.yaml\nphysics_rate: 2000\ncontroller_rate: 200\n\
+         trials:\n  hold_offsets: {radius: 0.01}\n",
+    )
+    .unwrap();
+    let sc = climb::sim::Scenario::from_file(dir.join("trials.yaml")).unwrap();
+    let (radius, ids) = sc.trials.hold_offsets.clone().unwrap();
+    assert_eq!(radius, 0.01);
+    let mut used: Vec<_> = plan
+        .start
+        .contacts
+        .iter()
+        .map(|c| h.get(c.hold).id.clone())
+        .chain(plan.steps.iter().map(|s| h.get(s.limb_move.to).id.clone()))
+        .collect();
+    used.sort();
+    used.dedup();
+    let mut got = ids.clone();
+    got.sort();
+    assert_eq!(got, used);
+    let trial = sc.trial(3, 0).unwrap();
+    for id in &used {
+        let k = sc.holds.hold(id).unwrap();
+        let off = trial.true_holds.get(k).position - sc.holds.get(k).position;
+        assert!(
+            off.norm() <= 0.01 + 1e-12 && off.norm() > 0.0,
+            "{id}: {off:?}"
+        );
+    }
     // Its durations: the swing at 5 cm/s, at least 0.5 s.
     for (d, s) in pf.durations.iter().zip(&plan.steps) {
         assert!((d.1 - (s.limb_move.length / 0.05).max(0.5)).abs() < 1e-9);
