@@ -672,6 +672,20 @@ impl<'m> Physics<'m> {
         Ok(t - self.model.mass * self.gravity.dot(&self.data.com))
     }
 
+    /// What each end effector's force sensor reads: the sum of its contacts' forces at the
+    /// last step (world, N; the holds' on the robot), into `out` (one per end effector; extra
+    /// entries are left alone). No allocation.
+    pub fn end_effector_forces(&self, out: &mut [Vec3]) {
+        for f in out.iter_mut() {
+            *f = Vec3::zeros();
+        }
+        for c in &self.contacts {
+            if let Some(f) = out.get_mut(c.end_effector.idx()) {
+                *f += c.force;
+            }
+        }
+    }
+
     /// Contact point of contact `i` (world) at the current state.
     ///
     /// # Errors

@@ -208,15 +208,7 @@ impl<'s> Simulation<'s> {
                         Vec3::new(n.gauss(), n.gauss(), n.gauss()) * bn;
                 }
                 state.v.copy_from_slice(&phys.v);
-                // Each end effector's force sensor: the sum of its contacts' forces.
-                for f in &mut state.forces {
-                    *f = Vec3::zeros();
-                }
-                for c in &phys.contacts {
-                    if let Some(f) = state.forces.get_mut(c.end_effector.idx()) {
-                        *f += c.force;
-                    }
-                }
+                phys.end_effector_forces(&mut state.forces);
                 controller.step(state, &mut self.cmd);
                 observer.tick(&TickView {
                     physics: phys,

@@ -464,14 +464,7 @@ impl Scenario {
         let true_holds = true_holds(&holds, &d);
         let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
         let trials = match raw.trials {
-            Some(t) => {
-                let on = stance
-                    .contact_names(&model, &holds)
-                    .into_iter()
-                    .map(|(_, h)| h)
-                    .collect();
-                trial_spec(t, &holds, on, &err)?
-            }
+            Some(t) => trial_spec(t, &holds, hold_ids(&stance, &model, &holds), &err)?,
             None => TrialSpec::default(),
         };
         let Some(raw_trajectory) = raw.trajectory else {
@@ -592,11 +585,7 @@ impl Scenario {
         }
         let stance = pf.plan.start.clone();
         // Trials displace, by default, every hold the climb uses.
-        let mut used: Vec<String> = stance
-            .contact_names(&model, &holds)
-            .into_iter()
-            .map(|(_, h)| h)
-            .collect();
+        let mut used = hold_ids(&stance, &model, &holds);
         for s in &pf.plan.steps {
             let id = holds.get(s.limb_move.to).id.clone();
             if !used.contains(&id) {
@@ -660,6 +649,15 @@ fn true_stance(model: &Model, holds: &HoldSet, truth: &HoldSet, stance: &Stance)
         .contacts(stance.contact_names(model, holds))
         .warm_start(&stance.q)
         .build()
+}
+
+/// The ids of the holds `stance`'s contacts are on.
+fn hold_ids(stance: &Stance, model: &Model, holds: &HoldSet) -> Vec<String> {
+    stance
+        .contact_names(model, holds)
+        .into_iter()
+        .map(|(_, h)| h)
+        .collect()
 }
 
 /// The `trials:` section, checked: no negative spread, known holds. Hold offsets apply to

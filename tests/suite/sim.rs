@@ -1268,12 +1268,7 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
         state.base = p.base;
         state.q.copy_from_slice(&p.q);
         state.v.copy_from_slice(&p.v);
-        if sensed {
-            state.forces.fill(Vec3::zeros());
-            for c in &p.contacts {
-                state.forces[c.end_effector.idx()] += c.force;
-            }
-        }
+        p.end_effector_forces(&mut state.forces);
         let (n, _) = allocations(|| step.step(&state, &mut cmd));
         if tick > 0 {
             allocated += n;
