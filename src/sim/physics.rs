@@ -51,6 +51,10 @@ pub struct SimContact {
     pub mode: ContactMode,
     /// Force of the hold on the robot at the last step (world, N).
     pub force: Vec3,
+    /// How far the contact point was above the hold's surface at the last step it was free
+    /// (m; 0 when it has just let go, NaN before it was first measured): a free point touches
+    /// only when it was above the surface, or on it, at the step before.
+    pub height: f64,
 }
 
 /// An event of a step.
@@ -254,6 +258,7 @@ impl<'m> Physics<'m> {
                 hold_id: hi,
                 mode: ContactMode::Stick,
                 force: Vec3::zeros(),
+                height: 0.0,
             })
             .collect();
         let ne = model.end_effectors.len();
@@ -329,6 +334,7 @@ impl<'m> Physics<'m> {
             hold_id,
             mode: ContactMode::Free,
             force: Vec3::zeros(),
+            height: f64::NAN,
         });
         self.work = Work::new(self.model, &self.data, &self.contacts);
         Ok(self.contacts.len() - 1)
@@ -382,15 +388,14 @@ impl<'m> Physics<'m> {
             let lateral = (off - n * depth).norm();
             let vn = n.dot(&point_velocity(&self.data.contact_jacobians[e], &w.v));
             // (Moving toward it by more than round-off: a contact that has just let go sits on
-            // the surface at rest, and would otherwise touch again at once. And through it in
-            // this step, within a tenth of a millimetre: a point already under the surface
-            // that comes within the hold's radius from the side is beside the hold, not on it,
-            // and caught there it would be pulled up to the surface at once.)
-            if depth <= 0.0
-                && depth >= 2.0 * vn * dt - 1e-4
-                && lateral <= self.capture_radius
-                && vn < -TOUCH_SPEED
-            {
+            // the surface at rest, and would otherwise touch again at once. And from above it,
+            // or on it within a tenth of a millimetre, at the step before: a point already
+            // under the surface that comes within the hold's radius from the side is beside
+            // the hold, not on it, and caught there it would be pulled up to the surface at
+            // once.)
+            let above = c.height >= -1e-4;
+            c.height = depth;
+            if depth <= 0.0 && above && lateral <= self.capture_radius && vn < -TOUCH_SPEED {
                 c.mode = ContactMode::Stick;
                 c.anchor = self.data.contact_positions[e] - n * depth;
                 w.events.push(Event::Touch { contact: i });
@@ -582,6 +587,7 @@ impl<'m> Physics<'m> {
                     ContactMode::Stick => {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
+                            c.height = 0.0;
                             w.events.push(Event::Release { contact: i });
                             changed = true;
                         } else if ft.norm() > mu * (fnrm + a) + 1e-9 {
@@ -596,6 +602,7 @@ impl<'m> Physics<'m> {
                     ContactMode::Slide { .. } => {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
+                            c.height = 0.0;
                             w.events.push(Event::Release { contact: i });
                             changed = true;
                         }

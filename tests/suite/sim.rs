@@ -994,6 +994,60 @@ fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_a
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
 }
 
+#[test]
+fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
+    // The same limp arm falling, its ledge's surface 5 cm above where the tip starts (within
+    // the capture radius sideways): the tip was never above it, so it falls past it without
+    // touching — caught, it would be pulled up 5 cm in one step. The same ledge at the tip's
+    // own height minus a millimetre is met from above and touched.
+    let m = arm();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let start = |p: &Physics| {
+        let mut d = Data::new(&m);
+        climb::forward_kinematics(&m, &mut d, &p.base, &p.q).unwrap();
+        climb::kinematics::contact_positions(&m, &mut d);
+        d.contact_positions[0]
+    };
+    for (above, touches) in [(0.05, false), (-0.001, true)] {
+        let mut p = Physics::new(
+            &m,
+            m.default_base_pose,
+            vec![0.1, 0.0, 0.3],
+            g,
+            vec![],
+            vec![None; 3],
+        )
+        .unwrap();
+        p.capture_radius = 0.5;
+        let tip = start(&p);
+        let holds = climb::HoldSet::from_yaml(
+            &format!(
+                "gravity: [0, 0, -9.81]\nholds:\n  - id: ledge\n    position: [{}, {}, {}]\n    normal: [0, 0, 1]\n    friction: 2.0\n",
+                tip.x,
+                tip.y,
+                tip.z + above
+            ),
+            std::path::Path::new("ledge.yaml"),
+        )
+        .unwrap();
+        let hid = holds.hold("ledge").unwrap();
+        let e = m.end_effector_ids().next().unwrap();
+        let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+        let mut touched = false;
+        for _ in 0..400 {
+            p.step(&[0.0; 3], 5e-4).unwrap();
+            touched |= p
+                .events()
+                .iter()
+                .any(|e| *e == climb::sim::Event::Touch { contact: i });
+        }
+        assert_eq!(touched, touches, "ledge {above} m above the tip's start");
+        if !touches {
+            assert!(p.contact_point(i).unwrap().z < tip.z - 0.01, "it fell past");
+        }
+    }
+}
+
 /// CFC on a scenario's stance with a normal-force limit row on every contact, at 10 N·m
 /// (on three limbs Lemur's wall stance needs 3.8).
 fn unloading_cfc(sc: &Scenario, trajectory: climb::control::Trajectory) -> CfcController<'_> {
