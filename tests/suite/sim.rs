@@ -1038,8 +1038,7 @@ fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
             p.step(&[0.0; 3], 5e-4).unwrap();
             touched |= p
                 .events()
-                .iter()
-                .any(|e| *e == climb::sim::Event::Touch { contact: i });
+                .contains(&climb::sim::Event::Touch { contact: i });
         }
         assert_eq!(touched, touches, "ledge {above} m above the tip's start");
         if !touches {
