@@ -899,27 +899,41 @@ fn with_end_effector(urdf: &str, link: &str) -> Model {
     Model::from_urdf_str(urdf, &opts).unwrap()
 }
 
-#[test]
-fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_again() {
-    let m = arm();
-    assert_eq!(m.base.kind(), "fixed");
-    let holds = climb::HoldSet::from_yaml(
-        "gravity: [0, 0, -9.81]\nholds:\n  - id: ledge\n    position: [0.4, 0.04, -0.15]\n    normal: [0, 0, 1]\n    friction: 2.0\n",
-        std::path::Path::new("ledge.yaml"),
-    )
-    .unwrap();
-    let hid = holds.hold("ledge").unwrap();
-    let g = Vec3::new(0.0, 0.0, -9.81);
+/// [`arm`] limp in the simulator from its bent start, holds caught within 0.5 m sideways.
+fn limp_arm(m: &Model) -> Physics<'_> {
     let mut p = Physics::new(
-        &m,
+        m,
         m.default_base_pose,
         vec![0.1, 0.0, 0.3],
-        g,
+        Vec3::new(0.0, 0.0, -9.81),
         vec![],
         vec![None; 3],
     )
     .unwrap();
     p.capture_radius = 0.5;
+    p
+}
+
+/// A hold set of one ledge facing up (μ 2) at `at`.
+fn ledge_at(at: Vec3) -> climb::HoldSet {
+    climb::HoldSet::from_yaml(
+        &format!(
+            "gravity: [0, 0, -9.81]\nholds:\n  - id: ledge\n    position: [{}, {}, {}]\n    normal: [0, 0, 1]\n    friction: 2.0\n",
+            at.x, at.y, at.z
+        ),
+        std::path::Path::new("ledge.yaml"),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_again() {
+    let m = arm();
+    assert_eq!(m.base.kind(), "fixed");
+    let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
+    let hid = holds.hold("ledge").unwrap();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let mut p = limp_arm(&m);
     let e = m.end_effector_ids().next().unwrap();
     let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
     let dt = 5e-4;
@@ -1001,7 +1015,6 @@ fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
     // touching — caught, it would be pulled up 5 cm in one step. The same ledge at the tip's
     // own height minus a millimetre is met from above and touched.
     let m = arm();
-    let g = Vec3::new(0.0, 0.0, -9.81);
     let start = |p: &Physics| {
         let mut d = Data::new(&m);
         climb::forward_kinematics(&m, &mut d, &p.base, &p.q).unwrap();
@@ -1009,27 +1022,9 @@ fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
         d.contact_positions[0]
     };
     for (above, touches) in [(0.05, false), (-0.001, true)] {
-        let mut p = Physics::new(
-            &m,
-            m.default_base_pose,
-            vec![0.1, 0.0, 0.3],
-            g,
-            vec![],
-            vec![None; 3],
-        )
-        .unwrap();
-        p.capture_radius = 0.5;
+        let mut p = limp_arm(&m);
         let tip = start(&p);
-        let holds = climb::HoldSet::from_yaml(
-            &format!(
-                "gravity: [0, 0, -9.81]\nholds:\n  - id: ledge\n    position: [{}, {}, {}]\n    normal: [0, 0, 1]\n    friction: 2.0\n",
-                tip.x,
-                tip.y,
-                tip.z + above
-            ),
-            std::path::Path::new("ledge.yaml"),
-        )
-        .unwrap();
+        let holds = ledge_at(tip + Vec3::new(0.0, 0.0, above));
         let hid = holds.hold("ledge").unwrap();
         let e = m.end_effector_ids().next().unwrap();
         let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
