@@ -1,7 +1,7 @@
 //! Planning speed (#14): the bundled climb, `climb plan robots/lemur.urdf
-//! holds/lemur_climb_wall.yaml --stance start --goal height=1.5 --torque-limit 3 --lift 0.035`
-//! (41 limb moves, 1 m), planned from scratch each time, collision model and environment built
-//! once.
+//! holds/lemur_climb_wall.yaml --stance start --goal height=1.5 --torque-limit 3` (the CLI's
+//! lift 2 cm and descent 1.5 cm; 38 limb moves, 1 m), planned from scratch each time,
+//! collision model and environment built once.
 //!
 //! `cargo bench --bench plan`; figures go in the README.
 
@@ -32,14 +32,15 @@ fn bench(c: &mut Criterion) {
             ..Default::default()
         },
         limb_move: climb::plan::LimbMoveSettings {
-            lift: 0.035,
+            lift: 0.02,
+            descent: 0.015,
             ..Default::default()
         },
         ..Default::default()
     };
     let mut g = c.benchmark_group("plan");
     g.sample_size(10);
-    g.bench_function("lemur climbing wall: 1 m (41 moves), from scratch", |b| {
+    g.bench_function("lemur climbing wall: 1 m (38 moves), from scratch", |b| {
         b.iter(|| {
             let p = plan_climb(
                 &model,

@@ -1,10 +1,11 @@
-# Lemur climbs 1 m up holds/lemur_climb_wall.yaml (#14): the plan of `climb plan` (41 limb
+# Lemur climbs 1 m up holds/lemur_climb_wall.yaml (#14): the plan of `climb plan` (38 limb
 # moves, chassis shifts between them), run by CFC with its steps (unload and break-away, swing,
-# touch-down, load) and by joint-angle control of the same plan. Regenerate the plan with
+# touch-down, load, retries beside a hold not found) and by joint-angle control of the same
+# plan. Regenerate the plan with
 #   climb plan robots/lemur.urdf holds/lemur_climb_wall.yaml --stance start --goal height=1.5 \
-#     --torque-limit 3 --lift 0.035 --out scenarios/lemur_climb.plan.yaml
-# (a 3.5 cm lift: coming down at 45° onto a hold up to 2 cm higher than believed, the finger
-# is then still above it).
+#     --torque-limit 3 --out scenarios/lemur_climb.plan.yaml
+# (the defaults: a 2 cm lift, each approach's last 1.5 cm straight down the hold's normal, so
+# that a hold higher than believed is met from above).
 description: Lemur climbs 1 m of holds/lemur_climb_wall.yaml, planned by climb plan
 plan: lemur_climb.plan.yaml          # names the robot and the holds
 physics_rate: 2000

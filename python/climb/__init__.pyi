@@ -300,9 +300,12 @@ def plan(
     out: Optional[str] = None,
     robot_file: Optional[str] = None,
     holds_file: Optional[str] = None,
+    lift: float = 0.02,
+    descent: float = 0.015,
 ) -> Dict[str, Any]:
     """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
-    plan file (naming `robot_file` and `holds_file`, relative to its folder)."""
+    plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift` and
+    `descent` as `climb plan --lift/--descent` (m)."""
 
 class JointController:
     """The joint-angle baseline: the stance's joint angles planned along the trajectory by

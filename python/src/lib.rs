@@ -1335,9 +1335,10 @@ impl CfcController {
 /// with their chassis poses, shifts and limb paths, or the furthest node and what blocked
 /// it): from the named `stance` of `holds` to `goal` (`height=H`, `height=H@LINK`,
 /// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
-/// `robot` and `holds` as given (paths relative to `out`'s folder). The GIL is released.
+/// `robot` and `holds` as given (paths relative to `out`'s folder). `lift` and `descent` are
+/// `climb plan`'s `--lift` and `--descent` (m). The GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -1352,6 +1353,8 @@ fn plan<'py>(
     out: Option<PathBuf>,
     robot_file: Option<String>,
     holds_file: Option<String>,
+    lift: f64,
+    descent: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
@@ -1380,7 +1383,8 @@ fn plan<'py>(
             torque_margin,
             friction_scale,
             limb_move: climb::plan::LimbMoveSettings {
-                lift: 0.02,
+                lift,
+                descent,
                 ..Default::default()
             },
             max_nodes,

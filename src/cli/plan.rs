@@ -52,6 +52,15 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     lift: f64,
+    /// How much of each approach comes straight down the new hold's normal (m; at most the
+    /// lift): a hold up to this much higher than believed is still met from above.
+    #[arg(
+        long,
+        default_value_t = 0.015,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    descent: f64,
     /// Nodes expanded at most.
     #[arg(long, default_value_t = 200, value_name = "N")]
     max_nodes: usize,
@@ -122,6 +131,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         friction_scale: a.friction_scale,
         limb_move: climb::plan::LimbMoveSettings {
             lift: a.lift,
+            descent: a.descent,
             ..Default::default()
         },
         max_nodes: a.max_nodes,

@@ -1,10 +1,13 @@
 //! A whole climb under CFC (#14): a plan's steps in turn, each a chassis shift on every limb
 //! (CFC on the step's contacts, the chassis led along the planned shift) and then the step
 //! itself ([`StepController`]: unload, swing, touch-down, load). Every controller is built at
-//! set-up; a tick picks the one whose window it is in and allocates nothing. A step that has
-//! not reached its hold phase when its window ends (its hold missed) stops the climb there:
-//! its controller keeps the chassis on the other limbs from then on, where it was (the clock
-//! it is handed stops, so the chassis is not led on along the rest of the climb).
+//! set-up; a tick picks the one whose window it is in and allocates nothing. A step that is
+//! still feeling for its hold when its window ends (its retries, [`super::step::RETRIES`])
+//! holds the climb back: the next window starts when it has loaded its hold and settled, and
+//! the rest of the climb runs that much behind its schedule (at most [`CLIMB_SLACK`]). A step
+//! that has missed its hold stops the climb there: its controller keeps the chassis on the
+//! other limbs from then on, where it was (the clock it is handed stops, so the chassis is
+//! not led on along the rest of the climb).
 
 use super::{
     CfcController, CfcGains, Command, Controller, State, StepController, StepPhase, StepTiming,
@@ -31,6 +34,15 @@ pub struct StepWindow {
 
 /// Settling time after a step's loading, before the next shift (s).
 pub const SETTLE: f64 = 0.2;
+
+/// How far a climb may run behind its schedule (s): the time its steps' retries may take
+/// beyond their windows. A climb's simulation lasts its schedule and this much more at most,
+/// and ends when the climb is done.
+pub const CLIMB_SLACK: f64 = 60.0;
+
+/// How long a climb's simulation goes on after its last step's window (s): the robot
+/// hanging on its last stance.
+pub const HANG: f64 = 1.0;
 
 /// The windows of a climb's steps, one after the other from 0, with the `(shift, swing)`
 /// durations of each and the step phases' `timing` (its `swing` replaced by the step's): a
@@ -86,6 +98,13 @@ pub struct ClimbController<'m> {
     shifts: Vec<CfcController<'m>>,
     steps: Vec<StepController<'m>>,
     windows: Vec<StepWindow>,
+    /// The step whose window it is, and how far the climb runs behind its schedule (s): the
+    /// controllers are handed the schedule's clock, the time less this.
+    current: usize,
+    behind: f64,
+    /// The schedule's clock at the last tick (s), and the state handed on with it.
+    clock: f64,
+    handed: State,
     /// The step the climb stopped at (its hold missed), once it has, and when.
     stopped: Option<usize>,
     stopped_at: f64,
@@ -141,12 +160,18 @@ impl<'m> ClimbController<'m> {
                 gains.clone(),
                 settings,
             )?);
+            // The chassis is still through a step: held at the step's pose, whenever the
+            // step's limb gets to its hold.
+            let still = Trajectory::Waypoints {
+                start: s.base,
+                points: vec![(0.0, [0.0; 6])],
+            };
             steps.push(StepController::new(
                 model,
                 holds,
                 &s.contacts,
                 s.limb_move.clone(),
-                trajectory.clone(),
+                still,
                 gains.clone(),
                 settings,
                 StepTiming {
@@ -160,6 +185,16 @@ impl<'m> ClimbController<'m> {
             shifts,
             steps,
             windows: windows.to_vec(),
+            current: 0,
+            behind: 0.0,
+            clock: 0.0,
+            handed: State {
+                time: 0.0,
+                base: plan.start.base,
+                q: plan.start.q.clone(),
+                v: vec![0.0; model.nv()],
+                forces: vec![crate::math::Vec3::zeros(); model.end_effectors().len()],
+            },
             stopped: None,
             stopped_at: 0.0,
             frozen: Some(State {
@@ -177,6 +212,12 @@ impl<'m> ClimbController<'m> {
         self.stopped
     }
 
+    /// How far the climb runs behind its schedule (s): the time its steps' retries took
+    /// beyond their windows.
+    pub fn behind(&self) -> f64 {
+        self.behind
+    }
+
     /// Where step `k` is (after the last tick).
     pub fn step_phase(&self, k: usize) -> Option<StepPhase> {
         self.steps.get(k).map(|s| s.phase())
@@ -189,6 +230,7 @@ impl Controller for ClimbController<'_> {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
+        self.clock = state.time - self.behind;
         if let Some(k) = self.stopped {
             match self.frozen.as_mut() {
                 Some(f) if f.q.len() == state.q.len() && f.v.len() == state.v.len() => {
@@ -205,24 +247,65 @@ impl Controller for ClimbController<'_> {
             }
             return;
         }
-        let t = state.time;
-        // The step whose window this is (the last one after the climb).
-        let k = self
-            .windows
-            .iter()
-            .position(|w| t < w.end)
-            .unwrap_or(self.windows.len() - 1);
-        // The one before it must have reached its hold.
-        if k > 0 && self.steps[k - 1].phase() != StepPhase::Hold {
-            self.stopped = Some(k - 1);
-            self.stopped_at = t;
-            self.steps[k - 1].step(state, cmd);
-            return;
+        // The schedule's clock; past a window's end, the next one starts once its step has
+        // loaded its hold and settled (on time, at the end; late, as soon as it has, the rest
+        // of the climb that much behind).
+        let mut t = self.clock;
+        while self.current + 1 < self.windows.len() && t >= self.windows[self.current].end {
+            let k = self.current;
+            let step = &self.steps[k];
+            match step.phase() {
+                StepPhase::Hold if step.loaded_at().is_some_and(|l| t >= l + SETTLE) => {
+                    self.behind += t - self.windows[k].end;
+                    t = self.windows[k].end;
+                    self.current += 1;
+                }
+                StepPhase::Hold | StepPhase::Load => break,
+                StepPhase::Swing if t < self.windows[k].end + CLIMB_SLACK - self.behind => break,
+                _ => {
+                    // Missed (or out of time): the climb stops here.
+                    self.stopped = Some(k);
+                    self.stopped_at = t;
+                    self.steps[k].step(handed(&mut self.handed, state, t), cmd);
+                    return;
+                }
+            }
         }
+        self.clock = t;
+        let k = self.current;
+        let at = handed(&mut self.handed, state, t);
         if t < self.windows[k].step {
-            self.shifts[k].step(state, cmd);
+            self.shifts[k].step(at, cmd);
         } else {
-            self.steps[k].step(state, cmd);
+            self.steps[k].step(at, cmd);
         }
     }
+
+    fn finished(&self) -> bool {
+        // The last step loaded and settled, [`HANG`] past the schedule's end; or the climb
+        // stopped and held still to then.
+        let Some(last) = self.windows.last() else {
+            return true;
+        };
+        let t = self.clock;
+        let k = self.windows.len() - 1;
+        t >= last.end + HANG
+            && (self.stopped.is_some()
+                || (self.current == k
+                    && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)))
+    }
+}
+
+/// `state` at the schedule's clock `t`, copied into `scratch` (no allocation once its
+/// buffers have the state's sizes).
+fn handed<'a>(scratch: &'a mut State, state: &State, t: f64) -> &'a State {
+    scratch.time = t;
+    scratch.base = state.base;
+    scratch.q.clear();
+    scratch.q.extend_from_slice(&state.q);
+    scratch.v.clear();
+    scratch.v.extend_from_slice(&state.v);
+    scratch.forces.clear();
+    scratch.forces.extend_from_slice(&state.forces);
+    scratch
 }

@@ -9,7 +9,9 @@ mod step;
 mod trajectory;
 
 pub use cfc::{CfcController, CfcGains};
-pub use climb::{climb_trajectory, schedule, ClimbController, StepWindow, SETTLE};
+pub use climb::{
+    climb_trajectory, schedule, ClimbController, StepWindow, CLIMB_SLACK, HANG, SETTLE,
+};
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
     StepController, StepPhase, StepTiming, BREAK_DISTANCE, BREAK_FORCE, BREAK_LOAD, BREAK_TIME,
@@ -95,6 +97,11 @@ pub trait Controller {
     fn step(&mut self, state: &State, cmd: &mut Command);
     /// Short name (`cfc`, `joint`).
     fn name(&self) -> &'static str;
+    /// Whether it has nothing more to do (a climb done, or stopped and held to its
+    /// schedule's end): a simulation ends there. By default never.
+    fn finished(&self) -> bool {
+        false
+    }
 }
 
 /// Clips `demand` into `tau` with the limits `tmax` (`None`: unlimited); NaN becomes 0.

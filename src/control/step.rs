@@ -9,7 +9,9 @@
 //!   as it lets go), its joints only damped, until it is [`BREAK_DISTANCE`] off (or
 //!   [`BREAK_TIME`] has passed);
 //! - **swing**: the limb's joints led along its [`LimbMove`] to the hold by a PD about the
-//!   force program's own torques (which carry the limb's weight; the limb carries no force).
+//!   force program's own torques (which carry the limb's weight; the limb carries no force):
+//!   to the start of the move's final straight line (its approach down the hold's normal), a
+//!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower.
 //!   Without force sensing, the limb is on its hold when its contact point is measured there
 //!   near the swing's end, or when it stops short behind its moving target (at a fifth of its
 //!   speed or less, [`STOPPED_LAG`] behind a target moving at [`STOPPED_SPEED`] or more: a
@@ -24,15 +26,17 @@
 //!   each tick, the rates fed forward, the joints stiffened to at least
 //!   `stiffness_floor`, the press fading out over [`SEARCH_RAMP`]) up to
 //!   [`search`](StepTiming::search) past where the hold was believed: a hold lower than
-//!   believed is found;
+//!   believed is found. Finding nothing, it **retries** [`RETRIES`] times, each
+//!   [`RETRY_OFFSET`] beside the believed place: a hold beside it is found;
 //! - **load**: its bound on the new hold ramped from 0 to the load it had, the press handed
 //!   over to the program, the joints held where they touched (without force sensing, led on
 //!   to the swing's end), their stiffness fading out;
 //! - **hold**: an ordinary contact of the new stance.
 //!
 //! A limb that has not reached its hold [`reach`](StepTiming::reach) after the swing's end
-//! (its landing and search done), or that sinks through where it touched when it is pressed
-//! on (it felt something that gave way), has **missed** it, and the chassis stays on the
+//! (its landing and search done) and, sensing force, after its retries
+//! ([`retries_time`](StepController::retries_time) more), or that sinks through where it
+//! touched when it is pressed on (it felt something that gave way), has **missed** it, and the chassis stays on the
 //! others. The force programs of both stances are built at set-up; a tick allocates nothing.
 
 use super::{CfcController, CfcGains, Command, Controller, State, Trajectory};
@@ -83,6 +87,34 @@ pub const PRESS_FORCE: f64 = 1.0;
 /// The time over which a search reaches its speed (s).
 pub const SEARCH_RAMP: f64 = 0.1;
 
+/// How much slower than the rest of its swing a limb comes down the straight line at the end
+/// of its move (the approach along the new hold's normal): a hold higher than believed is met
+/// on that line, and the slower the limb meets it, the smaller the jolt.
+pub const DESCENT_SLOWDOWN: f64 = 4.0;
+
+/// How long a swing dwells where its final straight line starts (s; at most a tenth of the
+/// swing): the joint PD lags its moving target, and without a stop there it would cut the
+/// corner and come in at an angle, beside a hold that is higher than believed.
+pub const DESCENT_DWELL: f64 = 0.2;
+
+/// How far a sample may be off the line of a move's last samples and still count as on its
+/// final straight line (m).
+const STRAIGHT: f64 = 1e-3;
+
+/// How many more times a limb that senses its forces feels for a hold its search did not
+/// find, each time a [`RETRY_OFFSET`] beside where it was believed: back up along the normal
+/// to where its final descent started, across, and down past the believed surface by
+/// [`search`](StepTiming::search) again. In turn toward the chassis, to either side, and away
+/// from it: a hold up to twice the offset beside the believed place is under one of them.
+pub const RETRIES: usize = 4;
+
+/// How far beside the believed hold, in the hold's surface, each retry comes down (m).
+pub const RETRY_OFFSET: f64 = 0.01;
+
+/// How fast a retrying limb moves back up and across (m/s); it comes down at the search's
+/// speed.
+pub const RETRY_SPEED: f64 = 0.03;
+
 /// Durations of a step's phases (s) and the swing's joint gains.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepTiming {
@@ -99,7 +131,8 @@ pub struct StepTiming {
     /// Its damping ratio (default 1: critical).
     pub damping: f64,
     /// How long after the swing's end the limb may take to reach its hold before it has
-    /// missed it (default 3 s): with force sensing, its landing (`load`) and search.
+    /// missed it (default 3 s): with force sensing, its landing (`load`) and search, and then
+    /// its retries ([`StepController::retries_time`]) more.
     pub reach: f64,
     /// How near its hold the contact point must be measured to count as on it, without force
     /// sensing (m; default 0.002).
@@ -152,6 +185,14 @@ pub struct StepController<'m> {
     /// Torque limits per joint coordinate (the motors').
     tmax: Vec<Option<f64>>,
     limb_move: LimbMove,
+    /// Where the move's final straight line starts (a sample index) and when, as fractions
+    /// of the swing, the limb reaches it and leaves it (see [`DESCENT_DWELL`]).
+    descent: (usize, f64, f64),
+    /// How far above the believed hold each retry starts down (m): the move's final straight
+    /// line, at least the search's length.
+    top: f64,
+    /// The hold's surface directions the retries step along: toward the chassis and across.
+    across: (crate::math::Vec3, crate::math::Vec3),
     /// The limb's own joint coordinates (the ones the swing drives; no other contact's limb
     /// moves them).
     joints: Vec<usize>,
@@ -273,6 +314,7 @@ impl<'m> StepController<'m> {
             &ps,
         )?;
         let gains_margin = gains.friction_margin;
+        let chassis = trajectory.start().translation.vector;
         let mut after = CfcController::new(model, holds, &next, trajectory, gains, &ps)?;
         after.set_normal_limit(i0, Some(0.0))?;
         if limb_move.q.len() < 2 || limb_move.q.iter().any(|q| q.len() != model.nq()) {
@@ -311,6 +353,21 @@ impl<'m> StepController<'m> {
         data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
         let from_normal = holds.get(limb_move.from).normal;
         let from_friction = holds.get(limb_move.from).friction;
+        let descent = descent_timing(&limb_move.points, timing.swing);
+        let end = limb_move.points[limb_move.points.len() - 1];
+        let top = (end - limb_move.points[descent.0])
+            .norm()
+            .max(timing.search);
+        let n1 = hold.1;
+        let toward = chassis - hold.0;
+        let e1 = (toward - n1 * n1.dot(&toward))
+            .try_normalize(1e-9)
+            .unwrap_or_else(|| {
+                n1.cross(&crate::math::Vec3::x())
+                    .try_normalize(1e-9)
+                    .unwrap_or(crate::math::Vec3::y())
+            });
+        let across = (e1, n1.cross(&e1));
         Ok(StepController {
             model,
             before,
@@ -318,6 +375,9 @@ impl<'m> StepController<'m> {
             index: i0,
             tmax: model.torque_limits(settings.torque_limit),
             limb_move,
+            descent,
+            top,
+            across,
             joints,
             timing,
             start,
@@ -349,22 +409,38 @@ impl<'m> StepController<'m> {
         self.phase
     }
 
+    /// Where along the move's samples (a fractional index) the swing leads the limb at `t`
+    /// (s from the swing's start): to the start of the move's final straight line by a
+    /// smoothstep in time, a dwell there, and down the line by another ([`descent_timing`]).
+    fn swing_index(&self, t: f64) -> f64 {
+        let last = (self.limb_move.q.len() - 1) as f64;
+        let (kv, f1, f2) = self.descent;
+        let u = (t / self.timing.swing).clamp(0.0, 1.0);
+        let smooth = |x: f64| x * x * (3.0 - 2.0 * x);
+        if u < f1 {
+            smooth(u / f1) * kv as f64
+        } else if u < f2 {
+            kv as f64
+        } else {
+            kv as f64 + smooth((u - f2) / (1.0 - f2)) * (last - kv as f64)
+        }
+    }
+
     /// The contact point the swing leads the limb through at `t` (s from the swing's start),
     /// as [`swing_target`](Self::swing_target) the joints.
     fn swing_point(&self, t: f64) -> crate::math::Vec3 {
         let p = &self.limb_move.points;
-        let u = (t / self.timing.swing).clamp(0.0, 1.0);
-        let s = u * u * (3.0 - 2.0 * u) * (p.len() - 1) as f64;
+        let s = self.swing_index(t);
         let k = (s.floor() as usize).min(p.len() - 2);
         p[k] + (p[k + 1] - p[k]) * (s - k as f64)
     }
 
     /// The joint coordinate `out_index` the swing leads the limb through at `t` (s from the
-    /// swing's start): the move's samples at even spacing, blended by a smoothstep in time.
+    /// swing's start): the move's samples at even spacing, timed by
+    /// [`swing_index`](Self::swing_index).
     fn swing_target(&self, t: f64, out_index: usize) -> f64 {
         let q = &self.limb_move.q;
-        let u = (t / self.timing.swing).clamp(0.0, 1.0);
-        let s = u * u * (3.0 - 2.0 * u) * (q.len() - 1) as f64;
+        let s = self.swing_index(t);
         let k = (s.floor() as usize).min(q.len() - 2);
         let f = s - k as f64;
         q[k][out_index] + (q[k + 1][out_index] - q[k][out_index]) * f
@@ -372,13 +448,18 @@ impl<'m> StepController<'m> {
 }
 
 impl StepController<'_> {
+    /// The search's steady speed (m/s): its length within the `reach` left after the landing.
+    fn search_speed(&self) -> f64 {
+        let tm = &self.timing;
+        tm.search / (tm.reach - tm.load - 0.5 * SEARCH_RAMP).max(SEARCH_RAMP)
+    }
+
     /// How far past the believed hold the search has led the contact point `tau` s into it,
     /// and how fast (m, m/s): speeding up over [`SEARCH_RAMP`], then steady, up to
     /// [`search`](StepTiming::search).
     fn search_depth(&self, tau: f64) -> (f64, f64) {
-        let tm = &self.timing;
-        let length = tm.search;
-        let speed = length / (tm.reach - tm.load - 0.5 * SEARCH_RAMP).max(SEARCH_RAMP);
+        let length = self.timing.search;
+        let speed = self.search_speed();
         let (d, v) = if tau < SEARCH_RAMP {
             (
                 speed * tau * tau / (2.0 * SEARCH_RAMP),
@@ -394,12 +475,89 @@ impl StepController<'_> {
         }
     }
 
+    /// Where the search leads the contact point `tau` s into it, how fast (m, m/s), and
+    /// whether it is over (then at its last point, still): first on past the move's end along
+    /// the hold's inward normal ([`search_depth`](Self::search_depth)) until the step's
+    /// `reach` is up, then [`RETRIES`] times back up, across and down again beside it, each
+    /// leg by a smoothstep.
+    fn search_point(&self, tau: f64) -> (crate::math::Vec3, crate::math::Vec3, bool) {
+        use crate::math::Vec3;
+        let tm = &self.timing;
+        let (_, n) = self.hold;
+        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let first = (tm.reach - tm.load).max(SEARCH_RAMP);
+        if tau < first {
+            let (depth, speed) = self.search_depth(tau);
+            return (end - n * depth, -n * speed, false);
+        }
+        let mut tau = tau - first;
+        let mut last = end - n * tm.search;
+        for k in 1..=RETRIES {
+            for (a, b, d) in self.retry_legs(k) {
+                if tau < d {
+                    let u = tau / d;
+                    let (s, ds) = (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / d);
+                    return (a + (b - a) * s, (b - a) * ds, false);
+                }
+                tau -= d;
+                last = b;
+            }
+        }
+        (last, Vec3::zeros(), true)
+    }
+
+    /// Retry `k`'s (from 1) three legs: from where the last search ended back up the normal to
+    /// [`top`](Self::top) above the believed hold, across to [`RETRY_OFFSET`] beside it, and
+    /// down past it, each `(from, to, duration)`.
+    fn retry_legs(&self, k: usize) -> [(crate::math::Vec3, crate::math::Vec3, f64); 3] {
+        let tm = &self.timing;
+        let (_, n) = self.hold;
+        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let speed = self.search_speed();
+        let (e1, e2) = self.across;
+        let offset = |k: usize| match k {
+            0 => crate::math::Vec3::zeros(),
+            1 => e1 * RETRY_OFFSET,
+            2 => e2 * RETRY_OFFSET,
+            3 => -e2 * RETRY_OFFSET,
+            _ => -e1 * RETRY_OFFSET,
+        };
+        let (o0, o1) = (offset(k - 1), offset(k));
+        let (down, up) = (-n * tm.search, n * self.top);
+        [
+            (end + o0 + down, end + o0 + up, RETRY_SPEED),
+            (end + o0 + up, end + o1 + up, RETRY_SPEED),
+            (end + o1 + up, end + o1 + down, speed),
+        ]
+        .map(|(a, b, v)| (a, b, ((b - a).norm() / v).max(SEARCH_RAMP)))
+    }
+
+    /// How long all the retries take, when a limb that senses its forces finds its hold in
+    /// none (s): the most a step can run past its `reach`.
+    pub fn retries_time(&self) -> f64 {
+        (1..=RETRIES)
+            .flat_map(|k| self.retry_legs(k))
+            .map(|(_, _, d)| d)
+            .sum()
+    }
+
+    /// When the limb was loaded on its new hold (the time it is handed, s): where its step
+    /// reaches its hold phase, once it has touched.
+    pub fn loaded_at(&self) -> Option<f64> {
+        self.touched
+            .map(|(t1, _)| self.start + t1 + self.timing.load)
+    }
+
     /// One damped-least-squares step of the search's joint targets toward the contact point
-    /// `depth` past the move's end along the hold's inward normal, and their rates for the
-    /// point moving at `speed` (the limb's joints only; no allocation): a straight line
-    /// resolved into joint targets, which the joints' PD follows with the rates fed forward.
-    /// The targets are the chassis's measured pose's.
-    fn search_targets(&mut self, base: &crate::math::Iso3, depth: f64, speed: f64) {
+    /// `point`, and their rates for the point moving at `velocity` (the limb's joints only;
+    /// no allocation): a line resolved into joint targets, which the joints' PD follows with
+    /// the rates fed forward. The targets are the chassis's measured pose's.
+    fn search_targets(
+        &mut self,
+        base: &crate::math::Iso3,
+        point: crate::math::Vec3,
+        velocity: crate::math::Vec3,
+    ) {
         use nalgebra::{Matrix3, Vector3};
         let m = self.model;
         if crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search).is_err()
@@ -408,9 +566,7 @@ impl StepController<'_> {
         }
         crate::kinematics::contact_jacobians(m, &mut self.target);
         let e = self.limb_move.end_effector.idx();
-        let (_, n) = self.hold;
-        let end = self.limb_move.points[self.limb_move.points.len() - 1];
-        let err = end - n * depth - self.target.contact_positions[e];
+        let err = point - self.target.contact_positions[e];
         let jac = &self.target.contact_jacobians[e];
         let off = m.joint_offset();
         // (J Jᵀ + λ² I) over the limb's columns; λ = 1 cm keeps it regular at full stretch,
@@ -421,7 +577,7 @@ impl StepController<'_> {
             a += c * c.transpose();
         }
         let Some(inv) = a.try_inverse() else { return };
-        let (y, w) = (inv * err, inv * (-n * speed));
+        let (y, w) = (inv * err, inv * velocity);
         for &j in &self.joints {
             let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
             self.q_search[j] += c.dot(&y);
@@ -578,12 +734,17 @@ impl Controller for StepController<'_> {
             }
         }
         let swing_end = self.swing_start.map(|t0| t0 + tm.swing);
+        // Feeling for the hold still (retries only when it can feel).
+        let searching = sensed
+            && self
+                .search_from
+                .is_some_and(|t2| !self.search_point(t - t2).2);
         self.phase = match (self.touched, swing_end) {
             _ if self.missed => StepPhase::Missed,
             (Some((t1, _)), _) if t < t1 + tm.load => StepPhase::Load,
             (Some(_), _) => StepPhase::Hold,
             (None, None) => StepPhase::Unload,
-            (None, Some(te)) if t < te + tm.reach => StepPhase::Swing,
+            (None, Some(te)) if t < te + tm.reach || searching => StepPhase::Swing,
             (None, Some(_)) => StepPhase::Missed,
         };
         match self.phase {
@@ -650,10 +811,14 @@ impl Controller for StepController<'_> {
             _ if self.search_from.is_some() => {
                 // Searching (or, missed, holding where the search ended, no longer pressing).
                 let t2 = self.search_from.unwrap_or(t);
-                let (depth, speed) = self.search_depth(t - t2);
+                let (point, velocity, _) = self.search_point(t - t2);
                 let searching = self.phase == StepPhase::Swing;
-                let speed = if searching { speed } else { 0.0 };
-                self.search_targets(&state.base, depth, speed);
+                let velocity = if searching {
+                    velocity
+                } else {
+                    crate::math::Vec3::zeros()
+                };
+                self.search_targets(&state.base, point, velocity);
                 // (The landing's press fading out: pressed on and led down a line, the limb
                 // would be pushed centimetres ahead of it.)
                 let press = if searching {
@@ -711,4 +876,36 @@ impl Controller for StepController<'_> {
             cmd.demand[j] = tau;
         }
     }
+}
+
+/// Where a move's final straight line starts (the first sample of the run of samples, ending
+/// with the last, within [`STRAIGHT`] of the line of the last two) and when, as fractions of a
+/// swing of `duration` s, the limb reaches it and leaves it: the time before the line and the
+/// time on it in proportion to the paths' lengths, the line's [`DESCENT_SLOWDOWN`] times
+/// slower, and a [`DESCENT_DWELL`] between. A move that is one straight line (or has no
+/// length) has no dwell.
+fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (usize, f64, f64) {
+    let n = points.len() - 1;
+    let end = points[n];
+    let Some(dir) = (points[n - 1] - end).try_normalize(1e-12) else {
+        return (0, 0.0, 0.0);
+    };
+    let mut kv = n - 1;
+    while kv > 0 {
+        let r = points[kv - 1] - end;
+        let along = r.dot(&dir);
+        if along <= (points[kv] - end).dot(&dir) || (r - dir * along).norm() > STRAIGHT {
+            break;
+        }
+        kv -= 1;
+    }
+    let length =
+        |p: &[crate::math::Vec3]| -> f64 { p.windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
+    let (before, on) = (length(&points[..=kv]), length(&points[kv..]));
+    if kv == 0 || before + on <= 0.0 {
+        return (0, 0.0, 0.0);
+    }
+    let dwell = DESCENT_DWELL.min(0.1 * duration) / duration;
+    let f1 = (1.0 - dwell) * before / (before + DESCENT_SLOWDOWN * on);
+    (kv, f1, f1 + dwell)
 }

@@ -1,12 +1,14 @@
 //! A limb's move from its hold to another, the chassis and the other limbs still: lift off
 //! along the old hold's normal and approach along the new one's (each turned halfway away
-//! from the nearest obstacle's surface when it runs along it), in Cartesian steps (each an
+//! from the nearest obstacle's surface when it runs along it, beyond the lift-off's first
+//! [`BREAK_AWAY`] and the approach's last [`descent`](LimbMoveSettings::descent), which run
+//! straight along the normal), in Cartesian steps (each an
 //! inverse-kinematics solution warm from the last, the other contacts kept on their holds,
 //! checked for reach and joint continuity), and between them a transfer: first the contact
 //! point on the straight line between the lifted points, in the same Cartesian steps (the limb
 //! keeps its branch); when that fails, in joint space (where a wrist may turn over, away from
-//! the holds): straight when that is collision-free, else found by RRT-Connect. Every sample is checked for collisions, the moving limb excused
-//! against the surfaces only near its holds; the first sample that fails says why. Written
+//! the holds): straight when that is collision-free, else found by RRT-Connect. Every sample
+//! is checked for collisions, the moving limb excused against the surfaces only near its holds; the first sample that fails says why. Written
 //! here: a sampling planner for one limb needs only the collision query climb has (no
 //! maintained Rust motion-planning crate takes a URDF tree and parry shapes).
 
@@ -22,8 +24,17 @@ use crate::stance::{IkSettings, Stance};
 /// How a limb move is laid out and sampled.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LimbMoveSettings {
-    /// Lift-off and approach distance along each hold's normal (m; default 0.03).
+    /// Lift-off and approach distance from each hold (m; default 0.03).
     pub lift: f64,
+    /// How much of the approach comes straight down the new hold's own normal (m; default
+    /// 0.02, at most [`lift`](Self::lift)); above it the approach is turned away from the
+    /// nearest obstacle as a lift-off is. It should cover most of the uncertainty of the
+    /// hold's position along its normal: a hold that is up to this much higher than believed
+    /// is still met from above, where a finger coming in at an angle passes beside it. Less
+    /// than the lift by [`BREAK_AWAY`] or more on a wall: the line's top then stands off the
+    /// wall. A move whose straight descent is blocked is tried with the approach turned
+    /// beyond its last [`BREAK_AWAY`] instead.
+    pub descent: f64,
     /// Most configurations the transfer's search may sample (default 4000).
     pub max_samples: usize,
     /// Seed of the search's random samples (the same seed, the same path).
@@ -40,6 +51,7 @@ impl Default for LimbMoveSettings {
     fn default() -> Self {
         LimbMoveSettings {
             lift: 0.03,
+            descent: 0.02,
             max_samples: 4000,
             seed: 0,
             step: 0.01,
@@ -189,6 +201,34 @@ pub fn limb_move(
     settings: &LimbMoveSettings,
     collision: Option<(&CollisionModel, &Environment)>,
 ) -> Result<std::result::Result<LimbMove, Blocked>> {
+    let first = limb_move_with(model, holds, stance, limb, to, settings, collision)?;
+    match first {
+        Err(blocked) if settings.descent > BREAK_AWAY => {
+            // The straight descent blocked (the limb cannot reach so far up the normal, or
+            // its top touches a wall): the approach turned away beyond its last 5 mm instead.
+            let turned = LimbMoveSettings {
+                descent: BREAK_AWAY,
+                ..settings.clone()
+            };
+            Ok(
+                limb_move_with(model, holds, stance, limb, to, &turned, collision)?
+                    .map_err(|_| blocked),
+            )
+        }
+        found => Ok(found),
+    }
+}
+
+/// [`limb_move`] with the approach's straight descent exactly `settings.descent`.
+fn limb_move_with(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    limb: EndEffectorId,
+    to: HoldId,
+    settings: &LimbMoveSettings,
+    collision: Option<(&CollisionModel, &Environment)>,
+) -> Result<std::result::Result<LimbMove, Blocked>> {
     let s = settings;
     let positive = |v: f64| v.is_finite() && v > 0.0;
     if !(positive(s.lift) && positive(s.step) && positive(s.max_joint_step)) {
@@ -198,6 +238,12 @@ pub fn limb_move(
                 "lift {}, step {}, max_joint_step {} (each must be finite and > 0)",
                 s.lift, s.step, s.max_joint_step
             ),
+        ));
+    }
+    if !(s.descent.is_finite() && s.descent >= 0.0) {
+        return Err(Error::invalid(
+            "limb move settings",
+            format!("descent {} (must be finite and >= 0)", s.descent),
         ));
     }
     let name = model.end_effector_name(limb).to_string();
@@ -254,7 +300,13 @@ pub fn limb_move(
     let n_lift = mv.segments(s.lift);
     let mut q = vec![stance.q.clone()];
     for k in 1..=n_lift {
-        let point = off_hold(p0, h0.normal, d0, s.lift * k as f64 / n_lift as f64);
+        let point = off_hold(
+            p0,
+            h0.normal,
+            d0,
+            BREAK_AWAY,
+            s.lift * k as f64 / n_lift as f64,
+        );
         match mv.reach(point, &q[k - 1], Phase::Lift, k, true)? {
             Ok(next) => q.push(next),
             Err(b) => return Ok(Err(b)),
@@ -268,7 +320,10 @@ pub fn limb_move(
     // First choice: the contact point straight from the lifted point to the one above the
     // new hold and down onto it, every joint continuous (the limb keeps its branch: a wrist
     // that would turn over near a wall cannot).
-    if let Some(rest) = mv.cartesian(&q[n_lift], (h1.position, h1.normal, d1), n_lift)? {
+    // The approach's distances from the new hold, increasing to the lift, its straight
+    // descent's top among them (a sample at the corner: the swing stops there).
+    let downs = mv.approach_distances();
+    if let Some(rest) = mv.cartesian(&q[n_lift], (h1.position, h1.normal, d1), &downs)? {
         q.extend(rest);
     } else {
         // Else: approach solved backwards from the limb on its new hold (on whatever branch reaches
@@ -277,15 +332,9 @@ pub fn limb_move(
             Ok(q) => q,
             Err(b) => return Ok(Err(b)),
         };
-        let n_approach = mv.segments(s.lift);
         let mut approach = vec![on_new];
-        for k in 1..=n_approach {
-            let point = off_hold(
-                h1.position,
-                h1.normal,
-                d1,
-                s.lift * k as f64 / n_approach as f64,
-            );
+        for (k, &along) in downs.iter().enumerate().map(|(i, d)| (i + 1, d)) {
+            let point = off_hold(h1.position, h1.normal, d1, s.descent, along);
             match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
                 Ok(next) => approach.push(next),
                 Err(b) => return Ok(Err(b)),
@@ -368,9 +417,9 @@ fn lift_direction(
 pub const BREAK_AWAY: f64 = 0.005;
 
 /// The point `s` along a lift-off from `p` (normal `n`, lift direction `d`): along `n` for
-/// the first [`BREAK_AWAY`], then along `d`.
-fn off_hold(p: Vec3, n: Vec3, d: Vec3, s: f64) -> Vec3 {
-    p + n * s.min(BREAK_AWAY) + d * (s - BREAK_AWAY).max(0.0)
+/// the first `along` ([`BREAK_AWAY`] off a hold, the descent onto one), then along `d`.
+fn off_hold(p: Vec3, n: Vec3, d: Vec3, along: f64, s: f64) -> Vec3 {
+    p + n * s.min(along) + d * (s - along).max(0.0)
 }
 
 /// What a limb move's samples are computed with.
@@ -392,6 +441,25 @@ struct Mover<'a> {
 impl Mover<'_> {
     fn segments(&self, len: f64) -> usize {
         ((len / self.settings.step).ceil() as usize).max(1)
+    }
+
+    /// The distances from the new hold of the approach's samples, increasing to the lift: at
+    /// most a step apart, the straight descent's top one of them.
+    fn approach_distances(&self) -> Vec<f64> {
+        let (lift, descent) = (
+            self.settings.lift,
+            self.settings.descent.min(self.settings.lift),
+        );
+        let mut out = Vec::new();
+        if descent > 0.0 {
+            let n = self.segments(descent);
+            out.extend((1..=n).map(|k| descent * k as f64 / n as f64));
+        }
+        if lift - descent > 1e-12 {
+            let n = self.segments(lift - descent);
+            out.extend((1..=n).map(|k| descent + (lift - descent) * k as f64 / n as f64));
+        }
+        out
     }
 
     fn point_at(&mut self, q: &[f64]) -> Result<Vec3> {
@@ -516,20 +584,28 @@ impl Mover<'_> {
         &mut self,
         q0: &[f64],
         hold: (Vec3, Vec3, Vec3),
-        n_down: usize,
+        downs: &[f64],
     ) -> Result<Option<Vec<Vec<f64>>>> {
         let (h, n1, d1) = hold;
-        let lift = self.settings.lift;
+        let (lift, descent) = (self.settings.lift, self.settings.descent);
         let start = self.point_at(q0)?;
-        let above = off_hold(h, n1, d1, lift);
+        let above = off_hold(h, n1, d1, descent, lift);
         let n = self.segments((above - start).norm());
+        let n_down = downs.len();
         let mut out: Vec<Vec<f64>> = Vec::with_capacity(n + n_down);
         let total = n + n_down;
         for k in 1..=total {
             let point = if k <= n {
                 start + (above - start) * (k as f64 / n as f64)
             } else {
-                off_hold(h, n1, d1, lift * (1.0 - (k - n) as f64 / n_down as f64))
+                // From the lift down: the distances in reverse, the last the hold itself.
+                let i = k - n;
+                let along = if i < n_down {
+                    downs[n_down - 1 - i]
+                } else {
+                    0.0
+                };
+                off_hold(h, n1, d1, descent, along)
             };
             let warm = out.last().map_or(q0.to_vec(), |q| q.clone());
             let (phase, sample) = if k <= n {

@@ -225,6 +225,11 @@ impl<'s> Simulation<'s> {
                         time: phys.time,
                     };
                 }
+                if controller.finished() {
+                    // Nothing more to happen: the run ends here (and stays ended).
+                    self.steps = self.step;
+                    break;
+                }
             }
             phys.base_wrench = [0.0; 6];
             if let Some(p) = &sc.disturbances.push {

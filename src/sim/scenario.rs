@@ -573,7 +573,11 @@ impl Scenario {
         let pf = crate::plan::read_plan(plan, &model, &holds)?;
         let timing = crate::control::StepTiming::default();
         let windows = crate::control::schedule(&pf.durations, &timing);
-        let end = windows.last().map_or(0.0, |w| w.end) + 1.0;
+        // (The climb may run behind its schedule by its steps' retries: the simulation ends
+        // when it is done.)
+        let end = windows.last().map_or(0.0, |w| w.end)
+            + crate::control::HANG
+            + crate::control::CLIMB_SLACK;
         let duration = raw.duration.unwrap_or(end);
         if !(duration.is_finite() && duration > 0.0 && duration <= MAX_DURATION)
             || duration * raw.physics_rate > MAX_STEPS

@@ -4,6 +4,7 @@
 //! bad goals refused. The wall is made here, not a bundled file.
 
 use climb::check::{CheckSettings, Checker, Objective};
+use climb::math::Vec3;
 use climb::plan::{plan_climb, Goal, PlanSettings};
 use climb::{Data, HoldSet, Model, Stance};
 
@@ -562,6 +563,74 @@ fn a_plan_file_reads_back_as_written_and_bad_ones_are_refused_naming_the_step() 
 }
 
 #[test]
+fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_behind_schedule() {
+    // The first step's hold 2.5 cm from where the plan has it, across its surface (beyond its
+    // 2 cm size): the limb comes down on nothing, searches, and retries beside it until it
+    // finds it; the climb waits for it (its later steps that much behind their schedule) and
+    // completes. Without force sensing the step cannot tell the hold from none, misses it, and
+    // the climb stops there, the robot held on its other limbs.
+    let (_, h, dir, plan) = written_plan();
+    let to = h.get(plan.steps[0].limb_move.to);
+    let aside = to
+        .normal
+        .cross(&Vec3::x())
+        .try_normalize(1e-9)
+        .unwrap_or(Vec3::y())
+        * 0.025;
+    std::fs::write(
+        dir.join("aside.yaml"),
+        format!(
+            "plan: plan.yaml\nphysics_rate: 2000\ncontroller_rate: 200\ntorque_limit: 3.0\n\
+             disturbances:\n  hold_offsets:\n    {}: [{}, {}, {}]\n",
+            to.id, aside.x, aside.y, aside.z
+        ),
+    )
+    .unwrap();
+    let sc = climb::sim::Scenario::from_file(dir.join("aside.yaml")).unwrap();
+    let run = |sc: &climb::sim::Scenario| {
+        let c = sc.climb.as_ref().unwrap();
+        let settings = climb::statics::ProgramSettings {
+            torque_limit: sc.torque_limit,
+            ..Default::default()
+        };
+        let mut ctl = climb::control::ClimbController::new(
+            &sc.model,
+            &sc.holds,
+            &c.plan,
+            &c.windows,
+            sc.cfc.clone(),
+            &settings,
+            &c.timing,
+        )
+        .unwrap();
+        let r = climb::sim::simulate(sc, &mut ctl, &mut climb::sim::NoObserver).unwrap();
+        (r, ctl.stopped(), ctl.behind())
+    };
+    let last_end = sc.climb.as_ref().unwrap().windows.last().unwrap().end;
+    let (r, stopped, behind) = run(&sc);
+    assert!(
+        r.completed && !r.fell && stopped.is_none(),
+        "{stopped:?} {}",
+        r.progress
+    );
+    // Behind by at least one retry (up, across and down again: seconds), within the slack;
+    // the run ends when the climb is done.
+    assert!(
+        behind > 2.0 && behind < climb::control::CLIMB_SLACK,
+        "{behind} s behind"
+    );
+    assert!((r.duration - (last_end + climb::control::HANG + behind)).abs() < 0.01);
+    let blind = climb::sim::Scenario {
+        force_sensors: false,
+        ..sc.clone()
+    };
+    let (b, stopped, _) = run(&blind);
+    assert!(!b.completed && !b.fell, "{}", b.progress);
+    assert_eq!(stopped, Some(0), "blind, it stops at the first step");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fall() {
     // The plan file run directly as a scenario: every step's limb lets go of its old hold
     // and touches its new one in the simulator, the chassis follows the plan, nothing falls,
@@ -570,7 +639,10 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
     let sc = climb::sim::Scenario::from_file(dir.join("plan.yaml")).unwrap();
     let climb_ = sc.climb.clone().unwrap();
     assert_eq!(climb_.windows.len(), plan.steps.len());
-    assert!((sc.duration - (climb_.windows.last().unwrap().end + 1.0)).abs() < 1e-9);
+    // Simulated to its schedule's end, a second on, and the slack its retries may take.
+    let last_end = climb_.windows.last().unwrap().end;
+    let (hang, slack) = (climb::control::HANG, climb::control::CLIMB_SLACK);
+    assert!((sc.duration - (last_end + hang + slack)).abs() < 1e-9);
     assert_eq!(sc.torque_limit, Some(3.0));
     let contacts = sc.sim_contacts();
     let mut ctl = climb::sim::controller(&sc, climb::sim::ControllerKind::Cfc).unwrap();
@@ -605,6 +677,14 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
         crate::common::alloc::allocations(|| sim.run(ctl.as_mut(), &mut count, sc.duration));
     assert!(!end.fell && end.stopped.is_none(), "{end:?}");
     assert_eq!(n, 0, "the climb's ticks allocated {n} times");
+    // Done on schedule (no hold missed, no retry): the run ends when the climb has hung on its
+    // last stance for a second, not at the slack's end.
+    assert!(
+        end.time >= last_end + hang - 1e-9 && end.time <= last_end + hang + 0.5,
+        "ended at {} s, the schedule at {} s",
+        end.time,
+        last_end + hang
+    );
     // No slip: every limb let go of its hold and set down on the next one without sliding
     // (broken away at once; landed pressed on along the normal). Each step one release and
     // one touch: no chatter.
@@ -660,4 +740,105 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
         count.slips
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_approach_comes_straight_down_its_holds_normal_for_its_descent_and_off_the_wall_above() {
+    // The bundled plan's first step, its limb moved again from the stance before it: a jug on
+    // a wall (its normal up, along the wall). The approach's last `descent` runs straight down
+    // the normal (a hold up to that much higher than believed is met from above); above it
+    // the path turns off the wall (its top on the wall, the finger would graze it).
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_file(repo("holds/lemur_climb_wall.yaml")).unwrap();
+    let pf = climb::plan::read_plan(&repo("scenarios/lemur_climb.plan.yaml"), &m, &h).unwrap();
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let step = &pf.plan.steps[0];
+    let before = Stance::at("before", &step.contacts, &step.base, &step.limb_move.q[0]);
+    let set = climb::plan::LimbMoveSettings {
+        lift: 0.02,
+        descent: 0.015,
+        ..Default::default()
+    };
+    let limb = step.limb_move.end_effector;
+    let mv = climb::plan::limb_move(
+        &m,
+        &h,
+        &before,
+        limb,
+        step.limb_move.to,
+        &set,
+        Some((&geo.0, &geo.1)),
+    )
+    .unwrap()
+    .unwrap_or_else(|b| panic!("blocked: {b}"));
+    let hold = h.get(step.limb_move.to);
+    assert!(
+        hold.normal.dot(&Vec3::z()) > 0.99,
+        "a jug: {:?}",
+        hold.normal
+    );
+    let end = *mv.points.last().unwrap();
+    assert!((end - hold.position).norm() < 1e-9);
+    let mut straight = 0.0f64;
+    let mut above = None;
+    for p in mv.points.iter().rev() {
+        let d = p - hold.position;
+        let up = d.dot(&hold.normal);
+        let off = (d - hold.normal * up).norm();
+        if up <= set.descent + 1e-6 {
+            // On the line (to the inverse kinematics' 1e-4 m).
+            assert!(off < 2e-4, "{off} m off the normal at {up} m up");
+            straight = straight.max(up);
+        } else {
+            above = Some((up, d.x));
+            break;
+        }
+    }
+    assert!(
+        (straight - set.descent).abs() < 2e-3,
+        "straight for {straight} m"
+    );
+    // The first sample above the line has left the wall (x = 0), out toward the robot.
+    let (up, out) = above.expect("a path above the line");
+    assert!(
+        out > 1e-3 && up > set.descent,
+        "{out} m off the wall at {up} m up"
+    );
+    // With the descent as long as the lift, the line's top is on the wall: the transfer
+    // there would graze it, and the move falls back to the turned approach (5 mm straight).
+    let full = climb::plan::LimbMoveSettings {
+        descent: set.lift,
+        ..set.clone()
+    };
+    let fell_back = climb::plan::limb_move(
+        &m,
+        &h,
+        &before,
+        limb,
+        step.limb_move.to,
+        &full,
+        Some((&geo.0, &geo.1)),
+    )
+    .unwrap()
+    .unwrap_or_else(|b| panic!("blocked: {b}"));
+    let straight_run = |points: &[Vec3]| {
+        let mut run = 0.0f64;
+        for p in points.iter().rev() {
+            let d = p - hold.position;
+            let up = d.dot(&hold.normal);
+            if (d - hold.normal * up).norm() > 2e-4 {
+                break;
+            }
+            run = run.max(up);
+        }
+        run
+    };
+    assert!((straight_run(&mv.points) - set.descent).abs() < 1e-9);
+    let fallback = straight_run(&fell_back.points);
+    assert!(
+        (fallback - climb::plan::BREAK_AWAY).abs() < 1e-9,
+        "straight for {fallback} m"
+    );
 }

@@ -1310,7 +1310,8 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
         + timing.swing
         + timing.reach
         + timing.load
-        + 0.3;
+        + 0.3
+        + if sensed { step.retries_time() } else { 0.0 };
     for tick in 0..(total / (dt * per_tick as f64)).round() as usize {
         state.time = p.time;
         state.base = p.base;
@@ -1359,10 +1360,14 @@ fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
             .collect();
         // Without force sensing, nothing slips. Sensing force, the finger lands at the swing's
         // end pressed on by a force that is ramped in while its joint PD, lagging, brings it
-        // the last millimetres: on this ledge (its normal 37° above the horizontal) it slides
-        // for a few milliseconds as it meets it (3 slip records, measured), then sticks.
+        // the last millimetre: pressed through the limb's uneven joint stiffnesses (the wrist
+        // is a hundredth as stiff as the shoulder) it moves 2 mm sideways as it closes that
+        // millimetre, and on this ledge (its normal 37° above the horizontal) it slides for
+        // 4.5 ms as it meets it (9 slip records, and 2 of the other fingers at the jolt,
+        // measured), then sticks. (3 before the swing came down its final line slowly, when
+        // the PD's larger lag closed the gap before the press grew.)
         if sensed {
-            assert!(slips.len() <= 3, "{slips:?}");
+            assert!(slips.len() <= 11, "{slips:?}");
         } else {
             assert!(slips.is_empty(), "{slips:?}");
         }
@@ -1429,6 +1434,44 @@ fn a_hold_lower_than_believed_is_found_by_searching_past_it_when_forces_are_sens
     assert_eq!(blind.phase, climb::control::StepPhase::Missed);
     assert_eq!(blind.new.1, climb::sim::ContactMode::Free);
     assert!(blind.drift < 0.003, "the chassis drifted {} m", blind.drift);
+}
+
+#[test]
+fn a_hold_beside_where_it_was_believed_is_found_by_feeling_beside_it() {
+    // The real ledge 2.5 cm aside, beyond its 2 cm size from the believed place: the finger
+    // comes down its final line, lands and searches on past the surface and finds nothing.
+    // Sensing force, it retries a centimetre beside the believed place (toward the chassis,
+    // to either side, away), finds the ledge on one of them and loads it, the chassis held;
+    // blind, it cannot retry (it cannot tell a hold from none) and misses it.
+    let shift = Vec3::new(0.0, -0.025, 0.0);
+    let r = lemur_step(shift, true);
+    assert_eq!(r.phase, climb::control::StepPhase::Hold);
+    assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+    assert!(r.new.2 > 1.0, "the ledge aside carries {} N", r.new.2);
+    assert_eq!(r.old, climb::sim::ContactMode::Free);
+    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+    assert_eq!(r.allocated, 0);
+    // Found on a retry: after the first search's end.
+    let touched = r
+        .events
+        .iter()
+        .find(|(_, e)| *e == climb::sim::Event::Touch { contact: r.new.0 })
+        .map(|(t, _)| *t)
+        .expect("never touched");
+    let timing = climb::control::StepTiming::default();
+    assert!(
+        touched > timing.unload + STEP_SWING + timing.reach,
+        "touched at {touched} s, before the retries"
+    );
+    let blind = lemur_step(shift, false);
+    assert_eq!(blind.phase, climb::control::StepPhase::Missed);
+    assert_eq!(blind.new.1, climb::sim::ContactMode::Free);
+    assert!(blind.drift < 0.003, "the chassis drifted {} m", blind.drift);
+    // Nothing slips on the way (measured: no slip record).
+    assert!(r
+        .events
+        .iter()
+        .all(|(_, e)| !matches!(e, climb::sim::Event::Slip { .. })));
 }
 
 #[test]
