@@ -230,6 +230,28 @@ impl Controller for ClimbController<'_> {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
+        self.tick(state, cmd);
+        cmd.schedule = Some(self.clock);
+    }
+
+    fn finished(&self) -> bool {
+        // The last step loaded and settled, [`HANG`] past the schedule's end; or the climb
+        // stopped and held still to then.
+        let Some(last) = self.windows.last() else {
+            return true;
+        };
+        let t = self.clock;
+        let k = self.windows.len() - 1;
+        t >= last.end + HANG
+            && (self.stopped.is_some()
+                || (self.current == k
+                    && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)))
+    }
+}
+
+impl ClimbController<'_> {
+    /// One tick on the schedule's clock (see [`Controller::step`]).
+    fn tick(&mut self, state: &State, cmd: &mut Command) {
         self.clock = state.time - self.behind;
         if let Some(k) = self.stopped {
             match self.frozen.as_mut() {
@@ -266,6 +288,7 @@ impl Controller for ClimbController<'_> {
                     // Missed (or out of time): the climb stops here.
                     self.stopped = Some(k);
                     self.stopped_at = t;
+                    self.clock = t;
                     self.steps[k].step(handed(&mut self.handed, state, t), cmd);
                     return;
                 }
@@ -279,20 +302,6 @@ impl Controller for ClimbController<'_> {
         } else {
             self.steps[k].step(at, cmd);
         }
-    }
-
-    fn finished(&self) -> bool {
-        // The last step loaded and settled, [`HANG`] past the schedule's end; or the climb
-        // stopped and held still to then.
-        let Some(last) = self.windows.last() else {
-            return true;
-        };
-        let t = self.clock;
-        let k = self.windows.len() - 1;
-        t >= last.end + HANG
-            && (self.stopped.is_some()
-                || (self.current == k
-                    && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)))
     }
 }
 

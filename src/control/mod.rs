@@ -64,6 +64,9 @@ pub struct Command {
     pub desired: Iso3,
     /// Whether the controller degraded (desired wrench out of reach, solver trouble).
     pub degraded: bool,
+    /// Where on its own schedule the controller is, when that is not the clock (s): a climb
+    /// that waited for a late step runs behind it. `None`: on the clock.
+    pub schedule: Option<f64>,
 }
 
 impl Command {
@@ -74,6 +77,7 @@ impl Command {
             demand: vec![0.0; nq],
             desired: Iso3::identity(),
             degraded: false,
+            schedule: None,
         }
     }
 }

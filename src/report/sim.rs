@@ -418,7 +418,7 @@ pub fn climb_svg(sc: &Scenario, results: &[SimResult]) -> Option<String> {
             for t in r
                 .ticks
                 .iter()
-                .filter(|t| t.time >= win.shift && t.time < win.end)
+                .filter(|t| t.schedule >= win.shift && t.schedule < win.end)
             {
                 for (j, l) in r.limits.iter().enumerate() {
                     if let Some(l) = l.filter(|l| *l > 0.0) {

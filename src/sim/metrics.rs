@@ -46,6 +46,9 @@ pub struct Tick {
     pub friction_usage: Vec<f64>,
     /// Contact modes (`stick`, `slide`, `free`).
     pub modes: Vec<&'static str>,
+    /// Where on its own schedule the controller was (s; the time unless it ran behind it, as
+    /// a climb that waited for a late step does): what a step's window is measured in.
+    pub schedule: f64,
 }
 
 /// The result of a run.
@@ -169,6 +172,7 @@ impl Observer for Recorder {
         }
         r.ticks.push(Tick {
             time: phys.time,
+            schedule: cmd.schedule.unwrap_or(phys.time),
             position: phys.base.translation.vector,
             orientation: {
                 let c = phys.base.rotation.coords;

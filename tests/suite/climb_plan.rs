@@ -620,6 +620,35 @@ fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_beh
         "{behind} s behind"
     );
     assert!((r.duration - (last_end + climb::control::HANG + behind)).abs() < 0.01);
+    // Its ticks carry the schedule's clock (what a step's window, and the picture's per-step
+    // bars, are measured in): behind the time by that much at the end.
+    let last = r.ticks.last().unwrap();
+    assert!((last.time - last.schedule - behind).abs() < 0.01);
+    // The ticks allocate nothing through the retries and the wait (after a first tick).
+    {
+        let c = sc.climb.as_ref().unwrap();
+        let settings = climb::statics::ProgramSettings {
+            torque_limit: sc.torque_limit,
+            ..Default::default()
+        };
+        let mut ctl = climb::control::ClimbController::new(
+            &sc.model,
+            &sc.holds,
+            &c.plan,
+            &c.windows,
+            sc.cfc.clone(),
+            &settings,
+            &c.timing,
+        )
+        .unwrap();
+        let mut sim = climb::sim::Simulation::new(&sc).unwrap();
+        sim.run(&mut ctl, &mut climb::sim::NoObserver, 0.01);
+        let (n, end) = crate::common::alloc::allocations(|| {
+            sim.run(&mut ctl, &mut climb::sim::NoObserver, f64::INFINITY)
+        });
+        assert_eq!(n, 0, "the waiting climb's ticks allocated {n} times");
+        assert!((ctl.behind() - behind).abs() < 1e-9 && !end.fell);
+    }
     let blind = climb::sim::Scenario {
         force_sensors: false,
         ..sc.clone()
