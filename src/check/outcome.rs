@@ -181,7 +181,7 @@ pub struct ContactResult {
     /// `None` for a cone given as edges (no μ). Always finite in a check report: an unloaded
     /// contact has usage 0, and tangential force within the verification tolerance at a
     /// contact with no normal force reads as 1 (see
-    /// [`Hold::friction_usage`](crate::Hold::friction_usage)).
+    /// [`Hold::friction_usage`](crate::holds::Hold::friction_usage)).
     pub friction_usage: Option<f64>,
 }
 

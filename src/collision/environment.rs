@@ -60,8 +60,8 @@ impl Environment {
     /// The obstacles of `holds` (`environment:` section).
     ///
     /// # Errors
-    /// [`Error::Io`] or [`Error::InvalidInput`] for a mesh that cannot be read or is
-    /// degenerate.
+    /// [`Error::Io`](crate::Error::Io) or [`Error::InvalidInput`](crate::Error::InvalidInput)
+    /// for a mesh that cannot be read or is degenerate.
     pub fn from_holds(holds: &HoldSet) -> Result<Environment> {
         let mut obstacles = Vec::new();
         for e in &holds.environment {

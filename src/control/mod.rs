@@ -15,7 +15,8 @@ pub use climb::{
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
     StepController, StepPhase, StepTiming, BREAK_DISTANCE, BREAK_FORCE, BREAK_LOAD, BREAK_TIME,
-    BREAK_USAGE, PRESS_FORCE, SEARCH_RAMP, STOPPED_LAG, STOPPED_SPEED, TOUCH_FORCE,
+    BREAK_USAGE, DESCENT_DWELL, DESCENT_SLOWDOWN, PRESS_FORCE, RETRIES, RETRY_OFFSET, RETRY_SPEED,
+    SEARCH_RAMP, STOPPED_LAG, STOPPED_SPEED, TOUCH_FORCE,
 };
 pub use trajectory::Trajectory;
 

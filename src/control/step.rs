@@ -2,8 +2,9 @@
 //! while CFC holds the chassis on the others. Phases on the step's clock:
 //! - **unload**: the limb's normal-force bound ramped from its load down to [`BREAK_LOAD`] (or,
 //!   sensing its force, until that force is [`BREAK_USAGE`] of the way from the program's
-//!   friction margin to the cone's edge), then to 0 while the limb **breaks away**: pulled off along its hold's
-//!   normal through `Jᵀ` by the load it still has and [`BREAK_FORCE`] more (a step in the
+//!   friction margin to the cone's edge), then to 0 while the limb **breaks away**: pulled
+//!   off along its hold's normal through `Jᵀ` by the load it still has and [`BREAK_FORCE`]
+//!   more (a step in the
 //!   force, so that its normal force crosses zero at once instead of dwindling to nothing under
 //!   whatever tangential force the rest of the robot leaves on it: that is where a finger slips
 //!   as it lets go), its joints only damped, until it is [`BREAK_DISTANCE`] off (or
@@ -36,8 +37,8 @@
 //! A limb that has not reached its hold [`reach`](StepTiming::reach) after the swing's end
 //! (its landing and search done) and, sensing force, after its retries
 //! ([`retries_time`](StepController::retries_time) more), or that sinks through where it
-//! touched when it is pressed on (it felt something that gave way), has **missed** it, and the chassis stays on the
-//! others. The force programs of both stances are built at set-up; a tick allocates nothing.
+//! touched when it is pressed on (it felt something that gave way), has **missed** it, and
+//! the chassis stays on the others. The force programs of both stances are built at set-up; a tick allocates nothing.
 
 use super::{CfcController, CfcGains, Command, Controller, State, Trajectory};
 use crate::contact::Contact;

@@ -267,9 +267,10 @@ pub struct EndEffector {
     pub body_point: Vec3,
     /// The joints on the path from the base to the link (base side first), mimics included.
     pub limb: Vec<JointId>,
-    /// Where the contact point comes from: with [`ContactGeometry::Support`] it is the
-    /// support point of the link's collision shapes toward the hold, and `body_point` (the
-    /// link origin) is used only while no hold normal is known.
+    /// Where the contact point comes from: with
+    /// [`ContactGeometry::Support`](crate::model::ContactGeometry::Support) it is the support
+    /// point of the link's collision shapes toward the hold, and `body_point` (the link
+    /// origin) is used only while no hold normal is known.
     pub contact: super::contact::ContactGeometry,
     /// For a point of a surface contact (a polygon of the sidecar): its place in the
     /// polygon, whose points are consecutive end effectors of the same link.

@@ -2,15 +2,17 @@
 //! along the old hold's normal and approach along the new one's (each turned halfway away
 //! from the nearest obstacle's surface when it runs along it, beyond the lift-off's first
 //! [`BREAK_AWAY`] and the approach's last [`descent`](LimbMoveSettings::descent), which run
-//! straight along the normal), in Cartesian steps (each an
+//! straight along the normal; a move whose straight descent is blocked is tried with the
+//! approach turned beyond its last [`BREAK_AWAY`]), in Cartesian steps (each an
 //! inverse-kinematics solution warm from the last, the other contacts kept on their holds,
 //! checked for reach and joint continuity), and between them a transfer: first the contact
 //! point on the straight line between the lifted points, in the same Cartesian steps (the limb
 //! keeps its branch); when that fails, in joint space (where a wrist may turn over, away from
 //! the holds): straight when that is collision-free, else found by RRT-Connect. Every sample
-//! is checked for collisions, the moving limb excused against the surfaces only near its holds; the first sample that fails says why. Written
-//! here: a sampling planner for one limb needs only the collision query climb has (no
-//! maintained Rust motion-planning crate takes a URDF tree and parry shapes).
+//! is checked for collisions, the moving limb excused against the surfaces only near its
+//! holds; the first sample that fails says why. Written here: a sampling planner for one limb
+//! needs only the collision query climb has (no maintained Rust motion-planning crate takes a
+//! URDF tree and parry shapes).
 
 use crate::check::stance_collision;
 use crate::collision::{CollisionModel, Environment};
