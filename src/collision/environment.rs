@@ -57,6 +57,16 @@ impl Environment {
         d.try_normalize(1e-12)
     }
 
+    /// Whether `p` is inside an obstacle by more than `margin` (m): a point a limb cannot
+    /// reach, a hold that cannot be there.
+    pub fn inside(&self, p: &crate::math::Vec3, margin: f64) -> bool {
+        let pt = Vector::new(p.x, p.y, p.z);
+        self.obstacles.iter().any(|o| {
+            let proj = o.shape.project_point(&o.pose, pt, false);
+            proj.is_inside && (proj.point - pt).length() > margin
+        })
+    }
+
     /// The obstacles of `holds` (`environment:` section).
     ///
     /// # Errors

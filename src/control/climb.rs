@@ -149,6 +149,8 @@ impl<'m> ClimbController<'m> {
             ));
         }
         let trajectory = climb_trajectory(plan, windows);
+        // The holds' surroundings, for the steps' retries (none into a wall).
+        let env = crate::collision::Environment::from_holds(holds).ok();
         let mut shifts = Vec::with_capacity(plan.steps.len());
         let mut steps = Vec::with_capacity(plan.steps.len());
         for (s, w) in plan.steps.iter().zip(windows) {
@@ -166,20 +168,26 @@ impl<'m> ClimbController<'m> {
                 start: s.base,
                 points: vec![(0.0, [0.0; 6])],
             };
-            steps.push(StepController::new(
-                model,
-                holds,
-                &s.contacts,
-                s.limb_move.clone(),
-                still,
-                gains.clone(),
-                settings,
-                StepTiming {
-                    swing: w.swing,
-                    ..*timing
-                },
-                w.step,
-            )?);
+            steps.push(
+                StepController::new(
+                    model,
+                    holds,
+                    &s.contacts,
+                    s.limb_move.clone(),
+                    still,
+                    gains.clone(),
+                    settings,
+                    StepTiming {
+                        swing: w.swing,
+                        ..*timing
+                    },
+                    w.step,
+                )
+                .map(|s| match &env {
+                    Some(env) => s.with_environment(env),
+                    None => s,
+                })?,
+            );
         }
         Ok(ClimbController {
             shifts,

@@ -106,7 +106,9 @@ const STRAIGHT: f64 = 1e-3;
 /// find, each time a [`RETRY_OFFSET`] beside where it was believed: back up along the normal
 /// to where its final descent started, across, and down past the believed surface by
 /// [`search`](StepTiming::search) again. In turn toward the chassis, to either side, and away
-/// from it: a hold up to twice the offset beside the believed place is under one of them.
+/// from it (those whose line is clear of the environment's obstacles, with
+/// [`StepController::with_environment`]: not into the wall the hold is on): a hold up to twice
+/// the offset beside the believed place is under one of them.
 pub const RETRIES: usize = 4;
 
 /// How far beside the believed hold, in the hold's surface, each retry comes down (m).
@@ -192,8 +194,10 @@ pub struct StepController<'m> {
     /// How far above the believed hold each retry starts down (m): the move's final straight
     /// line, at least the search's length.
     top: f64,
-    /// The hold's surface directions the retries step along: toward the chassis and across.
-    across: (crate::math::Vec3, crate::math::Vec3),
+    /// Where beside the believed hold the retries come down, in turn (the first
+    /// `retry_count`): toward the chassis, to either side, away from it.
+    retry_offsets: [crate::math::Vec3; RETRIES],
+    retry_count: usize,
     /// The limb's own joint coordinates (the ones the swing drives; no other contact's limb
     /// moves them).
     joints: Vec<usize>,
@@ -368,7 +372,8 @@ impl<'m> StepController<'m> {
                     .try_normalize(1e-9)
                     .unwrap_or(crate::math::Vec3::y())
             });
-        let across = (e1, n1.cross(&e1));
+        let e2 = n1.cross(&e1);
+        let retry_offsets = [e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET);
         Ok(StepController {
             model,
             before,
@@ -378,7 +383,8 @@ impl<'m> StepController<'m> {
             limb_move,
             descent,
             top,
-            across,
+            retry_offsets,
+            retry_count: RETRIES,
             joints,
             timing,
             start,
@@ -476,6 +482,39 @@ impl StepController<'_> {
         }
     }
 
+    /// The step in the environment `env`: its retries out of the nearest obstacle's surface
+    /// (off the wall the hold is on, rather than toward the chassis), to either side, and
+    /// into it, and only those whose line is clear of every obstacle from
+    /// [`top`](Self::top) above the believed hold down to its surface: not into the wall.
+    pub fn with_environment(mut self, env: &crate::collision::Environment) -> Self {
+        let (at, n) = self.hold;
+        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let top = self.top;
+        // Looked for from just off the hold, on the robot's side (as a lift-off's direction).
+        let side = self.retry_offsets[0] / RETRY_OFFSET;
+        if let Some(w) = env.away_from_nearest(&(at + n * 0.005 + side * 0.005)) {
+            if let Some(e1) = (w - n * n.dot(&w)).try_normalize(1e-6) {
+                let e2 = n.cross(&e1);
+                self.retry_offsets = [e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET);
+            }
+        }
+        let mut kept = 0;
+        for k in 0..self.retry_count {
+            let o = self.retry_offsets[k];
+            // (Its part past the believed surface is into the hold's own support, and a
+            // ledge's runs into the wall behind it: judged from the surface up.)
+            let clear = [top, 0.0]
+                .iter()
+                .all(|s| !env.inside(&(end + o + n * *s), 1e-3));
+            if clear {
+                self.retry_offsets[kept] = o;
+                kept += 1;
+            }
+        }
+        self.retry_count = kept;
+        self
+    }
+
     /// Where the search leads the contact point `tau` s into it, how fast (m, m/s), and
     /// whether it is over (then at its last point, still): first on past the move's end along
     /// the hold's inward normal ([`search_depth`](Self::search_depth)) until the step's
@@ -493,7 +532,7 @@ impl StepController<'_> {
         }
         let mut tau = tau - first;
         let mut last = end - n * tm.search;
-        for k in 1..=RETRIES {
+        for k in 1..=self.retry_count {
             for (a, b, d) in self.retry_legs(k) {
                 if tau < d {
                     let u = tau / d;
@@ -507,7 +546,7 @@ impl StepController<'_> {
         (last, Vec3::zeros(), true)
     }
 
-    /// Retry `k`'s (from 1) three legs: from where the last search ended back up the normal to
+    /// Retry `k`'s (from 1 to `retry_count`) three legs: from where the last search ended back up the normal to
     /// [`top`](Self::top) above the believed hold, across to [`RETRY_OFFSET`] beside it, and
     /// down past it, each `(from, to, duration)`.
     fn retry_legs(&self, k: usize) -> [(crate::math::Vec3, crate::math::Vec3, f64); 3] {
@@ -515,13 +554,9 @@ impl StepController<'_> {
         let (_, n) = self.hold;
         let end = self.limb_move.points[self.limb_move.points.len() - 1];
         let speed = self.search_speed();
-        let (e1, e2) = self.across;
         let offset = |k: usize| match k {
             0 => crate::math::Vec3::zeros(),
-            1 => e1 * RETRY_OFFSET,
-            2 => e2 * RETRY_OFFSET,
-            3 => -e2 * RETRY_OFFSET,
-            _ => -e1 * RETRY_OFFSET,
+            k => self.retry_offsets[k - 1],
         };
         let (o0, o1) = (offset(k - 1), offset(k));
         let (down, up) = (-n * tm.search, n * self.top);
@@ -536,7 +571,7 @@ impl StepController<'_> {
     /// How long all the retries take, when a limb that senses its forces finds its hold in
     /// none (s): the most a step can run past its `reach`.
     pub fn retries_time(&self) -> f64 {
-        (1..=RETRIES)
+        (1..=self.retry_count)
             .flat_map(|k| self.retry_legs(k))
             .map(|(_, _, d)| d)
             .sum()

@@ -202,7 +202,9 @@ pub struct Disturbances {
 pub struct TrialSpec {
     /// Holds displaced by up to `radius` (m) in a uniformly random direction (in the robot's
     /// plane for a planar base), the distance uniform in `[0, radius]`: `(radius, hold ids)`
-    /// (the ids default to the stance's holds; a climb's, to every hold its plan uses).
+    /// (the ids default to the stance's holds; a climb's, to every hold its plan uses). A
+    /// draw that would put a hold inside an obstacle of the hold set's environment (into the
+    /// wall it is on) is mirrored out of it, in the obstacle's surface.
     pub hold_offsets: Option<(f64, Vec<String>)>,
     /// True μ scaled by a factor uniform in `[lo, hi]`.
     pub friction_scale: Option<(f64, f64)>,
@@ -775,8 +777,26 @@ impl Scenario {
             }
         };
         if let Some((radius, ids)) = &t.hold_offsets {
+            // (A hold cannot be inside the wall it is on: a draw that would put it there is
+            // mirrored out, in the obstacle's surface.)
+            let env = crate::collision::Environment::from_holds(&self.holds).ok();
             for id in ids {
-                let off = direction(&mut u) * (radius * u());
+                let mut off = direction(&mut u) * (radius * u());
+                let before = d
+                    .hold_offsets
+                    .iter()
+                    .find(|(h, _)| h == id)
+                    .map_or(Vec3::zeros(), |(_, o)| *o);
+                if let (Some(env), Ok(h)) = (&env, self.holds.hold(id)) {
+                    let at = self.holds.get(h).position + before + off;
+                    if env.inside(&at, 1e-9) {
+                        if let Some(w) = env.away_from_nearest(&at) {
+                            if off.dot(&w) < 0.0 {
+                                off -= w * (2.0 * off.dot(&w));
+                            }
+                        }
+                    }
+                }
                 match d.hold_offsets.iter_mut().find(|(h, _)| h == id) {
                     Some((_, o)) => *o += off,
                     None => d.hold_offsets.push((id.clone(), off)),

@@ -562,6 +562,25 @@ fn a_plan_file_reads_back_as_written_and_bad_ones_are_refused_naming_the_step() 
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A climb scenario's CFC, kept to ask it how far behind it ran and where it stopped.
+fn climb_controller(sc: &climb::sim::Scenario) -> climb::control::ClimbController<'_> {
+    let c = sc.climb.as_ref().unwrap();
+    let settings = climb::statics::ProgramSettings {
+        torque_limit: sc.torque_limit,
+        ..Default::default()
+    };
+    climb::control::ClimbController::new(
+        &sc.model,
+        &sc.holds,
+        &c.plan,
+        &c.windows,
+        sc.cfc.clone(),
+        &settings,
+        &c.timing,
+    )
+    .unwrap()
+}
+
 #[test]
 fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_behind_schedule() {
     // The first step's hold 2.5 cm from where the plan has it, across its surface (beyond its
@@ -588,21 +607,7 @@ fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_beh
     .unwrap();
     let sc = climb::sim::Scenario::from_file(dir.join("aside.yaml")).unwrap();
     let run = |sc: &climb::sim::Scenario| {
-        let c = sc.climb.as_ref().unwrap();
-        let settings = climb::statics::ProgramSettings {
-            torque_limit: sc.torque_limit,
-            ..Default::default()
-        };
-        let mut ctl = climb::control::ClimbController::new(
-            &sc.model,
-            &sc.holds,
-            &c.plan,
-            &c.windows,
-            sc.cfc.clone(),
-            &settings,
-            &c.timing,
-        )
-        .unwrap();
+        let mut ctl = climb_controller(sc);
         let r = climb::sim::simulate(sc, &mut ctl, &mut climb::sim::NoObserver).unwrap();
         (r, ctl.stopped(), ctl.behind())
     };
@@ -626,21 +631,7 @@ fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_beh
     assert!((last.time - last.schedule - behind).abs() < 0.01);
     // The ticks allocate nothing through the retries and the wait (after a first tick).
     {
-        let c = sc.climb.as_ref().unwrap();
-        let settings = climb::statics::ProgramSettings {
-            torque_limit: sc.torque_limit,
-            ..Default::default()
-        };
-        let mut ctl = climb::control::ClimbController::new(
-            &sc.model,
-            &sc.holds,
-            &c.plan,
-            &c.windows,
-            sc.cfc.clone(),
-            &settings,
-            &c.timing,
-        )
-        .unwrap();
+        let mut ctl = climb_controller(&sc);
         let mut sim = climb::sim::Simulation::new(&sc).unwrap();
         sim.run(&mut ctl, &mut climb::sim::NoObserver, 0.01);
         let (n, end) = crate::common::alloc::allocations(|| {
@@ -869,5 +860,87 @@ fn an_approach_comes_straight_down_its_holds_normal_for_its_descent_and_off_the_
     assert!(
         (fallback - climb::plan::BREAK_AWAY).abs() < 1e-9,
         "straight for {fallback} m"
+    );
+}
+
+#[test]
+fn a_steps_retries_beside_a_hold_on_a_wall_never_go_into_the_wall() {
+    // The bundled plan's first step, onto a jug on the wall (x = 0, solid behind): in its
+    // environment its four retries are off the wall, to either side and into it, and the one
+    // into the wall (its line inside it) is dropped.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_file(repo("holds/lemur_climb_wall.yaml")).unwrap();
+    let pf = climb::plan::read_plan(&repo("scenarios/lemur_climb.plan.yaml"), &m, &h).unwrap();
+    let step = &pf.plan.steps[0];
+    let still = climb::control::Trajectory::Waypoints {
+        start: step.base,
+        points: vec![(0.0, [0.0; 6])],
+    };
+    let make = || {
+        climb::control::StepController::new(
+            &m,
+            &h,
+            &step.contacts,
+            step.limb_move.clone(),
+            still.clone(),
+            Default::default(),
+            &climb::statics::ProgramSettings {
+                torque_limit: Some(3.0),
+                ..Default::default()
+            },
+            Default::default(),
+            0.0,
+        )
+        .unwrap()
+    };
+    let env = climb::collision::Environment::from_holds(&h).unwrap();
+    let (all, walled) = (make(), make().with_environment(&env));
+    // Each retry: up, across (1 or 2 cm) and down; the last one, from the far side back
+    // across 2 cm and down, is gone.
+    let (t4, t3) = (all.retries_time(), walled.retries_time());
+    assert!(
+        t3 < t4 && t3 > 0.6 * t4,
+        "{t3} s of retries, {t4} s without the wall"
+    );
+    let timing = climb::control::StepTiming::default();
+    let leg = |len: f64, v: f64| (len / v).max(climb::control::SEARCH_RAMP);
+    let search_speed =
+        timing.search / (timing.reach - timing.load - 0.5 * climb::control::SEARCH_RAMP);
+    // The dropped retry: from -e2 to -e1 is √2 cm across, then up and down the line.
+    let top = timing.search.max(0.015);
+    let dropped = leg(top + timing.search, climb::control::RETRY_SPEED)
+        + leg(
+            std::f64::consts::SQRT_2 * climb::control::RETRY_OFFSET,
+            climb::control::RETRY_SPEED,
+        )
+        + leg(top + timing.search, search_speed);
+    assert!(
+        (t4 - t3 - dropped).abs() < 1e-9,
+        "{} s dropped, {dropped} s expected",
+        t4 - t3
+    );
+}
+
+#[test]
+fn monte_carlo_never_displaces_a_hold_into_its_wall() {
+    // The bundled climb's trials displace every hold its plan uses up to 2 cm in a random
+    // direction; the holds are on the wall (x = 0, solid behind), and a draw into it is
+    // mirrored out: every true hold is off the wall, and the draws still reach 2 cm.
+    let sc = climb::sim::Scenario::from_file(repo("scenarios/lemur_climb.yaml")).unwrap();
+    let mut largest = 0.0f64;
+    let mut drawn = 0;
+    for i in 0..20 {
+        let tr = sc.trial(7, i).unwrap();
+        for (id, off) in &tr.disturbances.hold_offsets {
+            let at = sc.holds.get(sc.holds.hold(id).unwrap()).position + off;
+            assert!(at.x >= -1e-12, "trial {i}: {id} at {at:?}, in the wall");
+            assert!(off.norm() <= 0.02 + 1e-12);
+            largest = largest.max(off.x);
+            drawn += 1;
+        }
+    }
+    assert!(
+        drawn >= 20 * 30 && largest > 0.015,
+        "{drawn} draws, out to {largest} m"
     );
 }

@@ -1411,29 +1411,38 @@ fn a_hold_lower_than_believed_is_found_by_searching_past_it_when_forces_are_sens
     // without force sensing it cannot tell a lower hold from none and misses it, the chassis
     // held either way.
     let shift = -Vec3::new(0.8, 0.0, 0.6) * 0.015;
+    let (r, touched) = found_sensing_missed_blind(shift);
+    // Found where it is: the finger's contact is on the real ledge, 1.5 cm past the believed.
+    let timing = climb::control::StepTiming::default();
+    assert!(
+        touched > timing.unload + STEP_SWING + timing.load,
+        "touched at {touched} s, before the search"
+    );
+    assert_eq!(r.allocated, 0);
+}
+
+/// [`lemur_step`] onto a ledge `shift` from where it is believed, with force sensing (found
+/// and loaded, the chassis held, no allocation: the run and when it touched) and without
+/// (missed, the chassis held).
+fn found_sensing_missed_blind(shift: Vec3) -> (StepRun, f64) {
     let r = lemur_step(shift, true);
     assert_eq!(r.phase, climb::control::StepPhase::Hold);
     assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
-    assert!(r.new.2 > 1.0, "the lower ledge carries {} N", r.new.2);
+    assert!(r.new.2 > 1.0, "the ledge carries {} N", r.new.2);
     assert_eq!(r.old, climb::sim::ContactMode::Free);
     assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
     assert_eq!(r.allocated, 0);
-    // Found where it is: the finger's contact is on the real ledge, 1.5 cm past the believed.
     let touched = r
         .events
         .iter()
         .find(|(_, e)| *e == climb::sim::Event::Touch { contact: r.new.0 })
         .map(|(t, _)| *t)
         .expect("never touched");
-    let timing = climb::control::StepTiming::default();
-    assert!(
-        touched > timing.unload + STEP_SWING + timing.load,
-        "touched at {touched} s, before the search"
-    );
     let blind = lemur_step(shift, false);
     assert_eq!(blind.phase, climb::control::StepPhase::Missed);
     assert_eq!(blind.new.1, climb::sim::ContactMode::Free);
     assert!(blind.drift < 0.003, "the chassis drifted {} m", blind.drift);
+    (r, touched)
 }
 
 #[test]
@@ -1441,32 +1450,16 @@ fn a_hold_beside_where_it_was_believed_is_found_by_feeling_beside_it() {
     // The real ledge 2.5 cm aside, beyond its 2 cm size from the believed place: the finger
     // comes down its final line, lands and searches on past the surface and finds nothing.
     // Sensing force, it retries a centimetre beside the believed place (toward the chassis,
-    // to either side, away), finds the ledge on one of them and loads it, the chassis held;
+    // to either side, away: the step is not given the wall), finds the ledge on one of them
+    // and loads it, the chassis held;
     // blind, it cannot retry (it cannot tell a hold from none) and misses it.
-    let shift = Vec3::new(0.0, -0.025, 0.0);
-    let r = lemur_step(shift, true);
-    assert_eq!(r.phase, climb::control::StepPhase::Hold);
-    assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
-    assert!(r.new.2 > 1.0, "the ledge aside carries {} N", r.new.2);
-    assert_eq!(r.old, climb::sim::ContactMode::Free);
-    assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
-    assert_eq!(r.allocated, 0);
+    let (r, touched) = found_sensing_missed_blind(Vec3::new(0.0, -0.025, 0.0));
     // Found on a retry: after the first search's end.
-    let touched = r
-        .events
-        .iter()
-        .find(|(_, e)| *e == climb::sim::Event::Touch { contact: r.new.0 })
-        .map(|(t, _)| *t)
-        .expect("never touched");
     let timing = climb::control::StepTiming::default();
     assert!(
         touched > timing.unload + STEP_SWING + timing.reach,
         "touched at {touched} s, before the retries"
     );
-    let blind = lemur_step(shift, false);
-    assert_eq!(blind.phase, climb::control::StepPhase::Missed);
-    assert_eq!(blind.new.1, climb::sim::ContactMode::Free);
-    assert!(blind.drift < 0.003, "the chassis drifted {} m", blind.drift);
     // Nothing slips on the way (measured: no slip record).
     assert!(r
         .events
