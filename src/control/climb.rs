@@ -4,7 +4,7 @@
 //! set-up; a tick picks the one whose window it is in and allocates nothing. A step that is
 //! still feeling for its hold when its window ends (its retries, [`super::step::RETRIES`])
 //! holds the climb back: the next window starts when it has loaded its hold and settled, and
-//! the rest of the climb runs that much behind its schedule (at most [`CLIMB_SLACK`]). A step
+//! the rest of the climb runs that much behind its schedule (at most [`climb_slack`]). A step
 //! that has missed its hold stops the climb there: its controller keeps the chassis on the
 //! other limbs from then on, where it was (the clock it is handed stops, so the chassis is
 //! not led on along the rest of the climb).
@@ -35,10 +35,17 @@ pub struct StepWindow {
 /// Settling time after a step's loading, before the next shift (s).
 pub const SETTLE: f64 = 0.2;
 
-/// How far a climb may run behind its schedule (s): the time its steps' retries may take
-/// beyond their windows. A climb's simulation lasts its schedule and this much more at most,
-/// and ends when the climb is done.
-pub const CLIMB_SLACK: f64 = 60.0;
+/// How far a climb may run behind its schedule, per step (s): the time its steps' retries
+/// may take beyond their windows, on average ([`climb_slack`]). (All four retries of a step
+/// on the bundled wall take about 30 s.)
+pub const STEP_SLACK: f64 = 10.0;
+
+/// How far a climb of `steps` steps may run behind its schedule (s): [`STEP_SLACK`] a step,
+/// however its steps share it. A climb's simulation lasts its schedule, [`HANG`] and this
+/// much more at most, and ends when the climb is done.
+pub fn climb_slack(steps: usize) -> f64 {
+    STEP_SLACK * steps as f64
+}
 
 /// How long a climb's simulation goes on after its last step's window (s): the robot
 /// hanging on its last stance.
@@ -291,7 +298,11 @@ impl ClimbController<'_> {
                     self.current += 1;
                 }
                 StepPhase::Hold | StepPhase::Load => break,
-                StepPhase::Swing if t < self.windows[k].end + CLIMB_SLACK - self.behind => break,
+                StepPhase::Swing
+                    if t < self.windows[k].end + climb_slack(self.windows.len()) - self.behind =>
+                {
+                    break
+                }
                 _ => {
                     // Missed (or out of time): the climb stops here.
                     self.stopped = Some(k);

@@ -10,7 +10,7 @@ mod trajectory;
 
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{
-    climb_trajectory, schedule, ClimbController, StepWindow, CLIMB_SLACK, HANG, SETTLE,
+    climb_slack, climb_trajectory, schedule, ClimbController, StepWindow, HANG, SETTLE, STEP_SLACK,
 };
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{

@@ -576,10 +576,10 @@ impl Scenario {
         let timing = crate::control::StepTiming::default();
         let windows = crate::control::schedule(&pf.durations, &timing);
         // (The climb may run behind its schedule by its steps' retries: the simulation ends
-        // when it is done.)
-        let end = windows.last().map_or(0.0, |w| w.end)
-            + crate::control::HANG
-            + crate::control::CLIMB_SLACK;
+        // when it is done. The allowance within the longest run a scenario may have.)
+        let scheduled = windows.last().map_or(0.0, |w| w.end) + crate::control::HANG;
+        let end = (scheduled + crate::control::climb_slack(windows.len()))
+            .min(MAX_DURATION.max(scheduled));
         let duration = raw.duration.unwrap_or(end);
         if !(duration.is_finite() && duration > 0.0 && duration <= MAX_DURATION)
             || duration * raw.physics_rate > MAX_STEPS

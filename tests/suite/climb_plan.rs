@@ -621,7 +621,7 @@ fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_beh
     // Behind by at least one retry (up, across and down again: seconds), within the slack;
     // the run ends when the climb is done.
     assert!(
-        behind > 2.0 && behind < climb::control::CLIMB_SLACK,
+        behind > 2.0 && behind < climb::control::STEP_SLACK * plan.steps.len() as f64,
         "{behind} s behind"
     );
     assert!((r.duration - (last_end + climb::control::HANG + behind)).abs() < 0.01);
@@ -661,7 +661,10 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
     assert_eq!(climb_.windows.len(), plan.steps.len());
     // Simulated to its schedule's end, a second on, and the slack its retries may take.
     let last_end = climb_.windows.last().unwrap().end;
-    let (hang, slack) = (climb::control::HANG, climb::control::CLIMB_SLACK);
+    let (hang, slack) = (
+        climb::control::HANG,
+        climb::control::STEP_SLACK * plan.steps.len() as f64,
+    );
     assert!((sc.duration - (last_end + hang + slack)).abs() < 1e-9);
     assert_eq!(sc.torque_limit, Some(3.0));
     let contacts = sc.sim_contacts();
