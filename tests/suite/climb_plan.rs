@@ -784,18 +784,14 @@ fn an_approach_comes_straight_down_its_holds_normal_for_its_descent_and_off_the_
         descent: 0.015,
         ..Default::default()
     };
-    let limb = step.limb_move.end_effector;
-    let mv = climb::plan::limb_move(
-        &m,
-        &h,
-        &before,
-        limb,
-        step.limb_move.to,
-        &set,
-        Some((&geo.0, &geo.1)),
-    )
-    .unwrap()
-    .unwrap_or_else(|b| panic!("blocked: {b}"));
+    let moved = |set: &climb::plan::LimbMoveSettings| {
+        let limb = step.limb_move.end_effector;
+        let to = step.limb_move.to;
+        climb::plan::limb_move(&m, &h, &before, limb, to, set, Some((&geo.0, &geo.1)))
+            .unwrap()
+            .unwrap_or_else(|b| panic!("blocked: {b}"))
+    };
+    let mv = moved(&set);
     let hold = h.get(step.limb_move.to);
     assert!(
         hold.normal.dot(&Vec3::z()) > 0.99,
@@ -835,17 +831,7 @@ fn an_approach_comes_straight_down_its_holds_normal_for_its_descent_and_off_the_
         descent: set.lift,
         ..set.clone()
     };
-    let fell_back = climb::plan::limb_move(
-        &m,
-        &h,
-        &before,
-        limb,
-        step.limb_move.to,
-        &full,
-        Some((&geo.0, &geo.1)),
-    )
-    .unwrap()
-    .unwrap_or_else(|b| panic!("blocked: {b}"));
+    let fell_back = moved(&full);
     let straight_run = |points: &[Vec3]| {
         let mut run = 0.0f64;
         for p in points.iter().rev() {
