@@ -401,6 +401,11 @@ pub fn counter_uniform(seed: u64, i: u64, k: u64) -> f64 {
     (z >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// The length of the polyline through `points` (m; 0 for fewer than two).
+pub fn path_length(points: &[Vec3]) -> f64 {
+    points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
 /// The largest `|a_i − b_i|` (the ∞-norm of the difference; 0 for empty slices): how far a
 /// configuration moves from another in its fastest coordinate.
 pub fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {

@@ -364,16 +364,10 @@ impl<'m> StepController<'m> {
             .norm()
             .max(timing.search);
         let n1 = hold.1;
-        let toward = chassis - hold.0;
-        let e1 = (toward - n1 * n1.dot(&toward))
-            .try_normalize(1e-9)
-            .unwrap_or_else(|| {
-                n1.cross(&crate::math::Vec3::x())
-                    .try_normalize(1e-9)
-                    .unwrap_or(crate::math::Vec3::y())
-            });
-        let e2 = n1.cross(&e1);
-        let retry_offsets = [e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET);
+        let retry_offsets = retry_pattern(n1, chassis - hold.0)
+            .or_else(|| retry_pattern(n1, n1.cross(&crate::math::Vec3::x())))
+            .or_else(|| retry_pattern(n1, n1.cross(&crate::math::Vec3::y())))
+            .unwrap_or([crate::math::Vec3::zeros(); RETRIES]);
         Ok(StepController {
             model,
             before,
@@ -492,11 +486,11 @@ impl StepController<'_> {
         let top = self.top;
         // Looked for from just off the hold, on the robot's side (as a lift-off's direction).
         let side = self.retry_offsets[0] / RETRY_OFFSET;
-        if let Some(w) = env.away_from_nearest(&(at + n * 0.005 + side * 0.005)) {
-            if let Some(e1) = (w - n * n.dot(&w)).try_normalize(1e-6) {
-                let e2 = n.cross(&e1);
-                self.retry_offsets = [e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET);
-            }
+        if let Some(offsets) = env
+            .away_from_nearest(&(at + n * 0.005 + side * 0.005))
+            .and_then(|w| retry_pattern(n, w))
+        {
+            self.retry_offsets = offsets;
         }
         let mut kept = 0;
         for k in 0..self.retry_count {
@@ -546,9 +540,9 @@ impl StepController<'_> {
         (last, Vec3::zeros(), true)
     }
 
-    /// Retry `k`'s (from 1 to `retry_count`) three legs: from where the last search ended back up the normal to
-    /// [`top`](Self::top) above the believed hold, across to [`RETRY_OFFSET`] beside it, and
-    /// down past it, each `(from, to, duration)`.
+    /// Retry `k`'s (from 1 to `retry_count`) three legs: from where the last search ended
+    /// back up the normal to [`top`](Self::top) above the believed hold, across to
+    /// [`RETRY_OFFSET`] beside it, and down past it, each `(from, to, duration)`.
     fn retry_legs(&self, k: usize) -> [(crate::math::Vec3, crate::math::Vec3, f64); 3] {
         let tm = &self.timing;
         let (_, n) = self.hold;
@@ -770,11 +764,10 @@ impl Controller for StepController<'_> {
             }
         }
         let swing_end = self.swing_start.map(|t0| t0 + tm.swing);
-        // Feeling for the hold still (retries only when it can feel).
-        let searching = sensed
-            && self
-                .search_from
-                .is_some_and(|t2| !self.search_point(t - t2).2);
+        // Where the search (or a retry) leads the limb this tick, once it has started; feeling
+        // for the hold still while it is not over (retries only when it can feel).
+        let search = self.search_from.map(|t2| (t2, self.search_point(t - t2)));
+        let searching = sensed && search.is_some_and(|(_, (_, _, over))| !over);
         self.phase = match (self.touched, swing_end) {
             _ if self.missed => StepPhase::Missed,
             (Some((t1, _)), _) if t < t1 + tm.load => StepPhase::Load,
@@ -844,10 +837,10 @@ impl Controller for StepController<'_> {
                 let to = if sensed { Target::Touch } else { Target::Swing };
                 (to, 1.0 - share, -n * PRESS_FORCE * (1.0 - share))
             }
-            _ if self.search_from.is_some() => {
+            _ if search.is_some() => {
                 // Searching (or, missed, holding where the search ended, no longer pressing).
-                let t2 = self.search_from.unwrap_or(t);
-                let (point, velocity, _) = self.search_point(t - t2);
+                let zero = crate::math::Vec3::zeros();
+                let (t2, (point, velocity, _)) = search.unwrap_or((t, (zero, zero, true)));
                 let searching = self.phase == StepPhase::Swing;
                 let velocity = if searching {
                     velocity
@@ -935,8 +928,7 @@ fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (usize, f64, f
         }
         kv -= 1;
     }
-    let length =
-        |p: &[crate::math::Vec3]| -> f64 { p.windows(2).map(|w| (w[1] - w[0]).norm()).sum() };
+    let length = crate::math::path_length;
     let (before, on) = (length(&points[..=kv]), length(&points[kv..]));
     if kv == 0 || before + on <= 0.0 {
         return (0, 0.0, 0.0);
@@ -944,4 +936,16 @@ fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (usize, f64, f
     let dwell = DESCENT_DWELL.min(0.1 * duration) / duration;
     let f1 = (1.0 - dwell) * before / (before + DESCENT_SLOWDOWN * on);
     (kv, f1, f1 + dwell)
+}
+
+/// Where the retries come down beside a hold of normal `n`, in turn, [`RETRY_OFFSET`] from it
+/// in its surface: along `first` (made tangent), to either side of it, and against it; `None`
+/// when `first` is along the normal.
+fn retry_pattern(
+    n: crate::math::Vec3,
+    first: crate::math::Vec3,
+) -> Option<[crate::math::Vec3; RETRIES]> {
+    let e1 = (first - n * n.dot(&first)).try_normalize(1e-6)?;
+    let e2 = n.cross(&e1);
+    Some([e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET))
 }

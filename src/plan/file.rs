@@ -449,7 +449,7 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
         after[i].hold = to;
         let end = s.swing.q.last().expect("two at least");
         off_holds(&at("swing.q (its end)"), &step_base, end, &after)?;
-        let length = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+        let length = crate::math::path_length(&points);
         steps.push(PlanStep {
             contacts: contacts.clone(),
             shift,

@@ -379,7 +379,7 @@ fn limb_move_with(
     for qk in &q {
         points.push(mv.point_at(qk)?);
     }
-    let length = points.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let length = crate::math::path_length(&points);
     Ok(Ok(LimbMove {
         end_effector: limb,
         from,
