@@ -12,7 +12,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::math::check_vec;
 use crate::math::{Force, Inertia, Motion, Vec3};
-use crate::model::Model;
+use crate::model::{Base, Model};
 
 /// The base's motion subspace: column `k` is the world spatial twist of base coordinate `k`
 /// (only the first `model.base.nv()` entries are meaningful).
@@ -50,11 +50,12 @@ pub fn mass_matrix(model: &Model, data: &mut Data) {
         let c = data.composite[b];
         data.composite[p].add(&c);
     }
-    let m = &mut data.mass_matrix;
-    m.as_mut_slice().fill(0.0);
+    let n = model.nv();
+    let m = data.mass_matrix.as_mut_slice();
+    m.fill(0.0);
     let off = model.joint_offset();
     let nbase = model.base.nv();
-    let s0 = base_subspace(model, &data.world_from_base.translation.vector);
+    let p = data.world_from_base.translation.vector;
     for (ji, j) in model.joints.iter().enumerate() {
         let b = j.body;
         let f = data.composite[b.idx()].apply(&data.joint_motion[ji]);
@@ -70,24 +71,46 @@ pub fn mass_matrix(model: &Model, data: &mut Data) {
             let ck = off + jkj.coordinate.index();
             let val = mi * jkj.coordinate.multiplier() * data.joint_motion[jk.idx()].dot(&f);
             if jk.idx() == ji {
-                m[(ci, ci)] += val;
+                m[ci * n + ci] += val;
             } else {
-                m[(ci, ck)] += val;
-                m[(ck, ci)] += val;
+                m[ck * n + ci] += val;
+                m[ci * n + ck] += val;
             }
             k = model.bodies[kb.idx()].parent;
         }
-        for (r, s) in s0.iter().enumerate().take(nbase) {
-            let val = mi * s.dot(&f);
-            m[(r, ci)] += val;
-            m[(ci, r)] += val;
+        let rows = base_rows(&model.base, &p, &f);
+        for (r, x) in rows.iter().enumerate().take(nbase) {
+            let val = mi * x;
+            m[ci * n + r] += val;
+            m[r * n + ci] += val;
         }
     }
+    let s0 = base_subspace(model, &p);
     for i in 0..nbase {
-        let f = data.composite[0].apply(&s0[i]);
-        for (k, s) in s0.iter().enumerate().take(nbase) {
-            m[(k, i)] = s.dot(&f);
+        let rows = base_rows(&model.base, &p, &data.composite[0].apply(&s0[i]));
+        m[i * n..i * n + nbase].copy_from_slice(&rows[..nbase]);
+    }
+}
+
+/// `Sᵀ·f` for the base's motion subspace `S` at base origin `p` (world; the columns of
+/// [`base_subspace`]): the force and the moment about `p` for a floating base, their in-plane
+/// and normal parts for a planar one (entries from `base.nv()` on are zero).
+#[inline]
+fn base_rows(base: &Base, p: &Vec3, f: &Force) -> [f64; 6] {
+    match base {
+        Base::Floating => {
+            let t = f.ang - p.cross(&f.lin);
+            [f.lin.x, f.lin.y, f.lin.z, t.x, t.y, t.z]
         }
+        Base::Planar { normal, tangents } => [
+            tangents[0].dot(&f.lin),
+            tangents[1].dot(&f.lin),
+            normal.dot(&(f.ang - p.cross(&f.lin))),
+            0.0,
+            0.0,
+            0.0,
+        ],
+        Base::Fixed => [0.0; 6],
     }
 }
 
@@ -165,10 +188,8 @@ fn rnea_passes(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec
     }
     // Bodies without a joint other than the base do not exist (body i > 0 has a joint), so
     // force[0] now holds the whole tree's wrench.
-    let f0: Force = data.force[0];
-    for k in 0..nbase {
-        data.tau[k] = s0[k].dot(&f0);
-    }
+    let f0 = base_rows(&model.base, &p, &data.force[0]);
+    data.tau.as_mut_slice()[..nbase].copy_from_slice(&f0[..nbase]);
 }
 
 /// Bias forces `h(q, v)` (Coriolis, centrifugal and gravity; length nv) into `data.bias`:
@@ -308,17 +329,42 @@ pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
             *x = mi[j];
         }
     }
+    // The root block (coordinates 0..r, an ancestor of every other: a floating base) takes
+    // one fixed-size rank-1 update from each coordinate below it instead of one short update
+    // per entry, and is factored last, as the rest.
+    let r = tree.root();
+    let mut s = nalgebra::Matrix6::<f64>::zeros();
+    for a in 0..r {
+        for b in 0..r {
+            s[(a, b)] = m[a * n + b];
+        }
+    }
     for k in (0..n).rev() {
+        if k + 1 == r {
+            for a in 0..r {
+                d[a] = s[(a, a)];
+                for (x, &j) in l[tree.range(a)].iter_mut().zip(tree.ancestors(a)) {
+                    *x = s[(a, j)];
+                }
+            }
+        }
         let dk = d[k];
         if !(dk.is_finite() && dk > 0.0 && dk > 1e-13 * m[k * n + k].abs()) {
             return false;
         }
         let inv = 1.0 / dk;
         let rk = tree.range(k);
+        let ancestors = tree.ancestors(k);
+        // Below the root block, its r ancestors there are the last of k's chain.
+        let depth = if k >= r {
+            ancestors.len() - r
+        } else {
+            ancestors.len()
+        };
         // Rows of ancestors lie before row k in the flat list.
         let (lo, hi) = l.split_at_mut(rk.start);
         let lk = &mut hi[..rk.len()];
-        for (t, &i) in tree.ancestors(k).iter().enumerate() {
+        for (t, &i) in ancestors[..depth].iter().enumerate() {
             let lki = lk[t];
             let a = lki * inv;
             d[i] -= a * lki;
@@ -327,6 +373,14 @@ pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
                 *x -= a * y;
             }
             lk[t] = a;
+        }
+        if k >= r && r > 0 {
+            let mut u = nalgebra::Vector6::<f64>::zeros();
+            for (x, &i) in lk[depth..].iter_mut().zip(&ancestors[depth..]) {
+                u[i] = *x;
+                *x *= inv;
+            }
+            s -= (u * inv) * u.transpose();
         }
     }
     true

@@ -386,6 +386,83 @@ pub fn cholesky_solve_in_place(a: &mut [f64], n: usize, b: &mut [f64]) -> bool {
     true
 }
 
+/// Solves `G·x = r` in place for a symmetric positive definite `G` of `k × k` blocks of
+/// 3 × 3 (`k = r.len()`), block `(i, j)` for `i ≥ j` at `g[i·k + j]` (the lower triangle; the
+/// rest is not read), by a block Cholesky `G = L·Lᵀ`: `g` is overwritten by `L`'s blocks,
+/// with the inverse of each diagonal block in its place, and `r` by `x`. `false` when a
+/// pivot is not positive, not finite or below 1e-12 of its diagonal entry (the test of
+/// [`cholesky_solve_in_place`]): `G` singular or too ill-conditioned to trust. Fixed-size
+/// blocks: the contact system of a 3-D contact per block, the physics step's hot loop. Does
+/// not allocate.
+pub fn block_cholesky_solve(g: &mut [Mat3], r: &mut [Vec3]) -> bool {
+    let k = r.len();
+    let g = &mut g[..k * k];
+    for j in 0..k {
+        let mut d = g[j * k + j];
+        let diag = [d[(0, 0)], d[(1, 1)], d[(2, 2)]];
+        for t in 0..j {
+            let l = g[j * k + t];
+            d -= l * l.transpose();
+        }
+        let Some(inv) = cholesky3_inverse(&d, &diag) else {
+            return false;
+        };
+        g[j * k + j] = inv;
+        for i in j + 1..k {
+            let mut a = g[i * k + j];
+            for t in 0..j {
+                a -= g[i * k + t] * g[j * k + t].transpose();
+            }
+            g[i * k + j] = a * inv.transpose();
+        }
+    }
+    for j in 0..k {
+        let mut y = r[j];
+        for t in 0..j {
+            y -= g[j * k + t] * r[t];
+        }
+        r[j] = g[j * k + j] * y;
+    }
+    for j in (0..k).rev() {
+        let mut x = r[j];
+        for i in j + 1..k {
+            x -= g[i * k + j].transpose() * r[i];
+        }
+        r[j] = g[j * k + j].transpose() * x;
+    }
+    true
+}
+
+/// `L⁻¹` for the Cholesky factor `L` (lower) of a 3 × 3 `a = L·Lᵀ`, `None` when a pivot
+/// `Lᵢᵢ²` is not above `1e-12·diag[i]` (or not finite).
+#[inline]
+fn cholesky3_inverse(a: &Mat3, diag: &[f64; 3]) -> Option<Mat3> {
+    let ok = |p: f64, d: f64| p.is_finite() && p > 1e-12 * d.abs();
+    let p0 = a[(0, 0)];
+    if !ok(p0, diag[0]) {
+        return None;
+    }
+    let l00 = p0.sqrt();
+    let (l10, l20) = (a[(1, 0)] / l00, a[(2, 0)] / l00);
+    let p1 = a[(1, 1)] - l10 * l10;
+    if !ok(p1, diag[1]) {
+        return None;
+    }
+    let l11 = p1.sqrt();
+    let l21 = (a[(2, 1)] - l20 * l10) / l11;
+    let p2 = a[(2, 2)] - l20 * l20 - l21 * l21;
+    if !ok(p2, diag[2]) {
+        return None;
+    }
+    let l22 = p2.sqrt();
+    // The inverse of a lower triangle, lower.
+    let (i00, i11, i22) = (1.0 / l00, 1.0 / l11, 1.0 / l22);
+    let i10 = -l10 * i00 * i11;
+    let i21 = -l21 * i11 * i22;
+    let i20 = -(l20 * i00 + l21 * i10) * i22;
+    Some(Mat3::new(i00, 0.0, 0.0, i10, i11, 0.0, i20, i21, i22))
+}
+
 /// A uniform number in [0, 1) from the counters `(seed, i, k)`: SplitMix64's finaliser over
 /// a mix of the three. Counter-based, so draw `k` of item `i` is the same whoever computes
 /// it, in any order (sweep points and Monte Carlo trials split across threads, shards and

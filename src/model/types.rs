@@ -335,8 +335,12 @@ const NONE: usize = usize::MAX;
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoordinateTree {
     n: usize,
+    root: usize,
     layout: TreeLayout,
 }
+
+/// The longest root chain [`CoordinateTree::root`] reports (a floating base's coordinates).
+pub const MAX_ROOT: usize = 6;
 
 #[derive(Clone, Debug, PartialEq)]
 enum TreeLayout {
@@ -356,6 +360,7 @@ impl CoordinateTree {
     fn new(n: usize, parents: Option<Vec<usize>>) -> CoordinateTree {
         let dense = CoordinateTree {
             n,
+            root: n.min(MAX_ROOT),
             layout: TreeLayout::Dense {
                 descending: (0..n).rev().collect(),
             },
@@ -378,10 +383,28 @@ impl CoordinateTree {
             // One chain: the dense layout, without storing it.
             return dense;
         }
+        // The root chain: coordinates 0, 1, … each the parent of the next and an ancestor
+        // of every later coordinate (a floating base's six).
+        let mut root = 0;
+        while root < n.min(MAX_ROOT)
+            && (root == 0 || parents[root] == root - 1)
+            && (root + 1..n).all(|k| chain[start[k]..start[k + 1]].contains(&root))
+        {
+            root += 1;
+        }
         CoordinateTree {
             n,
+            root,
             layout: TreeLayout::Tree { start, chain },
         }
+    }
+
+    /// How many coordinates `0..r` (at most six) form a chain at the tree's root that is an
+    /// ancestor of every other coordinate: a floating base's six, a planar base's three (the
+    /// mass matrix's dense block, which [`crate::dynamics::mass_matrix_factor`] updates as one).
+    #[inline]
+    pub fn root(&self) -> usize {
+        self.root
     }
 
     /// The ancestors of coordinate `i`, nearest first (all smaller than `i`): the only `j < i`

@@ -16,7 +16,7 @@ use nalgebra::{DMatrix, DVector, Translation3, Unit, UnitQuaternion};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::holds::{Hold, HoldId};
-use crate::math::{Iso3, Vec3};
+use crate::math::{Iso3, Mat3, Vec3};
 use crate::model::{EndEffectorId, Model};
 
 /// How fast a free contact point must move toward its hold's surface to touch it (m/s).
@@ -156,6 +156,10 @@ impl Work {
         let dim = nv + 3 * nc;
         Work {
             rows: Vec::with_capacity(3 * nc),
+            made: Vec::with_capacity(nc),
+            blocks: vec![Mat3::zeros(); nc * nc],
+            rhs3: vec![Vec3::zeros(); nc],
+
             rhs0: vec![0.0; nv],
             v: DVector::zeros(nv),
             vdot: vec![0.0; nv],
@@ -186,6 +190,13 @@ impl Work {
 struct Work {
     /// Constraint rows `(contact, row direction, force direction)`.
     rows: Vec<(usize, Vec3, Vec3)>,
+    /// The contacts that hold (stick), for the world-axes solve.
+    made: Vec<usize>,
+    /// Their system `J·M⁻¹·Jᵀ` in 3 × 3 blocks (block `(b, a)` at `b·made + a`, `b ≥ a`),
+    /// then its block Cholesky factor.
+    blocks: Vec<Mat3>,
+    /// Their right-hand sides, then forces (world).
+    rhs3: Vec<Vec3>,
     /// Generalized forces without contacts (nv).
     rhs0: Vec<f64>,
     /// The velocity coordinates as a vector (nv).
@@ -447,120 +458,138 @@ impl<'m> Physics<'m> {
         }
         let (kp, kd) = self.stabilisation;
         w.vdot.fill(0.0);
+        let spatial = m.base.plane_normal().is_none();
         for _pass in 0..4 {
-            w.rows.clear();
-            for (i, c) in self.contacts.iter().enumerate() {
-                Self::rows(m, i, c, &mut w.rows);
-            }
-            let nr = w.rows.len();
-            for (c, pv) in self.contacts.iter().zip(w.point_v.iter_mut()) {
-                if c.mode != ContactMode::Free {
-                    *pv = point_velocity(&self.data.contact_jacobians[c.end_effector.idx()], &w.v);
+            // Every made contact sticking in 3-D: its three rows span the world axes, so the
+            // rows' system is solved in those (the same forces as in the rows' own frames,
+            // whose accelerations are linear in the direction), from 3 × 3 blocks.
+            let world = factored
+                && spatial
+                && !self
+                    .contacts
+                    .iter()
+                    .any(|c| matches!(c.mode, ContactMode::Slide { .. }));
+            // (Not positive definite: redundant contacts, which the rows' LU below takes.)
+            let world = world && world_forces(&self.data, &self.contacts, &self.dj, (kp, kd), w);
+            if !world {
+                w.rows.clear();
+                for (i, c) in self.contacts.iter().enumerate() {
+                    Self::rows(m, i, c, &mut w.rows);
                 }
-            }
-            // The Baumgarte-stabilised acceleration each row asks for.
-            for (k, (ci, r, _)) in w.rows.iter().enumerate() {
-                let c = &self.contacts[*ci];
-                let p = self.data.contact_positions[c.end_effector.idx()];
-                let e = r.dot(&(p - c.anchor));
-                w.b[k] =
-                    -r.dot(&self.dj[c.end_effector.idx()]) - kp * e - kd * r.dot(&w.point_v[*ci]);
-            }
-            let solved = if factored {
-                // J_r·M⁻¹·J_dᵀ = Z_r·D⁻¹·Z_dᵀ with Z = r·W, over the two contacts' common
-                // support (a prefix of both: the chains share their root end); then λ from
-                // (J_r·M⁻¹·J_dᵀ)·λ = b − J_r·x0 and v̇ = M⁻¹·(rhs0 + Σ Jᵀ·f).
-                let symmetric = w.rows.iter().all(|(_, r, d)| r == d);
-                for (k, (ci, r, d)) in w.rows.iter().enumerate() {
-                    let sup = &w.support[*ci];
-                    let wc = &w.wc[ci * nv..ci * nv + sup.len()];
-                    let (yk, zk) = (&mut w.y[k * nv..], &mut w.z[k * nv..]);
-                    for (t, (wt, &i)) in wc.iter().zip(sup).enumerate() {
-                        yk[t] = r.dot(wt);
-                        zk[t] = d.dot(wt) * w.pivot_inv[i];
+                let nr = w.rows.len();
+                for (c, pv) in self.contacts.iter().zip(w.point_v.iter_mut()) {
+                    if c.mode != ContactMode::Free {
+                        *pv = point_velocity(
+                            &self.data.contact_jacobians[c.end_effector.idx()],
+                            &w.v,
+                        );
                     }
                 }
-                let sol = &mut w.sol[nv..nv + nr];
-                for k in 0..nr {
-                    let ck = w.rows[k].0;
-                    let yk = &w.y[k * nv..(k + 1) * nv];
-                    for l in (if symmetric { k } else { 0 })..nr {
-                        let len = w.common[ck * nc + w.rows[l].0];
-                        let zl = &w.z[l * nv..l * nv + len];
-                        let a: f64 = yk[..len].iter().zip(zl).map(|(y, z)| y * z).sum();
-                        // Column-major (l, k); for the symmetric case its lower triangle.
-                        w.schur[k * nr + l] = a;
-                    }
-                    sol[k] = w.b[k] - w.rows[k].1.dot(&w.jx0[ck]);
+                // The Baumgarte-stabilised acceleration each row asks for.
+                for (k, (ci, r, _)) in w.rows.iter().enumerate() {
+                    let c = &self.contacts[*ci];
+                    let p = self.data.contact_positions[c.end_effector.idx()];
+                    let e = r.dot(&(p - c.anchor));
+                    w.b[k] = -r.dot(&self.dj[c.end_effector.idx()])
+                        - kp * e
+                        - kd * r.dot(&w.point_v[*ci]);
                 }
-                let mut ok = symmetric && {
-                    w.b[..nr].copy_from_slice(sol);
-                    crate::math::cholesky_solve_in_place(&mut w.schur, nr, sol)
+                let solved = if factored {
+                    // J_r·M⁻¹·J_dᵀ = Z_r·D⁻¹·Z_dᵀ with Z = r·W, over the two contacts' common
+                    // support (a prefix of both: the chains share their root end); then λ from
+                    // (J_r·M⁻¹·J_dᵀ)·λ = b − J_r·x0 and v̇ = M⁻¹·(rhs0 + Σ Jᵀ·f).
+                    let symmetric = w.rows.iter().all(|(_, r, d)| r == d);
+                    for (k, (ci, r, d)) in w.rows.iter().enumerate() {
+                        let sup = &w.support[*ci];
+                        let wc = &w.wc[ci * nv..ci * nv + sup.len()];
+                        let (yk, zk) = (&mut w.y[k * nv..], &mut w.z[k * nv..]);
+                        for (t, (wt, &i)) in wc.iter().zip(sup).enumerate() {
+                            yk[t] = r.dot(wt);
+                            zk[t] = d.dot(wt) * w.pivot_inv[i];
+                        }
+                    }
+                    let sol = &mut w.sol[nv..nv + nr];
+                    for k in 0..nr {
+                        let ck = w.rows[k].0;
+                        let yk = &w.y[k * nv..(k + 1) * nv];
+                        for l in (if symmetric { k } else { 0 })..nr {
+                            let len = w.common[ck * nc + w.rows[l].0];
+                            let zl = &w.z[l * nv..l * nv + len];
+                            let a: f64 = yk[..len].iter().zip(zl).map(|(y, z)| y * z).sum();
+                            // Column-major (l, k); for the symmetric case its lower triangle.
+                            w.schur[k * nr + l] = a;
+                        }
+                        sol[k] = w.b[k] - w.rows[k].1.dot(&w.jx0[ck]);
+                    }
+                    let mut ok = symmetric && {
+                        w.b[..nr].copy_from_slice(sol);
+                        crate::math::cholesky_solve_in_place(&mut w.schur, nr, sol)
+                    };
+                    if !ok {
+                        if symmetric {
+                            // Not positive definite after all (redundant rows): LU of the whole.
+                            sol.copy_from_slice(&w.b[..nr]);
+                            for k in 0..nr {
+                                for l in k..nr {
+                                    let len = w.common[w.rows[k].0 * nc + w.rows[l].0];
+                                    let a: f64 = w.y[k * nv..k * nv + len]
+                                        .iter()
+                                        .zip(&w.z[l * nv..l * nv + len])
+                                        .map(|(y, z)| y * z)
+                                        .sum();
+                                    w.schur[k * nr + l] = a;
+                                    w.schur[l * nr + k] = a;
+                                }
+                            }
+                        } else {
+                            // Entry (k, l) was written at k·nr + l: transpose to column-major.
+                            for k in 0..nr {
+                                for l in 0..k {
+                                    w.schur.swap(k * nr + l, l * nr + k);
+                                }
+                            }
+                        }
+                        ok = crate::math::lu_solve_in_place(&mut w.schur, nr, sol, &mut w.swaps);
+                    }
+                    ok
+                } else {
+                    let dim = nv + nr;
+                    let kkt = &mut w.kkt[..dim * dim];
+                    kkt.fill(0.0);
+                    for c in 0..nv {
+                        for r in 0..nv {
+                            kkt[c * dim + r] = self.data.mass_matrix[(r, c)];
+                        }
+                    }
+                    for (k, (ci, r, d)) in w.rows.iter().enumerate() {
+                        let j = &self.data.contact_jacobians[self.contacts[*ci].end_effector.idx()];
+                        for col in 0..nv {
+                            let jc = j.column(col);
+                            kkt[col * dim + nv + k] = r.x * jc[0] + r.y * jc[1] + r.z * jc[2];
+                            kkt[(nv + k) * dim + col] = -(d.x * jc[0] + d.y * jc[1] + d.z * jc[2]);
+                        }
+                    }
+                    let sol = &mut w.sol[..dim];
+                    sol[..nv].copy_from_slice(&w.rhs0);
+                    sol[nv..].copy_from_slice(&w.b[..nr]);
+                    let ok = crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps);
+                    w.vdot.copy_from_slice(&sol[..nv]);
+                    ok
                 };
-                if !ok {
-                    if symmetric {
-                        // Not positive definite after all (redundant rows): LU of the whole.
-                        sol.copy_from_slice(&w.b[..nr]);
-                        for k in 0..nr {
-                            for l in k..nr {
-                                let len = w.common[w.rows[k].0 * nc + w.rows[l].0];
-                                let a: f64 = w.y[k * nv..k * nv + len]
-                                    .iter()
-                                    .zip(&w.z[l * nv..l * nv + len])
-                                    .map(|(y, z)| y * z)
-                                    .sum();
-                                w.schur[k * nr + l] = a;
-                                w.schur[l * nr + k] = a;
-                            }
-                        }
-                    } else {
-                        // Entry (k, l) was written at k·nr + l: transpose to column-major.
-                        for k in 0..nr {
-                            for l in 0..k {
-                                w.schur.swap(k * nr + l, l * nr + k);
-                            }
-                        }
-                    }
-                    ok = crate::math::lu_solve_in_place(&mut w.schur, nr, sol, &mut w.swaps);
+                if !solved {
+                    return Err(Error::invalid(
+                        "simulation",
+                        format!("singular contact dynamics at t = {:.4} s", self.time),
+                    ));
                 }
-                ok
-            } else {
-                let dim = nv + nr;
-                let kkt = &mut w.kkt[..dim * dim];
-                kkt.fill(0.0);
-                for c in 0..nv {
-                    for r in 0..nv {
-                        kkt[c * dim + r] = self.data.mass_matrix[(r, c)];
-                    }
+                let sol = &w.sol;
+                w.force.fill(Vec3::zeros());
+                for (k, (ci, _, d)) in w.rows.iter().enumerate() {
+                    w.force[*ci] += d * sol[nv + k];
                 }
-                for (k, (ci, r, d)) in w.rows.iter().enumerate() {
-                    let j = &self.data.contact_jacobians[self.contacts[*ci].end_effector.idx()];
-                    for col in 0..nv {
-                        let jc = j.column(col);
-                        kkt[col * dim + nv + k] = r.x * jc[0] + r.y * jc[1] + r.z * jc[2];
-                        kkt[(nv + k) * dim + col] = -(d.x * jc[0] + d.y * jc[1] + d.z * jc[2]);
-                    }
-                }
-                let sol = &mut w.sol[..dim];
-                sol[..nv].copy_from_slice(&w.rhs0);
-                sol[nv..].copy_from_slice(&w.b[..nr]);
-                let ok = crate::math::lu_solve_in_place(kkt, dim, sol, &mut w.swaps);
-                w.vdot.copy_from_slice(&sol[..nv]);
-                ok
-            };
-            if !solved {
-                return Err(Error::invalid(
-                    "simulation",
-                    format!("singular contact dynamics at t = {:.4} s", self.time),
-                ));
             }
-            let sol = &w.sol;
             // Contact forces and mode changes.
             let mut changed = false;
-            w.force.fill(Vec3::zeros());
-            for (k, (ci, _, d)) in w.rows.iter().enumerate() {
-                w.force[*ci] += d * sol[nv + k];
-            }
             if factored {
                 // M⁻¹·Σ Jᵀ·f = L⁻¹·D⁻¹·Σ Wᵀ·f.
                 w.vdot.fill(0.0);
@@ -702,6 +731,58 @@ impl<'m> Physics<'m> {
         crate::kinematics::contact_positions(self.model, &mut self.data);
         Ok(self.data.contact_positions[self.contacts[i].end_effector.idx()])
     }
+}
+
+/// The contact forces (world) into `w.force` when every made contact sticks in 3-D, from
+/// the rows' system in world axes: `G·f = b − J·x0` with `G = J·M⁻¹·Jᵀ` assembled from 3 × 3
+/// blocks `G_ab = Σ_t W_a[t]·D⁻¹_t·W_b[t]ᵀ` over the two contacts' common support, and the
+/// Baumgarte acceleration `b = −J̇v − kp·(p − anchor) − kd·J·v` per contact. `false` when `G`
+/// is not positive definite (redundant contacts). Does not allocate.
+fn world_forces(
+    data: &Data,
+    contacts: &[SimContact],
+    dj: &[Vec3],
+    (kp, kd): (f64, f64),
+    w: &mut Work,
+) -> bool {
+    let nc = contacts.len();
+    let nv = w.v.len();
+    w.made.clear();
+    w.made
+        .extend((0..nc).filter(|&i| contacts[i].mode == ContactMode::Stick));
+    let na = w.made.len();
+    w.force.fill(Vec3::zeros());
+    for (a, &ca) in w.made.iter().enumerate() {
+        let c = &contacts[ca];
+        let e = c.end_effector.idx();
+        let sup = &w.support[ca];
+        let mut pv = Vec3::zeros();
+        let jac = data.contact_jacobians[e].as_slice();
+        for &i in sup {
+            pv += Vec3::from_column_slice(&jac[3 * i..3 * i + 3]) * w.v[i];
+        }
+        w.point_v[ca] = pv;
+        let err = data.contact_positions[e] - c.anchor;
+        w.rhs3[a] = -dj[e] - err * kp - pv * kd - w.jx0[ca];
+        let wa = &w.wc[ca * nv..ca * nv + sup.len()];
+        for (b, &cb) in w.made.iter().enumerate().skip(a) {
+            let len = w.common[ca * nc + cb];
+            let wb = &w.wc[cb * nv..cb * nv + len];
+            // G_ba = Σ W_b·D⁻¹·W_aᵀ: rows of contact b, columns of contact a.
+            let mut g = Mat3::zeros();
+            for ((x, y), &i) in wb.iter().zip(&wa[..len]).zip(sup) {
+                g += (x * w.pivot_inv[i]) * y.transpose();
+            }
+            w.blocks[b * na + a] = g;
+        }
+    }
+    if !crate::math::block_cholesky_solve(&mut w.blocks[..na * na], &mut w.rhs3[..na]) {
+        return false;
+    }
+    for (a, &ca) in w.made.iter().enumerate() {
+        w.force[ca] = w.rhs3[a];
+    }
+    true
 }
 
 /// `J·v` for a 3 × nv point Jacobian: the point's velocity (world), without allocating.

@@ -264,6 +264,7 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
     // fall back to the dense chain, which must be exact too).
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (mut sparse, mut dense) = (0, 0);
+    let mut roots = std::collections::BTreeSet::new();
     for model in models() {
         let n = model.nv();
         if n == 0 {
@@ -271,6 +272,7 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
         }
         let tree = model.coordinate_tree();
         assert_eq!(tree.len(), n);
+        roots.insert(tree.root());
         if tree.is_dense() {
             assert_eq!(tree.entries(), n * (n - 1) / 2);
             dense += 1;
@@ -293,10 +295,18 @@ fn the_tree_factor_of_the_mass_matrix_solves_it() {
         }
     }
     assert!(sparse >= 10 && dense >= 1, "sparse {sparse}, dense {dense}");
+    // The factor's dense root block was exercised at a floating base's six coordinates, a
+    // planar base's three and below (a fixed base).
+    assert!(
+        roots.contains(&6) && roots.contains(&3) && roots.iter().any(|&r| r < 3),
+        "root chains {roots:?}"
+    );
     // Lemur: 6 base coordinates in a chain (15 entries), four limbs of three joints each on
     // the base (6 + 7 + 8 entries): 99 of the 153 below the diagonal.
     let lemur = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
     assert_eq!(lemur.coordinate_tree().entries(), 99);
+    // Its root chain, factored as one dense block: the six base coordinates.
+    assert_eq!(lemur.coordinate_tree().root(), 6);
     assert_eq!(lemur.coordinate_tree().ancestors(9), &[5, 4, 3, 2, 1, 0]);
     assert_eq!(
         lemur.coordinate_tree().ancestors(8),
@@ -324,6 +334,58 @@ fn ldlt_solves_symmetric_positive_definite_systems_and_refuses_others() {
             let mut m = ind.as_slice().to_vec();
             let mut x = rhs.as_slice().to_vec();
             assert!(!climb::math::cholesky_solve_in_place(&mut m, n, &mut x));
+        }
+    }
+    // The block form of the physics step's contact system: k blocks of 3 × 3, only the
+    // lower ones given.
+    for k in [1usize, 2, 4, 5] {
+        let n = 3 * k;
+        let a = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+        let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.1;
+        let rhs = DVector::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+        let want = spd.clone().lu().solve(&rhs).unwrap();
+        let blocks = |m: &DMatrix<f64>| -> Vec<climb::math::Mat3> {
+            (0..k * k)
+                .map(|p| {
+                    let (i, j) = (p / k, p % k);
+                    if i >= j {
+                        m.fixed_view::<3, 3>(3 * i, 3 * j).into_owned()
+                    } else {
+                        // Never read: poison.
+                        climb::math::Mat3::repeat(f64::NAN)
+                    }
+                })
+                .collect()
+        };
+        let mut g = blocks(&spd);
+        let mut x: Vec<Vec3> = (0..k)
+            .map(|i| Vec3::new(rhs[3 * i], rhs[3 * i + 1], rhs[3 * i + 2]))
+            .collect();
+        assert!(climb::math::block_cholesky_solve(&mut g, &mut x));
+        for i in 0..n {
+            let err = (x[i / 3][i % 3] - want[i]).abs();
+            assert!(
+                err < 1e-10 * (1.0 + want.amax()),
+                "k = {k}, entry {i}: {err}"
+            );
+        }
+        // Indefinite in the last block, and singular (a repeated row and column): refused.
+        let mut ind = spd.clone();
+        ind[(n - 1, n - 1)] = -ind[(n - 1, n - 1)] - 10.0;
+        let mut sing = spd.clone();
+        if k > 1 {
+            let r = sing.row(0).into_owned();
+            sing.set_row(n - 1, &r);
+            let c = sing.column(0).into_owned();
+            sing.set_column(n - 1, &c);
+        }
+        for bad in [ind, sing].iter().take(if k > 1 { 2 } else { 1 }) {
+            let mut g = blocks(bad);
+            let mut x = vec![Vec3::x(); k];
+            assert!(
+                !climb::math::block_cholesky_solve(&mut g, &mut x),
+                "k = {k}"
+            );
         }
     }
 }
