@@ -149,21 +149,7 @@ pub fn support_regions(
         ));
     }
     let data = stance.kinematics(model, holds)?;
-    let down = g / g.norm();
-    // The world axis least along gravity, made normal to it; then b = up × a.
-    let pick = (0..3)
-        .min_by(|&i, &j| down[i].abs().total_cmp(&down[j].abs()))
-        .unwrap_or(0);
-    let mut a = Vec3::zeros();
-    a[pick] = 1.0;
-    let a = (a - down * down.dot(&a)).normalize();
-    let b = (-down).cross(&a).map(|x| x + 0.0);
-    let mg = g * model.mass;
-    let column = |u: &Vec3| {
-        let m = u.cross(&mg);
-        model.base.wrench_to_rows(&[0.0, 0.0, 0.0, m.x, m.y, m.z])
-    };
-    let columns = [column(&a), column(&b)];
+    let axes = plane_axes(&g);
     let origin = data.com;
     let spread = stance
         .contacts
@@ -171,31 +157,94 @@ pub fn support_regions(
         .map(|c| (data.contact_positions[c.end_effector.idx()] - origin).norm())
         .fold(0.0, f64::max);
     let reach = 10.0 * spread + 1.0;
+    let ps = ProgramSettings {
+        method: if settings.program.method == Method::InteriorPoint {
+            Method::InteriorPoint
+        } else {
+            Method::Auto
+        },
+        torque_scale: 1.0,
+        ..settings.program.clone()
+    };
     let one = |torque_limits: bool| -> Result<Region> {
-        let ps = ProgramSettings {
-            method: if settings.program.method == Method::InteriorPoint {
-                Method::InteriorPoint
-            } else {
-                Method::Auto
-            },
-            torque_scale: 1.0,
-            ..settings.program.clone()
-        };
-        let variant = Variant::ComShift {
-            columns,
-            reach,
-            torque_limits,
-        };
-        let mut p = ForceProgram::new(model, holds, &stance.contacts, variant, &ps)?;
+        let mut p = com_shift_program(model, holds, &stance.contacts, &ps, torque_limits, reach)?;
         p.update(&data, &[0.0; 6][..p.num_base_rows()])?;
         project(&mut p, reach, rs)
     };
     Ok(Regions {
         origin,
-        axes: [a, b],
+        axes,
         torque_limited: one(true)?,
         friction_only: one(false)?,
     })
+}
+
+/// The plane normal to gravity `g` (non-zero): the world axis least along gravity, made
+/// normal to it, then `b = up × a`.
+fn plane_axes(g: &Vec3) -> [Vec3; 2] {
+    let down = g / g.norm();
+    let pick = (0..3)
+        .min_by(|&i, &j| down[i].abs().total_cmp(&down[j].abs()))
+        .unwrap_or(0);
+    let mut a = Vec3::zeros();
+    a[pick] = 1.0;
+    let a = (a - down * down.dot(&a)).normalize();
+    let b = (-down).cross(&a).map(|x| x + 0.0);
+    [a, b]
+}
+
+/// The force program of a support region of `contacts` (gravity from `holds`; the centre of
+/// mass shifted in the plane normal to it by at most `reach` m): built once, it serves every
+/// configuration of those contacts through [`ForceProgram::update`] and [`com_margin`]
+/// (the planner's use). `torque_limits` false: the friction-only region.
+///
+/// # Errors
+/// As [`support_regions`], and the program's construction errors.
+pub fn com_shift_program(
+    model: &Model,
+    holds: &HoldSet,
+    contacts: &[crate::contact::Contact],
+    settings: &ProgramSettings,
+    torque_limits: bool,
+    reach: f64,
+) -> Result<ForceProgram> {
+    let g = holds.gravity;
+    if g.norm().is_nan() || g.norm() <= 0.0 {
+        return Err(Error::invalid(
+            "support region",
+            format!("gravity is {g:?}: a support region needs gravity"),
+        ));
+    }
+    let mg = g * model.mass;
+    let column = |u: &Vec3| {
+        let m = u.cross(&mg);
+        model.base.wrench_to_rows(&[0.0, 0.0, 0.0, m.x, m.y, m.z])
+    };
+    let [a, b] = plane_axes(&g);
+    let variant = Variant::ComShift {
+        columns: [column(&a), column(&b)],
+        reach,
+        torque_limits,
+    };
+    ForceProgram::new(model, holds, contacts, variant, settings)
+}
+
+/// The signed distance (m; positive inside) of the centre of mass of the stance whose
+/// kinematics are `data` to the boundary of the support region of `program` (from
+/// [`com_shift_program`] with the same `reach`): the robustness margin of
+/// [`Region::margin`], from the inner polygon, so never more than the true distance.
+/// `−∞` when no centre-of-mass position holds (or the solver failed).
+///
+/// # Errors
+/// The program's update errors (a stance of other contacts, non-finite kinematics).
+pub fn com_margin(
+    program: &mut ForceProgram,
+    data: &crate::Data,
+    reach: f64,
+    rs: &RegionSettings,
+) -> Result<f64> {
+    program.update(data, &[0.0; 6][..program.num_base_rows()])?;
+    Ok(project(program, reach, rs)?.margin)
 }
 
 /// A direction, its support point and value.

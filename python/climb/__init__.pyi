@@ -302,10 +302,11 @@ def plan(
     holds_file: Optional[str] = None,
     lift: float = 0.02,
     descent: float = 0.015,
+    support_margin: float = 0.01,
 ) -> Dict[str, Any]:
     """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
-    plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift` and
-    `descent` as `climb plan --lift/--descent` (m)."""
+    plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift`,
+    `descent` and `support_margin` as `climb plan --lift/--descent/--support-margin` (m)."""
 
 class JointController:
     """The joint-angle baseline: the stance's joint angles planned along the trajectory by

@@ -1335,10 +1335,11 @@ impl CfcController {
 /// with their chassis poses, shifts and limb paths, or the furthest node and what blocked
 /// it): from the named `stance` of `holds` to `goal` (`height=H`, `height=H@LINK`,
 /// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
-/// `robot` and `holds` as given (paths relative to `out`'s folder). `lift` and `descent` are
-/// `climb plan`'s `--lift` and `--descent` (m). The GIL is released.
+/// `robot` and `holds` as given (paths relative to `out`'s folder). `lift`, `descent` and
+/// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m). The
+/// GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -1355,6 +1356,7 @@ fn plan<'py>(
     holds_file: Option<String>,
     lift: f64,
     descent: f64,
+    support_margin: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
@@ -1382,6 +1384,7 @@ fn plan<'py>(
             },
             torque_margin,
             friction_scale,
+            support_margin,
             limb_move: climb::plan::LimbMoveSettings {
                 lift,
                 descent,

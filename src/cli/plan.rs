@@ -44,6 +44,15 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     friction_scale: f64,
+    /// How far (m) every stance's centre of mass stays inside its friction-only support
+    /// region (friction scaled), before, during and after each step (0: not checked).
+    #[arg(
+        long,
+        default_value_t = 0.01,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    support_margin: f64,
     /// Lift-off and approach distance (m).
     #[arg(
         long,
@@ -129,6 +138,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         program: check.program.clone(),
         torque_margin: a.torque_margin,
         friction_scale: a.friction_scale,
+        support_margin: a.support_margin,
         limb_move: climb::plan::LimbMoveSettings {
             lift: a.lift,
             descent: a.descent,

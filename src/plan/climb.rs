@@ -189,6 +189,12 @@ pub struct PlanSettings {
     pub torque_margin: f64,
     /// … with every friction coefficient times this (default 0.8, CFC's friction margin).
     pub friction_scale: f64,
+    /// … and its centre of mass at least this far (m) inside the stance's friction-only
+    /// support region (every force in its cone, friction scaled; [`crate::region`]), before,
+    /// during (at every sample of the limb's path) and after a step (default 0.01; 0: not
+    /// checked). A stance near the region's edge has a contact with almost no load, which the
+    /// jolt of a limb letting go unloads.
+    pub support_margin: f64,
     /// Check collisions (default: true, when the robot has shapes).
     pub collision: bool,
     /// The limb moves' settings.
@@ -218,6 +224,7 @@ impl Default for PlanSettings {
             program: ProgramSettings::default(),
             torque_margin: 0.2,
             friction_scale: 0.8,
+            support_margin: 0.01,
             collision: true,
             limb_move: LimbMoveSettings::default(),
             shift_step: 0.01,
@@ -255,6 +262,9 @@ pub struct PlanStep {
     /// Min-max torque ratios (friction scaled) before, during (the supporting limbs, the
     /// worst sample of the move) and after the step.
     pub ratios: [f64; 3],
+    /// Support margins (m) before, during (the smallest along the limb's path) and after
+    /// the step ([`PlanSettings::support_margin`]; `None` when not checked).
+    pub margins: Option<[f64; 3]>,
 }
 
 impl PlanStep {
@@ -284,6 +294,8 @@ pub struct SearchStats {
     pub checks: usize,
     /// Limb moves planned.
     pub limb_moves: usize,
+    /// Support margins computed (a support region each).
+    pub margins: usize,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
@@ -326,6 +338,7 @@ struct Pending {
     base: Iso3,
     q_before: Vec<f64>,
     ratios: [f64; 3],
+    margins: [f64; 3],
 }
 
 #[derive(Clone, Debug)]
@@ -389,15 +402,19 @@ pub fn plan_climb(
         && s.max_time.is_finite()
         && s.max_time > 0.0
         && s.branching > 0
-        && s.max_move.is_none_or(|m| m.is_finite() && m > 0.0))
+        && s.max_move.is_none_or(|m| m.is_finite() && m > 0.0)
+        && s.support_margin.is_finite()
+        && (0.0..=1.0).contains(&s.support_margin))
     {
         return Err(Error::invalid(
             "plan settings",
             format!(
-                "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), shift step {}, \
-                 weight {} (≥ 1), time {} s, branching {}, max move {:?}",
+                "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), support margin {} \
+                 m (in [0, 1]), shift step {}, weight {} (≥ 1), time {} s, branching {}, max \
+                 move {:?}",
                 s.torque_margin,
                 s.friction_scale,
+                s.support_margin,
                 s.shift_step,
                 s.weight,
                 s.max_time,
@@ -445,6 +462,7 @@ pub fn plan_climb(
         settings,
         collision: if settings.collision { collision } else { None },
         programs: HashMap::new(),
+        regions: HashMap::new(),
         stats: SearchStats::default(),
         // Warm starts converge in tens of iterations when the holds are in reach; a pose
         // out of reach is common in the search and should fail fast.
@@ -806,9 +824,21 @@ fn moved(contacts: &[Contact], limb: EndEffectorId, to: HoldId) -> Vec<Contact> 
         .collect()
 }
 
-/// A chassis pose's score: the worst ratio, the three ratios, the three stances' joints
-/// (`None` when one is out of reach).
-type Scored = (f64, [f64; 3], Option<[Vec<f64>; 3]>);
+/// How far the planner's support regions let the centre of mass shift (m): beyond any
+/// climbing robot's reach, so a region cut there is as good as unbounded.
+const REGION_REACH: f64 = 20.0;
+
+/// The planner's support regions: refined to 1 % of their area (the margin is the inner
+/// polygon's, a lower bound).
+const REGION_SETTINGS: crate::region::RegionSettings = crate::region::RegionSettings {
+    tolerance: 1e-2,
+    max_directions: 64,
+};
+
+/// A chassis pose's score: the worst ratio (or the support margin's penalty), the three
+/// ratios, the three stances' joints (`None` when one is out of reach) and their support
+/// margins (∞ when not computed).
+type Scored = (f64, [f64; 3], Option<[Vec<f64>; 3]>, [f64; 3]);
 
 /// The planner's state: its cached force programs and counters.
 struct Planner<'a> {
@@ -817,6 +847,8 @@ struct Planner<'a> {
     settings: &'a PlanSettings,
     collision: Option<(&'a CollisionModel, &'a Environment)>,
     programs: HashMap<Vec<(u32, u32)>, ForceProgram>,
+    /// The support regions' programs, per contact set.
+    regions: HashMap<Vec<(u32, u32)>, ForceProgram>,
     stats: SearchStats,
     ik: IkSettings,
     /// The directions the chassis is moved in (unit, orthogonal): the plane of the start's
@@ -870,6 +902,46 @@ impl Planner<'_> {
             .fold(0.0, f64::max))
     }
 
+    /// The support margin of `contacts` at (`base`, `q`) (m, signed; friction scaled): how
+    /// far the centre of mass is inside the friction-only support region.
+    fn margin(&mut self, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Result<f64> {
+        self.stats.margins += 1;
+        let stance = stance_at(contacts, base, q);
+        let data = stance.kinematics(self.model, self.holds)?;
+        let key: Vec<(u32, u32)> = contacts
+            .iter()
+            .map(|c| (c.end_effector.0, c.hold.0))
+            .collect();
+        let p = match self.regions.entry(key) {
+            std::collections::hash_map::Entry::Occupied(o) => o.into_mut(),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                let mut p = crate::region::com_shift_program(
+                    self.model,
+                    self.holds,
+                    contacts,
+                    &self.settings.program,
+                    false,
+                    REGION_REACH,
+                )?;
+                p.set_friction_scale(self.settings.friction_scale);
+                v.insert(p)
+            }
+        };
+        crate::region::com_margin(p, &data, REGION_REACH, &REGION_SETTINGS)
+    }
+
+    /// How a support margin `m` scores beside the torque ratios against `threshold`: below
+    /// it at 1.25 × the required margin and more (the search's target), at it at the
+    /// required margin, above it below (0 when margins are not checked).
+    fn margin_score(&self, m: f64, threshold: f64) -> f64 {
+        let need = self.settings.support_margin;
+        if need <= 0.0 {
+            return 0.0;
+        }
+        let m = if m.is_finite() { m } else { -1.0 };
+        threshold - 0.05 + 0.05 * (1.25 * need - m) / (0.25 * need)
+    }
+
     fn collides(&mut self, contacts: &[Contact], base: &Iso3, q: &[f64]) -> Result<bool> {
         let Some((cm, env)) = self.collision else {
             return Ok(false);
@@ -910,10 +982,12 @@ impl Planner<'_> {
     }
 
     /// The worst ratio of the three stances of a step at `base` (10 + the distance left when
-    /// one is out of reach), and their joints.
+    /// one is out of reach), or the worse support margin's score when the ratios pass, and
+    /// their joints.
     fn score(&mut self, sets: &[Vec<Contact>; 3], base: &Iso3, warm: &[f64]) -> Result<Scored> {
         let mut qs: Vec<Vec<f64>> = Vec::with_capacity(3);
         let mut ratios = [f64::INFINITY; 3];
+        let mut margins = [f64::INFINITY; 3];
         let mut worst: f64 = 0.0;
         for (k, contacts) in sets.iter().enumerate() {
             // The supporting stance keeps the lifted limb where it was (just off its hold).
@@ -921,14 +995,21 @@ impl Planner<'_> {
             let q = match self.solve(contacts, base, from)? {
                 Ok(q) => q,
                 // Out of reach: graded by the distance left, for the search.
-                Err(distance) => return Ok((10.0 + distance, ratios, None)),
+                Err(distance) => return Ok((10.0 + distance, ratios, None, margins)),
             };
             ratios[k] = self.ratio(contacts, base, &q)?;
             worst = worst.max(ratios[k].min(9.0));
             qs.push(q);
         }
+        let threshold = 1.0 - self.settings.torque_margin;
+        if self.settings.support_margin > 0.0 && worst <= threshold {
+            for (k, contacts) in sets.iter().enumerate() {
+                margins[k] = self.margin(contacts, base, &qs[k])?;
+                worst = worst.max(self.margin_score(margins[k], threshold));
+            }
+        }
         let qs: [Vec<f64>; 3] = qs.try_into().expect("three stances");
-        Ok((worst, ratios, Some(qs)))
+        Ok((worst, ratios, Some(qs), margins))
     }
 
     /// The cheap part of a step of `limb` to `to` from `node`: a chassis pose where the
@@ -966,7 +1047,7 @@ impl Planner<'_> {
         ];
         for (a, b) in grid {
             let t = t0 + d_after * a + d_support * b;
-            let (f, _, _) = self.score(&sets, &at(t), &node.q)?;
+            let (f, _, _, _) = self.score(&sets, &at(t), &node.q)?;
             if best.is_none_or(|(g, _)| f < g) {
                 best = Some((f, t));
             }
@@ -982,7 +1063,7 @@ impl Planner<'_> {
             let mut simplex: Vec<(Vec3, f64)> = vec![(tbest, fbest)];
             for e in basis.clone() {
                 let t = tbest + e * 0.02;
-                let (f, _, _) = self.score(&sets, &at(t), &node.q)?;
+                let (f, _, _, _) = self.score(&sets, &at(t), &node.q)?;
                 simplex.push((t, f));
             }
             for _ in 0..40 {
@@ -993,16 +1074,16 @@ impl Planner<'_> {
                 let c = simplex[..dims].iter().map(|v| v.0).sum::<Vec3>() / dims as f64;
                 let worst = simplex[dims].0;
                 let xr = c + (c - worst);
-                let (fr, _, _) = self.score(&sets, &at(xr), &node.q)?;
+                let (fr, _, _, _) = self.score(&sets, &at(xr), &node.q)?;
                 if fr < simplex[0].1 {
                     let xe = c + (c - worst) * 2.0;
-                    let (fe, _, _) = self.score(&sets, &at(xe), &node.q)?;
+                    let (fe, _, _, _) = self.score(&sets, &at(xe), &node.q)?;
                     simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
                 } else if fr < simplex[dims - 1].1 {
                     simplex[dims] = (xr, fr);
                 } else {
                     let xc = c + (worst - c) * 0.5;
-                    let (fc, _, _) = self.score(&sets, &at(xc), &node.q)?;
+                    let (fc, _, _, _) = self.score(&sets, &at(xc), &node.q)?;
                     if fc < simplex[dims].1 {
                         simplex[dims] = (xc, fc);
                     } else {
@@ -1018,7 +1099,7 @@ impl Planner<'_> {
             (tbest, fbest) = simplex[0];
         }
         let base = at(tbest);
-        let (_, ratios, qs) = self.score(&sets, &base, &node.q)?;
+        let (_, ratios, qs, margins) = self.score(&sets, &base, &node.q)?;
         let names = ["before it", "on the supporting limbs", "after it"];
         let Some(qs) = qs else {
             return Ok(Err(format!(
@@ -1026,6 +1107,16 @@ impl Planner<'_> {
                 tbest.x, tbest.y, tbest.z
             )));
         };
+        if fbest > threshold && ratios.iter().all(|r| *r <= threshold) {
+            let k = (0..3)
+                .min_by(|a, b| margins[*a].total_cmp(&margins[*b]))
+                .expect("three");
+            return Ok(Err(format!(
+                "no chassis position tried keeps the centre of mass {:.3} m inside the support \
+                 region {} (best {:.3} m at [{:.3}, {:.3}, {:.3}])",
+                self.settings.support_margin, names[k], margins[k], tbest.x, tbest.y, tbest.z
+            )));
+        }
         if fbest > threshold {
             let k = (0..3)
                 .max_by(|a, b| ratios[*a].total_cmp(&ratios[*b]))
@@ -1057,6 +1148,7 @@ impl Planner<'_> {
             base,
             q_before,
             ratios,
+            margins,
         }))
     }
 
@@ -1084,7 +1176,7 @@ impl Planner<'_> {
             for sign in [1.0, -1.0] {
                 let t = pending.base.translation.vector + e * (sign * REPAIR);
                 let base = Iso3::from_parts(t.into(), pending.base.rotation);
-                let (f, ratios, qs) = self.score(&sets, &base, &parent.q)?;
+                let (f, ratios, qs, margins) = self.score(&sets, &base, &parent.q)?;
                 let Some([q_before, _, q_after]) = qs else {
                     continue;
                 };
@@ -1098,6 +1190,7 @@ impl Planner<'_> {
                     base,
                     q_before,
                     ratios,
+                    margins,
                     ..pending.clone()
                 };
                 if let Ok(step) = self.complete_at(parent, &alt)? {
@@ -1205,9 +1298,24 @@ impl Planner<'_> {
             .copied()
             .collect();
         let mut worst: f64 = 0.0;
+        let mut least = pending.margins[1];
+        let need = self.settings.support_margin;
         let last = mv.q.len() - 1;
         for (k, q) in mv.q.iter().enumerate().skip(1).take(last.saturating_sub(1)) {
             let r = self.ratio(&support, &pending.base, q)?;
+            if r <= threshold && need > 0.0 {
+                let m = self.margin(&support, &pending.base, q)?;
+                if m < need {
+                    let p = mv.points[k];
+                    return Ok(Err(format!(
+                        "the centre of mass comes within {m:.3} m of the supporting limbs' \
+                         support region's edge at sample {k} of the limb's path, its point at \
+                         [{:.3}, {:.3}, {:.3}] (at least {need:.3} m)",
+                        p.x, p.y, p.z
+                    )));
+                }
+                least = least.min(m);
+            }
             if r > threshold {
                 let p = mv.points[k];
                 return Ok(Err(format!(
@@ -1227,6 +1335,7 @@ impl Planner<'_> {
             base: pending.base,
             limb_move: mv,
             ratios: [pending.ratios[0], worst.max(pending.ratios[1]), 0.0],
+            margins: None,
         };
         let r_after = self.ratio(
             &after.contacts_after(),
@@ -1240,8 +1349,25 @@ impl Planner<'_> {
                 fmt_ratio(r_after)
             )));
         }
+        let margins = if need > 0.0 {
+            let m_after = self.margin(
+                &after.contacts_after(),
+                &pending.base,
+                &after.limb_move.q[last],
+            )?;
+            if m_after < need {
+                return Ok(Err(format!(
+                    "the stance after it keeps its centre of mass only {m_after:.3} m inside its \
+                     support region on the limb's branch (at least {need:.3} m)"
+                )));
+            }
+            Some([pending.margins[0], least, m_after])
+        } else {
+            None
+        };
         Ok(Ok(PlanStep {
             ratios: [after.ratios[0], after.ratios[1], r_after],
+            margins,
             ..after
         }))
     }

@@ -13,7 +13,8 @@
 //!      base: [x, y, z, roll, pitch, yaw],             # the chassis during the step
 //!      shift: {duration: 1.0, base: [[…], …], q: [[…], …]},   # to it, every limb on its hold
 //!      swing: {duration: 1.0, q: [[…], …]},           # the limb's path, old hold to new
-//!      ratios: [0.36, 0.77, 0.38]}                    # before, during, after
+//!      ratios: [0.36, 0.77, 0.38],                    # before, during, after
+//!      margins: [0.061, 0.024, 0.058]}                # optional: support margins (m)
 //! ```
 //!
 //! Read back against the robot and hold set: names known, every number finite, each step
@@ -160,6 +161,9 @@ pub fn plan_yaml(
             row(&pose_from_iso(&s.base)),
             row(&s.ratios)
         );
+        if let Some(m) = &s.margins {
+            let _ = writeln!(o, "    margins: {}", row(m));
+        }
         let _ = writeln!(o, "    shift:\n      duration: {shift:?}\n      base:");
         for x in &s.shift {
             let _ = writeln!(o, "        - {}", row(&pose_from_iso(&x.base)));
@@ -207,6 +211,8 @@ struct RawStep {
     shift: RawShift,
     swing: RawSwing,
     ratios: [f64; 3],
+    #[serde(default)]
+    margins: Option<[f64; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -296,6 +302,12 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
                          contacts: &[Contact]|
      -> Result<Vec<crate::math::Vec3>> {
         crate::kinematics::forward_kinematics(model, &mut fk, base, q)?;
+        // (A foot with collision geometry touches where its shapes meet each hold's plane.)
+        fk.set_contact_normals(
+            contacts
+                .iter()
+                .map(|c| (c.end_effector, holds.get(c.hold).normal)),
+        );
         crate::kinematics::contact_positions(model, &mut fk);
         for c in contacts {
             let d =
@@ -386,6 +398,9 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
         }
         finite(&at("base"), &s.base, 6)?;
         finite(&at("ratios"), &s.ratios, 3)?;
+        if let Some(m) = &s.margins {
+            finite(&at("margins"), m, 3)?;
+        }
         if s.shift.base.len() != s.shift.q.len() || s.shift.q.is_empty() {
             return Err(err(
                 &at("shift"),
@@ -463,6 +478,7 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
                 length,
             },
             ratios: s.ratios,
+            margins: s.margins,
         });
         durations.push((s.shift.duration, s.swing.duration));
         contacts = after;

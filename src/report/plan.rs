@@ -43,6 +43,7 @@ fn stats(s: &SearchStats) -> Value {
         "candidates": s.candidates,
         "checks": s.checks,
         "limb_moves": s.limb_moves,
+        "margins": s.margins,
         "seconds": num(s.seconds),
     })
 }
@@ -51,8 +52,10 @@ fn stats(s: &SearchStats) -> Value {
 /// "joints" (the coordinates' names, the order of every `q`), "start": STANCE, "steps":
 /// [{"limb", "from", "to", "contacts" (before the step), "base" ([x,y,z,r,p,y] during it),
 /// "shift": [{"base", "q"}, …], "limb_path": {"points": [[x,y,z], …], "q": [[…], …],
-/// "length"}, "ratios": {"before", "during", "after"}}], "height_gain" (m, the chassis, along
-/// −gravity), "stats": {"nodes_expanded", "candidates", "checks", "limb_moves", "seconds"}}`.
+/// "length"}, "ratios": {"before", "during", "after"}, "margins": {"before", "during",
+/// "after"} (m, the support margins; null when not checked)}], "height_gain" (m, the
+/// chassis, along −gravity), "stats": {"nodes_expanded", "candidates", "checks",
+/// "limb_moves", "margins", "seconds"}}`.
 pub fn plan_json(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> Value {
     let steps: Vec<Value> = plan
         .steps
@@ -72,6 +75,7 @@ pub fn plan_json(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> Value {
                     "length": num(mv.length),
                 },
                 "ratios": {"before": num(s.ratios[0]), "during": num(s.ratios[1]), "after": num(s.ratios[2])},
+                "margins": s.margins.map(|m| json!({"before": num(m[0]), "during": num(m[1]), "after": num(m[2])})),
             })
         })
         .collect();
@@ -128,7 +132,13 @@ pub fn plan_text(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> String {
         st.limb_moves,
         st.seconds
     );
-    out.push_str("  step  limb          from -> to               chassis [x, y, z]          shift (m)  path (m)  ratio before/during/after\n");
+    let margins = plan.steps.iter().any(|s| s.margins.is_some());
+    out.push_str("  step  limb          from -> to               chassis [x, y, z]          shift (m)  path (m)  ratio before/during/after");
+    out.push_str(if margins {
+        "  margin mm before/during/after\n"
+    } else {
+        "\n"
+    });
     for (k, s) in plan.steps.iter().enumerate() {
         let mv = &s.limb_move;
         let t = s.base.translation.vector;
@@ -138,7 +148,7 @@ pub fn plan_text(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> String {
             .map(|w| (w[1].base.translation.vector - w[0].base.translation.vector).norm())
             .sum::<f64>();
         out.push_str(&format!(
-            "  {:>4}  {:<12}  {:<10} -> {:<10}  [{:+.3}, {:+.3}, {:+.3}]  {:>9.3}  {:>8.3}  {:.3} / {:.3} / {:.3}\n",
+            "  {:>4}  {:<12}  {:<10} -> {:<10}  [{:+.3}, {:+.3}, {:+.3}]  {:>9.3}  {:>8.3}  {:.3} / {:.3} / {:.3}",
             k + 1,
             model.end_effector_name(mv.end_effector),
             holds.get(mv.from).id,
@@ -152,6 +162,15 @@ pub fn plan_text(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> String {
             s.ratios[1],
             s.ratios[2]
         ));
+        match s.margins {
+            Some(m) => out.push_str(&format!(
+                "    {:>5.1} / {:>5.1} / {:>5.1}\n",
+                1e3 * m[0],
+                1e3 * m[1],
+                1e3 * m[2]
+            )),
+            None => out.push('\n'),
+        }
     }
     out
 }

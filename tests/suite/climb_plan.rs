@@ -933,3 +933,220 @@ fn monte_carlo_never_displaces_a_hold_into_its_wall() {
         "{drawn} draws, out to {largest} m"
     );
 }
+
+/// Go1 (example-robot-data, fetched by the test command) and a 30° ladder made here: rungs
+/// every 0.19 m along it, a foot hold either side of the middle (±0.13 m) on each, μ 0.8,
+/// the hind feet on the lowest rung and the front ones two rungs up. `None` (saying so)
+/// without the fetched robots.
+fn go1_ladder() -> Option<(Model, HoldSet, Stance, std::path::PathBuf)> {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/example-robot-data/6.0.0/robots/go1_description/urdf/go1.urdf");
+    if !urdf.is_file() {
+        eprintln!(
+            "{} not found: run scripts/fetch-example-robot-data (the README's test command, \
+             scripts/test, does)",
+            urdf.display()
+        );
+        return None;
+    }
+    let th = 30f64.to_radians();
+    let (along, up) = (
+        Vec3::new(th.cos(), 0.0, th.sin()),
+        Vec3::new(-th.sin(), 0.0, th.cos()),
+    );
+    let mut text = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
+    for k in 0..8 {
+        for (side, y) in [("l", 0.13), ("r", -0.13)] {
+            let p = along * (0.19 * k as f64) + Vec3::new(0.0, y, 0.0);
+            text.push_str(&format!(
+                "  - {{id: {side}{k}, position: [{}, {}, {}], normal: [0, 0, 1], friction: 0.8}}\n",
+                p.x, p.y, p.z
+            ));
+        }
+    }
+    let b = along * 0.19 + up * 0.27;
+    text.push_str(&format!(
+        "stances:\n  - name: start\n    base: [{}, 0.0, {}, 0.0, {}, 0.0]\n    contacts: \
+         {{FL_foot: l2, FR_foot: r2, RL_foot: l0, RR_foot: r0}}\n",
+        b.x, b.z, -th
+    ));
+    let m = Model::from_urdf_file(&urdf).unwrap();
+    let h = HoldSet::from_yaml(&text, &repo("holds/test_ladder.yaml")).unwrap();
+    let s = Stance::from_spec(&m, &h, h.stance("start").unwrap(), &Default::default()).unwrap();
+    Some((m, h, s, urdf))
+}
+
+#[test]
+fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_region() {
+    // A second robot, not Lemur, planned with its own limits and feet (spheres, touching
+    // where they meet the rungs): every stance of the plan keeps its centre of mass at least
+    // the support margin inside its friction-only support region (checked again here by
+    // `support_regions`, friction scaled as the planner scales it), and CFC climbs it in the
+    // simulator without a slip while joint-angle control of the same plan falls.
+    let Some((m, h, s, urdf)) = go1_ladder() else {
+        return;
+    };
+    let geo = climb::collision::geometry(&m, &h, &Default::default()).unwrap();
+    let goal = Goal::parse(&m, &h, &format!("height={}", s.base.translation.z + 0.2)).unwrap();
+    let settings = PlanSettings::default();
+    assert_eq!(settings.support_margin, 0.01);
+    let geometry = geo.as_ref().map(|(c, e)| (c, e));
+    let plan = plan_climb(&m, &h, &s, &goal, &settings, geometry)
+        .unwrap()
+        .unwrap();
+    assert!(plan.steps.len() >= 5, "{} steps", plan.steps.len());
+    // The margins again, independently of the planner's cached programs: the stance during
+    // each step (its supporting feet, the lifted one where it left its hold) and after it.
+    let scaled = {
+        let mut t = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
+        for x in h.holds() {
+            t.push_str(&format!(
+                "  - {{id: {}, position: [{}, {}, {}], normal: [0, 0, 1], friction: {}}}\n",
+                x.id,
+                x.position.x,
+                x.position.y,
+                x.position.z,
+                0.8 * settings.friction_scale
+            ));
+        }
+        HoldSet::from_yaml(&t, &repo("holds/test_ladder.yaml")).unwrap()
+    };
+    let margin = |contacts: &[climb::contact::Contact], q: &[f64], base: &climb::Iso3| {
+        let st = Stance::at("step", contacts, base, q);
+        climb::region::support_regions(
+            &m,
+            &scaled,
+            &st,
+            &CheckSettings::default(),
+            &Default::default(),
+        )
+        .unwrap()
+        .friction_only
+        .margin
+    };
+    for (k, step) in plan.steps.iter().enumerate() {
+        let pm = step.margins.expect("margins checked");
+        let support: Vec<_> = step
+            .contacts
+            .iter()
+            .filter(|c| c.end_effector != step.limb_move.end_effector)
+            .copied()
+            .collect();
+        let during = margin(&support, &step.limb_move.q[1], &step.base);
+        let after = margin(
+            &step.contacts_after(),
+            step.limb_move.q.last().unwrap(),
+            &step.base,
+        );
+        for (what, m_ind, m_plan) in [("during", during, pm[1]), ("after", after, pm[2])] {
+            assert!(
+                m_ind >= 0.0099,
+                "step {k} {what}: the centre of mass {m_ind} m inside its support region"
+            );
+            // The planner's polygon is refined less (1 % of the area): a lower bound.
+            assert!(
+                m_plan <= m_ind + 1e-6 && m_plan >= 0.8 * m_ind,
+                "step {k} {what}: {m_plan} against {m_ind}"
+            );
+        }
+    }
+    // Unchecked, the same search lifts a foot with the centre of mass almost on the edge
+    // of the other three's support (in the simulator that foot then lets go: a slip).
+    let unchecked = PlanSettings {
+        support_margin: 0.0,
+        ..PlanSettings::default()
+    };
+    let loose = plan_climb(&m, &h, &s, &goal, &unchecked, geometry)
+        .unwrap()
+        .unwrap();
+    assert!(loose.steps.iter().all(|st| st.margins.is_none()));
+    let least = loose
+        .steps
+        .iter()
+        .map(|st| {
+            let support: Vec<_> = st
+                .contacts
+                .iter()
+                .filter(|c| c.end_effector != st.limb_move.end_effector)
+                .copied()
+                .collect();
+            margin(&support, &st.limb_move.q[1], &st.base)
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(least < 0.005, "the unchecked plan's least margin {least}");
+    // Run by CFC (the robot's own torque limits) and by joint-angle control of the plan.
+    let dir = std::env::temp_dir().join(format!("climb_go1_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut text = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
+    for x in h.holds() {
+        text.push_str(&format!(
+            "  - {{id: {}, position: [{}, {}, {}], normal: [0, 0, 1], friction: 0.8}}\n",
+            x.id, x.position.x, x.position.y, x.position.z
+        ));
+    }
+    std::fs::write(dir.join("ladder.yaml"), text).unwrap();
+    let yaml = climb::plan::plan_yaml(
+        &m,
+        &h,
+        &plan,
+        &urdf.display().to_string(),
+        "ladder.yaml",
+        None,
+        &Default::default(),
+    )
+    .unwrap();
+    std::fs::write(dir.join("plan.yaml"), yaml).unwrap();
+    std::fs::write(
+        dir.join("go1_ladder.yaml"),
+        "description: Go1 up a ladder\nplan: plan.yaml\nphysics_rate: 2000\ncontroller_rate: 200\n\
+         cfc: {kp: [2000, 2000, 2000, 200, 200, 200], kd: [100, 100, 100, 10, 10, 10], centering: 0.01, friction_margin: 0.8}\n\
+         joint: {kp: 150, kd: 3}\n",
+    )
+    .unwrap();
+    let sc = climb::sim::Scenario::from_file(dir.join("go1_ladder.yaml")).unwrap();
+    // Slips, touches, and touches within 20 ms of the same contact letting go (a foot that
+    // chatters on its rung: CFC's linear program can jump between optimal vertices, one of
+    // which leaves a supporting foot with no load for a tick).
+    #[derive(Default)]
+    struct Count {
+        slips: usize,
+        touches: usize,
+        chatter: usize,
+        released: Vec<(usize, f64)>,
+    }
+    impl climb::sim::Observer for Count {
+        fn event(&mut self, t: f64, e: &climb::sim::Event) {
+            match e {
+                climb::sim::Event::Slip { .. } => self.slips += 1,
+                climb::sim::Event::Touch { contact } => {
+                    self.touches += 1;
+                    if self
+                        .released
+                        .iter()
+                        .any(|&(c, r)| c == *contact && t - r < 0.02)
+                    {
+                        self.chatter += 1;
+                    }
+                }
+                climb::sim::Event::Release { contact } => self.released.push((*contact, t)),
+            }
+        }
+    }
+    let mut count = Count::default();
+    let mut ctl = climb::sim::controller(&sc, climb::sim::ControllerKind::Cfc).unwrap();
+    let r = climb::sim::simulate(&sc, ctl.as_mut(), &mut count).unwrap();
+    assert!(r.completed && !r.fell, "{:?} {}", r.stopped, r.progress);
+    assert_eq!(count.slips, 0, "{} slip records", count.slips);
+    assert_eq!(count.touches - count.chatter, plan.steps.len());
+    assert!(count.chatter <= 1, "{} chattering touches", count.chatter);
+    assert!(r.max_tracking_error < 0.01, "{}", r.max_tracking_error);
+    let mut ctl = climb::sim::controller(&sc, climb::sim::ControllerKind::Joint).unwrap();
+    let j = climb::sim::simulate(&sc, ctl.as_mut(), &mut Count::default()).unwrap();
+    assert!(
+        !j.completed && j.fell,
+        "joint control: {:?} {}",
+        j.stopped,
+        j.progress
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
