@@ -87,6 +87,10 @@ pub struct PlanArgs {
     /// Write the plan file (YAML) that `climb sim` runs and `climb check --plan` re-verifies.
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
+    /// Draw the plan (SVG): the wall with every hold, each step's stance and limb path, and
+    /// per step its worst torque ratio and least support margin (written only with a plan).
+    #[arg(long, value_name = "FILE")]
+    svg: Option<PathBuf>,
 }
 
 /// `target` as a path relative to the folder `dir` (both made absolute first); `target`
@@ -168,6 +172,10 @@ pub fn run(a: PlanArgs) -> Result<i32> {
                 )?;
                 std::fs::write(out, text)
                     .with_context(|| format!("--out: cannot write {}", out.display()))?;
+            }
+            if let Some(svg) = &a.svg {
+                std::fs::write(svg, climb::report::plan_svg(&model, &holds, &plan))
+                    .with_context(|| format!("--svg: cannot write {}", svg.display()))?;
             }
             if a.json {
                 let doc = climb::report::plan_json(&model, &holds, &plan);

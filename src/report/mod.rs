@@ -13,11 +13,12 @@ mod sim;
 mod stance_svg;
 mod sweep;
 mod trials;
+mod wall;
 
 pub use check::{check_json, check_text};
 pub use collide::{collide_json, collide_text, CollideQuery};
 pub use kinematics::{kinematics_json, kinematics_text};
-pub use plan::{height_gain, no_plan_json, no_plan_text, plan_json, plan_text};
+pub use plan::{height_gain, no_plan_json, no_plan_text, plan_json, plan_svg, plan_text};
 pub use region::{region_json_doc, region_svg, region_text};
 pub use robot::{leaves_json, leaves_text, robot_json, robot_text};
 pub use sim::{climb_svg, sim_csv, sim_json, sim_svg, sim_text};

@@ -1,11 +1,13 @@
-//! The reports of `climb plan`: JSON and text of a climb's plan, or of why none was found.
+//! The reports of `climb plan`: JSON, text and the picture of a climb's plan, or of why none
+//! was found.
 
 use serde_json::{json, Value};
 
 use super::json::{num, v3};
+use super::wall::{escape, WallView};
 use crate::contact::Contact;
 use crate::holds::HoldSet;
-use crate::math::{pose_from_iso, Iso3};
+use crate::math::{pose_from_iso, Iso3, Vec3};
 use crate::model::Model;
 use crate::plan::{ClimbPlan, NoPlan, SearchStats};
 use crate::stance::Stance;
@@ -203,4 +205,104 @@ pub fn no_plan_text(model: &Model, holds: &HoldSet, goal: &str, n: &NoPlan) -> S
         out.push_str(&format!("    - {b}\n"));
     }
     out
+}
+
+/// The picture of a plan (`climb plan --svg`): the wall seen from the robot's side (the
+/// plane of the start's holds, gravity down) with every hold, the chassis's path through the
+/// shifts, each step's stance after it and its limb's path; beside it, per step, bars of its
+/// worst min-max torque ratio (before, during or after it) and of its least support margin
+/// (hover titles give each figure).
+pub fn plan_svg(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> String {
+    use std::fmt::Write;
+    let view = WallView::new(holds, plan, 420.0);
+    let (w, h) = (view.w, view.h);
+    let n = plan.steps.len().max(1);
+    let bar_w = 560.0;
+    let mut s = String::new();
+    let _ = writeln!(s, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\"><rect width=\"100%\" height=\"100%\" fill=\"white\"/>", w + bar_w + 20.0, h.max(300.0) + 30.0);
+    let _ = writeln!(s, "<text x=\"10\" y=\"16\" font-size=\"13\">plan to {}: {} steps, the chassis {:+.3} m up — the wall seen from the robot</text>", escape(&plan.goal.describe(model, holds)), plan.steps.len(), height_gain(holds, plan));
+    view.holds_and_stances(&mut s, model, holds, plan);
+    // The chassis through every shift, and each limb's path (its contact point).
+    let chassis: Vec<Vec3> = std::iter::once(plan.start.base.translation.vector)
+        .chain(
+            plan.steps
+                .iter()
+                .flat_map(|st| st.shift.iter().map(|x| x.base.translation.vector)),
+        )
+        .collect();
+    let _ = writeln!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"#1f77b4\" stroke-width=\"1.2\"><title>the chassis</title></polyline>", view.polyline(&chassis));
+    for (k, st) in plan.steps.iter().enumerate() {
+        let mv = &st.limb_move;
+        let _ = writeln!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"#ff7f0e\" stroke-opacity=\"0.8\" stroke-width=\"0.8\"><title>step {}: {} from {} to {}, {:.3} m</title></polyline>", view.polyline(&mv.points), k + 1, escape(model.end_effector_name(mv.end_effector)), escape(&holds.get(mv.from).id), escape(&holds.get(mv.to).id), mv.length);
+    }
+    let _ = writeln!(s, "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#1f77b4\">chassis and stances</text><text x=\"{:.1}\" y=\"{:.1}\" fill=\"#ff7f0e\">limb paths</text>", view.pad, h - 22.0, view.pad, h - 8.0);
+    // Per step: the worst torque ratio and the least support margin.
+    let ox = w + 20.0;
+    let hh = 88.0;
+    let bw = (bar_w - 60.0) / n as f64;
+    let least: Vec<Option<f64>> = plan
+        .steps
+        .iter()
+        .map(|st| {
+            st.margins
+                .map(|m| m.iter().copied().fold(f64::INFINITY, f64::min))
+        })
+        .collect();
+    let top_margin = least
+        .iter()
+        .flatten()
+        .copied()
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    for (row, label) in [
+        (
+            0,
+            "per step: worst min-max torque ratio (before, during, after), 0 to 1".to_string(),
+        ),
+        (
+            1,
+            format!(
+                "per step: least support margin, 0 to {:.0} mm",
+                1e3 * top_margin
+            ),
+        ),
+    ] {
+        let top = 50.0 + row as f64 * (hh + 40.0);
+        let _ = writeln!(s, "<text x=\"{ox}\" y=\"{:.1}\">{label}</text>", top - 6.0);
+        for (k, st) in plan.steps.iter().enumerate() {
+            let (v, title) = if row == 0 {
+                let r = st.ratios.iter().copied().fold(0.0, f64::max);
+                (
+                    r.clamp(0.0, 1.0),
+                    format!(
+                        "step {}: ratios {:.3} / {:.3} / {:.3}",
+                        k + 1,
+                        st.ratios[0],
+                        st.ratios[1],
+                        st.ratios[2]
+                    ),
+                )
+            } else {
+                match (least[k], st.margins) {
+                    (Some(m), Some(ms)) => (
+                        (m / top_margin).clamp(0.0, 1.0),
+                        format!(
+                            "step {}: margins {:.1} / {:.1} / {:.1} mm",
+                            k + 1,
+                            1e3 * ms[0],
+                            1e3 * ms[1],
+                            1e3 * ms[2]
+                        ),
+                    ),
+                    _ => (0.0, format!("step {}: margins not checked", k + 1)),
+                }
+            };
+            let color = if row == 0 { "#d62728" } else { "#2ca02c" };
+            let x = ox + 40.0 + k as f64 * bw;
+            let _ = writeln!(s, "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{:.1}\" fill=\"{color}\"><title>{title}</title></rect>", top + hh * (1.0 - v), (bw * 0.8).max(0.5), hh * v);
+        }
+        let _ = writeln!(s, "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#000\" stroke-width=\"0.5\"/>", ox + 40.0, top + hh, ox + bar_w - 20.0, top + hh);
+    }
+    s.push_str("</svg>\n");
+    s
 }

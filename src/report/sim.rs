@@ -3,6 +3,7 @@
 
 use serde_json::{json, Value};
 
+use super::wall::{escape, WallView};
 use crate::sim::{Scenario, SimResult};
 
 /// The JSON summary of one run (`climb sim --json`).
@@ -269,14 +270,6 @@ pub fn sim_svg(sc: &Scenario, results: &[SimResult]) -> String {
     s
 }
 
-/// `text` safe inside an SVG element or attribute.
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// The picture of a climb (`climb sim --svg` of a plan): the wall seen from the robot's side
 /// (the plane of the start's holds, gravity down), every hold, each step's stance (the
 /// chassis where the plan puts it, lines to its contacts), the planned and simulated chassis
@@ -287,99 +280,21 @@ pub fn climb_svg(sc: &Scenario, results: &[SimResult]) -> Option<String> {
     let climb = sc.climb.as_ref()?;
     let plan = &climb.plan;
     let holds = &sc.holds;
-    // Axes: across (horizontal in the wall) and up (against gravity).
-    let up = if holds.gravity.norm() > 0.0 {
-        -holds.gravity.normalize()
-    } else {
-        crate::math::Vec3::z()
-    };
-    let normal = {
-        let mut n = crate::math::Vec3::zeros();
-        for c in &plan.start.contacts {
-            n += holds.get(c.hold).normal;
-        }
-        // The wall's normal: the start base's offset from its holds, off the up direction.
-        let c0: crate::math::Vec3 = plan
-            .start
-            .contacts
-            .iter()
-            .map(|c| holds.get(c.hold).position)
-            .sum::<crate::math::Vec3>()
-            / plan.start.contacts.len().max(1) as f64;
-        let d = plan.start.base.translation.vector - c0;
-        let d = d - up * up.dot(&d);
-        if d.norm() > 1e-9 {
-            d.normalize()
-        } else {
-            (n - up * up.dot(&n))
-                .try_normalize(1e-9)
-                .unwrap_or(crate::math::Vec3::x())
-        }
-    };
-    let across = up
-        .cross(&normal)
-        .try_normalize(1e-9)
-        .unwrap_or(crate::math::Vec3::y());
-    let uv = |p: &crate::math::Vec3| (across.dot(p), up.dot(p));
-    let pts: Vec<(f64, f64)> = holds.holds().iter().map(|h| uv(&h.position)).collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for (x, y) in pts.iter().chain(
-        plan.steps
-            .iter()
-            .map(|s| uv(&s.base.translation.vector))
-            .collect::<Vec<_>>()
-            .iter(),
-    ) {
-        x0 = x0.min(*x);
-        x1 = x1.max(*x);
-        y0 = y0.min(*y);
-        y1 = y1.max(*y);
-    }
-    let (w, pad) = (420.0, 40.0);
-    let scale = (w - 2.0 * pad) / (x1 - x0).max(1e-6);
-    let h = (y1 - y0) * scale + 2.0 * pad;
-    let px = |x: f64| pad + (x - x0) * scale;
-    let py = |y: f64| h - pad - (y - y0) * scale;
+    let view = WallView::new(holds, plan, 420.0);
+    let (w, h, pad) = (view.w, view.h, view.pad);
     let n = plan.steps.len().max(1);
     let bar_w = 560.0;
     let total_w = w + bar_w + 20.0;
     let mut s = String::new();
     let _ = writeln!(s, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{total_w}\" height=\"{}\" font-family=\"sans-serif\" font-size=\"11\"><rect width=\"100%\" height=\"100%\" fill=\"white\"/>", h.max(300.0) + 30.0);
     let _ = writeln!(s, "<text x=\"10\" y=\"16\" font-size=\"13\">{} — {} steps, the wall seen from the robot</text>", escape(&sc.description), plan.steps.len());
-    for (k, (x, y)) in pts.iter().enumerate() {
-        let _ = writeln!(
-            s,
-            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3\" fill=\"#888\"><title>{}</title></circle>",
-            px(*x),
-            py(*y),
-            escape(&holds.holds()[k].id)
-        );
-    }
-    // Each step's stance: chassis and its contacts after the step.
-    for (k, st) in plan.steps.iter().enumerate() {
-        let (bx, by) = uv(&st.base.translation.vector);
-        let shade = 0.25 + 0.6 * (k as f64 / n as f64);
-        for c in st.contacts_after() {
-            let (hx, hy) = uv(&holds.get(c.hold).position);
-            let _ = writeln!(s, "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#1f77b4\" stroke-opacity=\"{shade:.2}\" stroke-width=\"0.8\"/>", px(bx), py(by), px(hx), py(hy));
-        }
-        let _ = writeln!(s, "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"2\" fill=\"#1f77b4\"><title>step {}: {} to {}</title></circle>", px(bx), py(by), k + 1, escape(sc.model.end_effector_name(st.limb_move.end_effector)), escape(&holds.get(st.limb_move.to).id));
-    }
+    view.holds_and_stances(&mut s, &sc.model, holds, plan);
     let colors = ["#d62728", "#2ca02c", "#9467bd"];
     for (ci, r) in results.iter().enumerate() {
-        let path: Vec<String> = r
-            .ticks
-            .iter()
-            .step_by(10)
-            .map(|t| {
-                let (x, y) = uv(&t.position);
-                format!("{:.1},{:.1}", px(x), py(y))
-            })
-            .collect();
+        let path = view.polyline(r.ticks.iter().step_by(10).map(|t| &t.position));
         let _ = writeln!(
             s,
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\"/>",
-            path.join(" "),
+            "<polyline points=\"{path}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.2\"/>",
             colors[ci % 3]
         );
         let _ = writeln!(

@@ -363,7 +363,8 @@ fn climb_plan_exits_0_with_a_plan_1_without_one_and_2_on_bad_input() {
         args.extend_from_slice(extra);
         crate::common::climb(&args)
     };
-    let o = run("height=0.6", &[]);
+    let svg = dir.join("plan.svg");
+    let o = run("height=0.6", &["--svg", svg.to_str().unwrap()]);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -374,6 +375,27 @@ fn climb_plan_exits_0_with_a_plan_1_without_one_and_2_on_bad_input() {
     assert_eq!(doc["found"], true);
     let steps = doc["steps"].as_array().unwrap();
     assert!(steps.len() >= 2);
+    // Every step's margins in the document, at least the default 1 cm.
+    for st in steps {
+        for k in ["before", "during", "after"] {
+            assert!(st["margins"][k].as_f64().unwrap() >= 0.01, "{st}");
+        }
+    }
+    // The picture: well-formed, a dot per hold, a stance per step (its chassis dot titled
+    // with the step), a limb path per step, and a ratio and a margin bar per step.
+    let pic = std::fs::read_to_string(&svg).unwrap();
+    assert!(pic.starts_with("<svg") && pic.trim_end().ends_with("</svg>"));
+    assert_eq!(pic.matches("<svg").count(), 1);
+    assert_eq!(
+        pic.matches("r=\"3\" fill=\"#888\"").count(),
+        h.holds().len()
+    );
+    assert_eq!(pic.matches("r=\"2\" fill=\"#1f77b4\"").count(), steps.len());
+    assert_eq!(pic.matches("stroke=\"#ff7f0e\"").count(), steps.len());
+    assert_eq!(pic.matches("ratios ").count(), steps.len());
+    assert_eq!(pic.matches(": margins ").count(), steps.len());
+    let opens = pic.matches("<title>").count();
+    assert_eq!(opens, pic.matches("</title>").count());
     assert!(doc["height_gain"].as_f64().unwrap() >= 0.1 - 1e-9);
     let nq = doc["joints"].as_array().unwrap().len();
     assert_eq!(steps[0]["limb_path"]["q"][0].as_array().unwrap().len(), nq);
