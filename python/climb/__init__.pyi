@@ -217,6 +217,49 @@ class CfcController:
     def start_base(self) -> npt.NDArray[np.float64]:
         """The stance's base pose: x, y, z, qx, qy, qz, qw."""
 
+class Controller:
+    """A scenario's controller, "cfc" (for a climb's scenario the climb itself: each step
+    unloads, breaks away, swings, touches down by sensed force or, without `forces`, by
+    position, and loads) or "joint", stepped on the state of any simulator or robot exactly as
+    `simulate` runs it."""
+
+    def __init__(self, scenario: Scenario, kind: str = "cfc") -> None: ...
+    def step(
+        self,
+        t: float,
+        base: npt.ArrayLike,
+        q: npt.ArrayLike,
+        v: npt.ArrayLike,
+        forces: Optional[npt.ArrayLike] = None,
+        out: Optional[npt.NDArray[np.float64]] = None,
+    ) -> npt.NDArray[np.float64]:
+        """Torques (nq) for time t and the measured state (as CfcController.step); `forces`
+        the sensed force of the holds on each end effector (end effectors × 3, world, N)."""
+    @property
+    def finished(self) -> bool:
+        """Whether the run is over (a climb done, or stopped and held)."""
+    @property
+    def degraded(self) -> bool:
+        """Whether the last step degraded."""
+    @property
+    def schedule(self) -> Optional[float]:
+        """The climb's schedule clock at the last step (s), or None."""
+    @property
+    def demand(self) -> npt.NDArray[np.float64]:
+        """The torques the last step asked for before clipping."""
+    @property
+    def end_effector_names(self) -> List[str]:
+        """The end effectors (the rows of `forces`)."""
+    @property
+    def holds(self) -> List[Tuple[str, str, List[float], List[float], float]]:
+        """The contacts it may make: (end effector, hold id, position, normal, μ), true holds."""
+    @property
+    def start_q(self) -> npt.NDArray[np.float64]:
+        """The start's joint coordinates."""
+    @property
+    def start_base(self) -> npt.NDArray[np.float64]:
+        """The start's base pose: x, y, z, qx, qy, qz, qw."""
+
 class Scenario:
     """A simulation scenario (scenarios/*.yaml): loaded and validated once, immutable, to
     run any number of times."""

@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAny, PyDict};
@@ -1574,6 +1574,168 @@ impl Scenario {
     }
 }
 
+/// A contact a controller may make: end effector, hold id, position, normal, μ.
+type TouchableHold = (String, String, [f64; 3], [f64; 3], f64);
+
+/// A scenario's controller stepped on the state of any simulator or robot: `kind` "cfc" (for
+/// a climb's scenario, the climb itself: each step unloads, breaks away, swings, touches
+/// down by sensed force or, without `forces`, by position, loads; a step that misses its
+/// hold stops the climb, the chassis held) or "joint" (the baseline), exactly as `simulate`
+/// runs it. `holds` lists the contacts it may make, in the order of their hold ids (for
+/// building them in another simulator), from the scenario's true hold set.
+#[pyclass(unsendable, module = "climb")]
+struct Controller {
+    // Declared first: dropped before the scenario it borrows.
+    ctrl: Box<dyn climb::control::Controller + 'static>,
+    state: climb::control::State,
+    cmd: climb::control::Command,
+    _scenario: Box<climb::sim::Scenario>,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    #[pyo3(signature = (scenario, kind="cfc"))]
+    fn new(scenario: &Scenario, kind: &str) -> PyResult<Self> {
+        let kind = match kind {
+            "cfc" => climb::sim::ControllerKind::Cfc,
+            "joint" => climb::sim::ControllerKind::Joint,
+            c => {
+                return Err(PyValueError::new_err(format!(
+                    "controller '{c}': give cfc or joint"
+                )))
+            }
+        };
+        let owned = Box::new(scenario.inner.clone());
+        // SAFETY: the scenario is boxed (its address never moves) and owned by this object,
+        // which drops the controller (declared first) before it; nothing mutates it.
+        let sc: &'static climb::sim::Scenario =
+            unsafe { &*(owned.as_ref() as *const climb::sim::Scenario) };
+        let ctrl = climb::sim::controller(sc, kind).map_err(err)?;
+        let m = &sc.model;
+        Ok(Controller {
+            ctrl,
+            state: climb::control::State {
+                time: 0.0,
+                base: sc.true_stance.base,
+                q: sc.true_stance.q.clone(),
+                v: vec![0.0; m.nv()],
+                forces: Vec::with_capacity(m.end_effectors().len()),
+            },
+            cmd: climb::control::Command::new(m.nq()),
+            _scenario: owned,
+        })
+    }
+
+    /// The torques (length nq) for time `t` and the measured state (as
+    /// `CfcController.step`), with `forces` the sensed force of the holds on each end
+    /// effector (end effectors × 3, world, N; in `end_effector_names`' order), or none (a
+    /// robot without force sensing: touch-downs by position). Written into `out` when given.
+    #[pyo3(signature = (t, base, q, v, forces=None, out=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        t: f64,
+        base: PyReadonlyArray1<'py, f64>,
+        q: PyReadonlyArray1<'py, f64>,
+        v: PyReadonlyArray1<'py, f64>,
+        forces: Option<PyReadonlyArray2<'py, f64>>,
+        out: Option<Bound<'py, numpy::PyArray1<f64>>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        let n = self._scenario.model.end_effectors().len();
+        self.state.forces.clear();
+        if let Some(f) = forces {
+            let a = f.as_array();
+            if a.shape() != [n, 3] {
+                return Err(PyValueError::new_err(format!(
+                    "forces: shape {:?} for {n} end effectors × 3",
+                    a.shape()
+                )));
+            }
+            for r in a.rows() {
+                let v = climb::math::Vec3::new(r[0], r[1], r[2]);
+                if !v.iter().all(|x| x.is_finite()) {
+                    return Err(PyValueError::new_err("forces: not finite"));
+                }
+                self.state.forces.push(v);
+            }
+        }
+        step_into(
+            py,
+            self.ctrl.as_mut(),
+            &mut self.state,
+            &mut self.cmd,
+            t,
+            base,
+            q,
+            v,
+            out,
+        )
+    }
+
+    /// Whether the run is over (a climb done, or stopped and held to its schedule's end).
+    #[getter]
+    fn finished(&self) -> bool {
+        self.ctrl.finished()
+    }
+    /// Whether the last step degraded.
+    #[getter]
+    fn degraded(&self) -> bool {
+        self.cmd.degraded
+    }
+    /// The climb's schedule clock at the last step (s; behind the time when a step took
+    /// longer), or None.
+    #[getter]
+    fn schedule(&self) -> Option<f64> {
+        self.cmd.schedule
+    }
+    /// The torques the last step asked for before clipping to the limits.
+    #[getter]
+    fn demand<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        Array1::from(self.cmd.demand.clone()).into_pyarray(py)
+    }
+    /// The end effectors' names (the rows of `forces`).
+    #[getter]
+    fn end_effector_names(&self) -> Vec<String> {
+        let m = &self._scenario.model;
+        m.end_effector_ids()
+            .map(|e| m.end_effector_name(e).to_string())
+            .collect()
+    }
+    /// The contacts it may make: `[(end effector, hold id, position, normal, μ)]`, the
+    /// holds as they truly are (the scenario's displacements applied).
+    #[getter]
+    fn holds(&self) -> Vec<TouchableHold> {
+        let sc = &self._scenario;
+        sc.sim_contacts()
+            .into_iter()
+            .map(|(e, h)| {
+                let hold = sc.true_holds.get(h);
+                (
+                    sc.model.end_effector_name(e).to_string(),
+                    hold.id.clone(),
+                    hold.position.into(),
+                    hold.normal.into(),
+                    hold.friction.unwrap_or(0.0),
+                )
+            })
+            .collect()
+    }
+    /// The start's joint coordinates.
+    #[getter]
+    fn start_q<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        Array1::from(self._scenario.true_stance.q.clone()).into_pyarray(py)
+    }
+    /// The start's base pose: x, y, z, qx, qy, qz, qw.
+    #[getter]
+    fn start_base<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        let b = self._scenario.true_stance.base;
+        let (t, r) = (b.translation.vector, b.rotation.coords);
+        Array1::from(vec![t.x, t.y, t.z, r.x, r.y, r.z, r.w]).into_pyarray(py)
+    }
+}
+
 /// A scenario argument: a loaded [`Scenario`] or the path of its file.
 #[derive(FromPyObject)]
 enum ScenarioArg<'py> {
@@ -1693,6 +1855,7 @@ fn _climb(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<CheckResult>()?;
     m.add_class::<CfcController>()?;
     m.add_class::<JointController>()?;
+    m.add_class::<Controller>()?;
     m.add_class::<ForceProgram>()?;
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(kinematics, m)?)?;

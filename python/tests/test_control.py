@@ -187,3 +187,32 @@ def test_plan_equals_the_cli_and_its_file_runs_as_a_climb(tmp_path):
     # A bad goal is the CLI's error.
     with pytest.raises(climb.InvalidInputError, match="unknown goal"):
         climb.plan(model, holds, "start", "up=1")
+
+
+def test_a_scenarios_controller_steps_on_any_state_and_refuses_bad_input():
+    """`climb.Controller`: the climb's controller of scenarios/lemur_climb.yaml on its own
+    start state gives torques within the limits; the wrong controller kind, a forces array
+    of the wrong shape or not finite are ValueErrors."""
+    import climb
+    import numpy as np
+
+    sc = climb.Scenario(str(ROOT / "scenarios" / "lemur_climb.yaml"))
+    c = climb.Controller(sc, "cfc")
+    names = c.end_effector_names
+    assert names == ["fl_finger", "fr_finger", "rl_finger", "rr_finger"]
+    # The holds it may touch: the four start holds and one per limb move's new hold.
+    assert len(c.holds) >= 4 and {h[0] for h in c.holds} == set(names)
+    nv = 6 + len(c.start_q)
+    tau = c.step(0.0, c.start_base, c.start_q, np.zeros(nv), forces=np.zeros((4, 3)))
+    assert tau.shape == (len(c.start_q),) and np.all(np.abs(tau) <= 3.0 + 1e-9)
+    assert c.schedule == 0.0 and not c.finished
+    with pytest.raises(ValueError, match="give cfc or joint"):
+        climb.Controller(sc, "pid")
+    with pytest.raises(ValueError, match="forces"):
+        c.step(0.005, c.start_base, c.start_q, np.zeros(nv), forces=np.zeros((3, 3)))
+    bad = np.zeros((4, 3))
+    bad[1, 2] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        c.step(0.005, c.start_base, c.start_q, np.zeros(nv), forces=bad)
+    j = climb.Controller(sc, "joint")
+    assert j.step(0.0, j.start_base, j.start_q, np.zeros(nv)).shape == (len(c.start_q),)

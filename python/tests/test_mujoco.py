@@ -119,3 +119,27 @@ def test_control_wrong_angular_velocity_frame_loses_the_holds(result):
     ex.read_climb_state = wrong
     r = ex.run(FULL)
     assert r["fell"] or r["slips"] or r["max_force_vs_plan"] > 10 * FORCE_TOL
+
+
+def test_a_planned_climb_runs_in_mujoco_as_in_climbs_own_simulator():
+    """examples/mujoco_climb.py: the bundled climb's first 30 s (four limb moves: shift,
+    unload, break-away, swing, touch-down by MuJoCo's sensed contact force, load) driven by
+    `climb.Controller` on MuJoCo's state and forces: nothing falls or slips, the new holds
+    are touched, and the chassis ends where climb's own simulator puts it (to 1 mm)."""
+    spec = importlib.util.spec_from_file_location("mujoco_climb", ROOT / "examples" / "mujoco_climb.py")
+    mc = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mc)
+    import climb
+    import numpy as np
+
+    scenario = ROOT / "scenarios" / "lemur_climb.yaml"
+    r = mc.run(scenario, duration=30.0)
+    assert not r["fell"], r
+    assert r["slips"] == 0, r
+    # The four start contacts, then one touch per limb move at least.
+    assert r["touches"] >= 4 + 3, r
+    ours = climb.simulate(str(scenario), "cfc", duration=30.0)
+    gap = float(np.linalg.norm(np.asarray(r["end"]) - ours["position"][-1]))
+    assert gap < 1e-3, (gap, r["end"], ours["position"][-1])
+    assert r["height_gain"] > 0.05, r
+    assert r["wall_time"] < WALL_BUDGET, r
