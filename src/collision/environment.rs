@@ -60,11 +60,21 @@ impl Environment {
     /// Whether `p` is inside an obstacle by more than `margin` (m): a point a limb cannot
     /// reach, a hold that cannot be there.
     pub fn inside(&self, p: &crate::math::Vec3, margin: f64) -> bool {
+        self.penetration(p).is_some_and(|(_, depth)| depth > margin)
+    }
+
+    /// The obstacle `p` is deepest inside (its index) and how deep (m: the distance to its
+    /// surface), or `None` when `p` is inside none.
+    pub fn penetration(&self, p: &crate::math::Vec3) -> Option<(usize, f64)> {
         let pt = Vector::new(p.x, p.y, p.z);
-        self.obstacles.iter().any(|o| {
-            let proj = o.shape.project_point(&o.pose, pt, false);
-            proj.is_inside && (proj.point - pt).length() > margin
-        })
+        self.obstacles
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| {
+                let proj = o.shape.project_point(&o.pose, pt, false);
+                proj.is_inside.then(|| (i, (proj.point - pt).length()))
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
     /// The obstacles of `holds` (`environment:` section).

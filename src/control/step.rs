@@ -226,6 +226,11 @@ pub struct StepController<'m> {
     /// The search's joint targets (all coordinates; the limb's are the ones that move) and
     /// their rates.
     q_search: Vec<f64>,
+    /// The break-away's pull (per newton along the old hold's normal, world), and scratch for
+    /// working it out: the limb's joint-space inertia, then a factor's room and a solve's.
+    break_dir: crate::math::Vec3,
+    limb_inertia: Vec<f64>,
+    limb_jac: Vec<f64>,
     v_search: Vec<f64>,
     /// When the search started (step time, s).
     search_from: Option<f64>,
@@ -344,7 +349,7 @@ impl<'m> StepController<'m> {
             }
         }
         let body = model.end_effectors()[limb_move.end_effector.idx()].body;
-        let joints = model
+        let joints: Vec<usize> = model
             .chain_coordinates(body)
             .into_iter()
             .enumerate()
@@ -368,6 +373,7 @@ impl<'m> StepController<'m> {
             .or_else(|| retry_pattern(n1, n1.cross(&crate::math::Vec3::x())))
             .or_else(|| retry_pattern(n1, n1.cross(&crate::math::Vec3::y())))
             .unwrap_or([crate::math::Vec3::zeros(); RETRIES]);
+        let nj = joints.len();
         Ok(StepController {
             model,
             before,
@@ -393,6 +399,9 @@ impl<'m> StepController<'m> {
             landing: None,
             q_land: vec![0.0; model.nq()],
             q_search: vec![0.0; model.nq()],
+            break_dir: from_normal,
+            limb_inertia: vec![0.0; nj * nj],
+            limb_jac: vec![0.0; nj * (nj + 1)],
             v_search: vec![0.0; model.nq()],
             search_from: None,
             target: data.clone(),
@@ -632,6 +641,57 @@ impl StepController<'_> {
 
     /// `τ += Jᵀ·f` on the limb's joints (`f` at its contact point, world; needs the
     /// measurement's contact Jacobians).
+    /// The force (per newton along the old hold's normal `n`) that pulls the limb's contact
+    /// point straight off along `n`: through the limb's own joints a force `f` accelerates the
+    /// point by `G·f`, `G = J·M⁻¹·Jᵀ` over those joints, uneven for a light wrist, so pulled
+    /// along `n` it would go off sideways (into the wall); `G⁻¹n / (nᵀG⁻¹n)` goes along `n`.
+    /// `n` itself when `G` cannot be inverted. Needs the mass matrix and the contact
+    /// Jacobians of this tick. Does not allocate.
+    fn pull_direction(&mut self) -> crate::math::Vec3 {
+        let n = self.from_normal;
+        let e = self.limb_move.end_effector.idx();
+        let k = self.joints.len();
+        let off = self.model.joint_offset();
+        let (jac, m) = (&self.data.contact_jacobians[e], &self.data.mass_matrix);
+        for (c, &jc) in self.joints.iter().enumerate() {
+            for (r, &jr) in self.joints.iter().enumerate() {
+                self.limb_inertia[c * k + r] = m[(off + jr, off + jc)];
+            }
+        }
+        // G's column i is J·x for M·x = (row i of J)ᵀ.
+        let mut g = crate::math::Mat3::zeros();
+        let (work, x) = self.limb_jac.split_at_mut(k * k);
+        for i in 0..3 {
+            for (c, &jc) in self.joints.iter().enumerate() {
+                x[c] = jac[(i, off + jc)];
+            }
+            work.copy_from_slice(&self.limb_inertia);
+            if !crate::math::cholesky_solve_in_place(work, k, x) {
+                return n;
+            }
+            for l in 0..3 {
+                g[(l, i)] = self
+                    .joints
+                    .iter()
+                    .zip(x.iter())
+                    .map(|(&jc, xc)| jac[(l, off + jc)] * xc)
+                    .sum();
+            }
+        }
+        match g.try_inverse() {
+            Some(gi) => {
+                let d = gi * n;
+                let along = n.dot(&d);
+                if along > 1e-12 && d.iter().all(|x| x.is_finite()) {
+                    d / along
+                } else {
+                    n
+                }
+            }
+            None => n,
+        }
+    }
+
     fn push(&self, f: &crate::math::Vec3, tau: &mut [f64]) {
         let e = self.limb_move.end_effector.idx();
         let jac = &self.data.contact_jacobians[e];
@@ -704,6 +764,9 @@ impl Controller for StepController<'_> {
             crate::kinematics::contact_jacobians(self.model, &mut self.data);
             crate::dynamics::mass_matrix(self.model, &mut self.data);
             let p = self.data.contact_positions[e];
+            if self.break_start.is_none() {
+                self.break_dir = self.pull_direction();
+            }
             let (tb, p0, _) = *self.break_start.get_or_insert((t, p, bound + BREAK_FORCE));
             if self.swing_start.is_none()
                 && (self.from_normal.dot(&(p - p0)) >= BREAK_DISTANCE || t - tb >= BREAK_TIME)
@@ -827,7 +890,7 @@ impl Controller for StepController<'_> {
             StepPhase::Unload => (
                 Target::Here,
                 0.0,
-                self.from_normal * self.break_start.map_or(0.0, |(_, _, f)| f),
+                self.break_dir * self.break_start.map_or(0.0, |(_, _, f)| f),
             ),
             // Held where it touched (without force sensing, where it was led, which it may not
             // have reached), the press handed over to the program.

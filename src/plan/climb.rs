@@ -824,6 +824,28 @@ fn moved(contacts: &[Contact], limb: EndEffectorId, to: HoldId) -> Vec<Contact> 
         .collect()
 }
 
+/// The program of `contacts` in `cache`, built by `build` and its friction scaled by
+/// `friction_scale` the first time (a program's structure depends only on its contacts).
+fn cached<'c>(
+    cache: &'c mut HashMap<Vec<(u32, u32)>, ForceProgram>,
+    contacts: &[Contact],
+    friction_scale: f64,
+    build: impl FnOnce() -> Result<ForceProgram>,
+) -> Result<&'c mut ForceProgram> {
+    let key = contacts
+        .iter()
+        .map(|c| (c.end_effector.0, c.hold.0))
+        .collect();
+    Ok(match cache.entry(key) {
+        std::collections::hash_map::Entry::Occupied(o) => o.into_mut(),
+        std::collections::hash_map::Entry::Vacant(v) => {
+            let mut p = build()?;
+            p.set_friction_scale(friction_scale);
+            v.insert(p)
+        }
+    })
+}
+
 /// How far the planner's support regions let the centre of mass shift (m): beyond any
 /// climbing robot's reach, so a region cut there is as good as unbounded.
 const REGION_REACH: f64 = 20.0;
@@ -863,24 +885,21 @@ impl Planner<'_> {
         self.stats.checks += 1;
         let stance = stance_at(contacts, base, q);
         let data = stance.kinematics(self.model, self.holds)?;
-        let key: Vec<(u32, u32)> = contacts
-            .iter()
-            .map(|c| (c.end_effector.0, c.hold.0))
-            .collect();
-        let p = match self.programs.entry(key) {
-            std::collections::hash_map::Entry::Occupied(o) => o.into_mut(),
-            std::collections::hash_map::Entry::Vacant(v) => {
-                let mut p = ForceProgram::new(
-                    self.model,
-                    self.holds,
+        let (model, holds, settings) = (self.model, self.holds, self.settings);
+        let p = cached(
+            &mut self.programs,
+            contacts,
+            settings.friction_scale,
+            || {
+                ForceProgram::new(
+                    model,
+                    holds,
                     contacts,
                     Variant::MinMaxTorqueRatio,
-                    &self.settings.program,
-                )?;
-                p.set_friction_scale(self.settings.friction_scale);
-                v.insert(p)
-            }
-        };
+                    &settings.program,
+                )
+            },
+        )?;
         let nb = self.model.base.nv();
         let status = p.resolve(&data, &[0.0; 6][..nb])?;
         if !matches!(status, crate::solve::Status::Solved { .. }) {
@@ -908,25 +927,17 @@ impl Planner<'_> {
         self.stats.margins += 1;
         let stance = stance_at(contacts, base, q);
         let data = stance.kinematics(self.model, self.holds)?;
-        let key: Vec<(u32, u32)> = contacts
-            .iter()
-            .map(|c| (c.end_effector.0, c.hold.0))
-            .collect();
-        let p = match self.regions.entry(key) {
-            std::collections::hash_map::Entry::Occupied(o) => o.into_mut(),
-            std::collections::hash_map::Entry::Vacant(v) => {
-                let mut p = crate::region::com_shift_program(
-                    self.model,
-                    self.holds,
-                    contacts,
-                    &self.settings.program,
-                    false,
-                    REGION_REACH,
-                )?;
-                p.set_friction_scale(self.settings.friction_scale);
-                v.insert(p)
-            }
-        };
+        let (model, holds, settings) = (self.model, self.holds, self.settings);
+        let p = cached(&mut self.regions, contacts, settings.friction_scale, || {
+            crate::region::com_shift_program(
+                model,
+                holds,
+                contacts,
+                &settings.program,
+                false,
+                REGION_REACH,
+            )
+        })?;
         crate::region::com_margin(p, &data, REGION_REACH, &REGION_SETTINGS)
     }
 

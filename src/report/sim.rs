@@ -19,6 +19,7 @@ fn run_json(r: &SimResult) -> Value {
         "peak_torque_ratio": r.peak_torque_ratio,
         "peak_demand_ratio": r.peak_demand_ratio,
         "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
+        "penetrations": r.penetrations.iter().map(|p| json!({"time": p.time, "link": p.link, "obstacle": p.obstacle, "depth": p.depth})).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "degraded_ticks": r.degraded_ticks,
     })
@@ -74,6 +75,16 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         );
         if let Some(st) = &r.stopped {
             let _ = writeln!(s, "    stopped: {st}");
+        }
+        for p in &r.penetrations {
+            let _ = writeln!(
+                s,
+                "    {} inside '{}' by {:.1} mm at {:.2} s (the simulator does not stop it)",
+                p.link,
+                p.obstacle,
+                1e3 * p.depth,
+                p.time
+            );
         }
     }
     s

@@ -21,6 +21,26 @@ pub struct SlipRecord {
     pub angle: f64,
 }
 
+/// How far (m) an end effector may be inside an obstacle before a run records it: beyond
+/// the round-off of a contact point resting on a hold in an obstacle's surface.
+pub const PENETRATION: f64 = 1e-3;
+
+/// An end effector inside an obstacle of the hold set's environment, one record per episode
+/// (from when it went in deeper than [`PENETRATION`] until it came out). The simulator's
+/// contacts are its holds: an obstacle does not stop a limb, so a run that puts one inside
+/// says so (the planner's paths and the steps' retries keep limbs out).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Penetration {
+    /// When it went in (s).
+    pub time: f64,
+    /// End-effector link.
+    pub link: String,
+    /// The obstacle's name.
+    pub obstacle: String,
+    /// The deepest it went (m).
+    pub depth: f64,
+}
+
 /// One controller tick of the time series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tick {
@@ -74,6 +94,8 @@ pub struct SimResult {
     pub peak_demand_ratio: f64,
     /// Slips.
     pub slips: Vec<SlipRecord>,
+    /// End effectors inside obstacles.
+    pub penetrations: Vec<Penetration>,
     /// Why the run stopped early, if it did (divergence).
     pub stopped: Option<String>,
     /// Controller ticks that degraded (CFC: desired wrench out of reach).
@@ -94,6 +116,9 @@ pub struct Recorder {
     res: SimResult,
     sq: f64,
     last_slip: Vec<Option<f64>>,
+    /// The hold set's obstacles, and per end effector its open penetration record.
+    environment: Option<crate::collision::Environment>,
+    inside: Vec<Option<usize>>,
 }
 
 impl Recorder {
@@ -113,6 +138,10 @@ impl Recorder {
         Recorder {
             sq: 0.0,
             last_slip: vec![None; contacts.len()],
+            environment: crate::collision::Environment::from_holds(&sc.true_holds)
+                .ok()
+                .filter(|e| !e.obstacles.is_empty()),
+            inside: vec![None; m.end_effectors().len()],
             res: SimResult {
                 controller: controller.to_string(),
                 completed: false,
@@ -124,6 +153,7 @@ impl Recorder {
                 peak_torque_ratio: 0.0,
                 peak_demand_ratio: 0.0,
                 slips: Vec::new(),
+                penetrations: Vec::new(),
                 stopped: None,
                 degraded_ticks: 0,
                 ticks: Vec::new(),
@@ -160,6 +190,26 @@ impl Observer for Recorder {
         let r = &mut self.res;
         if cmd.degraded {
             r.degraded_ticks += 1;
+        }
+        if let Some(env) = &self.environment {
+            for (e, p) in phys.end_effector_points().iter().enumerate() {
+                match (env.penetration(p), self.inside[e]) {
+                    (Some((_, d)), Some(k)) if d > PENETRATION => {
+                        let rec = &mut r.penetrations[k];
+                        rec.depth = rec.depth.max(d);
+                    }
+                    (Some((o, d)), None) if d > PENETRATION => {
+                        self.inside[e] = Some(r.penetrations.len());
+                        r.penetrations.push(Penetration {
+                            time: phys.time,
+                            link: sc_name(phys, e),
+                            obstacle: env.obstacles[o].name.clone(),
+                            depth: d,
+                        });
+                    }
+                    _ => self.inside[e] = None,
+                }
+            }
         }
         let err = (cmd.desired.translation.vector - phys.base.translation.vector).norm();
         r.max_tracking_error = r.max_tracking_error.max(err);
@@ -221,6 +271,14 @@ impl Observer for Recorder {
             }
         }
     }
+}
+
+/// The name of end effector `e` of `phys`'s model.
+fn sc_name(phys: &Physics<'_>, e: usize) -> String {
+    let m = phys.model;
+    m.end_effector_ids()
+        .nth(e)
+        .map_or_else(String::new, |id| m.end_effector_name(id).to_string())
 }
 
 /// Progress along the planned path: arc length to the plan point nearest `fin` (the final

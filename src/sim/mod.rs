@@ -14,7 +14,7 @@ mod trials;
 pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
 };
-pub use metrics::{progress, Recorder, SimResult, SlipRecord, Tick};
+pub use metrics::{progress, Penetration, Recorder, SimResult, SlipRecord, Tick, PENETRATION};
 pub use physics::{ContactMode, Event, Physics, SimContact};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
 pub use scenario::{

@@ -692,6 +692,12 @@ impl<'m> Physics<'m> {
         Ok(&self.work.events)
     }
 
+    /// Every end effector's contact point (world) at the start of the last step, in the
+    /// model's order.
+    pub fn end_effector_points(&self) -> &[Vec3] {
+        &self.data.contact_positions
+    }
+
     /// The events of the last step.
     pub fn events(&self) -> &[Event] {
         &self.work.events

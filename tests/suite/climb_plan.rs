@@ -1172,3 +1172,37 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_run_records_every_end_effector_that_goes_inside_an_obstacle() {
+    // The simulator's contacts are the holds: the wall does not stop a limb, so a run says
+    // when one went in. Joint-angle control of the bundled climb falls at once, its fingers
+    // into the wall by a centimetre; CFC's first steps (the break-away pulled straight off
+    // along the hold's normal through the limb's own inertia) graze it by at most a few
+    // millimetres, the contact point moving along the wall's surface.
+    let sc = climb::sim::Scenario::from_file(repo("scenarios/lemur_climb.yaml")).unwrap();
+    let short = climb::sim::Scenario {
+        duration: 20.0,
+        ..sc.clone()
+    };
+    let run = |kind| {
+        let mut ctl = climb::sim::controller(&short, kind).unwrap();
+        climb::sim::simulate(&short, ctl.as_mut(), &mut climb::sim::NoObserver).unwrap()
+    };
+    let joint = run(climb::sim::ControllerKind::Joint);
+    assert!(joint.fell);
+    let deepest = joint
+        .penetrations
+        .iter()
+        .map(|p| p.depth)
+        .fold(0.0, f64::max);
+    assert!(deepest > 0.005, "{:?}", joint.penetrations);
+    for p in &joint.penetrations {
+        assert_eq!(p.obstacle, "wall");
+        assert!(p.link.ends_with("_finger") && p.depth > climb::sim::PENETRATION);
+    }
+    let cfc = run(climb::sim::ControllerKind::Cfc);
+    assert!(!cfc.fell && cfc.slips.is_empty(), "{:?}", cfc.stopped);
+    let deepest = cfc.penetrations.iter().map(|p| p.depth).fold(0.0, f64::max);
+    assert!(deepest < 0.003, "{:?}", cfc.penetrations);
+}
