@@ -805,7 +805,7 @@ fn stance_at(contacts: &[Contact], base: &Iso3, q: &[f64]) -> Stance {
 }
 
 /// `contacts` without `limb`'s (the supporting ones of its step).
-fn without(contacts: &[Contact], limb: EndEffectorId) -> Vec<Contact> {
+pub(super) fn without(contacts: &[Contact], limb: EndEffectorId) -> Vec<Contact> {
     contacts
         .iter()
         .filter(|c| c.end_effector != limb)
@@ -1303,11 +1303,7 @@ impl Planner<'_> {
             Err(b) => return Ok(Err(format!("the limb's path is blocked: {b}"))),
         };
         // The supporting limbs hold the robot all along the limb's path.
-        let support: Vec<Contact> = contacts
-            .iter()
-            .filter(|c| c.end_effector != pending.limb)
-            .copied()
-            .collect();
+        let support = without(&contacts, pending.limb);
         let mut worst: f64 = 0.0;
         let mut least = pending.margins[1];
         let need = self.settings.support_margin;

@@ -442,11 +442,7 @@ pub fn read_plan(path: &Path, model: &Model, holds: &HoldSet) -> Result<PlanFile
         if (last.base.translation.vector - step_base.translation.vector).norm() > 1e-6 {
             return Err(err(&at("base"), "is not where the shift ends".into()));
         }
-        let support: Vec<Contact> = contacts
-            .iter()
-            .filter(|c| c.end_effector != limb)
-            .copied()
-            .collect();
+        let support = super::climb::without(&contacts, limb);
         let mut points = Vec::with_capacity(s.swing.q.len());
         for (j, row) in s.swing.q.iter().enumerate() {
             finite(&at(&format!("swing.q[{j}]")), row, nq)?;

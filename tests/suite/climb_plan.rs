@@ -1048,13 +1048,7 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
     };
     for (k, step) in plan.steps.iter().enumerate() {
         let pm = step.margins.expect("margins checked");
-        let support: Vec<_> = step
-            .contacts
-            .iter()
-            .filter(|c| c.end_effector != step.limb_move.end_effector)
-            .copied()
-            .collect();
-        let during = margin(&support, &step.limb_move.q[1], &step.base);
+        let during = margin(&step.supporting(), &step.limb_move.q[1], &step.base);
         let after = margin(
             &step.contacts_after(),
             step.limb_move.q.last().unwrap(),
@@ -1085,15 +1079,7 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
     let least = loose
         .steps
         .iter()
-        .map(|st| {
-            let support: Vec<_> = st
-                .contacts
-                .iter()
-                .filter(|c| c.end_effector != st.limb_move.end_effector)
-                .copied()
-                .collect();
-            margin(&support, &st.limb_move.q[1], &st.base)
-        })
+        .map(|st| margin(&st.supporting(), &st.limb_move.q[1], &st.base))
         .fold(f64::INFINITY, f64::min);
     assert!(least < 0.005, "the unchecked plan's least margin {least}");
     // Run by CFC (the robot's own torque limits) and by joint-angle control of the plan.
