@@ -117,7 +117,7 @@ pub struct Recorder {
     sq: f64,
     last_slip: Vec<Option<f64>>,
     /// The hold set's obstacles, and per end effector its open penetration record.
-    environment: Option<crate::collision::Environment>,
+    environment: Option<std::sync::Arc<crate::collision::Environment>>,
     inside: Vec<Option<usize>>,
 }
 
@@ -138,9 +138,7 @@ impl Recorder {
         Recorder {
             sq: 0.0,
             last_slip: vec![None; contacts.len()],
-            environment: crate::collision::Environment::from_holds(&sc.true_holds)
-                .ok()
-                .filter(|e| !e.obstacles.is_empty()),
+            environment: Some(sc.environment.clone()).filter(|e| !e.obstacles.is_empty()),
             inside: vec![None; m.end_effectors().len()],
             res: SimResult {
                 controller: controller.to_string(),
@@ -202,7 +200,7 @@ impl Observer for Recorder {
                         self.inside[e] = Some(r.penetrations.len());
                         r.penetrations.push(Penetration {
                             time: phys.time,
-                            link: sc_name(phys, e),
+                            link: end_effector_name(phys, e),
                             obstacle: env.obstacles[o].name.clone(),
                             depth: d,
                         });
@@ -274,7 +272,7 @@ impl Observer for Recorder {
 }
 
 /// The name of end effector `e` of `phys`'s model.
-fn sc_name(phys: &Physics<'_>, e: usize) -> String {
+fn end_effector_name(phys: &Physics<'_>, e: usize) -> String {
     let m = phys.model;
     m.end_effector_ids()
         .nth(e)

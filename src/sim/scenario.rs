@@ -287,6 +287,9 @@ pub struct Scenario {
     /// which a climb's touch-down uses (it searches for a hold lower than believed only when
     /// it can feel it).
     pub force_sensors: bool,
+    /// The hold set's obstacles (`environment:`), built once at load: what the runs record
+    /// limbs inside of, and what the trials keep displaced holds out of.
+    pub environment: std::sync::Arc<crate::collision::Environment>,
 }
 
 /// A climb a scenario runs: its plan, when each step happens, the steps' timing.
@@ -477,6 +480,7 @@ impl Scenario {
         };
         let trajectory = trajectory(raw_trajectory, stance.base, &err)?;
         let (cfc, joint) = gains(raw.cfc, raw.joint, &err)?;
+        let environment = std::sync::Arc::new(crate::collision::Environment::from_holds(&holds)?);
         let sc = Scenario {
             file: path.to_path_buf(),
             description: raw.description.unwrap_or_default(),
@@ -496,6 +500,7 @@ impl Scenario {
             trials,
             climb: None,
             force_sensors: raw.force_sensors.unwrap_or(true),
+            environment,
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -607,6 +612,7 @@ impl Scenario {
         let true_stance = true_stance(&model, &holds, &true_holds, &stance)?;
         let trajectory = crate::control::climb_trajectory(&pf.plan, &windows);
         let (cfc, joint) = gains(raw.cfc, raw.joint, err)?;
+        let environment = std::sync::Arc::new(crate::collision::Environment::from_holds(&holds)?);
         Ok(Scenario {
             file: file.to_path_buf(),
             description: raw.description.unwrap_or_default(),
@@ -631,6 +637,7 @@ impl Scenario {
                 timing,
             })),
             force_sensors: raw.force_sensors.unwrap_or(true),
+            environment,
         })
     }
 }
@@ -779,7 +786,7 @@ impl Scenario {
         if let Some((radius, ids)) = &t.hold_offsets {
             // (A hold cannot be inside the wall it is on: a draw that would put it there is
             // mirrored out, in the obstacle's surface.)
-            let env = crate::collision::Environment::from_holds(&self.holds).ok();
+            let env = &self.environment;
             for id in ids {
                 let mut off = direction(&mut u) * (radius * u());
                 let before = d
@@ -787,7 +794,7 @@ impl Scenario {
                     .iter()
                     .find(|(h, _)| h == id)
                     .map_or(Vec3::zeros(), |(_, o)| *o);
-                if let (Some(env), Ok(h)) = (&env, self.holds.hold(id)) {
+                if let Ok(h) = self.holds.hold(id) {
                     let at = self.holds.get(h).position + before + off;
                     if env.inside(&at, 1e-9) {
                         if let Some(w) = env.away_from_nearest(&at) {
