@@ -11,6 +11,11 @@ use crate::error::Result;
 use crate::holds::{EnvShape, HoldSet};
 use crate::math::{iso_from_pose, rot_from_rpy, Iso3};
 
+/// How near parallel (the cosine of the angle between their normals) a hold and an obstacle
+/// are the same surface: an end effector on the hold does not meet the obstacle there, and a
+/// hold less parallel than this is in a corner with it.
+pub const CORNER_PARALLEL: f64 = 0.95;
+
 /// An obstacle, posed in world.
 #[derive(Clone)]
 pub struct Obstacle {
@@ -20,7 +25,11 @@ pub struct Obstacle {
     pub pose: Pose,
     /// The shape.
     pub shape: SharedShape,
+    /// Friction coefficient of its surface (from the hold set, μ ≥ 0).
+    pub friction: f64,
     pub(crate) aabb: Aabb,
+    /// A half-space's outward normal (world).
+    plane: Option<crate::math::Vec3>,
 }
 
 impl std::fmt::Debug for Obstacle {
@@ -77,6 +86,50 @@ impl Environment {
             .max_by(|a, b| a.1.total_cmp(&b.1))
     }
 
+    /// The obstacle surface `p` is deepest inside, or else nearest to: its index, the signed
+    /// distance of `p` from it (m; negative inside), the surface's closest point and its unit
+    /// normal there, out of the obstacle (on the surface itself, within 1e-9 m, a half-space's
+    /// own normal, or the gradient of the signed distance by central differences). `None` without obstacles, or where no
+    /// normal is defined. No allocation.
+    pub fn surface(
+        &self,
+        p: &crate::math::Vec3,
+    ) -> Option<(usize, f64, crate::math::Vec3, crate::math::Vec3)> {
+        let (i, d, s) = self.signed(p)?;
+        let o = &self.obstacles[i];
+        let n = if d.abs() > 1e-9 {
+            (p - s) / d
+        } else if let Some(n) = o.plane {
+            n
+        } else {
+            let h = 1e-6;
+            let mut g = crate::math::Vec3::zeros();
+            for k in 0..3 {
+                let mut e = crate::math::Vec3::zeros();
+                e[k] = h;
+                g[k] = signed_distance(o, &(p + e)) - signed_distance(o, &(p - e));
+            }
+            g.try_normalize(1e-12)?
+        };
+        n.iter().all(|x| x.is_finite()).then_some((i, d, s, n))
+    }
+
+    /// The obstacle of the least signed distance from `p`, that distance, and the surface's
+    /// closest point.
+    fn signed(&self, p: &crate::math::Vec3) -> Option<(usize, f64, crate::math::Vec3)> {
+        let pt = Vector::new(p.x, p.y, p.z);
+        self.obstacles
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let proj = o.shape.project_point(&o.pose, pt, false);
+                let d = (proj.point - pt).length();
+                let s = crate::math::Vec3::new(proj.point.x, proj.point.y, proj.point.z);
+                (i, if proj.is_inside { -d } else { d }, s)
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
     /// The obstacles of `holds` (`environment:` section).
     ///
     /// # Errors
@@ -107,13 +160,31 @@ impl Environment {
                 }
             };
             let aabb = shape.compute_aabb(&pose);
+            let plane = match &e.shape {
+                EnvShape::HalfSpace { normal, .. } => Some(normal.normalize()),
+                _ => None,
+            };
             obstacles.push(Obstacle {
                 name: e.name.clone(),
                 pose,
                 shape,
+                friction: e.friction,
+                plane,
                 aabb,
             });
         }
         Ok(Environment { obstacles })
+    }
+}
+
+/// The signed distance of `p` from obstacle `o`'s surface (m; negative inside).
+fn signed_distance(o: &Obstacle, p: &crate::math::Vec3) -> f64 {
+    let pt = Vector::new(p.x, p.y, p.z);
+    let proj = o.shape.project_point(&o.pose, pt, false);
+    let d = (proj.point - pt).length();
+    if proj.is_inside {
+        -d
+    } else {
+        d
     }
 }

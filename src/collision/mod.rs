@@ -8,7 +8,7 @@ mod environment;
 mod model;
 mod query;
 
-pub use environment::{Environment, Obstacle};
+pub use environment::{Environment, Obstacle, CORNER_PARALLEL};
 pub use model::{to_pose, CollisionModel, CollisionOptions, LinkShape, PairReason};
 pub use query::{check_collisions, other_name, CollisionData, CollisionSettings, Hit, Other};
 

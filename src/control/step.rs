@@ -239,8 +239,20 @@ pub struct StepController<'m> {
     target: crate::data::Data,
     /// Its new hold (position, normal), and the normal and friction of the hold it leaves.
     hold: (crate::math::Vec3, crate::math::Vec3),
+    /// The direction the limb is pressed on its new hold and searches along: the hold's
+    /// inward normal, less its part into an obstacle the hold is on
+    /// ([`with_environment`](Self::with_environment)).
+    inward: crate::math::Vec3,
+    /// How far off the obstacle a hold in a corner with it is aimed at (world; zero for
+    /// other holds): [`CLEARANCE`] out of its surface. And the joint offset that moves the
+    /// limb there on the move's last sample (worked out as the swing starts), phased in over
+    /// the swing.
+    clear: crate::math::Vec3,
+    q_clear: Vec<f64>,
     from_normal: crate::math::Vec3,
     from_friction: Option<f64>,
+    /// The new hold's friction coefficient (as believed).
+    to_friction: Option<f64>,
     /// The friction usage (sensed tangential over normal force, over the hold's μ) at which
     /// the unloading limb, if it senses its force, breaks away whatever its bound:
     /// [`BREAK_USAGE`] of the way from the force program's friction margin to the cone's edge.
@@ -363,6 +375,7 @@ impl<'m> StepController<'m> {
         data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
         let from_normal = holds.get(limb_move.from).normal;
         let from_friction = holds.get(limb_move.from).friction;
+        let to_friction = holds.get(limb_move.to).friction;
         let descent = descent_timing(&limb_move.points, timing.swing);
         let end = limb_move.points[limb_move.points.len() - 1];
         let top = (end - limb_move.points[descent.0])
@@ -406,9 +419,13 @@ impl<'m> StepController<'m> {
             search_from: None,
             target: data.clone(),
             data,
+            inward: -hold.1,
+            clear: crate::math::Vec3::zeros(),
+            q_clear: vec![0.0; model.nq()],
             hold,
             from_normal,
             from_friction,
+            to_friction,
             break_usage: gains_margin + BREAK_USAGE * (1.0 - gains_margin),
             phase: StepPhase::Unload,
         })
@@ -442,7 +459,46 @@ impl<'m> StepController<'m> {
         let p = &self.limb_move.points;
         let s = self.swing_index(t);
         let k = (s.floor() as usize).min(p.len() - 2);
-        p[k] + (p[k + 1] - p[k]) * (s - k as f64)
+        p[k] + (p[k + 1] - p[k]) * (s - k as f64) + self.clear * self.clear_share(t)
+    }
+
+    /// How much of the [clearance](CLEARANCE) the swing has taken on at `t` (s from its
+    /// start): a smoothstep from 0 to 1 over the swing.
+    fn clear_share(&self, t: f64) -> f64 {
+        let u = (t / self.timing.swing).clamp(0.0, 1.0);
+        u * u * (3.0 - 2.0 * u)
+    }
+
+    /// The joint offset that moves the contact point by `clear` at the move's last sample
+    /// (damped least squares over the limb's joints, the chassis at `base`), into `q_clear`.
+    /// Does not allocate.
+    fn clearance_offset(&mut self, base: &crate::math::Iso3) {
+        use nalgebra::{Matrix3, Vector3};
+        self.q_clear.fill(0.0);
+        if self.clear == crate::math::Vec3::zeros() {
+            return;
+        }
+        let m = self.model;
+        let last = self.limb_move.q.len() - 1;
+        let q = &self.limb_move.q[last];
+        if crate::kinematics::forward_kinematics(m, &mut self.target, base, q).is_err() {
+            return;
+        }
+        crate::kinematics::contact_jacobians(m, &mut self.target);
+        let e = self.limb_move.end_effector.idx();
+        let jac = &self.target.contact_jacobians[e];
+        let off = m.joint_offset();
+        let mut a = Matrix3::identity() * 1e-4;
+        for &j in &self.joints {
+            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            a += c * c.transpose();
+        }
+        let Some(inv) = a.try_inverse() else { return };
+        let y = inv * self.clear;
+        for &j in &self.joints {
+            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            self.q_clear[j] = c.dot(&y);
+        }
     }
 
     /// The joint coordinate `out_index` the swing leads the limb through at `t` (s from the
@@ -453,7 +509,9 @@ impl<'m> StepController<'m> {
         let s = self.swing_index(t);
         let k = (s.floor() as usize).min(q.len() - 2);
         let f = s - k as f64;
-        q[k][out_index] + (q[k + 1][out_index] - q[k][out_index]) * f
+        q[k][out_index]
+            + (q[k + 1][out_index] - q[k][out_index]) * f
+            + self.q_clear[out_index] * self.clear_share(t)
     }
 }
 
@@ -515,6 +573,7 @@ impl StepController<'_> {
             }
         }
         self.retry_count = kept;
+        (self.inward, self.clear) = corner(env, at, n);
         self
     }
 
@@ -526,15 +585,15 @@ impl StepController<'_> {
     fn search_point(&self, tau: f64) -> (crate::math::Vec3, crate::math::Vec3, bool) {
         use crate::math::Vec3;
         let tm = &self.timing;
-        let (_, n) = self.hold;
-        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let d = self.inward;
+        let end = self.limb_move.points[self.limb_move.points.len() - 1] + self.clear;
         let first = (tm.reach - tm.load).max(SEARCH_RAMP);
         if tau < first {
             let (depth, speed) = self.search_depth(tau);
-            return (end - n * depth, -n * speed, false);
+            return (end + d * depth, d * speed, false);
         }
         let mut tau = tau - first;
-        let mut last = end - n * tm.search;
+        let mut last = end + d * tm.search;
         for k in 1..=self.retry_count {
             for (a, b, d) in self.retry_legs(k) {
                 if tau < d {
@@ -555,14 +614,14 @@ impl StepController<'_> {
     fn retry_legs(&self, k: usize) -> [(crate::math::Vec3, crate::math::Vec3, f64); 3] {
         let tm = &self.timing;
         let (_, n) = self.hold;
-        let end = self.limb_move.points[self.limb_move.points.len() - 1];
+        let end = self.limb_move.points[self.limb_move.points.len() - 1] + self.clear;
         let speed = self.search_speed();
         let offset = |k: usize| match k {
             0 => crate::math::Vec3::zeros(),
             k => self.retry_offsets[k - 1],
         };
         let (o0, o1) = (offset(k - 1), offset(k));
-        let (down, up) = (-n * tm.search, n * self.top);
+        let (down, up) = (self.inward * tm.search, n * self.top);
         [
             (end + o0 + down, end + o0 + up, RETRY_SPEED),
             (end + o0 + up, end + o1 + up, RETRY_SPEED),
@@ -772,14 +831,22 @@ impl Controller for StepController<'_> {
                 && (self.from_normal.dot(&(p - p0)) >= BREAK_DISTANCE || t - tb >= BREAK_TIME)
             {
                 self.swing_start = Some(t);
+                self.clearance_offset(&state.base);
             }
             if let (Some(t0), None) = (self.swing_start, self.touched) {
                 let ts = t - t0;
                 let found = if sensed {
-                    // Pressed on something, near where the hold should be.
+                    // Pressed on something, near where the hold should be, by a force the hold
+                    // could give (inside its cone: not a wall the limb slides along).
+                    let f = state.forces[e];
+                    let fnrm = f.dot(&n);
+                    let in_cone = self
+                        .to_friction
+                        .is_none_or(|mu| (f - n * fnrm).norm() <= mu * fnrm);
                     let pressed = ts >= 0.5 * tm.swing
-                        && state.forces[e].dot(&n) > TOUCH_FORCE
-                        && (p - at).norm() <= 2.0 * tm.search;
+                        && fnrm > TOUCH_FORCE
+                        && in_cone
+                        && (p - at - self.clear).norm() <= 2.0 * tm.search;
                     if !pressed && self.landing.is_none() && ts >= tm.swing {
                         // The swing done and nothing felt: land where it ends, pressed on.
                         self.landing = Some(t);
@@ -811,7 +878,7 @@ impl Controller for StepController<'_> {
                         && target_speed > STOPPED_SPEED
                         && speed < 0.2 * target_speed
                         && (target - p).norm() > STOPPED_LAG;
-                    (ts >= 0.9 * tm.swing && (p - at).norm() <= tm.touch) || stopped
+                    (ts >= 0.9 * tm.swing && (p - at - self.clear).norm() <= tm.touch) || stopped
                 };
                 if found {
                     self.touched = Some((t, p));
@@ -898,7 +965,7 @@ impl Controller for StepController<'_> {
                 let t1 = self.touched.map_or(t, |(t1, _)| t1);
                 let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
                 let to = if sensed { Target::Touch } else { Target::Swing };
-                (to, 1.0 - share, -n * PRESS_FORCE * (1.0 - share))
+                (to, 1.0 - share, self.inward * PRESS_FORCE * (1.0 - share))
             }
             _ if search.is_some() => {
                 // Searching (or, missed, holding where the search ended, no longer pressing).
@@ -918,7 +985,7 @@ impl Controller for StepController<'_> {
                 } else {
                     0.0
                 };
-                (Target::Search, 1.0, -n * press)
+                (Target::Search, 1.0, self.inward * press)
             }
             _ if self.landing.is_some() => {
                 // Landing: held at the swing's end, the press ramped in (missed there: held,
@@ -929,7 +996,7 @@ impl Controller for StepController<'_> {
                 } else {
                     0.0
                 };
-                (Target::Land, 1.0, -n * PRESS_FORCE * r)
+                (Target::Land, 1.0, self.inward * PRESS_FORCE * r)
             }
             _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
         };
@@ -969,6 +1036,43 @@ impl Controller for StepController<'_> {
         }
     }
 }
+
+/// The direction a limb is pressed on a hold at `at` with normal `n`, and searches along, in
+/// `env`: the inward normal `−n`, less its part into the obstacle whose surface the hold is
+/// on (within [`CORNER`]): a ledge tilted out of a wall is pressed on down the wall, not into
+/// it, where the wall would take the push and, through a light wrist's uneven inertia, turn
+/// it sideways. `−n` for a hold facing out of the obstacle itself (within 18°), or away from
+/// every obstacle.
+///
+/// And where such a hold is aimed at: [`CLEARANCE`] out of the obstacle's surface (zero
+/// elsewhere). A limb led exactly along the surface to a hold on it meets the surface first,
+/// slides down it, and reaches the hold moving along the hold with nothing to stop it but
+/// the hold's friction.
+fn corner(
+    env: &crate::collision::Environment,
+    at: crate::math::Vec3,
+    n: crate::math::Vec3,
+) -> (crate::math::Vec3, crate::math::Vec3) {
+    let none = (-n, crate::math::Vec3::zeros());
+    let Some((_, d, _, nw)) = env.surface(&at) else {
+        return none;
+    };
+    if d.abs() > CORNER || n.dot(&nw).abs() > crate::collision::CORNER_PARALLEL {
+        return none;
+    }
+    let clear = nw * (CLEARANCE - d).max(0.0);
+    let into = -n.dot(&nw);
+    if into >= 0.0 {
+        return (-n, clear);
+    }
+    ((-n - nw * into).try_normalize(1e-9).unwrap_or(-n), clear)
+}
+
+/// How far out of an obstacle's surface a limb aims at a hold in a corner with it (m).
+pub const CLEARANCE: f64 = 0.002;
+
+/// How near an obstacle's surface a hold is on it, in a corner with it (m).
+pub const CORNER: f64 = 0.005;
 
 /// Where a move's final straight line starts (the first sample of the run of samples, ending
 /// with the last, within [`STRAIGHT`] of the line of the last two) and when, as fractions of a

@@ -24,6 +24,7 @@
 //! environment:                      # obstacles for collision checks
 //!   - name: wall
 //!     half_space: {point: [0, 0, 0], normal: [1, 0, 0]}   # solid behind the plane
+//!     friction: 0.5                 # optional: μ ≥ 0 of its surface in the simulator
 //!   - name: block
 //!     box: {center: [0.2, 0, 0.1], size: [0.1, 0.1, 0.2], rpy: [0, 0, 0]}
 //!   - name: boulder
@@ -232,7 +233,15 @@ pub struct EnvItem {
     pub name: String,
     /// Its shape.
     pub shape: EnvShape,
+    /// Coulomb friction coefficient of its surface (μ ≥ 0; default
+    /// [`DEFAULT_OBSTACLE_FRICTION`]): what the simulator's end effectors slide on when they
+    /// meet it.
+    pub friction: f64,
 }
+
+/// The friction coefficient of an obstacle whose `friction:` is not given (a painted wall, a
+/// plywood board: between wood on wood and rubber on rock).
+pub const DEFAULT_OBSTACLE_FRICTION: f64 = 0.5;
 
 /// Shape of an obstacle (world frame).
 #[derive(Clone, Debug, PartialEq)]

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::Deserialize;
 
-use super::{ConeSpec, EnvItem, EnvShape, Hold, HoldSet, StanceSpec};
+use super::{ConeSpec, EnvItem, EnvShape, Hold, HoldSet, StanceSpec, DEFAULT_OBSTACLE_FRICTION};
 use crate::error::{Error, Result};
 use crate::files::{key_patterns, values_after};
 use crate::math::Vec3;
@@ -41,6 +41,8 @@ struct RawEnv {
     sphere: Option<RawSphere>,
     #[serde(default)]
     mesh: Option<RawMesh>,
+    #[serde(default)]
+    friction: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -274,9 +276,20 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<HoldSet> {
                 format!("{}: duplicate environment name '{}'", at("name"), e.name),
             ));
         }
+        let friction = match e.friction {
+            None => DEFAULT_OBSTACLE_FRICTION,
+            Some(mu) if (0.0..=super::MAX_FRICTION).contains(&mu) => mu,
+            Some(mu) => {
+                return Err(err(
+                    line,
+                    format!("{}: μ = {mu}: from 0 to 1e4", at("friction")),
+                ))
+            }
+        };
         environment.push(EnvItem {
             name: e.name,
             shape,
+            friction,
         });
     }
     Ok(HoldSet {

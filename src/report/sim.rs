@@ -79,7 +79,7 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         for p in &r.penetrations {
             let _ = writeln!(
                 s,
-                "    {} inside '{}' by {:.1} mm at {:.2} s (the simulator does not stop it)",
+                "    {} inside '{}' by {:.1} mm at {:.2} s",
                 p.link,
                 p.obstacle,
                 1e3 * p.depth,

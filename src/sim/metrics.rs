@@ -26,9 +26,11 @@ pub struct SlipRecord {
 pub const PENETRATION: f64 = 1e-3;
 
 /// An end effector inside an obstacle of the hold set's environment, one record per episode
-/// (from when it went in deeper than [`PENETRATION`] until it came out). The simulator's
-/// contacts are its holds: an obstacle does not stop a limb, so a run that puts one inside
-/// says so (the planner's paths and the steps' retries keep limbs out).
+/// (from when it went in deeper than [`PENETRATION`] until it came out). With solid
+/// obstacles (the default) the end effectors' contact points are stopped at the surface, and
+/// a record is one that got past it (put inside, or in deeper than
+/// [`OBSTACLE_CATCH`](super::physics::OBSTACLE_CATCH) by one step); with
+/// `solid_obstacles: false` they pass through, and this is where they went.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Penetration {
     /// When it went in (s).
@@ -227,13 +229,13 @@ impl Observer for Recorder {
                 [c.x, c.y, c.z, c.w]
             },
             q: phys.q.clone(),
-            forces: phys.contacts.iter().map(|c| c.force).collect(),
+            forces: phys.hold_contacts().iter().map(|c| c.force).collect(),
             desired: cmd.desired.translation.vector,
             error: err,
             tau: cmd.tau.clone(),
             demand: cmd.demand.clone(),
             friction_usage: phys
-                .contacts
+                .hold_contacts()
                 .iter()
                 .map(|c| match c.mode {
                     ContactMode::Free => f64::NAN,
@@ -241,7 +243,7 @@ impl Observer for Recorder {
                 })
                 .collect(),
             modes: phys
-                .contacts
+                .hold_contacts()
                 .iter()
                 .map(|c| match c.mode {
                     ContactMode::Stick => "stick",

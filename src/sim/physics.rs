@@ -55,7 +55,19 @@ pub struct SimContact {
     /// (m; 0 when it has just let go, NaN before it was first measured): a free point touches
     /// only when it was above the surface, or on it, at the step before.
     pub height: f64,
+    /// `None` for a contact with a hold; for an end effector's contact with the obstacles
+    /// ([`Physics::add_obstacles`]) the obstacle it last touched (its index in the
+    /// environment), whose surface at the touch is then its `hold`.
+    pub obstacle: Option<usize>,
+    /// For a contact with an obstacle: it is in a corner with a hold its end effector holds
+    /// (one constraint row, along the obstacle's normal, without friction; the hold has the
+    /// other two).
+    pub corner: bool,
 }
+
+/// How deep inside an obstacle an end effector's contact point may be and still be caught by
+/// it (m): deeper, it started there (or was put there), and is left alone.
+pub const OBSTACLE_CATCH: f64 = 0.005;
 
 /// An event of a step.
 #[derive(Clone, Debug, PartialEq)]
@@ -98,7 +110,8 @@ pub struct Physics<'m> {
     pub gravity: Vec3,
     /// External wrench on the base (world, about its origin), e.g. a push (N, N·m).
     pub base_wrench: [f64; 6],
-    /// Contacts.
+    /// Contacts: first those with holds ([`hold_contacts`](Self::hold_contacts)), then,
+    /// after [`add_obstacles`](Self::add_obstacles), one per end effector with the obstacles.
     pub contacts: Vec<SimContact>,
     /// Torque limits per joint coordinate.
     pub tmax: Vec<Option<f64>>,
@@ -108,6 +121,10 @@ pub struct Physics<'m> {
     /// default 0.02): the hold's size.
     pub capture_radius: f64,
     dj: Vec<Vec3>,
+    /// How many of `contacts` are with holds (the rest are with the obstacles).
+    holds: usize,
+    /// The obstacles the end effectors meet.
+    environment: Option<std::sync::Arc<crate::collision::Environment>>,
     work: Work,
 }
 
@@ -180,6 +197,9 @@ impl Work {
             // A contact changes mode at most three times a step (touch → stick → slide →
             // free).
             events: Vec::with_capacity(3 * nc),
+            held: vec![None; model.end_effectors.len()],
+            stuck: vec![false; model.end_effectors.len()],
+            corner: vec![None; model.end_effectors.len()],
             support,
             common,
         }
@@ -233,6 +253,12 @@ struct Work {
     point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
+    /// Per end effector, the normal and last force of the hold it holds (this step), and
+    /// whether it sticks there.
+    held: Vec<Option<(Vec3, Vec3)>>,
+    stuck: Vec<bool>,
+    /// Per end effector, the normal of the obstacle its hold is in a corner with (this pass).
+    corner: Vec<Option<Vec3>>,
     /// Per contact, the coordinates its Jacobian can be nonzero on (ascending).
     support: Vec<Vec<usize>>,
     /// Per pair of contacts `(a, b)` at `a·nc + b`, how many coordinates both can be nonzero
@@ -270,9 +296,12 @@ impl<'m> Physics<'m> {
                 mode: ContactMode::Stick,
                 force: Vec3::zeros(),
                 height: 0.0,
+                obstacle: None,
+                corner: false,
             })
             .collect();
         let ne = model.end_effectors.len();
+        let contacts_len = contacts.len();
         let work = Work::new(model, &data, &contacts);
         Ok(Physics {
             model,
@@ -291,6 +320,8 @@ impl<'m> Physics<'m> {
             ),
             dj: vec![Vec3::zeros(); ne],
             capture_radius: 0.02,
+            holds: contacts_len,
+            environment: None,
             work,
         })
     }
@@ -338,25 +369,101 @@ impl<'m> Physics<'m> {
         if normal.is_none() {
             *normal = Some(hold.normal);
         }
-        self.contacts.push(SimContact {
-            end_effector,
-            anchor: hold.position,
-            hold,
-            hold_id,
-            mode: ContactMode::Free,
-            force: Vec3::zeros(),
-            height: f64::NAN,
-        });
+        self.contacts.insert(
+            self.holds,
+            SimContact {
+                end_effector,
+                anchor: hold.position,
+                hold,
+                hold_id,
+                mode: ContactMode::Free,
+                force: Vec3::zeros(),
+                height: f64::NAN,
+                obstacle: None,
+                corner: false,
+            },
+        );
+        self.holds += 1;
         self.work = Work::new(self.model, &self.data, &self.contacts);
-        Ok(self.contacts.len() - 1)
+        Ok(self.holds - 1)
+    }
+
+    /// Makes `environment`'s obstacles solid to the end effectors: each end effector gets
+    /// one more contact, with the obstacles, free until its contact point enters an
+    /// obstacle moving into it from outside (or from its surface), when it sticks at the
+    /// surface's closest point with the surface's normal and the obstacle's friction; it
+    /// slides and lets go as a hold contact does (without adhesion), and touches again the
+    /// same way. While the end effector holds a hold, its obstacle contact is off (the hold
+    /// is on the obstacle's surface: the two would be one constraint twice). These contacts
+    /// come after the hold contacts and give no [`Event`]s. The rest of a limb is not
+    /// stopped (only the end effectors' contact points meet the obstacles). Set-up: this
+    /// allocates; the steps after it do not.
+    pub fn add_obstacles(&mut self, environment: std::sync::Arc<crate::collision::Environment>) {
+        if environment.obstacles.is_empty() {
+            return;
+        }
+        self.contacts.truncate(self.holds);
+        for e in self.model.end_effector_ids() {
+            let hold = Hold {
+                id: String::new(),
+                position: Vec3::zeros(),
+                normal: Vec3::z(),
+                friction: Some(0.0),
+                cone: crate::holds::ConeSpec::Exact,
+                max_normal_force: None,
+                max_pull_force: 0.0,
+                line: None,
+            };
+            self.contacts.push(SimContact {
+                end_effector: e,
+                anchor: Vec3::zeros(),
+                hold,
+                hold_id: HoldId(u32::MAX),
+                mode: ContactMode::Free,
+                force: Vec3::zeros(),
+                height: f64::NAN,
+                obstacle: Some(0),
+                corner: false,
+            });
+        }
+        self.environment = Some(environment);
+        self.work = Work::new(self.model, &self.data, &self.contacts);
+    }
+
+    /// The contacts with holds (the first of [`contacts`](Self::contacts)).
+    pub fn hold_contacts(&self) -> &[SimContact] {
+        &self.contacts[..self.holds]
+    }
+
+    /// The end effectors' contacts with the obstacles (empty without
+    /// [`add_obstacles`](Self::add_obstacles)), in the model's end-effector order.
+    pub fn obstacle_contacts(&self) -> &[SimContact] {
+        &self.contacts[self.holds..]
     }
 
     /// Appends the constraint rows of contact `i` to `out`: directions (world) with the force
     /// direction each row's multiplier acts along.
-    fn rows(model: &Model, i: usize, c: &SimContact, out: &mut Vec<(usize, Vec3, Vec3)>) {
+    /// `corner`: the normal of the obstacle a hold contact is in a corner with (its row is
+    /// the obstacle contact's: the hold has its normal and the tangent along the corner).
+    fn rows(
+        model: &Model,
+        i: usize,
+        c: &SimContact,
+        corner: Option<Vec3>,
+        out: &mut Vec<(usize, Vec3, Vec3)>,
+    ) {
         let n = c.hold.normal;
         match c.mode {
             ContactMode::Free => {}
+            ContactMode::Stick if c.corner => out.push((i, n, n)),
+            ContactMode::Stick if corner.is_some() => {
+                out.push((i, n, n));
+                if model.base.plane_normal().is_none() {
+                    let nw = corner.unwrap_or(n);
+                    let t = n.cross(&nw).try_normalize(1e-9).unwrap_or(n);
+                    out.push((i, t, t));
+                }
+            }
             ContactMode::Stick => {
                 let t = model.base.contact_tangents(&n);
                 out.push((i, n, n));
@@ -388,7 +495,7 @@ impl<'m> Physics<'m> {
         crate::kinematics::contact_jacobians(m, &mut self.data);
         w.v.copy_from_slice(&self.v);
         // Free contacts that reached their hold's surface, moving toward it, stick there.
-        for (i, c) in self.contacts.iter_mut().enumerate() {
+        for (i, c) in self.contacts[..self.holds].iter_mut().enumerate() {
             if c.mode != ContactMode::Free {
                 continue;
             }
@@ -410,6 +517,85 @@ impl<'m> Physics<'m> {
                 c.mode = ContactMode::Stick;
                 c.anchor = self.data.contact_positions[e] - n * depth;
                 w.events.push(Event::Touch { contact: i });
+            }
+        }
+        if let Some(env) = &self.environment {
+            // End effectors that reach an obstacle moving into it stick at its surface. One
+            // that holds a hold meets the obstacle only in a corner with it (the two surfaces
+            // far from parallel): there the obstacle has the row along its normal.
+            w.held.fill(None);
+            w.stuck.fill(false);
+            for c in &self.contacts[..self.holds] {
+                let e = c.end_effector.idx();
+                if c.mode != ContactMode::Free {
+                    w.held[e] = Some((c.hold.normal, c.force));
+                }
+                if c.mode == ContactMode::Stick {
+                    w.stuck[e] = true;
+                }
+            }
+            for c in &mut self.contacts[self.holds..] {
+                let e = c.end_effector.idx();
+                // (An end effector stuck on its hold stays where it touched it: one that was
+                // not at the obstacle then is not now.)
+                if c.mode == ContactMode::Free && w.stuck[e] && c.height > 1e-4 {
+                    continue;
+                }
+                let p = self.data.contact_positions[e];
+                let surface = env.surface(&p);
+                c.height = surface.map_or(f64::NAN, |(_, d, _, _)| d);
+                if let Some((nh, fh)) = w.held[e] {
+                    let n = if c.mode == ContactMode::Free {
+                        surface.map(|s| s.3)
+                    } else {
+                        Some(c.hold.normal)
+                    };
+                    if n.is_none_or(|n| nh.dot(&n).abs() > crate::collision::CORNER_PARALLEL) {
+                        // (The hold is the obstacle's own surface there.)
+                        c.mode = ContactMode::Free;
+                        c.corner = false;
+                        continue;
+                    }
+                    if c.mode != ContactMode::Free {
+                        c.mode = ContactMode::Stick;
+                        c.corner = true;
+                        continue;
+                    }
+                    // Free at the obstacle's surface beside its hold: in the corner once the
+                    // robot presses it into the obstacle (its hold's friction pushing it out).
+                    if let Some((o, d, at, n)) = surface {
+                        if d <= 1e-6 && -d <= OBSTACLE_CATCH && fh.dot(&n) > 0.0 {
+                            c.mode = ContactMode::Stick;
+                            c.corner = true;
+                            c.anchor = at;
+                            c.obstacle = Some(o);
+                            c.hold.position = at;
+                            c.hold.normal = n;
+                            c.hold.friction = Some(env.obstacles[o].friction);
+                        }
+                    }
+                    continue;
+                } else if c.corner {
+                    // Its hold let go: an ordinary contact again.
+                    c.corner = false;
+                    c.anchor = p;
+                }
+                let Some((o, d, at, n)) = surface else {
+                    continue;
+                };
+                let vn = n.dot(&point_velocity(&self.data.contact_jacobians[e], &w.v));
+                // (Inside by more than round-off, not moving out: grazing points are caught
+                // too. Not from deeper than OBSTACLE_CATCH: a point that started inside is not
+                // yanked out.)
+                if c.mode == ContactMode::Free && d < -1e-6 && -d <= OBSTACLE_CATCH && vn <= 0.0 {
+                    c.mode = ContactMode::Stick;
+                    c.corner = false;
+                    c.anchor = at;
+                    c.obstacle = Some(o);
+                    c.hold.position = at;
+                    c.hold.normal = n;
+                    c.hold.friction = Some(env.obstacles[o].friction);
+                }
             }
         }
         crate::dynamics::step_dynamics(m, &mut self.data, &self.v, &self.gravity, &mut self.dj)?;
@@ -441,6 +627,10 @@ impl<'m> Physics<'m> {
             // Per contact, W = J·L⁻¹ on its support (as sparse as J: Featherstone), compact,
             // and J·x0. The rows' Z = r·W follow for any mode.
             for (ci, c) in self.contacts.iter().enumerate() {
+                // (A free contact stays free through the step's passes.)
+                if c.mode == ContactMode::Free {
+                    continue;
+                }
                 let jac = self.data.contact_jacobians[c.end_effector.idx()].as_slice();
                 let sup = &w.support[ci];
                 let mut jx0 = Vec3::zeros();
@@ -463,8 +653,16 @@ impl<'m> Physics<'m> {
             // Every made contact sticking in 3-D: its three rows span the world axes, so the
             // rows' system is solved in those (the same forces as in the rows' own frames,
             // whose accelerations are linear in the direction), from 3 × 3 blocks.
+            // Which holds are in a corner with an obstacle (this pass).
+            w.corner.fill(None);
+            for c in &self.contacts[self.holds..] {
+                if c.corner && c.mode != ContactMode::Free {
+                    w.corner[c.end_effector.idx()] = Some(c.hold.normal);
+                }
+            }
             let world = factored
                 && spatial
+                && w.corner.iter().all(Option::is_none)
                 && !self
                     .contacts
                     .iter()
@@ -474,7 +672,12 @@ impl<'m> Physics<'m> {
             if !world {
                 w.rows.clear();
                 for (i, c) in self.contacts.iter().enumerate() {
-                    Self::rows(m, i, c, &mut w.rows);
+                    let corner = if i < self.holds {
+                        w.corner[c.end_effector.idx()]
+                    } else {
+                        None
+                    };
+                    Self::rows(m, i, c, corner, &mut w.rows);
                 }
                 let nr = w.rows.len();
                 for (c, pv) in self.contacts.iter().zip(w.point_v.iter_mut()) {
@@ -594,6 +797,9 @@ impl<'m> Physics<'m> {
                 // M⁻¹·Σ Jᵀ·f = L⁻¹·D⁻¹·Σ Wᵀ·f.
                 w.vdot.fill(0.0);
                 for (ci, f) in w.force.iter().enumerate() {
+                    if self.contacts[ci].mode == ContactMode::Free && *f == Vec3::zeros() {
+                        continue;
+                    }
                     let sup = &w.support[ci];
                     for (wt, &i) in w.wc[ci * nv..ci * nv + sup.len()].iter().zip(sup) {
                         w.vdot[i] += wt.dot(f);
@@ -607,24 +813,38 @@ impl<'m> Physics<'m> {
                     *a += x;
                 }
             }
+            let holds = self.holds;
+            let mut event = |e: Event, i: usize| {
+                // (The obstacle contacts give none.)
+                if i < holds {
+                    w.events.push(e);
+                }
+            };
             for (i, c) in self.contacts.iter_mut().enumerate() {
                 c.force = w.force[i];
-                let (fnrm, ft) = c.hold.split(&w.force[i]);
+                let (fnrm, ft) = c.hold.split(&c.force);
                 let mu = c.hold.friction.unwrap_or(0.0);
                 let a = c.hold.max_pull_force;
                 match c.mode {
+                    // An obstacle met with a 3-D stop that would pull (the point arrives
+                    // moving along the surface) may still push while sliding: tried first.
+                    ContactMode::Stick if i >= holds && !c.corner && fnrm < -a - 1e-9 => {
+                        let along = ft.try_normalize(1e-12).unwrap_or_else(Vec3::zeros);
+                        c.mode = ContactMode::Slide { direction: -along };
+                        changed = true;
+                    }
                     ContactMode::Stick => {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
                             c.height = 0.0;
-                            w.events.push(Event::Release { contact: i });
+                            event(Event::Release { contact: i }, i);
                             changed = true;
                         } else if ft.norm() > mu * (fnrm + a) + 1e-9 {
                             let angle = ft.norm().atan2(fnrm);
                             c.mode = ContactMode::Slide {
                                 direction: -ft.normalize(),
                             };
-                            w.events.push(Event::Slip { contact: i, angle });
+                            event(Event::Slip { contact: i, angle }, i);
                             changed = true;
                         }
                     }
@@ -632,7 +852,7 @@ impl<'m> Physics<'m> {
                         if fnrm < -a - 1e-9 {
                             c.mode = ContactMode::Free;
                             c.height = 0.0;
-                            w.events.push(Event::Release { contact: i });
+                            event(Event::Release { contact: i }, i);
                             changed = true;
                         }
                     }
@@ -748,7 +968,7 @@ fn world_forces(
     data: &Data,
     contacts: &[SimContact],
     dj: &[Vec3],
-    (kp, kd): (f64, f64),
+    gains: (f64, f64),
     w: &mut Work,
 ) -> bool {
     let nc = contacts.len();
@@ -769,6 +989,7 @@ fn world_forces(
         }
         w.point_v[ca] = pv;
         let err = data.contact_positions[e] - c.anchor;
+        let (kp, kd) = gains;
         w.rhs3[a] = -dj[e] - err * kp - pv * kd - w.jx0[ca];
         let wa = &w.wc[ca * nv..ca * nv + sup.len()];
         for (b, &cb) in w.made.iter().enumerate().skip(a) {

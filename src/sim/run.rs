@@ -134,6 +134,10 @@ impl<'s> Simulation<'s> {
         for &(e, h) in &sc.sim_contacts()[physics.contacts.len()..] {
             physics.add_touchable(e, sc.true_holds.get(h).clone(), h)?;
         }
+        // The hold set's obstacles stop the end effectors.
+        if sc.solid_obstacles {
+            physics.add_obstacles(sc.environment.clone());
+        }
         let state = State {
             time: 0.0,
             base: physics.base,
@@ -218,7 +222,12 @@ impl<'s> Simulation<'s> {
                 });
                 let err =
                     (self.cmd.desired.translation.vector - phys.base.translation.vector).norm();
-                if err > 0.2 || phys.contacts.iter().all(|c| c.mode == ContactMode::Free) {
+                if err > 0.2
+                    || phys
+                        .hold_contacts()
+                        .iter()
+                        .all(|c| c.mode == ContactMode::Free)
+                {
                     return RunEnd {
                         fell: true,
                         stopped: None,
@@ -245,7 +254,10 @@ impl<'s> Simulation<'s> {
                     }
                 }
                 Err(e) => {
-                    let fell = phys.contacts.iter().all(|c| c.mode == ContactMode::Free);
+                    let fell = phys
+                        .hold_contacts()
+                        .iter()
+                        .all(|c| c.mode == ContactMode::Free);
                     return RunEnd {
                         fell,
                         stopped: Some(e.to_string()),

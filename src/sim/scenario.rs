@@ -63,6 +63,8 @@ struct RawScenario {
     trials: Option<RawTrials>,
     #[serde(default)]
     force_sensors: Option<bool>,
+    #[serde(default)]
+    solid_obstacles: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -290,6 +292,10 @@ pub struct Scenario {
     /// The hold set's obstacles (`environment:`), built once at load: what the runs record
     /// limbs inside of, and what the trials keep displaced holds out of.
     pub environment: std::sync::Arc<crate::collision::Environment>,
+    /// Whether the obstacles stop the end effectors in the simulator (`solid_obstacles:`,
+    /// default true; [`Physics::add_obstacles`](super::Physics::add_obstacles)); false: they
+    /// pass through, and the runs only record it.
+    pub solid_obstacles: bool,
 }
 
 /// A climb a scenario runs: its plan, when each step happens, the steps' timing.
@@ -501,6 +507,7 @@ impl Scenario {
             climb: None,
             force_sensors: raw.force_sensors.unwrap_or(true),
             environment,
+            solid_obstacles: raw.solid_obstacles.unwrap_or(true),
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -544,6 +551,7 @@ impl Scenario {
             disturbances: None,
             trials: None,
             force_sensors: None,
+            solid_obstacles: None,
         };
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
@@ -638,6 +646,7 @@ impl Scenario {
             })),
             force_sensors: raw.force_sensors.unwrap_or(true),
             environment,
+            solid_obstacles: raw.solid_obstacles.unwrap_or(true),
         })
     }
 }

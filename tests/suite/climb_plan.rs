@@ -1160,35 +1160,43 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
 }
 
 #[test]
-fn a_run_records_every_end_effector_that_goes_inside_an_obstacle() {
-    // The simulator's contacts are the holds: the wall does not stop a limb, so a run says
-    // when one went in. Joint-angle control of the bundled climb falls at once, its fingers
-    // into the wall by a centimetre; CFC's first steps (the break-away pulled straight off
-    // along the hold's normal through the limb's own inertia) graze it by at most a few
-    // millimetres, the contact point moving along the wall's surface.
+fn the_wall_stops_the_fingers_and_a_run_records_any_that_went_inside_it() {
+    // With the wall solid (the default) joint-angle control of the bundled climb still falls
+    // at once, but its fingers are stopped at the wall (a landing's Baumgarte stop lets them
+    // in a few millimetres at most) and CFC's first steps do not go in at all. With
+    // `solid_obstacles: false` the wall lets them through, and the run says how far: a
+    // centimetre and more.
     let sc = climb::sim::Scenario::from_file(repo("scenarios/lemur_climb.yaml")).unwrap();
-    let short = climb::sim::Scenario {
-        duration: 20.0,
-        ..sc.clone()
-    };
-    let run = |kind| {
+    assert!(sc.solid_obstacles);
+    let run = |sc: &climb::sim::Scenario, kind| {
+        let short = climb::sim::Scenario {
+            duration: 20.0,
+            ..sc.clone()
+        };
         let mut ctl = climb::sim::controller(&short, kind).unwrap();
         climb::sim::simulate(&short, ctl.as_mut(), &mut climb::sim::NoObserver).unwrap()
     };
-    let joint = run(climb::sim::ControllerKind::Joint);
+    let deepest =
+        |r: &climb::sim::SimResult| r.penetrations.iter().map(|p| p.depth).fold(0.0, f64::max);
+    let joint = run(&sc, climb::sim::ControllerKind::Joint);
     assert!(joint.fell);
-    let deepest = joint
-        .penetrations
-        .iter()
-        .map(|p| p.depth)
-        .fold(0.0, f64::max);
-    assert!(deepest > 0.005, "{:?}", joint.penetrations);
+    assert!(
+        deepest(&joint) < climb::sim::OBSTACLE_CATCH,
+        "{:?}",
+        joint.penetrations
+    );
+    let cfc = run(&sc, climb::sim::ControllerKind::Cfc);
+    assert!(!cfc.fell && cfc.slips.is_empty(), "{:?}", cfc.stopped);
+    assert!(cfc.penetrations.is_empty(), "{:?}", cfc.penetrations);
+    let through = climb::sim::Scenario {
+        solid_obstacles: false,
+        ..sc.clone()
+    };
+    let joint = run(&through, climb::sim::ControllerKind::Joint);
+    assert!(joint.fell);
+    assert!(deepest(&joint) > 0.005, "{:?}", joint.penetrations);
     for p in &joint.penetrations {
         assert_eq!(p.obstacle, "wall");
         assert!(p.link.ends_with("_finger") && p.depth > climb::sim::PENETRATION);
     }
-    let cfc = run(climb::sim::ControllerKind::Cfc);
-    assert!(!cfc.fell && cfc.slips.is_empty(), "{:?}", cfc.stopped);
-    let deepest = cfc.penetrations.iter().map(|p| p.depth).fold(0.0, f64::max);
-    assert!(deepest < 0.003, "{:?}", cfc.penetrations);
 }

@@ -1547,3 +1547,180 @@ fn a_step_refuses_bad_timing_a_limb_not_on_its_hold_and_a_move_without_samples()
         .to_string()
         .contains("is not on hold"));
 }
+
+/// The obstacles of a hold set given by its `environment:` lines (YAML), for
+/// [`Physics::add_obstacles`].
+fn obstacles(env: &str) -> std::sync::Arc<climb::collision::Environment> {
+    let holds = climb::HoldSet::from_yaml(
+        &format!("holds:\n  - {{id: h, position: [9, 9, 9], normal: [0, 0, 1], friction: 1}}\nenvironment:\n{env}"),
+        std::path::Path::new("obstacles.yaml"),
+    )
+    .unwrap();
+    std::sync::Arc::new(climb::collision::Environment::from_holds(&holds).unwrap())
+}
+
+/// Where the limp arm's tip is now.
+fn tip_of(m: &Model, p: &Physics) -> Vec3 {
+    let mut d = Data::new(m);
+    climb::forward_kinematics(m, &mut d, &p.base, &p.q).unwrap();
+    climb::kinematics::contact_positions(m, &mut d);
+    d.contact_positions[0]
+}
+
+#[test]
+fn a_falling_limb_is_stopped_at_an_obstacles_surface_and_rests_on_it_within_its_friction() {
+    // The limp arm falls onto a floor 5 cm below its tip (μ 0.8): its tip goes at most 2 mm
+    // below the floor as it lands (the Baumgarte-stabilised stop of a 0.4 m/s fall) and rests
+    // on it within round-off, the floor carrying it (Jᵀf = g, the force inside the floor's
+    // cone); nothing is reported as a hold's event, and the steps that make and keep the
+    // contact allocate nothing. On a frictionless floor it slides, never below it by more than
+    // the landing's 2 mm. A floor over the tip by 1 cm when it starts does not catch it (it
+    // would be yanked up a centimetre): it falls on through.
+    let m = arm();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let start = tip_of(&m, &limp_arm(&m));
+    let floor = |z: f64, mu: f64| {
+        obstacles(&format!(
+            "  - name: floor\n    half_space: {{point: [0, 0, {z}], normal: [0, 0, 1]}}\n    friction: {mu}\n"
+        ))
+    };
+    let mut p = limp_arm(&m);
+    p.add_obstacles(floor(start.z - 0.05, 0.8));
+    assert_eq!(p.obstacle_contacts().len(), 1);
+    assert!(p.hold_contacts().is_empty());
+    let mut lowest = f64::INFINITY;
+    let (n, (events, landing)) = allocations(|| {
+        let mut events = 0;
+        let mut landing = f64::INFINITY;
+        for _ in 0..3000 {
+            p.step(&[0.0; 3], 5e-4).unwrap();
+            events += p.events().len();
+            landing = landing.min(p.obstacle_contacts()[0].height);
+        }
+        (events, landing)
+    });
+    assert!(landing > -0.002, "in the floor by {landing} m landing");
+    // (Allocation counted from the first step on: add_obstacles is the set-up.)
+    assert_eq!(n, 0, "{n} allocations");
+    assert_eq!(events, 0);
+    for _ in 0..400 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+        lowest = lowest.min(tip_of(&m, &p).z);
+    }
+    let c = &p.obstacle_contacts()[0];
+    assert_ne!(
+        c.mode,
+        climb::sim::ContactMode::Free,
+        "the tip is on the floor"
+    );
+    assert_eq!(c.obstacle, Some(0));
+    assert!(
+        lowest > start.z - 0.05 - 1e-4,
+        "tip {lowest} below the floor"
+    );
+    assert!(
+        p.v.iter().all(|v| v.abs() < 1e-3),
+        "still moving: {:?}",
+        p.v
+    );
+    let mut data = Data::new(&m);
+    let (base, q) = (p.base, p.q.clone());
+    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
+    climb::kinematics::contact_jacobians(&m, &mut data);
+    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
+    let f = c.force;
+    let jtf = data.contact_jacobians[0].transpose() * nalgebra::Vector3::from(f);
+    let err = (jtf - &data.bias).amax();
+    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    assert!(f.z > 0.5 && f.xy().norm() <= 0.8 * f.z + 1e-9, "f = {f:?}");
+    // A frictionless floor: the tip slides on it (horizontal force zero), still above it.
+    let mut p = limp_arm(&m);
+    p.add_obstacles(floor(start.z - 0.05, 0.0));
+    let mut lowest = f64::INFINITY;
+    for _ in 0..2000 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+        lowest = lowest.min(tip_of(&m, &p).z);
+        let f = p.obstacle_contacts()[0].force;
+        assert!(
+            f.xy().norm() <= 1e-9 * (1.0 + f.z.abs()),
+            "friction on ice: {f:?}"
+        );
+    }
+    assert!(
+        lowest > start.z - 0.05 - 0.002,
+        "tip {lowest} below the floor"
+    );
+    assert_ne!(p.obstacle_contacts()[0].mode, climb::sim::ContactMode::Free);
+    // Started 1 cm inside: never caught.
+    let mut p = limp_arm(&m);
+    p.add_obstacles(floor(start.z + 0.01, 0.8));
+    for _ in 0..400 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+        assert_eq!(p.obstacle_contacts()[0].mode, climb::sim::ContactMode::Free);
+    }
+    assert!(tip_of(&m, &p).z < start.z - 0.01, "it fell on through");
+}
+
+#[test]
+fn a_hold_on_an_obstacle_is_a_corner_the_obstacle_takes_the_push_along_its_normal() {
+    // The limp arm comes to rest on a ledge (μ 2). Its horizontal force there is friction.
+    // A wall at the same rest point, facing the way that friction pushes the arm, takes that
+    // push instead: the arm rests the same, the wall's contact is the corner's (one
+    // row, along its normal, pushing), the ledge's force has nothing along the wall's normal,
+    // and the two together still carry the arm (Jᵀ(f_ledge + f_wall) = g).
+    let m = arm();
+    let g = Vec3::new(0.0, 0.0, -9.81);
+    let e = m.end_effector_ids().next().unwrap();
+    let settle = |wall: Option<Vec3>, at: Vec3| {
+        let mut p = limp_arm(&m);
+        let holds = ledge_at(at);
+        let hid = holds.hold("ledge").unwrap();
+        p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+        if let Some(n) = wall {
+            p.add_obstacles(obstacles(&format!(
+                "  - name: wall\n    half_space: {{point: [{}, {}, {}], normal: [{}, {}, {}]}}\n",
+                at.x, at.y, at.z, n.x, n.y, n.z
+            )));
+        }
+        for _ in 0..3000 {
+            p.step(&[0.0; 3], 5e-4).unwrap();
+        }
+        p
+    };
+    let at = Vec3::new(0.4, 0.04, -0.15);
+    let p = settle(None, at);
+    let rest = tip_of(&m, &p);
+    let f0 = p.hold_contacts()[0].force;
+    let push = Vec3::new(f0.x, f0.y, 0.0);
+    assert!(push.norm() > 0.05, "no friction to take: {f0:?}");
+    let nw = push.normalize();
+    // The wall a tenth of a millimetre in front of where the tip rested: the tip meets it.
+    let p = settle(Some(nw), rest + nw * 1e-4);
+    let hold = &p.hold_contacts()[0];
+    let wall = &p.obstacle_contacts()[0];
+    assert_eq!(hold.mode, climb::sim::ContactMode::Stick);
+    assert!(
+        wall.corner && wall.mode == climb::sim::ContactMode::Stick,
+        "{wall:?}"
+    );
+    assert!(hold.force.dot(&nw).abs() < 1e-6, "ledge {:?}", hold.force);
+    assert!(wall.force.dot(&nw) > 0.05 && (wall.force - nw * wall.force.dot(&nw)).norm() < 1e-9);
+    let tip = tip_of(&m, &p);
+    assert!(
+        tip.dot(&nw) > rest.dot(&nw) + 1e-4 - 1e-5,
+        "tip {tip:?} in the wall"
+    );
+    let mut data = Data::new(&m);
+    let (base, q) = (p.base, p.q.clone());
+    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
+    climb::kinematics::contact_jacobians(&m, &mut data);
+    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
+    let f = hold.force + wall.force;
+    let jtf = data.contact_jacobians[0].transpose() * nalgebra::Vector3::from(f);
+    let err = (jtf - &data.bias).amax();
+    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    // What a force sensor reads is the sum.
+    let mut sensed = [Vec3::zeros()];
+    p.end_effector_forces(&mut sensed);
+    assert!((sensed[0] - f).norm() < 1e-12);
+}
