@@ -15,7 +15,7 @@ pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
 };
 pub use metrics::{progress, Penetration, Recorder, SimResult, SlipRecord, Tick, PENETRATION};
-pub use physics::{ContactMode, Event, Physics, SimContact, OBSTACLE_CATCH};
+pub use physics::{ContactMode, Event, Physics, SimContact, OBSTACLE_CATCH, RETOUCH};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
 pub use scenario::{
     Disturbances, Push, PushDist, Scenario, TrialSpec, MAX_DURATION, MAX_RATE, MAX_STEPS,

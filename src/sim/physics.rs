@@ -65,6 +65,10 @@ pub struct SimContact {
     pub corner: bool,
 }
 
+/// How far under a hold's surface a point that was on it (one that has just let go) may go,
+/// not moving into it, and still touch it when it next moves in (m).
+pub const RETOUCH: f64 = 1e-3;
+
 /// How deep inside an obstacle an end effector's contact point may be and still be caught by
 /// it (m): deeper, it started there (or was put there), and is left alone.
 pub const OBSTACLE_CATCH: f64 = 0.005;
@@ -199,6 +203,7 @@ impl Work {
             events: Vec::with_capacity(3 * nc),
             held: vec![None; model.end_effectors.len()],
             stuck: vec![false; model.end_effectors.len()],
+            cached: vec![false; model.end_effectors.len()],
             corner: vec![None; model.end_effectors.len()],
             support,
             common,
@@ -257,6 +262,9 @@ struct Work {
     /// whether it sticks there.
     held: Vec<Option<(Vec3, Vec3)>>,
     stuck: Vec<bool>,
+    /// Per end effector, whether its obstacle contact holds the surface found while it has
+    /// been stuck on its hold (then not looked up again).
+    cached: Vec<bool>,
     /// Per end effector, the normal of the obstacle its hold is in a corner with (this pass).
     corner: Vec<Option<Vec3>>,
     /// Per contact, the coordinates its Jacobian can be nonzero on (ascending).
@@ -512,7 +520,14 @@ impl<'m> Physics<'m> {
             // the hold, not on it, and caught there it would be pulled up to the surface at
             // once.)
             let above = c.height >= -1e-4;
-            c.height = depth;
+            // (A point that was on the surface, as one that has just let go, and is under it
+            // by less than RETOUCH without having moved into it since, is still on it: it
+            // touches when it next moves in. A bounce off a hold otherwise left the limb
+            // under its surface, never to touch it again.)
+            let on = above && (-RETOUCH..0.0).contains(&depth) && vn >= -TOUCH_SPEED;
+            if !on {
+                c.height = depth;
+            }
             if depth <= 0.0 && above && lateral <= self.capture_radius && vn < -TOUCH_SPEED {
                 c.mode = ContactMode::Stick;
                 c.anchor = self.data.contact_positions[e] - n * depth;
@@ -537,13 +552,32 @@ impl<'m> Physics<'m> {
             for c in &mut self.contacts[self.holds..] {
                 let e = c.end_effector.idx();
                 // (An end effector stuck on its hold stays where it touched it: one that was
-                // not at the obstacle then is not now.)
-                if c.mode == ContactMode::Free && w.stuck[e] && c.height > 1e-4 {
+                // not at the obstacle then is not now, and one that was is where it was.)
+                let p = self.data.contact_positions[e];
+                let still = c.mode == ContactMode::Free && w.stuck[e];
+                if still && c.height > 1e-4 {
                     continue;
                 }
-                let p = self.data.contact_positions[e];
-                let surface = env.surface(&p);
-                c.height = surface.map_or(f64::NAN, |(_, d, _, _)| d);
+                let surface = match c.obstacle {
+                    Some(o) if still && w.cached[e] => {
+                        Some((o, c.height, c.hold.position, c.hold.normal))
+                    }
+                    _ => {
+                        let surface = env.surface(&p);
+                        c.height = surface.map_or(f64::NAN, |(_, d, _, _)| d);
+                        w.cached[e] = false;
+                        if let (true, Some((o, _, at, n))) = (still, surface) {
+                            c.obstacle = Some(o);
+                            c.hold.position = at;
+                            c.hold.normal = n;
+                            w.cached[e] = true;
+                        }
+                        surface
+                    }
+                };
+                if !still {
+                    w.cached[e] = false;
+                }
                 if let Some((nh, fh)) = w.held[e] {
                     let n = if c.mode == ContactMode::Free {
                         surface.map(|s| s.3)
@@ -564,7 +598,8 @@ impl<'m> Physics<'m> {
                     // Free at the obstacle's surface beside its hold: in the corner once the
                     // robot presses it into the obstacle (its hold's friction pushing it out).
                     if let Some((o, d, at, n)) = surface {
-                        if d <= 1e-6 && -d <= OBSTACLE_CATCH && fh.dot(&n) > 0.0 {
+                        let pushes = corner_share(nh, n, &fh).is_some_and(|c| c > 0.0);
+                        if d <= 1e-6 && -d <= OBSTACLE_CATCH && pushes {
                             c.mode = ContactMode::Stick;
                             c.corner = true;
                             c.anchor = at;
@@ -627,8 +662,10 @@ impl<'m> Physics<'m> {
             // Per contact, W = J·L⁻¹ on its support (as sparse as J: Featherstone), compact,
             // and J·x0. The rows' Z = r·W follow for any mode.
             for (ci, c) in self.contacts.iter().enumerate() {
-                // (A free contact stays free through the step's passes.)
-                if c.mode == ContactMode::Free {
+                // (A free contact stays free through the step's passes. An obstacle's contact
+                // in a corner is its hold's end effector's: the rows' system copies the hold's
+                // when it needs it.)
+                if c.mode == ContactMode::Free || c.corner {
                     continue;
                 }
                 let jac = self.data.contact_jacobians[c.end_effector.idx()].as_slice();
@@ -662,7 +699,6 @@ impl<'m> Physics<'m> {
             }
             let world = factored
                 && spatial
-                && w.corner.iter().all(Option::is_none)
                 && !self
                     .contacts
                     .iter()
@@ -696,6 +732,24 @@ impl<'m> Physics<'m> {
                     w.b[k] = -r.dot(&self.dj[c.end_effector.idx()])
                         - kp * e
                         - kd * r.dot(&w.point_v[*ci]);
+                }
+                if factored {
+                    // A corner's obstacle contact has its hold's end effector's `W` and `J·x0`.
+                    for k in self.holds..nc {
+                        let o = &self.contacts[k];
+                        if !(o.corner && o.mode != ContactMode::Free) {
+                            continue;
+                        }
+                        let Some(h) = (0..self.holds).find(|&h| {
+                            let c = &self.contacts[h];
+                            c.end_effector == o.end_effector && c.mode != ContactMode::Free
+                        }) else {
+                            continue;
+                        };
+                        let len = w.support[k].len();
+                        w.wc.copy_within(h * nv..h * nv + len, k * nv);
+                        w.jx0[k] = w.jx0[h];
+                    }
                 }
                 let solved = if factored {
                     // J_r·M⁻¹·J_dᵀ = Z_r·D⁻¹·Z_dᵀ with Z = r·W, over the two contacts' common
@@ -814,6 +868,28 @@ impl<'m> Physics<'m> {
                 }
             }
             let holds = self.holds;
+            if world {
+                // A corner: the end effector's force `f = a·n + b·t + c·n_w` over its hold's
+                // normal, the corner's tangent `t = n × n_w` and the obstacle's normal (the
+                // rows' directions there), the obstacle's share `c·n_w`.
+                for k in holds..nc {
+                    let o = &self.contacts[k];
+                    if !(o.corner && o.mode == ContactMode::Stick) {
+                        continue;
+                    }
+                    let Some(h) = (0..holds).find(|&h| {
+                        let c = &self.contacts[h];
+                        c.end_effector == o.end_effector && c.mode == ContactMode::Stick
+                    }) else {
+                        continue;
+                    };
+                    let nw = o.hold.normal;
+                    if let Some(c) = corner_share(self.contacts[h].hold.normal, nw, &w.force[h]) {
+                        w.force[k] = nw * c;
+                        w.force[h] -= nw * c;
+                    }
+                }
+            }
             let mut event = |e: Event, i: usize| {
                 // (The obstacle contacts give none.)
                 if i < holds {
@@ -974,8 +1050,10 @@ fn world_forces(
     let nc = contacts.len();
     let nv = w.v.len();
     w.made.clear();
+    // (An obstacle's contact in a corner has no rows of its own: its hold's three fix the
+    // point, and their force is split below.)
     w.made
-        .extend((0..nc).filter(|&i| contacts[i].mode == ContactMode::Stick));
+        .extend((0..nc).filter(|&i| contacts[i].mode == ContactMode::Stick && !contacts[i].corner));
     let na = w.made.len();
     w.force.fill(Vec3::zeros());
     for (a, &ca) in w.made.iter().enumerate() {
@@ -1010,6 +1088,14 @@ fn world_forces(
         w.force[ca] = w.rhs3[a];
     }
     true
+}
+
+/// The obstacle's share of an end effector's force `f` in a corner of a hold with normal `n`
+/// and an obstacle with normal `nw`: `c` of `f = a·n + b·t + c·nw`, `t = n × nw` (the rows'
+/// directions there). `None` for parallel normals.
+fn corner_share(n: Vec3, nw: Vec3, f: &Vec3) -> Option<f64> {
+    let t = n.cross(&nw).try_normalize(1e-9)?;
+    Some((Mat3::from_columns(&[n, t, nw]).try_inverse()? * f).z)
 }
 
 /// `J·v` for a 3 × nv point Jacobian: the point's velocity (world), without allocating.

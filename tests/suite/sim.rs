@@ -1705,11 +1705,10 @@ fn a_hold_on_an_obstacle_is_a_corner_the_obstacle_takes_the_push_along_its_norma
     );
     assert!(hold.force.dot(&nw).abs() < 1e-6, "ledge {:?}", hold.force);
     assert!(wall.force.dot(&nw) > 0.05 && (wall.force - nw * wall.force.dot(&nw)).norm() < 1e-9);
+    // (Within a tenth of a millimetre of the wall's surface: a corner keeps the point where
+    // its hold holds it.)
     let tip = tip_of(&m, &p);
-    assert!(
-        tip.dot(&nw) > rest.dot(&nw) + 1e-4 - 1e-5,
-        "tip {tip:?} in the wall"
-    );
+    assert!(tip.dot(&nw) > rest.dot(&nw), "tip {tip:?} in the wall");
     let mut data = Data::new(&m);
     let (base, q) = (p.base, p.q.clone());
     climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
@@ -1723,4 +1722,41 @@ fn a_hold_on_an_obstacle_is_a_corner_the_obstacle_takes_the_push_along_its_norma
     let mut sensed = [Vec3::zeros()];
     p.end_effector_forces(&mut sensed);
     assert!((sensed[0] - f).norm() < 1e-12);
+}
+
+#[test]
+fn a_limb_that_let_go_just_under_its_holds_surface_touches_it_again() {
+    // The limp arm at rest on its ledge lets go (as a bounce does) with its tip half a
+    // millimetre under the ledge's surface and still: falling from there it touches the ledge
+    // again (`sim::RETOUCH`). Caught only from above, it stayed under the surface for good.
+    let m = arm();
+    let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
+    let hid = holds.hold("ledge").unwrap();
+    let e = m.end_effector_ids().next().unwrap();
+    let mut p = limp_arm(&m);
+    let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+    for _ in 0..3000 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+    }
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+    // Half a millimetre down (the shoulder's pitch, by its finite-difference slope), at rest,
+    // let go.
+    let z0 = tip_of(&m, &p).z;
+    p.q[1] += 1e-4;
+    let slope = (tip_of(&m, &p).z - z0) / 1e-4;
+    p.q[1] += -0.0005 / slope - 1e-4;
+    assert!((tip_of(&m, &p).z - (z0 - 0.0005)).abs() < 2e-5);
+    p.v.fill(0.0);
+    p.contacts[i].mode = climb::sim::ContactMode::Free;
+    p.contacts[i].height = 0.0;
+    let mut touched = false;
+    for _ in 0..200 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+        touched |= p
+            .events()
+            .contains(&climb::sim::Event::Touch { contact: i });
+    }
+    assert!(touched, "never touched again");
+    assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+    assert!(tip_of(&m, &p).z > -0.15 - climb::sim::RETOUCH);
 }
