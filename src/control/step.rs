@@ -18,7 +18,8 @@
 //!   speed or less, [`STOPPED_LAG`] behind a target moving at [`STOPPED_SPEED`] or more: a
 //!   hold nearer than believed stops it). A robot that senses its contact forces
 //!   ([`State::forces`]) is on its hold when it feels [`TOUCH_FORCE`] along the hold's
-//!   normal. At the swing's end it **lands**: held there and pressed on along the hold's
+//!   normal, by a force inside the hold's cone (a wall it slides along is not its hold). At
+//!   the swing's end it **lands**: held there and pressed on along the hold's
 //!   inward normal by [`PRESS_FORCE`] through `Jᵀ`, ramped in over the `load` time (a force
 //!   along the normal: the joint PD alone would meet the hold at whatever angle its gains make
 //!   with the normal, and a force outside the cone slips however small it is). Feeling
@@ -39,6 +40,11 @@
 //! ([`retries_time`](StepController::retries_time) more), or that sinks through where it
 //! touched when it is pressed on (it felt something that gave way), has **missed** it, and
 //! the chassis stays on the others. The force programs of both stances are built at set-up; a tick allocates nothing.
+//!
+//! In an environment ([`StepController::with_environment`]) a hold on an obstacle's surface
+//! (a jug or ledge on the wall) is in a corner with it: the limb aims at it [`CLEARANCE`] out
+//! of the surface, and presses and searches along the hold's inward normal less its part
+//! into the obstacle, so that it does not slide down the wall onto the hold.
 
 use super::{CfcController, CfcGains, Command, Controller, State, Trajectory};
 use crate::contact::Contact;
@@ -547,6 +553,8 @@ impl StepController<'_> {
     /// (off the wall the hold is on, rather than toward the chassis), to either side, and
     /// into it, and only those whose line is clear of every obstacle from
     /// [`top`](Self::top) above the believed hold down to its surface: not into the wall.
+    /// A hold on an obstacle's surface is aimed at [`CLEARANCE`] out of it, and pressed on
+    /// and searched for along its inward normal less the part into the obstacle.
     pub fn with_environment(mut self, env: &crate::collision::Environment) -> Self {
         let (at, n) = self.hold;
         let end = self.limb_move.points[self.limb_move.points.len() - 1];

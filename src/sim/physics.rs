@@ -8,6 +8,11 @@
 //! tree factor and the small system of the contact rows (`J·M⁻¹·Jᵀ`, from `J·L⁻¹`, as sparse
 //! as `J`), or from the whole KKT system when `M` is singular.
 //!
+//! The obstacles of the environment ([`Physics::add_obstacles`]) are solid to the end
+//! effectors' contact points: one more contact each, made where a point enters an obstacle,
+//! sliding with the obstacle's friction, and in a corner with a hold on the obstacle's
+//! surface taking the push along its normal while the hold has the rest.
+//!
 //! Written by hand: contact-switching dynamics on climb's own model and base coordinates;
 //! physics engines (rapier) would need the model rebuilt in their own representation.
 
