@@ -256,6 +256,9 @@ pub struct StepController<'m> {
     clear: crate::math::Vec3,
     q_clear: Vec<f64>,
     from_normal: crate::math::Vec3,
+    /// Where the hold it leaves is, and whether it is in a corner with an obstacle.
+    from_position: crate::math::Vec3,
+    from_corner: bool,
     from_friction: Option<f64>,
     /// The new hold's friction coefficient (as believed).
     to_friction: Option<f64>,
@@ -380,6 +383,7 @@ impl<'m> StepController<'m> {
         let mut data = crate::data::Data::new(model);
         data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
         let from_normal = holds.get(limb_move.from).normal;
+        let from_position = holds.get(limb_move.from).position;
         let from_friction = holds.get(limb_move.from).friction;
         let to_friction = holds.get(limb_move.to).friction;
         let descent = descent_timing(&limb_move.points, timing.swing);
@@ -430,6 +434,8 @@ impl<'m> StepController<'m> {
             q_clear: vec![0.0; model.nq()],
             hold,
             from_normal,
+            from_position,
+            from_corner: false,
             from_friction,
             to_friction,
             break_usage: gains_margin + BREAK_USAGE * (1.0 - gains_margin),
@@ -582,6 +588,8 @@ impl StepController<'_> {
         }
         self.retry_count = kept;
         (self.inward, self.clear) = corner(env, at, n);
+        self.from_corner =
+            corner(env, self.from_position, self.from_normal).1 != crate::math::Vec3::zeros();
         self
     }
 
@@ -832,7 +840,14 @@ impl Controller for StepController<'_> {
             crate::dynamics::mass_matrix(self.model, &mut self.data);
             let p = self.data.contact_positions[e];
             if self.break_start.is_none() {
-                self.break_dir = self.pull_direction();
+                // (Off a hold in a corner, straight along its normal: the obstacle stops the
+                // sideways start the limb's inertia gives it, and the lateral force of the
+                // shaped pull would be the hold's to resist, stuck as it still is.)
+                self.break_dir = if self.from_corner {
+                    self.from_normal
+                } else {
+                    self.pull_direction()
+                };
             }
             let (tb, p0, _) = *self.break_start.get_or_insert((t, p, bound + BREAK_FORCE));
             if self.swing_start.is_none()

@@ -206,6 +206,7 @@ impl Work {
             // A contact changes mode at most three times a step (touch → stick → slide →
             // free).
             events: Vec::with_capacity(3 * nc),
+            slipped: vec![None; nc],
             held: vec![None; model.end_effectors.len()],
             stuck: vec![false; model.end_effectors.len()],
             cached: vec![false; model.end_effectors.len()],
@@ -263,6 +264,8 @@ struct Work {
     point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
+    /// Per contact, the angle from its normal at which it slipped in this step's passes.
+    slipped: Vec<Option<f64>>,
     /// Per end effector, the normal and last force of the hold it holds (this step), and
     /// whether it sticks there.
     held: Vec<Option<(Vec3, Vec3)>>,
@@ -691,6 +694,7 @@ impl<'m> Physics<'m> {
         let (kp, kd) = self.stabilisation;
         w.vdot.fill(0.0);
         let spatial = m.base.plane_normal().is_none();
+        w.slipped.fill(None);
         for _pass in 0..4 {
             // Every made contact sticking in 3-D: its three rows span the world axes, so the
             // rows' system is solved in those (the same forces as in the rows' own frames,
@@ -925,7 +929,9 @@ impl<'m> Physics<'m> {
                             c.mode = ContactMode::Slide {
                                 direction: -ft.normalize(),
                             };
-                            event(Event::Slip { contact: i, angle }, i);
+                            // (Its event once the step's passes are done: a contact that
+                            // lets go in a later pass has let go, not slipped.)
+                            w.slipped[i] = Some(angle);
                             changed = true;
                         }
                     }
@@ -942,6 +948,11 @@ impl<'m> Physics<'m> {
             }
             if !changed {
                 break;
+            }
+        }
+        for (i, c) in self.contacts[..self.holds].iter().enumerate() {
+            if let (Some(angle), false) = (w.slipped[i], c.mode == ContactMode::Free) {
+                w.events.push(Event::Slip { contact: i, angle });
             }
         }
         // Integrate (semi-implicit Euler).

@@ -1760,3 +1760,47 @@ fn a_limb_that_let_go_just_under_its_holds_surface_touches_it_again() {
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
     assert!(tip_of(&m, &p).z > -0.15 - climb::sim::RETOUCH);
 }
+
+#[test]
+fn a_contact_that_lets_go_in_a_step_has_not_slipped_in_it() {
+    // The limp arm at rest on its ledge, then one step under each of 343 torques (each joint
+    // from −6 to 6 N·m): where the stuck contact's force would leave the cone and the sliding
+    // one would pull, the contact lets go (a release, no slip); and some torques do each.
+    let m = arm();
+    let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
+    let hid = holds.hold("ledge").unwrap();
+    let e = m.end_effector_ids().next().unwrap();
+    let mut rest = limp_arm(&m);
+    let i = rest.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+    for _ in 0..3000 {
+        rest.step(&[0.0; 3], 5e-4).unwrap();
+    }
+    let (q, v) = (rest.q.clone(), rest.v.clone());
+    let (mut released, mut slipped) = (0, 0);
+    let levels = [-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0];
+    for a in levels {
+        for b in levels {
+            for c in levels {
+                let mut p = limp_arm(&m);
+                p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+                p.contacts[i].mode = climb::sim::ContactMode::Stick;
+                p.contacts[i].anchor = rest.contacts[i].anchor;
+                p.q.copy_from_slice(&q);
+                p.v.copy_from_slice(&v);
+                let ev = p.step(&[a, b, c], 5e-4).unwrap().to_vec();
+                let slip = ev
+                    .iter()
+                    .any(|x| matches!(x, climb::sim::Event::Slip { .. }));
+                let release = ev.contains(&climb::sim::Event::Release { contact: i });
+                assert!(!(slip && release), "τ = [{a}, {b}, {c}]: {ev:?}");
+                assert_eq!(release, p.contacts[i].mode == climb::sim::ContactMode::Free);
+                released += release as usize;
+                slipped += slip as usize;
+            }
+        }
+    }
+    assert!(
+        released > 0 && slipped > 0,
+        "{released} releases, {slipped} slips"
+    );
+}
