@@ -481,11 +481,29 @@ impl<'m> StepController<'m> {
         u * u * (3.0 - 2.0 * u)
     }
 
+    /// `(J·Jᵀ + λ²·I)⁻¹` of the limb's columns of the contact Jacobian in `target` (the
+    /// damped least squares of its joint motion; λ = 1 cm keeps it regular at full stretch,
+    /// where a line runs out of reach: the targets then come to rest, not run away).
+    fn target_damped_inverse(&self) -> Option<nalgebra::Matrix3<f64>> {
+        let mut a = nalgebra::Matrix3::identity() * 1e-4;
+        for &j in &self.joints {
+            let c = self.target_column(j);
+            a += c * c.transpose();
+        }
+        a.try_inverse()
+    }
+
+    /// Joint `j`'s column of the contact Jacobian in `target` (world).
+    fn target_column(&self, j: usize) -> crate::math::Vec3 {
+        let jac = &self.target.contact_jacobians[self.limb_move.end_effector.idx()];
+        let off = self.model.joint_offset();
+        crate::math::Vec3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)])
+    }
+
     /// The joint offset that moves the contact point by `clear` at the move's last sample
     /// (damped least squares over the limb's joints, the chassis at `base`), into `q_clear`.
     /// Does not allocate.
     fn clearance_offset(&mut self, base: &crate::math::Iso3) {
-        use nalgebra::{Matrix3, Vector3};
         self.q_clear.fill(0.0);
         if self.clear == crate::math::Vec3::zeros() {
             return;
@@ -497,19 +515,12 @@ impl<'m> StepController<'m> {
             return;
         }
         crate::kinematics::contact_jacobians(m, &mut self.target);
-        let e = self.limb_move.end_effector.idx();
-        let jac = &self.target.contact_jacobians[e];
-        let off = m.joint_offset();
-        let mut a = Matrix3::identity() * 1e-4;
-        for &j in &self.joints {
-            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
-            a += c * c.transpose();
-        }
-        let Some(inv) = a.try_inverse() else { return };
+        let Some(inv) = self.target_damped_inverse() else {
+            return;
+        };
         let y = inv * self.clear;
         for &j in &self.joints {
-            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
-            self.q_clear[j] = c.dot(&y);
+            self.q_clear[j] = self.target_column(j).dot(&y);
         }
     }
 
@@ -672,7 +683,6 @@ impl StepController<'_> {
         point: crate::math::Vec3,
         velocity: crate::math::Vec3,
     ) {
-        use nalgebra::{Matrix3, Vector3};
         let m = self.model;
         if crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search).is_err()
         {
@@ -681,19 +691,12 @@ impl StepController<'_> {
         crate::kinematics::contact_jacobians(m, &mut self.target);
         let e = self.limb_move.end_effector.idx();
         let err = point - self.target.contact_positions[e];
-        let jac = &self.target.contact_jacobians[e];
-        let off = m.joint_offset();
-        // (J Jᵀ + λ² I) over the limb's columns; λ = 1 cm keeps it regular at full stretch,
-        // where the line runs out of reach (the targets then come to rest, not run away).
-        let mut a = Matrix3::identity() * 1e-4;
-        for &j in &self.joints {
-            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
-            a += c * c.transpose();
-        }
-        let Some(inv) = a.try_inverse() else { return };
+        let Some(inv) = self.target_damped_inverse() else {
+            return;
+        };
         let (y, w) = (inv * err, inv * velocity);
         for &j in &self.joints {
-            let c = Vector3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            let c = self.target_column(j);
             self.q_search[j] += c.dot(&y);
             self.v_search[j] = c.dot(&w);
         }

@@ -78,6 +78,28 @@ pub const RETOUCH: f64 = 1e-3;
 /// it (m): deeper, it started there (or was put there), and is left alone.
 pub const OBSTACLE_CATCH: f64 = 0.005;
 
+impl SimContact {
+    /// This obstacle contact meets obstacle `o` of `env` at its surface point `at` (normal
+    /// `n`): it sticks there with the obstacle's friction, in a corner with its end
+    /// effector's hold or not.
+    fn meet(
+        &mut self,
+        env: &crate::collision::Environment,
+        o: usize,
+        at: Vec3,
+        n: Vec3,
+        corner: bool,
+    ) {
+        self.mode = ContactMode::Stick;
+        self.corner = corner;
+        self.anchor = at;
+        self.obstacle = Some(o);
+        self.hold.position = at;
+        self.hold.normal = n;
+        self.hold.friction = Some(env.obstacles[o].friction);
+    }
+}
+
 /// An event of a step.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Event {
@@ -608,13 +630,7 @@ impl<'m> Physics<'m> {
                     if let Some((o, d, at, n)) = surface {
                         let pushes = corner_share(nh, n, &fh).is_some_and(|c| c > 0.0);
                         if d <= 1e-6 && -d <= OBSTACLE_CATCH && pushes {
-                            c.mode = ContactMode::Stick;
-                            c.corner = true;
-                            c.anchor = at;
-                            c.obstacle = Some(o);
-                            c.hold.position = at;
-                            c.hold.normal = n;
-                            c.hold.friction = Some(env.obstacles[o].friction);
+                            c.meet(env, o, at, n, true);
                         }
                     }
                     continue;
@@ -631,13 +647,7 @@ impl<'m> Physics<'m> {
                 // too. Not from deeper than OBSTACLE_CATCH: a point that started inside is not
                 // yanked out.)
                 if c.mode == ContactMode::Free && d < -1e-6 && -d <= OBSTACLE_CATCH && vn <= 0.0 {
-                    c.mode = ContactMode::Stick;
-                    c.corner = false;
-                    c.anchor = at;
-                    c.obstacle = Some(o);
-                    c.hold.position = at;
-                    c.hold.normal = n;
-                    c.hold.friction = Some(env.obstacles[o].friction);
+                    c.meet(env, o, at, n, false);
                 }
             }
         }

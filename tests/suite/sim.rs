@@ -899,6 +899,18 @@ fn with_end_effector(urdf: &str, link: &str) -> Model {
     Model::from_urdf_str(urdf, &opts).unwrap()
 }
 
+/// At `p`'s state, at rest, the force `f` on the arm's tip carries it: `Jᵀf = g(q)` to 1e-3,
+/// checked with the statics functions.
+fn assert_carried(m: &Model, p: &Physics, f: &Vec3, g: &Vec3) {
+    let mut data = Data::new(m);
+    climb::forward_kinematics(m, &mut data, &p.base, &p.q).unwrap();
+    climb::kinematics::contact_jacobians(m, &mut data);
+    climb::bias_forces(m, &mut data, &[0.0; 3], g).unwrap();
+    let jtf = data.contact_jacobians[0].transpose() * nalgebra::Vector3::from(*f);
+    let err = (jtf - &data.bias).amax();
+    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+}
+
 /// [`arm`] limp in the simulator from its bent start, holds caught within 0.5 m sideways.
 fn limp_arm(m: &Model) -> Physics<'_> {
     let mut p = Physics::new(
@@ -968,15 +980,8 @@ fn a_falling_limb_touches_its_hold_rests_on_it_lets_go_when_lifted_and_touches_a
         p.v
     );
     // At rest the hold carries the arm: Jᵀf = g(q), checked with the statics functions.
-    let mut data = Data::new(&m);
-    let (base, q) = (p.base, p.q.clone());
-    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
-    climb::kinematics::contact_jacobians(&m, &mut data);
-    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
     let f = p.contacts[i].force;
-    let jtf = data.contact_jacobians[e.idx()].transpose() * nalgebra::Vector3::from(f);
-    let err = (jtf - &data.bias).amax();
-    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    assert_carried(&m, &p, &f, &g);
     assert!(f.z > 0.5, "the ledge must push up: {f:?}");
     // Lifted (shoulder and elbow pitch up), it lets go and leaves the ledge.
     events.clear();
@@ -1623,15 +1628,8 @@ fn a_falling_limb_is_stopped_at_an_obstacles_surface_and_rests_on_it_within_its_
         "still moving: {:?}",
         p.v
     );
-    let mut data = Data::new(&m);
-    let (base, q) = (p.base, p.q.clone());
-    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
-    climb::kinematics::contact_jacobians(&m, &mut data);
-    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
     let f = c.force;
-    let jtf = data.contact_jacobians[0].transpose() * nalgebra::Vector3::from(f);
-    let err = (jtf - &data.bias).amax();
-    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    assert_carried(&m, &p, &f, &g);
     assert!(f.z > 0.5 && f.xy().norm() <= 0.8 * f.z + 1e-9, "f = {f:?}");
     // A frictionless floor: the tip slides on it (horizontal force zero), still above it.
     let mut p = limp_arm(&m);
@@ -1709,19 +1707,26 @@ fn a_hold_on_an_obstacle_is_a_corner_the_obstacle_takes_the_push_along_its_norma
     // its hold holds it.)
     let tip = tip_of(&m, &p);
     assert!(tip.dot(&nw) > rest.dot(&nw), "tip {tip:?} in the wall");
-    let mut data = Data::new(&m);
-    let (base, q) = (p.base, p.q.clone());
-    climb::forward_kinematics(&m, &mut data, &base, &q).unwrap();
-    climb::kinematics::contact_jacobians(&m, &mut data);
-    climb::bias_forces(&m, &mut data, &[0.0; 3], &g).unwrap();
     let f = hold.force + wall.force;
-    let jtf = data.contact_jacobians[0].transpose() * nalgebra::Vector3::from(f);
-    let err = (jtf - &data.bias).amax();
-    assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
+    assert_carried(&m, &p, &f, &g);
     // What a force sensor reads is the sum.
     let mut sensed = [Vec3::zeros()];
     p.end_effector_forces(&mut sensed);
     assert!((sensed[0] - f).norm() < 1e-12);
+}
+
+/// The limp arm come to rest on the ledge at (0.4, 0.04, −0.15) (μ 2), and that contact's
+/// index.
+fn resting_on_ledge(m: &Model) -> (Physics<'_>, usize) {
+    let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
+    let hid = holds.hold("ledge").unwrap();
+    let e = m.end_effector_ids().next().unwrap();
+    let mut p = limp_arm(m);
+    let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
+    for _ in 0..3000 {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+    }
+    (p, i)
 }
 
 #[test]
@@ -1730,14 +1735,7 @@ fn a_limb_that_let_go_just_under_its_holds_surface_touches_it_again() {
     // millimetre under the ledge's surface and still: falling from there it touches the ledge
     // again (`sim::RETOUCH`). Caught only from above, it stayed under the surface for good.
     let m = arm();
-    let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
-    let hid = holds.hold("ledge").unwrap();
-    let e = m.end_effector_ids().next().unwrap();
-    let mut p = limp_arm(&m);
-    let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
-    for _ in 0..3000 {
-        p.step(&[0.0; 3], 5e-4).unwrap();
-    }
+    let (mut p, i) = resting_on_ledge(&m);
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
     // Half a millimetre down (the shoulder's pitch, by its finite-difference slope), at rest,
     // let go.
@@ -1770,11 +1768,7 @@ fn a_contact_that_lets_go_in_a_step_has_not_slipped_in_it() {
     let holds = ledge_at(Vec3::new(0.4, 0.04, -0.15));
     let hid = holds.hold("ledge").unwrap();
     let e = m.end_effector_ids().next().unwrap();
-    let mut rest = limp_arm(&m);
-    let i = rest.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
-    for _ in 0..3000 {
-        rest.step(&[0.0; 3], 5e-4).unwrap();
-    }
+    let (rest, i) = resting_on_ledge(&m);
     let (q, v) = (rest.q.clone(), rest.v.clone());
     let (mut released, mut slipped) = (0, 0);
     let levels = [-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0];
