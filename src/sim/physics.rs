@@ -427,15 +427,18 @@ impl<'m> Physics<'m> {
     }
 
     /// Makes `environment`'s obstacles solid to the end effectors: each end effector gets
-    /// one more contact, with the obstacles, free until its contact point enters an
-    /// obstacle moving into it from outside (or from its surface), when it sticks at the
-    /// surface's closest point with the surface's normal and the obstacle's friction; it
+    /// one more contact, with the obstacles, free until its contact point is inside one by
+    /// more than 1 µm (and at most [`OBSTACLE_CATCH`]) and not moving out, when it sticks at
+    /// the surface's closest point with the surface's normal and the obstacle's friction; it
     /// slides and lets go as a hold contact does (without adhesion), and touches again the
-    /// same way. While the end effector holds a hold, its obstacle contact is off (the hold
-    /// is on the obstacle's surface: the two would be one constraint twice). These contacts
-    /// come after the hold contacts and give no [`Event`]s. The rest of a limb is not
-    /// stopped (only the end effectors' contact points meet the obstacles). Set-up: this
-    /// allocates; the steps after it do not.
+    /// same way. While the end effector holds a hold, its obstacle contact acts only in a
+    /// corner (the hold on the obstacle's surface, their normals more than 18° apart:
+    /// [`CORNER_PARALLEL`](crate::collision::CORNER_PARALLEL)) and while it is pressed into
+    /// the obstacle: one row along the obstacle's normal, the hold having the other two.
+    /// These contacts come after the hold contacts, have `hold_id` `HoldId(u32::MAX)`, and
+    /// give no [`Event`]s. The rest of a limb is not stopped (only the end effectors'
+    /// contact points meet the obstacles). Set-up: this allocates; the steps after it do
+    /// not.
     pub fn add_obstacles(&mut self, environment: std::sync::Arc<crate::collision::Environment>) {
         if environment.obstacles.is_empty() {
             return;
