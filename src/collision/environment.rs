@@ -75,15 +75,9 @@ impl Environment {
     /// The obstacle `p` is deepest inside (its index) and how deep (m: the distance to its
     /// surface), or `None` when `p` is inside none.
     pub fn penetration(&self, p: &crate::math::Vec3) -> Option<(usize, f64)> {
-        let pt = Vector::new(p.x, p.y, p.z);
-        self.obstacles
-            .iter()
-            .enumerate()
-            .filter_map(|(i, o)| {
-                let proj = o.shape.project_point(&o.pose, pt, false);
-                proj.is_inside.then(|| (i, (proj.point - pt).length()))
-            })
-            .max_by(|a, b| a.1.total_cmp(&b.1))
+        self.signed(p)
+            .filter(|(_, d, _)| *d < 0.0)
+            .map(|(i, d, _)| (i, -d))
     }
 
     /// The obstacle surface `p` is deepest inside, or else nearest to: its index, the signed
