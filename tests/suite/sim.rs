@@ -911,6 +911,18 @@ fn assert_carried(m: &Model, p: &Physics, f: &Vec3, g: &Vec3) {
     assert!(err < 1e-3 * data.bias.amax(), "Jᵀf − g = {err}, f = {f:?}");
 }
 
+/// Whether contact `i` touches its hold within `steps` limp steps of 0.5 ms.
+fn touches_within(p: &mut Physics, i: usize, steps: usize) -> bool {
+    let mut touched = false;
+    for _ in 0..steps {
+        p.step(&[0.0; 3], 5e-4).unwrap();
+        touched |= p
+            .events()
+            .contains(&climb::sim::Event::Touch { contact: i });
+    }
+    touched
+}
+
 /// [`arm`] limp in the simulator from its bent start, holds caught within 0.5 m sideways.
 fn limp_arm(m: &Model) -> Physics<'_> {
     let mut p = Physics::new(
@@ -1033,13 +1045,7 @@ fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
         let hid = holds.hold("ledge").unwrap();
         let e = m.end_effector_ids().next().unwrap();
         let i = p.add_touchable(e, holds.get(hid).clone(), hid).unwrap();
-        let mut touched = false;
-        for _ in 0..400 {
-            p.step(&[0.0; 3], 5e-4).unwrap();
-            touched |= p
-                .events()
-                .contains(&climb::sim::Event::Touch { contact: i });
-        }
+        let touched = touches_within(&mut p, i, 400);
         assert_eq!(touched, touches, "ledge {above} m above the tip's start");
         if !touches {
             assert!(p.contact_point(i).unwrap().z < tip.z - 0.01, "it fell past");
@@ -1747,14 +1753,7 @@ fn a_limb_that_let_go_just_under_its_holds_surface_touches_it_again() {
     p.v.fill(0.0);
     p.contacts[i].mode = climb::sim::ContactMode::Free;
     p.contacts[i].height = 0.0;
-    let mut touched = false;
-    for _ in 0..200 {
-        p.step(&[0.0; 3], 5e-4).unwrap();
-        touched |= p
-            .events()
-            .contains(&climb::sim::Event::Touch { contact: i });
-    }
-    assert!(touched, "never touched again");
+    assert!(touches_within(&mut p, i, 200), "never touched again");
     assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
     assert!(tip_of(&m, &p).z > -0.15 - climb::sim::RETOUCH);
 }
