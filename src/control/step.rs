@@ -12,7 +12,9 @@
 //! - **swing**: the limb's joints led along its [`LimbMove`] to the hold by a PD about the
 //!   force program's own torques (which carry the limb's weight; the limb carries no force):
 //!   to the start of the move's final straight line (its approach down the hold's normal), a
-//!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower.
+//!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower. Sensing
+//!   its force, a limb that feels the hold it left early in its swing (lagging, it fell back
+//!   onto it) breaks away again, up to [`REBREAKS`] times;
 //!   Without force sensing, the limb is on its hold when its contact point is measured there
 //!   near the swing's end, or when it stops short behind its moving target (at a fifth of its
 //!   speed or less, [`STOPPED_LAG`] behind a target moving at [`STOPPED_SPEED`] or more: a
@@ -83,6 +85,16 @@ pub const BREAK_DISTANCE: f64 = 0.001;
 /// The longest a break-away lasts before the swing starts anyway (s).
 pub const BREAK_TIME: f64 = 0.1;
 
+/// How many times a limb that senses its forces breaks away again from the hold it left,
+/// when it feels that hold's force (above [`TOUCH_FORCE`], inside its cone, within
+/// [`REBREAK_NEAR`] of it) in the first half of its swing: its swing then starts over from
+/// where it is.
+pub const REBREAKS: usize = 3;
+
+/// How near the hold it left a limb must be for a force it feels early in its swing to be
+/// that hold's (m).
+pub const REBREAK_NEAR: f64 = 0.05;
+
 /// The sensed normal force at which a limb is on its hold (N). (At 0.3 N and above, one of
 /// three generated walls' climbs stopped at a missed hold; at 0.1 and 0.2 none did.)
 pub const TOUCH_FORCE: f64 = 0.2;
@@ -134,8 +146,9 @@ pub struct StepTiming {
     /// Loading it on the new hold (default 0.3 s).
     pub load: f64,
     /// Bandwidth of the swing's joint PD (rad/s; default 10): each of the limb's joints
-    /// follows as a second-order system of this natural frequency, its gains scaled by its
-    /// own inertia `M_jj` (so that light distal joints stay stable at the controller's rate).
+    /// follows as a second-order system of this natural frequency, its wanted acceleration
+    /// times the limb's own block of the mass matrix (the limb decoupled: a light wrist is held
+    /// as firmly as the heavier joints that drag it).
     pub bandwidth: f64,
     /// Its damping ratio (default 1: critical).
     pub damping: f64,
@@ -220,6 +233,9 @@ pub struct StepController<'m> {
     touched: Option<(f64, crate::math::Vec3)>,
     /// Whether it sank through where it touched (then it has missed it).
     missed: bool,
+    /// How many times the limb broke away again from the hold it left, found back on it
+    /// early in its swing (at most [`REBREAKS`]).
+    rebreaks: usize,
     /// The contact point at the last tick, and that tick's time (for its speed).
     last_point: Option<(crate::math::Vec3, f64)>,
     /// The limb's offset from the move's first sample when the swing started.
@@ -416,6 +432,7 @@ impl<'m> StepController<'m> {
             swing_start: None,
             touched: None,
             missed: false,
+            rebreaks: 0,
             last_point: None,
             q_from: vec![0.0; model.nq()],
             q_touch: vec![0.0; model.nq()],
@@ -859,6 +876,26 @@ impl Controller for StepController<'_> {
                 self.swing_start = Some(t);
                 self.clearance_offset(&state.base);
             }
+            // Back on the hold it left, early in the swing (a lagging limb fallen back onto it,
+            // pressed there by its swing's targets while the force program counts it free):
+            // felt, by a force that hold could give near it, it breaks away again.
+            if let (true, Some(t0), None, None) =
+                (sensed, self.swing_start, self.touched, self.landing)
+            {
+                let f = state.forces[e];
+                let fnrm = f.dot(&self.from_normal);
+                let on_old = t - t0 < 0.5 * tm.swing
+                    && fnrm > TOUCH_FORCE
+                    && self
+                        .from_friction
+                        .is_none_or(|mu| (f - self.from_normal * fnrm).norm() <= mu * fnrm)
+                    && (p - self.from_position).norm() <= REBREAK_NEAR;
+                if on_old && self.rebreaks < REBREAKS {
+                    self.rebreaks += 1;
+                    self.break_start = Some((t, p, BREAK_FORCE));
+                    self.swing_start = None;
+                }
+            }
             if let (Some(t0), None) = (self.swing_start, self.touched) {
                 let ts = t - t0;
                 let found = if sensed {
@@ -1028,11 +1065,18 @@ impl Controller for StepController<'_> {
         };
         let u = (ts / tm.swing).clamp(0.0, 1.0);
         let fade = 1.0 - u * u * (3.0 - 2.0 * u);
-        // Each joint's stiffness is its inertia times the bandwidth squared (searching, at least
-        // the floor's), its damping critical for its own inertia; searching, the line's rates
-        // are fed forward.
+        // Each joint's wanted acceleration, `ω²·e + 2ζω·ė` (searching, the line's rates fed
+        // forward), times the limb's own block of the mass matrix (the chassis and the other
+        // limbs held: they are on their holds), so that the limb follows as decoupled
+        // second-order systems whatever its posture. (Each joint's gain scaled by its own
+        // inertia alone, a light wrist's error was left to a gain that could not hold it while
+        // the heavier joints' motion dragged it: a limb kicked at its break-away fell back
+        // onto the hold it had left.) Searching, each joint's stiffness is that of an inertia
+        // at least the floor's, its damping critical for it (a stiffer hold against the press).
         let floor = self.stiffness_floor();
-        for &j in &self.joints {
+        // (The scratch taken out for the loop, and put back: no allocation.)
+        let mut acc = std::mem::take(&mut self.limb_jac);
+        for (c, &j) in self.joints.iter().enumerate() {
             let (q, rate) = match target {
                 Target::Here => (state.q[j], 0.0),
                 Target::Touch => (self.q_touch[j], 0.0),
@@ -1040,16 +1084,23 @@ impl Controller for StepController<'_> {
                 Target::Search => (self.q_search[j], self.v_search[j]),
                 Target::Swing => (self.swing_target(ts, j) + self.q_from[j] * fade, 0.0),
             };
-            let inertia = self.data.mass_matrix[(off + j, off + j)];
-            let stiffness = match target {
-                Target::Search => inertia.max(floor),
-                _ => inertia,
-            } * w
-                * w;
-            let damping = 2.0 * z * (stiffness * inertia).sqrt();
-            cmd.tau[j] +=
-                weight * stiffness * (q - state.q[j]) + damping * (rate - state.v[off + j]);
+            acc[2 * c] = weight * w * w * (q - state.q[j]);
+            acc[2 * c + 1] = 2.0 * z * w * (rate - state.v[off + j]);
         }
+        for (r, &jr) in self.joints.iter().enumerate() {
+            let mut tau = 0.0;
+            for (c, &jc) in self.joints.iter().enumerate() {
+                let m = self.data.mass_matrix[(off + jr, off + jc)];
+                let (ms, md) = if r == c && matches!(target, Target::Search) {
+                    (m.max(floor), (m.max(floor) * m).sqrt())
+                } else {
+                    (m, m)
+                };
+                tau += ms * acc[2 * c] + md * acc[2 * c + 1];
+            }
+            cmd.tau[jr] += tau;
+        }
+        self.limb_jac = acc;
         self.push(&force, &mut cmd.tau);
         for &j in &self.joints {
             let tau = cmd.tau[j];

@@ -329,25 +329,25 @@ fn limb_move_with(
         q.extend(rest);
     } else {
         // Else: approach solved backwards from the limb on its new hold (on whatever branch reaches
-        // it): h1 + lift·n1 → h1.
-        let on_new = match mv.reach(h1.position, &stance.q, Phase::Approach, 0, false)? {
-            Ok(q) => q,
-            Err(b) => return Ok(Err(b)),
+        // it): h1 + lift·n1 → h1. The limb on the new hold is solved warm from the stance, and
+        // when that approach fails, from the lifted limb (another branch); the first failure
+        // is the one reported.
+        let mut approach = None;
+        let mut blocked = None;
+        for warm in [&stance.q, &q[n_lift]] {
+            match mv.approach(warm, (h1.position, h1.normal, d1), &downs)? {
+                Ok(a) => {
+                    approach = Some(a);
+                    break;
+                }
+                Err(b) => {
+                    blocked.get_or_insert(b);
+                }
+            }
+        }
+        let Some(approach) = approach else {
+            return Ok(Err(blocked.expect("an approach was tried")));
         };
-        let mut approach = vec![on_new];
-        for (k, &along) in downs.iter().enumerate().map(|(i, d)| (i + 1, d)) {
-            let point = off_hold(h1.position, h1.normal, d1, s.descent, along);
-            match mv.reach(point, &approach[k - 1].clone(), Phase::Approach, k, true)? {
-                Ok(next) => approach.push(next),
-                Err(b) => return Ok(Err(b)),
-            }
-        }
-        approach.reverse();
-        for (k, qk) in approach.iter().rev().enumerate() {
-            if let Some(b) = mv.collides(qk, Phase::Approach, k, false)? {
-                return Ok(Err(b));
-            }
-        }
         // The transfer, in the limb's own joints (those no other contact's limb moves).
         let (qa, qb) = (q[n_lift].clone(), approach[0].clone());
         let others: Vec<bool> = {
@@ -418,6 +418,10 @@ fn lift_direction(
 /// set straight down, it lands without a tangential push.
 pub const BREAK_AWAY: f64 = 0.005;
 
+/// How many times a Cartesian step that would make a joint jump is halved before it is
+/// reported as a jump ([`Blocked::Jump`]): 3, steps down to an eighth.
+pub const HALVINGS: u32 = 3;
+
 /// The point `s` along a lift-off from `p` (normal `n`, lift direction `d`): along `n` for
 /// the first `along` ([`BREAK_AWAY`] off a hold, the descent onto one), then along `d`.
 fn off_hold(p: Vec3, n: Vec3, d: Vec3, along: f64, s: f64) -> Vec3 {
@@ -471,7 +475,11 @@ impl Mover<'_> {
     }
 
     /// The limb at `point` (the others on their holds), warm from `warm`; with `stepped`, a
-    /// joint change beyond the continuity bound is a jump.
+    /// joint change beyond the continuity bound is a jump. A step that would jump is tried
+    /// again through evenly spaced points from where `warm` puts the contact point, each solved
+    /// warm from the last (up to [`HALVINGS`] halvings: near a singularity a joint moves fast,
+    /// and an inverse kinematics solved across the whole step can land on another branch);
+    /// it is a jump only when one of those smaller steps still is.
     fn reach(
         &mut self,
         point: Vec3,
@@ -479,6 +487,62 @@ impl Mover<'_> {
         phase: Phase,
         sample: usize,
         stepped: bool,
+    ) -> Result<std::result::Result<Vec<f64>, Blocked>> {
+        let q = match self.solve_at(point, warm, phase, sample)? {
+            Ok(q) => q,
+            Err(b) => return Ok(Err(b)),
+        };
+        if !stepped {
+            return Ok(Ok(q));
+        }
+        let Some((i, change)) = self.jump(&q, warm) else {
+            return Ok(Ok(q));
+        };
+        let from = self.point_at(warm)?;
+        for halving in 1..=HALVINGS {
+            let n = 1usize << halving;
+            let mut at = warm.to_vec();
+            let mut ok = true;
+            for k in 1..=n {
+                let p = from + (point - from) * (k as f64 / n as f64);
+                match self.solve_at(p, &at, phase, sample)? {
+                    Ok(next) if self.jump(&next, &at).is_none() => at = next,
+                    _ => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if ok {
+                return Ok(Ok(at));
+            }
+        }
+        Ok(Err(Blocked::Jump {
+            phase,
+            sample,
+            joint: self.model.coordinate_name(i).to_string(),
+            change,
+        }))
+    }
+
+    /// The largest joint change from `warm` to `q` (its coordinate and size) when it is
+    /// beyond the continuity bound.
+    fn jump(&self, q: &[f64], warm: &[f64]) -> Option<(usize, f64)> {
+        q.iter()
+            .zip(warm)
+            .map(|(a, b)| a - b)
+            .enumerate()
+            .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            .filter(|(_, change)| change.abs() > self.settings.max_joint_step)
+    }
+
+    /// The limb's inverse kinematics at `point` (the others on their holds), warm from `warm`.
+    fn solve_at(
+        &mut self,
+        point: Vec3,
+        warm: &[f64],
+        phase: Phase,
+        sample: usize,
     ) -> Result<std::result::Result<Vec<f64>, Blocked>> {
         self.scratch.hold_mut(self.to).position = point;
         let built = Stance::builder(self.model, &self.scratch)
@@ -492,37 +556,48 @@ impl Mover<'_> {
             .warm_start(warm)
             .ik(IkSettings::default())
             .build();
-        let q = match built {
-            Ok(st) => st.q,
-            Err(Error::Unreachable { distance, .. }) => {
-                return Ok(Err(Blocked::Reach {
-                    phase,
-                    sample,
-                    point,
-                    distance,
-                }))
-            }
-            Err(e) => return Err(e),
+        match built {
+            Ok(st) => Ok(Ok(st.q)),
+            Err(Error::Unreachable { distance, .. }) => Ok(Err(Blocked::Reach {
+                phase,
+                sample,
+                point,
+                distance,
+            })),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The approach onto the new hold (`hold`: position, normal, lift direction), from its
+    /// top down, solved backwards from the limb on the hold (warm from `warm`) up its
+    /// distances `downs`, each sample warm from the one below and collision-free.
+    fn approach(
+        &mut self,
+        warm: &[f64],
+        hold: (Vec3, Vec3, Vec3),
+        downs: &[f64],
+    ) -> Result<std::result::Result<Vec<Vec<f64>>, Blocked>> {
+        let (h, n1, d1) = hold;
+        let on_new = match self.reach(h, warm, Phase::Approach, 0, false)? {
+            Ok(q) => q,
+            Err(b) => return Ok(Err(b)),
         };
-        if stepped {
-            if let Some((i, change)) = q
-                .iter()
-                .zip(warm)
-                .map(|(a, b)| a - b)
-                .enumerate()
-                .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
-            {
-                if change.abs() > self.settings.max_joint_step {
-                    return Ok(Err(Blocked::Jump {
-                        phase,
-                        sample,
-                        joint: self.model.coordinate_name(i).to_string(),
-                        change,
-                    }));
-                }
+        let mut approach = vec![on_new];
+        for (k, &along) in downs.iter().enumerate().map(|(i, d)| (i + 1, d)) {
+            let point = off_hold(h, n1, d1, self.settings.descent, along);
+            let below = approach[k - 1].clone();
+            match self.reach(point, &below, Phase::Approach, k, true)? {
+                Ok(next) => approach.push(next),
+                Err(b) => return Ok(Err(b)),
             }
         }
-        Ok(Ok(q))
+        approach.reverse();
+        for (k, qk) in approach.iter().rev().enumerate() {
+            if let Some(b) = self.collides(qk, Phase::Approach, k, false)? {
+                return Ok(Err(b));
+            }
+        }
+        Ok(Ok(approach))
     }
 
     /// Whether the robot at `q` collides; off the holds (`free`) the limb is not excused

@@ -1200,3 +1200,68 @@ fn the_wall_stops_the_fingers_and_a_run_records_any_that_went_inside_it() {
         assert!(p.link.ends_with("_finger") && p.depth > climb::sim::PENETRATION);
     }
 }
+
+#[test]
+fn cfc_climbs_a_generated_wall_where_a_lagging_finger_once_fell_back_onto_the_hold_it_left() {
+    // `scripts/generate-wall 1` (tests/fixtures/generated_wall_1.yaml), planned by `climb plan`
+    // with its defaults and run as scenarios/lemur_climb.yaml runs its plan. At its 22nd step
+    // the finger let go of a jug in the wall's corner with a kick, its light wrist turned
+    // over, and the swing's joint PD (each joint's gain scaled by its own inertia alone) let
+    // it fall back onto the jug it had left: pressed there by its swing's targets while the
+    // force program counted it free, the other fingers slipped and the robot fell at 49 %
+    // (measured). With the limb's PD through its own block of the mass matrix, and a limb
+    // that feels its old hold early in its swing breaking away again, CFC completes it
+    // (measured: 5 slip records, 4.6 mm at most off the plan, nothing in the wall).
+    let dir = std::env::temp_dir().join(format!("climb_gw1_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let wall = dir.join("wall.yaml");
+    std::fs::copy(repo("tests/fixtures/generated_wall_1.yaml"), &wall).unwrap();
+    let plan = dir.join("plan.yaml");
+    let lemur = repo("robots/lemur.urdf");
+    let out = crate::common::climb(&[
+        "plan",
+        lemur.to_str().unwrap(),
+        wall.to_str().unwrap(),
+        "--stance",
+        "start",
+        "--goal",
+        "height=1.5",
+        "--torque-limit",
+        "3",
+        "--out",
+        plan.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bundled = std::fs::read_to_string(repo("scenarios/lemur_climb.yaml")).unwrap();
+    let text: String = bundled
+        .lines()
+        .map(|l| {
+            if l.starts_with("plan:") {
+                "plan: plan.yaml".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("scenario.yaml"), text).unwrap();
+    let sc = climb::sim::Scenario::from_file(dir.join("scenario.yaml")).unwrap();
+    assert!(sc.climb.as_ref().unwrap().windows.len() >= 30);
+    let mut ctl = climb::sim::controller(&sc, climb::sim::ControllerKind::Cfc).unwrap();
+    let r = climb::sim::simulate(&sc, ctl.as_mut(), &mut climb::sim::NoObserver).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        r.completed && !r.fell,
+        "{:?} {:?}",
+        r.stopped,
+        r.slips.first()
+    );
+    assert!(r.slips.len() <= 10, "{} slip records", r.slips.len());
+    assert!(r.max_tracking_error < 0.01, "{} m", r.max_tracking_error);
+    assert!(r.penetrations.is_empty(), "{:?}", r.penetrations);
+}

@@ -1248,6 +1248,27 @@ struct StepRun {
     old: climb::sim::ContactMode,
     drift: f64,
     allocated: usize,
+    /// The farthest the finger went from its planned path (the move's polyline) while its
+    /// step was in the swing (m).
+    off_path: f64,
+    /// Whether the step went back from its swing to breaking away.
+    rebroke: bool,
+}
+
+/// The distance from `p` to the polyline through `points` (m).
+fn distance_to_path(p: Vec3, points: &[Vec3]) -> f64 {
+    points
+        .windows(2)
+        .map(|w| {
+            let d = w[1] - w[0];
+            let u = if d.norm_squared() > 0.0 {
+                ((p - w[0]).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p - (w[0] + d * u)).norm()
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Lemur steps its rr finger from rr_ledge to rr_near under [`StepController`], the
@@ -1255,6 +1276,13 @@ struct StepRun {
 /// from where the plan and the controller believe it is. With `sensed`, the controller is
 /// handed each end effector's contact force (the sum of its contacts' in the simulator).
 fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
+    lemur_step_felt(shift, sensed, None)
+}
+
+/// [`lemur_step`] sensing force, with `felt` added to the rr finger's sensed force on the
+/// swing's tick 0.1 s after it started (a force that is not there: what the step does when it
+/// feels one).
+fn lemur_step_felt(shift: Vec3, sensed: bool, felt: Option<Vec3>) -> StepRun {
     let (m, h, s) = crate::common::lemur_wall_with(crate::common::NEAR_LEDGES, "");
     let gains = scenario("lemur_maneuver").cfc;
     let cm = climb::collision::CollisionModel::new(&m, &Default::default()).unwrap();
@@ -1264,6 +1292,7 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
     let mv = climb::plan::limb_move(&m, &h, &s, rr, near, &Default::default(), Some((&cm, &env)))
         .unwrap()
         .unwrap();
+    let path = mv.points.clone();
     let contacts = Physics::contacts_of(&s, &h);
     let g = Vec3::new(0.0, 0.0, -9.81);
     let mut p = Physics::new(
@@ -1313,6 +1342,8 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
     let mut cmd = Command::new(m.nq());
     let (dt, per_tick) = (5e-4, 10);
     let (mut events, mut drift, mut allocated) = (Vec::new(), 0.0f64, 0);
+    let mut off_path = 0.0f64;
+    let (mut swing_from, mut felt_at, mut rebroke) = (None, None, false);
     if sensed {
         state.forces = vec![Vec3::zeros(); m.end_effectors().len()];
     }
@@ -1329,7 +1360,18 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
         state.q.copy_from_slice(&p.q);
         state.v.copy_from_slice(&p.v);
         p.end_effector_forces(&mut state.forces);
+        if let (Some(f), Some(t0), None) = (felt, swing_from, felt_at) {
+            if p.time >= t0 + 0.1 {
+                state.forces[rr.idx()] += f;
+                felt_at = Some(p.time);
+            }
+        }
+        let before = step.phase();
         let (n, _) = allocations(|| step.step(&state, &mut cmd));
+        if before == climb::control::StepPhase::Swing {
+            swing_from.get_or_insert(p.time);
+            rebroke |= step.phase() == climb::control::StepPhase::Unload;
+        }
         if tick > 0 {
             allocated += n;
         }
@@ -1342,6 +1384,10 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
             events.extend(p.events().iter().map(|e| (p.time, e.clone())));
         }
         drift = drift.max((p.base.translation.vector - base0).norm());
+        if step.phase() == climb::control::StepPhase::Swing {
+            let at = p.end_effector_points()[rr.idx()];
+            off_path = off_path.max(distance_to_path(at, &path));
+        }
     }
     let c = &p.contacts[new];
     StepRun {
@@ -1351,6 +1397,8 @@ fn lemur_step(shift: Vec3, sensed: bool) -> StepRun {
         old: p.contacts[3].mode,
         drift,
         allocated,
+        off_path,
+        rebroke,
     }
 }
 
@@ -1394,6 +1442,34 @@ fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
         assert!(r.new.2 > 1.0, "the new ledge carries {} N", r.new.2);
         assert_eq!(r.old, climb::sim::ContactMode::Free);
         assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+        // The swing follows its planned path (measured: 4.7 mm at most off it, the PD's lag
+        // cutting the corners of the lift and the descent).
+        assert!(r.off_path < 0.008, "{} m off the path", r.off_path);
+    }
+}
+
+#[test]
+fn a_limb_that_feels_the_hold_it_left_early_in_its_swing_breaks_away_again() {
+    // 2 N felt along the old ledge's normal 0.1 s into the swing, next to it: the step goes
+    // back to breaking away, starts its swing over and still reaches and loads the new ledge,
+    // allocation-free. The same 2 N along the ledge's surface (outside its cone: a wall the
+    // finger brushes, not the ledge) changes nothing, and no step without a felt force
+    // breaks away twice.
+    let (_, h, _) = crate::common::lemur_wall_with(crate::common::NEAR_LEDGES, "");
+    let n = h.get(h.hold("rr_ledge").unwrap()).normal;
+    let along = n.cross(&Vec3::x()).normalize();
+    for (felt, again) in [
+        (n * 2.0, true),
+        (along * 2.0, false),
+        (Vec3::zeros(), false),
+    ] {
+        let r = lemur_step_felt(Vec3::zeros(), true, Some(felt));
+        assert_eq!(r.rebroke, again, "felt {felt:?}");
+        assert_eq!(r.phase, climb::control::StepPhase::Hold, "felt {felt:?}");
+        assert_eq!(r.new.1, climb::sim::ContactMode::Stick);
+        assert_eq!(r.old, climb::sim::ContactMode::Free);
+        assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
+        assert_eq!(r.allocated, 0);
     }
 }
 
