@@ -309,11 +309,14 @@ fn limb_move_with(
             BREAK_AWAY,
             s.lift * k as f64 / n_lift as f64,
         );
-        match mv.reach(point, &q[k - 1], Phase::Lift, k, true)? {
-            Ok(next) => q.push(next),
+        let last = q[q.len() - 1].clone();
+        match mv.reach(point, &last, Phase::Lift, k, true)? {
+            Ok(next) => q.extend(next),
             Err(b) => return Ok(Err(b)),
         }
     }
+    // (The lifted sample: the lift's last, after any steps its halvings added.)
+    let n_lift = q.len() - 1;
     for (k, qk) in q.iter().enumerate().skip(1) {
         if let Some(b) = mv.collides(qk, Phase::Lift, k, false)? {
             return Ok(Err(b));
@@ -474,12 +477,14 @@ impl Mover<'_> {
         Ok(self.fk.contact_positions[self.limb.idx()])
     }
 
-    /// The limb at `point` (the others on their holds), warm from `warm`; with `stepped`, a
-    /// joint change beyond the continuity bound is a jump. A step that would jump is tried
-    /// again through evenly spaced points from where `warm` puts the contact point, each solved
-    /// warm from the last (up to [`HALVINGS`] halvings: near a singularity a joint moves fast,
-    /// and an inverse kinematics solved across the whole step can land on another branch);
-    /// it is a jump only when one of those smaller steps still is.
+    /// The limb at `point` (the others on their holds), warm from `warm`: the samples to it,
+    /// the last at `point`. With `stepped`, a joint change beyond the continuity bound is a
+    /// jump. A step that would jump is tried again through evenly spaced points from where
+    /// `warm` puts the contact point, each solved warm from the last (up to [`HALVINGS`]
+    /// halvings: an inverse kinematics solved across the whole step can land on another
+    /// branch, or a joint near a singularity move fast, where the limb led along it in
+    /// smaller steps stays on its branch), and those points are the samples; it is a jump
+    /// when one of the smallest steps still is.
     fn reach(
         &mut self,
         point: Vec3,
@@ -487,34 +492,31 @@ impl Mover<'_> {
         phase: Phase,
         sample: usize,
         stepped: bool,
-    ) -> Result<std::result::Result<Vec<f64>, Blocked>> {
+    ) -> Result<std::result::Result<Vec<Vec<f64>>, Blocked>> {
         let q = match self.solve_at(point, warm, phase, sample)? {
             Ok(q) => q,
             Err(b) => return Ok(Err(b)),
         };
         if !stepped {
-            return Ok(Ok(q));
+            return Ok(Ok(vec![q]));
         }
         let Some((i, change)) = self.jump(&q, warm) else {
-            return Ok(Ok(q));
+            return Ok(Ok(vec![q]));
         };
         let from = self.point_at(warm)?;
         for halving in 1..=HALVINGS {
             let n = 1usize << halving;
-            let mut at = warm.to_vec();
-            let mut ok = true;
+            let mut steps: Vec<Vec<f64>> = Vec::with_capacity(n);
             for k in 1..=n {
                 let p = from + (point - from) * (k as f64 / n as f64);
-                match self.solve_at(p, &at, phase, sample)? {
-                    Ok(next) if self.jump(&next, &at).is_none() => at = next,
-                    _ => {
-                        ok = false;
-                        break;
-                    }
+                let at = steps.last().map_or(warm, |q| q.as_slice());
+                match self.solve_at(p, at, phase, sample)? {
+                    Ok(next) if self.jump(&next, at).is_none() => steps.push(next),
+                    _ => break,
                 }
             }
-            if ok {
-                return Ok(Ok(at));
+            if steps.len() == n {
+                return Ok(Ok(steps));
             }
         }
         Ok(Err(Blocked::Jump {
@@ -578,16 +580,15 @@ impl Mover<'_> {
         downs: &[f64],
     ) -> Result<std::result::Result<Vec<Vec<f64>>, Blocked>> {
         let (h, n1, d1) = hold;
-        let on_new = match self.reach(h, warm, Phase::Approach, 0, false)? {
+        let mut approach = match self.reach(h, warm, Phase::Approach, 0, false)? {
             Ok(q) => q,
             Err(b) => return Ok(Err(b)),
         };
-        let mut approach = vec![on_new];
         for (k, &along) in downs.iter().enumerate().map(|(i, d)| (i + 1, d)) {
             let point = off_hold(h, n1, d1, self.settings.descent, along);
-            let below = approach[k - 1].clone();
+            let below = approach[approach.len() - 1].clone();
             match self.reach(point, &below, Phase::Approach, k, true)? {
-                Ok(next) => approach.push(next),
+                Ok(next) => approach.extend(next),
                 Err(b) => return Ok(Err(b)),
             }
         }
@@ -690,16 +691,18 @@ impl Mover<'_> {
             } else {
                 (Phase::Approach, total - k)
             };
-            let Ok(q) = self.reach(point, &warm, phase, sample, true)? else {
+            let Ok(qs) = self.reach(point, &warm, phase, sample, true)? else {
                 return Ok(None);
             };
-            if self
-                .collides(&q, phase, sample, phase == Phase::Transfer)?
-                .is_some()
-            {
-                return Ok(None);
+            for q in qs {
+                if self
+                    .collides(&q, phase, sample, phase == Phase::Transfer)?
+                    .is_some()
+                {
+                    return Ok(None);
+                }
+                out.push(q);
             }
-            out.push(q);
         }
         Ok(Some(out))
     }

@@ -242,3 +242,80 @@ fn a_pebble_in_the_way_is_gone_around_by_the_search() {
     );
     assert_eq!(other.points.last(), around.points.last());
 }
+
+#[test]
+fn a_step_that_would_jump_is_taken_in_smaller_steps_that_keep_the_branch() {
+    // `scripts/generate-wall 5` (tests/fixtures/generated_wall_5.yaml), the stance its plan
+    // reaches before its 10th move (rl_finger r09 → r10, the planner's defaults: 2 cm lift,
+    // 1.5 cm descent). One inverse kinematics across a whole step of its approach moves
+    // rl_elbow 0.316 rad, beyond the 0.3 rad bound (measured: without the halvings the move
+    // is blocked there and the wall has no plan); in halves the limb keeps within it. The
+    // move is found, its samples within the bound of each other and at most a step apart.
+    let m = Model::from_urdf_file(crate::common::repo("robots/lemur.urdf")).unwrap();
+    let h =
+        HoldSet::from_file(crate::common::repo("tests/fixtures/generated_wall_5.yaml")).unwrap();
+    let base = climb::iso_from_pose(&[
+        0.06,
+        -0.0007472477704286837,
+        0.7126676907688376,
+        1.5707963268,
+        0.0,
+        1.5707963268,
+    ]);
+    let q = [
+        -0.5910546544619141,
+        1.5166519810725652,
+        0.7227342478125146,
+        0.42312360255451775,
+        -1.2788615517978488,
+        0.7227342478718216,
+        0.5622898476017771,
+        -1.804337502672254,
+        0.7227342477624579,
+        0.6655662666667004,
+        -1.9622154799338931,
+        0.7227342478109439,
+    ];
+    let contacts = [
+        ("fl_finger", "l09"),
+        ("fr_finger", "l02"),
+        ("rl_finger", "r09"),
+        ("rr_finger", "r03"),
+    ];
+    let s = Stance::builder(&m, &h)
+        .name("before move 10")
+        .contacts(contacts.iter().map(|(a, b)| (a.to_string(), b.to_string())))
+        .base(base)
+        .warm_start(&q)
+        .build()
+        .unwrap();
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let set = LimbMoveSettings {
+        lift: 0.02,
+        descent: 0.015,
+        ..Default::default()
+    };
+    let rl = m.end_effector("rl_finger").unwrap();
+    let mv = limb_move(
+        &m,
+        &h,
+        &s,
+        rl,
+        h.hold("r10").unwrap(),
+        &set,
+        Some((&geo.0, &geo.1)),
+    )
+    .unwrap()
+    .unwrap_or_else(|b| panic!("blocked: {b}"));
+    for w in mv.q.windows(2) {
+        let change = climb::math::max_abs_difference(&w[0], &w[1]);
+        assert!(change <= set.max_joint_step + 1e-12, "{change} rad");
+    }
+    for w in mv.points.windows(2) {
+        assert!((w[1] - w[0]).norm() <= set.step + 1e-6, "{:?}", w);
+    }
+    let end = mv.points.last().unwrap();
+    assert!((end - h.get(h.hold("r10").unwrap()).position).norm() < 1e-4);
+}
