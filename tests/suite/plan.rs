@@ -258,9 +258,9 @@ fn a_step_that_would_jump_is_taken_in_smaller_steps_that_keep_the_branch() {
         0.06,
         -0.0007472477704286837,
         0.7126676907688376,
-        1.5707963268,
+        std::f64::consts::FRAC_PI_2,
         0.0,
-        1.5707963268,
+        std::f64::consts::FRAC_PI_2,
     ]);
     let q = [
         -0.5910546544619141,
