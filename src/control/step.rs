@@ -1072,7 +1072,8 @@ impl Controller for StepController<'_> {
         // inertia alone, a light wrist's error was left to a gain that could not hold it while
         // the heavier joints' motion dragged it: a limb kicked at its break-away fell back
         // onto the hold it had left.) Searching, each joint's stiffness is that of an inertia
-        // at least the floor's, its damping critical for it (a stiffer hold against the press).
+        // at least the floor's, its damping critical for its own inertia (a stiffer hold against
+        // the press).
         let floor = self.stiffness_floor();
         // (The scratch taken out for the loop, and put back: no allocation.)
         let mut acc = std::mem::take(&mut self.limb_jac);
