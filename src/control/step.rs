@@ -249,7 +249,8 @@ pub struct StepController<'m> {
     /// their rates.
     q_search: Vec<f64>,
     /// The break-away's pull (per newton along the old hold's normal, world), and scratch for
-    /// working it out: the limb's joint-space inertia, then a factor's room and a solve's.
+    /// working it out: the limb's joint-space inertia, then a factor's room and a solve's
+    /// (the second also the swing PD's wanted accelerations, two per joint, each tick).
     break_dir: crate::math::Vec3,
     limb_inertia: Vec<f64>,
     limb_jac: Vec<f64>,
@@ -882,13 +883,8 @@ impl Controller for StepController<'_> {
             if let (true, Some(t0), None, None) =
                 (sensed, self.swing_start, self.touched, self.landing)
             {
-                let f = state.forces[e];
-                let fnrm = f.dot(&self.from_normal);
                 let on_old = t - t0 < 0.5 * tm.swing
-                    && fnrm > TOUCH_FORCE
-                    && self
-                        .from_friction
-                        .is_none_or(|mu| (f - self.from_normal * fnrm).norm() <= mu * fnrm)
+                    && held_by(&state.forces[e], &self.from_normal, self.from_friction)
                     && (p - self.from_position).norm() <= REBREAK_NEAR;
                 if on_old && self.rebreaks < REBREAKS {
                     self.rebreaks += 1;
@@ -901,14 +897,8 @@ impl Controller for StepController<'_> {
                 let found = if sensed {
                     // Pressed on something, near where the hold should be, by a force the hold
                     // could give (inside its cone: not a wall the limb slides along).
-                    let f = state.forces[e];
-                    let fnrm = f.dot(&n);
-                    let in_cone = self
-                        .to_friction
-                        .is_none_or(|mu| (f - n * fnrm).norm() <= mu * fnrm);
                     let pressed = ts >= 0.5 * tm.swing
-                        && fnrm > TOUCH_FORCE
-                        && in_cone
+                        && held_by(&state.forces[e], &n, self.to_friction)
                         && (p - at - self.clear).norm() <= 2.0 * tm.search;
                     if !pressed && self.landing.is_none() && ts >= tm.swing {
                         // The swing done and nothing felt: land where it ends, pressed on.
@@ -1113,6 +1103,14 @@ impl Controller for StepController<'_> {
             cmd.demand[j] = tau;
         }
     }
+}
+
+/// Whether the sensed force `f` is one a hold with normal `n` and friction `mu` (unknown:
+/// any) could give: above [`TOUCH_FORCE`] along `n` and inside its cone (not a wall the limb
+/// slides along).
+fn held_by(f: &crate::math::Vec3, n: &crate::math::Vec3, mu: Option<f64>) -> bool {
+    let fnrm = f.dot(n);
+    fnrm > TOUCH_FORCE && mu.is_none_or(|mu| (f - n * fnrm).norm() <= mu * fnrm)
 }
 
 /// The direction a limb is pressed on a hold at `at` with normal `n`, and searches along, in
