@@ -339,7 +339,7 @@ def plan(
     torque_limit: Optional[float] = None,
     torque_margin: float = 0.2,
     friction_scale: float = 0.8,
-    max_nodes: int = 200,
+    max_nodes: int = 500,
     out: Optional[str] = None,
     robot_file: Optional[str] = None,
     holds_file: Optional[str] = None,

@@ -1339,7 +1339,7 @@ impl CfcController {
 /// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m). The
 /// GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=200, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,

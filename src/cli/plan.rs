@@ -70,13 +70,27 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     descent: f64,
+    /// Candidate steps tried per node (those toward the goal, the shortest moves first);
+    /// doubled for a new search when one tries every step from the nodes it reached without
+    /// a plan.
+    #[arg(long, default_value_t = 4, value_name = "N")]
+    branching: usize,
+    /// Weight of the A* heuristic (1: plain A*, the fewest steps; larger: greedier, fewer
+    /// nodes expanded).
+    #[arg(
+        long,
+        default_value_t = 8.0,
+        value_name = "W",
+        allow_hyphen_values = true
+    )]
+    weight: f64,
     /// Nodes expanded at most.
-    #[arg(long, default_value_t = 200, value_name = "N")]
+    #[arg(long, default_value_t = 500, value_name = "N")]
     max_nodes: usize,
     /// Seconds of search at most.
     #[arg(
         long,
-        default_value_t = 60.0,
+        default_value_t = 180.0,
         value_name = "S",
         allow_hyphen_values = true
     )]
@@ -148,6 +162,8 @@ pub fn run(a: PlanArgs) -> Result<i32> {
             descent: a.descent,
             ..Default::default()
         },
+        branching: a.branching,
+        weight: a.weight,
         max_nodes: a.max_nodes,
         max_time: a.max_time,
         ..Default::default()

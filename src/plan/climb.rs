@@ -207,14 +207,15 @@ pub struct PlanSettings {
     /// along −gravity, after a step (m; default: 0.3 of the limb's length).
     pub posture_tolerance: Option<f64>,
     /// Candidate steps generated per node (those toward the goal, the shortest moves first;
-    /// default 4).
+    /// default 4); doubled for a new search when one tries every step from the nodes it
+    /// reached without a plan (iterative broadening, [`SearchStats::passes`]).
     pub branching: usize,
     /// Weight of the A* heuristic (default 8: nearly greedy; 1 is plain A*, which on a wall of
     /// 40 holds expands hundreds of nodes where 8 expands about 50).
     pub weight: f64,
-    /// Nodes expanded at most (default 200).
+    /// Nodes expanded at most (default 500).
     pub max_nodes: usize,
-    /// Seconds of search at most (default 60).
+    /// Seconds of search at most (default 180).
     pub max_time: f64,
 }
 
@@ -232,8 +233,8 @@ impl Default for PlanSettings {
             posture_tolerance: None,
             branching: 4,
             weight: 8.0,
-            max_nodes: 200,
-            max_time: 60.0,
+            max_nodes: 500,
+            max_time: 180.0,
         }
     }
 }
@@ -296,6 +297,9 @@ pub struct SearchStats {
     pub limb_moves: usize,
     /// Support margins computed (a support region each).
     pub margins: usize,
+    /// Searches run: 1, or more when a search tried every step from the nodes it reached
+    /// and the next, with twice the branching, started over (iterative broadening).
+    pub passes: usize,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
@@ -540,6 +544,63 @@ pub fn plan_climb(
         };
         s.weight * steps
     };
+    // Iterative broadening (Ginsberg and Harvey, 1992): a search that tried every step from
+    // the nodes it reached, some node having had more candidates than the branching, starts
+    // over with twice the branching, within the same budgets (a node is closed once reached:
+    // the first pose that reaches a set of holds is the only one tried, and a wider search
+    // reaches them in other ways). Caches of programs and regions are kept.
+    let mut branching = s.branching;
+    let mut best: Option<NoPlan> = None;
+    loop {
+        p.stats.passes += 1;
+        let (pass, truncated) = search_pass(
+            &mut p, start, goal, branching, &heuristic, &start_offset, &posture, &reach,
+            &up, &clock,
+        )?;
+        let no = match pass {
+            Ok(plan) => return Ok(Ok(plan)),
+            Err(no) => no,
+        };
+        let exhausted = no.stopped == EXHAUSTED;
+        // The furthest node of every pass: the fewest steps estimated to go.
+        let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
+        if best.as_ref().is_none_or(|b| togo(&no) < togo(b) - 1e-9) {
+            best = Some(no);
+        } else if let Some(b) = &mut best {
+            b.stopped = no.stopped;
+        }
+        if !(exhausted && truncated) {
+            break;
+        }
+        branching *= 2;
+    }
+    let mut no = best.expect("a pass ran");
+    no.stats = p.stats;
+    no.stats.seconds = clock.elapsed().as_secs_f64();
+    Ok(Err(no))
+}
+
+/// Why a search stopped when every step from the nodes it reached was tried.
+const EXHAUSTED: &str = "every step from the nodes reached was tried";
+
+/// One best-first search of [`plan_climb`] with `branching` candidate steps per node: the plan
+/// or the furthest node, and whether some node had more candidates than the branching.
+#[allow(clippy::too_many_arguments)]
+fn search_pass(
+    p: &mut Planner<'_>,
+    start: &Stance,
+    goal: &Goal,
+    branching: usize,
+    heuristic: &dyn Fn(&[Contact], f64) -> f64,
+    start_offset: &[(EndEffectorId, f64)],
+    posture: &dyn Fn(EndEffectorId) -> f64,
+    reach: &dyn Fn(EndEffectorId) -> f64,
+    up: &Vec3,
+    clock: &Instant,
+) -> Result<(std::result::Result<ClimbPlan, NoPlan>, bool)> {
+    let (model, holds, s) = (p.model, p.holds, p.settings);
+    let up = *up;
+    let mut truncated = false;
     let mut nodes = vec![Node {
         contacts: start.contacts.clone(),
         base: start.base,
@@ -563,7 +624,7 @@ pub fn plan_climb(
     let stopped;
     loop {
         let Some(Entry(_, _, i)) = open.pop() else {
-            stopped = "every step from the nodes reached was tried".to_string();
+            stopped = EXHAUSTED.to_string();
             break;
         };
         if clock.elapsed().as_secs_f64() > s.max_time {
@@ -622,12 +683,15 @@ pub fn plan_climb(
             }
             steps.reverse();
             p.stats.seconds = clock.elapsed().as_secs_f64();
-            return Ok(Ok(ClimbPlan {
-                start: start.clone(),
-                steps,
-                goal: goal.clone(),
-                stats: p.stats,
-            }));
+            return Ok((
+                Ok(ClimbPlan {
+                    start: start.clone(),
+                    steps,
+                    goal: goal.clone(),
+                    stats: p.stats.clone(),
+                }),
+                truncated,
+            ));
         }
         p.stats.nodes_expanded += 1;
         nodes[i].expanded = true;
@@ -681,7 +745,8 @@ pub fn plan_climb(
             }
         }
         candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        candidates.truncate(s.branching);
+        truncated |= candidates.len() > branching;
+        candidates.truncate(branching);
         for (_, limb, to) in candidates {
             p.stats.candidates += 1;
             match p.place(&node, limb, to)? {
@@ -715,7 +780,7 @@ pub fn plan_climb(
     }
     p.stats.seconds = clock.elapsed().as_secs_f64();
     let f = &nodes[furthest];
-    Ok(Err(NoPlan {
+    let no = NoPlan {
         furthest: Stance::at(
             format!("furthest node ({} steps)", f.steps),
             &f.contacts,
@@ -732,8 +797,9 @@ pub fn plan_climb(
         } else {
             f.blocked.clone()
         },
-        stats: p.stats,
-    }))
+        stats: p.stats.clone(),
+    };
+    Ok((Err(no), truncated))
 }
 
 /// The chassis's search directions: the plane of `contacts`' holds (three or more that span

@@ -46,6 +46,7 @@ fn stats(s: &SearchStats) -> Value {
         "checks": s.checks,
         "limb_moves": s.limb_moves,
         "margins": s.margins,
+        "passes": s.passes,
         "seconds": num(s.seconds),
     })
 }
@@ -57,7 +58,7 @@ fn stats(s: &SearchStats) -> Value {
 /// "length"}, "ratios": {"before", "during", "after"}, "margins": {"before", "during",
 /// "after"} (m, the support margins; null when not checked)}], "height_gain" (m, the
 /// chassis, along −gravity), "stats": {"nodes_expanded", "candidates", "checks",
-/// "limb_moves", "margins", "seconds"}}`.
+/// "limb_moves", "margins", "passes", "seconds"}}`.
 pub fn plan_json(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> Value {
     let steps: Vec<Value> = plan
         .steps
@@ -124,11 +125,12 @@ pub fn no_plan_json(model: &Model, holds: &HoldSet, goal: &str, n: &NoPlan) -> V
 pub fn plan_text(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> String {
     let st = &plan.stats;
     let mut out = format!(
-        "plan to {}: {} steps, the chassis {:+.3} m up\n  searched: {} nodes expanded, {} candidate steps, {} stance checks, {} limb moves, {:.2} s\n",
+        "plan to {}: {} steps, the chassis {:+.3} m up\n  searched: {} nodes expanded in {} pass(es), {} candidate steps, {} stance checks, {} limb moves, {:.2} s\n",
         plan.goal.describe(model, holds),
         plan.steps.len(),
         height_gain(holds, plan),
         st.nodes_expanded,
+        st.passes,
         st.candidates,
         st.checks,
         st.limb_moves,
@@ -182,7 +184,7 @@ pub fn no_plan_text(model: &Model, holds: &HoldSet, goal: &str, n: &NoPlan) -> S
     let st = &n.stats;
     let t = n.furthest.base.translation.vector;
     let mut out = format!(
-        "no plan to {goal}: {}\n  furthest: {} steps, chassis at [{:+.3}, {:+.3}, {:+.3}], {:.3} m from the goal, on {}\n  searched: {} nodes expanded, {} candidate steps, {} stance checks, {} limb moves, {:.2} s\n  blocked there:\n",
+        "no plan to {goal}: {}\n  furthest: {} steps, chassis at [{:+.3}, {:+.3}, {:+.3}], {:.3} m from the goal, on {}\n  searched: {} nodes expanded in {} pass(es), {} candidate steps, {} stance checks, {} limb moves, {:.2} s\n  blocked there:\n",
         n.stopped,
         n.furthest_steps,
         t.x,
@@ -196,6 +198,7 @@ pub fn no_plan_text(model: &Model, holds: &HoldSet, goal: &str, n: &NoPlan) -> S
             .collect::<Vec<_>>()
             .join(", "),
         st.nodes_expanded,
+        st.passes,
         st.candidates,
         st.checks,
         st.limb_moves,

@@ -271,6 +271,40 @@ fn an_unreachable_goal_is_a_result_with_the_furthest_node_and_why() {
 }
 
 #[test]
+fn a_search_that_tries_every_step_it_reached_starts_over_with_twice_the_branching() {
+    let (m, h, s) = wall();
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    // One candidate a node: the shortest move. On this wall it leads where no step is left;
+    // the second search, two a node, reaches the goal (iterative broadening).
+    let narrow = PlanSettings {
+        branching: 1,
+        ..settings()
+    };
+    let plan = plan_climb(&m, &h, &s, &goal, &narrow, None)
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
+    assert!(plan.stats.passes >= 2, "{:?}", plan.stats);
+    let gain = plan.steps.last().unwrap().base.translation.z - s.base.translation.z;
+    assert!(gain >= 0.1 - 1e-9, "{gain}");
+    // The default branching reaches it in one search, and the counts add up over passes.
+    let wide = plan_climb(&m, &h, &s, &goal, &settings(), None)
+        .unwrap()
+        .unwrap();
+    assert_eq!(wide.stats.passes, 1);
+    assert!(plan.stats.nodes_expanded > wide.stats.nodes_expanded, "{:?}", plan.stats);
+    // A budget spent in the first search stops the second too.
+    let tight = PlanSettings {
+        max_nodes: plan.stats.nodes_expanded - 1,
+        ..narrow
+    };
+    let n = plan_climb(&m, &h, &s, &goal, &tight, None)
+        .unwrap()
+        .unwrap_err();
+    assert!(n.stopped.contains("nodes ran out"), "{}", n.stopped);
+    assert_eq!(n.stats.nodes_expanded, plan.stats.nodes_expanded - 1);
+}
+
+#[test]
 fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
     let (m, h, s) = wall();
     for (g, says) in [
