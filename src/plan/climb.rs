@@ -554,8 +554,16 @@ pub fn plan_climb(
     loop {
         p.stats.passes += 1;
         let (pass, truncated) = search_pass(
-            &mut p, start, goal, branching, &heuristic, &start_offset, &posture, &reach,
-            &up, &clock,
+            &mut p,
+            start,
+            goal,
+            branching,
+            &heuristic,
+            &start_offset,
+            &posture,
+            &reach,
+            &up,
+            &clock,
         )?;
         let no = match pass {
             Ok(plan) => return Ok(Ok(plan)),

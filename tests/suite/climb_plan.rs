@@ -291,7 +291,11 @@ fn a_search_that_tries_every_step_it_reached_starts_over_with_twice_the_branchin
         .unwrap()
         .unwrap();
     assert_eq!(wide.stats.passes, 1);
-    assert!(plan.stats.nodes_expanded > wide.stats.nodes_expanded, "{:?}", plan.stats);
+    assert!(
+        plan.stats.nodes_expanded > wide.stats.nodes_expanded,
+        "{:?}",
+        plan.stats
+    );
     // A budget spent in the first search stops the second too.
     let tight = PlanSettings {
         max_nodes: plan.stats.nodes_expanded - 1,
