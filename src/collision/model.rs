@@ -66,6 +66,69 @@ impl LinkShape {
     }
 }
 
+impl LinkShape {
+    /// The shape as probe spheres `(centre, radius)` in its body's frame, for soft contacts
+    /// against the obstacles (`sim::links`): a sphere itself; a capsule as spheres along its
+    /// segment, at most a radius apart; a box's corners and face centres, a cylinder's two
+    /// rims (8 points each) and cap centres, a mesh hull's vertices (radius 0). Against a
+    /// half-space the deepest point of every one of these shapes is among its probes.
+    pub fn probes(&self) -> Vec<(Vec3, f64)> {
+        let local: Vec<(Vec3, f64)> = match &self.source {
+            ShapeSource::Sphere(r) => vec![(Vec3::zeros(), *r)],
+            ShapeSource::Capsule(r, h) => {
+                let n = ((h / r).ceil() as usize).clamp(1, 64);
+                (0..=n)
+                    .map(|k| (Vec3::new(0.0, 0.0, h * (k as f64 / n as f64 - 0.5)), *r))
+                    .collect()
+            }
+            ShapeSource::Box(size) => {
+                let e = size * 0.5;
+                let mut v: Vec<(Vec3, f64)> = (0..8)
+                    .map(|k| {
+                        let s = |b: usize| if k & b != 0 { 1.0 } else { -1.0 };
+                        (Vec3::new(s(1) * e.x, s(2) * e.y, s(4) * e.z), 0.0)
+                    })
+                    .collect();
+                for a in 0..3 {
+                    for sign in [-1.0, 1.0] {
+                        let mut c = Vec3::zeros();
+                        c[a] = sign * e[a];
+                        v.push((c, 0.0));
+                    }
+                }
+                v
+            }
+            ShapeSource::Cylinder(r, h) => {
+                // (Parry's axis, y, in the shape's frame.)
+                let mut v = Vec::new();
+                for y in [-0.5 * h, 0.5 * h] {
+                    v.push((Vec3::new(0.0, y, 0.0), 0.0));
+                    for k in 0..8 {
+                        let a = std::f64::consts::FRAC_PI_4 * k as f64;
+                        v.push((Vec3::new(r * a.cos(), y, r * a.sin()), 0.0));
+                    }
+                }
+                v
+            }
+            ShapeSource::Mesh(..) => self
+                .shape
+                .as_convex_polyhedron()
+                .map(|c| {
+                    c.points()
+                        .iter()
+                        .map(|p| (Vec3::new(p.x, p.y, p.z), 0.0))
+                        .collect()
+                })
+                .unwrap_or_default(),
+        };
+        local
+            .into_iter()
+            .map(|(c, r)| (self.body_from_shape * nalgebra::Point3::from(c), r))
+            .map(|(c, r)| (c.coords, r))
+            .collect()
+    }
+}
+
 impl std::fmt::Debug for LinkShape {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LinkShape")

@@ -25,7 +25,8 @@ pub struct SlipRecord {
 /// the round-off of a contact point resting on a hold in an obstacle's surface.
 pub const PENETRATION: f64 = 1e-3;
 
-/// An end effector inside an obstacle of the hold set's environment, one record per episode
+/// An end effector, or another link, inside an obstacle of the hold set's environment, one
+/// record per episode
 /// (from when it went in deeper than [`PENETRATION`] until it came out). With solid
 /// obstacles (the default) the end effectors' contact points are stopped at the surface, and
 /// a record is one that got past it (put inside, or in deeper than
@@ -35,7 +36,8 @@ pub const PENETRATION: f64 = 1e-3;
 pub struct Penetration {
     /// When it went in (s).
     pub time: f64,
-    /// End-effector link.
+    /// The link (an end effector's, or another held out by its soft contacts, when a load
+    /// pushes it deeper than [`PENETRATION`]).
     pub link: String,
     /// The obstacle's name.
     pub obstacle: String,
@@ -121,6 +123,8 @@ pub struct Recorder {
     /// The hold set's obstacles, and per end effector its open penetration record.
     environment: Option<std::sync::Arc<crate::collision::Environment>>,
     inside: Vec<Option<usize>>,
+    /// Per link with soft contacts, its open penetration record.
+    links_inside: Vec<Option<usize>>,
 }
 
 impl Recorder {
@@ -142,6 +146,7 @@ impl Recorder {
             last_slip: vec![None; contacts.len()],
             environment: Some(sc.environment.clone()).filter(|e| !e.obstacles.is_empty()),
             inside: vec![None; m.end_effectors().len()],
+            links_inside: Vec::new(),
             res: SimResult {
                 controller: controller.to_string(),
                 completed: false,
@@ -209,6 +214,32 @@ impl Observer for Recorder {
                     }
                     _ => self.inside[e] = None,
                 }
+            }
+        }
+        // The other links, held out of the obstacles by soft contacts: a record when one
+        // is pushed in deeper than PENETRATION. (Sized at the first tick: set-up.)
+        let links = phys.link_contacts();
+        if self.links_inside.len() != links.len() {
+            self.links_inside = vec![None; links.len()];
+        }
+        for (l, open) in links.iter().zip(self.links_inside.iter_mut()) {
+            match (*open, l.obstacle) {
+                (Some(k), _) if l.depth > PENETRATION => {
+                    r.penetrations[k].depth = r.penetrations[k].depth.max(l.depth);
+                }
+                (None, Some(o)) if l.depth > PENETRATION => {
+                    *open = Some(r.penetrations.len());
+                    r.penetrations.push(Penetration {
+                        time: phys.time,
+                        link: phys.model.links()[l.link.idx()].name.clone(),
+                        obstacle: self
+                            .environment
+                            .as_ref()
+                            .map_or_else(String::new, |e| e.obstacles[o].name.clone()),
+                        depth: l.depth,
+                    });
+                }
+                _ => *open = None,
             }
         }
         let err = (cmd.desired.translation.vector - phys.base.translation.vector).norm();

@@ -5,6 +5,7 @@
 //! the named controllers built from them.
 
 mod controllers;
+mod links;
 mod metrics;
 mod physics;
 mod run;
@@ -14,6 +15,7 @@ mod trials;
 pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
 };
+pub use links::{LinkContact, LinkContacts, STIFFNESS as LINK_STIFFNESS};
 pub use metrics::{progress, Penetration, Recorder, SimResult, SlipRecord, Tick, PENETRATION};
 pub use physics::{ContactMode, Event, Physics, SimContact, OBSTACLE_CATCH, RETOUCH};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};

@@ -11,7 +11,8 @@
 //! The obstacles of the environment ([`Physics::add_obstacles`]) are solid to the end
 //! effectors' contact points: one more contact each, made where a point enters an obstacle,
 //! sliding with the obstacle's friction, and in a corner with a hold on the obstacle's
-//! surface taking the push along its normal while the hold has the rest.
+//! surface taking the push along its normal while the hold has the rest. The other links
+//! meet them by soft contacts ([`Physics::add_link_contacts`], `sim::links`).
 //!
 //! Written by hand: contact-switching dynamics on climb's own model and base coordinates;
 //! physics engines (rapier) would need the model rebuilt in their own representation.
@@ -156,6 +157,8 @@ pub struct Physics<'m> {
     holds: usize,
     /// The obstacles the end effectors meet.
     environment: Option<std::sync::Arc<crate::collision::Environment>>,
+    /// The other links' soft contacts with them ([`add_link_contacts`](Self::add_link_contacts)).
+    links: Option<super::LinkContacts>,
     work: Work,
 }
 
@@ -360,6 +363,7 @@ impl<'m> Physics<'m> {
             capture_radius: 0.02,
             holds: contacts_len,
             environment: None,
+            links: None,
             work,
         })
     }
@@ -469,6 +473,21 @@ impl<'m> Physics<'m> {
         }
         self.environment = Some(environment);
         self.work = Work::new(self.model, &self.data, &self.contacts);
+    }
+
+    /// Makes the obstacles of [`add_obstacles`](Self::add_obstacles) solid to the links
+    /// that are not end effectors too, by the soft contacts of `links` (built for this
+    /// model; [`LinkContacts`](super::LinkContacts)). Without obstacles, nothing. Set-up.
+    pub fn add_link_contacts(&mut self, links: super::LinkContacts) {
+        if self.environment.is_some() {
+            self.links = Some(links);
+        }
+    }
+
+    /// Per probed link, what its soft contacts with the obstacles did at the last step
+    /// (empty without [`add_link_contacts`](Self::add_link_contacts)).
+    pub fn link_contacts(&self) -> &[super::LinkContact] {
+        self.links.as_ref().map_or(&[], |l| l.state())
     }
 
     /// The contacts with holds (the first of [`contacts`](Self::contacts)).
@@ -674,6 +693,19 @@ impl<'m> Physics<'m> {
         // (the Schur complement `J_r·M⁻¹·J_dᵀ`); a singular M (a massless link) takes the
         // whole KKT system instead.
         let factored = crate::dynamics::mass_matrix_factor(m, &mut self.data);
+        // The other links pushed out of the obstacles they entered (soft contacts).
+        if let (Some(links), Some(env)) = (&mut self.links, &self.environment) {
+            links.apply(
+                m,
+                &self.data,
+                env,
+                &self.q,
+                &self.v,
+                factored,
+                dt,
+                &mut w.rhs0,
+            );
+        }
         if factored {
             w.x0.copy_from_slice(&w.rhs0);
             crate::dynamics::mass_matrix_solve(m, &self.data, &mut w.x0);

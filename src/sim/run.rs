@@ -137,6 +137,9 @@ impl<'s> Simulation<'s> {
         // The hold set's obstacles stop the end effectors.
         if sc.solid_obstacles {
             physics.add_obstacles(sc.environment.clone());
+            if let Some(links) = &sc.link_contacts {
+                physics.add_link_contacts((**links).clone());
+            }
         }
         let state = State {
             time: 0.0,

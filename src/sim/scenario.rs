@@ -296,6 +296,25 @@ pub struct Scenario {
     /// default true; [`Physics::add_obstacles`](super::Physics::add_obstacles)); false: they
     /// pass through, and the runs only record it.
     pub solid_obstacles: bool,
+    /// The soft contacts of the links that are not end effectors with the obstacles
+    /// ([`LinkContacts`](super::LinkContacts)), built at load when the hold set has obstacles
+    /// and the robot collision shapes; used with `solid_obstacles`.
+    pub link_contacts: Option<std::sync::Arc<super::LinkContacts>>,
+}
+
+/// The soft contacts of `model`'s links with `environment`'s obstacles: `None` without
+/// obstacles or collision shapes.
+fn link_contacts(
+    model: &Model,
+    environment: &crate::collision::Environment,
+) -> Result<Option<std::sync::Arc<super::LinkContacts>>> {
+    if environment.obstacles.is_empty() || model.links().iter().all(|l| l.collisions.is_empty()) {
+        return Ok(None);
+    }
+    let cm = crate::collision::CollisionModel::new(model, &Default::default())?;
+    Ok(Some(std::sync::Arc::new(super::LinkContacts::new(
+        model, &cm,
+    ))))
 }
 
 /// A climb a scenario runs: its plan, when each step happens, the steps' timing.
@@ -487,6 +506,7 @@ impl Scenario {
         let trajectory = trajectory(raw_trajectory, stance.base, &err)?;
         let (cfc, joint) = gains(raw.cfc, raw.joint, &err)?;
         let environment = std::sync::Arc::new(crate::collision::Environment::from_holds(&holds)?);
+        let link_contacts = link_contacts(&model, &environment)?;
         let sc = Scenario {
             file: path.to_path_buf(),
             description: raw.description.unwrap_or_default(),
@@ -508,6 +528,7 @@ impl Scenario {
             force_sensors: raw.force_sensors.unwrap_or(true),
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
+            link_contacts,
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -621,6 +642,7 @@ impl Scenario {
         let trajectory = crate::control::climb_trajectory(&pf.plan, &windows);
         let (cfc, joint) = gains(raw.cfc, raw.joint, err)?;
         let environment = std::sync::Arc::new(crate::collision::Environment::from_holds(&holds)?);
+        let link_contacts = link_contacts(&model, &environment)?;
         Ok(Scenario {
             file: file.to_path_buf(),
             description: raw.description.unwrap_or_default(),
@@ -647,6 +669,7 @@ impl Scenario {
             force_sensors: raw.force_sensors.unwrap_or(true),
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
+            link_contacts,
         })
     }
 }

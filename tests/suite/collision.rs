@@ -465,3 +465,67 @@ fn a_limb_in_no_contact_is_retracted_clear_of_the_wall_instead_of_left_at_zero()
         tip(&at_zero)
     );
 }
+
+#[test]
+fn a_shapes_probes_reach_as_deep_into_a_half_space_as_the_shape_itself() {
+    // Every kind of shape, turned by its origin, against parry's support map (the shape's
+    // deepest point along the half-space's normal): exact for all but the cylinder, whose
+    // rims are 8 points (at most r·(1 − cos 22.5°) short).
+    let prims = [
+        ("<box size=\"0.2 0.04 0.03\"/>", 0.0),
+        ("<sphere radius=\"0.05\"/>", 0.0),
+        ("<capsule radius=\"0.03\" length=\"0.2\"/>", 0.0),
+        (
+            "<cylinder radius=\"0.15\" length=\"0.05\"/>",
+            0.15 * (1.0 - 22.5f64.to_radians().cos()),
+        ),
+    ];
+    let mut models: Vec<(Model, f64)> = prims
+        .iter()
+        .map(|(g, tol)| {
+            let urdf = format!(
+                r#"<robot name="one"><link name="base">{INR}<collision><origin xyz="0.01 -0.02 0.03" rpy="0.3 -0.5 0.9"/><geometry>{g}</geometry></collision></link></robot>"#
+            );
+            (Model::from_urdf_str(&urdf, &Default::default()).unwrap(), *tol)
+        })
+        .collect();
+    let mesh = Model::from_urdf_file(repo(
+        "tests/corpus/meshes/mesh_bot/urdf/mesh_bot_binary.urdf",
+    ))
+    .unwrap();
+    models.push((mesh, 0.0));
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+    for (m, tol) in &models {
+        let cm = CollisionModel::new(m, &Default::default()).unwrap();
+        let mut data = Data::new(m);
+        for _ in 0..20 {
+            let (base, q) = crate::common::random_config(m, &mut rng);
+            climb::forward_kinematics(m, &mut data, &base, &q).unwrap();
+            let n = nalgebra::Vector3::new(
+                rand::Rng::random_range(&mut rng, -1.0..1.0),
+                rand::Rng::random_range(&mut rng, -1.0..1.0),
+                rand::Rng::random_range(&mut rng, -1.0..1.0),
+            )
+            .normalize();
+            for s in &cm.shapes {
+                let world = data.world_from_body[s.body.0 as usize];
+                let probes = s.probes();
+                assert!(!probes.is_empty());
+                // The deepest along −n: max over probes of −(c·n) + r.
+                let deepest = probes
+                    .iter()
+                    .map(|(c, r)| -(world * nalgebra::Point3::from(*c)).coords.dot(&n) + r)
+                    .fold(f64::MIN, f64::max);
+                let pose = climb::collision::to_pose(&(world * s.body_from_shape));
+                let dir = parry3d_f64::math::Vector::new(-n.x, -n.y, -n.z);
+                let sp = s.shape.as_support_map().unwrap().support_point(&pose, dir);
+                let exact = -(sp.x * n.x + sp.y * n.y + sp.z * n.z);
+                assert!(
+                    deepest <= exact + 1e-9 && deepest >= exact - tol - 1e-9,
+                    "{}: probes {deepest}, shape {exact}",
+                    s.description()
+                );
+            }
+        }
+    }
+}

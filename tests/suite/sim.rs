@@ -1873,3 +1873,78 @@ fn a_contact_that_lets_go_in_a_step_has_not_slipped_in_it() {
         "{released} releases, {slipped} slips"
     );
 }
+
+/// Lemur, limp (zero torques), dropped from 25 cm onto a floor: `links` gives the links that
+/// are not end effectors their soft contacts. After `seconds`: the physics.
+fn dropped_on_a_floor(m: &Model, links: Option<bool>, seconds: f64) -> Physics<'_> {
+    let text = "gravity: [0.0, 0.0, -9.81]\nholds:\n  - {id: far, position: [5, 5, 5], normal: [0, 0, 1], friction: 0.9}\n\
+                environment:\n  - name: floor\n    half_space: {point: [0.0, 0.0, 0.0], normal: [0.0, 0.0, 1.0]}\n    friction: 0.8\n";
+    let h = climb::HoldSet::from_yaml(text, &repo("holds/floor.yaml")).unwrap();
+    let (cm, env) = climb::collision::geometry(m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let base = climb::Iso3::translation(0.0, 0.0, 0.25);
+    let tmax = m.torque_limits(Some(3.0));
+    let mut p = Physics::new(m, base, vec![0.0; m.nq()], h.gravity, vec![], tmax).unwrap();
+    p.add_obstacles(std::sync::Arc::new(env));
+    if let Some(exhaustive) = links {
+        let l = climb::sim::LinkContacts::new(m, &cm);
+        p.add_link_contacts(if exhaustive { l.exhaustive() } else { l });
+    }
+    let tau = vec![0.0; m.nq()];
+    for _ in 0..(seconds / 5e-4).round() as usize {
+        p.step(&tau, 5e-4).unwrap();
+    }
+    p
+}
+
+#[test]
+fn a_limp_robot_dropped_on_the_floor_comes_to_rest_on_its_chassis_not_through_it() {
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    // The fingers land first; their joints fold (no torque) and the chassis, a cylinder 5 cm
+    // thick, comes down flat on the floor.
+    let mut p = dropped_on_a_floor(&m, Some(false), 5.0);
+    let z = p.base.translation.z;
+    let depth = p
+        .link_contacts()
+        .iter()
+        .map(|c| c.depth)
+        .fold(0.0, f64::max);
+    assert!(depth > 0.0 && depth < 5e-4, "{depth} m");
+    assert!(
+        (z - (0.025 - depth)).abs() < 2e-4,
+        "chassis at {z} m, deepest probe {depth} m"
+    );
+    assert!(p.v.iter().all(|v| v.abs() < 1e-2), "{:?}", p.v);
+    // At rest the floor carries the weight: the links' and the fingers' forces sum to m·g
+    // (statics, whatever the contact model).
+    let mut ee = vec![Vec3::zeros(); m.end_effectors().len()];
+    p.end_effector_forces(&mut ee);
+    let links: Vec3 = p.link_contacts().iter().map(|c| c.force).sum();
+    let total = links + ee.iter().sum::<Vec3>();
+    assert_relative_eq!(total.z, m.mass * 9.81, max_relative = 1e-3);
+    assert!(total.xy().norm() < 1e-3 * m.mass * 9.81, "{total:?}");
+    assert!(links.z > 0.9 * m.mass * 9.81, "{links:?}");
+    // Resting there, a step allocates nothing.
+    let tau = vec![0.0; m.nq()];
+    let (n, r) = allocations(|| -> climb::Result<()> {
+        for _ in 0..200 {
+            p.step(&tau, 5e-4)?;
+        }
+        Ok(())
+    });
+    r.unwrap();
+    assert_eq!(n, 0, "{n} allocations in 200 steps");
+    // Without them the chassis falls through the floor.
+    let through = dropped_on_a_floor(&m, None, 5.0);
+    assert!(
+        through.base.translation.z < -0.05,
+        "{}",
+        through.base.translation.z
+    );
+    // Probes skipped while the robot cannot have moved them to the floor change nothing: the
+    // same fall with every probe looked at every step, to the last bit.
+    let a = dropped_on_a_floor(&m, Some(false), 2.5);
+    let b = dropped_on_a_floor(&m, Some(true), 2.5);
+    assert_eq!((a.base, &a.q, &a.v), (b.base, &b.q, &b.v));
+}
