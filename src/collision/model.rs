@@ -68,7 +68,7 @@ impl LinkShape {
 
 impl LinkShape {
     /// The shape as probe spheres `(centre, radius)` in its body's frame, for soft contacts
-    /// against the obstacles (`sim::links`): a sphere itself; a capsule as spheres along its
+    /// against the obstacles (`sim::LinkContacts`): a sphere itself; a capsule as spheres along its
     /// segment, at most a radius apart; a box's corners and face centres, a cylinder's two
     /// rims (8 points each) and cap centres, a mesh hull's vertices (radius 0). Against a
     /// half-space the deepest point of every one of these shapes is among its probes.

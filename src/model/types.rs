@@ -681,6 +681,10 @@ impl Model {
     pub fn is_passive(&self, i: usize) -> bool {
         self.joints[self.coordinates[i].idx()].effort == Some(0.0)
     }
+    /// Joint coordinate `i`'s (independent) joint.
+    pub fn coordinate_joint(&self, i: usize) -> JointId {
+        self.coordinates[i]
+    }
     /// Name of joint coordinate `i`'s joint.
     pub fn coordinate_name(&self, i: usize) -> &str {
         &self.joints[self.coordinates[i].idx()].name

@@ -20,6 +20,7 @@ fn run_json(r: &SimResult) -> Value {
         "peak_demand_ratio": r.peak_demand_ratio,
         "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
         "penetrations": r.penetrations.iter().map(|p| json!({"time": p.time, "link": p.link, "obstacle": p.obstacle, "depth": p.depth})).collect::<Vec<_>>(),
+        "limit_violations": r.limit_violations.iter().map(|l| json!({"time": l.time, "joint": l.joint, "depth": l.depth})).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "degraded_ticks": r.degraded_ticks,
     })
@@ -75,6 +76,13 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         );
         if let Some(st) = &r.stopped {
             let _ = writeln!(s, "    stopped: {st}");
+        }
+        for l in &r.limit_violations {
+            let _ = writeln!(
+                s,
+                "    {} past its limit by {:.3} at {:.2} s",
+                l.joint, l.depth, l.time
+            );
         }
         for p in &r.penetrations {
             let _ = writeln!(

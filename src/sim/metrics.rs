@@ -45,6 +45,23 @@ pub struct Penetration {
     pub depth: f64,
 }
 
+/// How far (rad, or m for a prismatic joint) a joint may be past its URDF position limit
+/// before a run records it: beyond a plan's joints resting on their limits.
+pub const LIMIT_TOLERANCE: f64 = 1e-3;
+
+/// A joint past its URDF position limit, one record per episode (from when it went past by
+/// more than [`LIMIT_TOLERANCE`] until it came back). The simulator lets joints pass their
+/// limits unless the scenario says `joint_limits: true` (soft limits then push them back).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimitViolation {
+    /// When it went past (s).
+    pub time: f64,
+    /// The joint coordinate's name.
+    pub joint: String,
+    /// The farthest past it went (rad or m).
+    pub depth: f64,
+}
+
 /// One controller tick of the time series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tick {
@@ -100,6 +117,8 @@ pub struct SimResult {
     pub slips: Vec<SlipRecord>,
     /// End effectors inside obstacles.
     pub penetrations: Vec<Penetration>,
+    /// Joints past their position limits.
+    pub limit_violations: Vec<LimitViolation>,
     /// Why the run stopped early, if it did (divergence).
     pub stopped: Option<String>,
     /// Controller ticks that degraded (CFC: desired wrench out of reach).
@@ -125,6 +144,9 @@ pub struct Recorder {
     inside: Vec<Option<usize>>,
     /// Per link with soft contacts, its open penetration record.
     links_inside: Vec<Option<usize>>,
+    /// Per joint coordinate, its position limits and open violation record.
+    limits: Vec<(f64, f64)>,
+    past: Vec<Option<usize>>,
 }
 
 impl Recorder {
@@ -147,6 +169,13 @@ impl Recorder {
             environment: Some(sc.environment.clone()).filter(|e| !e.obstacles.is_empty()),
             inside: vec![None; m.end_effectors().len()],
             links_inside: Vec::new(),
+            limits: (0..m.nq())
+                .map(|i| {
+                    let j = &m.joints()[m.coordinate_joint(i).idx()];
+                    (j.lower, j.upper)
+                })
+                .collect(),
+            past: vec![None; m.nq()],
             res: SimResult {
                 controller: controller.to_string(),
                 completed: false,
@@ -159,6 +188,7 @@ impl Recorder {
                 peak_demand_ratio: 0.0,
                 slips: Vec::new(),
                 penetrations: Vec::new(),
+                limit_violations: Vec::new(),
                 stopped: None,
                 degraded_ticks: 0,
                 ticks: Vec::new(),
@@ -198,22 +228,20 @@ impl Observer for Recorder {
         }
         if let Some(env) = &self.environment {
             for (e, p) in phys.end_effector_points().iter().enumerate() {
-                match (env.penetration(p), self.inside[e]) {
-                    (Some((_, d)), Some(k)) if d > PENETRATION => {
-                        let rec = &mut r.penetrations[k];
-                        rec.depth = rec.depth.max(d);
-                    }
-                    (Some((o, d)), None) if d > PENETRATION => {
-                        self.inside[e] = Some(r.penetrations.len());
-                        r.penetrations.push(Penetration {
-                            time: phys.time,
-                            link: end_effector_name(phys, e),
-                            obstacle: env.obstacles[o].name.clone(),
-                            depth: d,
-                        });
-                    }
-                    _ => self.inside[e] = None,
-                }
+                let inside = env.penetration(p);
+                episode(
+                    &mut r.penetrations,
+                    &mut self.inside[e],
+                    inside.map_or(0.0, |(_, d)| d),
+                    PENETRATION,
+                    || Penetration {
+                        time: phys.time,
+                        link: end_effector_name(phys, e),
+                        obstacle: inside
+                            .map_or_else(String::new, |(o, _)| env.obstacles[o].name.clone()),
+                        depth: inside.map_or(0.0, |(_, d)| d),
+                    },
+                );
             }
         }
         // The other links, held out of the obstacles by soft contacts: a record when one
@@ -223,24 +251,31 @@ impl Observer for Recorder {
             self.links_inside = vec![None; links.len()];
         }
         for (l, open) in links.iter().zip(self.links_inside.iter_mut()) {
-            match (*open, l.obstacle) {
-                (Some(k), _) if l.depth > PENETRATION => {
-                    r.penetrations[k].depth = r.penetrations[k].depth.max(l.depth);
+            episode(&mut r.penetrations, open, l.depth, PENETRATION, || {
+                Penetration {
+                    time: phys.time,
+                    link: phys.model.links()[l.link.idx()].name.clone(),
+                    obstacle: match (&self.environment, l.obstacle) {
+                        (Some(env), Some(o)) => env.obstacles[o].name.clone(),
+                        _ => String::new(),
+                    },
+                    depth: l.depth,
                 }
-                (None, Some(o)) if l.depth > PENETRATION => {
-                    *open = Some(r.penetrations.len());
-                    r.penetrations.push(Penetration {
-                        time: phys.time,
-                        link: phys.model.links()[l.link.idx()].name.clone(),
-                        obstacle: self
-                            .environment
-                            .as_ref()
-                            .map_or_else(String::new, |e| e.obstacles[o].name.clone()),
-                        depth: l.depth,
-                    });
-                }
-                _ => *open = None,
-            }
+            });
+        }
+        for (i, (&(lo, hi), open)) in self.limits.iter().zip(self.past.iter_mut()).enumerate() {
+            let depth = (lo - phys.q[i]).max(phys.q[i] - hi);
+            episode(
+                &mut r.limit_violations,
+                open,
+                depth,
+                LIMIT_TOLERANCE,
+                || LimitViolation {
+                    time: phys.time,
+                    joint: phys.model.coordinate_name(i).to_string(),
+                    depth,
+                },
+            );
         }
         let err = (cmd.desired.translation.vector - phys.base.translation.vector).norm();
         r.max_tracking_error = r.max_tracking_error.max(err);
@@ -305,6 +340,46 @@ impl Observer for Recorder {
 }
 
 /// The name of end effector `e` of `phys`'s model.
+/// A record of something past a threshold, deepened while it lasts.
+trait Deepens {
+    fn deepen(&mut self, depth: f64);
+}
+
+impl Deepens for Penetration {
+    fn deepen(&mut self, depth: f64) {
+        self.depth = self.depth.max(depth);
+    }
+}
+
+impl Deepens for LimitViolation {
+    fn deepen(&mut self, depth: f64) {
+        self.depth = self.depth.max(depth);
+    }
+}
+
+/// One record per episode past `threshold`: `open` indexes the record of the episode going
+/// on; `depth` beyond the threshold starts one (made by `record`) or deepens it, and at or
+/// within it ends it.
+fn episode<T: Deepens>(
+    records: &mut Vec<T>,
+    open: &mut Option<usize>,
+    depth: f64,
+    threshold: f64,
+    record: impl FnOnce() -> T,
+) {
+    if depth.is_nan() || depth <= threshold {
+        *open = None;
+        return;
+    }
+    match *open {
+        Some(k) => records[k].deepen(depth),
+        None => {
+            *open = Some(records.len());
+            records.push(record());
+        }
+    }
+}
+
 fn end_effector_name(phys: &Physics<'_>, e: usize) -> String {
     let m = phys.model;
     m.end_effector_ids()
@@ -344,5 +419,35 @@ pub fn progress(sc: &Scenario, fin: &Vec3) -> f64 {
         arc[kbest] / arc[n]
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_episode_is_one_record_from_going_past_the_threshold_to_coming_back() {
+        let mut recs: Vec<LimitViolation> = Vec::new();
+        let mut open = None;
+        let rec = |t: f64, d: f64| LimitViolation {
+            time: t,
+            joint: "j".into(),
+            depth: d,
+        };
+        for (t, d) in [
+            (0.0, 0.0),
+            (1.0, 0.002),
+            (2.0, 0.005),
+            (3.0, 0.003),
+            (4.0, 0.001),
+        ] {
+            episode(&mut recs, &mut open, d, 1e-3, || rec(t, d));
+        }
+        assert_eq!(recs, vec![rec(1.0, 0.005)]);
+        episode(&mut recs, &mut open, f64::NAN, 1e-3, || rec(5.0, 1.0));
+        episode(&mut recs, &mut open, 0.01, 1e-3, || rec(6.0, 0.01));
+        assert_eq!(recs.len(), 2);
+        assert_eq!(recs[1], rec(6.0, 0.01));
     }
 }

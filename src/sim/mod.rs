@@ -5,23 +5,26 @@
 //! the named controllers built from them.
 
 mod controllers;
-mod links;
 mod metrics;
 mod physics;
 mod run;
 mod scenario;
+mod soft;
 mod trials;
 
 pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
 };
-pub use links::{LinkContact, LinkContacts, STIFFNESS as LINK_STIFFNESS};
-pub use metrics::{progress, Penetration, Recorder, SimResult, SlipRecord, Tick, PENETRATION};
+pub use metrics::{
+    progress, LimitViolation, Penetration, Recorder, SimResult, SlipRecord, Tick, LIMIT_TOLERANCE,
+    PENETRATION,
+};
 pub use physics::{ContactMode, Event, Physics, SimContact, OBSTACLE_CATCH, RETOUCH};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};
 pub use scenario::{
     Disturbances, Push, PushDist, Scenario, TrialSpec, MAX_DURATION, MAX_RATE, MAX_STEPS,
 };
+pub use soft::{LinkContact, LinkContacts, STIFFNESS as SOFT_STIFFNESS};
 pub use trials::{
     run_trials, shard, succeeded, wilson, ControllerStats, TrialResult, TrialSummary,
 };

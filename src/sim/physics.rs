@@ -12,7 +12,7 @@
 //! effectors' contact points: one more contact each, made where a point enters an obstacle,
 //! sliding with the obstacle's friction, and in a corner with a hold on the obstacle's
 //! surface taking the push along its normal while the hold has the rest. The other links
-//! meet them by soft contacts ([`Physics::add_link_contacts`], `sim::links`).
+//! meet them by soft contacts ([`Physics::add_link_contacts`], `src/sim/soft.rs`).
 //!
 //! Written by hand: contact-switching dynamics on climb's own model and base coordinates;
 //! physics engines (rapier) would need the model rebuilt in their own representation.
@@ -149,6 +149,12 @@ pub struct Physics<'m> {
     pub tmax: Vec<Option<f64>>,
     /// Baumgarte stiffness (1/s²) and damping (1/s) of the contact constraints.
     pub stabilisation: (f64, f64),
+    /// Whether a joint past its URDF position limits is pushed back (soft limits,
+    /// `src/sim/soft.rs`; default false: joints pass their limits, as the paper's simulation
+    /// lets them, and runs record it).
+    pub joint_limits: bool,
+    /// Per joint coordinate, its position limits (infinite: none).
+    limits: Vec<(f64, f64)>,
     /// How far from a hold's position, in its surface, a free contact point touches it (m;
     /// default 0.02): the hold's size.
     pub capture_radius: f64,
@@ -359,6 +365,13 @@ impl<'m> Physics<'m> {
                 (2.0 * std::f64::consts::PI * 30.0f64).powi(2),
                 2.0 * 2.0 * std::f64::consts::PI * 30.0,
             ),
+            joint_limits: false,
+            limits: (0..model.nq())
+                .map(|i| {
+                    let j = &model.joints()[model.coordinate_joint(i).idx()];
+                    (j.lower, j.upper)
+                })
+                .collect(),
             dj: vec![Vec3::zeros(); ne],
             capture_radius: 0.02,
             holds: contacts_len,
@@ -704,6 +717,21 @@ impl<'m> Physics<'m> {
                 factored,
                 dt,
                 &mut w.rhs0,
+            );
+        }
+        // Joints past their limits pushed back (soft limits; `x0` is scratch until it is
+        // filled below).
+        if self.joint_limits {
+            super::soft::push_back_joint_limits(
+                m,
+                &self.data,
+                &self.limits,
+                &self.q,
+                &self.v,
+                factored,
+                dt,
+                &mut w.rhs0,
+                &mut w.x0,
             );
         }
         if factored {

@@ -135,6 +135,7 @@ impl<'s> Simulation<'s> {
             physics.add_touchable(e, sc.true_holds.get(h).clone(), h)?;
         }
         // The hold set's obstacles stop the end effectors.
+        physics.joint_limits = sc.joint_limits;
         if sc.solid_obstacles {
             physics.add_obstacles(sc.environment.clone());
             if let Some(links) = &sc.link_contacts {

@@ -65,6 +65,8 @@ struct RawScenario {
     force_sensors: Option<bool>,
     #[serde(default)]
     solid_obstacles: Option<bool>,
+    #[serde(default)]
+    joint_limits: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -300,6 +302,10 @@ pub struct Scenario {
     /// ([`LinkContacts`](super::LinkContacts)), built at load when the hold set has obstacles
     /// and the robot collision shapes; used with `solid_obstacles`.
     pub link_contacts: Option<std::sync::Arc<super::LinkContacts>>,
+    /// Whether the simulator pushes joints past their URDF position limits back
+    /// (`joint_limits:`, default false: the runs only record them;
+    /// [`Physics::joint_limits`](super::Physics::joint_limits)).
+    pub joint_limits: bool,
 }
 
 /// The soft contacts of `model`'s links with `environment`'s obstacles: `None` without
@@ -529,6 +535,7 @@ impl Scenario {
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
             link_contacts,
+            joint_limits: raw.joint_limits.unwrap_or(false),
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -573,6 +580,7 @@ impl Scenario {
             trials: None,
             force_sensors: None,
             solid_obstacles: None,
+            joint_limits: None,
         };
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
@@ -670,6 +678,7 @@ impl Scenario {
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
             link_contacts,
+            joint_limits: raw.joint_limits.unwrap_or(false),
         })
     }
 }

@@ -1948,3 +1948,37 @@ fn a_limp_robot_dropped_on_the_floor_comes_to_rest_on_its_chassis_not_through_it
     let b = dropped_on_a_floor(&m, Some(true), 2.5);
     assert_eq!((a.base, &a.q, &a.v), (b.base, &b.q, &b.v));
 }
+
+#[test]
+fn a_joint_swinging_into_its_limit_is_held_there_by_the_soft_limit() {
+    // A 1 kg point 0.5 m out on a hinge about y, limits ±0.5 rad, released level: gravity
+    // turns it toward +q (4.905·cos q N·m) and the limit stops it. At rest the limit's
+    // spring carries gravity's torque: δ = 4.905·cos(0.5)/(I·ω²), I = 0.25 + 0.001 kg·m².
+    let urdf = r#"<robot name="pendulum"><link name="world"/>
+  <link name="arm"><inertial><origin xyz="0.5 0 0"/><mass value="1"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <joint name="hinge" type="revolute"><parent link="world"/><child link="arm"/><axis xyz="0 1 0"/><limit lower="-0.5" upper="0.5" effort="10" velocity="1"/></joint>
+</robot>"#;
+    let m = Model::from_urdf_str(urdf, &Default::default()).unwrap();
+    let run = |limits: bool| {
+        let g = Vec3::new(0.0, 0.0, -9.81);
+        let mut p =
+            Physics::new(&m, m.default_base_pose, vec![0.0], g, vec![], vec![None]).unwrap();
+        p.joint_limits = limits;
+        let mut deepest = 0.0f64;
+        for _ in 0..4000 {
+            p.step(&[0.0], 5e-4).unwrap();
+            deepest = deepest.max(p.q[0]);
+        }
+        (p.q[0], p.v[0], deepest)
+    };
+    let (q, v, deepest) = run(true);
+    let omega = climb::sim::SOFT_STIFFNESS;
+    let delta = 4.905 * 0.5f64.cos() / (0.251 * omega * omega);
+    assert_relative_eq!(q - 0.5, delta, max_relative = 0.02);
+    assert!(v.abs() < 1e-6, "{v}");
+    // Critically damped: it arrives at about 4.3 rad/s and goes in by v/(e·ω) ≈ 0.005 rad.
+    assert!(deepest - 0.5 < 0.01, "{deepest}");
+    // Without the limit it swings on, down past vertical.
+    let (_, _, free) = run(false);
+    assert!(free > 1.5, "{free}");
+}

@@ -1,20 +1,28 @@
-//! Soft contacts of the robot's links with the environment's obstacles: every link with
-//! collision shapes, except the end effectors' bodies (their contact points have the hard
-//! contacts of [`Physics::add_obstacles`](super::Physics::add_obstacles)), is pushed out of
-//! the obstacles it enters, so a chassis that sinks or a wrist that swings into the wall is
-//! stopped there instead of passing through.
+//! The simulator's soft constraints: the links that are not end effectors against the
+//! environment's obstacles ([`LinkContacts`]), and the joints against their position limits
+//! ([`push_back_joint_limits`]). Both are springs and dampers scaled by the effective mass
+//! (inertia) they act on, as MuJoCo's soft constraints are: `k = m·ω²`, `c = 2·m·ω`
+//! (critically damped, `ω` = [`STIFFNESS`] or 0.2/dt if smaller, so that the explicit step
+//! stays stable), added to the step's generalized forces before the hard contacts are
+//! solved. A singular mass matrix (a massless link) takes the link's own mass, and the
+//! mass matrix's diagonal for a joint.
 //!
-//! Each link's shapes are probe spheres ([`LinkShape::probes`]: a box's corners and face
+//! **Links.** Every link with collision shapes, except the end effectors' bodies (their
+//! contact points have the hard contacts of
+//! [`Physics::add_obstacles`](super::Physics::add_obstacles)), is pushed out of the
+//! obstacles it enters, so a chassis that sinks or a wrist that swings into the wall is
+//! stopped there instead of passing through. Each link's shapes are probe spheres
+//! ([`LinkShape::probes`](crate::collision::LinkShape::probes): a box's corners and face
 //! centres, a capsule's spheres, a mesh hull's vertices). A probe inside an obstacle by `δ`
-//! feels a spring-damper force along the obstacle's normal, `f_n = max(0, k·δ − c·v_n)`, and
-//! viscous friction capped by Coulomb's, `|f_t| ≤ μ·f_n` (the obstacle's μ), applied at its
-//! deepest point as generalized forces `Jᵀf` before the hard contacts are solved. Stiffness
-//! and damping are scaled by the point's effective mass along the normal,
-//! `m = 1/(nᵀ·J·M⁻¹·Jᵀ·n)` (from the step's mass-matrix factor), as MuJoCo's soft
-//! constraints are: `k = m·ω²`, `c = 2·m·ω` (critically damped, `ω` = [`STIFFNESS`] or
-//! 0.2/dt if smaller, so that the explicit step stays stable), shared among the link's
-//! probes inside at once. Under the robot's whole weight a link sinks `m·g/(m·ω²)`: about
-//! 0.1 mm at 300 rad/s. A singular mass matrix (a massless link) takes the link's own mass.
+//! feels `f_n = max(0, k·δ − c·v_n)` along the obstacle's normal and viscous friction capped
+//! by Coulomb's, `|f_t| ≤ μ·f_n` (the obstacle's μ), applied at its deepest point as `Jᵀf`;
+//! `m = 1/(nᵀ·J·M⁻¹·Jᵀ·n)` is the point's effective mass along the normal (from the step's
+//! mass-matrix factor), shared among the link's probes inside at once. Under the robot's
+//! whole weight a link sinks `g/ω²`: about 0.1 mm at 300 rad/s.
+//!
+//! **Joints.** A joint coordinate past its URDF limit by `δ` feels `τ = m·(ω²·δ − 2ω·q̇)`
+//! back toward it (only pushing back), `m = 1/(M⁻¹)_jj` its effective inertia. Mimic joints
+//! follow their coordinate's limits; continuous joints have none.
 //!
 //! Written by hand: the step's generalized forces on climb's own model (a physics engine's
 //! contacts would need the model rebuilt in its representation; see `physics`).
@@ -26,8 +34,60 @@ use crate::data::Data;
 use crate::math::Vec3;
 use crate::model::{BodyId, LinkId, Model};
 
-/// The soft contacts' natural frequency (rad/s): about a 3 ms time constant.
+/// The soft constraints' natural frequency (rad/s): about a 3 ms time constant.
 pub const STIFFNESS: f64 = 300.0;
+
+/// The soft constraints' frequency for a step of `dt` s.
+fn omega(dt: f64) -> f64 {
+    STIFFNESS.min(0.2 / dt)
+}
+
+/// Adds to the generalized forces `rhs` (nv) the push back of every joint coordinate of `q`
+/// (velocities `v`) past its limits (`limits`, per coordinate; infinite: none), with
+/// `scratch` (nv) for the solves; `factored`: whether `data` holds the mass matrix's
+/// factor. No allocation.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn push_back_joint_limits(
+    model: &Model,
+    data: &Data,
+    limits: &[(f64, f64)],
+    q: &[f64],
+    v: &[f64],
+    factored: bool,
+    dt: f64,
+    rhs: &mut [f64],
+    scratch: &mut [f64],
+) {
+    let w = omega(dt);
+    let off = model.joint_offset();
+    for (i, &(lo, hi)) in limits.iter().enumerate() {
+        let (depth, sign) = if q[i] < lo {
+            (lo - q[i], 1.0)
+        } else if q[i] > hi {
+            (q[i] - hi, -1.0)
+        } else {
+            continue;
+        };
+        let k = off + i;
+        let inertia = if factored {
+            scratch.fill(0.0);
+            scratch[k] = 1.0;
+            crate::dynamics::mass_matrix_solve(model, data, scratch);
+            if scratch[k] > 0.0 && scratch[k].is_finite() {
+                1.0 / scratch[k]
+            } else {
+                continue;
+            }
+        } else {
+            data.mass_matrix[(k, k)]
+        };
+        // (The speed toward the limit's far side: sign·q̇ < 0 goes deeper.)
+        let tau = (inertia * (w * w * depth - 2.0 * w * sign * v[k])).max(0.0);
+        if tau.is_finite() {
+            rhs[k] += sign * tau;
+        }
+    }
+}
 
 /// One probed link.
 #[derive(Clone, Debug)]
@@ -182,7 +242,7 @@ impl LinkContacts {
         dt: f64,
         rhs: &mut [f64],
     ) {
-        let omega = STIFFNESS.min(0.2 / dt);
+        let w0 = omega(dt);
         // How far any point may have moved since the last step.
         let base = &data.world_from_base;
         if let Some(b0) = &self.last {
@@ -252,7 +312,7 @@ impl LinkContacts {
                 } else {
                     model.bodies()[p.body.idx()].mass
                 };
-                let (k, c) = (share * mass * omega * omega, share * 2.0 * mass * omega);
+                let (k, c) = (share * mass * w0 * w0, share * 2.0 * mass * w0);
                 let vn = n.dot(&pv);
                 let fn_ = (k * depth - c * vn).max(0.0);
                 let vt = pv - n * vn;
