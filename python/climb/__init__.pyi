@@ -346,10 +346,15 @@ def plan(
     lift: float = 0.02,
     descent: float = 0.015,
     support_margin: float = 0.01,
+    branching: int = 4,
+    weight: float = 8.0,
+    max_time: float = 180.0,
 ) -> Dict[str, Any]:
     """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
     plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift`,
-    `descent` and `support_margin` as `climb plan --lift/--descent/--support-margin` (m)."""
+    `descent` and `support_margin` as `climb plan --lift/--descent/--support-margin` (m);
+    `branching`, `weight` and `max_time` as its `--branching/--weight/--max-time` (a search
+    that tries every step it reached starts over with twice the branching)."""
 
 class JointController:
     """The joint-angle baseline: the stance's joint angles planned along the trajectory by

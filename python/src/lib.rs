@@ -1336,10 +1336,11 @@ impl CfcController {
 /// it): from the named `stance` of `holds` to `goal` (`height=H`, `height=H@LINK`,
 /// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
 /// `robot` and `holds` as given (paths relative to `out`'s folder). `lift`, `descent` and
-/// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m). The
+/// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m);
+/// `branching`, `weight` and `max_time` its `--branching`, `--weight` and `--max-time`. The
 /// GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -1357,6 +1358,9 @@ fn plan<'py>(
     lift: f64,
     descent: f64,
     support_margin: f64,
+    branching: usize,
+    weight: f64,
+    max_time: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
@@ -1391,6 +1395,9 @@ fn plan<'py>(
                 ..Default::default()
             },
             max_nodes,
+            branching,
+            weight,
+            max_time,
             ..Default::default()
         };
         let r = climb::plan::plan_climb(

@@ -184,9 +184,22 @@ def test_plan_equals_the_cli_and_its_file_runs_as_a_climb(tmp_path):
     r = climb.simulate(str(out), "cfc")
     assert r["summary"]["fell"] is False
     assert r["summary"]["completed"] is True
-    # A bad goal is the CLI's error.
+    # One candidate a node, as `--branching 1`: the same plan, found by a second, wider
+    # search (iterative broadening).
+    narrow = climb.plan(model, holds, "start", "height=0.6", torque_limit=3.0, branching=1)
+    cli = subprocess.run(
+        [exe, "plan", "robots/lemur.urdf", "holds/lemur_climb_wall.yaml", "--stance", "start",
+         "--goal", "height=0.6", "--torque-limit", "3", "--branching", "1", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )
+    cli_narrow = json.loads(cli.stdout)
+    assert narrow["stats"]["passes"] == cli_narrow["stats"]["passes"] >= 2
+    assert [(s["limb"], s["to"]) for s in narrow["steps"]] == [(s["limb"], s["to"]) for s in cli_narrow["steps"]]
+    # A bad goal is the CLI's error, and so is a weight under 1.
     with pytest.raises(climb.InvalidInputError, match="unknown goal"):
         climb.plan(model, holds, "start", "up=1")
+    with pytest.raises(climb.InvalidInputError, match="weight"):
+        climb.plan(model, holds, "start", "height=0.6", weight=0.5)
 
 
 def test_a_scenarios_controller_steps_on_any_state_and_refuses_bad_input():
