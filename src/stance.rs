@@ -42,6 +42,9 @@ pub struct IkSettings {
     pub restarts: usize,
     /// Seed of the restarts (default: 1).
     pub seed: u64,
+    /// How far inside its position limits every solved joint stays (rad or m; default 0: on
+    /// them allowed; a joint whose range is narrower than twice this keeps its range).
+    pub limit_margin: f64,
 }
 
 impl Default for IkSettings {
@@ -52,6 +55,7 @@ impl Default for IkSettings {
             max_iterations: 200,
             restarts: 24,
             seed: 1,
+            limit_margin: 0.0,
         }
     }
 }
@@ -643,7 +647,12 @@ fn solve_group(
         .iter()
         .map(|&i| {
             let j = &model.joints[model.coordinates[i].idx()];
-            (j.lower, j.upper)
+            let m = ik.limit_margin;
+            if m > 0.0 && j.upper - j.lower > 2.0 * m {
+                (j.lower + m, j.upper - m)
+            } else {
+                (j.lower, j.upper)
+            }
         })
         .collect();
     let start: Vec<f64> = coords.iter().map(|&i| q[i]).collect();

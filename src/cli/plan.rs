@@ -70,6 +70,15 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     descent: f64,
+    /// How far inside its position limits every joint of the plan stays (rad or m): room for
+    /// the tracking errors and displaced holds of a simulator or robot that enforces them.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    limit_margin: f64,
     /// Candidate steps tried per node (those toward the goal, the shortest moves first);
     /// doubled for a new search when one tries every step from the nodes it reached without
     /// a plan.
@@ -160,6 +169,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         limb_move: climb::plan::LimbMoveSettings {
             lift: a.lift,
             descent: a.descent,
+            limit_margin: a.limit_margin,
             ..Default::default()
         },
         branching: a.branching,

@@ -408,17 +408,19 @@ pub fn plan_climb(
         && s.branching > 0
         && s.max_move.is_none_or(|m| m.is_finite() && m > 0.0)
         && s.support_margin.is_finite()
-        && (0.0..=1.0).contains(&s.support_margin))
+        && (0.0..=1.0).contains(&s.support_margin)
+        && (0.0..=1.0).contains(&s.limb_move.limit_margin))
     {
         return Err(Error::invalid(
             "plan settings",
             format!(
                 "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), support margin {} \
-                 m (in [0, 1]), shift step {}, weight {} (≥ 1), time {} s, branching {}, max \
-                 move {:?}",
+                 m (in [0, 1]), limit margin {} (in [0, 1]), shift step {}, weight {} (≥ 1), \
+                 time {} s, branching {}, max move {:?}",
                 s.torque_margin,
                 s.friction_scale,
                 s.support_margin,
+                s.limb_move.limit_margin,
                 s.shift_step,
                 s.weight,
                 s.max_time,
@@ -473,6 +475,7 @@ pub fn plan_climb(
         ik: IkSettings {
             restarts: 2,
             max_iterations: 60,
+            limit_margin: settings.limb_move.limit_margin,
             ..IkSettings::default()
         },
         basis: search_basis(holds, &start.contacts),

@@ -47,6 +47,9 @@ pub struct LimbMoveSettings {
     /// Largest change of any joint between consecutive samples (rad or m; default 0.3): a
     /// larger one is a jump to another inverse-kinematics branch, not a continuous motion.
     pub max_joint_step: f64,
+    /// How far inside its position limits every joint of the move stays (rad or m; default
+    /// 0; [`IkSettings::limit_margin`]); the planner's stances and shifts keep it too.
+    pub limit_margin: f64,
 }
 
 impl Default for LimbMoveSettings {
@@ -58,6 +61,7 @@ impl Default for LimbMoveSettings {
             seed: 0,
             step: 0.01,
             max_joint_step: 0.3,
+            limit_margin: 0.0,
         }
     }
 }
@@ -246,6 +250,12 @@ fn limb_move_with(
         return Err(Error::invalid(
             "limb move settings",
             format!("descent {} (must be finite and >= 0)", s.descent),
+        ));
+    }
+    if !(s.limit_margin.is_finite() && (0.0..=1.0).contains(&s.limit_margin)) {
+        return Err(Error::invalid(
+            "limb move settings",
+            format!("limit margin {} (must be in [0, 1])", s.limit_margin),
         ));
     }
     let name = model.end_effector_name(limb).to_string();
@@ -556,7 +566,10 @@ impl Mover<'_> {
             .contacts(self.contacts.iter().cloned())
             .base(self.stance.base)
             .warm_start(warm)
-            .ik(IkSettings::default())
+            .ik(IkSettings {
+                limit_margin: self.settings.limit_margin,
+                ..IkSettings::default()
+            })
             .build();
         match built {
             Ok(st) => Ok(Ok(st.q)),
@@ -802,10 +815,13 @@ impl Mover<'_> {
             .iter()
             .map(|&i| {
                 let j = &self.model.joints()[self.model.coordinates()[i].idx()];
-                (
-                    j.lower.max(-std::f64::consts::PI),
-                    j.upper.min(std::f64::consts::PI),
-                )
+                let m = self.settings.limit_margin;
+                let (lo, hi) = if j.upper - j.lower > 2.0 * m {
+                    (j.lower + m, j.upper - m)
+                } else {
+                    (j.lower, j.upper)
+                };
+                (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI))
             })
             .collect();
         let dist = |a: &[f64], b: &[f64]| {

@@ -309,6 +309,74 @@ fn a_search_that_tries_every_step_it_reached_starts_over_with_twice_the_branchin
 }
 
 #[test]
+fn a_limit_margin_keeps_every_joint_of_the_plan_that_far_inside_its_limits() {
+    let (m, h, s) = wall();
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    let margin = 0.1;
+    let set = PlanSettings {
+        limb_move: climb::plan::LimbMoveSettings {
+            limit_margin: margin,
+            ..settings().limb_move
+        },
+        ..settings()
+    };
+    let plan = plan_climb(&m, &h, &s, &goal, &set, None)
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
+    let limits: Vec<(f64, f64)> = (0..m.nq())
+        .map(|i| {
+            let j = &m.joints()[m.coordinate_joint(i).idx()];
+            (j.lower, j.upper)
+        })
+        .collect();
+    // Every sample after the start (which is the hold set's, on a limit or not): the shifts
+    // and the limb paths.
+    let mut samples: Vec<&[f64]> = Vec::new();
+    for st in &plan.steps {
+        samples.extend(st.shift.iter().map(|x| x.q.as_slice()));
+        samples.extend(st.limb_move.q.iter().map(|q| q.as_slice()));
+    }
+    let mut closest = f64::INFINITY;
+    for q in samples.iter().skip(1) {
+        for (i, &(lo, hi)) in limits.iter().enumerate() {
+            closest = closest.min((q[i] - lo).min(hi - q[i]));
+        }
+    }
+    assert!(
+        closest >= margin - 1e-9,
+        "a joint {closest} inside its limit"
+    );
+    // Without the margin the same climb puts joints on their limits.
+    let plain = plan_climb(&m, &h, &s, &goal, &settings(), None)
+        .unwrap()
+        .unwrap();
+    let mut plain_closest = f64::INFINITY;
+    for st in &plain.steps {
+        for q in st
+            .shift
+            .iter()
+            .map(|x| &x.q)
+            .chain(st.limb_move.q.iter())
+            .skip(1)
+        {
+            for (i, &(lo, hi)) in limits.iter().enumerate() {
+                plain_closest = plain_closest.min((q[i] - lo).min(hi - q[i]));
+            }
+        }
+    }
+    assert!(plain_closest < margin, "{plain_closest}");
+    // A margin out of range is refused.
+    let bad = PlanSettings {
+        limb_move: climb::plan::LimbMoveSettings {
+            limit_margin: f64::NAN,
+            ..settings().limb_move
+        },
+        ..settings()
+    };
+    assert!(plan_climb(&m, &h, &s, &goal, &bad, None).is_err());
+}
+
+#[test]
 fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
     let (m, h, s) = wall();
     for (g, says) in [
