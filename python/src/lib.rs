@@ -1337,10 +1337,10 @@ impl CfcController {
 /// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
 /// `robot` and `holds` as given (paths relative to `out`'s folder). `lift`, `descent` and
 /// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m);
-/// `branching`, `weight` and `max_time` its `--branching`, `--weight` and `--max-time`. The
-/// GIL is released.
+/// `branching`, `weight`, `max_time` and `limit_margin` its `--branching`, `--weight`,
+/// `--max-time` and `--limit-margin`. The GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0, limit_margin=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -1361,6 +1361,7 @@ fn plan<'py>(
     branching: usize,
     weight: f64,
     max_time: f64,
+    limit_margin: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
@@ -1392,6 +1393,7 @@ fn plan<'py>(
             limb_move: climb::plan::LimbMoveSettings {
                 lift,
                 descent,
+                limit_margin,
                 ..Default::default()
             },
             max_nodes,
