@@ -168,14 +168,19 @@ impl LinkContacts {
                 }),
             }
         }
-        // Per body, the sum of the joint offsets from the base to it.
+        // Per body, the sum of the joint offsets from the base to it (up its chain: no
+        // assumption on the bodies' order).
         let bodies = model.bodies();
-        let mut along = vec![0.0f64; bodies.len()];
-        for (b, body) in bodies.iter().enumerate() {
-            if let Some(parent) = body.parent {
-                along[b] = along[parent.idx()] + body.parent_from_joint.translation.vector.norm();
-            }
-        }
+        let along: Vec<f64> = (0..bodies.len())
+            .map(|b| {
+                let (mut sum, mut at) = (0.0, b);
+                while let Some(parent) = bodies[at].parent {
+                    sum += bodies[at].parent_from_joint.translation.vector.norm();
+                    at = parent.idx();
+                }
+                sum
+            })
+            .collect();
         let mut chain = 0.0f64;
         for p in &mut probed {
             p.recheck = vec![0.0; p.probes.len()];
