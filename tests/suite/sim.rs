@@ -1982,3 +1982,45 @@ fn a_joint_swinging_into_its_limit_is_held_there_by_the_soft_limit() {
     let (_, _, free) = run(false);
     assert!(free > 1.5, "{free}");
 }
+
+#[test]
+fn a_chassis_slammed_into_the_wall_is_held_out_of_it_and_recorded() {
+    // The Lemur maneuver, its chassis pushed into the wall with 1.5 kN for 0.3 s: the fingers
+    // are torn off (a fall), and the chassis, 3.5 cm from the wall, meets it. Its soft
+    // contacts hold it a few millimetres in (the push over the effective mass times ω²,
+    // with the impact's overshoot), and the run records it; with the wall not solid the
+    // fingers go 25 cm and more in.
+    let sc = scenario("lemur_maneuver");
+    let pushed = Scenario {
+        duration: 1.5,
+        disturbances: climb::sim::Disturbances {
+            push: Some(climb::sim::Push {
+                time: 0.5,
+                duration: 0.3,
+                force: Vec3::new(-1500.0, 0.0, 0.0),
+            }),
+            ..sc.disturbances.clone()
+        },
+        ..sc.clone()
+    };
+    let r = simulate_named(&pushed, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    assert!(r.fell);
+    let chassis = r
+        .penetrations
+        .iter()
+        .find(|p| p.link == "chassis")
+        .unwrap_or_else(|| panic!("{:?}", r.penetrations));
+    assert_eq!(chassis.obstacle, "wall");
+    assert!(
+        chassis.depth > climb::sim::PENETRATION && chassis.depth < 0.02,
+        "{chassis:?}"
+    );
+    assert!((0.5..0.8).contains(&chassis.time), "{chassis:?}");
+    let through = Scenario {
+        solid_obstacles: false,
+        ..pushed
+    };
+    let r = simulate_named(&through, ControllerKind::Cfc, &mut |_| {}).unwrap();
+    let deepest = r.penetrations.iter().map(|p| p.depth).fold(0.0, f64::max);
+    assert!(deepest > 0.2, "{:?}", r.penetrations);
+}
