@@ -645,15 +645,7 @@ fn solve_group(
     let off = model.joint_offset();
     let limits: Vec<(f64, f64)> = coords
         .iter()
-        .map(|&i| {
-            let j = &model.joints[model.coordinates[i].idx()];
-            let m = ik.limit_margin;
-            if m > 0.0 && j.upper - j.lower > 2.0 * m {
-                (j.lower + m, j.upper - m)
-            } else {
-                (j.lower, j.upper)
-            }
-        })
+        .map(|&i| model.coordinate_limits(i, ik.limit_margin))
         .collect();
     let start: Vec<f64> = coords.iter().map(|&i| q[i]).collect();
     let mut rng = Rng(ik.seed.wrapping_mul(0x9E3779B97F4A7C15) | 1);

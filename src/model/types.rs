@@ -681,9 +681,16 @@ impl Model {
     pub fn is_passive(&self, i: usize) -> bool {
         self.joints[self.coordinates[i].idx()].effort == Some(0.0)
     }
-    /// Joint coordinate `i`'s (independent) joint.
-    pub fn coordinate_joint(&self, i: usize) -> JointId {
-        self.coordinates[i]
+    /// Joint coordinate `i`'s position limits `(lower, upper)` (infinite: none), each
+    /// `margin` inside (rad or m; 0: the URDF's), unless its range is narrower than twice
+    /// the margin (then the URDF's).
+    pub fn coordinate_limits(&self, i: usize, margin: f64) -> (f64, f64) {
+        let j = &self.joints[self.coordinates[i].idx()];
+        if margin > 0.0 && j.upper - j.lower > 2.0 * margin {
+            (j.lower + margin, j.upper - margin)
+        } else {
+            (j.lower, j.upper)
+        }
     }
     /// Name of joint coordinate `i`'s joint.
     pub fn coordinate_name(&self, i: usize) -> &str {

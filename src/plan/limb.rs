@@ -814,13 +814,7 @@ impl Mover<'_> {
         let limits: Vec<(f64, f64)> = coords
             .iter()
             .map(|&i| {
-                let j = &self.model.joints()[self.model.coordinates()[i].idx()];
-                let m = self.settings.limit_margin;
-                let (lo, hi) = if j.upper - j.lower > 2.0 * m {
-                    (j.lower + m, j.upper - m)
-                } else {
-                    (j.lower, j.upper)
-                };
+                let (lo, hi) = self.model.coordinate_limits(i, self.settings.limit_margin);
                 (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI))
             })
             .collect();

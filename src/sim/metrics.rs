@@ -168,13 +168,14 @@ impl Recorder {
             last_slip: vec![None; contacts.len()],
             environment: Some(sc.environment.clone()).filter(|e| !e.obstacles.is_empty()),
             inside: vec![None; m.end_effectors().len()],
-            links_inside: Vec::new(),
-            limits: (0..m.nq())
-                .map(|i| {
-                    let j = &m.joints()[m.coordinate_joint(i).idx()];
-                    (j.lower, j.upper)
-                })
-                .collect(),
+            links_inside: vec![
+                None;
+                sc.link_contacts
+                    .as_ref()
+                    .filter(|_| sc.solid_obstacles)
+                    .map_or(0, |l| l.state().len())
+            ],
+            limits: (0..m.nq()).map(|i| m.coordinate_limits(i, 0.0)).collect(),
             past: vec![None; m.nq()],
             res: SimResult {
                 controller: controller.to_string(),
@@ -245,12 +246,12 @@ impl Observer for Recorder {
             }
         }
         // The other links, held out of the obstacles by soft contacts: a record when one
-        // is pushed in deeper than PENETRATION. (Sized at the first tick: set-up.)
-        let links = phys.link_contacts();
-        if self.links_inside.len() != links.len() {
-            self.links_inside = vec![None; links.len()];
-        }
-        for (l, open) in links.iter().zip(self.links_inside.iter_mut()) {
+        // is pushed in deeper than PENETRATION.
+        for (l, open) in phys
+            .link_contacts()
+            .iter()
+            .zip(self.links_inside.iter_mut())
+        {
             episode(&mut r.penetrations, open, l.depth, PENETRATION, || {
                 Penetration {
                     time: phys.time,

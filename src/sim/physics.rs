@@ -367,10 +367,7 @@ impl<'m> Physics<'m> {
             ),
             joint_limits: false,
             limits: (0..model.nq())
-                .map(|i| {
-                    let j = &model.joints()[model.coordinate_joint(i).idx()];
-                    (j.lower, j.upper)
-                })
+                .map(|i| model.coordinate_limits(i, 0.0))
                 .collect(),
             dj: vec![Vec3::zeros(); ne],
             capture_radius: 0.02,

@@ -323,12 +323,7 @@ fn a_limit_margin_keeps_every_joint_of_the_plan_that_far_inside_its_limits() {
     let plan = plan_climb(&m, &h, &s, &goal, &set, None)
         .unwrap()
         .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
-    let limits: Vec<(f64, f64)> = (0..m.nq())
-        .map(|i| {
-            let j = &m.joints()[m.coordinate_joint(i).idx()];
-            (j.lower, j.upper)
-        })
-        .collect();
+    let limits: Vec<(f64, f64)> = (0..m.nq()).map(|i| m.coordinate_limits(i, 0.0)).collect();
     // Every sample after the start (which is the hold set's, on a limit or not): the shifts
     // and the limb paths.
     let mut samples: Vec<&[f64]> = Vec::new();
