@@ -174,7 +174,8 @@ class CfcController:
     """climb's Cartesian Force Convex controller, stepped on the state of any simulator or
     robot: a PD loop on the chassis pose along a planned trajectory gives the desired wrench,
     and a linear program per tick turns it into joint torques within their limits and inside
-    the holds' friction cones (planned with μ × friction_margin)."""
+    the holds' friction cones (planned with μ × friction_margin), each contact asked for at
+    least `least_normal_force` N when it can have it (0, the default: the paper's program)."""
 
     def __init__(
         self,
@@ -190,6 +191,7 @@ class CfcController:
         kd: Optional[Sequence[float]] = None,
         centering: float = 0.01,
         friction_margin: float = 0.8,
+        least_normal_force: float = 0.0,
         torque_limit: Optional[float] = None,
     ) -> None: ...
     def step(

@@ -1204,7 +1204,7 @@ impl CfcController {
     #[new]
     #[pyo3(signature = (model, holds, stance=None, contacts=None, base=None, q=None, *,
         trajectory=Vec::new(), kp=None, kd=None, centering=0.01, friction_margin=0.8,
-        torque_limit=None))]
+        least_normal_force=0.0, torque_limit=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Model,
@@ -1218,6 +1218,7 @@ impl CfcController {
         kd: Option<[f64; 6]>,
         centering: f64,
         friction_margin: f64,
+        least_normal_force: f64,
         torque_limit: Option<f64>,
     ) -> PyResult<Self> {
         let owned = Box::new(model.inner.clone());
@@ -1238,6 +1239,7 @@ impl CfcController {
             kd: kd.unwrap_or(defaults.kd),
             centering,
             friction_margin,
+            least_normal_force,
         };
         let settings = climb::statics::ProgramSettings {
             torque_limit,

@@ -5,6 +5,7 @@ import pathlib
 
 import numpy as np
 import pytest
+import yaml
 
 import climb
 
@@ -34,6 +35,29 @@ def test_cfc_at_rest_balances_the_robot_within_its_limits(lemur):
     out = np.empty(12)
     r = c.step(0.0, base, q, np.zeros(m.nv), out=out)
     assert r is out and np.array_equal(out, tau)
+
+
+def test_cfc_asked_for_a_least_normal_force_keeps_every_contact_loaded(lemur):
+    m, wall = lemur
+    # The stance's contacts in the model's end-effector order, each with its hold's normal.
+    data = yaml.safe_load(pathlib.Path(WALL).read_text())
+    normal = {h["id"]: np.array(h["normal"]) for h in data["holds"]}
+    stance = next(s for s in data["stances"] if s["name"] == "feasible")["contacts"]
+    normals = [normal[stance[e]] for e in m.end_effector_names if e in stance]
+    plain = climb.CfcController(m, wall, stance="feasible")
+    loaded = climb.CfcController(m, wall, stance="feasible", least_normal_force=10.0)
+    base, q = plain.start_base, plain.start_q
+    plain.step(0.0, base, q, np.zeros(m.nv))
+    loaded.step(0.0, base, q, np.zeros(m.nv))
+    assert not loaded.degraded
+    fn = [float(loaded.planned_force(i) @ n) for i, n in enumerate(normals)]
+    f0 = [float(plain.planned_force(i) @ n) for i, n in enumerate(normals)]
+    assert min(f0) < 10.0 and min(fn) >= 10.0 - 1e-6, (f0, fn)
+    total = sum(loaded.planned_force(i) for i in range(4))
+    assert total == pytest.approx([0.0, 0.0, m.mass * 9.81], abs=1e-6)
+    for bad in (-1.0, float("nan")):
+        with pytest.raises(climb.InvalidInputError):
+            climb.CfcController(m, wall, stance="feasible", least_normal_force=bad)
 
 
 def test_cfc_pushes_back_against_a_displaced_chassis(lemur):

@@ -32,6 +32,10 @@ pub struct CfcGains {
     /// does not know exactly. 1 plans on the believed cones themselves — and the J1 optimum
     /// sits on their edges, where any dynamic deviation slips.
     pub friction_margin: f64,
+    /// The least normal force (N) the main program asks of every contact it holds (capped by
+    /// the contact's normal-force limit while it is unloaded or loaded; default 0, the
+    /// paper's program). The nearest-wrench fallback asks none.
+    pub least_normal_force: f64,
 }
 
 impl Default for CfcGains {
@@ -41,8 +45,17 @@ impl Default for CfcGains {
             kd: [100.0, 100.0, 100.0, 10.0, 10.0, 10.0],
             centering: 0.01,
             friction_margin: 0.8,
+            least_normal_force: 0.0,
         }
     }
+}
+
+/// The program a tick's torques came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Solved {
+    Main,
+    Relaxed,
+    Fallback,
 }
 
 /// The CFC controller of one stance.
@@ -50,6 +63,9 @@ pub struct CfcController<'m> {
     model: &'m Model,
     data: Data,
     program: ForceProgram,
+    /// The main program without the least normal forces, for the ticks when they cannot all
+    /// be had (only with a least normal force).
+    relaxed: Option<ForceProgram>,
     fallback: ForceProgram,
     trajectory: Trajectory,
     gains: CfcGains,
@@ -57,7 +73,8 @@ pub struct CfcController<'m> {
     tmax: Vec<Option<f64>>,
     wdes: [f64; 6],
     last: Vec<f64>,
-    last_degraded: bool,
+    /// Which program the last tick's torques came from.
+    last_solved: Solved,
     /// Ticks that fell back to the nearest wrench (or to the last torques).
     pub degraded_ticks: usize,
 }
@@ -74,7 +91,8 @@ impl<'m> CfcController<'m> {
     /// Sets up the controller for `contacts` on the holds it believes in.
     ///
     /// # Errors
-    /// As [`ForceProgram::new`].
+    /// As [`ForceProgram::new`]; [`Error::InvalidInput`](crate::Error::InvalidInput) for a
+    /// least normal force that is negative or not finite.
     pub fn new(
         model: &'m Model,
         holds: &HoldSet,
@@ -111,7 +129,28 @@ impl<'m> CfcController<'m> {
             },
             ..settings.clone()
         };
-        let program = ForceProgram::new(model, &planned, contacts, variant, &simplex)?;
+        if !(gains.least_normal_force.is_finite() && gains.least_normal_force >= 0.0) {
+            return Err(crate::Error::invalid(
+                "least normal force",
+                format!("{} N (it must be finite and ≥ 0)", gains.least_normal_force),
+            ));
+        }
+        let least = gains.least_normal_force > 0.0;
+        let main = ProgramSettings {
+            least_normal_rows: least,
+            ..simplex.clone()
+        };
+        let mut program = ForceProgram::new(model, &planned, contacts, variant, &main)?;
+        let relaxed = if least {
+            for i in 0..contacts.len() {
+                program.set_least_normal_force(i, gains.least_normal_force)?;
+            }
+            Some(ForceProgram::new(
+                model, &planned, contacts, variant, &simplex,
+            )?)
+        } else {
+            None
+        };
         let fallback =
             ForceProgram::new(model, &planned, contacts, Variant::NearestWrench, &simplex)?;
         let tmax = model.torque_limits(settings.torque_limit);
@@ -119,6 +158,7 @@ impl<'m> CfcController<'m> {
             model,
             data: Data::new(model),
             program,
+            relaxed,
             fallback,
             trajectory,
             gains,
@@ -126,7 +166,7 @@ impl<'m> CfcController<'m> {
             tmax,
             wdes: [0.0; 6],
             last: vec![0.0; model.nq()],
-            last_degraded: false,
+            last_solved: Solved::Main,
             degraded_ticks: 0,
         };
         c.data.set_contact_normals(
@@ -145,6 +185,9 @@ impl<'m> CfcController<'m> {
         )?;
         let nb = model.base.nv();
         c.program.update(&c.data, &c.wdes[..nb])?;
+        if let Some(r) = &mut c.relaxed {
+            r.update(&c.data, &c.wdes[..nb])?;
+        }
         c.fallback.update(&c.data, &c.wdes[..nb])?;
         Ok(c)
     }
@@ -152,10 +195,10 @@ impl<'m> CfcController<'m> {
     /// The contact force the last tick planned for contact `i` (world, N): the main
     /// program's, or the fallback's when the tick degraded.
     pub fn planned_force(&self, i: usize) -> Vec3 {
-        if self.last_degraded {
-            self.fallback.force(i)
-        } else {
-            self.program.force(i)
+        match self.last_solved {
+            Solved::Main => self.program.force(i),
+            Solved::Relaxed => self.relaxed.as_ref().map_or(Vec3::zeros(), |r| r.force(i)),
+            Solved::Fallback => self.fallback.force(i),
         }
     }
 
@@ -178,6 +221,9 @@ impl<'m> CfcController<'m> {
     /// As [`ForceProgram::set_normal_limit`].
     pub fn set_normal_limit(&mut self, i: usize, limit: Option<f64>) -> Result<()> {
         self.program.set_normal_limit(i, limit)?;
+        if let Some(r) = &mut self.relaxed {
+            r.set_normal_limit(i, limit)?;
+        }
         self.fallback.set_normal_limit(i, limit)
     }
 
@@ -247,14 +293,23 @@ impl Controller for CfcController<'_> {
             self.wdes[2] -= self.gains.kd[5] * v[2];
         }
         let nb = m.base.nv();
-        let ok = matches!(
-            self.program.resolve(&self.data, &self.wdes[..nb]),
-            Ok(Status::Solved { .. })
-        );
-        self.last_degraded = !ok;
+        let solved = |p: &mut ForceProgram, data: &Data, w: &[f64]| {
+            matches!(p.resolve(data, w), Ok(Status::Solved { .. }))
+        };
+        let mut ok = solved(&mut self.program, &self.data, &self.wdes[..nb]);
+        self.last_solved = Solved::Main;
         if ok {
             self.program.joint_torques(&self.data, &mut cmd.demand);
-        } else {
+        } else if let Some(r) = &mut self.relaxed {
+            // The least normal forces cannot all be had: the paper's program.
+            ok = solved(r, &self.data, &self.wdes[..nb]);
+            if ok {
+                self.last_solved = Solved::Relaxed;
+                r.joint_torques(&self.data, &mut cmd.demand);
+            }
+        }
+        if !ok {
+            self.last_solved = Solved::Fallback;
             cmd.degraded = true;
             self.degraded_ticks += 1;
             let ok2 = matches!(

@@ -111,7 +111,7 @@ pub enum Event {
         /// Angle of the force from the hold normal (rad).
         angle: f64,
     },
-    /// Contact `i` let go (it would have had to pull).
+    /// Contact `i` let go (it would have had to pull, or it slid off its hold's edge).
     Release {
         /// Contact index.
         contact: usize,
@@ -156,7 +156,7 @@ pub struct Physics<'m> {
     /// Per joint coordinate, its position limits (infinite: none).
     limits: Vec<(f64, f64)>,
     /// How far from a hold's position, in its surface, a free contact point touches it (m;
-    /// default 0.02): the hold's size.
+    /// default 0.02): the hold's size. A contact sliding past it falls off the hold.
     pub capture_radius: f64,
     dj: Vec<Vec3>,
     /// How many of `contacts` are with holds (the rest are with the obstacles).
@@ -1050,6 +1050,23 @@ impl<'m> Physics<'m> {
             crate::kinematics::contact_jacobians(m, &mut self.data);
         }
         w.v.copy_from_slice(&self.v);
+        // A hold is a disc of `capture_radius` about its position: a contact that slides past
+        // its edge falls off it (it touches again only from above, as any free contact).
+        if sliding {
+            for (i, c) in self.contacts[..self.holds].iter_mut().enumerate() {
+                if !matches!(c.mode, ContactMode::Slide { .. }) {
+                    continue;
+                }
+                let off = self.data.contact_positions[c.end_effector.idx()] - c.hold.position;
+                let depth = c.hold.normal.dot(&off);
+                if (off - c.hold.normal * depth).norm() > self.capture_radius {
+                    c.mode = ContactMode::Free;
+                    c.height = depth;
+                    c.force = Vec3::zeros();
+                    w.events.push(Event::Release { contact: i });
+                }
+            }
+        }
         for c in &mut self.contacts {
             if let ContactMode::Slide { direction } = c.mode {
                 let pdv = point_velocity(&self.data.contact_jacobians[c.end_effector.idx()], &w.v);

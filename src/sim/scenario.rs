@@ -15,6 +15,7 @@
 //!     - [2.5, 0, -0.04, 0.05, 0, 0, 0]
 //!   # or: sinusoid: {axis: [0, 1, 0], amplitude: 0.09, period: 6.0}
 //! cfc: {kp: [2000, 2000, 2000, 200, 200, 200], kd: [100, 100, 100, 10, 10, 10], centering: 0.01, friction_margin: 0.8}
+//!                                      # and optionally least_normal_force: N (default 0)
 //! joint: {kp: 60, kd: 1.5}
 //! disturbances:
 //!   hold_offsets: {right_wall: [-0.025, 0, 0]}   # the true hold is elsewhere
@@ -133,6 +134,8 @@ struct RawCfc {
     centering: Option<f64>,
     #[serde(default)]
     friction_margin: Option<f64>,
+    #[serde(default)]
+    least_normal_force: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -1002,6 +1005,9 @@ fn gains(
             kd: c.kd,
             centering: c.centering.unwrap_or(0.01),
             friction_margin: c.friction_margin.unwrap_or(0.8),
+            least_normal_force: c
+                .least_normal_force
+                .unwrap_or(CfcGains::default().least_normal_force),
         },
         None => CfcGains::default(),
     };
@@ -1020,7 +1026,7 @@ fn gains(
         .kp
         .iter()
         .chain(&cfc.kd)
-        .chain([&cfc.centering])
+        .chain([&cfc.centering, &cfc.least_normal_force])
         .any(bad)
     {
         return Err(err(

@@ -79,6 +79,8 @@ pub(crate) enum Src {
     TorqueScale,
     /// Contact `i`'s normal-force limit (its hold's, or one set per solve).
     NormalLimit(usize),
+    /// The least normal force asked of contact `i` (set per solve; 0 unless set).
+    LeastNormal(usize),
 }
 
 /// A right-hand side: a constant plus up to three scaled sources.

@@ -60,6 +60,11 @@ pub struct ProgramSettings {
     /// `max_normal_force`, so that [`ForceProgram::set_normal_limit`] can bound any contact
     /// per solve (a controller unloading a limb before it lifts it; default: false).
     pub normal_limits: bool,
+    /// Give every contact a least-normal-force row `f_n ≥ least` (its full friction cone
+    /// kept), so that [`ForceProgram::set_least_normal_force`] can ask a contact to stay
+    /// loaded (a controller that must not leave a held contact at zero force; default:
+    /// false).
+    pub least_normal_rows: bool,
 }
 
 impl Default for ProgramSettings {
@@ -72,6 +77,7 @@ impl Default for ProgramSettings {
             method: Method::Auto,
             torque_scale: 1.0,
             normal_limits: false,
+            least_normal_rows: false,
         }
     }
 }
@@ -131,6 +137,8 @@ pub struct ForceProgram {
     pub(super) torque_scale: f64,
     /// Per contact, the normal-force limit of its row (if it has one).
     normal_limit: Vec<f64>,
+    /// Per contact, the least normal force asked of it (N; 0 unless set).
+    least_normal: Vec<f64>,
     pub(super) settings: SolveSettings,
     pub(super) solver: Option<Solver>,
     pub(super) simplex: Option<Simplex>,
@@ -180,6 +188,7 @@ impl ForceProgram {
             simplex: use_simplex,
             explicit: settings.explicit_torques && !use_simplex,
             normal_limits: settings.normal_limits,
+            least_normal: settings.least_normal_rows,
         };
         let (builder, handles) = variants::build(model, &cones, &limited, variant, form);
         let layout = builder.finish();
@@ -224,6 +233,7 @@ impl ForceProgram {
             wext: model.base.wrench_to_rows(&holds.external_wrench),
             friction_scale: 1.0,
             torque_scale: settings.torque_scale,
+            least_normal: vec![0.0; contacts.len()],
             normal_limit,
             settings: settings.solve.clone(),
             solver: None,
@@ -444,6 +454,57 @@ impl ForceProgram {
         Ok(())
     }
 
+    /// Asks at least `least` (N, ≥ 0; 0: nothing) of contact `i`'s normal force from the next
+    /// solve on, capped by its normal-force limit (so that a contact being unloaded is asked
+    /// less as its limit ramps down), its friction cone unchanged: a contact that is meant to
+    /// hold is not left unloaded by the optimum (a foot at zero force loses its hold to any
+    /// disturbance). Only right-hand sides change: the simplex re-solves warm. Does not
+    /// allocate.
+    ///
+    /// # Errors
+    /// [`Error::InvalidInput`] for a contact index out of range, a negative or non-finite
+    /// force, or a program without the rows (build it with
+    /// [`ProgramSettings::least_normal_rows`]).
+    pub fn set_least_normal_force(&mut self, i: usize, least: f64) -> Result<()> {
+        if i >= self.contacts.len() {
+            return Err(Error::invalid(
+                "least normal force contact",
+                format!("{i} of {} contacts", self.contacts.len()),
+            ));
+        }
+        if !(least.is_finite() && least >= 0.0) {
+            return Err(Error::invalid(
+                "least normal force",
+                format!("{least} N (it must be finite and ≥ 0)"),
+            ));
+        }
+        let has_row = self.layout.rhs.iter().any(|r| {
+            r.terms[..r.len]
+                .iter()
+                .any(|(src, _)| matches!(src, Src::LeastNormal(k) if *k == i))
+        });
+        if !has_row {
+            return Err(Error::invalid(
+                "least normal force",
+                format!(
+                    "contact {i} has no least-force row (build the program with least_normal_rows)"
+                ),
+            ));
+        }
+        self.least_normal[i] = least;
+        self.fill_rhs();
+        if let Some(s) = &mut self.solver {
+            s.update(&self.nz, &self.b, None)?;
+        }
+        Ok(())
+    }
+
+    /// The least normal force asked of contact `i` now (N): the one set, capped by its
+    /// normal-force limit.
+    pub fn least_normal_force(&self, i: usize) -> f64 {
+        self.least_normal[i].min(self.normal_limit[i])
+    }
+
     /// Changes only the desired base wrench (the kinematics of the last
     /// [`update`](Self::update) kept): the right-hand sides are refreshed, the matrix is
     /// not, so the simplex's next solve starts from its last factorisation, as an LP solver
@@ -473,6 +534,7 @@ impl ForceProgram {
                     Src::Wext(i) => self.wext[i],
                     Src::TorqueScale => self.torque_scale,
                     Src::NormalLimit(c) => self.normal_limit[c],
+                    Src::LeastNormal(c) => self.least_normal_force(c),
                 };
             }
             // Base rows (the first `nb` rows) also carry −Σ J_baseᵀ f0; torque and

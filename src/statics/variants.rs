@@ -127,6 +127,8 @@ pub(crate) struct Form {
     pub(crate) explicit: bool,
     /// Every contact gets a normal-force limit row (not only those whose hold has one).
     pub(crate) normal_limits: bool,
+    /// Every contact gets a least-normal-force row.
+    pub(crate) least_normal: bool,
 }
 
 /// Writes the whole program of `variant` over `cones`; `limited` lists the torque-limited
@@ -209,7 +211,7 @@ pub(crate) fn build(
         }
     }
     balance_rows(&mut b, model, &tq, &h.wrench_slack, &shift);
-    h.overload = hold_rows(&mut b, cones, &y, variant, form.normal_limits, &ee);
+    h.overload = hold_rows(&mut b, cones, &y, variant, form, &ee);
     match variant {
         Variant::Torque { centering } => {
             torque_rows(&mut b, &tq, limited, form, &jname, 1.0);
@@ -274,16 +276,19 @@ fn balance_rows(
 /// Per contact: `λ ≥ 0` (slack generators too) and the hold's normal-force limit
 /// `f_n ≤ f_max` (apex shifted by the adhesion; its value a source of the right-hand side,
 /// so that it can change per solve), relaxed by an overload slack in the torque and friction
-/// diagnoses; the wrench diagnosis drops the limit. With `all_limits` every contact gets the
-/// row, its limit [`NO_NORMAL_LIMIT`](super::NO_NORMAL_LIMIT) unless its hold has one.
+/// diagnoses; the wrench diagnosis drops the limit. With `form.normal_limits` every contact
+/// gets the row, its limit [`NO_NORMAL_LIMIT`](super::NO_NORMAL_LIMIT) unless its hold has
+/// one; with `form.least_normal` every contact also gets `f_n ≥ least` (`least` a source of
+/// the right-hand side, 0 unless set; not in the wrench diagnosis).
 fn hold_rows(
     b: &mut Builder,
     cones: &[ContactCone],
     y: &[VarRange],
     variant: Variant,
-    all_limits: bool,
+    form: Form,
     ee: &dyn Fn(&ContactCone) -> String,
 ) -> Vec<Option<VarId>> {
+    let all_limits = form.normal_limits;
     let mut overload = Vec::with_capacity(cones.len());
     for (ci, (c, yr)) in cones.iter().zip(y).enumerate() {
         let first = if c.exact { c.ncone() } else { 0 };
@@ -312,6 +317,18 @@ fn hold_rows(
                 format!("max_normal_{}", ee(c)),
                 e,
                 Rhs::c(c.adhesion).with(Src::NormalLimit(ci), 1.0),
+            );
+        }
+        if form.least_normal && variant != Variant::WrenchElastic {
+            // −Σ (n·F) y ≤ −(least + adhesion): f_n = Σ (n·F) y − adhesion ≥ least.
+            let e: Vec<(usize, Coef)> = (0..c.ncone())
+                .map(|gen| (yr.start + gen, Coef::Const(-c.normal_coefficient(gen))))
+                .collect();
+            b.row(
+                RowKind::Le,
+                format!("least_normal_{}", ee(c)),
+                e,
+                Rhs::c(-c.adhesion).with(Src::LeastNormal(ci), -1.0),
             );
         }
         overload.push(slack);

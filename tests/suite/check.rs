@@ -1417,3 +1417,79 @@ fn a_contact_unloaded_by_its_normal_limit_hands_its_load_to_the_others() {
     let mut q = ForceProgram::build(&m, &h, &s.contacts, variant, &ps0, &data).unwrap();
     assert!(q.set_normal_limit(0, Some(1.0)).is_err());
 }
+
+#[test]
+fn a_least_normal_force_keeps_the_lightest_contact_loaded_inside_its_cone() {
+    // The Lemur wall stance's J1 program: the contact the optimum loads least is asked for
+    // 5 N more than it carried. It gets at least that, the forces still carry the weight
+    // and the joint torques hold them (τ = g − Σ Jᵀf within the limits), every force stays
+    // in its friction cone, the optimum is no better than before;
+    // capped by a smaller normal-force limit it carries exactly the limit; asked for nothing
+    // again, the first solution returns.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
+    let s = Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default()).unwrap();
+    let mut data = Data::new(&m);
+    climb::update_kinematics(&m, &mut data, &s.base, &s.q, &h.gravity).unwrap();
+    let ps = climb::statics::ProgramSettings {
+        torque_limit: Some(10.0),
+        normal_limits: true,
+        ..Default::default()
+    };
+    let variant = Variant::Torque { centering: 0.0 };
+    let rows = climb::statics::ProgramSettings {
+        least_normal_rows: true,
+        ..ps.clone()
+    };
+    let mut p = ForceProgram::build(&m, &h, &s.contacts, variant, &rows, &data).unwrap();
+    let hold = |i: usize| h.get(s.contacts[i].hold);
+    let normal = |p: &ForceProgram, i: usize| p.force(i).dot(&hold(i).normal);
+    let w = Vec3::new(0.0, 0.0, m.mass * 9.81);
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    let j0 = p.objective();
+    let (k, fk) = (0..4)
+        .map(|i| (i, normal(&p, i)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    let least = fk + 5.0;
+    p.set_least_normal_force(k, least).unwrap();
+    assert_eq!(p.least_normal_force(k), least);
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    assert!(normal(&p, k) >= least - 1e-7, "{} < {least}", normal(&p, k));
+    let total = (0..4).map(|i| p.force(i)).sum::<Vec3>();
+    assert!((total - w).norm() < 1e-6 * w.norm(), "{total:?}");
+    let mut tau = vec![0.0; m.nq()];
+    p.joint_torques(&data, &mut tau);
+    // (By hand: g − Σ Jᵢᵀ fᵢ with the Jacobians' transposes.)
+    let mut reference = data.gravity.clone();
+    for i in 0..4 {
+        let jt = data.contact_jacobians[s.contacts[i].end_effector.idx()].transpose();
+        reference -= jt * p.force(i);
+    }
+    for (a, b) in tau.iter().zip(reference.iter().skip(m.joint_offset())) {
+        assert!((a - b).abs() < 1e-9 && a.abs() <= 10.0 + 1e-7, "{a} vs {b}");
+    }
+    for i in 0..4 {
+        let (f, n) = (p.force(i), hold(i).normal);
+        let tangential = (f - n * f.dot(&n)).norm();
+        let mu = hold(i).friction.unwrap();
+        assert!(tangential <= mu * f.dot(&n) + 1e-7, "contact {i}: {f:?}");
+    }
+    assert!(p.objective() >= j0 - 1e-9);
+    // Capped by a smaller limit (a contact being unloaded): exactly the limit.
+    p.set_normal_limit(k, Some(1.0)).unwrap();
+    assert_eq!(p.least_normal_force(k), 1.0);
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    assert!((normal(&p, k) - 1.0).abs() < 1e-7, "{}", normal(&p, k));
+    p.set_normal_limit(k, None).unwrap();
+    p.set_least_normal_force(k, 0.0).unwrap();
+    assert!(matches!(p.solve(), Status::Solved { .. }));
+    assert_relative_eq!(p.objective(), j0, max_relative = 1e-9);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        assert!(p.set_least_normal_force(k, bad).is_err(), "{bad}");
+    }
+    assert!(p.set_least_normal_force(4, 1.0).is_err());
+    // Without the rows the program says so.
+    let mut q = ForceProgram::build(&m, &h, &s.contacts, variant, &ps, &data).unwrap();
+    assert!(q.set_least_normal_force(0, 1.0).is_err());
+}

@@ -2024,3 +2024,124 @@ fn a_chassis_slammed_into_the_wall_is_held_out_of_it_and_recorded() {
     let deepest = r.penetrations.iter().map(|p| p.depth).fold(0.0, f64::max);
     assert!(deepest > 0.2, "{:?}", r.penetrations);
 }
+
+#[test]
+fn cfc_keeps_every_contact_it_holds_loaded_and_drops_the_least_force_it_cannot_have() {
+    // Lemur's wall stance under CFC at 3 N·m. With no least normal force some contact
+    // carries little; asked for 8 N on every contact (less than a quarter of the weight,
+    // and feasible), each carries at least 8 N, the tick is not degraded and allocates
+    // nothing. Asked for 60 N each (more than the weight between them), the least forces
+    // cannot be had: the tick takes the paper's program instead, not the degraded fallback,
+    // and its forces are the plain controller's.
+    let sc = scenario("lemur_maneuver");
+    let m = &*sc.model;
+    let state = State {
+        time: 0.0,
+        base: sc.stance.base,
+        q: sc.stance.q.clone(),
+        v: vec![0.0; m.nv()],
+        forces: Vec::new(),
+    };
+    let ps = ProgramSettings {
+        torque_limit: Some(3.0),
+        ..Default::default()
+    };
+    let controller = |least: f64| {
+        let gains = climb::control::CfcGains {
+            least_normal_force: least,
+            ..sc.cfc.clone()
+        };
+        let c = CfcController::new(
+            m,
+            &sc.holds,
+            &sc.stance.contacts,
+            sc.trajectory.clone(),
+            gains,
+            &ps,
+        );
+        c.unwrap()
+    };
+    let normals: Vec<Vec3> = (0..4)
+        .map(|i| sc.holds.get(sc.stance.contacts[i].hold).normal)
+        .collect();
+    let mut cmd = Command::new(m.nq());
+    let mut plain = controller(0.0);
+    plain.step(&state, &mut cmd);
+    let lightest = (0..4)
+        .map(|i| plain.planned_force(i).dot(&normals[i]))
+        .fold(f64::INFINITY, f64::min);
+    assert!(lightest < 8.0 && !cmd.degraded, "{lightest}");
+    let mut loaded = controller(8.0);
+    let (n, ()) = allocations(|| {
+        for _ in 0..5 {
+            loaded.step(&state, &mut cmd);
+        }
+    });
+    assert_eq!(n, 0, "{n} allocations");
+    assert!(!cmd.degraded);
+    for i in 0..4 {
+        let f = loaded.planned_force(i).dot(&normals[i]);
+        assert!(f >= 8.0 - 1e-7, "contact {i}: {f} N");
+    }
+    assert!(cmd.tau.iter().all(|t| t.abs() <= 3.0 + 1e-9));
+    let mut greedy = controller(60.0);
+    greedy.step(&state, &mut cmd);
+    assert!(!cmd.degraded && greedy.degraded_ticks == 0);
+    for i in 0..4 {
+        let (a, b) = (greedy.planned_force(i), plain.planned_force(i));
+        assert!((a - b).norm() < 1e-6, "contact {i}: {a:?} vs {b:?}");
+    }
+}
+
+#[test]
+fn a_contact_that_slides_past_its_holds_edge_falls_off_it() {
+    // The limp arm at rest on its ledge, the ledge made slippery (μ 0.05) and its size
+    // 1 cm more than where the tip rests from its centre; the shoulder's yaw pushes the tip
+    // along it. It slides, and lets go once it is past the edge, not before; on a ledge
+    // 2 m wide (beyond the arm's reach) the same push keeps it sliding on the ledge.
+    let m = arm();
+    for (extra, falls) in [(0.01, true), (2.0, false)] {
+        let (mut p, i) = resting_on_ledge(&m);
+        assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+        let hold = p.contacts[i].hold.position;
+        let lateral = |p: &Physics| {
+            let off = tip_of(&m, p) - hold;
+            (off - Vec3::z() * off.z).norm()
+        };
+        let start = lateral(&p);
+        let radius = start + extra;
+        p.capture_radius = radius;
+        p.contacts[i].hold.friction = Some(0.05);
+        let (mut slid, mut released) = (false, None);
+        for k in 0..2000 {
+            let before = lateral(&p);
+            p.step(&[0.3, 0.0, 0.0], 5e-4).unwrap();
+            slid |= matches!(p.contacts[i].mode, climb::sim::ContactMode::Slide { .. });
+            if p.events()
+                .contains(&climb::sim::Event::Release { contact: i })
+            {
+                released = Some((k, before, lateral(&p)));
+                break;
+            }
+        }
+        assert!(slid, "it never slid");
+        match released {
+            Some((k, before, after)) => {
+                assert!(
+                    falls,
+                    "it let go of a ledge 2 m wide at step {k}: {before} {after}"
+                );
+                // (Released at the step that took it past the edge.)
+                assert!(
+                    before <= radius && after > radius,
+                    "{before} {after} {radius}"
+                );
+                assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Free);
+            }
+            None => {
+                assert!(!falls, "it never fell off");
+                assert!(lateral(&p) > start + 0.01, "it hardly moved");
+            }
+        }
+    }
+}
