@@ -242,6 +242,8 @@ pub struct StepController<'m> {
     q_from: Vec<f64>,
     /// The joints where the limb touched its hold (held there while it loads).
     q_touch: Vec<f64>,
+    /// The joint angles where the limb was when the step missed its hold (held there).
+    q_missed: Vec<f64>,
     /// When the landing started (step time, s), and the joints it holds.
     landing: Option<f64>,
     q_land: Vec<f64>,
@@ -437,6 +439,7 @@ impl<'m> StepController<'m> {
             last_point: None,
             q_from: vec![0.0; model.nq()],
             q_touch: vec![0.0; model.nq()],
+            q_missed: vec![0.0; model.nq()],
             landing: None,
             q_land: vec![0.0; model.nq()],
             q_search: vec![0.0; model.nq()],
@@ -951,6 +954,7 @@ impl Controller for StepController<'_> {
         // for the hold still while it is not over (retries only when it can feel).
         let search = self.search_from.map(|t2| (t2, self.search_point(t - t2)));
         let searching = sensed && search.is_some_and(|(_, (_, _, over))| !over);
+        let was = self.phase;
         self.phase = match (self.touched, swing_end) {
             _ if self.missed => StepPhase::Missed,
             (Some((t1, _)), _) if t < t1 + tm.load => StepPhase::Load,
@@ -959,6 +963,9 @@ impl Controller for StepController<'_> {
             (None, Some(te)) if t < te + tm.reach || searching => StepPhase::Swing,
             (None, Some(_)) => StepPhase::Missed,
         };
+        if self.phase == StepPhase::Missed && was != StepPhase::Missed {
+            self.q_missed.copy_from_slice(&state.q);
+        }
         match self.phase {
             StepPhase::Unload | StepPhase::Swing | StepPhase::Missed => {
                 // Broken away, it carries nothing. A bound set on a contact it has is never
@@ -1000,6 +1007,7 @@ impl Controller for StepController<'_> {
         #[derive(Clone, Copy)]
         enum Target {
             Here,
+            Missed,
             Touch,
             Land,
             Search,
@@ -1020,35 +1028,25 @@ impl Controller for StepController<'_> {
                 let to = if sensed { Target::Touch } else { Target::Swing };
                 (to, 1.0 - share, self.inward * PRESS_FORCE * (1.0 - share))
             }
+            // Missed: held in its joints where it was when it missed (as the chassis moves,
+            // the limb moves with it). Held at a point of the world instead, the limb's stiff
+            // search gains pushed back on a chassis that had to move, and a three-limb stance
+            // rocked for minutes, slipping at every swing.
+            StepPhase::Missed => (Target::Missed, 1.0, crate::math::Vec3::zeros()),
             _ if search.is_some() => {
-                // Searching (or, missed, holding where the search ended, no longer pressing).
+                // Searching.
                 let zero = crate::math::Vec3::zeros();
                 let (t2, (point, velocity, _)) = search.unwrap_or((t, (zero, zero, true)));
-                let searching = self.phase == StepPhase::Swing;
-                let velocity = if searching {
-                    velocity
-                } else {
-                    crate::math::Vec3::zeros()
-                };
                 self.search_targets(&state.base, point, velocity);
                 // (The landing's press fading out: pressed on and led down a line, the limb
                 // would be pushed centimetres ahead of it.)
-                let press = if searching {
-                    PRESS_FORCE * (1.0 - (t - t2) / SEARCH_RAMP).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
+                let press = PRESS_FORCE * (1.0 - (t - t2) / SEARCH_RAMP).clamp(0.0, 1.0);
                 (Target::Search, 1.0, self.inward * press)
             }
             _ if self.landing.is_some() => {
-                // Landing: held at the swing's end, the press ramped in (missed there: held,
-                // no longer pressing).
+                // Landing: held at the swing's end, the press ramped in.
                 let tl = self.landing.unwrap_or(t);
-                let r = if self.phase == StepPhase::Swing {
-                    ((t - tl) / tm.load).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
+                let r = ((t - tl) / tm.load).clamp(0.0, 1.0);
                 (Target::Land, 1.0, self.inward * PRESS_FORCE * r)
             }
             _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
@@ -1070,6 +1068,7 @@ impl Controller for StepController<'_> {
         for (c, &j) in self.joints.iter().enumerate() {
             let (q, rate) = match target {
                 Target::Here => (state.q[j], 0.0),
+                Target::Missed => (self.q_missed[j], 0.0),
                 Target::Touch => (self.q_touch[j], 0.0),
                 Target::Land => (self.q_land[j], 0.0),
                 Target::Search => (self.q_search[j], self.v_search[j]),

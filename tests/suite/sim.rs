@@ -1253,6 +1253,9 @@ struct StepRun {
     off_path: f64,
     /// Whether the step went back from its swing to breaking away.
     rebroke: bool,
+    /// At the end, how much the moved limb's torques change when the chassis is measured
+    /// 1 cm away from where it is (N·m, the largest over its joints).
+    limb_torque_shift: f64,
 }
 
 /// The distance from `p` to the polyline through `points` (m).
@@ -1389,8 +1392,23 @@ fn lemur_step_felt(shift: Vec3, sensed: bool, felt: Option<Vec3>) -> StepRun {
             off_path = off_path.max(distance_to_path(at, &path));
         }
     }
+    // The same instant measured with the chassis 1 cm higher.
+    state.base = p.base;
+    state.q.copy_from_slice(&p.q);
+    state.v.copy_from_slice(&p.v);
+    p.end_effector_forces(&mut state.forces);
+    step.step(&state, &mut cmd);
+    let here = cmd.tau.clone();
+    state.base.translation.vector.z += 0.01;
+    step.step(&state, &mut cmd);
+    let limb = ["rr_shoulder", "rr_elbow", "rr_wrist"].map(|j| m.coordinate_index(j).unwrap());
+    let limb_torque_shift = limb
+        .iter()
+        .map(|&j| (cmd.tau[j] - here[j]).abs())
+        .fold(0.0, f64::max);
     let c = &p.contacts[new];
     StepRun {
+        limb_torque_shift,
         events,
         phase: step.phase(),
         new: (new, c.mode, c.force.dot(&c.hold.normal)),
@@ -1558,7 +1576,11 @@ fn a_hold_beside_where_it_was_believed_is_found_by_feeling_beside_it() {
 fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
     // The real ledge 4 cm aside (beyond its 2 cm size): the finger reaches the planned point
     // and, searching on (or, without force sensing, pressed), finds nothing; the step says it
-    // missed, CFC keeps the chassis on the three others, nothing slips and nothing falls.
+    // missed, CFC keeps the chassis on the three others, nothing slips and nothing falls. The
+    // limb is held in its joints where it missed, so that it moves with the chassis: its
+    // torques do not change when the chassis is measured 1 cm higher (held at a point of the
+    // world, they changed by the search's stiffness times that centimetre, and a three-limb
+    // stance rocked against them for minutes).
     for sensed in [true, false] {
         let r = lemur_step(Vec3::new(0.0, -0.04, 0.0), sensed);
         assert_eq!(
@@ -1576,6 +1598,11 @@ fn a_step_onto_a_hold_that_is_not_there_is_missed_and_the_robot_holds_on() {
         );
         assert!(r.drift < 0.003, "the chassis drifted {} m", r.drift);
         assert_eq!(r.allocated, 0);
+        assert!(
+            r.limb_torque_shift < 1e-9,
+            "sensed {sensed}: {} N·m",
+            r.limb_torque_shift
+        );
     }
 }
 
