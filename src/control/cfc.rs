@@ -1,9 +1,11 @@
 //! Cartesian Force Convex control (the paper's Fig. 4): a PD loop on the chassis pose gives
 //! a desired chassis wrench; the force program of `climb check` (J1 + W·J2 under cones and
 //! torque limits), built once for the stance and re-solved every tick, turns it into joint
-//! torques. When the desired wrench is out of reach it degrades to the nearest achievable
-//! one (a 1-norm relaxation solved the same way); when even that fails it holds the last
-//! good torques. Output torques are always finite and within the limits.
+//! torques. With a least normal force ([`CfcGains::least_normal_force`]) every held contact
+//! is asked for it, and a tick that cannot have it solves the program without it. When the
+//! desired wrench is out of reach it degrades to the nearest achievable one (a 1-norm
+//! relaxation solved the same way); when even that fails it holds the last good torques.
+//! Output torques are always finite and within the limits.
 //!
 //! Both programs are solved by the warm-started simplex of [`crate::solve::simplex`]
 //! (whatever `settings.method` says), so a tick does not allocate; exact friction cones
@@ -193,7 +195,8 @@ impl<'m> CfcController<'m> {
     }
 
     /// The contact force the last tick planned for contact `i` (world, N): the main
-    /// program's, or the fallback's when the tick degraded.
+    /// program's, the paper's program's when the least normal forces could not be had, or
+    /// the fallback's when the tick degraded.
     pub fn planned_force(&self, i: usize) -> Vec3 {
         match self.last_solved {
             Solved::Main => self.program.force(i),

@@ -425,12 +425,7 @@ impl ForceProgram {
                 format!("{i} of {} contacts", self.contacts.len()),
             ));
         };
-        let has_row = self.layout.rhs.iter().any(|r| {
-            r.terms[..r.len]
-                .iter()
-                .any(|(src, _)| matches!(src, Src::NormalLimit(k) if *k == i))
-        });
-        if !has_row {
+        if !self.has_source(|src| matches!(src, Src::NormalLimit(k) if k == i)) {
             return Err(Error::invalid(
                 "normal-force limit",
                 format!("contact {i} has no limit row (build the program with normal_limits)"),
@@ -447,11 +442,7 @@ impl ForceProgram {
             None => c.max_normal.unwrap_or(super::NO_NORMAL_LIMIT),
         };
         self.normal_limit[i] = v;
-        self.fill_rhs();
-        if let Some(s) = &mut self.solver {
-            s.update(&self.nz, &self.b, None)?;
-        }
-        Ok(())
+        self.refresh_rhs()
     }
 
     /// Asks at least `least` (N, ≥ 0; 0: nothing) of contact `i`'s normal force from the next
@@ -478,12 +469,7 @@ impl ForceProgram {
                 format!("{least} N (it must be finite and ≥ 0)"),
             ));
         }
-        let has_row = self.layout.rhs.iter().any(|r| {
-            r.terms[..r.len]
-                .iter()
-                .any(|(src, _)| matches!(src, Src::LeastNormal(k) if *k == i))
-        });
-        if !has_row {
+        if !self.has_source(|src| matches!(src, Src::LeastNormal(k) if k == i)) {
             return Err(Error::invalid(
                 "least normal force",
                 format!(
@@ -492,6 +478,21 @@ impl ForceProgram {
             ));
         }
         self.least_normal[i] = least;
+        self.refresh_rhs()
+    }
+
+    /// Whether some row's right-hand side takes a number from a source `is` accepts (the
+    /// rows a per-solve change needs).
+    fn has_source(&self, is: impl Fn(Src) -> bool) -> bool {
+        self.layout
+            .rhs
+            .iter()
+            .any(|r| r.terms[..r.len].iter().any(|&(src, _)| is(src)))
+    }
+
+    /// The right-hand sides refilled from their sources and handed to the interior-point
+    /// solver, if there is one (the simplex reads them at its next solve).
+    fn refresh_rhs(&mut self) -> Result<()> {
         self.fill_rhs();
         if let Some(s) = &mut self.solver {
             s.update(&self.nz, &self.b, None)?;
@@ -515,11 +516,7 @@ impl ForceProgram {
     pub fn set_desired_wrench(&mut self, w_des: &[f64]) -> Result<()> {
         check_vec("desired base wrench", w_des, self.nb)?;
         self.wdes[..self.nb].copy_from_slice(w_des);
-        self.fill_rhs();
-        if let Some(s) = &mut self.solver {
-            s.update(&self.nz, &self.b, None)?;
-        }
-        Ok(())
+        self.refresh_rhs()
     }
 
     /// `b` from the sources of every right-hand side.

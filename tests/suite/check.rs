@@ -1365,12 +1365,15 @@ fn the_pull_an_upside_down_stance_needs_is_bracketed_exactly() {
     assert_eq!(r.adhesion_needed, None);
 }
 
-#[test]
-fn a_contact_unloaded_by_its_normal_limit_hands_its_load_to_the_others() {
-    // The Lemur wall stance's J1 program with a limit row on every contact: contact 3's
-    // normal force bounded to half of what it carried, then to nothing; the others take
-    // the load (the forces still carry the weight), and lifting the bound restores the
-    // first solution. Torque limits raised to 10 N·m: on three limbs Lemur needs 3.8.
+/// Lemur's wall stance (`feasible`), its kinematics, and program settings with a limit row
+/// on every contact and torque limits raised to 10 N·m (on three limbs it needs 3.8).
+fn lemur_wall_at_10_nm() -> (
+    Model,
+    HoldSet,
+    Stance,
+    Data,
+    climb::statics::ProgramSettings,
+) {
     let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
     let h = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
     let s = Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default()).unwrap();
@@ -1381,6 +1384,16 @@ fn a_contact_unloaded_by_its_normal_limit_hands_its_load_to_the_others() {
         normal_limits: true,
         ..Default::default()
     };
+    (m, h, s, data, ps)
+}
+
+#[test]
+fn a_contact_unloaded_by_its_normal_limit_hands_its_load_to_the_others() {
+    // The Lemur wall stance's J1 program with a limit row on every contact: contact 3's
+    // normal force bounded to half of what it carried, then to nothing; the others take
+    // the load (the forces still carry the weight), and lifting the bound restores the
+    // first solution. Torque limits raised to 10 N·m: on three limbs Lemur needs 3.8.
+    let (m, h, s, data, ps) = lemur_wall_at_10_nm();
     let variant = Variant::Torque { centering: 0.0 };
     let mut p = ForceProgram::build(&m, &h, &s.contacts, variant, &ps, &data).unwrap();
     let normal = |p: &ForceProgram, i: usize| p.force(i).dot(&h.get(s.contacts[i].hold).normal);
@@ -1426,16 +1439,7 @@ fn a_least_normal_force_keeps_the_lightest_contact_loaded_inside_its_cone() {
     // in its friction cone, the optimum is no better than before;
     // capped by a smaller normal-force limit it carries exactly the limit; asked for nothing
     // again, the first solution returns.
-    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
-    let h = HoldSet::from_file(repo("holds/lemur_wall.yaml")).unwrap();
-    let s = Stance::from_spec(&m, &h, h.stance("feasible").unwrap(), &Default::default()).unwrap();
-    let mut data = Data::new(&m);
-    climb::update_kinematics(&m, &mut data, &s.base, &s.q, &h.gravity).unwrap();
-    let ps = climb::statics::ProgramSettings {
-        torque_limit: Some(10.0),
-        normal_limits: true,
-        ..Default::default()
-    };
+    let (m, h, s, data, ps) = lemur_wall_at_10_nm();
     let variant = Variant::Torque { centering: 0.0 };
     let rows = climb::statics::ProgramSettings {
         least_normal_rows: true,

@@ -1053,6 +1053,17 @@ fn a_limb_under_a_holds_surface_is_beside_it_not_on_it() {
     }
 }
 
+/// The state of `sc`'s robot at rest in its stance, at time 0, sensing no forces.
+fn at_rest_in_stance(sc: &Scenario) -> State {
+    State {
+        time: 0.0,
+        base: sc.stance.base,
+        q: sc.stance.q.clone(),
+        v: vec![0.0; sc.model.nv()],
+        forces: Vec::new(),
+    }
+}
+
 /// CFC on a scenario's stance with a normal-force limit row on every contact, at 10 N·m
 /// (on three limbs Lemur's wall stance needs 3.8).
 fn unloading_cfc(sc: &Scenario, trajectory: climb::control::Trajectory) -> CfcController<'_> {
@@ -1077,13 +1088,7 @@ fn cfc_unloads_a_limb_by_ramping_its_normal_limit_without_allocating() {
     let sc = scenario("lemur_maneuver");
     let m = &*sc.model;
     let mut cfc = unloading_cfc(&sc, sc.trajectory.clone());
-    let state = State {
-        time: 0.0,
-        base: sc.stance.base,
-        q: sc.stance.q.clone(),
-        v: vec![0.0; m.nv()],
-        forces: Vec::new(),
-    };
+    let state = at_rest_in_stance(&sc);
     let mut cmd = Command::new(m.nq());
     cfc.step(&state, &mut cmd);
     let n3 = sc.holds.get(sc.stance.contacts[3].hold).normal;
@@ -2062,13 +2067,7 @@ fn cfc_keeps_every_contact_it_holds_loaded_and_drops_the_least_force_it_cannot_h
     // and its forces are the plain controller's.
     let sc = scenario("lemur_maneuver");
     let m = &*sc.model;
-    let state = State {
-        time: 0.0,
-        base: sc.stance.base,
-        q: sc.stance.q.clone(),
-        v: vec![0.0; m.nv()],
-        forces: Vec::new(),
-    };
+    let state = at_rest_in_stance(&sc);
     let ps = ProgramSettings {
         torque_limit: Some(3.0),
         ..Default::default()
