@@ -14,8 +14,8 @@ The MuJoCo model (as examples/mujoco_cfc.py builds the maneuver's, with every ho
 climb): the robot's URDF by MuJoCo's own compiler with a free joint on its root link, a
 motor per joint at the scenario's torque limit (or the URDF's effort), each end effector a
 0.1 mm sphere at its link origin (its contact point), and every hold a limb of the plan goes
-to a box pad (20 × 20 × 5 mm) whose top face holds the hold point, normal to the hold's
-normal, with the hold's μ (elliptic cones, condim 3, stiff solref/solimp, impratio 100). A
+to a box pad (40 × 40 × 10 mm: half-sizes `PAD_HALF`) whose top face holds the hold point,
+normal to the hold's normal, with the hold's μ (elliptic cones, condim 3, stiff solref/solimp, impratio 100). A
 tip collides only with the pads of its own limb's holds (contype/conaffinity bits): passing
 another limb's hold it is not caught, as in climb's simulator. The wall itself is not
 modelled. 2 kHz, implicitfast, Newton; the controller at the scenario's rate, its torques held

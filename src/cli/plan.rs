@@ -53,6 +53,17 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     support_margin: f64,
+    /// How far every contact limb stays from a kinematic singularity: the smallest singular
+    /// value of its contact Jacobian over its own joints, over the limb's length, at least
+    /// this in every stance and shift sample (0: not checked; e.g. 0.1 keeps limbs off full
+    /// stretch).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    singularity_margin: f64,
     /// Lift-off and approach distance (m).
     #[arg(
         long,
@@ -166,6 +177,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         torque_margin: a.torque_margin,
         friction_scale: a.friction_scale,
         support_margin: a.support_margin,
+        singularity_margin: a.singularity_margin,
         limb_move: climb::plan::LimbMoveSettings {
             lift: a.lift,
             descent: a.descent,

@@ -195,6 +195,14 @@ pub struct PlanSettings {
     /// checked). A stance near the region's edge has a contact with almost no load, which the
     /// jolt of a limb letting go unloads.
     pub support_margin: f64,
+    /// … and every contact limb at least this far from a kinematic singularity: the smallest
+    /// singular value of its contact point's Jacobian over its own joints (in the plane of a
+    /// planar base) at least this times the limb's length ([`limb_length`]; default 0: not
+    /// checked). A limb near full stretch carries a force along its length for almost no
+    /// torque, so the force program loads it there, while the simulator (or the robot) gives
+    /// that force only as exactly as its joints' small torques and the chain's dynamics allow:
+    /// the chassis then oscillates or drifts millimetres off its pose.
+    pub singularity_margin: f64,
     /// Check collisions (default: true, when the robot has shapes).
     pub collision: bool,
     /// The limb moves' settings.
@@ -226,6 +234,7 @@ impl Default for PlanSettings {
             torque_margin: 0.2,
             friction_scale: 0.8,
             support_margin: 0.01,
+            singularity_margin: 0.0,
             collision: true,
             limb_move: LimbMoveSettings::default(),
             shift_step: 0.01,
@@ -409,17 +418,19 @@ pub fn plan_climb(
         && s.max_move.is_none_or(|m| m.is_finite() && m > 0.0)
         && s.support_margin.is_finite()
         && (0.0..=1.0).contains(&s.support_margin)
+        && (0.0..=1.0).contains(&s.singularity_margin)
         && (0.0..=1.0).contains(&s.limb_move.limit_margin))
     {
         return Err(Error::invalid(
             "plan settings",
             format!(
                 "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), support margin {} \
-                 m (in [0, 1]), limit margin {} (in [0, 1]), shift step {}, weight {} (≥ 1), \
-                 time {} s, branching {}, max move {:?}",
+                 m (in [0, 1]), singularity margin {} (in [0, 1]), limit margin {} (in [0, 1]), \
+                 shift step {}, weight {} (≥ 1), time {} s, branching {}, max move {:?}",
                 s.torque_margin,
                 s.friction_scale,
                 s.support_margin,
+                s.singularity_margin,
                 s.limb_move.limit_margin,
                 s.shift_step,
                 s.weight,
@@ -870,6 +881,36 @@ fn centroid(holds: &HoldSet, contacts: &[Contact]) -> Vec3 {
         / contacts.len().max(1) as f64
 }
 
+/// How far end effector `e`'s limb is from a kinematic singularity, by `data`'s contact
+/// Jacobians: the smallest singular value of its contact point's Jacobian over its own joint
+/// coordinates (the rows in the plane of a planar base), over the limb's length
+/// ([`PlanSettings::singularity_margin`]); ∞ for a limb with fewer joints than the point has
+/// directions to move in (it has no full rank to lose).
+pub fn limb_conditioning(model: &Model, data: &crate::data::Data, e: EndEffectorId) -> f64 {
+    let body = model.end_effectors()[e.idx()].body;
+    let chain = model.chain_coordinates(body);
+    let cols: Vec<usize> = (0..model.nq()).filter(|&j| chain[j]).collect();
+    let rows: Vec<Vec3> = match &model.base {
+        crate::model::Base::Planar { tangents, .. } => tangents.to_vec(),
+        _ => vec![Vec3::x(), Vec3::y(), Vec3::z()],
+    };
+    if cols.len() < rows.len() {
+        return f64::INFINITY;
+    }
+    let jac = &data.contact_jacobians[e.idx()];
+    let off = model.joint_offset();
+    let a = nalgebra::DMatrix::from_fn(rows.len(), cols.len(), |r, k| {
+        let col = jac.column(off + cols[k]);
+        rows[r].dot(&Vec3::new(col[0], col[1], col[2]))
+    });
+    let smallest = a
+        .singular_values()
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    smallest / limb_length(model, e).max(1e-9)
+}
+
 /// The length of an end effector's limb from its first joint: the later joints' offsets and its
 /// contact point's (m).
 pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
@@ -984,7 +1025,8 @@ impl Planner<'_> {
         }
         let mut tau = vec![0.0; self.model.nq()];
         p.joint_torques(&data, &mut tau);
-        Ok(p.limited()
+        let ratio = p
+            .limited()
             .iter()
             .map(|&(j, tmax)| {
                 if tmax > 0.0 {
@@ -995,7 +1037,20 @@ impl Planner<'_> {
                     f64::INFINITY
                 }
             })
-            .fold(0.0, f64::max))
+            .fold(0.0, f64::max);
+        // A limb nearer a singularity than the margin: past the threshold, the more the nearer.
+        let need = settings.singularity_margin;
+        if need > 0.0 {
+            let threshold = 1.0 - settings.torque_margin;
+            let worst = contacts
+                .iter()
+                .map(|c| limb_conditioning(model, &data, c.end_effector))
+                .fold(f64::INFINITY, f64::min);
+            if worst < need {
+                return Ok(ratio.max(threshold + 0.01 + (need - worst) / need));
+            }
+        }
+        Ok(ratio)
     }
 
     /// The support margin of `contacts` at (`base`, `q`) (m, signed; friction scaled): how

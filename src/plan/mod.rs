@@ -8,8 +8,8 @@ mod file;
 mod limb;
 
 pub use climb::{
-    limb_length, plan_climb, ClimbPlan, Goal, NoPlan, PlanSettings, PlanStep, SearchStats,
-    ShiftSample,
+    limb_conditioning, limb_length, plan_climb, ClimbPlan, Goal, NoPlan, PlanSettings, PlanStep,
+    SearchStats, ShiftSample,
 };
 pub use file::{
     plan_sources, plan_yaml, read_plan, step_durations, verify, PlanFile, PlanTiming, StepCheck,

@@ -1366,3 +1366,101 @@ fn cfc_climbs_a_generated_wall_where_a_lagging_finger_once_fell_back_onto_the_ho
     assert!(r.max_tracking_error < 0.01, "{} m", r.max_tracking_error);
     assert!(r.penetrations.is_empty(), "{:?}", r.penetrations);
 }
+
+/// The smallest singular value of end effector `e`'s contact point's Jacobian over its own
+/// joints, by central differences of forward kinematics, over the limb's length.
+fn conditioning_by_differences(m: &Model, base: &climb::Iso3, q: &[f64], e: usize) -> f64 {
+    let ee = climb::model::EndEffectorId(e as u32);
+    let chain = m.chain_coordinates(m.end_effectors()[e].body);
+    let cols: Vec<usize> = (0..m.nq()).filter(|&j| chain[j]).collect();
+    let point = |q: &[f64]| {
+        let mut d = Data::new(m);
+        climb::forward_kinematics(m, &mut d, base, q).unwrap();
+        climb::kinematics::contact_positions(m, &mut d);
+        d.contact_positions[e]
+    };
+    let h = 1e-6;
+    let a = nalgebra::DMatrix::from_fn(3, cols.len(), |r, k| {
+        let (mut up, mut down) = (q.to_vec(), q.to_vec());
+        up[cols[k]] += h;
+        down[cols[k]] -= h;
+        (point(&up)[r] - point(&down)[r]) / (2.0 * h)
+    });
+    let s = a.singular_values();
+    s.iter().copied().fold(f64::INFINITY, f64::min) / climb::plan::limb_length(m, ee)
+}
+
+#[test]
+fn a_limbs_conditioning_is_its_jacobians_smallest_singular_value_over_its_length() {
+    let (m, h, s) = wall();
+    let mut q = s.q.clone();
+    let mut d = Data::new(&m);
+    for stretch in [false, true] {
+        if stretch {
+            // fl's elbow straight: the limb at full stretch, singular.
+            let elbow = (0..m.nq())
+                .find(|&i| m.coordinate_name(i) == "fl_elbow")
+                .unwrap();
+            q[elbow] = 0.0;
+        }
+        climb::kinematics::update_kinematics(&m, &mut d, &s.base, &q, &h.gravity).unwrap();
+        for e in 0..m.end_effectors().len() {
+            let ee = climb::model::EndEffectorId(e as u32);
+            let got = climb::plan::limb_conditioning(&m, &d, ee);
+            let want = conditioning_by_differences(&m, &s.base, &q, e);
+            assert!((got - want).abs() < 1e-6, "{e}: {got} against {want}");
+            if stretch && e == 0 {
+                assert!(got < 1e-6, "a straight limb: {got}");
+            } else {
+                assert!(got > 0.03, "{e} at the start: {got}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_singularity_margin_keeps_every_limb_that_holds_off_full_stretch() {
+    let (m, h, s) = wall();
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    // The worst conditioning of any stance of a plan: every shift sample (all its contacts)
+    // and every sample of every limb move (the supporting contacts).
+    let worst = |plan: &climb::plan::ClimbPlan| {
+        let mut d = Data::new(&m);
+        let mut worst = f64::INFINITY;
+        for st in &plan.steps {
+            let supporting = st.supporting();
+            let stances = st
+                .shift
+                .iter()
+                .map(|x| (&x.base, &x.q, &st.contacts))
+                .chain(st.limb_move.q.iter().map(|q| (&st.base, q, &supporting)));
+            for (base, q, contacts) in stances {
+                climb::kinematics::update_kinematics(&m, &mut d, base, q, &h.gravity).unwrap();
+                for c in contacts.iter() {
+                    worst = worst.min(climb::plan::limb_conditioning(&m, &d, c.end_effector));
+                }
+            }
+        }
+        worst
+    };
+    let plain = plan_climb(&m, &h, &s, &goal, &settings(), None)
+        .unwrap()
+        .unwrap();
+    let margin = 0.05;
+    let plain_worst = worst(&plain);
+    assert!(plain_worst < margin, "{plain_worst}");
+    let set = PlanSettings {
+        singularity_margin: margin,
+        ..settings()
+    };
+    let plan = plan_climb(&m, &h, &s, &goal, &set, None)
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
+    let kept = worst(&plan);
+    assert!(kept >= margin - 1e-9, "{kept}");
+    let bad = PlanSettings {
+        singularity_margin: -0.1,
+        ..settings()
+    };
+    assert!(plan_climb(&m, &h, &s, &goal, &bad, None).is_err());
+}
