@@ -92,7 +92,9 @@ pub struct Hit {
 pub struct CollisionData {
     poses: Vec<Pose>,
     aabbs: Vec<Aabb>,
-    order: Vec<(f64, u32)>,
+    /// The pairs by their boxes' gap (its bits: gaps are ≥ 0, so they order as the
+    /// numbers), nearest first once made a heap.
+    order: Vec<std::cmp::Reverse<(u64, u32)>>,
     /// Pairs in collision (distance below the margin), deepest first.
     pub hits: Vec<Hit>,
     /// Smallest signed distance over every checked pair (m; `+∞` when nothing is checked).
@@ -223,27 +225,32 @@ pub fn check_collisions(
     out.exact_tests = 0;
     let np = cm.pairs.len();
     for (k, &(i, j)) in cm.pairs.iter().enumerate() {
-        out.order
-            .push((gap(&out.aabbs[i], &out.aabbs[j]), k as u32));
+        out.order.push(std::cmp::Reverse((
+            gap(&out.aabbs[i], &out.aabbs[j]).to_bits(),
+            k as u32,
+        )));
     }
     for (oi, o) in env.obstacles.iter().enumerate() {
         for (si, s) in cm.shapes.iter().enumerate() {
             if out.excluded.contains(&(s.link, oi)) {
                 continue;
             }
-            out.order.push((
-                gap(&out.aabbs[si], &o.aabb),
+            out.order.push(std::cmp::Reverse((
+                gap(&out.aabbs[si], &o.aabb).to_bits(),
                 (np + oi * cm.shapes.len() + si) as u32,
-            ));
+            )));
         }
     }
     out.pairs_checked = out.order.len();
-    out.order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    // Nearest boxes first, taken off a heap (built in linear time, in the same buffer) only
+    // up to the first pair that cannot be nearer than the best: sorting every pair was a
+    // sixth of a climb's planning.
+    let mut heap = std::collections::BinaryHeap::from(std::mem::take(&mut out.order));
     let margin = settings.margin;
     let mut best = f64::INFINITY;
     let mut closest = None;
-    for idx in 0..out.order.len() {
-        let (g, k) = out.order[idx];
+    while let Some(std::cmp::Reverse((bits, k))) = heap.pop() {
+        let g = f64::from_bits(bits);
         // The AABB gap bounds the distance from below only when the boxes are apart (g > 0):
         // overlapping boxes (g = 0) can hide any penetration, which a negative margin must
         // still see.
@@ -281,8 +288,10 @@ pub fn check_collisions(
         out.exact_tests += 1;
         // Witnesses within reach of the best distance so far (or the margin).
         let reach = best.min(1e3).max(margin).max(g) + 1e-9;
-        let c = parry3d_f64::query::contact(pa, &**sa, pb, &**sb, reach)
-            .map_err(|_| Error::invalid("collision query", "unsupported shape pair"))?;
+        let Ok(c) = parry3d_f64::query::contact(pa, &**sa, pb, &**sb, reach) else {
+            out.order = heap.into_vec();
+            return Err(Error::invalid("collision query", "unsupported shape pair"));
+        };
         let Some(mut c) = c else { continue };
         if c.dist.abs() < 1e-9 {
             // parry's EPA gives up (returns 0) on some deep, face-aligned overlaps of convex
@@ -324,6 +333,7 @@ pub fn check_collisions(
             out.hits.push(hit);
         }
     }
+    out.order = heap.into_vec();
     out.hits
         .sort_unstable_by(|x, y| x.distance.total_cmp(&y.distance));
     // One entry per link pair (the deepest), however many shapes each link has.
