@@ -546,24 +546,27 @@ fn finish(
     }
     report.statics_feasible = report.verdict == Verdict::Feasible;
     if let (Some((cm, env)), Some(cs)) = (collision, &settings.collision) {
-        let cd = query_stance(model, holds, stance, (cm, env), cs, &mut data)?;
+        let cd = query_stance(model, holds, stance, (cm, env), cs, false, &mut data)?;
         collision_results(model, env, &cd, cs.margin, &mut report);
     }
     Ok(report)
 }
 
 /// The collision query of `stance`'s configuration, its end effectors excused on their
-/// holds' surfaces; `data` gets the configuration's forward kinematics.
+/// holds' surfaces (only the pairs within the margin with `hits_only`,
+/// [`CollisionData::hits_only`]); `data` gets the configuration's forward kinematics.
 fn query_stance(
     model: &Model,
     holds: &HoldSet,
     stance: &Stance,
     (cm, env): (&CollisionModel, &Environment),
     cs: &CollisionSettings,
+    hits_only: bool,
     data: &mut Data,
 ) -> Result<CollisionData> {
     crate::kinematics::forward_kinematics(model, data, &stance.base, &stance.q)?;
     let mut cd = CollisionData::new(cm, env);
+    cd.hits_only = hits_only;
     let points = stance.contact_points(holds);
     cd.exclude_hold_surfaces(model, cm, env, &points, cs.hold_surface_tolerance);
     check_collisions(model, cm, env, data, cs, &mut cd)?;
@@ -599,7 +602,7 @@ pub fn stance_collision(
 ) -> Result<Option<String>> {
     let mut data = Data::new(model);
     let cs = CollisionSettings::default();
-    let cd = query_stance(model, holds, stance, (cm, env), &cs, &mut data)?;
+    let cd = query_stance(model, holds, stance, (cm, env), &cs, true, &mut data)?;
     Ok(cd
         .hits
         .iter()

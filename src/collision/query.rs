@@ -107,6 +107,11 @@ pub struct CollisionData {
     pub pairs_checked: usize,
     /// `(link, obstacle)` pairs excluded (end effectors on their holds' surfaces).
     pub excluded: Vec<(LinkId, usize)>,
+    /// Look only for the pairs closer than the margin (default false): a query that needs
+    /// no more than whether anything collides (a planner's) skips the exact tests of pairs
+    /// beyond it, and `min_distance` and `closest` then cover only the pairs whose boxes come
+    /// within the margin (`+∞` and `None` when none do).
+    pub hits_only: bool,
 }
 
 impl CollisionData {
@@ -123,6 +128,7 @@ impl CollisionData {
             exact_tests: 0,
             pairs_checked: 0,
             excluded: Vec::new(),
+            hits_only: false,
         }
     }
 
@@ -167,6 +173,19 @@ impl CollisionData {
 fn gap(a: &Aabb, b: &Aabb) -> f64 {
     let d = (a.mins - b.maxs).max(b.mins - a.maxs).max(Vector::ZERO);
     d.length()
+}
+
+/// `shape`'s box at `pose`: a cylinder's in closed form (along world axis `i`, `|a_i|·h +
+/// r·√(1 − a_i²)` about its centre, `a` its axis; parry takes six support points, a tenth of
+/// a climb's planning), any other shape's by parry.
+fn aabb_of(shape: &parry3d_f64::shape::SharedShape, pose: &Pose) -> Aabb {
+    let Some(c) = shape.as_cylinder() else {
+        return shape.compute_aabb(pose);
+    };
+    let a = pose.rotation * Vector::Y;
+    let e = |ai: f64| ai.abs() * c.half_height + c.radius * (1.0 - ai * ai).max(0.0).sqrt();
+    let half = Vector::new(e(a.x), e(a.y), e(a.z));
+    Aabb::new(pose.translation - half, pose.translation + half)
 }
 
 fn v3(v: Vector) -> Vec3 {
@@ -217,7 +236,7 @@ pub fn check_collisions(
             ));
         }
         let p = to_pose(&w);
-        out.aabbs[i] = s.shape.compute_aabb(&p);
+        out.aabbs[i] = aabb_of(&s.shape, &p);
         out.poses[i] = p;
     }
     out.order.clear();
@@ -254,7 +273,7 @@ pub fn check_collisions(
         // The AABB gap bounds the distance from below only when the boxes are apart (g > 0):
         // overlapping boxes (g = 0) can hide any penetration, which a negative margin must
         // still see.
-        if g > 0.0 && g > best && g > margin {
+        if g > 0.0 && g > margin && (out.hits_only || g > best) {
             break;
         }
         let k = k as usize;
@@ -356,5 +375,37 @@ pub fn other_name<'a>(model: &'a Model, env: &'a Environment, o: &Other) -> &'a 
     match o {
         Other::Link(l) => &model.links[l.idx()].name,
         Other::Obstacle(i) => &env.obstacles[*i].name,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d_f64::math::Rot3;
+    use parry3d_f64::shape::SharedShape;
+
+    #[test]
+    fn a_cylinders_box_in_closed_form_is_parrys() {
+        let c = SharedShape::cylinder(0.07, 0.02);
+        for k in 0..50 {
+            let t = k as f64;
+            let axis = Vector::new((1.3 * t).sin(), (0.7 * t).cos(), 0.3 + (2.1 * t).sin());
+            let pose = Pose::from_parts(
+                Vector::new(0.1 * t, -0.2, 0.05 * t),
+                Rot3::from_scaled_axis(axis.normalize() * (0.37 * t)),
+            );
+            let (got, want) = (aabb_of(&c, &pose), c.compute_aabb(&pose));
+            let err = (got.mins - want.mins)
+                .abs()
+                .max((got.maxs - want.maxs).abs());
+            assert!(err.max_element() < 1e-12, "{k}: {got:?} against {want:?}");
+        }
+        // Other shapes are parry's own.
+        let b = SharedShape::cuboid(0.1, 0.2, 0.3);
+        let pose = Pose::from_parts(
+            Vector::new(1.0, 2.0, 3.0),
+            Rot3::from_scaled_axis(Vector::X),
+        );
+        assert_eq!(aabb_of(&b, &pose), b.compute_aabb(&pose));
     }
 }
