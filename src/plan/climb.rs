@@ -494,15 +494,10 @@ pub fn plan_climb(
     let threshold = 1.0 - s.torque_margin;
     let r0 = p.ratio(&start.contacts, &start.base, &start.q)?;
     if r0 > threshold {
+        let why = p.why(&start.contacts, &start.base, &start.q, r0)?;
         return Err(Error::invalid(
             "plan start",
-            format!(
-                "stance '{}' does not hold with margin: min-max torque ratio {} with friction \
-                 × {} (at most {threshold})",
-                start.name,
-                fmt_ratio(r0),
-                s.friction_scale
-            ),
+            format!("stance '{}' does not hold with margin: {why}", start.name),
         ));
     }
     if p.collides(&start.contacts, &start.base, &start.q)? {
@@ -911,6 +906,24 @@ pub fn limb_conditioning(model: &Model, data: &crate::data::Data, e: EndEffector
     smallest / limb_length(model, e).max(1e-9)
 }
 
+/// The limb of `contacts` nearest a singularity by `data` ([`limb_conditioning`]) and its
+/// conditioning; `None` without contacts.
+fn least_conditioned(
+    model: &Model,
+    data: &crate::data::Data,
+    contacts: &[Contact],
+) -> Option<(f64, EndEffectorId)> {
+    contacts
+        .iter()
+        .map(|c| {
+            (
+                limb_conditioning(model, data, c.end_effector),
+                c.end_effector,
+            )
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+}
+
 /// The length of an end effector's limb from its first joint: the later joints' offsets and its
 /// contact point's (m).
 pub fn limb_length(model: &Model, e: EndEffectorId) -> f64 {
@@ -1042,15 +1055,38 @@ impl Planner<'_> {
         let need = settings.singularity_margin;
         if need > 0.0 {
             let threshold = 1.0 - settings.torque_margin;
-            let worst = contacts
-                .iter()
-                .map(|c| limb_conditioning(model, &data, c.end_effector))
-                .fold(f64::INFINITY, f64::min);
-            if worst < need {
-                return Ok(ratio.max(threshold + 0.01 + (need - worst) / need));
+            if let Some((worst, _)) = least_conditioned(model, &data, contacts) {
+                if worst < need {
+                    return Ok(ratio.max(threshold + 0.01 + (need - worst) / need));
+                }
             }
         }
         Ok(ratio)
+    }
+
+    /// Why a stance whose [`ratio`](Self::ratio) `r` is past the threshold fails, in words:
+    /// its min-max torque ratio, or the limb nearer a singularity than the margin (whose
+    /// penalty `r` then is).
+    fn why(&self, contacts: &[Contact], base: &Iso3, q: &[f64], r: f64) -> Result<String> {
+        let (need, threshold) = (
+            self.settings.singularity_margin,
+            1.0 - self.settings.torque_margin,
+        );
+        if need > 0.0 {
+            let data = stance_at(contacts, base, q).kinematics(self.model, self.holds)?;
+            let worst = least_conditioned(self.model, &data, contacts);
+            if let Some((k, e)) = worst.filter(|(k, _)| *k < need) {
+                return Ok(format!(
+                    "the {} limb {k:.3} from a singularity, at least {need}",
+                    self.model.end_effector_name(e)
+                ));
+            }
+        }
+        Ok(format!(
+            "min-max torque ratio {} with friction × {}, at most {threshold}",
+            fmt_ratio(r),
+            self.settings.friction_scale
+        ))
     }
 
     /// The support margin of `contacts` at (`base`, `q`) (m, signed; friction scaled): how
@@ -1264,14 +1300,11 @@ impl Planner<'_> {
             let k = (0..3)
                 .max_by(|a, b| ratios[*a].total_cmp(&ratios[*b]))
                 .expect("three");
+            let why = self.why(&sets[k], &base, &qs[k], ratios[k])?;
             return Ok(Err(format!(
-                "no chassis position tried holds the stance {} with margin (best min-max \
-                 torque ratio {} at [{:.3}, {:.3}, {:.3}], at most {threshold})",
-                names[k],
-                fmt_ratio(ratios[k]),
-                tbest.x,
-                tbest.y,
-                tbest.z
+                "no chassis position tried holds the stance {} with margin (best at [{:.3}, \
+                 {:.3}, {:.3}]: {why})",
+                names[k], tbest.x, tbest.y, tbest.z
             )));
         }
         // (The supporting stance's lifted limb is still at its hold: the limb's path is
@@ -1397,13 +1430,10 @@ impl Planner<'_> {
             };
             let r = self.ratio(&contacts, &base, &q)?;
             if r > threshold {
+                let why = self.why(&contacts, &base, &q, r)?;
                 return Ok(Err(format!(
-                    "the shift does not hold with margin at [{:.3}, {:.3}, {:.3}] (min-max \
-                     torque ratio {})",
-                    t.x,
-                    t.y,
-                    t.z,
-                    fmt_ratio(r)
+                    "the shift does not hold with margin at [{:.3}, {:.3}, {:.3}] ({why})",
+                    t.x, t.y, t.z
                 )));
             }
             if self.collides(&contacts, &base, &q)? {
@@ -1457,13 +1487,11 @@ impl Planner<'_> {
             }
             if r > threshold {
                 let p = mv.points[k];
+                let why = self.why(&support, &pending.base, q, r)?;
                 return Ok(Err(format!(
                     "the supporting limbs do not hold with margin at sample {k} of the limb's \
-                     path, its point at [{:.3}, {:.3}, {:.3}] (min-max torque ratio {})",
-                    p.x,
-                    p.y,
-                    p.z,
-                    fmt_ratio(r)
+                     path, its point at [{:.3}, {:.3}, {:.3}] ({why})",
+                    p.x, p.y, p.z
                 )));
             }
             worst = worst.max(r);
@@ -1482,10 +1510,14 @@ impl Planner<'_> {
             &after.limb_move.q[last],
         )?;
         if r_after > threshold {
+            let why = self.why(
+                &after.contacts_after(),
+                &pending.base,
+                &after.limb_move.q[last],
+                r_after,
+            )?;
             return Ok(Err(format!(
-                "the stance after it does not hold with margin on the limb's branch (min-max \
-                 torque ratio {})",
-                fmt_ratio(r_after)
+                "the stance after it does not hold with margin on the limb's branch ({why})"
             )));
         }
         let margins = if need > 0.0 {
