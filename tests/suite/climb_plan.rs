@@ -1463,4 +1463,16 @@ fn a_singularity_margin_keeps_every_limb_that_holds_off_full_stretch() {
         ..settings()
     };
     assert!(plan_climb(&m, &h, &s, &goal, &bad, None).is_err());
+    // A start short of the margin is refused, naming the limb, not a torque ratio.
+    let strict = PlanSettings {
+        singularity_margin: 0.9,
+        ..settings()
+    };
+    let e = plan_climb(&m, &h, &s, &goal, &strict, None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("from a singularity, at least 0.9") && !e.contains("torque ratio"),
+        "{e}"
+    );
 }
