@@ -17,6 +17,7 @@ pub use outcome::{
     Cause, CheckReport, CheckSettings, CollisionResult, ContactResult, Diagnosis, JointResult,
     Objective, SurfaceResult, Verdict,
 };
+pub(crate) use run::stance_collision_in;
 pub use run::{
     balanced_stance, check, check_with, collision_free_stance, free_passive_joints,
     stance_collides, stance_collision, write_lp, Checker,

@@ -546,31 +546,42 @@ fn finish(
     }
     report.statics_feasible = report.verdict == Verdict::Feasible;
     if let (Some((cm, env)), Some(cs)) = (collision, &settings.collision) {
-        let cd = query_stance(model, holds, stance, (cm, env), cs, false, &mut data)?;
+        let cd = query_stance(model, holds, stance, (cm, env), cs, &mut data)?;
         collision_results(model, env, &cd, cs.margin, &mut report);
     }
     Ok(report)
 }
 
 /// The collision query of `stance`'s configuration, its end effectors excused on their
-/// holds' surfaces (only the pairs within the margin with `hits_only`,
-/// [`CollisionData::hits_only`]); `data` gets the configuration's forward kinematics.
+/// holds' surfaces; `data` gets the configuration's forward kinematics.
 fn query_stance(
     model: &Model,
     holds: &HoldSet,
     stance: &Stance,
     (cm, env): (&CollisionModel, &Environment),
     cs: &CollisionSettings,
-    hits_only: bool,
     data: &mut Data,
 ) -> Result<CollisionData> {
     crate::kinematics::forward_kinematics(model, data, &stance.base, &stance.q)?;
     let mut cd = CollisionData::new(cm, env);
-    cd.hits_only = hits_only;
+    query_in(model, holds, stance, (cm, env), cs, data, &mut cd)?;
+    Ok(cd)
+}
+
+/// The collision query of `stance` into `cd`, its forward kinematics already in `data`, its
+/// end effectors excused on their holds' surfaces.
+fn query_in(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    (cm, env): (&CollisionModel, &Environment),
+    cs: &CollisionSettings,
+    data: &Data,
+    cd: &mut CollisionData,
+) -> Result<()> {
     let points = stance.contact_points(holds);
     cd.exclude_hold_surfaces(model, cm, env, &points, cs.hold_surface_tolerance);
-    check_collisions(model, cm, env, data, cs, &mut cd)?;
-    Ok(cd)
+    check_collisions(model, cm, env, data, cs, cd)
 }
 
 /// Whether `stance` collides with itself or `env`, its end effectors excused on their holds'
@@ -601,8 +612,35 @@ pub fn stance_collision(
     env: &Environment,
 ) -> Result<Option<String>> {
     let mut data = Data::new(model);
-    let cs = CollisionSettings::default();
-    let cd = query_stance(model, holds, stance, (cm, env), &cs, true, &mut data)?;
+    crate::kinematics::forward_kinematics(model, &mut data, &stance.base, &stance.q)?;
+    let mut cd = CollisionData::new(cm, env);
+    stance_collision_in(model, holds, stance, (cm, env), &data, &mut cd)
+}
+
+/// [`stance_collision`] with `stance`'s forward kinematics already in `data` and the query's
+/// buffers `cd` (made for `cm` and `env`) reused: for a caller that checks many
+/// configurations of one robot, as a limb's path does.
+///
+/// # Errors
+/// As [`check_collisions`].
+pub(crate) fn stance_collision_in(
+    model: &Model,
+    holds: &HoldSet,
+    stance: &Stance,
+    (cm, env): (&CollisionModel, &Environment),
+    data: &Data,
+    cd: &mut CollisionData,
+) -> Result<Option<String>> {
+    cd.hits_only = true;
+    query_in(
+        model,
+        holds,
+        stance,
+        (cm, env),
+        &CollisionSettings::default(),
+        data,
+        cd,
+    )?;
     Ok(cd
         .hits
         .iter()

@@ -14,8 +14,8 @@
 //! needs only the collision query climb has (no maintained Rust motion-planning crate takes a
 //! URDF tree and parry shapes).
 
-use crate::check::stance_collision;
-use crate::collision::{CollisionModel, Environment};
+use crate::check::stance_collision_in;
+use crate::collision::{CollisionData, CollisionModel, Environment};
 use crate::data::Data;
 use crate::error::{Error, Result};
 use crate::holds::{HoldId, HoldSet};
@@ -301,6 +301,7 @@ fn limb_move_with(
             })
             .collect(),
         fk: Data::new(model),
+        query: collision.map(|(cm, env)| CollisionData::new(cm, env)),
     };
     let (h0, h1) = (holds.get(from), holds.get(to));
     let (d0, d1) = (
@@ -455,6 +456,8 @@ struct Mover<'a> {
     /// The stance's contacts with the limb on the target, by name.
     contacts: Vec<(String, String)>,
     fk: Data,
+    /// The collision query's buffers, reused for every sample (with `fk`'s kinematics).
+    query: Option<CollisionData>,
 }
 
 impl Mover<'_> {
@@ -654,15 +657,19 @@ impl Mover<'_> {
             residuals: Vec::new(),
             solved: Vec::new(),
         };
+        // (`point_at` left `q`'s forward kinematics in `fk`.)
+        let Some(query) = self.query.as_mut() else {
+            return Ok(None);
+        };
         Ok(
-            stance_collision(self.model, &self.scratch, &at, cm, env)?.map(|with| {
-                Blocked::Collision {
+            stance_collision_in(self.model, &self.scratch, &at, (cm, env), &self.fk, query)?.map(
+                |with| Blocked::Collision {
                     phase,
                     sample,
                     point,
                     with,
-                }
-            }),
+                },
+            ),
         )
     }
 
