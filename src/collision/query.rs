@@ -109,8 +109,8 @@ pub struct CollisionData {
     pub excluded: Vec<(LinkId, usize)>,
     /// Look only for the pairs closer than the margin (default false): a query that needs
     /// no more than whether anything collides (a planner's) skips the exact tests of pairs
-    /// beyond it, and `min_distance` and `closest` then cover only the pairs whose boxes come
-    /// within the margin (`+∞` and `None` when none do).
+    /// beyond it, and `min_distance` and `closest` then cover only the pairs whose boxes
+    /// overlap or come within the margin (`+∞` and `None` when none do).
     pub hits_only: bool,
 }
 
