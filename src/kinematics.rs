@@ -220,6 +220,26 @@ pub fn contact_jacobians(model: &Model, data: &mut Data) {
     data.contact_jacobians = jacobians;
 }
 
+/// [`contact_jacobians`] for the end effectors `which` only (indices into
+/// `model.end_effectors()`; the others' Jacobians are left as they were), every contact
+/// position: for an inverse kinematics that moves some limbs. Requires
+/// [`forward_kinematics`]. Does not allocate.
+pub fn contact_jacobians_of(model: &Model, data: &mut Data, which: &[usize]) {
+    contact_positions(model, data);
+    let mut jacobians = std::mem::take(&mut data.contact_jacobians);
+    for &i in which {
+        let body = model.end_effectors[i].body;
+        point_jacobian(
+            model,
+            data,
+            body,
+            &data.contact_positions[i],
+            &mut jacobians[i],
+        );
+    }
+    data.contact_jacobians = jacobians;
+}
+
 /// Whole-body centre of mass into `data.com`, with each body's subtree mass and first
 /// moment (`data.subtree_mass`, `data.subtree_moment`). Requires [`forward_kinematics`].
 pub fn center_of_mass(model: &Model, data: &mut Data) {

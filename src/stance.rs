@@ -653,6 +653,18 @@ fn solve_group(
     let m: usize = members.iter().map(|&ci| ik_rows(model, &cs[ci])).sum();
     let mut jac: DMatrix<f64> = DMatrix::zeros(m, coords.len());
     let mut err: DVector<f64> = DVector::zeros(m);
+    // The end effectors whose Jacobians the rows read: each member's, or its surface's
+    // corners.
+    let mut moved: Vec<usize> = Vec::new();
+    for &ci in members {
+        let e = cs[ci].end_effector.idx();
+        match model.end_effectors[e].surface {
+            Some(s) => moved.extend(s.first.idx()..s.first.idx() + s.count),
+            None => moved.push(e),
+        }
+    }
+    moved.sort_unstable();
+    moved.dedup();
     for attempt in 0..=ik.restarts {
         for (k, &i) in coords.iter().enumerate() {
             q[i] = if attempt == 0 && !random_start {
@@ -669,7 +681,7 @@ fn solve_group(
         let mut e_norm = f64::INFINITY;
         for _ in 0..ik.max_iterations {
             crate::kinematics::forward_kinematics(model, data, base, q)?;
-            crate::kinematics::contact_jacobians(model, data);
+            crate::kinematics::contact_jacobians_of(model, data, &moved);
             let mut r = 0;
             for &ci in members {
                 let c = cs[ci];
