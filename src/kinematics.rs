@@ -206,18 +206,7 @@ pub fn contact_positions(model: &Model, data: &mut Data) {
 /// Contact positions and their 3 × nv Jacobians into `data.contact_positions` and
 /// `data.contact_jacobians`. Requires [`forward_kinematics`].
 pub fn contact_jacobians(model: &Model, data: &mut Data) {
-    contact_positions(model, data);
-    // Take the buffers out for the borrow checker; an empty Vec does not allocate.
-    let mut jacobians = std::mem::take(&mut data.contact_jacobians);
-    for (i, (e, j)) in model
-        .end_effectors
-        .iter()
-        .zip(jacobians.iter_mut())
-        .enumerate()
-    {
-        point_jacobian(model, data, e.body, &data.contact_positions[i], j);
-    }
-    data.contact_jacobians = jacobians;
+    jacobians_of(model, data, 0..model.end_effectors.len());
 }
 
 /// [`contact_jacobians`] for the end effectors `which` only (indices into
@@ -225,9 +214,15 @@ pub fn contact_jacobians(model: &Model, data: &mut Data) {
 /// position: for an inverse kinematics that moves some limbs. Requires
 /// [`forward_kinematics`]. Does not allocate.
 pub fn contact_jacobians_of(model: &Model, data: &mut Data, which: &[usize]) {
+    jacobians_of(model, data, which.iter().copied());
+}
+
+/// Every contact position, and the Jacobians of the end effectors `which`.
+fn jacobians_of(model: &Model, data: &mut Data, which: impl Iterator<Item = usize>) {
     contact_positions(model, data);
+    // Take the buffers out for the borrow checker; an empty Vec does not allocate.
     let mut jacobians = std::mem::take(&mut data.contact_jacobians);
-    for &i in which {
+    for i in which {
         let body = model.end_effectors[i].body;
         point_jacobian(
             model,
