@@ -71,6 +71,57 @@ pub struct Data {
     /// The coordinate tree whose branches make `M`, and its factor, sparse
     /// ([`Model::coordinate_tree`]), set by [`Data::new`].
     pub mass_tree: CoordinateTree,
+    /// The model's joints as flat tables for the dynamics' inner loops, set by [`Data::new`].
+    pub(crate) joints: JointTable,
+}
+
+/// Per joint, what the dynamics' loops read of the model's tree, looked up once at
+/// [`Data::new`]: its body and that body's parent (indices; the base is body 0), its column
+/// in the velocity coordinates (`model.joint_offset()` included) and multiplier (a mimic
+/// joint's), and its ancestor-or-self joints (itself first, then toward the base) with theirs.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct JointTable {
+    pub(crate) body: Vec<usize>,
+    pub(crate) parent: Vec<usize>,
+    pub(crate) column: Vec<usize>,
+    pub(crate) multiplier: Vec<f64>,
+    /// Joint `j`'s chain is `chain[chain_start[j]..chain_start[j + 1]]`.
+    pub(crate) chain_start: Vec<usize>,
+    /// (joint, column, multiplier) of each ancestor-or-self joint.
+    pub(crate) chain: Vec<(usize, usize, f64)>,
+}
+
+impl JointTable {
+    fn new(model: &Model) -> JointTable {
+        let off = model.joint_offset();
+        let mut t = JointTable::default();
+        t.chain_start.push(0);
+        for j in &model.joints {
+            let b = j.body.idx();
+            t.body.push(b);
+            t.parent
+                .push(model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0));
+            t.column.push(off + j.coordinate.index());
+            t.multiplier.push(j.coordinate.multiplier());
+            let mut k = Some(j.body);
+            while let Some(kb) = k {
+                let Some(jk) = model.bodies[kb.idx()].joint else {
+                    break;
+                };
+                let c = &model.joints[jk.idx()].coordinate;
+                t.chain.push((jk.idx(), off + c.index(), c.multiplier()));
+                k = model.bodies[kb.idx()].parent;
+            }
+            t.chain_start.push(t.chain.len());
+        }
+        t
+    }
+
+    /// Joint `j`'s ancestor-or-self joints, itself first.
+    #[inline]
+    pub(crate) fn chain(&self, j: usize) -> &[(usize, usize, f64)] {
+        &self.chain[self.chain_start[j]..self.chain_start[j + 1]]
+    }
 }
 
 impl Data {
@@ -113,6 +164,7 @@ impl Data {
             mass_factor: vec![0.0; tree.entries()],
             mass_pivots: vec![0.0; nv],
             mass_tree: tree,
+            joints: JointTable::new(model),
         }
     }
 }

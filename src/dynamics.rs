@@ -12,7 +12,7 @@ use crate::data::Data;
 use crate::error::Result;
 use crate::math::check_vec;
 use crate::math::{Force, Inertia, Motion, Vec3};
-use crate::model::{Base, Model};
+use crate::model::{Base, Model, MAX_ROOT};
 
 /// The base's motion subspace: column `k` is the world spatial twist of base coordinate `k`
 /// (only the first `model.base.nv()` entries are meaningful).
@@ -53,30 +53,21 @@ pub fn mass_matrix(model: &Model, data: &mut Data) {
     let n = model.nv();
     let m = data.mass_matrix.as_mut_slice();
     m.fill(0.0);
-    let off = model.joint_offset();
     let nbase = model.base.nv();
     let p = data.world_from_base.translation.vector;
-    for (ji, j) in model.joints.iter().enumerate() {
-        let b = j.body;
-        let f = data.composite[b.idx()].apply(&data.joint_motion[ji]);
-        let ci = off + j.coordinate.index();
-        let mi = j.coordinate.multiplier();
+    let t = &data.joints;
+    for ji in 0..t.body.len() {
+        let f = data.composite[t.body[ji]].apply(&data.joint_motion[ji]);
+        let (ci, mi) = (t.column[ji], t.multiplier[ji]);
         // Ancestor-or-self joints.
-        let mut k = Some(b);
-        while let Some(kb) = k {
-            let Some(jk) = model.bodies[kb.idx()].joint else {
-                break;
-            };
-            let jkj = &model.joints[jk.idx()];
-            let ck = off + jkj.coordinate.index();
-            let val = mi * jkj.coordinate.multiplier() * data.joint_motion[jk.idx()].dot(&f);
-            if jk.idx() == ji {
+        for &(jk, ck, mk) in t.chain(ji) {
+            let val = mi * mk * data.joint_motion[jk].dot(&f);
+            if jk == ji {
                 m[ci * n + ci] += val;
             } else {
                 m[ck * n + ci] += val;
                 m[ci * n + ck] += val;
             }
-            k = model.bodies[kb.idx()].parent;
         }
         let rows = base_rows(&model.base, &p, &f);
         for (r, x) in rows.iter().enumerate().take(nbase) {
@@ -151,12 +142,10 @@ fn rnea_passes(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec
     a0.lin -= g_acc;
     data.velocity[0] = v0;
     data.acceleration[0] = a0;
-    let off = model.joint_offset();
-    for (ji, j) in model.joints.iter().enumerate() {
-        let b = j.body.idx();
-        let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
-        let c = off + j.coordinate.index();
-        let mu = j.coordinate.multiplier();
+    let t = &data.joints;
+    for ji in 0..t.body.len() {
+        let (b, parent) = (t.body[ji], t.parent[ji]);
+        let (c, mu) = (t.column[ji], t.multiplier[ji]);
         let s = data.joint_motion[ji];
         let vb = data.velocity[parent].add_scaled(&s, mu * v[c]);
         let sq = Motion {
@@ -177,13 +166,11 @@ fn rnea_passes(model: &Model, data: &mut Data, v: &[f64], a: &[f64], g_acc: &Vec
         data.force[b] = f;
     }
     data.tau.as_mut_slice().fill(0.0);
-    for ji in (0..model.joints.len()).rev() {
-        let j = &model.joints[ji];
-        let b = j.body.idx();
+    let t = &data.joints;
+    for ji in (0..t.body.len()).rev() {
+        let (b, parent) = (t.body[ji], t.parent[ji]);
         let f = data.force[b];
-        data.tau[off + j.coordinate.index()] +=
-            j.coordinate.multiplier() * data.joint_motion[ji].dot(&f);
-        let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        data.tau[t.column[ji]] += t.multiplier[ji] * data.joint_motion[ji].dot(&f);
         data.force[parent] += f;
     }
     // Bodies without a joint other than the base do not exist (body i > 0 has a joint), so
@@ -321,6 +308,9 @@ pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
     let tree = &data.mass_tree;
     let l = &mut data.mass_factor;
     let d = &mut data.mass_pivots;
+    if let Some((start, chain)) = tree.layout() {
+        return factor_along(m, n, tree.root(), start, chain, l, d);
+    }
     // M is symmetric and column-major: its column i is row i.
     for i in 0..n {
         let mi = &m[i * n..(i + 1) * n];
@@ -381,6 +371,98 @@ pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
                 *x *= inv;
             }
             s -= (u * inv) * u.transpose();
+        }
+    }
+    true
+}
+
+/// Whether a pivot `dk` of the factor can be trusted against its diagonal entry `mkk`.
+#[inline]
+fn pivot_ok(dk: f64, mkk: f64) -> bool {
+    dk.is_finite() && dk > 0.0 && dk > 1e-13 * mkk.abs()
+}
+
+/// [`mass_matrix_factor`] on a stored tree layout (`start`, `chain`: [`CoordinateTree::layout`])
+/// with a root block of `r` coordinates: the same operations in the same order, each row's
+/// chain looked up once, the root block updated in its lower triangle (it is symmetric) in a
+/// fixed-size array.
+///
+/// [`CoordinateTree::layout`]: crate::model::CoordinateTree::layout
+fn factor_along(
+    m: &[f64],
+    n: usize,
+    r: usize,
+    start: &[usize],
+    chain: &[usize],
+    l: &mut [f64],
+    d: &mut [f64],
+) -> bool {
+    for i in 0..n {
+        let mi = &m[i * n..(i + 1) * n];
+        d[i] = mi[i];
+        let rows = start[i]..start[i + 1];
+        for (x, &j) in l[rows.clone()].iter_mut().zip(&chain[rows]) {
+            *x = mi[j];
+        }
+    }
+    let mut s = [[0.0f64; MAX_ROOT]; MAX_ROOT];
+    for (a, row) in s.iter_mut().enumerate().take(r) {
+        row[..=a].copy_from_slice(&m[a * n..a * n + a + 1]);
+    }
+    for k in (r..n).rev() {
+        let dk = d[k];
+        if !pivot_ok(dk, m[k * n + k]) {
+            return false;
+        }
+        let inv = 1.0 / dk;
+        let (ks, ke) = (start[k], start[k + 1]);
+        // Below the root block, its r ancestors there are the last of k's chain.
+        let depth = ke - ks - r;
+        let ck = &chain[ks..ke];
+        // Rows of ancestors lie before row k in the flat list.
+        let (lo, hi) = l.split_at_mut(ks);
+        let lk = &mut hi[..ke - ks];
+        for t in 0..depth {
+            let i = ck[t];
+            let lki = lk[t];
+            let a = lki * inv;
+            d[i] -= a * lki;
+            // The ancestors of i are the rest of k's chain.
+            for (x, y) in lo[start[i]..start[i + 1]].iter_mut().zip(&lk[t + 1..]) {
+                *x -= a * y;
+            }
+            lk[t] = a;
+        }
+        let mut u = [0.0f64; MAX_ROOT];
+        for (x, &i) in lk[depth..].iter_mut().zip(&ck[depth..]) {
+            u[i] = *x;
+            *x *= inv;
+        }
+        for (a, row) in s.iter_mut().enumerate().take(r) {
+            let ua = u[a] * inv;
+            for (x, ub) in row[..=a].iter_mut().zip(&u) {
+                *x -= ua * ub;
+            }
+        }
+    }
+    // The root block, dense: coordinate k's ancestors are k − 1, …, 0.
+    for k in (0..r).rev() {
+        let dk = s[k][k];
+        if !pivot_ok(dk, m[k * n + k]) {
+            return false;
+        }
+        d[k] = dk;
+        let inv = 1.0 / dk;
+        let sk = s[k];
+        for i in (0..k).rev() {
+            let a = sk[i] * inv;
+            for (x, y) in s[i][..=i].iter_mut().zip(&sk) {
+                *x -= a * y;
+            }
+        }
+        let rows = start[k]..start[k + 1];
+        for (x, &i) in l[rows.clone()].iter_mut().zip(&chain[rows]) {
+            *x = sk[i] * inv;
         }
     }
     true

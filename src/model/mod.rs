@@ -25,8 +25,8 @@ pub use paths::{resolve_resource, ResourcePaths};
 pub(crate) use types::list_names;
 pub use types::{
     Body, BodyId, Coordinate, CoordinateTree, EndEffector, EndEffectorId, Geometry, Inertial,
-    Joint, JointId, JointKind, Link, LinkId, Model, Shape, SurfacePoint, MAX_TORQUE_LIMIT,
-    MIN_TORQUE_LIMIT,
+    Joint, JointId, JointKind, Link, LinkId, Model, Shape, SurfacePoint, MAX_ROOT,
+    MAX_TORQUE_LIMIT, MIN_TORQUE_LIMIT,
 };
 
 pub use crate::math::tangent_basis;

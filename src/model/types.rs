@@ -425,6 +425,16 @@ impl CoordinateTree {
             TreeLayout::Dense { .. } => i * i.saturating_sub(1) / 2..i * (i + 1) / 2,
         }
     }
+    /// The tree's flat layout, when it is stored (not [`is_dense`](Self::is_dense)): `start`
+    /// (length n + 1) and `chain`, coordinate i's ancestors being `chain[start[i]..start[i + 1]]`
+    /// (its [`range`](Self::range)): for kernels that walk every row without a lookup each.
+    #[inline]
+    pub fn layout(&self) -> Option<(&[usize], &[usize])> {
+        match &self.layout {
+            TreeLayout::Tree { start, chain } => Some((start, chain)),
+            TreeLayout::Dense { .. } => None,
+        }
+    }
     /// The total length of the chains: the number of entries of `L` below the diagonal.
     pub fn entries(&self) -> usize {
         match &self.layout {
