@@ -73,6 +73,11 @@ pub struct Data {
     pub mass_tree: CoordinateTree,
     /// The model's joints as flat tables for the dynamics' inner loops, set by [`Data::new`].
     pub(crate) joints: JointTable,
+    /// Whether the poses, axes and motions are those of the last forward kinematics, at
+    /// `world_from_base` and `joint_position` (for the kinematics that place only what moved).
+    pub(crate) kinematics_current: bool,
+    /// Scratch of those kinematics: which bodies moved (one per body).
+    pub(crate) moved_bodies: Vec<bool>,
 }
 
 /// Per joint, what the dynamics' loops read of the model's tree, looked up once at
@@ -165,6 +170,8 @@ impl Data {
             mass_pivots: vec![0.0; nv],
             mass_tree: tree,
             joints: JointTable::new(model),
+            kinematics_current: false,
+            moved_bodies: vec![false; nb],
         }
     }
 }

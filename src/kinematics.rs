@@ -43,46 +43,95 @@ pub fn forward_kinematics(
     }
     data.world_from_base = *world_from_base;
     data.world_from_body[0] = *world_from_base;
-    for (ji, j) in model.joints.iter().enumerate() {
-        let qj = match j.coordinate {
-            Coordinate::Independent(i) => q[i],
-            Coordinate::Mimic {
-                index,
-                multiplier,
-                offset,
-                ..
-            } => multiplier * q[index] + offset,
-        };
-        data.joint_position[ji] = qj;
-        let b = j.body.idx();
-        let body = &model.bodies[b];
-        let parent = body.parent.map(|p| p.idx()).unwrap_or(0);
-        let motion = match j.kind {
-            JointKind::Prismatic => {
-                Iso3::from_parts(Translation3::from(j.axis * qj), UnitQuaternion::identity())
-            }
-            _ => Iso3::from_parts(
-                Translation3::identity(),
-                UnitQuaternion::from_axis_angle(&Unit::new_unchecked(j.axis), qj),
-            ),
-        };
-        let w = data.world_from_body[parent] * body.parent_from_joint * motion;
-        data.world_from_body[b] = w;
-        let z = w.rotation * j.axis;
-        data.joint_axis[ji] = z;
-        let o = w.translation.vector;
-        data.joint_motion[ji] = if j.kind.rotates() {
-            Motion {
-                ang: z,
-                lin: o.cross(&z),
-            }
-        } else {
-            Motion {
-                ang: Vec3::zeros(),
-                lin: z,
-            }
-        };
+    for ji in 0..model.joints.len() {
+        let qj = joint_value(model, ji, q);
+        place_joint(model, data, ji, qj);
     }
+    data.kinematics_current = true;
+    Ok(())
+}
+
+/// Joint `ji`'s position from the coordinates `q` (a mimic joint's from its source).
+#[inline]
+fn joint_value(model: &Model, ji: usize, q: &[f64]) -> f64 {
+    match model.joints[ji].coordinate {
+        Coordinate::Independent(i) => q[i],
+        Coordinate::Mimic {
+            index,
+            multiplier,
+            offset,
+            ..
+        } => multiplier * q[index] + offset,
+    }
+}
+
+/// Joint `ji` at position `qj`: its body's pose, axis and motion from its parent's pose.
+#[inline]
+fn place_joint(model: &Model, data: &mut Data, ji: usize, qj: f64) {
+    let j = &model.joints[ji];
+    data.joint_position[ji] = qj;
+    let b = j.body.idx();
+    let body = &model.bodies[b];
+    let parent = body.parent.map(|p| p.idx()).unwrap_or(0);
+    let motion = match j.kind {
+        JointKind::Prismatic => {
+            Iso3::from_parts(Translation3::from(j.axis * qj), UnitQuaternion::identity())
+        }
+        _ => Iso3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Unit::new_unchecked(j.axis), qj),
+        ),
+    };
+    let w = data.world_from_body[parent] * body.parent_from_joint * motion;
+    data.world_from_body[b] = w;
+    let z = w.rotation * j.axis;
+    data.joint_axis[ji] = z;
+    let o = w.translation.vector;
+    data.joint_motion[ji] = if j.kind.rotates() {
+        Motion {
+            ang: z,
+            lin: o.cross(&z),
+        }
+    } else {
+        Motion {
+            ang: Vec3::zeros(),
+            lin: z,
+        }
+    };
+}
+
+/// [`forward_kinematics`] for a `data` whose last forward kinematics was at nearly the same
+/// configuration, as in an inverse kinematics that moves some limbs: only the bodies below a
+/// joint whose position changed (or all, when the base pose did or `data` has none) are
+/// placed again. The same numbers as [`forward_kinematics`], bit for bit: an unchanged body's
+/// inputs are those it was placed from. Does not allocate.
+///
+/// # Errors
+/// As [`forward_kinematics`].
+pub(crate) fn forward_kinematics_changed(
+    model: &Model,
+    data: &mut Data,
+    world_from_base: &Iso3,
+    q: &[f64],
+) -> Result<()> {
+    if !data.kinematics_current || data.world_from_base != *world_from_base {
+        return forward_kinematics(model, data, world_from_base, q);
+    }
+    check_vec("joint coordinates q", q, model.nq())?;
+    // (The base pose is the last call's, which was checked.)
+    let mut moved = std::mem::take(&mut data.moved_bodies);
+    moved[0] = false;
+    for ji in 0..model.joints.len() {
+        let qj = joint_value(model, ji, q);
+        let j = &model.joints[ji];
+        let b = j.body.idx();
+        let parent = model.bodies[b].parent.map(|p| p.idx()).unwrap_or(0);
+        moved[b] = moved[parent] || qj.to_bits() != data.joint_position[ji].to_bits();
+        if moved[b] {
+            place_joint(model, data, ji, qj);
+        }
+    }
+    data.moved_bodies = moved;
     Ok(())
 }
 
@@ -346,4 +395,60 @@ pub fn update_kinematics(
     center_of_mass(model, data);
     gravity(model, data, g_acc);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pose, axis and motion of `a` and `b`, bit for bit.
+    fn same(a: &Data, b: &Data) -> bool {
+        a.world_from_body == b.world_from_body
+            && a.joint_axis == b.joint_axis
+            && a.joint_motion == b.joint_motion
+            && a.joint_position == b.joint_position
+    }
+
+    #[test]
+    fn placing_only_what_moved_gives_the_full_forward_kinematics_bit_for_bit() {
+        // Lemur's four limbs, and a chain with a mimic joint whose source is above it.
+        let mimic = r#"<robot name="m">
+            <link name="a"/><link name="b"/><link name="c"/>
+            <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+              <origin xyz="0 0 0.3" rpy="0.1 0 0"/><axis xyz="0 1 0"/>
+              <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+            <joint name="j2" type="revolute"><parent link="b"/><child link="c"/>
+              <origin xyz="0.2 0 0" rpy="0 0 0.4"/><axis xyz="1 0 0"/>
+              <mimic joint="j1" multiplier="-0.5" offset="0.1"/>
+              <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+          </robot>"#;
+        let models = [
+            Model::from_urdf_file("robots/lemur.urdf").unwrap(),
+            Model::from_urdf_str(mimic, &Default::default()).unwrap(),
+        ];
+        for model in &models {
+            let (mut full, mut changed) = (Data::new(model), Data::new(model));
+            let mut base = crate::math::iso_from_pose(&[0.07, 0.0, 0.5, 1.5, 0.1, 1.5]);
+            let mut q = vec![0.2; model.nq()];
+            for k in 0..40 {
+                // One coordinate moved, then (every fifth time) the base, then nothing.
+                let i = k % model.nq();
+                q[i] += 0.05 * ((k as f64) * 1.7).sin();
+                if k % 5 == 4 {
+                    base.translation.vector.x += 0.01;
+                }
+                forward_kinematics(model, &mut full, &base, &q).unwrap();
+                forward_kinematics_changed(model, &mut changed, &base, &q).unwrap();
+                assert!(same(&full, &changed), "sample {k}");
+                forward_kinematics_changed(model, &mut changed, &base, &q).unwrap();
+                assert!(same(&full, &changed), "sample {k}, again");
+            }
+            // A bad configuration is refused as by the full kinematics.
+            let long = vec![0.0; model.nq() + 1];
+            assert!(forward_kinematics_changed(model, &mut changed, &base, &long).is_err());
+            let mut nan = q.clone();
+            nan[0] = f64::NAN;
+            assert!(forward_kinematics_changed(model, &mut changed, &base, &nan).is_err());
+        }
+    }
 }

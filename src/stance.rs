@@ -665,6 +665,12 @@ fn solve_group(
     }
     moved.sort_unstable();
     moved.dedup();
+    // The step's buffers, reused by every iteration (the same operations as the expressions
+    // they replace: `Jᵀ`, `J·Jᵀ + λ²I`, its factor, the solution, `Δq`).
+    let mut jt: DMatrix<f64> = DMatrix::zeros(coords.len(), m);
+    let mut jjt: DMatrix<f64> = DMatrix::zeros(m, m);
+    let mut x: DVector<f64> = DVector::zeros(m);
+    let mut dq: DVector<f64> = DVector::zeros(coords.len());
     for attempt in 0..=ik.restarts {
         for (k, &i) in coords.iter().enumerate() {
             q[i] = if attempt == 0 && !random_start {
@@ -680,7 +686,8 @@ fn solve_group(
         let mut lambda = ik.damping;
         let mut e_norm = f64::INFINITY;
         for _ in 0..ik.max_iterations {
-            crate::kinematics::forward_kinematics(model, data, base, q)?;
+            // (Only the limbs it moves are placed again.)
+            crate::kinematics::forward_kinematics_changed(model, data, base, q)?;
             crate::kinematics::contact_jacobians_of(model, data, &moved);
             let mut r = 0;
             for &ci in members {
@@ -731,9 +738,27 @@ fn solve_group(
             }
             e_norm = n;
             // Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e, limited to 0.3 rad per step.
-            let jjt = &jac * jac.transpose() + DMatrix::identity(m, m) * (lambda * lambda);
-            let Some(ch) = jjt.cholesky() else { break };
-            let mut dq = jac.transpose() * ch.solve(&err);
+            jac.transpose_to(&mut jt);
+            if jjt.nrows() != m {
+                jjt = DMatrix::zeros(m, m);
+            }
+            jac.mul_to(&jt, &mut jjt);
+            let l2 = lambda * lambda;
+            for c in 0..m {
+                for r in 0..m {
+                    jjt[(r, c)] += (if r == c { 1.0 } else { 0.0 }) * l2;
+                }
+            }
+            // (A factor that fails takes the buffer with it; the next attempt makes another.)
+            let Some(ch) =
+                nalgebra::Cholesky::new(std::mem::replace(&mut jjt, DMatrix::zeros(0, 0)))
+            else {
+                break;
+            };
+            x.copy_from(&err);
+            ch.solve_mut(&mut x);
+            jt.mul_to(&x, &mut dq);
+            jjt = ch.unpack_dirty();
             let step = dq.amax();
             if step > 0.3 {
                 dq *= 0.3 / step;
@@ -742,7 +767,7 @@ fn solve_group(
                 q[i] = (q[i] + dq[k]).clamp(limits[k].0, limits[k].1);
             }
         }
-        crate::kinematics::forward_kinematics(model, data, base, q)?;
+        crate::kinematics::forward_kinematics_changed(model, data, base, q)?;
         crate::kinematics::contact_positions(model, data);
         let worst = members
             .iter()

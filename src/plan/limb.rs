@@ -485,7 +485,13 @@ impl Mover<'_> {
     }
 
     fn point_at(&mut self, q: &[f64]) -> Result<Vec3> {
-        crate::kinematics::forward_kinematics(self.model, &mut self.fk, &self.stance.base, q)?;
+        // (Samples differ in the moving limb's joints: only it is placed again.)
+        crate::kinematics::forward_kinematics_changed(
+            self.model,
+            &mut self.fk,
+            &self.stance.base,
+            q,
+        )?;
         crate::kinematics::contact_positions(self.model, &mut self.fk);
         Ok(self.fk.contact_positions[self.limb.idx()])
     }
