@@ -243,29 +243,40 @@ pub fn check_collisions(
     out.hits.clear();
     out.exact_tests = 0;
     let np = cm.pairs.len();
+    // A query for hits only never tests a pair whose boxes are apart by more than the margin
+    // (the loop below stops at the first): such pairs are counted, not queued.
+    let margin = settings.margin;
+    let skipped = |g: f64| out.hits_only && g > 0.0 && g > margin;
+    let mut apart = 0;
     for (k, &(i, j)) in cm.pairs.iter().enumerate() {
-        out.order.push(std::cmp::Reverse((
-            gap(&out.aabbs[i], &out.aabbs[j]).to_bits(),
-            k as u32,
-        )));
+        let g = gap(&out.aabbs[i], &out.aabbs[j]);
+        if skipped(g) {
+            apart += 1;
+            continue;
+        }
+        out.order.push(std::cmp::Reverse((g.to_bits(), k as u32)));
     }
     for (oi, o) in env.obstacles.iter().enumerate() {
         for (si, s) in cm.shapes.iter().enumerate() {
             if out.excluded.contains(&(s.link, oi)) {
                 continue;
             }
+            let g = gap(&out.aabbs[si], &o.aabb);
+            if skipped(g) {
+                apart += 1;
+                continue;
+            }
             out.order.push(std::cmp::Reverse((
-                gap(&out.aabbs[si], &o.aabb).to_bits(),
+                g.to_bits(),
                 (np + oi * cm.shapes.len() + si) as u32,
             )));
         }
     }
-    out.pairs_checked = out.order.len();
+    out.pairs_checked = out.order.len() + apart;
     // Nearest boxes first, taken off a heap (built in linear time, in the same buffer) only
     // up to the first pair that cannot be nearer than the best: sorting every pair was a
     // sixth of a climb's planning.
     let mut heap = std::collections::BinaryHeap::from(std::mem::take(&mut out.order));
-    let margin = settings.margin;
     let mut best = f64::INFINITY;
     let mut closest = None;
     while let Some(std::cmp::Reverse((bits, k))) = heap.pop() {
