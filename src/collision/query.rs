@@ -4,7 +4,7 @@
 //! witness points; the smallest distance over all checked pairs is exact (pairs whose boxes
 //! are farther apart than the best distance so far cannot beat it and are skipped).
 
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose, Vector};
 
 use super::environment::Environment;
@@ -256,7 +256,21 @@ pub fn check_collisions(
         }
         out.order.push(std::cmp::Reverse((g.to_bits(), k as u32)));
     }
+    // (And an obstacle apart from the box of all the robot's boxes by more than the margin is
+    // apart from each: the gap only shrinks as a box grows.)
+    let all = out.aabbs.iter().copied().reduce(|a, b| a.merged(&b));
     for (oi, o) in env.obstacles.iter().enumerate() {
+        if all.is_some_and(|all| skipped(gap(&all, &o.aabb))) {
+            apart += if out.excluded.is_empty() {
+                cm.shapes.len()
+            } else {
+                cm.shapes
+                    .iter()
+                    .filter(|s| !out.excluded.contains(&(s.link, oi)))
+                    .count()
+            };
+            continue;
+        }
         for (si, s) in cm.shapes.iter().enumerate() {
             if out.excluded.contains(&(s.link, oi)) {
                 continue;
