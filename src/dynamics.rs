@@ -308,72 +308,49 @@ pub fn mass_matrix_factor(model: &Model, data: &mut Data) -> bool {
     let tree = &data.mass_tree;
     let l = &mut data.mass_factor;
     let d = &mut data.mass_pivots;
-    if let Some((start, chain)) = tree.layout() {
-        return factor_along(m, n, tree.root(), start, chain, l, d);
+    match tree.layout() {
+        Some((start, chain)) => factor_along(m, n, tree.root(), &Flat { start, chain }, l, d),
+        None => factor_along(m, n, tree.root(), tree, l, d),
     }
-    // M is symmetric and column-major: its column i is row i.
-    for i in 0..n {
-        let mi = &m[i * n..(i + 1) * n];
-        d[i] = mi[i];
-        for (x, &j) in l[tree.range(i)].iter_mut().zip(tree.ancestors(i)) {
-            *x = mi[j];
-        }
+}
+
+/// Where each row of the factor is stored and which coordinates its entries are: the tree's
+/// [`CoordinateTree::range`] and [`CoordinateTree::ancestors`], or the same read off its
+/// stored layout without a lookup each ([`Flat`]).
+///
+/// [`CoordinateTree::range`]: crate::model::CoordinateTree::range
+/// [`CoordinateTree::ancestors`]: crate::model::CoordinateTree::ancestors
+trait Rows {
+    fn range(&self, i: usize) -> std::ops::Range<usize>;
+    fn ancestors(&self, i: usize) -> &[usize];
+}
+
+impl Rows for crate::model::CoordinateTree {
+    #[inline]
+    fn range(&self, i: usize) -> std::ops::Range<usize> {
+        crate::model::CoordinateTree::range(self, i)
     }
-    // The root block (coordinates 0..r, an ancestor of every other: a floating base) takes
-    // one fixed-size rank-1 update from each coordinate below it instead of one short update
-    // per entry, and is factored last, as the rest.
-    let r = tree.root();
-    let mut s = nalgebra::Matrix6::<f64>::zeros();
-    for a in 0..r {
-        for b in 0..r {
-            s[(a, b)] = m[a * n + b];
-        }
+    #[inline]
+    fn ancestors(&self, i: usize) -> &[usize] {
+        crate::model::CoordinateTree::ancestors(self, i)
     }
-    for k in (0..n).rev() {
-        if k + 1 == r {
-            for a in 0..r {
-                d[a] = s[(a, a)];
-                for (x, &j) in l[tree.range(a)].iter_mut().zip(tree.ancestors(a)) {
-                    *x = s[(a, j)];
-                }
-            }
-        }
-        let dk = d[k];
-        if !(dk.is_finite() && dk > 0.0 && dk > 1e-13 * m[k * n + k].abs()) {
-            return false;
-        }
-        let inv = 1.0 / dk;
-        let rk = tree.range(k);
-        let ancestors = tree.ancestors(k);
-        // Below the root block, its r ancestors there are the last of k's chain.
-        let depth = if k >= r {
-            ancestors.len() - r
-        } else {
-            ancestors.len()
-        };
-        // Rows of ancestors lie before row k in the flat list.
-        let (lo, hi) = l.split_at_mut(rk.start);
-        let lk = &mut hi[..rk.len()];
-        for (t, &i) in ancestors[..depth].iter().enumerate() {
-            let lki = lk[t];
-            let a = lki * inv;
-            d[i] -= a * lki;
-            // The ancestors of i are the rest of k's chain.
-            for (x, y) in lo[tree.range(i)].iter_mut().zip(&lk[t + 1..]) {
-                *x -= a * y;
-            }
-            lk[t] = a;
-        }
-        if k >= r && r > 0 {
-            let mut u = nalgebra::Vector6::<f64>::zeros();
-            for (x, &i) in lk[depth..].iter_mut().zip(&ancestors[depth..]) {
-                u[i] = *x;
-                *x *= inv;
-            }
-            s -= (u * inv) * u.transpose();
-        }
+}
+
+/// A stored tree layout ([`CoordinateTree::layout`](crate::model::CoordinateTree::layout)).
+struct Flat<'a> {
+    start: &'a [usize],
+    chain: &'a [usize],
+}
+
+impl Rows for Flat<'_> {
+    #[inline]
+    fn range(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
     }
-    true
+    #[inline]
+    fn ancestors(&self, i: usize) -> &[usize] {
+        &self.chain[self.start[i]..self.start[i + 1]]
+    }
 }
 
 /// Whether a pivot `dk` of the factor can be trusted against its diagonal entry `mkk`.
@@ -382,26 +359,22 @@ fn pivot_ok(dk: f64, mkk: f64) -> bool {
     dk.is_finite() && dk > 0.0 && dk > 1e-13 * mkk.abs()
 }
 
-/// [`mass_matrix_factor`] on a stored tree layout (`start`, `chain`: [`CoordinateTree::layout`])
-/// with a root block of `r` coordinates: the same operations in the same order, each row's
-/// chain looked up once, the root block updated in its lower triangle (it is symmetric) in a
-/// fixed-size array.
-///
-/// [`CoordinateTree::layout`]: crate::model::CoordinateTree::layout
+/// [`mass_matrix_factor`]'s elimination, rows as `rows` has them, with a root block of `r`
+/// coordinates (an ancestor of every other: the last `r` of each later row's chain) updated
+/// in its lower triangle (it is symmetric) in a fixed-size array and factored last.
 fn factor_along(
     m: &[f64],
     n: usize,
     r: usize,
-    start: &[usize],
-    chain: &[usize],
+    rows: &impl Rows,
     l: &mut [f64],
     d: &mut [f64],
 ) -> bool {
+    // M is symmetric and column-major: its column i is row i.
     for i in 0..n {
         let mi = &m[i * n..(i + 1) * n];
         d[i] = mi[i];
-        let rows = start[i]..start[i + 1];
-        for (x, &j) in l[rows.clone()].iter_mut().zip(&chain[rows]) {
+        for (x, &j) in l[rows.range(i)].iter_mut().zip(rows.ancestors(i)) {
             *x = mi[j];
         }
     }
@@ -415,20 +388,20 @@ fn factor_along(
             return false;
         }
         let inv = 1.0 / dk;
-        let (ks, ke) = (start[k], start[k + 1]);
+        let rk = rows.range(k);
+        let ck = rows.ancestors(k);
         // Below the root block, its r ancestors there are the last of k's chain.
-        let depth = ke - ks - r;
-        let ck = &chain[ks..ke];
+        let depth = ck.len() - r;
         // Rows of ancestors lie before row k in the flat list.
-        let (lo, hi) = l.split_at_mut(ks);
-        let lk = &mut hi[..ke - ks];
+        let (lo, hi) = l.split_at_mut(rk.start);
+        let lk = &mut hi[..rk.len()];
         for t in 0..depth {
             let i = ck[t];
             let lki = lk[t];
             let a = lki * inv;
             d[i] -= a * lki;
             // The ancestors of i are the rest of k's chain.
-            for (x, y) in lo[start[i]..start[i + 1]].iter_mut().zip(&lk[t + 1..]) {
+            for (x, y) in lo[rows.range(i)].iter_mut().zip(&lk[t + 1..]) {
                 *x -= a * y;
             }
             lk[t] = a;
@@ -460,8 +433,7 @@ fn factor_along(
                 *x -= a * y;
             }
         }
-        let rows = start[k]..start[k + 1];
-        for (x, &i) in l[rows.clone()].iter_mut().zip(&chain[rows]) {
+        for (x, &i) in l[rows.range(k)].iter_mut().zip(rows.ancestors(k)) {
             *x = sk[i] * inv;
         }
     }
