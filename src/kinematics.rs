@@ -238,37 +238,47 @@ pub fn frame_jacobian(model: &Model, data: &Data, link: LinkId, out: &mut DMatri
 /// with collision geometry on a hold of known normal ([`Data::set_contact_normals`]), the
 /// support point of its shapes toward the hold. Requires [`forward_kinematics`].
 pub fn contact_positions(model: &Model, data: &mut Data) {
-    for (i, e) in model.end_effectors.iter().enumerate() {
-        let world_from_body = &data.world_from_body[e.body.idx()];
-        let point = match (&e.contact, data.contact_normals[i]) {
-            (crate::model::ContactGeometry::Support(shapes), Some(n)) => {
-                let inward = world_from_body.rotation.inverse_transform_vector(&(-n));
-                crate::model::support_point(shapes, &inward)
-            }
-            _ => e.body_point,
-        };
-        data.contact_points[i] = point;
-        data.contact_positions[i] = (world_from_body * Point3::from(point)).coords;
+    for i in 0..model.end_effectors.len() {
+        contact_position(model, data, i);
     }
+}
+
+/// End effector `i`'s contact point and position ([`contact_positions`] for one).
+#[inline]
+fn contact_position(model: &Model, data: &mut Data, i: usize) {
+    let e = &model.end_effectors[i];
+    let world_from_body = &data.world_from_body[e.body.idx()];
+    let point = match (&e.contact, data.contact_normals[i]) {
+        (crate::model::ContactGeometry::Support(shapes), Some(n)) => {
+            let inward = world_from_body.rotation.inverse_transform_vector(&(-n));
+            crate::model::support_point(shapes, &inward)
+        }
+        _ => e.body_point,
+    };
+    data.contact_points[i] = point;
+    data.contact_positions[i] = (world_from_body * Point3::from(point)).coords;
 }
 
 /// Contact positions and their 3 × nv Jacobians into `data.contact_positions` and
 /// `data.contact_jacobians`. Requires [`forward_kinematics`].
 pub fn contact_jacobians(model: &Model, data: &mut Data) {
+    contact_positions(model, data);
     jacobians_of(model, data, 0..model.end_effectors.len());
 }
 
 /// [`contact_jacobians`] for the end effectors `which` only (indices into
-/// `model.end_effectors()`; the others' Jacobians are left as they were), every contact
-/// position: for an inverse kinematics that moves some limbs. Requires
+/// `model.end_effectors()`; the others' positions and Jacobians are left as they were): for
+/// an inverse kinematics that moves some limbs and reads only theirs. Requires
 /// [`forward_kinematics`]. Does not allocate.
 pub fn contact_jacobians_of(model: &Model, data: &mut Data, which: &[usize]) {
+    for &i in which {
+        contact_position(model, data, i);
+    }
     jacobians_of(model, data, which.iter().copied());
 }
 
-/// Every contact position, and the Jacobians of the end effectors `which`.
+/// The Jacobians of the end effectors `which`, at their contact positions.
 fn jacobians_of(model: &Model, data: &mut Data, which: impl Iterator<Item = usize>) {
-    contact_positions(model, data);
     // Take the buffers out for the borrow checker; an empty Vec does not allocate.
     let mut jacobians = std::mem::take(&mut data.contact_jacobians);
     for i in which {
