@@ -105,6 +105,54 @@ fn base_rows(base: &Base, p: &Vec3, f: &Force) -> [f64; 6] {
     }
 }
 
+/// The base's generalized force (its first `nb` velocity coordinates, into `out[..nb]`; the
+/// rest of `out` untouched) that holds the base still while extra torques `tau` (indexed by
+/// joint coordinate, read at `joints`) accelerate the joints `joints` from rest, every other
+/// coordinate held too: `M_bj·M_jj⁻¹·tau_j`, from `data.mass_matrix`
+/// ([`mass_matrix`] must be current). It is the wrench a climbing robot's holds must give for
+/// a limb it moves on its own, beyond gravity: [`crate::control::StepController`] feeds it to
+/// its force program. `work` needs `joints.len()² + joints.len()` entries. Returns false (and
+/// leaves `out` alone) when the joints' block does not factor or `work` is short. Does not
+/// allocate.
+pub fn held_reaction(
+    model: &Model,
+    data: &Data,
+    joints: &[usize],
+    tau: &[f64],
+    work: &mut [f64],
+    out: &mut [f64],
+) -> bool {
+    let k = joints.len();
+    let off = model.joint_offset();
+    let nb = model.base.nv().min(out.len());
+    if work.len() < k * k + k
+        || joints
+            .iter()
+            .any(|&j| j >= tau.len() || off + j >= model.nv())
+    {
+        return false;
+    }
+    let m = &data.mass_matrix;
+    let (block, x) = work.split_at_mut(k * k);
+    for (c, &jc) in joints.iter().enumerate() {
+        for (r, &jr) in joints.iter().enumerate() {
+            block[c * k + r] = m[(off + jr, off + jc)];
+        }
+        x[c] = tau[jc];
+    }
+    if !crate::math::cholesky_solve_in_place(block, k, &mut x[..k]) {
+        return false;
+    }
+    for (b, o) in out.iter_mut().enumerate().take(nb) {
+        *o = joints
+            .iter()
+            .zip(x.iter())
+            .map(|(&jc, a)| m[(b, off + jc)] * a)
+            .sum();
+    }
+    true
+}
+
 /// Recursive Newton–Euler: the generalized forces `τ = M(q)·a + h(q, v)` (length nv) for
 /// velocity `v` and acceleration `a` (both length nv, conventions.md coordinates) under the
 /// gravity acceleration `g_acc`, into `data.tau`. Requires

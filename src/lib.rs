@@ -100,7 +100,9 @@ pub mod prelude {
 }
 
 pub use data::Data;
-pub use dynamics::{bias_forces, contact_bias_accelerations, kinetic_energy, mass_matrix, rnea};
+pub use dynamics::{
+    bias_forces, contact_bias_accelerations, held_reaction, kinetic_energy, mass_matrix, rnea,
+};
 pub use error::{Error, Result, UrdfError};
 pub use holds::HoldSet;
 pub use kinematics::{

@@ -74,6 +74,9 @@ pub struct CfcController<'m> {
     gravity: Vec3,
     tmax: Vec<Option<f64>>,
     wdes: [f64; 6],
+    /// Added to the desired wrench (base velocity coordinates): what the holds must give
+    /// beyond the chassis's PD and gravity ([`set_feedforward`](Self::set_feedforward)).
+    feedforward: [f64; 6],
     last: Vec<f64>,
     /// Which program the last tick's torques came from.
     last_solved: Solved,
@@ -167,6 +170,7 @@ impl<'m> CfcController<'m> {
             gravity: holds.gravity,
             tmax,
             wdes: [0.0; 6],
+            feedforward: [0.0; 6],
             last: vec![0.0; model.nq()],
             last_solved: Solved::Main,
             degraded_ticks: 0,
@@ -235,6 +239,16 @@ impl<'m> CfcController<'m> {
         &self.program
     }
 
+    /// Adds `w` (base velocity coordinates, as many as the base has; the rest ignored) to
+    /// every tick's desired wrench from now on: a wrench the holds must give beyond the
+    /// chassis's PD, such as the reaction of a limb the controller moves on its own
+    /// ([`super::StepController`]). Zero by default.
+    pub fn set_feedforward(&mut self, w: &[f64]) {
+        for (f, x) in self.feedforward.iter_mut().zip(w) {
+            *f = if x.is_finite() { *x } else { 0.0 };
+        }
+    }
+
     /// The desired base wrench of the last tick (base coordinates).
     pub fn desired_wrench(&self) -> &[f64] {
         &self.wdes[..self.model.base.nv()]
@@ -288,6 +302,9 @@ impl Controller for CfcController<'_> {
             w6[3 + k] = self.gains.kp[3 + k] * er[k] + self.gains.kd[3 + k] * (vdes[3 + k] - wl);
         }
         self.wdes = m.base.wrench_to_rows(&w6);
+        for (w, f) in self.wdes.iter_mut().zip(&self.feedforward) {
+            *w += f;
+        }
         if let Base::Planar { .. } = m.base {
             // Replace the floating-base damping (zero above) with the planar one, on the
             // planar velocity coordinates directly.

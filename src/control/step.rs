@@ -287,6 +287,12 @@ pub struct StepController<'m> {
     /// Its tangential force is then not falling with its normal force, and would soon leave
     /// the cone.
     break_usage: f64,
+    /// The limb's own torques this tick (all coordinates; the limb's are the ones set), and
+    /// room for working out their reaction on the chassis.
+    dtau: Vec<f64>,
+    ff_work: Vec<f64>,
+    /// The unloading limb's friction usage at the last tick.
+    last_usage: Option<f64>,
     phase: StepPhase,
 }
 
@@ -460,6 +466,9 @@ impl<'m> StepController<'m> {
             from_friction,
             to_friction,
             break_usage: gains_margin + BREAK_USAGE * (1.0 - gains_margin),
+            last_usage: None,
+            dtau: vec![0.0; model.nq()],
+            ff_work: vec![0.0; nj * nj + nj],
             phase: StepPhase::Unload,
         })
     }
@@ -846,10 +855,18 @@ impl Controller for StepController<'_> {
             _ => 0.0,
         };
         let bound = load * share;
+        // (Where the usage will be by the next tick, at its rate of the last: a usage that
+        // climbs by a tenth a tick would slide before the tick after it is read over the
+        // mark.)
+        let rising = match self.last_usage {
+            Some(u) => (usage - u).max(0.0),
+            _ => 0.0,
+        };
+        self.last_usage = Some(usage);
         let moving = self.break_start.is_some()
             || bound <= BREAK_LOAD
             || t >= tm.unload
-            || (t > 0.0 && usage >= self.break_usage);
+            || (t > 0.0 && usage + rising >= self.break_usage);
         // From the break-away on: where the limb is, its Jacobian and its joints' inertias.
         let measured = moving
             && crate::kinematics::forward_kinematics(
@@ -966,6 +983,129 @@ impl Controller for StepController<'_> {
         if self.phase == StepPhase::Missed && was != StepPhase::Missed {
             self.q_missed.copy_from_slice(&state.q);
         }
+        // The limb's own torques first (a PD and a force at its contact point, below), and
+        // the wrench that moving the limb by them asks of the holds the chassis is on: fed
+        // forward to the force program, so that the others are loaded for it.
+        let limb = measured && self.phase != StepPhase::Hold;
+        let mut reaction = [0.0; 6];
+        if limb {
+            // The limb's joints, about the program's torques (which carry the limb's weight): a
+            // PD toward their targets (with rates), its stiffness times `weight`; and `force` at
+            // the contact point.
+            let off = self.model.joint_offset();
+            let (w, z) = (tm.bandwidth, tm.damping);
+            let ts = self.swing_start.map_or(0.0, |t0| t - t0);
+            if self.phase == StepPhase::Swing && self.swing_start == Some(t) {
+                // The swing's first tick: how far the limb is from the move's first sample (the
+                // chassis is never exactly where the plan put it), an offset that fades out over
+                // the swing, so that the limb leaves its hold from where it is instead of being
+                // pushed along it to where the plan thought it was.
+                for &j in &self.joints {
+                    self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
+                }
+            }
+            #[derive(Clone, Copy)]
+            enum Target {
+                Here,
+                Missed,
+                Touch,
+                Land,
+                Search,
+                Swing,
+            }
+            let (target, weight, force) = match self.phase {
+                // Breaking away: pulled off along the normal, only damped.
+                StepPhase::Unload => (
+                    Target::Here,
+                    0.0,
+                    self.break_dir * self.break_start.map_or(0.0, |(_, _, f)| f),
+                ),
+                // Held where it touched (without force sensing, where it was led, which it may not
+                // have reached), the press handed over to the program.
+                StepPhase::Load => {
+                    let t1 = self.touched.map_or(t, |(t1, _)| t1);
+                    let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
+                    let to = if sensed { Target::Touch } else { Target::Swing };
+                    (to, 1.0 - share, self.inward * PRESS_FORCE * (1.0 - share))
+                }
+                // Missed: held in its joints where it was when it missed (as the chassis moves,
+                // the limb moves with it). Held at a point of the world instead, the limb's stiff
+                // search gains pushed back on a chassis that had to move, and a three-limb stance
+                // rocked for minutes, slipping at every swing.
+                StepPhase::Missed => (Target::Missed, 1.0, crate::math::Vec3::zeros()),
+                _ if search.is_some() => {
+                    // Searching.
+                    let zero = crate::math::Vec3::zeros();
+                    let (t2, (point, velocity, _)) = search.unwrap_or((t, (zero, zero, true)));
+                    self.search_targets(&state.base, point, velocity);
+                    // (The landing's press fading out: pressed on and led down a line, the limb
+                    // would be pushed centimetres ahead of it.)
+                    let press = PRESS_FORCE * (1.0 - (t - t2) / SEARCH_RAMP).clamp(0.0, 1.0);
+                    (Target::Search, 1.0, self.inward * press)
+                }
+                _ if self.landing.is_some() => {
+                    // Landing: held at the swing's end, the press ramped in.
+                    let tl = self.landing.unwrap_or(t);
+                    let r = ((t - tl) / tm.load).clamp(0.0, 1.0);
+                    (Target::Land, 1.0, self.inward * PRESS_FORCE * r)
+                }
+                _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
+            };
+            let u = (ts / tm.swing).clamp(0.0, 1.0);
+            let fade = 1.0 - u * u * (3.0 - 2.0 * u);
+            // Each joint's wanted acceleration, `ω²·e + 2ζω·ė` (searching, the line's rates fed
+            // forward), times the limb's own block of the mass matrix (the chassis and the other
+            // limbs held: they are on their holds), so that the limb follows as decoupled
+            // second-order systems whatever its posture. (Each joint's gain scaled by its own
+            // inertia alone, a light wrist's error was left to a gain that could not hold it while
+            // the heavier joints' motion dragged it: a limb kicked at its break-away fell back
+            // onto the hold it had left.) Searching, each joint's stiffness is that of an inertia
+            // at least the floor's, its damping critical for its own inertia (a stiffer hold against
+            // the press).
+            let floor = self.stiffness_floor();
+            // (The scratch taken out for the loop, and put back: no allocation.)
+            let mut acc = std::mem::take(&mut self.limb_jac);
+            let mut dtau = std::mem::take(&mut self.dtau);
+            dtau.fill(0.0);
+            for (c, &j) in self.joints.iter().enumerate() {
+                let (q, rate) = match target {
+                    Target::Here => (state.q[j], 0.0),
+                    Target::Missed => (self.q_missed[j], 0.0),
+                    Target::Touch => (self.q_touch[j], 0.0),
+                    Target::Land => (self.q_land[j], 0.0),
+                    Target::Search => (self.q_search[j], self.v_search[j]),
+                    Target::Swing => (self.swing_target(ts, j) + self.q_from[j] * fade, 0.0),
+                };
+                acc[2 * c] = weight * w * w * (q - state.q[j]);
+                acc[2 * c + 1] = 2.0 * z * w * (rate - state.v[off + j]);
+            }
+            for (r, &jr) in self.joints.iter().enumerate() {
+                let mut tau = 0.0;
+                for (c, &jc) in self.joints.iter().enumerate() {
+                    let m = self.data.mass_matrix[(off + jr, off + jc)];
+                    let (ms, md) = if r == c && matches!(target, Target::Search) {
+                        (m.max(floor), (m.max(floor) * m).sqrt())
+                    } else {
+                        (m, m)
+                    };
+                    tau += ms * acc[2 * c] + md * acc[2 * c + 1];
+                }
+                dtau[jr] += tau;
+            }
+            self.limb_jac = acc;
+            self.push(&force, &mut dtau);
+            crate::dynamics::held_reaction(
+                self.model,
+                &self.data,
+                &self.joints,
+                &dtau,
+                &mut self.ff_work,
+                &mut reaction,
+            );
+            self.dtau = dtau;
+        }
+        self.before.set_feedforward(&reaction);
+        self.after.set_feedforward(&reaction);
         match self.phase {
             StepPhase::Unload | StepPhase::Swing | StepPhase::Missed => {
                 // Broken away, it carries nothing. A bound set on a contact it has is never
@@ -986,112 +1126,12 @@ impl Controller for StepController<'_> {
                 self.after.step(state, cmd);
             }
         }
-        if !measured || self.phase == StepPhase::Hold {
+        if !limb {
             return;
         }
-        // The limb's joints, about the program's torques (which carry the limb's weight): a
-        // PD toward their targets (with rates), its stiffness times `weight`; and `force` at
-        // the contact point.
-        let off = self.model.joint_offset();
-        let (w, z) = (tm.bandwidth, tm.damping);
-        let ts = self.swing_start.map_or(0.0, |t0| t - t0);
-        if self.phase == StepPhase::Swing && self.swing_start == Some(t) {
-            // The swing's first tick: how far the limb is from the move's first sample (the
-            // chassis is never exactly where the plan put it), an offset that fades out over
-            // the swing, so that the limb leaves its hold from where it is instead of being
-            // pushed along it to where the plan thought it was.
-            for &j in &self.joints {
-                self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
-            }
+        for &j in &self.joints {
+            cmd.tau[j] += self.dtau[j];
         }
-        #[derive(Clone, Copy)]
-        enum Target {
-            Here,
-            Missed,
-            Touch,
-            Land,
-            Search,
-            Swing,
-        }
-        let (target, weight, force) = match self.phase {
-            // Breaking away: pulled off along the normal, only damped.
-            StepPhase::Unload => (
-                Target::Here,
-                0.0,
-                self.break_dir * self.break_start.map_or(0.0, |(_, _, f)| f),
-            ),
-            // Held where it touched (without force sensing, where it was led, which it may not
-            // have reached), the press handed over to the program.
-            StepPhase::Load => {
-                let t1 = self.touched.map_or(t, |(t1, _)| t1);
-                let share = ((t - t1) / tm.load).clamp(0.0, 1.0);
-                let to = if sensed { Target::Touch } else { Target::Swing };
-                (to, 1.0 - share, self.inward * PRESS_FORCE * (1.0 - share))
-            }
-            // Missed: held in its joints where it was when it missed (as the chassis moves,
-            // the limb moves with it). Held at a point of the world instead, the limb's stiff
-            // search gains pushed back on a chassis that had to move, and a three-limb stance
-            // rocked for minutes, slipping at every swing.
-            StepPhase::Missed => (Target::Missed, 1.0, crate::math::Vec3::zeros()),
-            _ if search.is_some() => {
-                // Searching.
-                let zero = crate::math::Vec3::zeros();
-                let (t2, (point, velocity, _)) = search.unwrap_or((t, (zero, zero, true)));
-                self.search_targets(&state.base, point, velocity);
-                // (The landing's press fading out: pressed on and led down a line, the limb
-                // would be pushed centimetres ahead of it.)
-                let press = PRESS_FORCE * (1.0 - (t - t2) / SEARCH_RAMP).clamp(0.0, 1.0);
-                (Target::Search, 1.0, self.inward * press)
-            }
-            _ if self.landing.is_some() => {
-                // Landing: held at the swing's end, the press ramped in.
-                let tl = self.landing.unwrap_or(t);
-                let r = ((t - tl) / tm.load).clamp(0.0, 1.0);
-                (Target::Land, 1.0, self.inward * PRESS_FORCE * r)
-            }
-            _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
-        };
-        let u = (ts / tm.swing).clamp(0.0, 1.0);
-        let fade = 1.0 - u * u * (3.0 - 2.0 * u);
-        // Each joint's wanted acceleration, `ω²·e + 2ζω·ė` (searching, the line's rates fed
-        // forward), times the limb's own block of the mass matrix (the chassis and the other
-        // limbs held: they are on their holds), so that the limb follows as decoupled
-        // second-order systems whatever its posture. (Each joint's gain scaled by its own
-        // inertia alone, a light wrist's error was left to a gain that could not hold it while
-        // the heavier joints' motion dragged it: a limb kicked at its break-away fell back
-        // onto the hold it had left.) Searching, each joint's stiffness is that of an inertia
-        // at least the floor's, its damping critical for its own inertia (a stiffer hold against
-        // the press).
-        let floor = self.stiffness_floor();
-        // (The scratch taken out for the loop, and put back: no allocation.)
-        let mut acc = std::mem::take(&mut self.limb_jac);
-        for (c, &j) in self.joints.iter().enumerate() {
-            let (q, rate) = match target {
-                Target::Here => (state.q[j], 0.0),
-                Target::Missed => (self.q_missed[j], 0.0),
-                Target::Touch => (self.q_touch[j], 0.0),
-                Target::Land => (self.q_land[j], 0.0),
-                Target::Search => (self.q_search[j], self.v_search[j]),
-                Target::Swing => (self.swing_target(ts, j) + self.q_from[j] * fade, 0.0),
-            };
-            acc[2 * c] = weight * w * w * (q - state.q[j]);
-            acc[2 * c + 1] = 2.0 * z * w * (rate - state.v[off + j]);
-        }
-        for (r, &jr) in self.joints.iter().enumerate() {
-            let mut tau = 0.0;
-            for (c, &jc) in self.joints.iter().enumerate() {
-                let m = self.data.mass_matrix[(off + jr, off + jc)];
-                let (ms, md) = if r == c && matches!(target, Target::Search) {
-                    (m.max(floor), (m.max(floor) * m).sqrt())
-                } else {
-                    (m, m)
-                };
-                tau += ms * acc[2 * c] + md * acc[2 * c + 1];
-            }
-            cmd.tau[jr] += tau;
-        }
-        self.limb_jac = acc;
-        self.push(&force, &mut cmd.tau);
         for &j in &self.joints {
             let tau = cmd.tau[j];
             // Within the motors' limits, as every command.

@@ -439,3 +439,82 @@ fn a_mimic_joint_across_branches_makes_the_mass_matrix_dense_and_along_one_keeps
         assert_tree_solve_is_lus(&model, &mut data, &rhs);
     }
 }
+
+#[test]
+fn the_held_reaction_of_a_limbs_torques_is_what_newton_euler_puts_on_the_base() {
+    // Torques τ on some joints, from rest, every other coordinate (the base with them) held:
+    // the joints accelerate by a = M_jj⁻¹·τ and the base must be held with M_bj·a. Newton–Euler
+    // with that acceleration (zero velocity and gravity) gives both: τ on the joints, the held
+    // reaction on the base rows.
+    let mut rng = ChaCha8Rng::seed_from_u64(31);
+    let mut tried = 0;
+    for model in models() {
+        let (nb, nq) = (model.base.nv(), model.nq());
+        if nb == 0 || nq == 0 {
+            continue;
+        }
+        let mut data = Data::new(&model);
+        for _ in 0..3 {
+            let (b, q) = random_config(&model, &mut rng);
+            climb::forward_kinematics(&model, &mut data, &b, &q).unwrap();
+            climb::mass_matrix(&model, &mut data);
+            // A run of joints (a limb or part of one), at least one.
+            let k = rng.random_range(1..=nq.min(4));
+            let first = rng.random_range(0..=nq - k);
+            let joints: Vec<usize> = (first..first + k).collect();
+            let mut a = vec![0.0; model.nv()];
+            for &j in &joints {
+                a[nb + j] = rng.random_range(-3.0..3.0);
+            }
+            climb::rnea(
+                &model,
+                &mut data,
+                &vec![0.0; model.nv()],
+                &a,
+                &Vec3::zeros(),
+            )
+            .unwrap();
+            let gen = data.tau.clone();
+            let mut tau = vec![0.0; nq];
+            for &j in &joints {
+                tau[j] = gen[nb + j];
+            }
+            let mut work = vec![0.0; k * k + k];
+            let mut out = [f64::NAN; 6];
+            assert!(climb::held_reaction(
+                &model, &data, &joints, &tau, &mut work, &mut out
+            ));
+            let scale = 1.0 + gen.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for r in 0..nb {
+                assert!(
+                    (out[r] - gen[r]).abs() < 1e-9 * scale,
+                    "{}: base row {r}: {} against Newton–Euler's {}",
+                    model.name,
+                    out[r],
+                    gen[r]
+                );
+            }
+            assert!(
+                out[nb..].iter().all(|x| x.is_nan()),
+                "rows past the base untouched"
+            );
+            // Too little room, or a joint out of range: refused, nothing written.
+            let mut short = vec![0.0; k * k];
+            let mut none = [7.0; 6];
+            assert!(!climb::held_reaction(
+                &model, &data, &joints, &tau, &mut short, &mut none
+            ));
+            assert!(!climb::held_reaction(
+                &model,
+                &data,
+                &[nq],
+                &tau,
+                &mut work,
+                &mut none
+            ));
+            assert_eq!(none, [7.0; 6]);
+            tried += 1;
+        }
+    }
+    assert!(tried >= 30, "{tried} configurations");
+}
