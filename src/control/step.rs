@@ -2,7 +2,8 @@
 //! while CFC holds the chassis on the others. Phases on the step's clock:
 //! - **unload**: the limb's normal-force bound ramped from its load down to [`BREAK_LOAD`] (or,
 //!   sensing its force, until that force is [`BREAK_USAGE`] of the way from the program's
-//!   friction margin to the cone's edge), then to 0 while the limb **breaks away**: pulled
+//!   friction margin to the cone's edge, or will be by the next tick at its rate of the
+//!   last), then to 0 while the limb **breaks away**: pulled
 //!   off along its hold's normal through `Jᵀ` by the load it still has and [`BREAK_FORCE`]
 //!   more (a step in the
 //!   force, so that its normal force crosses zero at once instead of dwindling to nothing under
@@ -36,6 +37,12 @@
 //!   over to the program, the joints held where they touched (without force sensing, led on
 //!   to the swing's end), their stiffness fading out;
 //! - **hold**: an ordinary contact of the new stance.
+//!
+//! Until it holds its new hold, the limb's own torques (the PD, the pull, the press) are
+//! worked out before the force program's, and the wrench that holds the chassis still while
+//! they move the limb ([`crate::dynamics::held_reaction`]) is fed forward to the program
+//! ([`CfcController::set_feedforward`]): the holds the chassis is on are loaded for the
+//! limb's motion instead of being jolted by it.
 //!
 //! A limb that has not reached its hold [`reach`](StepTiming::reach) after the swing's end
 //! (its landing and search done) and, sensing force, after its retries
@@ -75,7 +82,8 @@ pub const BREAK_FORCE: f64 = 1.0;
 /// How far from the force program's friction margin toward the cone's edge an unloading
 /// contact's sensed friction usage may go before the limb breaks away whatever its bound
 /// (0.88 of μ with CFC's default margin 0.8). It is read once a tick: halfway (0.9 of μ), one
-/// release of the bundled climb slid within the 5 ms before the next tick.
+/// release of the bundled climb slid within the 5 ms before the next tick; and a usage still
+/// rising breaks away when it will pass the mark by the next tick, at its rate of the last.
 pub const BREAK_USAGE: f64 = 0.4;
 
 /// How far off its hold, along the normal, a breaking-away limb must be before its swing
@@ -1094,6 +1102,9 @@ impl Controller for StepController<'_> {
             }
             self.limb_jac = acc;
             self.push(&force, &mut dtau);
+            // (Loading too: its press, fading, then pushes on the new hold, and the chassis
+            // feels the hold's push back through the light limb much as it felt the limb's
+            // acceleration; the reaction fades with it instead of stopping at the touch.)
             crate::dynamics::held_reaction(
                 self.model,
                 &self.data,
