@@ -105,6 +105,19 @@ fn base_rows(base: &Base, p: &Vec3, f: &Force) -> [f64; 6] {
     }
 }
 
+/// The block of `data.mass_matrix` on joint coordinates `joints` (in their order, column by
+/// column) into `out[..joints.len()²]`: a limb's joint-space inertia with everything else held.
+/// Does not allocate.
+pub(crate) fn joint_block(model: &Model, data: &Data, joints: &[usize], out: &mut [f64]) {
+    let k = joints.len();
+    let off = model.joint_offset();
+    for (c, &jc) in joints.iter().enumerate() {
+        for (r, &jr) in joints.iter().enumerate() {
+            out[c * k + r] = data.mass_matrix[(off + jr, off + jc)];
+        }
+    }
+}
+
 /// The base's generalized force (its first `nb` velocity coordinates, into `out[..nb]`; the
 /// rest of `out` untouched) that holds the base still while extra torques `tau` (indexed by
 /// joint coordinate, read at `joints`) accelerate the joints `joints` from rest, every other
@@ -134,10 +147,8 @@ pub fn held_reaction(
     }
     let m = &data.mass_matrix;
     let (block, x) = work.split_at_mut(k * k);
+    joint_block(model, data, joints, block);
     for (c, &jc) in joints.iter().enumerate() {
-        for (r, &jr) in joints.iter().enumerate() {
-            block[c * k + r] = m[(off + jr, off + jc)];
-        }
         x[c] = tau[jc];
     }
     if !crate::math::cholesky_solve_in_place(block, k, &mut x[..k]) {

@@ -768,12 +768,8 @@ impl StepController<'_> {
         let e = self.limb_move.end_effector.idx();
         let k = self.joints.len();
         let off = self.model.joint_offset();
-        let (jac, m) = (&self.data.contact_jacobians[e], &self.data.mass_matrix);
-        for (c, &jc) in self.joints.iter().enumerate() {
-            for (r, &jr) in self.joints.iter().enumerate() {
-                self.limb_inertia[c * k + r] = m[(off + jr, off + jc)];
-            }
-        }
+        crate::dynamics::joint_block(self.model, &self.data, &self.joints, &mut self.limb_inertia);
+        let jac = &self.data.contact_jacobians[e];
         // G's column i is J·x for M·x = (row i of J)ᵀ.
         let mut g = crate::math::Mat3::zeros();
         let (work, x) = self.limb_jac.split_at_mut(k * k);
