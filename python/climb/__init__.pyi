@@ -353,13 +353,14 @@ def plan(
     max_time: float = 180.0,
     limit_margin: float = 0.0,
     singularity_margin: float = 0.0,
+    off_plane: float = 0.05,
 ) -> Dict[str, Any]:
     """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
     plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift`,
     `descent` and `support_margin` as `climb plan --lift/--descent/--support-margin` (m);
-    `branching`, `weight`, `max_time`, `limit_margin` and `singularity_margin` as its
-    `--branching/--weight/--max-time/--limit-margin/--singularity-margin` (a search that
-    tries every step it reached starts over with twice the branching)."""
+    `branching`, `weight`, `max_time`, `limit_margin`, `singularity_margin` and `off_plane`
+    as its `--branching/--weight/--max-time/--limit-margin/--singularity-margin/--off-plane`
+    (a search that tries every step it reached starts over with twice the branching)."""
 
 class JointController:
     """The joint-angle baseline: the stance's joint angles planned along the trajectory by

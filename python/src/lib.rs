@@ -1339,11 +1339,11 @@ impl CfcController {
 /// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
 /// `robot` and `holds` as given (paths relative to `out`'s folder). `lift`, `descent` and
 /// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m);
-/// `branching`, `weight`, `max_time`, `limit_margin` and `singularity_margin` its
-/// `--branching`, `--weight`, `--max-time`, `--limit-margin` and `--singularity-margin`. The
-/// GIL is released.
+/// `branching`, `weight`, `max_time`, `limit_margin`, `singularity_margin` and `off_plane`
+/// its `--branching`, `--weight`, `--max-time`, `--limit-margin`, `--singularity-margin` and
+/// `--off-plane`. The GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0, limit_margin=0.0, singularity_margin=0.0))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0, limit_margin=0.0, singularity_margin=0.0, off_plane=0.05))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
@@ -1366,6 +1366,7 @@ fn plan<'py>(
     max_time: f64,
     limit_margin: f64,
     singularity_margin: f64,
+    off_plane: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
@@ -1395,6 +1396,7 @@ fn plan<'py>(
             friction_scale,
             support_margin,
             singularity_margin,
+            off_plane,
             limb_move: climb::plan::LimbMoveSettings {
                 lift,
                 descent,

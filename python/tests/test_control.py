@@ -219,6 +219,11 @@ def test_plan_equals_the_cli_and_its_file_runs_as_a_climb(tmp_path):
     cli_narrow = json.loads(cli.stdout)
     assert narrow["stats"]["passes"] == cli_narrow["stats"]["passes"] >= 2
     assert [(s["limb"], s["to"]) for s in narrow["steps"]] == [(s["limb"], s["to"]) for s in cli_narrow["steps"]]
+    # Planned in the start's plane, no search off it ran; an off-plane reach past 1 m is the
+    # CLI's error.
+    assert doc["stats"]["off_plane"] is False and cli_doc["stats"]["off_plane"] is False
+    with pytest.raises(climb.InvalidInputError, match="off-plane"):
+        climb.plan(model, holds, "start", "height=0.6", off_plane=2.0)
     # A bad goal is the CLI's error, and so is a weight under 1.
     with pytest.raises(climb.InvalidInputError, match="unknown goal"):
         climb.plan(model, holds, "start", "up=1")

@@ -64,6 +64,16 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     singularity_margin: f64,
+    /// How far off the start's chassis plane (m) a step's chassis is searched when no
+    /// position in it holds the step with margin (each step tries the plane first; 0: the
+    /// chassis keeps its distance from the wall).
+    #[arg(
+        long,
+        default_value_t = 0.05,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    off_plane: f64,
     /// Lift-off and approach distance (m).
     #[arg(
         long,
@@ -178,6 +188,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         friction_scale: a.friction_scale,
         support_margin: a.support_margin,
         singularity_margin: a.singularity_margin,
+        off_plane: a.off_plane,
         limb_move: climb::plan::LimbMoveSettings {
             lift: a.lift,
             descent: a.descent,

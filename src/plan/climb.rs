@@ -203,6 +203,15 @@ pub struct PlanSettings {
     /// that force only as exactly as its joints' small torques and the chain's dynamics allow:
     /// the chassis then oscillates or drifts millimetres off its pose.
     pub singularity_margin: f64,
+    /// When the search with the chassis in the start's plane (parallel to the plane of its
+    /// holds, through its base origin) finds no plan, a second search, with budgets of its
+    /// own, places each step's chassis up to this far (m) off that plane where no position
+    /// in it holds the step with margin, and raises a step just short of a `height=H` goal
+    /// to it (default 0.05; 0: no second search). Each step tries the plane first. Nearer
+    /// the wall the moment of gravity about the holds is smaller and a three-limb stance
+    /// needs less torque (a Lemur stance 6 cm off a wall at a min-max ratio above 1 holds at
+    /// 0.8 4 cm off it); farther off it, a limb short of a hold has room.
+    pub off_plane: f64,
     /// Check collisions (default: true, when the robot has shapes).
     pub collision: bool,
     /// The limb moves' settings.
@@ -235,6 +244,7 @@ impl Default for PlanSettings {
             friction_scale: 0.8,
             support_margin: 0.01,
             singularity_margin: 0.0,
+            off_plane: 0.05,
             collision: true,
             limb_move: LimbMoveSettings::default(),
             shift_step: 0.01,
@@ -309,6 +319,9 @@ pub struct SearchStats {
     /// Searches run: 1, or more when a search tried every step from the nodes it reached
     /// and the next, with twice the branching, started over (iterative broadening).
     pub passes: usize,
+    /// Whether the chassis was searched off the start's plane: the search in it found no
+    /// plan and a second one, with budgets of its own, ran ([`PlanSettings::off_plane`]).
+    pub off_plane: bool,
     /// Wall-clock seconds.
     pub seconds: f64,
 }
@@ -419,18 +432,21 @@ pub fn plan_climb(
         && s.support_margin.is_finite()
         && (0.0..=1.0).contains(&s.support_margin)
         && (0.0..=1.0).contains(&s.singularity_margin)
+        && (0.0..=1.0).contains(&s.off_plane)
         && (0.0..=1.0).contains(&s.limb_move.limit_margin))
     {
         return Err(Error::invalid(
             "plan settings",
             format!(
                 "torque margin {} (in [0, 1)), friction scale {} (in (0, 1]), support margin {} \
-                 m (in [0, 1]), singularity margin {} (in [0, 1]), limit margin {} (in [0, 1]), \
-                 shift step {}, weight {} (≥ 1), time {} s, branching {}, max move {:?}",
+                 m (in [0, 1]), singularity margin {} (in [0, 1]), off-plane {} m (in [0, 1]), \
+                 limit margin {} (in [0, 1]), shift step {}, weight {} (≥ 1), time {} s, \
+                 branching {}, max move {:?}",
                 s.torque_margin,
                 s.friction_scale,
                 s.support_margin,
                 s.singularity_margin,
+                s.off_plane,
                 s.limb_move.limit_margin,
                 s.shift_step,
                 s.weight,
@@ -490,6 +506,17 @@ pub fn plan_climb(
             ..IkSettings::default()
         },
         basis: search_basis(holds, &start.contacts),
+        normal: plane_normal(holds, &start.contacts, &start.base),
+        plane: start.base.translation.vector,
+        goal_height: match goal {
+            Goal::Height {
+                end_effector: None,
+                height,
+            } => Some((*height, up)),
+            _ => None,
+        },
+        off_plane: 0.0,
+        nodes_before: 0,
     };
     let threshold = 1.0 - s.torque_margin;
     let r0 = p.ratio(&start.contacts, &start.base, &start.q)?;
@@ -558,43 +585,70 @@ pub fn plan_climb(
     // over with twice the branching, within the same budgets (a node is closed once reached:
     // the first pose that reaches a set of holds is the only one tried, and a wider search
     // reaches them in other ways). Caches of programs and regions are kept.
-    let mut branching = s.branching;
-    let mut best: Option<NoPlan> = None;
-    loop {
-        p.stats.passes += 1;
-        let (pass, truncated) = search_pass(
-            &mut p,
-            start,
-            goal,
-            branching,
-            &heuristic,
-            &start_offset,
-            &posture,
-            &reach,
-            &up,
-            &clock,
-        )?;
-        let no = match pass {
-            Ok(plan) => return Ok(Ok(plan)),
-            Err(no) => no,
+    let search =
+        |p: &mut Planner<'_>, clock: &Instant| -> Result<std::result::Result<ClimbPlan, NoPlan>> {
+            let mut branching = s.branching;
+            let mut best: Option<NoPlan> = None;
+            loop {
+                p.stats.passes += 1;
+                let (pass, truncated) = search_pass(
+                    p,
+                    start,
+                    goal,
+                    branching,
+                    &heuristic,
+                    &start_offset,
+                    &posture,
+                    &reach,
+                    &up,
+                    clock,
+                )?;
+                let no = match pass {
+                    Ok(plan) => return Ok(Ok(plan)),
+                    Err(no) => no,
+                };
+                let exhausted = no.stopped == EXHAUSTED;
+                // The furthest node of every pass: the fewest steps estimated to go.
+                let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
+                if best.as_ref().is_none_or(|b| togo(&no) < togo(b) - 1e-9) {
+                    best = Some(no);
+                } else if let Some(b) = &mut best {
+                    b.stopped = no.stopped;
+                }
+                if !(exhausted && truncated) {
+                    break;
+                }
+                branching *= 2;
+            }
+            Ok(Err(best.expect("a pass ran")))
         };
-        let exhausted = no.stopped == EXHAUSTED;
-        // The furthest node of every pass: the fewest steps estimated to go.
+    // In the start's plane; then, without a plan, off it, with budgets of its own.
+    let mut r = search(&mut p, &clock)?;
+    if r.is_err() && s.off_plane > 0.0 && p.normal.is_some() {
+        p.off_plane = s.off_plane;
+        p.nodes_before = p.stats.nodes_expanded;
+        p.stats.off_plane = true;
+        let second = search(&mut p, &Instant::now())?;
         let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
-        if best.as_ref().is_none_or(|b| togo(&no) < togo(b) - 1e-9) {
-            best = Some(no);
-        } else if let Some(b) = &mut best {
-            b.stopped = no.stopped;
-        }
-        if !(exhausted && truncated) {
-            break;
-        }
-        branching *= 2;
+        r = match (r, second) {
+            (_, Ok(plan)) => Ok(plan),
+            (Err(a), Err(b)) => Err(if togo(&b) < togo(&a) - 1e-9 { b } else { a }),
+            (Ok(plan), _) => Ok(plan),
+        };
     }
-    let mut no = best.expect("a pass ran");
-    no.stats = p.stats;
-    no.stats.seconds = clock.elapsed().as_secs_f64();
-    Ok(Err(no))
+    let seconds = clock.elapsed().as_secs_f64();
+    Ok(match r {
+        Ok(mut plan) => {
+            plan.stats = p.stats.clone();
+            plan.stats.seconds = seconds;
+            Ok(plan)
+        }
+        Err(mut no) => {
+            no.stats = p.stats.clone();
+            no.stats.seconds = seconds;
+            Err(no)
+        }
+    })
 }
 
 /// Why a search stopped when every step from the nodes it reached was tried.
@@ -648,7 +702,7 @@ fn search_pass(
             stopped = format!("the time budget of {} s ran out", s.max_time);
             break;
         }
-        if p.stats.nodes_expanded >= s.max_nodes {
+        if p.stats.nodes_expanded - p.nodes_before >= s.max_nodes {
             stopped = format!("the budget of {} nodes ran out", s.max_nodes);
             break;
         }
@@ -844,6 +898,20 @@ fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
     ]
 }
 
+/// The unit normal of the plane of [`search_basis`] (when it is one), toward `base`'s origin.
+fn plane_normal(holds: &HoldSet, contacts: &[Contact], base: &Iso3) -> Option<Vec3> {
+    let basis = search_basis(holds, contacts);
+    if basis.len() != 2 {
+        return None;
+    }
+    let n = basis[0].cross(&basis[1]).normalize();
+    let side = n.dot(&(base.translation.vector - centroid(holds, contacts)));
+    Some(if side < 0.0 { -n } else { n })
+}
+
+/// How far below a `height=H` goal a step's chassis position is raised to it (m).
+const GOAL_REACH: f64 = 0.05;
+
 /// How far the chassis is moved to repair a step whose limb path fails (m).
 const REPAIR: f64 = 0.03;
 
@@ -1007,6 +1075,19 @@ struct Planner<'a> {
     /// The directions the chassis is moved in (unit, orthogonal): the plane of the start's
     /// holds when they span one (the chassis keeps its distance from the wall), else all.
     basis: Vec<Vec3>,
+    /// The unit normal of that plane toward the start's chassis, when the basis is a plane:
+    /// the direction a placement that fails in the plane tries too.
+    normal: Option<Vec3>,
+    /// A point of the chassis's plane: the start's base origin (with `normal`, the distance
+    /// from the wall each placement tries first).
+    plane: Vec3,
+    /// The chassis's goal height and the up direction, for a `height=H` goal: a placement
+    /// just short of it is raised to it when it holds there ([`Planner::raise_to_goal`]).
+    goal_height: Option<(f64, Vec3)>,
+    /// How far off the plane this search places the chassis (0 in the first search).
+    off_plane: f64,
+    /// Nodes expanded before this search (each search has the node budget).
+    nodes_before: usize,
 }
 
 impl Planner<'_> {
@@ -1210,7 +1291,11 @@ impl Planner<'_> {
         let sets = [before.clone(), support.clone(), after.clone()];
         let threshold = 1.0 - self.settings.torque_margin;
         let at = |t: Vec3| Iso3::from_parts(t.into(), node.base.rotation);
-        let t0 = node.base.translation.vector;
+        // In the start's plane first, wherever the node's chassis is.
+        let t0 = match self.normal {
+            Some(n) => self.in_plane(node.base.translation.vector, n),
+            None => node.base.translation.vector,
+        };
         let mut best: Option<(f64, Vec3)> = None;
         // Halfway toward both centroids first; the grid only when that does not do.
         let grid = [
@@ -1277,6 +1362,18 @@ impl Planner<'_> {
             simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
             (tbest, fbest) = simplex[0];
         }
+        if fbest > threshold && self.off_plane > 0.0 {
+            if let Some(n) = self.normal {
+                if let Some((t, f)) = self.place_off_plane(&sets, node, tbest, n)? {
+                    (tbest, fbest) = (t, f);
+                }
+            }
+        }
+        if fbest <= threshold && self.off_plane > 0.0 {
+            if let Some((t, f)) = self.raise_to_goal(&sets, node, tbest)? {
+                (tbest, fbest) = (t, f);
+            }
+        }
         let base = at(tbest);
         let (_, ratios, qs, margins) = self.score(&sets, &base, &node.q)?;
         let names = ["before it", "on the supporting limbs", "after it"];
@@ -1326,6 +1423,120 @@ impl Planner<'_> {
             ratios,
             margins,
         }))
+    }
+
+    /// A valid placement `t` at most `GOAL_REACH` below a `height=H` goal raised to it, in
+    /// the search's directions, when the step holds with margin there too and does not
+    /// collide: the search's last steps would otherwise stop a few centimetres short of the
+    /// goal with every hold near it taken.
+    fn raise_to_goal(
+        &mut self,
+        sets: &[Vec<Contact>; 3],
+        node: &Node,
+        t: Vec3,
+    ) -> Result<Option<(Vec3, f64)>> {
+        let Some((height, up)) = self.goal_height else {
+            return Ok(None);
+        };
+        let gap = height - up.dot(&t);
+        let lift = self.basis.iter().map(|e| e * e.dot(&up)).sum::<Vec3>();
+        let rise = lift.norm_squared();
+        if gap <= 0.0 || gap > GOAL_REACH || rise < 0.25 {
+            return Ok(None);
+        }
+        // Along the in-plane up direction, 0.1 mm past the goal.
+        let t = t + lift * ((gap + 1e-4) / rise);
+        let base = Iso3::from_parts(t.into(), node.base.rotation);
+        let (f, _, qs, _) = self.score(sets, &base, &node.q)?;
+        let threshold = 1.0 - self.settings.torque_margin;
+        let Some([q_before, _, q_after]) = qs.filter(|_| f <= threshold) else {
+            return Ok(None);
+        };
+        if self.collides(&sets[0], &base, &q_before)? || self.collides(&sets[2], &base, &q_after)? {
+            return Ok(None);
+        }
+        Ok(Some((t, f)))
+    }
+
+    /// `t` moved along `n` into the start's chassis plane.
+    fn in_plane(&self, t: Vec3, n: Vec3) -> Vec3 {
+        t - n * n.dot(&(t - self.plane))
+    }
+
+    /// A placement that failed in the holds' plane tried off it too: Nelder–Mead over the
+    /// chassis position in the plane's two directions and along its normal `n` (nearer the
+    /// wall the gravity's moment on the limbs is smaller; farther, a stretched limb has
+    /// room), from `t`, at most [`PlanSettings::off_plane`] off the start's plane and free of
+    /// collision
+    /// before and after the step. The position and its score when one holds with margin.
+    fn place_off_plane(
+        &mut self,
+        sets: &[Vec<Contact>; 3],
+        node: &Node,
+        t: Vec3,
+        n: Vec3,
+    ) -> Result<Option<(Vec3, f64)>> {
+        let (threshold, reach) = (1.0 - self.settings.torque_margin, self.off_plane);
+        let t0 = self.plane;
+        let rotation = node.base.rotation;
+        // The score, a colliding or too distant position past the threshold by how far it
+        // went off the plane (the search comes back toward the start's plane).
+        let eval = |p: &mut Self, t: Vec3| -> Result<f64> {
+            let off = n.dot(&(t - t0));
+            if off.abs() > reach {
+                return Ok(threshold + 0.05 + off.abs());
+            }
+            let base = Iso3::from_parts(t.into(), rotation);
+            let (f, _, qs, _) = p.score(sets, &base, &node.q)?;
+            if f > threshold {
+                return Ok(f);
+            }
+            let Some([q_before, _, q_after]) = qs else {
+                return Ok(f);
+            };
+            if p.collides(&sets[0], &base, &q_before)? || p.collides(&sets[2], &base, &q_after)? {
+                return Ok(threshold + 0.02 + off.abs());
+            }
+            Ok(f)
+        };
+        let dirs = [self.basis[0], self.basis[1], -n];
+        let mut simplex: Vec<(Vec3, f64)> = vec![(t, eval(self, t)?)];
+        for (e, step) in dirs.iter().zip([0.02, 0.02, 0.01]) {
+            let v = t + e * step;
+            simplex.push((v, eval(self, v)?));
+        }
+        let dims = 3;
+        for _ in 0..60 {
+            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+            if simplex[0].1 <= threshold - 0.05 || simplex[dims].1 - simplex[0].1 < 1e-4 {
+                break;
+            }
+            let c = simplex[..dims].iter().map(|v| v.0).sum::<Vec3>() / dims as f64;
+            let worst = simplex[dims].0;
+            let xr = c + (c - worst);
+            let fr = eval(self, xr)?;
+            if fr < simplex[0].1 {
+                let xe = c + (c - worst) * 2.0;
+                let fe = eval(self, xe)?;
+                simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
+            } else if fr < simplex[dims - 1].1 {
+                simplex[dims] = (xr, fr);
+            } else {
+                let xc = c + (worst - c) * 0.5;
+                let fc = eval(self, xc)?;
+                if fc < simplex[dims].1 {
+                    simplex[dims] = (xc, fc);
+                } else {
+                    let x0 = simplex[0].0;
+                    for k in 1..=dims {
+                        let v = x0 + (simplex[k].0 - x0) * 0.5;
+                        simplex[k] = (v, eval(self, v)?);
+                    }
+                }
+            }
+        }
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        Ok((simplex[0].1 <= threshold).then_some(simplex[0]))
     }
 
     /// The costly part of a step: the shift from `parent`'s pose and the limb's path, at the

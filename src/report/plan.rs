@@ -47,6 +47,7 @@ fn stats(s: &SearchStats) -> Value {
         "limb_moves": s.limb_moves,
         "margins": s.margins,
         "passes": s.passes,
+        "off_plane": s.off_plane,
         "seconds": num(s.seconds),
     })
 }
@@ -58,7 +59,8 @@ fn stats(s: &SearchStats) -> Value {
 /// "length"}, "ratios": {"before", "during", "after"}, "margins": {"before", "during",
 /// "after"} (m, the support margins; null when not checked)}], "height_gain" (m, the
 /// chassis, along −gravity), "stats": {"nodes_expanded", "candidates", "checks",
-/// "limb_moves", "margins", "passes", "seconds"}}`.
+/// "limb_moves", "margins", "passes", "off_plane" (a second search placed the chassis off
+/// the start's plane), "seconds"}}`.
 pub fn plan_json(model: &Model, holds: &HoldSet, plan: &ClimbPlan) -> Value {
     let steps: Vec<Value> = plan
         .steps

@@ -13,6 +13,11 @@ use crate::common::repo;
 /// A wall of shelves (normal up) and sloping ledges in two columns 0.26 m either side of
 /// Lemur's middle, 9 cm apart, jittered; Lemur at its start stance on the lowest four.
 fn wall() -> (Model, HoldSet, Stance) {
+    wall_at(0.06)
+}
+
+/// [`wall`] with the start's chassis `x` m off the wall.
+fn wall_at(x: f64) -> (Model, HoldSet, Stance) {
     let mut text = String::from("gravity: [0.0, 0.0, -9.81]\nholds:\n");
     let hold = |t: &mut String, id: &str, y: f64, z: f64, n: &str| {
         t.push_str(&format!(
@@ -42,9 +47,11 @@ fn wall() -> (Model, HoldSet, Stance) {
         }
     }
     text.push_str(
-        "stances:\n  - name: start\n    base: [0.06, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]\n    \
-         contacts: {fl_finger: fl_start, rl_finger: rl_start, fr_finger: fr_start, rr_finger: rr_start}\n\
-         environment:\n  - name: wall\n    half_space: {point: [0.0, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}\n",
+        &format!(
+            "stances:\n  - name: start\n    base: [{x}, 0.0, 0.5, 1.5707963268, 0.0, 1.5707963268]\n    \
+             contacts: {{fl_finger: fl_start, rl_finger: rl_start, fr_finger: fr_start, rr_finger: rr_start}}\n\
+             environment:\n  - name: wall\n    half_space: {{point: [0.0, 0.0, 0.0], normal: [1.0, 0.0, 0.0]}}\n"
+        ),
     );
     let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
     let h = HoldSet::from_yaml(&text, &repo("holds/test_wall.yaml")).unwrap();
@@ -100,6 +107,29 @@ fn a_planned_climb_is_re_verified_step_by_step() {
     // The chassis ends at least 0.6 m up; it started at 0.5.
     let end = plan.steps.last().unwrap().base.translation.z;
     assert!(end >= 0.6 - 1e-9, "the chassis ends at {end} m");
+    // In the start's plane, the chassis 6 cm off the wall.
+    assert!(!plan.stats.off_plane);
+    for step in &plan.steps {
+        assert!((step.base.translation.x - 0.06).abs() < 1e-9);
+    }
+    reverify(&m, &h, &s, &plan, &set, &geo);
+}
+
+/// Every step of `plan` from `s` re-verified independently of the planner: the full stance
+/// check (friction scaled, the min-max torque ratio at most 1 − margin, nothing colliding)
+/// at every shift sample, every sample of the limb's path and after each step; the limbs on
+/// their holds by forward kinematics; the joints continuous.
+fn reverify(
+    m: &Model,
+    h: &HoldSet,
+    s: &Stance,
+    plan: &climb::plan::ClimbPlan,
+    set: &PlanSettings,
+    geo: &(
+        climb::collision::CollisionModel,
+        climb::collision::Environment,
+    ),
+) {
     // Independent re-check: the full stance check on holds with the planner's friction scale,
     // the min-max torque ratio at most 1 − margin, nothing colliding.
     let scaled = h.with_friction_scaled(set.friction_scale);
@@ -125,7 +155,7 @@ fn a_planned_climb_is_re_verified_step_by_step() {
             solved: Vec::new(),
         };
         let r = checker
-            .check(&m, &scaled, &st, &cs, Some((&geo.0, &geo.1)))
+            .check(m, &scaled, &st, &cs, Some((&geo.0, &geo.1)))
             .unwrap();
         let ratio = r.min_max_torque_ratio.unwrap();
         assert!(
@@ -163,7 +193,7 @@ fn a_planned_climb_is_re_verified_step_by_step() {
         }
         for x in &step.shift {
             assert!(
-                off_holds(&m, &h, &x.base, &x.q, &step.contacts) < 2e-4,
+                off_holds(m, h, &x.base, &x.q, &step.contacts) < 2e-4,
                 "step {k}"
             );
             ok(
@@ -184,14 +214,14 @@ fn a_planned_climb_is_re_verified_step_by_step() {
         let mv = &step.limb_move;
         let support = step.supporting();
         assert_eq!(support.len(), step.contacts.len() - 1);
-        let mut d = Data::new(&m);
+        let mut d = Data::new(m);
         for (j, (q, p)) in mv.q.iter().zip(&mv.points).enumerate() {
             assert!(
-                off_holds(&m, &h, &step.base, q, &support) < 2e-4,
+                off_holds(m, h, &step.base, q, &support) < 2e-4,
                 "step {k} sample {j}"
             );
-            climb::forward_kinematics(&m, &mut d, &step.base, q).unwrap();
-            climb::kinematics::contact_positions(&m, &mut d);
+            climb::forward_kinematics(m, &mut d, &step.base, q).unwrap();
+            climb::kinematics::contact_positions(m, &mut d);
             assert!((d.contact_positions[mv.end_effector.idx()] - p).norm() < 1e-9);
             if j > 0 && j + 1 < mv.q.len() {
                 let r = ok(
@@ -220,12 +250,45 @@ fn a_planned_climb_is_re_verified_step_by_step() {
         let after = step.contacts_after();
         let q_end = mv.q.last().unwrap();
         assert!(
-            off_holds(&m, &h, &step.base, q_end, &after) < 2e-4,
+            off_holds(m, h, &step.base, q_end, &after) < 2e-4,
             "step {k} end"
         );
         ok(&after, step.base, q_end, &format!("step {k} after"), true);
         last = (step.base, q_end.clone(), after);
     }
+}
+
+/// The start 8 cm off the wall, 2 cm farther than [`wall`]'s: with the chassis kept in the
+/// start's plane no plan reaches 0.6 m (every three-limb stance there needs too much torque),
+/// and the second search, off the plane, plans it nearer the wall.
+#[test]
+fn a_climb_with_no_plan_in_the_starts_plane_is_planned_off_it() {
+    let (m, h, s) = wall_at(0.08);
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let goal = Goal::parse(&m, &h, "height=0.6").unwrap();
+    let within = PlanSettings {
+        off_plane: 0.0,
+        ..settings()
+    };
+    let no = plan_climb(&m, &h, &s, &goal, &within, Some((&geo.0, &geo.1)))
+        .unwrap()
+        .expect_err("no plan in the start's plane");
+    assert!(!no.stats.off_plane);
+    let set = settings();
+    assert_eq!(set.off_plane, 0.05);
+    let plan = plan_climb(&m, &h, &s, &goal, &set, Some((&geo.0, &geo.1)))
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?}", n.stopped, n.blocked));
+    assert!(plan.stats.off_plane);
+    assert!(plan.stats.passes > no.stats.passes, "{:?}", plan.stats);
+    let x: Vec<f64> = plan.steps.iter().map(|st| st.base.translation.x).collect();
+    assert!(x.iter().any(|x| *x < 0.08 - 0.005), "{x:?}");
+    assert!(x.iter().all(|x| (x - 0.08).abs() <= 0.05 + 1e-9), "{x:?}");
+    let end = plan.steps.last().unwrap().base.translation.z;
+    assert!(end >= 0.6 - 1e-9, "the chassis ends at {end} m");
+    reverify(&m, &h, &s, &plan, &set, &geo);
 }
 
 #[test]
@@ -244,7 +307,9 @@ fn an_unreachable_goal_is_a_result_with_the_furthest_node_and_why() {
     // It started 2.5 m short (the chassis may sink a little to let a limb go).
     assert!(n.remaining < 2.6 && n.remaining > 2.0, "{}", n.remaining);
     assert!(!n.blocked.is_empty());
-    assert_eq!(n.stats.nodes_expanded, 3);
+    // Three in the start's plane, three in the search off it.
+    assert!(n.stats.off_plane);
+    assert_eq!(n.stats.nodes_expanded, 6);
     // A hold that no limb can ever reach from where it is: every step tried, then stopped.
     let far = "  - {id: moon, position: [0, 0, 9], normal: [0, 0, 1], friction: 0.9}\n";
     let text = std::fs::read_to_string(repo("holds/lemur_wall.yaml")).unwrap();
@@ -296,9 +361,11 @@ fn a_search_that_tries_every_step_it_reached_starts_over_with_twice_the_branchin
         "{:?}",
         plan.stats
     );
-    // A budget spent in the first search stops the second too.
+    // A budget spent in the first search stops the second too (the search off the start's
+    // plane, after, has budgets of its own: here it expands as many nodes again).
     let tight = PlanSettings {
         max_nodes: plan.stats.nodes_expanded - 1,
+        off_plane: 0.0,
         ..narrow
     };
     let n = plan_climb(&m, &h, &s, &goal, &tight, None)
@@ -306,6 +373,15 @@ fn a_search_that_tries_every_step_it_reached_starts_over_with_twice_the_branchin
         .unwrap_err();
     assert!(n.stopped.contains("nodes ran out"), "{}", n.stopped);
     assert_eq!(n.stats.nodes_expanded, plan.stats.nodes_expanded - 1);
+    let off = PlanSettings {
+        off_plane: 0.05,
+        ..tight
+    };
+    let n = plan_climb(&m, &h, &s, &goal, &off, None)
+        .unwrap()
+        .unwrap_err();
+    assert!(n.stats.off_plane);
+    assert_eq!(n.stats.nodes_expanded, 2 * (plan.stats.nodes_expanded - 1));
 }
 
 #[test]
@@ -416,6 +492,16 @@ fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
         ..settings()
     };
     assert!(plan_climb(&m, &h, &s, &goal, &bad, None).is_err());
+    for off_plane in [-0.01, f64::NAN, 1.5] {
+        let bad = PlanSettings {
+            off_plane,
+            ..settings()
+        };
+        let e = plan_climb(&m, &h, &s, &goal, &bad, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(&format!("off-plane {off_plane} m")), "{e}");
+    }
     // A goal limb that is not in contact.
     let lifted = Stance {
         contacts: s.contacts[..3].to_vec(),
