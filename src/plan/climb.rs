@@ -909,6 +909,58 @@ fn plane_normal(holds: &HoldSet, contacts: &[Contact], base: &Iso3) -> Option<Ve
     Some(if side < 0.0 { -n } else { n })
 }
 
+/// Nelder–Mead from `simplex` (`D + 1` points and their values; reflection 1, expansion 2,
+/// contraction and shrink ½) on `f`: at most `iterations`, stopping once the best value is at
+/// most `good` or every value is within 1e-4 of the best. The best point and its value.
+fn nelder_mead<T, P>(
+    p: &mut P,
+    mut simplex: Vec<(T, f64)>,
+    iterations: usize,
+    good: f64,
+    f: impl Fn(&mut P, T) -> Result<f64>,
+) -> Result<(T, f64)>
+where
+    T: Copy
+        + std::ops::Add<Output = T>
+        + std::ops::Sub<Output = T>
+        + std::ops::Mul<f64, Output = T>
+        + std::ops::Div<f64, Output = T>
+        + std::iter::Sum,
+{
+    let dims = simplex.len() - 1;
+    for _ in 0..iterations {
+        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+        if simplex[0].1 <= good || simplex[dims].1 - simplex[0].1 < 1e-4 {
+            break;
+        }
+        let c = simplex[..dims].iter().map(|v| v.0).sum::<T>() / dims as f64;
+        let worst = simplex[dims].0;
+        let xr = c + (c - worst);
+        let fr = f(p, xr)?;
+        if fr < simplex[0].1 {
+            let xe = c + (c - worst) * 2.0;
+            let fe = f(p, xe)?;
+            simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
+        } else if fr < simplex[dims - 1].1 {
+            simplex[dims] = (xr, fr);
+        } else {
+            let xc = c + (worst - c) * 0.5;
+            let fc = f(p, xc)?;
+            if fc < simplex[dims].1 {
+                simplex[dims] = (xc, fc);
+            } else {
+                let x0 = simplex[0].0;
+                for k in 1..=dims {
+                    let v = x0 + (simplex[k].0 - x0) * 0.5;
+                    simplex[k] = (v, f(p, v)?);
+                }
+            }
+        }
+    }
+    simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
+    Ok(simplex[0])
+}
+
 /// How far below a `height=H` goal a step's chassis position is raised to it (m).
 const GOAL_REACH: f64 = 0.05;
 
@@ -1323,44 +1375,14 @@ impl Planner<'_> {
         if fbest > threshold - 0.05 {
             // Nelder–Mead over the position in the search's directions, 2 cm steps, at most
             // 40 iterations.
-            let dims = basis.len();
             let mut simplex: Vec<(Vec3, f64)> = vec![(tbest, fbest)];
             for e in basis.clone() {
                 let t = tbest + e * 0.02;
                 let (f, _, _, _) = self.score(&sets, &at(t), &node.q)?;
                 simplex.push((t, f));
             }
-            for _ in 0..40 {
-                simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-                if simplex[0].1 <= threshold - 0.05 || simplex[dims].1 - simplex[0].1 < 1e-4 {
-                    break;
-                }
-                let c = simplex[..dims].iter().map(|v| v.0).sum::<Vec3>() / dims as f64;
-                let worst = simplex[dims].0;
-                let xr = c + (c - worst);
-                let (fr, _, _, _) = self.score(&sets, &at(xr), &node.q)?;
-                if fr < simplex[0].1 {
-                    let xe = c + (c - worst) * 2.0;
-                    let (fe, _, _, _) = self.score(&sets, &at(xe), &node.q)?;
-                    simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
-                } else if fr < simplex[dims - 1].1 {
-                    simplex[dims] = (xr, fr);
-                } else {
-                    let xc = c + (worst - c) * 0.5;
-                    let (fc, _, _, _) = self.score(&sets, &at(xc), &node.q)?;
-                    if fc < simplex[dims].1 {
-                        simplex[dims] = (xc, fc);
-                    } else {
-                        let x0 = simplex[0].0;
-                        for v in simplex.iter_mut().skip(1) {
-                            v.0 = x0 + (v.0 - x0) * 0.5;
-                            v.1 = self.score(&sets, &at(v.0), &node.q)?.0;
-                        }
-                    }
-                }
-            }
-            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-            (tbest, fbest) = simplex[0];
+            let score = |p: &mut Self, t: Vec3| Ok(p.score(&sets, &at(t), &node.q)?.0);
+            (tbest, fbest) = nelder_mead(self, simplex, 40, threshold - 0.05, score)?;
         }
         if fbest > threshold && self.off_plane > 0.0 {
             if let Some(n) = self.normal {
@@ -1499,44 +1521,14 @@ impl Planner<'_> {
             }
             Ok(f)
         };
+        let mut simplex = vec![(t, eval(self, t)?)];
         let dirs = [self.basis[0], self.basis[1], -n];
-        let mut simplex: Vec<(Vec3, f64)> = vec![(t, eval(self, t)?)];
         for (e, step) in dirs.iter().zip([0.02, 0.02, 0.01]) {
             let v = t + e * step;
             simplex.push((v, eval(self, v)?));
         }
-        let dims = 3;
-        for _ in 0..60 {
-            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-            if simplex[0].1 <= threshold - 0.05 || simplex[dims].1 - simplex[0].1 < 1e-4 {
-                break;
-            }
-            let c = simplex[..dims].iter().map(|v| v.0).sum::<Vec3>() / dims as f64;
-            let worst = simplex[dims].0;
-            let xr = c + (c - worst);
-            let fr = eval(self, xr)?;
-            if fr < simplex[0].1 {
-                let xe = c + (c - worst) * 2.0;
-                let fe = eval(self, xe)?;
-                simplex[dims] = if fe < fr { (xe, fe) } else { (xr, fr) };
-            } else if fr < simplex[dims - 1].1 {
-                simplex[dims] = (xr, fr);
-            } else {
-                let xc = c + (worst - c) * 0.5;
-                let fc = eval(self, xc)?;
-                if fc < simplex[dims].1 {
-                    simplex[dims] = (xc, fc);
-                } else {
-                    let x0 = simplex[0].0;
-                    for k in 1..=dims {
-                        let v = x0 + (simplex[k].0 - x0) * 0.5;
-                        simplex[k] = (v, eval(self, v)?);
-                    }
-                }
-            }
-        }
-        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-        Ok((simplex[0].1 <= threshold).then_some(simplex[0]))
+        let (t, f) = nelder_mead(self, simplex, 60, threshold - 0.05, eval)?;
+        Ok((f <= threshold).then_some((t, f)))
     }
 
     /// The costly part of a step: the shift from `parent`'s pose and the limb's path, at the
