@@ -64,8 +64,9 @@ pub struct PlanArgs {
         allow_hyphen_values = true
     )]
     singularity_margin: f64,
-    /// How far off the start's chassis plane (m) a step's chassis is searched when no
-    /// position in it holds the step with margin (each step tries the plane first; 0: the
+    /// When the search with the chassis in the start's plane finds no plan, a second one
+    /// places a step's chassis up to this far (m) off that plane where no position in it
+    /// holds the step with margin (each step tries the plane first; 0: no second search, the
     /// chassis keeps its distance from the wall).
     #[arg(
         long,
