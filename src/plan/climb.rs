@@ -622,20 +622,21 @@ pub fn plan_climb(
             }
             Ok(Err(best.expect("a pass ran")))
         };
-    // In the start's plane; then, without a plan, off it, with budgets of its own.
-    let mut r = search(&mut p, &clock)?;
-    if r.is_err() && s.off_plane > 0.0 && p.normal.is_some() {
-        p.off_plane = s.off_plane;
-        p.nodes_before = p.stats.nodes_expanded;
-        p.stats.off_plane = true;
-        let second = search(&mut p, &Instant::now())?;
-        let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
-        r = match (r, second) {
-            (_, Ok(plan)) => Ok(plan),
-            (Err(a), Err(b)) => Err(if togo(&b) < togo(&a) - 1e-9 { b } else { a }),
-            (Ok(plan), _) => Ok(plan),
-        };
-    }
+    // In the start's plane; then, without a plan, off it, with budgets of its own (the
+    // furthest node of the two reported when neither plans).
+    let r = match search(&mut p, &clock)? {
+        Err(first) if s.off_plane > 0.0 && p.normal.is_some() => {
+            p.off_plane = s.off_plane;
+            p.nodes_before = p.stats.nodes_expanded;
+            p.stats.off_plane = true;
+            let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
+            match search(&mut p, &Instant::now())? {
+                Err(second) if togo(&second) >= togo(&first) - 1e-9 => Err(first),
+                r => r,
+            }
+        }
+        r => r,
+    };
     let seconds = clock.elapsed().as_secs_f64();
     Ok(match r {
         Ok(mut plan) => {
@@ -1489,8 +1490,8 @@ impl Planner<'_> {
     /// chassis position in the plane's two directions and along its normal `n` (nearer the
     /// wall the gravity's moment on the limbs is smaller; farther, a stretched limb has
     /// room), from `t`, at most [`PlanSettings::off_plane`] off the start's plane and free of
-    /// collision
-    /// before and after the step. The position and its score when one holds with margin.
+    /// collision before and after the step. The position and its score when one holds with
+    /// margin.
     fn place_off_plane(
         &mut self,
         sets: &[Vec<Contact>; 3],
