@@ -489,6 +489,7 @@ pub fn plan_climb(
             Vec3::z()
         }
     };
+    let basis = search_basis(holds, &start.contacts);
     let mut p = Planner {
         model,
         holds,
@@ -505,8 +506,8 @@ pub fn plan_climb(
             limit_margin: settings.limb_move.limit_margin,
             ..IkSettings::default()
         },
-        basis: search_basis(holds, &start.contacts),
-        normal: plane_normal(holds, &start.contacts, &start.base),
+        normal: plane_normal(&basis, holds, &start.contacts, &start.base),
+        basis,
         plane: start.base.translation.vector,
         goal_height: match goal {
             Goal::Height {
@@ -899,13 +900,18 @@ fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
     ]
 }
 
-/// The unit normal of the plane of [`search_basis`] (when it is one), toward `base`'s origin.
-fn plane_normal(holds: &HoldSet, contacts: &[Contact], base: &Iso3) -> Option<Vec3> {
-    let basis = search_basis(holds, contacts);
-    if basis.len() != 2 {
+/// The unit normal of `basis` when it is a plane (of [`search_basis`] for `contacts`),
+/// toward `base`'s origin.
+fn plane_normal(
+    basis: &[Vec3],
+    holds: &HoldSet,
+    contacts: &[Contact],
+    base: &Iso3,
+) -> Option<Vec3> {
+    let [a, b] = basis else {
         return None;
-    }
-    let n = basis[0].cross(&basis[1]).normalize();
+    };
+    let n = a.cross(b).normalize();
     let side = n.dot(&(base.translation.vector - centroid(holds, contacts)));
     Some(if side < 0.0 { -n } else { n })
 }
