@@ -66,8 +66,9 @@ pub struct PlanArgs {
     singularity_margin: f64,
     /// When the search with the chassis in the start's plane finds no plan, a second one
     /// places a step's chassis up to this far (m) off that plane where no position in it
-    /// holds the step with margin (each step tries the plane first; 0: no second search, the
-    /// chassis keeps its distance from the wall).
+    /// holds the step with margin (each step tries the plane first, and each limb keeps its
+    /// place across the wall too, and along it relative to the chassis or to the holds'
+    /// centroid; 0: no second search, the chassis keeps its distance from the wall).
     #[arg(
         long,
         default_value_t = 0.05,

@@ -23,9 +23,11 @@
 //! `weight`; ties to the larger margin) with lazy edges: a step's cheap part (the three
 //! stances) is checked when it is generated, its costly part (shift and limb path) when it
 //! is taken from the queue. Candidate steps keep the posture near the start's (each hold,
-//! relative to the chassis, within `posture_tolerance` of where it was): a robot stretched
-//! between a limb left behind and the others runs out of moves. Written here: no planning crate searches stance
-//! graphs over a force program.
+//! relative to the chassis, within `posture_tolerance` of where it was along −gravity; in
+//! the second search, off the start's plane, across the wall too, and along −gravity
+//! relative to the holds' centroid as an alternative): a robot stretched
+//! between a limb left behind and the others runs out of moves. Written here: no planning
+//! crate searches stance graphs over a force program.
 
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::time::Instant;
@@ -207,7 +209,9 @@ pub struct PlanSettings {
     /// holds, through its base origin) finds no plan, a second search, with budgets of its
     /// own, places each step's chassis up to this far (m) off that plane where no position
     /// in it holds the step with margin, and raises a step just short of a `height=H` goal
-    /// to it (default 0.05; 0: no second search). Each step tries the plane first. Nearer
+    /// to it (default 0.05; 0: no second search). Each step tries the plane first, and the
+    /// posture is kept across the wall too, along −gravity relative to the chassis or to the
+    /// holds' centroid ([`PlanSettings::posture_tolerance`]). Nearer
     /// the wall the moment of gravity about the holds is smaller and a three-limb stance
     /// needs less torque (a Lemur stance 6 cm off a wall at a min-max ratio above 1 holds at
     /// 0.8 4 cm off it); farther off it, a limb short of a hold has room.
@@ -221,7 +225,10 @@ pub struct PlanSettings {
     /// Largest distance a limb moves in a step (m; default: the limb's length).
     pub max_move: Option<f64>,
     /// How far a limb's hold may be from where it was at the start relative to the chassis,
-    /// along −gravity, after a step (m; default: 0.3 of the limb's length).
+    /// along −gravity, after a step (m; default: 0.3 of the limb's length); in the second
+    /// search ([`PlanSettings::off_plane`]) also across the wall (in its plane, normal to
+    /// −gravity), and along −gravity either relative to the chassis or relative to the holds'
+    /// centroid (the start's hold from the start's holds' centroid).
     pub posture_tolerance: Option<f64>,
     /// Candidate steps generated per node (those toward the goal, the shortest moves first;
     /// default 4); doubled for a new search when one tries every step from the nodes it
@@ -518,6 +525,7 @@ pub fn plan_climb(
         },
         off_plane: 0.0,
         nodes_before: 0,
+        wide_posture: false,
     };
     let threshold = 1.0 - s.torque_margin;
     let r0 = p.ratio(&start.contacts, &start.base, &start.q)?;
@@ -628,6 +636,7 @@ pub fn plan_climb(
     let r = match search(&mut p, &clock)? {
         Err(first) if s.off_plane > 0.0 && p.normal.is_some() => {
             p.off_plane = s.off_plane;
+            p.wide_posture = true;
             p.nodes_before = p.stats.nodes_expanded;
             p.stats.off_plane = true;
             let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
@@ -674,6 +683,35 @@ fn search_pass(
     let (model, holds, s) = (p.model, p.holds, p.settings);
     let up = *up;
     let mut truncated = false;
+    // Across the wall (the plane's direction normal to −gravity) when the posture is kept
+    // across it too, and each limb's hold there relative to the chassis at the start.
+    let across: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = p
+        .normal
+        .filter(|_| p.wide_posture)
+        .map(|n| n.cross(&up))
+        .filter(|a| a.norm() > 1e-6)
+        .map(|a| {
+            let a = a.normalize();
+            let offsets = start
+                .contacts
+                .iter()
+                .map(|c| {
+                    let d = holds.get(c.hold).position - start.base.translation.vector;
+                    (c.end_effector, a.dot(&d))
+                })
+                .collect();
+            (a, offsets)
+        });
+    // In the second search each limb's hold along −gravity relative to the holds' centroid
+    // at the start: a step keeps the posture relative to its holds' centroid too.
+    let centred: Option<Vec<(EndEffectorId, f64)>> = p.wide_posture.then(|| {
+        let c0 = centroid(holds, &start.contacts);
+        start
+            .contacts
+            .iter()
+            .map(|c| (c.end_effector, up.dot(&(holds.get(c.hold).position - c0))))
+            .collect()
+    });
     let mut nodes = vec![Node {
         contacts: start.contacts.clone(),
         base: start.base,
@@ -809,8 +847,27 @@ fn search_pass(
                     .iter()
                     .find(|(e, _)| *e == c.end_effector)
                     .map_or(0.0, |o| o.1);
-                let rel = up.dot(&(h.position - moved.translation.vector));
-                if (rel - off).abs() > posture(c.end_effector) {
+                // (In the second search, across the wall too: a limb that crosses under the
+                // chassis leaves the others stretched.)
+                let across = across.as_ref().map(|(axis, offsets)| {
+                    let was = offsets
+                        .iter()
+                        .find(|(e, _)| *e == c.end_effector)
+                        .map_or(0.0, |o| o.1);
+                    (axis, was)
+                });
+                // (And in the second search, along −gravity relative to the holds' centroid as
+                // an alternative: a chassis placed below its holds' centroid leaves the lower
+                // limbs no rise within the tolerance relative to it.)
+                let centred = centred.as_ref().map(|offsets| {
+                    let was = offsets
+                        .iter()
+                        .find(|(e, _)| *e == c.end_effector)
+                        .map_or(0.0, |o| o.1);
+                    (h.position - centroid(holds, &after), was)
+                });
+                let d = h.position - moved.translation.vector;
+                if !keeps_posture(&d, off, &up, across, centred, posture(c.end_effector)) {
                     continue;
                 }
                 // Short moves first: a limb at full stretch has no room for its path.
@@ -986,6 +1043,23 @@ fn fmt_ratio(r: f64) -> String {
     }
 }
 
+/// Whether a limb's hold at `d` from the chassis keeps the posture of the start, where it was
+/// `off` along `up`, each within `tolerance` (m): along `up` (or, given `centred` = (the hold
+/// from its holds' centroid, where it was from the start's), along `up` from the centroid),
+/// and given `across` = (axis, offset), along the axis from the chassis too.
+fn keeps_posture(
+    d: &Vec3,
+    off: f64,
+    up: &Vec3,
+    across: Option<(&Vec3, f64)>,
+    centred: Option<(Vec3, f64)>,
+    tolerance: f64,
+) -> bool {
+    let along = (up.dot(d) - off).abs() <= tolerance
+        || centred.is_some_and(|(dc, was)| (up.dot(&dc) - was).abs() <= tolerance);
+    along && across.is_none_or(|(axis, was)| (axis.dot(d) - was).abs() <= tolerance)
+}
+
 fn key_of(contacts: &[Contact]) -> Vec<(u32, u32)> {
     let mut k: Vec<(u32, u32)> = contacts
         .iter()
@@ -1147,6 +1221,10 @@ struct Planner<'a> {
     off_plane: f64,
     /// Nodes expanded before this search (each search has the node budget).
     nodes_before: usize,
+    /// Whether this search keeps a moved limb's hold, relative to the chassis, within the
+    /// posture tolerance of the start's across the wall too, not only along −gravity, and
+    /// takes the hold relative to the holds' centroid along −gravity too (the second search).
+    wide_posture: bool,
 }
 
 impl Planner<'_> {
@@ -1751,5 +1829,68 @@ impl Planner<'_> {
             margins,
             ..after
         }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_posture_is_kept_along_gravity_and_in_the_second_search_across_the_wall_too() {
+        // A wall x = 0 (normal +x), up +z: across it is x × z = −y. An upper limb's hold at
+        // y 0.26, z 0.8 with the chassis at (0.06, 0, 0.5) at the start: 0.3 up, −0.26
+        // across. The chassis is now at (0.06, 0, 0.55).
+        let (up, axis) = (Vec3::z(), Vec3::x().cross(&Vec3::z()));
+        assert!((axis - Vec3::new(0.0, -1.0, 0.0)).norm() < 1e-15);
+        let chassis = Vec3::new(0.06, 0.0, 0.55);
+        let at = |y: f64, z: f64| Vec3::new(0.0, y, z) - chassis;
+        let keeps = |d: Vec3, across: bool| {
+            keeps_posture(&d, 0.3, &up, across.then_some((&axis, -0.26)), None, 0.12)
+        };
+        // Up the limb's column, 0.1 higher relative to the chassis: kept either way.
+        assert!(keeps(at(0.27, 0.95), false) && keeps(at(0.27, 0.95), true));
+        // Toward the middle of the wall, 0.21 across: kept along gravity, refused across.
+        assert!(keeps(at(0.05, 0.85), false));
+        assert!(!keeps(at(0.05, 0.85), true));
+        // Just inside and just past the tolerance across (0.11 and 0.13 toward the middle).
+        assert!(keeps(at(0.15, 0.85), true));
+        assert!(!keeps(at(0.13, 0.85), true));
+        // Out toward the wall's edge as much: refused too.
+        assert!(!keeps(at(0.39, 0.85), true));
+        // 0.25 higher than at the start relative to the chassis: refused either way.
+        assert!(!keeps(at(0.26, 1.1), false) && !keeps(at(0.26, 1.1), true));
+        // A lower limb's hold (0.3 below the chassis and the holds' centroid at the start)
+        // 0.15 below a chassis that lags 0.1 below the centroid: refused relative to the
+        // chassis, kept relative to the centroid (0.25 below it) when that is allowed, and
+        // still refused across the wall when it crosses.
+        let d = Vec3::new(-0.06, 0.26, -0.15);
+        let centred = Some((Vec3::new(0.0, 0.26, -0.25), -0.3));
+        assert!(!keeps_posture(&d, -0.3, &up, None, None, 0.12));
+        assert!(keeps_posture(
+            &d,
+            -0.3,
+            &up,
+            Some((&axis, -0.26)),
+            centred,
+            0.12
+        ));
+        let crossed = Vec3::new(-0.06, 0.05, -0.15);
+        assert!(!keeps_posture(
+            &crossed,
+            -0.3,
+            &up,
+            Some((&axis, -0.26)),
+            centred,
+            0.12
+        ));
+        assert!(!keeps_posture(
+            &d,
+            -0.3,
+            &up,
+            None,
+            Some((Vec3::new(0.0, 0.26, -0.1), -0.3)),
+            0.12
+        ));
     }
 }
