@@ -525,7 +525,6 @@ pub fn plan_climb(
         },
         off_plane: 0.0,
         nodes_before: 0,
-        wide_posture: false,
     };
     let threshold = 1.0 - s.torque_margin;
     let r0 = p.ratio(&start.contacts, &start.base, &start.q)?;
@@ -636,7 +635,6 @@ pub fn plan_climb(
     let r = match search(&mut p, &clock)? {
         Err(first) if s.off_plane > 0.0 && p.normal.is_some() => {
             p.off_plane = s.off_plane;
-            p.wide_posture = true;
             p.nodes_before = p.stats.nodes_expanded;
             p.stats.off_plane = true;
             let togo = |n: &NoPlan| heuristic(&n.furthest.contacts, n.remaining);
@@ -683,11 +681,11 @@ fn search_pass(
     let (model, holds, s) = (p.model, p.holds, p.settings);
     let up = *up;
     let mut truncated = false;
-    // Across the wall (the plane's direction normal to −gravity) when the posture is kept
-    // across it too, and each limb's hold there relative to the chassis at the start.
+    // In the second search (off the plane), across the wall (the plane's direction normal to
+    // −gravity) and each limb's hold along it relative to the chassis at the start.
     let across: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = p
         .normal
-        .filter(|_| p.wide_posture)
+        .filter(|_| p.off_plane > 0.0)
         .map(|n| n.cross(&up))
         .filter(|a| a.norm() > 1e-6)
         .map(|a| {
@@ -704,7 +702,7 @@ fn search_pass(
         });
     // In the second search each limb's hold along −gravity relative to the holds' centroid
     // at the start: a step keeps the posture relative to its holds' centroid too.
-    let centred: Option<Vec<(EndEffectorId, f64)>> = p.wide_posture.then(|| {
+    let centred: Option<Vec<(EndEffectorId, f64)>> = (p.off_plane > 0.0).then(|| {
         let c0 = centroid(holds, &start.contacts);
         start
             .contacts
@@ -1217,14 +1215,13 @@ struct Planner<'a> {
     /// The chassis's goal height and the up direction, for a `height=H` goal: a placement
     /// just short of it is raised to it when it holds there ([`Planner::raise_to_goal`]).
     goal_height: Option<(f64, Vec3)>,
-    /// How far off the plane this search places the chassis (0 in the first search).
+    /// How far off the plane this search places the chassis (0 in the first search). The
+    /// second search also keeps a moved limb's hold across the wall within the posture
+    /// tolerance, and takes it relative to the holds' centroid along −gravity as an
+    /// alternative.
     off_plane: f64,
     /// Nodes expanded before this search (each search has the node budget).
     nodes_before: usize,
-    /// Whether this search keeps a moved limb's hold, relative to the chassis, within the
-    /// posture tolerance of the start's across the wall too, not only along −gravity, and
-    /// takes the hold relative to the holds' centroid along −gravity too (the second search).
-    wide_posture: bool,
 }
 
 impl Planner<'_> {
