@@ -25,9 +25,9 @@
 //! is taken from the queue. Candidate steps keep the posture near the start's (each hold,
 //! relative to the chassis, within `posture_tolerance` of where it was along −gravity; in
 //! the second search, off the start's plane, across the wall too, and along −gravity
-//! relative to the holds' centroid as an alternative): a robot stretched
-//! between a limb left behind and the others runs out of moves. Written here: no planning
-//! crate searches stance graphs over a force program.
+//! relative to the holds' centroid as an alternative): a robot stretched between a limb left
+//! behind and the others runs out of moves. Written here: no planning crate searches stance
+//! graphs over a force program.
 
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::time::Instant;
@@ -575,10 +575,7 @@ pub fn plan_climb(
                 contacts
                     .iter()
                     .map(|c| {
-                        let off = start_offset
-                            .iter()
-                            .find(|(e, _)| *e == c.end_effector)
-                            .map_or(0.0, |o| o.1);
+                        let off = offset_of(&start_offset, c.end_effector);
                         (height + off - up.dot(&holds.get(c.hold).position)).max(0.0)
                     })
                     .sum::<f64>()
@@ -823,7 +820,8 @@ fn search_pass(
                 }
                 // The chassis goes with the holds' centroid: its remaining distance is
                 // judged there.
-                let shift = centroid(holds, &after) - centroid(holds, &node.contacts);
+                let c_after = centroid(holds, &after);
+                let shift = c_after - centroid(holds, &node.contacts);
                 let moved = Iso3::from_parts(
                     (node.base.translation.vector + shift).into(),
                     node.base.rotation,
@@ -841,29 +839,18 @@ fn search_pass(
                 // chassis moved with the holds, within the tolerance of where it was at the
                 // start (a robot stretched between a limb left behind and the others has no
                 // move left).
-                let off = start_offset
-                    .iter()
-                    .find(|(e, _)| *e == c.end_effector)
-                    .map_or(0.0, |o| o.1);
+                let off = offset_of(start_offset, c.end_effector);
                 // (In the second search, across the wall too: a limb that crosses under the
                 // chassis leaves the others stretched.)
-                let across = across.as_ref().map(|(axis, offsets)| {
-                    let was = offsets
-                        .iter()
-                        .find(|(e, _)| *e == c.end_effector)
-                        .map_or(0.0, |o| o.1);
-                    (axis, was)
-                });
+                let across = across
+                    .as_ref()
+                    .map(|(axis, offsets)| (axis, offset_of(offsets, c.end_effector)));
                 // (And in the second search, along −gravity relative to the holds' centroid as
                 // an alternative: a chassis placed below its holds' centroid leaves the lower
                 // limbs no rise within the tolerance relative to it.)
-                let centred = centred.as_ref().map(|offsets| {
-                    let was = offsets
-                        .iter()
-                        .find(|(e, _)| *e == c.end_effector)
-                        .map_or(0.0, |o| o.1);
-                    (h.position - centroid(holds, &after), was)
-                });
+                let centred = centred
+                    .as_ref()
+                    .map(|offsets| (h.position - c_after, offset_of(offsets, c.end_effector)));
                 let d = h.position - moved.translation.vector;
                 if !keeps_posture(&d, off, &up, across, centred, posture(c.end_effector)) {
                     continue;
@@ -1056,6 +1043,11 @@ fn keeps_posture(
     let along = (up.dot(d) - off).abs() <= tolerance
         || centred.is_some_and(|(dc, was)| (up.dot(&dc) - was).abs() <= tolerance);
     along && across.is_none_or(|(axis, was)| (axis.dot(d) - was).abs() <= tolerance)
+}
+
+/// A limb's entry in a table of per-limb offsets (0 when it has none).
+fn offset_of(table: &[(EndEffectorId, f64)], e: EndEffectorId) -> f64 {
+    table.iter().find(|(l, _)| *l == e).map_or(0.0, |o| o.1)
 }
 
 fn key_of(contacts: &[Contact]) -> Vec<(u32, u32)> {
