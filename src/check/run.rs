@@ -1085,24 +1085,7 @@ fn collision_results(
 /// max_j |τ_j|/τmax_j of the program's last solution (∞ for a zero limit asked for torque).
 fn achieved_ratio(model: &Model, data: &Data, p: &ForceProgram) -> f64 {
     let mut tau = vec![0.0; model.nq()];
-    p.joint_torques(data, &mut tau);
-    p.limited()
-        .iter()
-        .map(|&(j, tmax)| usage(tau[j], tmax))
-        .fold(0.0, f64::max)
-}
-
-/// `|τ|/τmax`, 0 for no torque on a zero limit and ∞ for some: the min-max ratio's
-/// measure, which forgives a zero-limit joint round-off torque (< 1e-9) as its program does
-/// (the per-joint usage of the report, in `fill_results`, is exact).
-fn usage(tau: f64, tmax: f64) -> f64 {
-    if tmax > 0.0 {
-        tau.abs() / tmax
-    } else if tau.abs() < 1e-9 {
-        0.0
-    } else {
-        f64::INFINITY
-    }
+    p.max_torque_ratio(data, &mut tau)
 }
 
 /// The per-contact and per-joint results of the program's last solution.

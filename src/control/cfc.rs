@@ -60,6 +60,42 @@ enum Solved {
     Fallback,
 }
 
+/// The holds as CFC plans on them (friction × `friction_margin`; an exact cone on its
+/// inscribed 8-edge pyramid, or with `--cone pyramid` the statics' 4-edge one) and the
+/// settings of its programs (the allocation-free simplex).
+pub(crate) fn planned_holds(
+    holds: &HoldSet,
+    friction_margin: f64,
+    settings: &ProgramSettings,
+) -> (HoldSet, ProgramSettings) {
+    let mut planned = holds.with_friction_scaled(friction_margin);
+    let exact_mode = settings.cone == ConeMode::Exact;
+    for h in planned.holds_mut() {
+        // A tick solves a linear program (the allocation-free simplex): an exact cone is
+        // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
+        // worst direction, on top of the friction margin).
+        let exact = match h.cone {
+            // (`--cone pyramid` makes it the statics' 4-edge pyramid instead.)
+            ConeSpec::Exact => settings.cone != ConeMode::Pyramid,
+            ConeSpec::Pyramid { .. } => exact_mode,
+            ConeSpec::Edges(_) => false,
+        };
+        if exact && h.friction.is_some() {
+            h.cone = ConeSpec::Pyramid { edges: 8 };
+        }
+    }
+    let simplex = ProgramSettings {
+        method: Method::Simplex,
+        cone: if exact_mode {
+            ConeMode::AsWritten
+        } else {
+            settings.cone
+        },
+        ..settings.clone()
+    };
+    (planned, simplex)
+}
+
 /// The CFC controller of one stance.
 pub struct CfcController<'m> {
     model: &'m Model,
@@ -78,6 +114,9 @@ pub struct CfcController<'m> {
     /// beyond the chassis's PD and gravity ([`set_feedforward`](Self::set_feedforward)).
     feedforward: [f64; 6],
     last: Vec<f64>,
+    /// A translation added to the trajectory's pose ([`set_chassis_offset`](Self::set_chassis_offset)):
+    /// from, to, and the times it is blended between.
+    offset: Option<(Vec3, Vec3, f64, f64)>,
     /// Which program the last tick's torques came from.
     last_solved: Solved,
     /// Ticks that fell back to the nearest wrench (or to the last torques).
@@ -106,33 +145,9 @@ impl<'m> CfcController<'m> {
         gains: CfcGains,
         settings: &ProgramSettings,
     ) -> Result<CfcController<'m>> {
-        let mut planned = holds.with_friction_scaled(gains.friction_margin);
-        let exact_mode = settings.cone == ConeMode::Exact;
-        for h in planned.holds_mut() {
-            // A tick solves a linear program (the allocation-free simplex): an exact cone is
-            // planned on its inscribed 8-edge pyramid, inside it (μ·cos(π/8) ≥ 0.92·μ in the
-            // worst direction, on top of the friction margin).
-            let exact = match h.cone {
-                // (`--cone pyramid` makes it the statics' 4-edge pyramid instead.)
-                ConeSpec::Exact => settings.cone != ConeMode::Pyramid,
-                ConeSpec::Pyramid { .. } => exact_mode,
-                ConeSpec::Edges(_) => false,
-            };
-            if exact && h.friction.is_some() {
-                h.cone = ConeSpec::Pyramid { edges: 8 };
-            }
-        }
+        let (planned, simplex) = planned_holds(holds, gains.friction_margin, settings);
         let variant = Variant::Torque {
             centering: gains.centering,
-        };
-        let simplex = ProgramSettings {
-            method: Method::Simplex,
-            cone: if exact_mode {
-                ConeMode::AsWritten
-            } else {
-                settings.cone
-            },
-            ..settings.clone()
         };
         if !(gains.least_normal_force.is_finite() && gains.least_normal_force >= 0.0) {
             return Err(crate::Error::invalid(
@@ -172,6 +187,7 @@ impl<'m> CfcController<'m> {
             wdes: [0.0; 6],
             feedforward: [0.0; 6],
             last: vec![0.0; model.nq()],
+            offset: None,
             last_solved: Solved::Main,
             degraded_ticks: 0,
         };
@@ -196,6 +212,14 @@ impl<'m> CfcController<'m> {
         }
         c.fallback.update(&c.data, &c.wdes[..nb])?;
         Ok(c)
+    }
+
+    /// Moves the chassis's target off its trajectory by a translation (world): `from` until
+    /// `t0`, `to` from `t1`, smoothstep-blended between them (at once, when `t1 ≤ t0`), its
+    /// rate fed to the PD with the trajectory's. A climb's chassis adapted to the holds as its
+    /// limbs found them ([`ClimbController`](super::ClimbController)). Zero offsets clear it.
+    pub fn set_chassis_offset(&mut self, from: Vec3, to: Vec3, t0: f64, t1: f64) {
+        self.offset = (from != Vec3::zeros() || to != Vec3::zeros()).then_some((from, to, t0, t1));
     }
 
     /// The contact force the last tick planned for contact `i` (world, N): the main
@@ -271,7 +295,19 @@ impl Controller for CfcController<'_> {
             cmd.demand.copy_from_slice(&cmd.tau);
             return;
         }
-        let (des, vdes) = self.trajectory.sample(state.time);
+        let (mut des, mut vdes) = self.trajectory.sample(state.time);
+        if let Some((a, b, t0, t1)) = self.offset {
+            let (s, ds) = if t1 > t0 {
+                let u = ((state.time - t0) / (t1 - t0)).clamp(0.0, 1.0);
+                (u * u * (3.0 - 2.0 * u), 6.0 * u * (1.0 - u) / (t1 - t0))
+            } else {
+                (1.0, 0.0)
+            };
+            des.translation.vector += a + (b - a) * s;
+            for k in 0..3 {
+                vdes[k] += (b[k] - a[k]) * ds;
+            }
+        }
         cmd.desired = des;
         cmd.degraded = false;
         if crate::kinematics::update_kinematics(

@@ -35,6 +35,10 @@ pub struct StepWindow {
 /// Settling time after a step's loading, before the next shift (s).
 pub const SETTLE: f64 = 0.2;
 
+/// How long the chassis takes back to the plan's pose after a climb's last step, when that
+/// step's chassis was adapted to the holds as found and its stance holds there (s).
+pub const RETURN: f64 = 0.5;
+
 /// How far a climb may run behind its schedule, per step (s): the time its steps' retries
 /// may take beyond their windows, on average ([`climb_slack`]). (All four retries of a step
 /// on the bundled wall take about 30 s.)
@@ -118,6 +122,27 @@ pub struct ClimbController<'m> {
     /// The state handed to the stopped step: time held at the stop, so that the chassis is
     /// held where it was instead of led on along the rest of the climb.
     frozen: Option<State>,
+    /// The chassis adapted to the holds as found ([`super::adapt`]; `None`: the plan's
+    /// poses), the next step to adapt, and each step's offset from the plan's pose.
+    adapter: Option<super::adapt::Adapter<'m>>,
+    adapt_next: usize,
+    offsets: Vec<crate::math::Vec3>,
+    /// When the last step's chassis, adapted, is back at the plan's pose (or the time it was
+    /// found not to hold there), once decided.
+    returned: Option<f64>,
+    adaptations: Vec<Adaptation>,
+}
+
+/// A step whose chassis pose was adapted to the holds as found ([`super::adapt`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptation {
+    /// The step (0-based).
+    pub step: usize,
+    /// The chassis's offset from the plan's pose (world, m).
+    pub offset: crate::math::Vec3,
+    /// The worst min-max torque ratio of the step's stances on the holds as found, at the
+    /// plan's pose and at the adapted one.
+    pub worst: (f64, f64),
 }
 
 impl std::fmt::Debug for ClimbController<'_> {
@@ -156,6 +181,8 @@ impl<'m> ClimbController<'m> {
             ));
         }
         let trajectory = climb_trajectory(plan, windows);
+        let adapter =
+            super::adapt::Adapter::new(model, holds, plan, gains.friction_margin, settings)?;
         // The holds' surroundings, for the steps' retries (none into a wall).
         let env = crate::collision::Environment::from_holds(holds).ok();
         let mut shifts = Vec::with_capacity(plan.steps.len());
@@ -212,6 +239,11 @@ impl<'m> ClimbController<'m> {
             },
             stopped: None,
             stopped_at: 0.0,
+            adapter: Some(adapter),
+            adapt_next: 0,
+            offsets: vec![crate::math::Vec3::zeros(); plan.steps.len()],
+            returned: None,
+            adaptations: Vec::with_capacity(plan.steps.len()),
             frozen: Some(State {
                 time: 0.0,
                 base: plan.start.base,
@@ -220,6 +252,17 @@ impl<'m> ClimbController<'m> {
                 forces: vec![crate::math::Vec3::zeros(); model.end_effectors().len()],
             }),
         })
+    }
+
+    /// The climb on the plan's chassis poses, not adapted to the holds as found.
+    pub fn without_adaptation(mut self) -> Self {
+        self.adapter = None;
+        self
+    }
+
+    /// The steps whose chassis pose was adapted to the holds as found, so far.
+    pub fn adaptations(&self) -> &[Adaptation] {
+        &self.adaptations
     }
 
     /// The step the climb stopped at because its limb missed its hold, if it did.
@@ -245,6 +288,7 @@ impl Controller for ClimbController<'_> {
     }
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
+        cmd.adapted = None;
         self.tick(state, cmd);
         cmd.schedule = Some(self.clock);
     }
@@ -260,7 +304,8 @@ impl Controller for ClimbController<'_> {
         t >= last.end + HANG
             && (self.stopped.is_some()
                 || (self.current == k
-                    && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)))
+                    && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)
+                    && self.returned.is_none_or(|r| t >= r)))
     }
 }
 
@@ -315,12 +360,66 @@ impl ClimbController<'_> {
         }
         self.clock = t;
         let k = self.current;
+        if self.adapt_next == k {
+            self.adapt_next = k + 1;
+            cmd.adapted = self.adapt(k, state);
+        }
+        if k + 1 == self.windows.len()
+            && self.returned.is_none()
+            && self.offsets[k] != crate::math::Vec3::zeros()
+            && self.steps[k].loaded_at().is_some_and(|l| t >= l + SETTLE)
+        {
+            // The last step adapted and loaded: back toward the plan's pose, as far as its
+            // stance holds on the holds as found.
+            let offset = self.offsets[k];
+            let to = match self.adapter.as_mut() {
+                Some(a) => a.way_back(k, &state.base, &state.q, offset),
+                None => offset,
+            };
+            self.returned = Some(t);
+            if to != offset {
+                self.steps[k].return_to_plan(to, t, t + RETURN);
+                self.returned = Some(t + RETURN);
+            }
+        }
         let at = handed(&mut self.handed, state, t);
         if t < self.windows[k].step {
             self.shifts[k].step(at, cmd);
         } else {
             self.steps[k].step(at, cmd);
         }
+    }
+}
+
+impl ClimbController<'_> {
+    /// Step `k`'s chassis adapted to the holds as its limbs found them, at its shift's start
+    /// (see [`super::adapt`]): the shift led from the last step's offset to this one's, the
+    /// step held there; the adaptation, if the pose moved. Does not allocate.
+    fn adapt(&mut self, k: usize, state: &State) -> Option<Adaptation> {
+        let adapter = self.adapter.as_mut()?;
+        let from = if k > 0 {
+            self.offsets[k - 1]
+        } else {
+            crate::math::Vec3::zeros()
+        };
+        let adapted = adapter.adapt(k, &state.base, &state.q).map(|a| {
+            self.steps[k].set_chassis_offset(a.offset, a.q_end);
+            Adaptation {
+                step: k,
+                offset: a.offset,
+                worst: a.worst,
+            }
+        });
+        if let Some(a) = adapted {
+            if self.adaptations.len() < self.adaptations.capacity() {
+                self.adaptations.push(a);
+            }
+        }
+        let to = adapted.map_or(crate::math::Vec3::zeros(), |a| a.offset);
+        self.offsets[k] = to;
+        let w = self.windows[k];
+        self.shifts[k].set_chassis_offset(from, to, w.shift, w.step);
+        adapted
     }
 }
 

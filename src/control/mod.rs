@@ -2,15 +2,20 @@
 //! joint-angle baseline. A controller is set up once and then stepped at its rate with
 //! `step(&mut self, &State, &mut Command)`: no allocation, no I/O, no panic, bounded time.
 
+mod adapt;
 mod cfc;
 mod climb;
 mod joint;
 mod step;
 mod trajectory;
 
+pub use adapt::{
+    ADAPT_ABOVE, ADAPT_EVALUATIONS, ADAPT_REACH, ADAPT_STEP, ADAPT_STEP_MIN, ADAPT_TARGET,
+};
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{
-    climb_slack, climb_trajectory, schedule, ClimbController, StepWindow, HANG, SETTLE, STEP_SLACK,
+    climb_slack, climb_trajectory, schedule, Adaptation, ClimbController, StepWindow, HANG, SETTLE,
+    STEP_SLACK,
 };
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
@@ -68,6 +73,9 @@ pub struct Command {
     /// Where on its own schedule the controller is, when that is not the clock (s): a climb
     /// that waited for a late step runs behind it. `None`: on the clock.
     pub schedule: Option<f64>,
+    /// A climb's step whose chassis pose the controller adapted at this tick to the holds as
+    /// its limbs found them ([`ClimbController`]), if one was.
+    pub adapted: Option<Adaptation>,
 }
 
 impl Command {
@@ -79,6 +87,7 @@ impl Command {
             desired: Iso3::identity(),
             degraded: false,
             schedule: None,
+            adapted: None,
         }
     }
 }

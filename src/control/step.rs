@@ -282,6 +282,12 @@ pub struct StepController<'m> {
     /// the swing.
     clear: crate::math::Vec3,
     q_clear: Vec<f64>,
+    /// The chassis's offset from the plan's pose through the step (world;
+    /// [`set_chassis_offset`](Self::set_chassis_offset)), and the joint offset on the move's
+    /// last sample that brings the limb to its hold from there, phased in over the swing as
+    /// the clearance is.
+    chassis_offset: crate::math::Vec3,
+    q_shift: Vec<f64>,
     from_normal: crate::math::Vec3,
     /// Where the hold it leaves is, and whether it is in a corner with an obstacle.
     from_position: crate::math::Vec3,
@@ -467,6 +473,8 @@ impl<'m> StepController<'m> {
             inward: -hold.1,
             clear: crate::math::Vec3::zeros(),
             q_clear: vec![0.0; model.nq()],
+            chassis_offset: crate::math::Vec3::zeros(),
+            q_shift: vec![0.0; model.nq()],
             hold,
             from_normal,
             from_position,
@@ -479,6 +487,34 @@ impl<'m> StepController<'m> {
             ff_work: vec![0.0; nj * nj + nj],
             phase: StepPhase::Unload,
         })
+    }
+
+    /// The chassis held `delta` (world) off the plan's pose through the step, and the limb's
+    /// swing ending at `q_end` instead of the move's last sample (only the limb's own joints
+    /// are read: where they reach its hold with the chassis there), the difference phased in
+    /// over the swing. Set before the step starts ([`ClimbController`](super::ClimbController)
+    /// adapting the chassis to the holds as found); a zero `delta` restores the plan's.
+    /// Does not allocate.
+    pub fn set_chassis_offset(&mut self, delta: crate::math::Vec3, q_end: &[f64]) {
+        self.chassis_offset = delta;
+        self.before.set_chassis_offset(delta, delta, 0.0, 0.0);
+        self.after.set_chassis_offset(delta, delta, 0.0, 0.0);
+        self.q_shift.fill(0.0);
+        if delta != crate::math::Vec3::zeros() && q_end.len() == self.q_shift.len() {
+            let last = &self.limb_move.q[self.limb_move.q.len() - 1];
+            for &j in &self.joints {
+                self.q_shift[j] = q_end[j] - last[j];
+            }
+        }
+    }
+
+    /// The chassis led from its offset ([`set_chassis_offset`](Self::set_chassis_offset)) to
+    /// `to` off the plan's pose between times `t0` and `t1` (the time it is handed, s), on
+    /// the new stance: a climb's last step, once loaded, back toward the plan's pose as far
+    /// as the last stance holds. Does not allocate.
+    pub fn return_to_plan(&mut self, to: crate::math::Vec3, t0: f64, t1: f64) {
+        self.after
+            .set_chassis_offset(self.chassis_offset, to, t0, t1);
     }
 
     /// Where the step is (after the last tick).
@@ -509,7 +545,10 @@ impl<'m> StepController<'m> {
         let p = &self.limb_move.points;
         let s = self.swing_index(t);
         let k = (s.floor() as usize).min(p.len() - 2);
-        p[k] + (p[k + 1] - p[k]) * (s - k as f64) + self.clear * self.clear_share(t)
+        let share = self.clear_share(t);
+        p[k] + (p[k + 1] - p[k]) * (s - k as f64)
+            + self.clear * share
+            + self.chassis_offset * (1.0 - share)
     }
 
     /// How much of the [clearance](CLEARANCE) the swing has taken on at `t` (s from its
@@ -572,7 +611,7 @@ impl<'m> StepController<'m> {
         let f = s - k as f64;
         q[k][out_index]
             + (q[k + 1][out_index] - q[k][out_index]) * f
-            + self.q_clear[out_index] * self.clear_share(t)
+            + (self.q_clear[out_index] + self.q_shift[out_index]) * self.clear_share(t)
     }
 }
 

@@ -919,7 +919,7 @@ fn search_pass(
 
 /// The chassis's search directions: the plane of `contacts`' holds (three or more that span
 /// one), else the three axes.
-fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
+pub(crate) fn search_basis(holds: &HoldSet, contacts: &[Contact]) -> Vec<Vec3> {
     let axes = vec![Vec3::x(), Vec3::y(), Vec3::z()];
     if contacts.len() < 3 {
         return axes;
@@ -1244,20 +1244,7 @@ impl Planner<'_> {
             return Ok(f64::INFINITY);
         }
         let mut tau = vec![0.0; self.model.nq()];
-        p.joint_torques(&data, &mut tau);
-        let ratio = p
-            .limited()
-            .iter()
-            .map(|&(j, tmax)| {
-                if tmax > 0.0 {
-                    tau[j].abs() / tmax
-                } else if tau[j].abs() < 1e-9 {
-                    0.0
-                } else {
-                    f64::INFINITY
-                }
-            })
-            .fold(0.0, f64::max);
+        let ratio = p.max_torque_ratio(&data, &mut tau);
         // A limb nearer a singularity than the margin: past the threshold, the more the nearer.
         let need = settings.singularity_margin;
         if need > 0.0 {

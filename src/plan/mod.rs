@@ -7,6 +7,7 @@ mod climb;
 mod file;
 mod limb;
 
+pub(crate) use climb::search_basis;
 pub use climb::{
     limb_conditioning, limb_length, plan_climb, ClimbPlan, Goal, NoPlan, PlanSettings, PlanStep,
     SearchStats, ShiftSample,

@@ -23,6 +23,7 @@ fn run_json(r: &SimResult) -> Value {
         "limit_violations": r.limit_violations.iter().map(|l| json!({"time": l.time, "joint": l.joint, "depth": l.depth})).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "degraded_ticks": r.degraded_ticks,
+        "adaptations": r.adaptations.iter().map(|(t, a)| json!({"time": t, "step": a.step, "offset": [a.offset.x, a.offset.y, a.offset.z], "worst_planned": a.worst.0, "worst_adapted": a.worst.1})).collect::<Vec<_>>(),
     })
 }
 
@@ -76,6 +77,19 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         );
         if let Some(st) = &r.stopped {
             let _ = writeln!(s, "    stopped: {st}");
+        }
+        if let Some(far) = r
+            .adaptations
+            .iter()
+            .map(|(_, a)| a.offset.norm())
+            .reduce(f64::max)
+        {
+            let _ = writeln!(
+                s,
+                "    chassis adapted to the holds as found at {} steps (up to {:.1} cm off the plan)",
+                r.adaptations.len(),
+                1e2 * far
+            );
         }
         for l in &r.limit_violations {
             let _ = writeln!(

@@ -76,15 +76,22 @@ pub fn controller(sc: &Scenario, kind: ControllerKind) -> Result<Box<dyn Control
             ..Default::default()
         };
         return Ok(match kind {
-            ControllerKind::Cfc => Box::new(crate::control::ClimbController::new(
-                &sc.model,
-                &sc.holds,
-                &climb.plan,
-                &climb.windows,
-                sc.cfc.clone(),
-                &settings,
-                &climb.timing,
-            )?),
+            ControllerKind::Cfc => {
+                let c = crate::control::ClimbController::new(
+                    &sc.model,
+                    &sc.holds,
+                    &climb.plan,
+                    &climb.windows,
+                    sc.cfc.clone(),
+                    &settings,
+                    &climb.timing,
+                )?;
+                Box::new(if climb.adapt_chassis {
+                    c
+                } else {
+                    c.without_adaptation()
+                })
+            }
             ControllerKind::Joint => Box::new(JointController::for_climb(
                 &sc.model,
                 &sc.holds,

@@ -121,6 +121,8 @@ pub struct SimResult {
     pub limit_violations: Vec<LimitViolation>,
     /// Why the run stopped early, if it did (divergence).
     pub stopped: Option<String>,
+    /// A climb's steps whose chassis pose CFC adapted to the holds as found, and when (s).
+    pub adaptations: Vec<(f64, crate::control::Adaptation)>,
     /// Controller ticks that degraded (CFC: desired wrench out of reach).
     pub degraded_ticks: usize,
     /// Controller ticks.
@@ -191,6 +193,7 @@ impl Recorder {
                 penetrations: Vec::new(),
                 limit_violations: Vec::new(),
                 stopped: None,
+                adaptations: Vec::new(),
                 degraded_ticks: 0,
                 ticks: Vec::new(),
                 joints: (0..m.nq())
@@ -226,6 +229,9 @@ impl Observer for Recorder {
         let r = &mut self.res;
         if cmd.degraded {
             r.degraded_ticks += 1;
+        }
+        if let Some(a) = cmd.adapted {
+            r.adaptations.push((phys.time, a));
         }
         if let Some(env) = &self.environment {
             for (e, p) in phys.end_effector_points().iter().enumerate() {

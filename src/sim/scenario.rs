@@ -68,6 +68,8 @@ struct RawScenario {
     solid_obstacles: Option<bool>,
     #[serde(default)]
     joint_limits: Option<bool>,
+    #[serde(default)]
+    adapt_chassis: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -337,6 +339,9 @@ pub struct Climb {
     pub windows: Vec<crate::control::StepWindow>,
     /// The step phases' durations (each step's swing is its own).
     pub timing: crate::control::StepTiming,
+    /// Whether CFC adapts each step's chassis pose to the holds as its limbs found them
+    /// (`adapt_chassis:`, default true; [`ClimbController`](crate::control::ClimbController)).
+    pub adapt_chassis: bool,
 }
 
 impl Scenario {
@@ -490,6 +495,12 @@ impl Scenario {
         if let Some(plan) = &raw.plan {
             return Scenario::with_plan(path, &dir.join(plan), raw, &err);
         }
+        if raw.adapt_chassis.is_some() {
+            return Err(err(
+                "adapt_chassis",
+                "only a climb (a scenario with a plan) adapts its chassis to the holds".into(),
+            ));
+        }
         let (robot, hold_file) = (given("robot", &raw.robot)?, given("holds", &raw.holds)?);
         let stance_name = given("stance", &raw.stance)?;
         let model = Model::from_urdf_file(dir.join(&robot))?;
@@ -584,6 +595,7 @@ impl Scenario {
             force_sensors: None,
             solid_obstacles: None,
             joint_limits: None,
+            adapt_chassis: None,
         };
         let err = |field: &str, msg: String| Error::Yaml {
             file: path.to_path_buf(),
@@ -676,6 +688,7 @@ impl Scenario {
                 plan: pf.plan,
                 windows,
                 timing,
+                adapt_chassis: raw.adapt_chassis.unwrap_or(true),
             })),
             force_sensors: raw.force_sensors.unwrap_or(true),
             environment,

@@ -34,7 +34,7 @@ mod variants;
 
 pub use builder::{VarId, VarRange};
 pub use cones::{ConeMode, ContactCone};
-pub use program::{ForceProgram, Method, ProgramSettings};
+pub use program::{torque_usage, ForceProgram, Method, ProgramSettings};
 pub use torques::{add_jacobian_transpose, generalized_contact_force, joint_torques};
 pub use variants::{Handles, Variant};
 

@@ -614,6 +614,17 @@ impl ForceProgram {
         );
     }
 
+    /// `max_j |τ_j|/τmax_j` over the torque-limited coordinates of the last solution
+    /// ([`torque_usage`] each), its joint torques written into `tau` (one per joint
+    /// coordinate): the min-max ratio's measure. Does not allocate.
+    pub fn max_torque_ratio(&self, data: &Data, tau: &mut [f64]) -> f64 {
+        self.joint_torques(data, tau);
+        self.limited()
+            .iter()
+            .map(|&(j, tmax)| torque_usage(tau[j], tmax))
+            .fold(0.0, f64::max)
+    }
+
     /// J2 at the last solution: `Σ_i Σ_j |λ_ij − λ̄_i|` (polyhedral cones) plus `‖f_t‖/μ`
     /// (exact cones).
     pub fn centering_term(&self) -> f64 {
@@ -621,5 +632,17 @@ impl ForceProgram {
         (0..self.contacts.len())
             .map(|i| self.contacts[i].centering(self.cone_values(i)))
             .fold(0.0, |a, b| a + b)
+    }
+}
+
+/// `|τ|/τmax`, 0 for no torque on a zero limit and ∞ for some: the min-max ratio's measure,
+/// which forgives a zero-limit joint round-off torque (< 1e-9) as its program does.
+pub fn torque_usage(tau: f64, tmax: f64) -> f64 {
+    if tmax > 0.0 {
+        tau.abs() / tmax
+    } else if tau.abs() < 1e-9 {
+        0.0
+    } else {
+        f64::INFINITY
     }
 }

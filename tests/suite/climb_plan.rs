@@ -908,8 +908,12 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
         slips: usize,
         touches: usize,
         releases: usize,
+        adapted: usize,
     }
     impl climb::sim::Observer for Count {
+        fn tick(&mut self, t: &climb::sim::TickView<'_, '_>) {
+            self.adapted += usize::from(t.command.adapted.is_some());
+        }
         fn event(&mut self, _: f64, e: &climb::sim::Event) {
             match e {
                 climb::sim::Event::Slip { .. } => self.slips += 1,
@@ -923,6 +927,8 @@ fn cfc_runs_a_planned_climb_in_the_simulator_touching_each_new_hold_without_a_fa
         crate::common::alloc::allocations(|| sim.run(ctl.as_mut(), &mut count, sc.duration));
     assert!(!end.fell && end.stopped.is_none(), "{end:?}");
     assert_eq!(n, 0, "the climb's ticks allocated {n} times");
+    // The holds where the plan has them: every step on the plan's pose.
+    assert_eq!(count.adapted, 0);
     // Done on schedule (no hold missed, no retry): the run ends when the climb has hung on its
     // last stance for a second, not at the slack's end.
     assert!(
@@ -1575,4 +1581,166 @@ fn a_singularity_margin_keeps_every_limb_that_holds_off_full_stretch() {
         e.contains("from a singularity, at least 0.9") && !e.contains("torque ratio"),
         "{e}"
     );
+}
+
+#[test]
+fn cfc_adapts_a_steps_chassis_to_a_hold_found_lower_where_the_stance_check_holds_it() {
+    // The written climb's third step lifts fr_finger off fr_start, which is 2 cm lower than
+    // the plan believes: at the plan's pose the limb does not reach it (the plan's own
+    // supporting stance is not the robot's). Before the step's shift CFC measures where its
+    // limbs are, finds the plan's pose past ADAPT_ABOVE, and moves the chassis to one whose
+    // three stances hold (worst min-max ratio ≤ ADAPT_TARGET), without allocating; the stance
+    // check's own inverse kinematics and program agree there. The climb completes without a
+    // slip; on the plan's poses (`adapt_chassis: false`) it slips.
+    use climb::control::{Adaptation, ADAPT_ABOVE, ADAPT_REACH, ADAPT_TARGET};
+    let (m, _, dir, plan) = written_plan();
+    let fr = plan
+        .steps
+        .iter()
+        .position(|s| m.end_effector_name(s.limb_move.end_effector) == "fr_finger")
+        .expect("a step of fr_finger");
+    let scenario = |name: &str, adapt: bool| {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!(
+                "plan: plan.yaml\nphysics_rate: 2000\ncontroller_rate: 200\ntorque_limit: 3.0\n\
+                 adapt_chassis: {adapt}\ndisturbances:\n  hold_offsets:\n    fr_start: [0, 0, -0.02]\n"
+            ),
+        )
+        .unwrap();
+        climb::sim::Scenario::from_file(&path).unwrap()
+    };
+    let sc = scenario("lower.yaml", true);
+    let mut ctl = climb::sim::controller(&sc, climb::sim::ControllerKind::Cfc).unwrap();
+    let mut sim = climb::sim::Simulation::new(&sc).unwrap();
+    sim.run(ctl.as_mut(), &mut climb::sim::NoObserver, 0.01);
+    // The adaptations and slips as they happen, and what the controller measured at the
+    // first adaptation (no allocation).
+    struct Seen {
+        adapted: [Option<Adaptation>; 4],
+        count: usize,
+        slips: usize,
+        base: climb::Iso3,
+        q: Vec<f64>,
+    }
+    impl climb::sim::Observer for Seen {
+        fn tick(&mut self, t: &climb::sim::TickView<'_, '_>) {
+            if let Some(a) = t.command.adapted {
+                if let Some(slot) = self.adapted.get_mut(self.count) {
+                    *slot = Some(a);
+                }
+                if self.count == 0 {
+                    self.base = t.state.base;
+                    self.q.copy_from_slice(&t.state.q);
+                }
+                self.count += 1;
+            }
+        }
+        fn event(&mut self, _: f64, e: &climb::sim::Event) {
+            if matches!(e, climb::sim::Event::Slip { .. }) {
+                self.slips += 1;
+            }
+        }
+    }
+    let mut seen = Seen {
+        adapted: [None; 4],
+        count: 0,
+        slips: 0,
+        base: climb::Iso3::identity(),
+        q: vec![0.0; m.nq()],
+    };
+    let (n, end) =
+        crate::common::alloc::allocations(|| sim.run(ctl.as_mut(), &mut seen, sc.duration));
+    assert_eq!(n, 0, "the adapting climb's ticks allocated {n} times");
+    assert!(!end.fell && end.stopped.is_none(), "{end:?}");
+    assert_eq!(seen.count, 1, "{:?}", seen.adapted);
+    let a = seen.adapted[0].unwrap();
+    assert_eq!(a.step, fr);
+    assert!(
+        a.worst.0 > ADAPT_ABOVE && a.worst.1 <= ADAPT_TARGET,
+        "{a:?}"
+    );
+    // In the wall's plane (x = 0 holds), at most ADAPT_REACH off.
+    assert!(a.offset.x.abs() < 1e-12 && a.offset.norm() > 0.0, "{a:?}");
+    assert!(a.offset.norm() <= ADAPT_REACH + 1e-12, "{a:?}");
+    assert_eq!(seen.slips, 0);
+    // The stance check (friction × CFC's margin) on the holds where the limbs were measured
+    // (forward kinematics of what the controller measured), the new hold where believed,
+    // by its own inverse kinematics from the step's planned joints: the three stances hold
+    // at the adapted pose within the adaptation's figure, and at the plan's pose a limb does
+    // not reach.
+    let step = &plan.steps[fr];
+    let mut found = sc.holds.with_friction_scaled(sc.cfc.friction_margin);
+    let mut data = Data::new(&m);
+    data.set_contact_normals(
+        step.contacts
+            .iter()
+            .map(|c| (c.end_effector, found.get(c.hold).normal)),
+    );
+    climb::kinematics::forward_kinematics(&m, &mut data, &seen.base, &seen.q).unwrap();
+    climb::kinematics::contact_jacobians(&m, &mut data);
+    for c in &step.contacts {
+        found.hold_mut(c.hold).position = data.contact_positions[c.end_effector.idx()];
+    }
+    let true_holds = found;
+    let cs = CheckSettings {
+        objective: Objective::MinMaxTorqueRatio,
+        program: climb::statics::ProgramSettings {
+            torque_limit: Some(3.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut checker = Checker::default();
+    let mut worst_at = |d: Vec3| -> Option<f64> {
+        let base = climb::Iso3::from_parts(
+            (step.base.translation.vector + d).into(),
+            step.base.rotation,
+        );
+        let mut worst: f64 = 0.0;
+        for cs_ in [
+            step.contacts.clone(),
+            step.supporting(),
+            step.contacts_after(),
+        ] {
+            // (From the planned joints alone, no random restart: the robot's limbs cannot
+            // flip to another branch of their inverse kinematics while they hold on.)
+            let mut b = Stance::builder(&m, &true_holds)
+                .base(base)
+                .ik(climb::stance::IkSettings {
+                    restarts: 0,
+                    ..Default::default()
+                })
+                .warm_start(&step.limb_move.q[0]);
+            for c in &cs_ {
+                b = b.contact(
+                    m.end_effector_name(c.end_effector),
+                    true_holds.get(c.hold).id.as_str(),
+                );
+            }
+            let st = match b.build() {
+                Ok(st) if st.residuals.iter().all(|r| *r <= 2e-3) => st,
+                Ok(_) | Err(climb::Error::Unreachable { .. }) => return None,
+                Err(e) => panic!("{e}"),
+            };
+            let r = checker.check(&m, &true_holds, &st, &cs, None).unwrap();
+            worst = worst.max(r.min_max_torque_ratio.unwrap());
+        }
+        Some(worst)
+    };
+    let there = worst_at(a.offset).expect("the adapted pose reaches every hold");
+    assert!(
+        (there - a.worst.1).abs() < 0.01,
+        "check {there} against {a:?}"
+    );
+    assert!(
+        worst_at(Vec3::zeros()).is_none_or(|w| w > ADAPT_ABOVE),
+        "the plan's pose holds"
+    );
+    // On the plan's poses the same climb slips.
+    let sc = scenario("lower_planned.yaml", false);
+    let r = climb::sim::simulate_named(&sc, climb::sim::ControllerKind::Cfc, &mut |_| {}).unwrap();
+    assert!(r.adaptations.is_empty());
+    assert!(!r.slips.is_empty(), "{r:?}");
 }

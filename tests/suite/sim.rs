@@ -421,6 +421,11 @@ fn bad_scenarios_are_errors_before_simulating() {
         ("huge_rate", "exceeds the maximum of 100000 Hz"),
         ("too_many_steps", "physics steps, more than the maximum"),
         ("null_robot", "robot: missing"),
+        // #14: only a climb adapts its chassis.
+        (
+            "adapt_without_plan",
+            "adapt_chassis: only a climb (a scenario with a plan)",
+        ),
         // A key in a flow mapping or in quotes was not located; the path lacked its parent.
         (
             "flow_sinusoid_zero_period",

@@ -1,0 +1,551 @@
+//! Adapting a climb's chassis to the holds as its limbs found them (#14). A plan places the
+//! chassis for each step where the step's three stances (before it, on the supporting limbs,
+//! after it) hold with margin on the holds *as believed*. Holds a centimetre or two from where
+//! they are believed can leave one of those stances needing more torque than the motors have
+//! at that pose (on generated walls, a supporting stance planned at 0.79 of the torque limit
+//! needed 1.3 of it on holds displaced by up to 2 cm), and CFC cannot hold what no force
+//! distribution holds. Before each step's chassis shift, with every limb on its hold, the
+//! controller measures where its contact points are (forward kinematics of the measured
+//! joints and chassis pose), and works out each stance's min-max torque ratio at the plan's
+//! pose on those positions (the new hold still where it is believed); when the worst is past
+//! [`ADAPT_ABOVE`], a compass search in the plan's chassis plane, at most [`ADAPT_REACH`]
+//! from the plan's pose, looks for one where the worst is smaller, and the shift goes there
+//! instead (the limb's swing then ends where it reaches its hold from there).
+//!
+//! Every evaluation is allocation-free and bounded: the limbs placed by damped least squares
+//! on their own joints (the joints of no other end effector's chain; within their limits) and
+//! each stance's min-max torque ratio by the warm simplex over programs built at set-up, so
+//! that the tick that does it (the first of each shift) allocates nothing either, and takes
+//! at most [`ADAPT_EVALUATIONS`] evaluations (a few milliseconds for Lemur). Written here
+//! rather than through the planner's inverse kinematics and checks, which allocate.
+//! Stances with surface contacts (a foot's polygon) keep the plan's pose.
+
+use crate::contact::Contact;
+use crate::data::Data;
+use crate::error::Result;
+use crate::holds::HoldSet;
+use crate::math::{Iso3, Vec3};
+use crate::model::Model;
+use crate::plan::ClimbPlan;
+use crate::solve::Status;
+use crate::statics::{ForceProgram, ProgramSettings, Variant};
+
+/// The worst min-max torque ratio of a step's stances, on the holds as found at the plan's
+/// pose, above which the chassis is adapted (the plan keeps them at 1 − its torque margin,
+/// 0.8 by default; CFC needs headroom for the chassis's PD).
+pub const ADAPT_ABOVE: f64 = 0.9;
+
+/// The worst ratio at which the search stops: the plan's own threshold by default (1 − its
+/// torque margin 0.2). The nearest such pose to the plan's is kept, rather than the best one
+/// farther off (a limb's swing from there differs the less from the plan's).
+pub const ADAPT_TARGET: f64 = 0.8;
+
+/// How far from the plan's pose an adapted chassis may go (m).
+pub const ADAPT_REACH: f64 = 0.06;
+
+/// The compass search's first step (m); it halves down to [`ADAPT_STEP_MIN`].
+pub const ADAPT_STEP: f64 = 0.02;
+
+/// The compass search's smallest step (m).
+pub const ADAPT_STEP_MIN: f64 = 0.004;
+
+/// The most stance evaluations an adaptation takes (each: the limbs placed and three linear
+/// programs).
+pub const ADAPT_EVALUATIONS: usize = 40;
+
+/// How much smaller the worst ratio must get for the chassis to leave the plan's pose.
+const ADAPT_GAIN: f64 = 0.02;
+
+/// Damped least squares: damping (m), iterations, and the residual that counts as on the
+/// point (m).
+const IK_DAMPING: f64 = 1e-2;
+const IK_ITERATIONS: usize = 40;
+const IK_STEP: f64 = 0.1;
+const IK_TOLERANCE: f64 = 1e-5;
+
+/// How near its point a limb must get for the stance to count as reached (m): a limb at full
+/// stretch a little short of where it rests (the chassis then stops as short of the plan's
+/// pose; a hold in a corner is held [`CLEARANCE`](super::step::CLEARANCE) off the wall).
+const REACHED: f64 = 2e-3;
+
+/// The score of a pose where a limb does not reach its point: past every ratio, by the
+/// distance left (so that the search moves toward reach).
+const UNREACHED: f64 = 10.0;
+
+/// One step's programs: min-max torque ratio before it, on the supporting limbs, after it.
+struct StepPrograms {
+    programs: [ForceProgram; 3],
+    before: Vec<Contact>,
+    after: Vec<Contact>,
+    /// The moving limb's index among `before`.
+    limb: usize,
+    /// Whether every contact of the step is a point (else the plan's pose is kept).
+    points: bool,
+    /// The plan's chassis pose for the step, its move's last point and joints.
+    base: Iso3,
+    end: Vec3,
+    q_end: Vec<f64>,
+}
+
+/// What an adaptation found: the chassis's offset from the plan's pose (world) and the
+/// joints that reach the new hold from there.
+pub(crate) struct Adapted<'a> {
+    pub offset: Vec3,
+    pub q_end: &'a [f64],
+    /// The worst ratio at the plan's pose and at the adapted one.
+    pub worst: (f64, f64),
+}
+
+/// The joints the limbs are placed by: each end effector's own joint coordinates (on its
+/// chain and on no other's, passive ones left out) and every coordinate's limits.
+struct Joints {
+    own: Vec<Vec<usize>>,
+    limits: Vec<(f64, f64)>,
+}
+
+/// The set-up of a climb's adaptations (see the module doc).
+pub(crate) struct Adapter<'m> {
+    model: &'m Model,
+    steps: Vec<StepPrograms>,
+    basis: Vec<Vec3>,
+    data: Data,
+    /// Scratch: the stance's joints at a candidate, the after-stance's, the best after-stance's.
+    q: Vec<f64>,
+    q_after: Vec<f64>,
+    q_best: Vec<f64>,
+    tau: Vec<f64>,
+    /// The measured contact points of the stance before the step (one per contact).
+    found: Vec<Vec3>,
+    joints: Joints,
+    gravity: Vec3,
+    hold_normals: Vec<Vec3>,
+}
+
+impl<'m> Adapter<'m> {
+    /// The adaptations of `plan` on `holds` (as believed), its programs on the friction the
+    /// controller plans with (`friction_margin` × μ, each exact cone on its 8-edge pyramid as
+    /// CFC's) and `settings`' torque limits.
+    pub fn new(
+        model: &'m Model,
+        holds: &HoldSet,
+        plan: &ClimbPlan,
+        friction_margin: f64,
+        settings: &ProgramSettings,
+    ) -> Result<Adapter<'m>> {
+        let (planned, simplex) = super::cfc::planned_holds(holds, friction_margin, settings);
+        let mut steps = Vec::with_capacity(plan.steps.len());
+        for s in &plan.steps {
+            let before = s.contacts.clone();
+            let support = s.supporting();
+            let after = s.contacts_after();
+            let limb = before
+                .iter()
+                .position(|c| c.end_effector == s.limb_move.end_effector)
+                .unwrap_or(0);
+            let points = before.iter().chain(&after).all(|c| {
+                model.end_effectors()[c.end_effector.idx()]
+                    .surface
+                    .is_none()
+            });
+            let program = |cs: &[Contact]| {
+                ForceProgram::new(model, &planned, cs, Variant::MinMaxTorqueRatio, &simplex)
+            };
+            steps.push(StepPrograms {
+                programs: [program(&before)?, program(&support)?, program(&after)?],
+                before,
+                after,
+                limb,
+                points,
+                base: s.base,
+                end: s.limb_move.points[s.limb_move.points.len() - 1],
+                q_end: s.limb_move.q[s.limb_move.q.len() - 1].clone(),
+            });
+        }
+        let ne = model.end_effectors().len();
+        let chains: Vec<Vec<bool>> = model
+            .end_effectors()
+            .iter()
+            .map(|e| model.chain_coordinates(e.body))
+            .collect();
+        let own = (0..ne)
+            .map(|i| {
+                (0..model.nq())
+                    .filter(|&k| {
+                        chains[i][k]
+                            && !model.is_passive(k)
+                            && (0..ne).all(|o| o == i || !chains[o][k] || same_body(model, i, o))
+                    })
+                    .collect()
+            })
+            .collect();
+        let limits = (0..model.nq())
+            .map(|k| model.coordinate_limits(k, 0.0))
+            .collect();
+        Ok(Adapter {
+            model,
+            steps,
+            basis: crate::plan::search_basis(holds, &plan.start.contacts),
+            data: Data::new(model),
+            q: vec![0.0; model.nq()],
+            q_after: vec![0.0; model.nq()],
+            q_best: vec![0.0; model.nq()],
+            tau: vec![0.0; model.nq()],
+            found: Vec::with_capacity(ne),
+            joints: Joints { own, limits },
+            gravity: holds.gravity,
+            hold_normals: holds.holds().iter().map(|h| h.normal).collect(),
+        })
+    }
+
+    /// Step `k` adapted from the measured `base` and joints `q` (every limb on its hold): the
+    /// chassis's offset from the plan's pose for it and the joints that end the swing (its
+    /// move's last point reached from there, from its last sample), when the plan's pose is
+    /// past [`ADAPT_ABOVE`] on the holds as found and another is better by [`ADAPT_GAIN`].
+    /// Does not allocate.
+    pub fn adapt(&mut self, k: usize, base: &Iso3, q: &[f64]) -> Option<Adapted<'_>> {
+        let m = self.model;
+        let step = self.steps.get_mut(k)?;
+        if !step.points || q.len() != m.nq() {
+            return None;
+        }
+        let (planned, end) = (step.base, step.end);
+        // (Taken out for the search and put back: no allocation.)
+        let q_end = std::mem::take(&mut step.q_end);
+        let found = self.search(k, base, q, &planned, end, &q_end);
+        self.steps[k].q_end = q_end;
+        let (offset, worst) = found?;
+        Some(Adapted {
+            offset,
+            q_end: &self.q_best,
+            worst,
+        })
+    }
+
+    /// The offset from the plan's pose for step `k`, nearest to it along the way from
+    /// `offset` (0, 0.1, …, 0.9 of it), where the stance after the step holds within
+    /// [`ADAPT_ABOVE`] on the holds where the measured `base` and joints `q` have its limbs;
+    /// `offset` when none does: a climb's last step, adapted, goes back there. Does not
+    /// allocate.
+    pub fn way_back(&mut self, k: usize, base: &Iso3, q: &[f64], offset: Vec3) -> Vec3 {
+        let m = self.model;
+        let Some(step) = self.steps.get_mut(k) else {
+            return offset;
+        };
+        if !step.points || q.len() != m.nq() {
+            return offset;
+        }
+        let normals = step
+            .after
+            .iter()
+            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
+        self.data.set_contact_normals(normals);
+        if crate::kinematics::forward_kinematics(m, &mut self.data, base, q).is_err() {
+            return offset;
+        }
+        crate::kinematics::contact_jacobians(m, &mut self.data);
+        self.found.clear();
+        for c in &step.after {
+            self.found
+                .push(self.data.contact_positions[c.end_effector.idx()]);
+        }
+        for share in (0..10).map(|i| 0.1 * i as f64) {
+            let d = offset * share;
+            let at = Iso3::from_parts(
+                (step.base.translation.vector + d).into(),
+                step.base.rotation,
+            );
+            self.q.copy_from_slice(q);
+            let targets = step
+                .after
+                .iter()
+                .zip(&self.found)
+                .map(|(c, p)| (c.end_effector.idx(), *p));
+            let left = place(
+                m,
+                &mut self.data,
+                &at,
+                &mut self.q,
+                q,
+                targets,
+                &self.joints,
+            );
+            let program = &mut step.programs[2];
+            if left <= REACHED
+                && ratio(
+                    m,
+                    &mut self.data,
+                    program,
+                    &at,
+                    &self.q,
+                    &self.gravity,
+                    &mut self.tau,
+                ) <= ADAPT_ABOVE
+            {
+                return d;
+            }
+        }
+        offset
+    }
+
+    /// [`adapt`](Self::adapt)'s search: the offset and the worst ratios at the plan's pose and
+    /// there.
+    fn search(
+        &mut self,
+        k: usize,
+        base: &Iso3,
+        q: &[f64],
+        planned: &Iso3,
+        end: Vec3,
+        q_end: &[f64],
+    ) -> Option<(Vec3, (f64, f64))> {
+        let m = self.model;
+        let step = &self.steps[k];
+        // Where the limbs are: the holds as found.
+        let normals = step
+            .before
+            .iter()
+            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
+        self.data.set_contact_normals(normals);
+        crate::kinematics::forward_kinematics(m, &mut self.data, base, q).ok()?;
+        crate::kinematics::contact_jacobians(m, &mut self.data);
+        self.found.clear();
+        for c in &step.before {
+            self.found
+                .push(self.data.contact_positions[c.end_effector.idx()]);
+        }
+        let at =
+            |d: Vec3| Iso3::from_parts((planned.translation.vector + d).into(), planned.rotation);
+        let w0 = self.evaluate(k, &at(Vec3::zeros()), q, end, q_end);
+        if w0 <= ADAPT_ABOVE {
+            return None;
+        }
+        let (mut best, mut wbest) = (Vec3::zeros(), w0);
+        self.q_best.copy_from_slice(&self.q_after);
+        let mut h = ADAPT_STEP;
+        let mut evaluations = 1;
+        'search: while h >= ADAPT_STEP_MIN - 1e-12 {
+            let mut improved = false;
+            for i in 0..2 * self.basis.len() {
+                if evaluations >= ADAPT_EVALUATIONS {
+                    break 'search;
+                }
+                let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+                let d = best + self.basis[i / 2] * (sign * h);
+                if d.norm() > ADAPT_REACH {
+                    continue;
+                }
+                evaluations += 1;
+                let w = self.evaluate(k, &at(d), q, end, q_end);
+                if w < wbest - 1e-9 {
+                    (best, wbest) = (d, w);
+                    self.q_best.copy_from_slice(&self.q_after);
+                    improved = true;
+                    if wbest <= ADAPT_TARGET {
+                        break 'search;
+                    }
+                }
+            }
+            if !improved {
+                h *= 0.5;
+            }
+        }
+        (wbest < w0 - ADAPT_GAIN).then_some((best, (w0, wbest)))
+    }
+
+    /// The worst min-max torque ratio of step `k`'s stances with the chassis at `base`: the
+    /// limbs led from `q` onto the holds as found, then the moving limb from `q_end` onto the
+    /// move's `end` (into `q_after`); where a limb does not get there, [`UNREACHED`] and the
+    /// distance left.
+    fn evaluate(&mut self, k: usize, base: &Iso3, q: &[f64], end: Vec3, q_end: &[f64]) -> f64 {
+        let m = self.model;
+        let step = &mut self.steps[k];
+        self.q.copy_from_slice(q);
+        let normals = step
+            .before
+            .iter()
+            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
+        self.data.set_contact_normals(normals);
+        let targets = step
+            .before
+            .iter()
+            .zip(&self.found)
+            .map(|(c, p)| (c.end_effector.idx(), *p));
+        let left = place(
+            m,
+            &mut self.data,
+            base,
+            &mut self.q,
+            q,
+            targets,
+            &self.joints,
+        );
+        if left > REACHED {
+            return UNREACHED + left;
+        }
+        let mut worst: f64 = 0.0;
+        for p in &mut step.programs[..2] {
+            worst = worst.max(ratio(
+                m,
+                &mut self.data,
+                p,
+                base,
+                &self.q,
+                &self.gravity,
+                &mut self.tau,
+            ));
+        }
+        // After it: the moving limb on its new hold (where it is believed), from the move's
+        // last sample.
+        self.q_after.copy_from_slice(&self.q);
+        let e = step.before[step.limb].end_effector.idx();
+        for &j in &self.joints.own[e] {
+            self.q_after[j] = q_end[j];
+        }
+        let normals = step
+            .after
+            .iter()
+            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
+        self.data.set_contact_normals(normals);
+        let target = std::iter::once((e, end));
+        let left = place(
+            m,
+            &mut self.data,
+            base,
+            &mut self.q_after,
+            q,
+            target,
+            &self.joints,
+        );
+        if left > REACHED {
+            return UNREACHED + left;
+        }
+        let after = &mut step.programs[2];
+        worst.max(ratio(
+            m,
+            &mut self.data,
+            after,
+            base,
+            &self.q_after,
+            &self.gravity,
+            &mut self.tau,
+        ))
+    }
+}
+
+/// Whether end effectors `a` and `b` are on one body (a surface's corners, two points of a
+/// link): their chains are the same and neither owns the other's joints.
+fn same_body(model: &Model, a: usize, b: usize) -> bool {
+    model.end_effectors()[a].body == model.end_effectors()[b].body
+}
+
+/// Leads each end effector of `targets` onto its point by damped least squares on its own
+/// joints (`own`), the chassis at `base`, from `q` (changed in place), within `limits` or as
+/// far past them as the measured joints `measured` are (a joint the robot has pushed past its
+/// limit is not pulled back inside it first):
+/// the largest distance left (m; at most [`IK_TOLERANCE`] when every one got there, infinite
+/// when the kinematics failed). Does not allocate.
+fn place(
+    model: &Model,
+    data: &mut Data,
+    base: &Iso3,
+    q: &mut [f64],
+    measured: &[f64],
+    targets: impl Iterator<Item = (usize, Vec3)> + Clone,
+    joints: &Joints,
+) -> f64 {
+    let (own, limits) = (&joints.own, &joints.limits);
+    let off = model.joint_offset();
+    let mut left = f64::INFINITY;
+    for i in 0..=IK_ITERATIONS {
+        if crate::kinematics::forward_kinematics(model, data, base, q).is_err() {
+            return f64::INFINITY;
+        }
+        crate::kinematics::contact_jacobians(model, data);
+        left = targets
+            .clone()
+            .map(|(e, p)| (p - data.contact_positions[e]).norm())
+            .fold(0.0, f64::max);
+        if left <= IK_TOLERANCE || i == IK_ITERATIONS {
+            return left;
+        }
+        for (e, p) in targets.clone() {
+            let err = p - data.contact_positions[e];
+            if err.norm() <= IK_TOLERANCE {
+                continue;
+            }
+            let jac = &data.contact_jacobians[e];
+            let column =
+                |j: usize| Vec3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)]);
+            // Damped least squares over the joints free to move toward the point: a joint at a
+            // limit that the step would push past it is held there and the step worked out
+            // again without it (clamping it instead stalls the others where it stopped).
+            let range = |j: usize| {
+                let (lo, hi) = limits[j];
+                (lo.min(measured[j]), hi.max(measured[j]))
+            };
+            let at_limit = |q: &[f64], j: usize, y: &Vec3| {
+                let (lo, hi) = range(j);
+                let d = column(j).dot(y);
+                (q[j] <= lo && d < 0.0) || (q[j] >= hi && d > 0.0)
+            };
+            let solve = |held: &dyn Fn(usize) -> bool| {
+                let mut a = nalgebra::Matrix3::identity() * (IK_DAMPING * IK_DAMPING);
+                for &j in own[e].iter().filter(|&&j| !held(j)) {
+                    let c = column(j);
+                    a += c * c.transpose();
+                }
+                a.try_inverse().map(|inv| inv * err)
+            };
+            let Some(y0) = solve(&|_| false) else {
+                return f64::INFINITY;
+            };
+            let Some(y) = solve(&|j| at_limit(q, j, &y0)) else {
+                return f64::INFINITY;
+            };
+            // (At most IK_STEP rad a joint: near full stretch a full step overshoots into the
+            // other branch and back.)
+            let largest = own[e]
+                .iter()
+                .filter(|&&j| !at_limit(q, j, &y0))
+                .map(|&j| column(j).dot(&y).abs())
+                .fold(0.0, f64::max);
+            let scale = if largest > IK_STEP {
+                IK_STEP / largest
+            } else {
+                1.0
+            };
+            for &j in &own[e] {
+                if at_limit(q, j, &y0) {
+                    continue;
+                }
+                let (lo, hi) = range(j);
+                q[j] = (q[j] + scale * column(j).dot(&y)).clamp(lo, hi);
+            }
+        }
+    }
+    left
+}
+
+/// The min-max torque ratio of `program`'s stance with the chassis at `base` and joints `q`
+/// (infinite when no force distribution balances it). Does not allocate.
+fn ratio(
+    model: &Model,
+    data: &mut Data,
+    program: &mut ForceProgram,
+    base: &Iso3,
+    q: &[f64],
+    gravity: &Vec3,
+    tau: &mut [f64],
+) -> f64 {
+    if crate::kinematics::update_kinematics(model, data, base, q, gravity).is_err() {
+        return f64::INFINITY;
+    }
+    let nb = model.base.nv();
+    if !matches!(
+        program.resolve(data, &[0.0; 6][..nb]),
+        Ok(Status::Solved { .. })
+    ) {
+        return f64::INFINITY;
+    }
+    program.max_torque_ratio(data, tau)
+}
