@@ -8,6 +8,15 @@
 //! that has missed its hold stops the climb there: its controller keeps the chassis on the
 //! other limbs from then on, where it was (the clock it is handed stops, so the chassis is
 //! not led on along the rest of the climb).
+//!
+//! At each shift's start, every limb on its hold, the step's chassis pose is **adapted to the
+//! holds as the limbs found them** ([`super::adapt`]): where the plan's pose needs more than
+//! [`ADAPT_ABOVE`](super::ADAPT_ABOVE) of the torque limits on the measured contact points,
+//! the shift goes to a nearby pose where the step's stances hold, the step is held there and
+//! its swing ends on its hold from there; the next shift starts from it. After the last step
+//! the chassis goes back toward the plan's pose as far as the last stance holds
+//! ([`RETURN`]). [`without_adaptation`](ClimbController::without_adaptation) keeps the plan's
+//! poses.
 
 use super::{
     CfcController, CfcGains, Command, Controller, State, StepController, StepPhase, StepTiming,

@@ -23,6 +23,11 @@
 //!   sensor_noise: {q: 0.001, base: 0.0005, seed: 1}
 //!   push: {time: 1.0, duration: 0.1, force: [0, 0, 10]}
 //! ```
+//!
+//! A climb (`plan: FILE` instead of `stance` and `trajectory`) also takes `adapt_chassis:
+//! false`, CFC then keeping each step's chassis on the plan's pose
+//! ([`ClimbController`](crate::control::ClimbController)); the other optional keys are
+//! `force_sensors`, `joint_limits` and `solid_obstacles` (see [`Scenario`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
