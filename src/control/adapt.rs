@@ -234,19 +234,17 @@ impl<'m> Adapter<'m> {
         if !step.points || q.len() != m.nq() {
             return offset;
         }
-        let normals = step
-            .after
-            .iter()
-            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
-        self.data.set_contact_normals(normals);
-        if crate::kinematics::forward_kinematics(m, &mut self.data, base, q).is_err() {
+        let normals = &self.hold_normals;
+        if !measure(
+            m,
+            &mut self.data,
+            &step.after,
+            normals,
+            base,
+            q,
+            &mut self.found,
+        ) {
             return offset;
-        }
-        crate::kinematics::contact_jacobians(m, &mut self.data);
-        self.found.clear();
-        for c in &step.after {
-            self.found
-                .push(self.data.contact_positions[c.end_effector.idx()]);
         }
         for share in (0..10).map(|i| 0.1 * i as f64) {
             let d = offset * share;
@@ -255,11 +253,7 @@ impl<'m> Adapter<'m> {
                 step.base.rotation,
             );
             self.q.copy_from_slice(q);
-            let targets = step
-                .after
-                .iter()
-                .zip(&self.found)
-                .map(|(c, p)| (c.end_effector.idx(), *p));
+            let targets = on_found(&step.after, &self.found);
             let left = place(
                 m,
                 &mut self.data,
@@ -301,17 +295,17 @@ impl<'m> Adapter<'m> {
         let m = self.model;
         let step = &self.steps[k];
         // Where the limbs are: the holds as found.
-        let normals = step
-            .before
-            .iter()
-            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
-        self.data.set_contact_normals(normals);
-        crate::kinematics::forward_kinematics(m, &mut self.data, base, q).ok()?;
-        crate::kinematics::contact_jacobians(m, &mut self.data);
-        self.found.clear();
-        for c in &step.before {
-            self.found
-                .push(self.data.contact_positions[c.end_effector.idx()]);
+        let normals = &self.hold_normals;
+        if !measure(
+            m,
+            &mut self.data,
+            &step.before,
+            normals,
+            base,
+            q,
+            &mut self.found,
+        ) {
+            return None;
         }
         let at =
             |d: Vec3| Iso3::from_parts((planned.translation.vector + d).into(), planned.rotation);
@@ -360,16 +354,8 @@ impl<'m> Adapter<'m> {
         let m = self.model;
         let step = &mut self.steps[k];
         self.q.copy_from_slice(q);
-        let normals = step
-            .before
-            .iter()
-            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
-        self.data.set_contact_normals(normals);
-        let targets = step
-            .before
-            .iter()
-            .zip(&self.found)
-            .map(|(c, p)| (c.end_effector.idx(), *p));
+        set_normals(&mut self.data, &step.before, &self.hold_normals);
+        let targets = on_found(&step.before, &self.found);
         let left = place(
             m,
             &mut self.data,
@@ -401,11 +387,7 @@ impl<'m> Adapter<'m> {
         for &j in &self.joints.own[e] {
             self.q_after[j] = q_end[j];
         }
-        let normals = step
-            .after
-            .iter()
-            .map(|c| (c.end_effector, self.hold_normals[c.hold.idx()]));
-        self.data.set_contact_normals(normals);
+        set_normals(&mut self.data, &step.after, &self.hold_normals);
         let target = std::iter::once((e, end));
         let left = place(
             m,
@@ -430,6 +412,53 @@ impl<'m> Adapter<'m> {
             &mut self.tau,
         ))
     }
+}
+
+/// `data`'s contact normals those of `contacts`' holds (`normals`, one per hold).
+fn set_normals(data: &mut Data, contacts: &[Contact], normals: &[Vec3]) {
+    data.set_contact_normals(
+        contacts
+            .iter()
+            .map(|c| (c.end_effector, normals[c.hold.idx()])),
+    );
+}
+
+/// Where `contacts`' end effectors are with the chassis at `base` and joints `q`, one point
+/// each into `found` (within its capacity, one per end effector: no allocation); false when
+/// the kinematics fail.
+fn measure(
+    model: &Model,
+    data: &mut Data,
+    contacts: &[Contact],
+    normals: &[Vec3],
+    base: &Iso3,
+    q: &[f64],
+    found: &mut Vec<Vec3>,
+) -> bool {
+    set_normals(data, contacts, normals);
+    if crate::kinematics::forward_kinematics(model, data, base, q).is_err() {
+        return false;
+    }
+    crate::kinematics::contact_jacobians(model, data);
+    found.clear();
+    found.extend(
+        contacts
+            .iter()
+            .map(|c| data.contact_positions[c.end_effector.idx()]),
+    );
+    true
+}
+
+/// Each of `contacts`' end effectors (an index) with its point in `found`: the targets that
+/// [`place`] leads them to.
+fn on_found<'a>(
+    contacts: &'a [Contact],
+    found: &'a [Vec3],
+) -> impl Iterator<Item = (usize, Vec3)> + Clone + 'a {
+    contacts
+        .iter()
+        .zip(found)
+        .map(|(c, p)| (c.end_effector.idx(), *p))
 }
 
 /// Whether end effectors `a` and `b` are on one body (a surface's corners, two points of a
