@@ -87,12 +87,15 @@ struct StepPrograms {
     q_end: Vec<f64>,
 }
 
-/// What an adaptation found: the chassis's offset from the plan's pose (world) and the
-/// joints that reach the new hold from there.
-pub(crate) struct Adapted<'a> {
+/// A step whose chassis pose was adapted to the holds as found (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptation {
+    /// The step (0-based).
+    pub step: usize,
+    /// The chassis's offset from the plan's pose (world, m).
     pub offset: Vec3,
-    pub q_end: &'a [f64],
-    /// The worst ratio at the plan's pose and at the adapted one.
+    /// The worst min-max torque ratio of the step's stances on the holds as found, at the
+    /// plan's pose and at the adapted one.
     pub worst: (f64, f64),
 }
 
@@ -197,12 +200,11 @@ impl<'m> Adapter<'m> {
         })
     }
 
-    /// Step `k` adapted from the measured `base` and joints `q` (every limb on its hold): the
-    /// chassis's offset from the plan's pose for it and the joints that end the swing (its
-    /// move's last point reached from there, from its last sample), when the plan's pose is
-    /// past [`ADAPT_ABOVE`] on the holds as found and another is better by [`ADAPT_GAIN`].
-    /// Does not allocate.
-    pub fn adapt(&mut self, k: usize, base: &Iso3, q: &[f64]) -> Option<Adapted<'_>> {
+    /// Step `k` adapted from the measured `base` and joints `q` (every limb on its hold), and
+    /// the joints that end the swing (its move's last point reached from the adapted pose,
+    /// from its last sample), when the plan's pose is past [`ADAPT_ABOVE`] on the holds as
+    /// found and another is better by [`ADAPT_GAIN`]. Does not allocate.
+    pub fn adapt(&mut self, k: usize, base: &Iso3, q: &[f64]) -> Option<(Adaptation, &[f64])> {
         let m = self.model;
         let step = self.steps.get_mut(k)?;
         if !step.points || q.len() != m.nq() {
@@ -214,11 +216,12 @@ impl<'m> Adapter<'m> {
         let found = self.search(k, base, q, &planned, end, &q_end);
         self.steps[k].q_end = q_end;
         let (offset, worst) = found?;
-        Some(Adapted {
+        let a = Adaptation {
+            step: k,
             offset,
-            q_end: &self.q_best,
             worst,
-        })
+        };
+        Some((a, &self.q_best))
     }
 
     /// The offset from the plan's pose for step `k`, nearest to it along the way from

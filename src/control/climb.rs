@@ -19,8 +19,8 @@
 //! poses.
 
 use super::{
-    CfcController, CfcGains, Command, Controller, State, StepController, StepPhase, StepTiming,
-    Trajectory,
+    Adaptation, CfcController, CfcGains, Command, Controller, State, StepController, StepPhase,
+    StepTiming, Trajectory,
 };
 use crate::error::Result;
 use crate::holds::HoldSet;
@@ -139,19 +139,6 @@ pub struct ClimbController<'m> {
     /// When the last step's chassis, adapted, is back at the plan's pose (or the time it was
     /// found not to hold there), once decided.
     returned: Option<f64>,
-    adaptations: Vec<Adaptation>,
-}
-
-/// A step whose chassis pose was adapted to the holds as found ([`super::adapt`]).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Adaptation {
-    /// The step (0-based).
-    pub step: usize,
-    /// The chassis's offset from the plan's pose (world, m).
-    pub offset: crate::math::Vec3,
-    /// The worst min-max torque ratio of the step's stances on the holds as found, at the
-    /// plan's pose and at the adapted one.
-    pub worst: (f64, f64),
 }
 
 impl std::fmt::Debug for ClimbController<'_> {
@@ -252,7 +239,6 @@ impl<'m> ClimbController<'m> {
             adapt_next: 0,
             offsets: vec![crate::math::Vec3::zeros(); plan.steps.len()],
             returned: None,
-            adaptations: Vec::with_capacity(plan.steps.len()),
             frozen: Some(State {
                 time: 0.0,
                 base: plan.start.base,
@@ -267,11 +253,6 @@ impl<'m> ClimbController<'m> {
     pub fn without_adaptation(mut self) -> Self {
         self.adapter = None;
         self
-    }
-
-    /// The steps whose chassis pose was adapted to the holds as found, so far.
-    pub fn adaptations(&self) -> &[Adaptation] {
-        &self.adaptations
     }
 
     /// The step the climb stopped at because its limb missed its hold, if it did.
@@ -411,19 +392,10 @@ impl ClimbController<'_> {
         } else {
             crate::math::Vec3::zeros()
         };
-        let adapted = adapter.adapt(k, &state.base, &state.q).map(|a| {
-            self.steps[k].set_chassis_offset(a.offset, a.q_end);
-            Adaptation {
-                step: k,
-                offset: a.offset,
-                worst: a.worst,
-            }
+        let adapted = adapter.adapt(k, &state.base, &state.q).map(|(a, q_end)| {
+            self.steps[k].set_chassis_offset(a.offset, q_end);
+            a
         });
-        if let Some(a) = adapted {
-            if self.adaptations.len() < self.adaptations.capacity() {
-                self.adaptations.push(a);
-            }
-        }
         let to = adapted.map_or(crate::math::Vec3::zeros(), |a| a.offset);
         self.offsets[k] = to;
         let w = self.windows[k];

@@ -10,12 +10,12 @@ mod step;
 mod trajectory;
 
 pub use adapt::{
-    ADAPT_ABOVE, ADAPT_EVALUATIONS, ADAPT_REACH, ADAPT_STEP, ADAPT_STEP_MIN, ADAPT_TARGET,
+    Adaptation, ADAPT_ABOVE, ADAPT_EVALUATIONS, ADAPT_REACH, ADAPT_STEP, ADAPT_STEP_MIN,
+    ADAPT_TARGET,
 };
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{
-    climb_slack, climb_trajectory, schedule, Adaptation, ClimbController, StepWindow, HANG, SETTLE,
-    STEP_SLACK,
+    climb_slack, climb_trajectory, schedule, ClimbController, StepWindow, HANG, SETTLE, STEP_SLACK,
 };
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
