@@ -13,7 +13,10 @@
 //! instead (the limb's swing then ends where it reaches its hold from there).
 //!
 //! Every evaluation is allocation-free and bounded: the limbs placed by damped least squares
-//! on their own joints (the joints of no other end effector's chain; within their limits) and
+//! on their own joints (the joints of no other end effector's chain; `LIMIT_MARGIN` inside
+//! their limits, and a limb held at a limit more than `LIMIT_SHORT` short of its point not
+//! there: the simulator's stops, and a robot's, would take load the program planned for the
+//! contacts) and
 //! each stance's min-max torque ratio by the warm simplex over programs built at set-up, so
 //! that the tick that does it (the first of each shift) allocates nothing either, and takes
 //! at most [`ADAPT_EVALUATIONS`] evaluations (a few milliseconds for Lemur). Written here
@@ -68,6 +71,16 @@ const IK_TOLERANCE: f64 = 1e-5;
 /// pose; a hold in a corner is held [`CLEARANCE`](super::step::CLEARANCE) off the wall).
 const REACHED: f64 = 2e-3;
 
+/// How far short of its point a limb held at a joint limit may be and still count as there
+/// (m): any further, and the chain would have to pass the limit to rest on the point (with
+/// soft limits on, the stop then takes the load and the finger slides).
+const LIMIT_SHORT: f64 = 3e-4;
+
+/// How far inside its position limits a joint is kept (rad): the chain's own tracking
+/// error then keeps off the stop. (0.02 rad adapted steps the plans had on their limits
+/// and cost Go1 two displaced draws in twenty; 0.005 did not.)
+const LIMIT_MARGIN: f64 = 0.005;
+
 /// The score of a pose where a limb does not reach its point: past every ratio, by the
 /// distance left (so that the search moves toward reach).
 const UNREACHED: f64 = 10.0;
@@ -104,6 +117,32 @@ pub struct Adaptation {
 struct Joints {
     own: Vec<Vec<usize>>,
     limits: Vec<(f64, f64)>,
+}
+
+impl Joints {
+    fn new(model: &Model) -> Joints {
+        let ne = model.end_effectors().len();
+        let chains: Vec<Vec<bool>> = model
+            .end_effectors()
+            .iter()
+            .map(|e| model.chain_coordinates(e.body))
+            .collect();
+        let own = (0..ne)
+            .map(|i| {
+                (0..model.nq())
+                    .filter(|&k| {
+                        chains[i][k]
+                            && !model.is_passive(k)
+                            && (0..ne).all(|o| o == i || !chains[o][k] || same_body(model, i, o))
+                    })
+                    .collect()
+            })
+            .collect();
+        let limits = (0..model.nq())
+            .map(|k| model.coordinate_limits(k, 0.0))
+            .collect();
+        Joints { own, limits }
+    }
 }
 
 /// The set-up of a climb's adaptations (see the module doc).
@@ -164,26 +203,6 @@ impl<'m> Adapter<'m> {
                 q_end: s.limb_move.q[s.limb_move.q.len() - 1].clone(),
             });
         }
-        let ne = model.end_effectors().len();
-        let chains: Vec<Vec<bool>> = model
-            .end_effectors()
-            .iter()
-            .map(|e| model.chain_coordinates(e.body))
-            .collect();
-        let own = (0..ne)
-            .map(|i| {
-                (0..model.nq())
-                    .filter(|&k| {
-                        chains[i][k]
-                            && !model.is_passive(k)
-                            && (0..ne).all(|o| o == i || !chains[o][k] || same_body(model, i, o))
-                    })
-                    .collect()
-            })
-            .collect();
-        let limits = (0..model.nq())
-            .map(|k| model.coordinate_limits(k, 0.0))
-            .collect();
         Ok(Adapter {
             model,
             steps,
@@ -193,8 +212,8 @@ impl<'m> Adapter<'m> {
             q_after: vec![0.0; model.nq()],
             q_best: vec![0.0; model.nq()],
             tau: vec![0.0; model.nq()],
-            found: Vec::with_capacity(ne),
-            joints: Joints { own, limits },
+            found: Vec::with_capacity(model.end_effectors().len()),
+            joints: Joints::new(model),
             gravity: holds.gravity,
             hold_normals: holds.holds().iter().map(|h| h.normal).collect(),
         })
@@ -488,6 +507,9 @@ fn place(
     let (own, limits) = (&joints.own, &joints.limits);
     let off = model.joint_offset();
     let mut left = f64::INFINITY;
+    // Whether a limb short of its point by more than LIMIT_SHORT was held at a joint limit
+    // at the last iteration: the chain would pass the limit to rest there.
+    let mut blocked = false;
     for i in 0..=IK_ITERATIONS {
         if crate::kinematics::forward_kinematics(model, data, base, q).is_err() {
             return f64::INFINITY;
@@ -497,9 +519,17 @@ fn place(
             .clone()
             .map(|(e, p)| (p - data.contact_positions[e]).norm())
             .fold(0.0, f64::max);
-        if left <= IK_TOLERANCE || i == IK_ITERATIONS {
+        if left <= IK_TOLERANCE {
             return left;
         }
+        if i == IK_ITERATIONS {
+            return if blocked && left <= REACHED {
+                REACHED + left
+            } else {
+                left
+            };
+        }
+        blocked = false;
         for (e, p) in targets.clone() {
             let err = p - data.contact_positions[e];
             if err.norm() <= IK_TOLERANCE {
@@ -513,6 +543,11 @@ fn place(
             // again without it (clamping it instead stalls the others where it stopped).
             let range = |j: usize| {
                 let (lo, hi) = limits[j];
+                let (lo, hi) = if hi - lo > 4.0 * LIMIT_MARGIN {
+                    (lo + LIMIT_MARGIN, hi - LIMIT_MARGIN)
+                } else {
+                    (lo, hi)
+                };
                 (lo.min(measured[j]), hi.max(measured[j]))
             };
             let at_limit = |q: &[f64], j: usize, y: &Vec3| {
@@ -534,6 +569,9 @@ fn place(
             let Some(y) = solve(&|j| at_limit(q, j, &y0)) else {
                 return f64::INFINITY;
             };
+            if err.norm() > LIMIT_SHORT && own[e].iter().any(|&j| at_limit(q, j, &y0)) {
+                blocked = true;
+            }
             // (At most IK_STEP rad a joint: near full stretch a full step overshoots into the
             // other branch and back.)
             let largest = own[e]
@@ -580,4 +618,83 @@ fn ratio(
         return f64::INFINITY;
     }
     program.max_torque_ratio(data, tau)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_limb_counts_as_on_its_point_only_with_its_joints_inside_their_limits() {
+        // Lemur's fl limb led onto the points its own joints reach with the elbow at 0.5 rad,
+        // and at 0.01 rad inside, on, and 0.005 to 0.05 rad past its upper limit (2.2). Well
+        // inside, it gets there (to 0.1 mm in the iterations a placement has). The elbow is
+        // held LIMIT_MARGIN inside its limit: on it and 0.005 past, the other joints still get
+        // the finger there (to 0.1 mm); 0.02 past, they leave it 0.6 mm short, within 2 mm
+        // (once counted as there, the chain then resting on the stop), and it counts as not
+        // there (past REACHED).
+        let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+        let joints = Joints::new(&model);
+        let e = model.end_effector("fl_finger").unwrap().idx();
+        let elbow = (0..model.nq())
+            .find(|&k| model.coordinate_name(k) == "fl_elbow")
+            .unwrap();
+        assert!(joints.own[e].contains(&elbow));
+        let hi = joints.limits[elbow].1;
+        assert_eq!(hi, 2.2);
+        let base = model.default_base_pose;
+        let mut data = Data::new(&model);
+        let mut start = vec![0.0; model.nq()];
+        start[elbow] = 1.0;
+        let mut left_at = |elbow_at: f64| {
+            let mut q = start.clone();
+            q[elbow] = elbow_at;
+            crate::kinematics::forward_kinematics(&model, &mut data, &base, &q).unwrap();
+            crate::kinematics::contact_jacobians(&model, &mut data);
+            let p = data.contact_positions[e];
+            let mut q = start.clone();
+            let left = place(
+                &model,
+                &mut data,
+                &base,
+                &mut q,
+                &start,
+                std::iter::once((e, p)),
+                &joints,
+            );
+            (left, q[elbow])
+        };
+        let (left, at) = left_at(0.5);
+        assert!(left < 1e-4, "{left}");
+        assert!(at < hi - LIMIT_MARGIN, "{at}");
+        for past in [-0.01, 0.0, 0.005, 0.02, 0.05] {
+            let (left, at) = left_at(hi + past);
+            assert!(at <= hi - LIMIT_MARGIN + 1e-12, "{past}: {at}");
+            if past <= 0.005 {
+                assert!(left < 2e-4, "{past}: {left}");
+            } else {
+                assert!(left > REACHED, "{past}: {left}");
+                if past <= 0.02 {
+                    assert!(left - REACHED < REACHED, "{past}: {left}");
+                }
+            }
+        }
+        // A joint already past its limit (measured there) may stay as far past.
+        let mut measured = start.clone();
+        measured[elbow] = hi + 0.05;
+        let mut q = measured.clone();
+        crate::kinematics::forward_kinematics(&model, &mut data, &base, &q).unwrap();
+        let p = data.contact_positions[e];
+        q[elbow] = 1.0;
+        let left = place(
+            &model,
+            &mut data,
+            &base,
+            &mut q,
+            &measured,
+            std::iter::once((e, p)),
+            &joints,
+        );
+        assert!(left < 1e-4, "{left}");
+    }
 }

@@ -50,8 +50,9 @@ pub struct Penetration {
 pub const LIMIT_TOLERANCE: f64 = 1e-3;
 
 /// A joint past its URDF position limit, one record per episode (from when it went past by
-/// more than [`LIMIT_TOLERANCE`] until it came back). The simulator lets joints pass their
-/// limits unless the scenario says `joint_limits: true` (soft limits then push them back).
+/// more than [`LIMIT_TOLERANCE`] until it came back). By default soft limits push them back
+/// (a record is then a joint driven into its stop); with a scenario's `joint_limits: false`
+/// joints pass their limits freely.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LimitViolation {
     /// When it went past (s).

@@ -150,8 +150,8 @@ pub struct Physics<'m> {
     /// Baumgarte stiffness (1/s²) and damping (1/s) of the contact constraints.
     pub stabilisation: (f64, f64),
     /// Whether a joint past its URDF position limits is pushed back (soft limits,
-    /// `src/sim/soft.rs`; default false: joints pass their limits, as the paper's simulation
-    /// lets them, and runs record it).
+    /// `src/sim/soft.rs`; default true, as MuJoCo limits a URDF's joints; false lets joints
+    /// pass their limits, as the paper's simulation does, and runs record it).
     pub joint_limits: bool,
     /// Per joint coordinate, its position limits (infinite: none).
     limits: Vec<(f64, f64)>,
@@ -365,7 +365,7 @@ impl<'m> Physics<'m> {
                 (2.0 * std::f64::consts::PI * 30.0f64).powi(2),
                 2.0 * 2.0 * std::f64::consts::PI * 30.0,
             ),
-            joint_limits: false,
+            joint_limits: true,
             limits: (0..model.nq())
                 .map(|i| model.coordinate_limits(i, 0.0))
                 .collect(),

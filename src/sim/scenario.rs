@@ -313,8 +313,8 @@ pub struct Scenario {
     /// and the robot collision shapes; used with `solid_obstacles`.
     pub link_contacts: Option<std::sync::Arc<super::LinkContacts>>,
     /// Whether the simulator pushes joints past their URDF position limits back
-    /// (`joint_limits:`, default false: the runs only record them;
-    /// [`Physics::joint_limits`](super::Physics::joint_limits)).
+    /// (`joint_limits:`, default true; false lets joints pass them, the runs still recording
+    /// it; [`Physics::joint_limits`](super::Physics::joint_limits)).
     pub joint_limits: bool,
 }
 
@@ -554,7 +554,7 @@ impl Scenario {
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
             link_contacts,
-            joint_limits: raw.joint_limits.unwrap_or(false),
+            joint_limits: raw.joint_limits.unwrap_or(true),
         };
         // The planned path must stay within reach: check it at 20 Hz over the duration.
         let n = (sc.duration * 20.0).ceil() as usize;
@@ -699,7 +699,7 @@ impl Scenario {
             environment,
             solid_obstacles: raw.solid_obstacles.unwrap_or(true),
             link_contacts,
-            joint_limits: raw.joint_limits.unwrap_or(false),
+            joint_limits: raw.joint_limits.unwrap_or(true),
         })
     }
 }

@@ -1375,6 +1375,8 @@ fn the_wall_stops_the_fingers_and_a_run_records_any_that_went_inside_it() {
     // centimetre and more.
     let sc = climb::sim::Scenario::from_file(repo("scenarios/lemur_climb.yaml")).unwrap();
     assert!(sc.solid_obstacles);
+    // (And the joints' stops on, as by default.)
+    assert!(sc.joint_limits);
     let run = |sc: &climb::sim::Scenario, kind| {
         let short = climb::sim::Scenario {
             duration: 20.0,

@@ -1923,6 +1923,9 @@ fn dropped_on_a_floor(m: &Model, links: Option<bool>, seconds: f64) -> Physics<'
     let base = climb::Iso3::translation(0.0, 0.0, 0.25);
     let tmax = m.torque_limits(Some(3.0));
     let mut p = Physics::new(m, base, vec![0.0; m.nq()], h.gravity, vec![], tmax).unwrap();
+    // (Joints free past their limits: the limbs fold flat and the chassis lands on the floor;
+    // with the stops the limbs would carry it.)
+    p.joint_limits = false;
     p.add_obstacles(std::sync::Arc::new(env));
     if let Some(exhaustive) = links {
         let l = climb::sim::LinkContacts::new(m, &cm);
@@ -2000,6 +2003,7 @@ fn a_joint_swinging_into_its_limit_is_held_there_by_the_soft_limit() {
         let g = Vec3::new(0.0, 0.0, -9.81);
         let mut p =
             Physics::new(&m, m.default_base_pose, vec![0.0], g, vec![], vec![None]).unwrap();
+        assert!(p.joint_limits, "the stops are on by default");
         p.joint_limits = limits;
         let mut deepest = 0.0f64;
         for _ in 0..4000 {
@@ -2134,6 +2138,8 @@ fn a_contact_that_slides_past_its_holds_edge_falls_off_it() {
     for (extra, falls) in [(0.01, true), (2.0, false)] {
         let (mut p, i) = resting_on_ledge(&m);
         assert_eq!(p.contacts[i].mode, climb::sim::ContactMode::Stick);
+        // (The yaw free past its ±3 rad limit: on the wide ledge its stop would end the slide.)
+        p.joint_limits = false;
         let hold = p.contacts[i].hold.position;
         let lateral = |p: &Physics| {
             let off = tip_of(&m, p) - hold;
