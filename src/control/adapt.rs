@@ -113,7 +113,8 @@ pub struct Adaptation {
 }
 
 /// The joints the limbs are placed by: each end effector's own joint coordinates (on its
-/// chain and on no other's, passive ones left out) and every coordinate's limits.
+/// chain and on no other's, passive ones left out) and every coordinate's limits, less
+/// [`LIMIT_MARGIN`].
 struct Joints {
     own: Vec<Vec<usize>>,
     limits: Vec<(f64, f64)>,
@@ -139,7 +140,7 @@ impl Joints {
             })
             .collect();
         let limits = (0..model.nq())
-            .map(|k| model.coordinate_limits(k, 0.0))
+            .map(|k| model.coordinate_limits(k, LIMIT_MARGIN))
             .collect();
         Joints { own, limits }
     }
@@ -494,7 +495,8 @@ fn same_body(model: &Model, a: usize, b: usize) -> bool {
 /// far past them as the measured joints `measured` are (a joint the robot has pushed past its
 /// limit is not pulled back inside it first):
 /// the largest distance left (m; at most [`IK_TOLERANCE`] when every one got there, infinite
-/// when the kinematics failed). Does not allocate.
+/// when the kinematics failed; [`REACHED`] more when a limb held at a limit is left more than
+/// [`LIMIT_SHORT`] short). Does not allocate.
 fn place(
     model: &Model,
     data: &mut Data,
@@ -543,11 +545,6 @@ fn place(
             // again without it (clamping it instead stalls the others where it stopped).
             let range = |j: usize| {
                 let (lo, hi) = limits[j];
-                let (lo, hi) = if hi - lo > 4.0 * LIMIT_MARGIN {
-                    (lo + LIMIT_MARGIN, hi - LIMIT_MARGIN)
-                } else {
-                    (lo, hi)
-                };
                 (lo.min(measured[j]), hi.max(measured[j]))
             };
             let at_limit = |q: &[f64], j: usize, y: &Vec3| {
@@ -640,8 +637,9 @@ mod tests {
             .find(|&k| model.coordinate_name(k) == "fl_elbow")
             .unwrap();
         assert!(joints.own[e].contains(&elbow));
-        let hi = joints.limits[elbow].1;
+        let hi = model.coordinate_limits(elbow, 0.0).1;
         assert_eq!(hi, 2.2);
+        assert_eq!(joints.limits[elbow].1, hi - LIMIT_MARGIN);
         let base = model.default_base_pose;
         let mut data = Data::new(&model);
         let mut start = vec![0.0; model.nq()];
