@@ -113,6 +113,24 @@ pub fn climb_trajectory(plan: &ClimbPlan, windows: &[StepWindow]) -> Trajectory 
     Trajectory::Waypoints { start, points }
 }
 
+/// Where a climb stopped: the step whose limb did not get onto its new hold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MissedHold {
+    /// The step (0-based).
+    pub step: usize,
+    /// Its limb.
+    pub end_effector: crate::model::EndEffectorId,
+    /// The hold the limb did not get onto.
+    pub hold: crate::holds::HoldId,
+    /// Whether the step gave the hold up (nothing felt where it was believed, by its search
+    /// and retries, or a touch it sank through), rather than still feeling for it when the
+    /// climb's slack ran out.
+    pub given_up: bool,
+    /// How far the limb's contact point was from where the hold is believed (m; `None`
+    /// when it had not left its old hold).
+    pub distance: Option<f64>,
+}
+
 /// A climb's controller (see the module doc).
 pub struct ClimbController<'m> {
     shifts: Vec<CfcController<'m>>,
@@ -279,6 +297,7 @@ impl Controller for ClimbController<'_> {
 
     fn step(&mut self, state: &State, cmd: &mut Command) {
         cmd.adapted = None;
+        cmd.missed = None;
         self.tick(state, cmd);
         cmd.schedule = Some(self.clock);
     }
@@ -338,11 +357,19 @@ impl ClimbController<'_> {
                 {
                     break
                 }
-                _ => {
+                phase => {
                     // Missed (or out of time): the climb stops here.
                     self.stopped = Some(k);
                     self.stopped_at = t;
                     self.clock = t;
+                    let step = &self.steps[k];
+                    cmd.missed = Some(MissedHold {
+                        step: k,
+                        end_effector: step.limb_move().end_effector,
+                        hold: step.limb_move().to,
+                        given_up: phase == StepPhase::Missed,
+                        distance: step.distance_from_hold(),
+                    });
                     self.steps[k].step(handed(&mut self.handed, state, t), cmd);
                     return;
                 }

@@ -15,7 +15,8 @@ pub use adapt::{
 };
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{
-    climb_slack, climb_trajectory, schedule, ClimbController, StepWindow, HANG, SETTLE, STEP_SLACK,
+    climb_slack, climb_trajectory, schedule, ClimbController, MissedHold, StepWindow, HANG, SETTLE,
+    STEP_SLACK,
 };
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
@@ -76,6 +77,9 @@ pub struct Command {
     /// A climb's step whose chassis pose the controller adapted at this tick to the holds as
     /// its limbs found them ([`ClimbController`]), if one was.
     pub adapted: Option<Adaptation>,
+    /// The step a climb stopped at this tick, its limb not on its new hold
+    /// ([`ClimbController`]), if it did.
+    pub missed: Option<MissedHold>,
 }
 
 impl Command {
@@ -88,6 +92,7 @@ impl Command {
             degraded: false,
             schedule: None,
             adapted: None,
+            missed: None,
         }
     }
 }

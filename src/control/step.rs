@@ -522,6 +522,18 @@ impl<'m> StepController<'m> {
         self.phase
     }
 
+    /// The step's limb move (its end effector, the holds it leaves and takes, its samples).
+    pub fn limb_move(&self) -> &LimbMove {
+        &self.limb_move
+    }
+
+    /// How far the limb's contact point was from where its new hold is believed at the last
+    /// tick that measured it (m; `None` before the limb was first measured, at its
+    /// break-away).
+    pub fn distance_from_hold(&self) -> Option<f64> {
+        self.last_point.map(|(p, _)| (p - self.hold.0).norm())
+    }
+
     /// Where along the move's samples (a fractional index) the swing leads the limb at `t`
     /// (s from the swing's start): to the start of the move's final straight line by a
     /// smoothstep in time, a dwell there, and down the line by another ([`descent_timing`]).

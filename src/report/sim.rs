@@ -23,6 +23,7 @@ fn run_json(r: &SimResult) -> Value {
         "limit_violations": r.limit_violations.iter().map(|l| json!({"time": l.time, "joint": l.joint, "depth": l.depth})).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "degraded_ticks": r.degraded_ticks,
+        "missed": r.missed.as_ref().map(|m| json!({"time": m.time, "step": m.step, "limb": m.limb, "hold": m.hold, "given_up": m.given_up, "distance": m.distance})),
         "adaptations": r.adaptations.iter().map(|(t, a)| json!({"time": t, "step": a.step, "offset": [a.offset.x, a.offset.y, a.offset.z], "worst_planned": a.worst.0, "worst_adapted": a.worst.1})).collect::<Vec<_>>(),
     })
 }
@@ -77,6 +78,24 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         );
         if let Some(st) = &r.stopped {
             let _ = writeln!(s, "    stopped: {st}");
+        }
+        if let Some(m) = &r.missed {
+            let why = if m.given_up {
+                "it did not find the hold"
+            } else {
+                "still feeling for the hold when the climb's slack ran out"
+            };
+            let far = m.distance.map_or_else(String::new, |d| {
+                format!(
+                    ", its contact point {:.1} mm from where the hold is believed",
+                    1e3 * d
+                )
+            });
+            let _ = writeln!(
+                s,
+                "    the climb stopped at step {} (from 0; {} to {}) at {:.2} s: {why}{far}",
+                m.step, m.limb, m.hold, m.time
+            );
         }
         if let Some(far) = r
             .adaptations

@@ -10,7 +10,7 @@ use crate::sim::{succeeded, ControllerStats, Scenario, TrialResult, TrialSummary
 /// "friction_scale", "sensor_noise": {"q", "base"}, "push": {"time", "duration", "force"} |
 /// null}, "started", "start_error"?, "runs": {controller: {"success", "completed", "fell",
 /// "max_tracking_error", "rms_tracking_error", "peak_torque_ratio", "slips",
-/// "degraded_ticks"}}}`.
+/// "degraded_ticks", "missed": {"step", "limb", "hold", "given_up"} | null}}}`.
 pub fn trial_json(r: &TrialResult) -> Value {
     let d = &r.disturbances;
     let mut offsets = Map::new();
@@ -31,6 +31,7 @@ pub fn trial_json(r: &TrialResult) -> Value {
                 "peak_torque_ratio": num(run.peak_torque_ratio),
                 "slips": run.slips.len(),
                 "degraded_ticks": run.degraded_ticks,
+                "missed": run.missed.as_ref().map(|m| json!({"step": m.step, "limb": m.limb, "hold": m.hold, "given_up": m.given_up})),
             }),
         );
     }

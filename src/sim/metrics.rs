@@ -45,6 +45,27 @@ pub struct Penetration {
     pub depth: f64,
 }
 
+/// Where a climb stopped: its step whose limb did not get onto its new hold
+/// ([`MissedHold`](crate::control::MissedHold)), by name.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MissedRecord {
+    /// When the climb stopped (s).
+    pub time: f64,
+    /// The step (0-based).
+    pub step: usize,
+    /// The limb's end effector.
+    pub limb: String,
+    /// The hold (its id) it did not get onto.
+    pub hold: String,
+    /// Whether the step gave the hold up (nothing felt where it was believed, by its search
+    /// and retries, or a touch it sank through), rather than still feeling for it when the
+    /// climb's slack ran out.
+    pub given_up: bool,
+    /// How far the limb's contact point was from where the hold is believed (m; `None` when
+    /// it had not left its old hold).
+    pub distance: Option<f64>,
+}
+
 /// How far (rad, or m for a prismatic joint) a joint may be past its URDF position limit
 /// before a run records it: beyond a plan's joints resting on their limits.
 pub const LIMIT_TOLERANCE: f64 = 1e-3;
@@ -124,6 +145,8 @@ pub struct SimResult {
     pub stopped: Option<String>,
     /// A climb's steps whose chassis pose CFC adapted to the holds as found, and when (s).
     pub adaptations: Vec<(f64, crate::control::Adaptation)>,
+    /// Where a climb stopped, its limb not on its new hold (`None`: it did not).
+    pub missed: Option<MissedRecord>,
     /// Controller ticks that degraded (CFC: desired wrench out of reach).
     pub degraded_ticks: usize,
     /// Controller ticks.
@@ -195,6 +218,7 @@ impl Recorder {
                 limit_violations: Vec::new(),
                 stopped: None,
                 adaptations: Vec::new(),
+                missed: None,
                 degraded_ticks: 0,
                 ticks: Vec::new(),
                 joints: (0..m.nq())
@@ -233,6 +257,21 @@ impl Observer for Recorder {
         }
         if let Some(a) = cmd.adapted {
             r.adaptations.push((phys.time, a));
+        }
+        if let Some(m) = cmd.missed {
+            let hold = phys
+                .contacts
+                .iter()
+                .find(|c| c.end_effector == m.end_effector && c.hold_id == m.hold)
+                .map_or_else(String::new, |c| c.hold.id.clone());
+            r.missed = Some(MissedRecord {
+                time: phys.time,
+                step: m.step,
+                limb: phys.model.end_effector_name(m.end_effector).to_string(),
+                hold,
+                given_up: m.given_up,
+                distance: m.distance.filter(|d| d.is_finite()),
+            });
         }
         if let Some(env) = &self.environment {
             for (e, p) in phys.end_effector_points().iter().enumerate() {

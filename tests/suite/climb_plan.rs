@@ -870,6 +870,32 @@ fn a_climb_waits_for_a_step_that_feels_beside_a_displaced_hold_and_completes_beh
     let (b, stopped, _) = run(&blind);
     assert!(!b.completed && !b.fell, "{}", b.progress);
     assert_eq!(stopped, Some(0), "blind, it stops at the first step");
+    // And the run says where and why: the first step's limb gave its hold up, its contact
+    // point within the search's depth of where the hold is believed (it came down there and
+    // felt nothing); in the JSON and the text report too. Sensing, it found it: none.
+    assert!(r.missed.is_none(), "{:?}", r.missed);
+    let m = b.missed.as_ref().expect("the stop reported");
+    let limb = plan.steps[0].limb_move.end_effector;
+    assert_eq!(
+        (m.step, m.limb.as_str(), m.hold.as_str(), m.given_up),
+        (0, sc.model.end_effector_name(limb), to.id.as_str(), true)
+    );
+    let d = m.distance.expect("measured");
+    let timing = &sc.climb.as_ref().unwrap().timing;
+    assert!(d < timing.search + 2e-3, "{d} m from the believed hold");
+    assert!(m.time > 0.0 && m.time <= b.duration, "{m:?}");
+    let json = climb::report::sim_json(std::slice::from_ref(&b));
+    assert_eq!(json["missed"]["hold"], to.id.as_str());
+    assert_eq!(json["missed"]["step"], 0);
+    assert!(climb::report::sim_json(std::slice::from_ref(&r))["missed"].is_null());
+    let text = climb::report::sim_text(&blind, std::slice::from_ref(&b));
+    assert!(
+        text.contains(&format!(
+            "the climb stopped at step 0 (from 0; {} to {}",
+            m.limb, m.hold
+        )),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

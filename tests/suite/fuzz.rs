@@ -482,7 +482,12 @@ fn null_allowed(verb: &str, path: &str) -> bool {
         // Unbounded joint limits.
         "robot" => matches!(last, "lower" | "upper" | "velocity" | "effort"),
         "collide" => matches!(last, "min_distance" | "closest" | "stance"),
-        "sim" => last == "stopped",
+        // (A run that did not diverge, a climb that did not stop, a limb not yet measured.)
+        "sim" => {
+            last == "stopped"
+                || last == "missed"
+                || (last == "distance" && parent.ends_with("missed"))
+        }
         _ => false,
     }
 }
