@@ -123,8 +123,8 @@ pub struct MissedHold {
     /// The hold the limb did not get onto.
     pub hold: crate::holds::HoldId,
     /// Whether the step gave the hold up (nothing felt where it was believed, by its search
-    /// and retries, or a touch it sank through), rather than still feeling for it when the
-    /// climb's slack ran out.
+    /// and retries, or a touch it sank through), rather than still under way (unloading, or
+    /// feeling for it) when the climb's slack ran out.
     pub given_up: bool,
     /// How far the limb's contact point was from where the hold is believed (m; `None`
     /// when it had not left its old hold).

@@ -83,7 +83,7 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
             let why = if m.given_up {
                 "it did not find the hold"
             } else {
-                "still feeling for the hold when the climb's slack ran out"
+                "the step still under way (unloading, or feeling for the hold) when the climb's slack ran out"
             };
             let far = m.distance.map_or_else(String::new, |d| {
                 format!(
