@@ -15,7 +15,12 @@
 //!   to the start of the move's final straight line (its approach down the hold's normal), a
 //!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower. Sensing
 //!   its force, a limb that feels the hold it left early in its swing (lagging, it fell back
-//!   onto it) breaks away again, up to [`REBREAKS`] times;
+//!   onto it) breaks away again, up to [`REBREAKS`] times, and its swing starts over from
+//!   where it is: led along the move's contact points in space, lifted [`REBREAK_LIFT`] off
+//!   the old hold first, where a check of that path finds its joints can follow it within
+//!   their limits (along its joint samples otherwise: a limb in another branch of its inverse
+//!   kinematics than the plan's, offset by a radian or more, is led by the joint samples along
+//!   another path in space, which may run back into the hold it left);
 //!   Without force sensing, the limb is on its hold when its contact point is measured there
 //!   near the swing's end, or when it stops short behind its moving target (at a fifth of its
 //!   speed or less, [`STOPPED_LAG`] behind a target moving at [`STOPPED_SPEED`] or more: a
@@ -102,6 +107,18 @@ pub const REBREAKS: usize = 3;
 /// How near the hold it left a limb must be for a force it feels early in its swing to be
 /// that hold's (m).
 pub const REBREAK_NEAR: f64 = 0.05;
+
+/// How far a swing that starts over after a break-away again first lifts the limb off the
+/// hold it left, along that hold's normal, beyond its move (m), and in how long (s): the
+/// move's own lift-off, timed over the whole swing, rises a few millimetres in its first
+/// tenths of a second, and a limb that fell back onto its hold once would sink onto it
+/// again as its break-away's kick died out.
+pub const REBREAK_LIFT: (f64, f64) = (0.01, 0.2);
+
+/// At how many points a swing started over checks that the limb can follow its path in
+/// space, and how near each it must come (m).
+const PATH_CHECKS: usize = 22;
+const PATH_TOLERANCE: f64 = 0.002;
 
 /// The sensed normal force at which a limb is on its hold (N). (At 0.3 N and above, one of
 /// three generated walls' climbs stopped at a missed hold; at 0.1 and 0.2 none did.)
@@ -248,6 +265,10 @@ pub struct StepController<'m> {
     last_point: Option<(crate::math::Vec3, f64)>,
     /// The limb's offset from the move's first sample when the swing started.
     q_from: Vec<f64>,
+    /// A swing started over (after a break-away again) follows its move's contact points in
+    /// space instead of its joint samples, from where it started: that start's offset from
+    /// the move's first point (world), faded out over the swing as `q_from` is.
+    path_from: Option<crate::math::Vec3>,
     /// The joints where the limb touched its hold (held there while it loads).
     q_touch: Vec<f64>,
     /// The joint angles where the limb was when the step missed its hold (held there).
@@ -458,6 +479,7 @@ impl<'m> StepController<'m> {
             rebreaks: 0,
             last_point: None,
             q_from: vec![0.0; model.nq()],
+            path_from: None,
             q_touch: vec![0.0; model.nq()],
             q_missed: vec![0.0; model.nq()],
             landing: None,
@@ -570,21 +592,66 @@ impl<'m> StepController<'m> {
         u * u * (3.0 - 2.0 * u)
     }
 
-    /// `(J·Jᵀ + λ²·I)⁻¹` of the limb's columns of the contact Jacobian in `target` (the
+    /// Whether the limb, its joints in `q_search`, can follow the path of a swing started over
+    /// from `from` ([`path_point`](Self::path_point)) with the chassis at `base`: the path
+    /// resolved by damped least squares at [`PATH_CHECKS`] points along it, each reached
+    /// within [`PATH_TOLERANCE`] and with every joint inside its position limits. Leaves
+    /// `q_search` as it was (`q_land`, not yet in use, holds it meanwhile). Does not allocate.
+    fn path_reachable(&mut self, base: &crate::math::Iso3, from: crate::math::Vec3) -> bool {
+        let m = self.model;
+        let e = self.limb_move.end_effector.idx();
+        self.q_land.copy_from_slice(&self.q_search);
+        let mut reachable = true;
+        'path: for k in 1..=PATH_CHECKS {
+            let point = self.path_point(self.timing.swing * k as f64 / PATH_CHECKS as f64, from);
+            for _ in 0..3 {
+                self.search_targets(base, point, crate::math::Vec3::zeros());
+            }
+            let inside = self.joints.iter().all(|&j| {
+                let (lo, hi) = m.coordinate_limits(j, 0.0);
+                (lo..=hi).contains(&self.q_search[j])
+            });
+            let placed =
+                crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search);
+            crate::kinematics::contact_positions(m, &mut self.target);
+            let near = placed.is_ok()
+                && (self.target.contact_positions[e] - point).norm() <= PATH_TOLERANCE;
+            if !(inside && near) {
+                reachable = false;
+                break 'path;
+            }
+        }
+        self.q_search.copy_from_slice(&self.q_land);
+        reachable
+    }
+
+    /// Where a swing started over leads the contact point at `t` (s from its start), and how
+    /// fast (m, m/s): the move's point ([`swing_point`](Self::swing_point)) plus the start's
+    /// offset from it and a lift of [`REBREAK_LIFT`] along the old hold's normal, both faded
+    /// out over the swing (the lift phased in first over its own time).
+    fn path_point(&self, t: f64, from: crate::math::Vec3) -> crate::math::Vec3 {
+        let u = (t / self.timing.swing).clamp(0.0, 1.0);
+        let fade = 1.0 - u * u * (3.0 - 2.0 * u);
+        let r = (t / REBREAK_LIFT.1).clamp(0.0, 1.0);
+        let lift = r * r * (3.0 - 2.0 * r) * REBREAK_LIFT.0;
+        self.swing_point(t) + (from + self.from_normal * lift) * fade
+    }
+
+    /// `(J·Jᵀ + λ²·I)⁻¹` of the limb's columns of the contact Jacobian in `data` (the
     /// damped least squares of its joint motion; λ = 1 cm keeps it regular at full stretch,
     /// where a line runs out of reach: the targets then come to rest, not run away).
-    fn target_damped_inverse(&self) -> Option<nalgebra::Matrix3<f64>> {
+    fn damped_inverse(&self, data: &crate::data::Data) -> Option<nalgebra::Matrix3<f64>> {
         let mut a = nalgebra::Matrix3::identity() * 1e-4;
         for &j in &self.joints {
-            let c = self.target_column(j);
+            let c = self.column(data, j);
             a += c * c.transpose();
         }
         a.try_inverse()
     }
 
-    /// Joint `j`'s column of the contact Jacobian in `target` (world).
-    fn target_column(&self, j: usize) -> crate::math::Vec3 {
-        let jac = &self.target.contact_jacobians[self.limb_move.end_effector.idx()];
+    /// Joint `j`'s column of the contact Jacobian in `data` (world).
+    fn column(&self, data: &crate::data::Data, j: usize) -> crate::math::Vec3 {
+        let jac = &data.contact_jacobians[self.limb_move.end_effector.idx()];
         let off = self.model.joint_offset();
         crate::math::Vec3::new(jac[(0, off + j)], jac[(1, off + j)], jac[(2, off + j)])
     }
@@ -604,12 +671,12 @@ impl<'m> StepController<'m> {
             return;
         }
         crate::kinematics::contact_jacobians(m, &mut self.target);
-        let Some(inv) = self.target_damped_inverse() else {
+        let Some(inv) = self.damped_inverse(&self.target) else {
             return;
         };
         let y = inv * self.clear;
         for &j in &self.joints {
-            self.q_clear[j] = self.target_column(j).dot(&y);
+            self.q_clear[j] = self.column(&self.target, j).dot(&y);
         }
     }
 
@@ -780,12 +847,12 @@ impl StepController<'_> {
         crate::kinematics::contact_jacobians(m, &mut self.target);
         let e = self.limb_move.end_effector.idx();
         let err = point - self.target.contact_positions[e];
-        let Some(inv) = self.target_damped_inverse() else {
+        let Some(inv) = self.damped_inverse(&self.target) else {
             return;
         };
         let (y, w) = (inv * err, inv * velocity);
         for &j in &self.joints {
-            let c = self.target_column(j);
+            let c = self.column(&self.target, j);
             self.q_search[j] += c.dot(&y);
             self.v_search[j] = c.dot(&w);
         }
@@ -980,7 +1047,10 @@ impl Controller for StepController<'_> {
                         self.landing = Some(t);
                         self.q_land.copy_from_slice(&state.q);
                         for &j in &self.joints {
-                            self.q_land[j] = self.swing_target(tm.swing, j);
+                            self.q_land[j] = match self.path_from {
+                                Some(_) => self.q_search[j],
+                                None => self.swing_target(tm.swing, j),
+                            };
                         }
                     } else if let (false, Some(tl), None) =
                         (pressed, self.landing, self.search_from)
@@ -1058,6 +1128,19 @@ impl Controller for StepController<'_> {
                 for &j in &self.joints {
                     self.q_from[j] = state.q[j] - self.limb_move.q[0][j];
                 }
+                // Started over: followed in space from where it is now (its joints in
+                // `q_search`, led each tick by damped least squares).
+                // (Only where that path can be followed within the joints' limits: a limb
+                // in another branch of its inverse kinematics than the plan's may not.)
+                self.path_from = None;
+                if self.rebreaks > 0 {
+                    self.q_search.copy_from_slice(&state.q);
+                    self.v_search.fill(0.0);
+                    let from = self.data.contact_positions[e] - self.swing_point(0.0);
+                    if self.path_reachable(&state.base, from) {
+                        self.path_from = Some(from);
+                    }
+                }
             }
             #[derive(Clone, Copy)]
             enum Target {
@@ -1067,6 +1150,7 @@ impl Controller for StepController<'_> {
                 Land,
                 Search,
                 Swing,
+                Path,
             }
             let (target, weight, force) = match self.phase {
                 // Breaking away: pulled off along the normal, only damped.
@@ -1104,7 +1188,15 @@ impl Controller for StepController<'_> {
                     let r = ((t - tl) / tm.load).clamp(0.0, 1.0);
                     (Target::Land, 1.0, self.inward * PRESS_FORCE * r)
                 }
-                _ => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
+                _ => match self.path_from {
+                    Some(from) => {
+                        let point = self.path_point(ts, from);
+                        let velocity = (self.path_point(ts + 0.01, from) - point) / 0.01;
+                        self.search_targets(&state.base, point, velocity);
+                        (Target::Path, 1.0, crate::math::Vec3::zeros())
+                    }
+                    None => (Target::Swing, 1.0, crate::math::Vec3::zeros()),
+                },
             };
             let u = (ts / tm.swing).clamp(0.0, 1.0);
             let fade = 1.0 - u * u * (3.0 - 2.0 * u);
@@ -1130,6 +1222,7 @@ impl Controller for StepController<'_> {
                     Target::Land => (self.q_land[j], 0.0),
                     Target::Search => (self.q_search[j], self.v_search[j]),
                     Target::Swing => (self.swing_target(ts, j) + self.q_from[j] * fade, 0.0),
+                    Target::Path => (self.q_search[j], self.v_search[j]),
                 };
                 acc[2 * c] = weight * w * w * (q - state.q[j]);
                 acc[2 * c + 1] = 2.0 * z * w * (rate - state.v[off + j]);
@@ -1288,4 +1381,90 @@ fn retry_pattern(
     let e1 = (first - n * n.dot(&first)).try_normalize(1e-6)?;
     let e2 = n.cross(&e1);
     Some([e1, e2, -e2, -e1].map(|d| d * RETRY_OFFSET))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_swing_started_over_follows_its_moves_points_in_space_only_where_its_joints_can() {
+        // The bundled climb's first step, its limb where the plan has it as the swing starts.
+        let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+        let holds = HoldSet::from_file("holds/lemur_climb_wall.yaml").unwrap();
+        let pf = crate::plan::read_plan(
+            std::path::Path::new("scenarios/lemur_climb.plan.yaml"),
+            &model,
+            &holds,
+        )
+        .unwrap();
+        let s = &pf.plan.steps[0];
+        let still = Trajectory::Waypoints {
+            start: s.base,
+            points: vec![(0.0, [0.0; 6])],
+        };
+        let mut step = StepController::new(
+            &model,
+            &holds,
+            &s.contacts,
+            s.limb_move.clone(),
+            still,
+            CfcGains::default(),
+            &ProgramSettings::default(),
+            StepTiming::default(),
+            0.0,
+        )
+        .unwrap();
+        let e = s.limb_move.end_effector.idx();
+        let base = s.base;
+        let n = step.from_normal;
+        let q0 = s.limb_move.q[0].clone();
+        let at = |step: &mut StepController, q: &[f64]| {
+            crate::kinematics::forward_kinematics(&model, &mut step.target, &base, q).unwrap();
+            crate::kinematics::contact_positions(&model, &mut step.target);
+            step.target.contact_positions[e]
+        };
+        // Its path from 2 mm above the move's first point, 1 mm aside: it starts there, is
+        // lifted REBREAK_LIFT along the old hold's normal by REBREAK_LIFT's time (less the
+        // fading of both offsets), and ends at the move's end.
+        let from = n * 0.002 + n.cross(&crate::math::Vec3::x()).normalize() * 0.001;
+        let tm = step.timing;
+        assert!((step.path_point(0.0, from) - (step.swing_point(0.0) + from)).norm() < 1e-12);
+        let t1 = REBREAK_LIFT.1;
+        let u = t1 / tm.swing;
+        let fade = 1.0 - u * u * (3.0 - 2.0 * u);
+        let lifted = step.path_point(t1, from) - step.swing_point(t1);
+        assert!((lifted - (from + n * REBREAK_LIFT.0) * fade).norm() < 1e-12);
+        assert!(n.dot(&lifted) > 0.011 * fade);
+        assert!((step.path_point(tm.swing, from) - step.swing_point(tm.swing)).norm() < 1e-12);
+        // From the plan's joints that path is followed within the limits, and the check leaves
+        // the joints it started from as they were.
+        step.q_search.copy_from_slice(&q0);
+        assert!(step.path_reachable(&base, crate::math::Vec3::zeros()));
+        assert!(step.path_reachable(&base, from));
+        assert_eq!(step.q_search, q0);
+        // Led along it by damped least squares a tick at a time (200 Hz, as the controller
+        // is), the contact point stays within 0.5 mm of it.
+        let mut worst: f64 = 0.0;
+        let mut t = 0.0;
+        while t <= tm.swing {
+            let p = step.path_point(t, from);
+            step.search_targets(&base, p, crate::math::Vec3::zeros());
+            let q = step.q_search.clone();
+            worst = worst.max((at(&mut step, &q) - p).norm());
+            t += 0.005;
+        }
+        assert!(worst < 5e-4, "{worst} m");
+        // A path that starts 20 cm out of the limb's reach is not followed (refused by its
+        // points), nor one from a joint past its limit (refused by its joints).
+        step.q_search.copy_from_slice(&q0);
+        assert!(!step.path_reachable(&base, n * 0.2));
+        let j = step.joints[1];
+        let (lo, _) = model.coordinate_limits(j, 0.0);
+        step.q_search[j] = lo - 0.05;
+        let q = step.q_search.clone();
+        let p = at(&mut step, &q);
+        let past = p - step.swing_point(0.0);
+        assert!(!step.path_reachable(&base, past));
+    }
 }
