@@ -55,6 +55,10 @@
 //! touched when it is pressed on (it felt something that gave way), has **missed** it, and
 //! the chassis stays on the others. The force programs of both stances are built at set-up; a tick allocates nothing.
 //!
+//! The move's contact points are taken where the step measures the limb: a foot with
+//! collision shapes where they meet the new hold's plane (a plan's samples carry the point of
+//! the limb's body), so that its search and retries start on the believed hold.
+//!
 //! In an environment ([`StepController::with_environment`]) a hold on an obstacle's surface
 //! (a jug or ledge on the wall) is in a corner with it: the limb aims at it [`CLEARANCE`] out
 //! of the surface, and presses and searches along the hold's inward normal less its part
@@ -405,7 +409,8 @@ impl<'m> StepController<'m> {
             &ps,
         )?;
         let gains_margin = gains.friction_margin;
-        let chassis = trajectory.start().translation.vector;
+        let step_base = *trajectory.start();
+        let chassis = step_base.translation.vector;
         let mut after = CfcController::new(model, holds, &next, trajectory, gains, &ps)?;
         after.set_normal_limit(i0, Some(0.0))?;
         if limb_move.q.len() < 2 || limb_move.q.iter().any(|q| q.len() != model.nq()) {
@@ -442,6 +447,19 @@ impl<'m> StepController<'m> {
         );
         let mut data = crate::data::Data::new(model);
         data.set_contact_normals([(limb_move.end_effector, holds.get(limb_move.to).normal)]);
+        // The move's contact points as the step measures the limb: toward its new hold's
+        // normal, where a foot's shapes meet that hold's plane (a plan's samples carry the
+        // point of the limb's body, a sphere foot's a centimetre or two above the hold it
+        // ends on, and the search and retries would then stop that much short).
+        let mut limb_move = limb_move;
+        let e = limb_move.end_effector.idx();
+        for (k, q) in limb_move.q.iter().enumerate() {
+            let placed = crate::kinematics::forward_kinematics(model, &mut data, &step_base, q);
+            if let (Ok(()), Some(point)) = (placed, limb_move.points.get_mut(k)) {
+                crate::kinematics::contact_positions(model, &mut data);
+                *point = data.contact_positions[e];
+            }
+        }
         let from_normal = holds.get(limb_move.from).normal;
         let from_position = holds.get(limb_move.from).position;
         let from_friction = holds.get(limb_move.from).friction;

@@ -1772,3 +1772,56 @@ fn cfc_adapts_a_steps_chassis_to_a_hold_found_lower_where_the_stance_check_holds
     assert!(r.adaptations.is_empty());
     assert!(!r.slips.is_empty(), "{r:?}");
 }
+
+#[test]
+fn a_feet_search_for_a_rung_lower_than_believed_starts_on_the_rung_not_above_it() {
+    // Go1's feet are 1 cm spheres, and a plan's samples carry the point of the foot's body,
+    // 2 cm above the rung its move ends on (measured: 0.400 against the rung's 0.380). The
+    // step measures the foot where its sphere meets the rung's plane, and once searched and
+    // retried from that point too: its search past the believed rung and the bottoms of its
+    // retries stopped 2 cm short, and at step 14 of Go1's 6th draw of `--trials 20 --seed 1`
+    // the foot came down 9 mm beside `r04` (6 mm lower than believed, 18 mm aside) to 5 mm
+    // below believed and no further, 0.9 mm above the rung, and the climb stopped there
+    // (measured). Now every point of the step's move is on the hold's plane at its end, and
+    // that draw completes.
+    if go1_ladder().is_none() {
+        return;
+    }
+    let sc = climb::sim::Scenario::from_file(repo("scenarios/go1_ladder.yaml")).unwrap();
+    let c = sc.climb.as_ref().unwrap();
+    let s = &c.plan.steps[14];
+    let r04 = sc.holds.get(s.limb_move.to);
+    assert_eq!(r04.id, "r04");
+    let still = climb::control::Trajectory::Waypoints {
+        start: s.base,
+        points: vec![(0.0, [0.0; 6])],
+    };
+    let step = climb::control::StepController::new(
+        &sc.model,
+        &sc.holds,
+        &s.contacts,
+        s.limb_move.clone(),
+        still,
+        sc.cfc.clone(),
+        &climb::statics::ProgramSettings::default(),
+        c.timing,
+        0.0,
+    )
+    .unwrap();
+    let planned = s.limb_move.points.last().unwrap();
+    let measured = step.limb_move().points.last().unwrap();
+    assert!(
+        (planned - r04.position).norm() > 0.015,
+        "{planned:?} (the plan's point of the foot's body)"
+    );
+    assert!(
+        (measured - r04.position).norm() < 1e-4,
+        "{measured:?} against {:?}",
+        r04.position
+    );
+    // Draw 6: the foot finds r04 and the climb completes.
+    let tr = sc.trial(1, 6).unwrap();
+    let mut ctl = climb::sim::controller(&tr, climb::sim::ControllerKind::Cfc).unwrap();
+    let r = climb::sim::simulate(&tr, ctl.as_mut(), &mut climb::sim::NoObserver).unwrap();
+    assert!(r.completed && !r.fell, "{:?} {:?}", r.missed, r.stopped);
+}
