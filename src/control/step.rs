@@ -643,8 +643,8 @@ impl<'m> StepController<'m> {
         reachable
     }
 
-    /// Where a swing started over leads the contact point at `t` (s from its start), and how
-    /// fast (m, m/s): the move's point ([`swing_point`](Self::swing_point)) plus the start's
+    /// Where a swing started over leads the contact point at `t` (s from its start; world,
+    /// m): the move's point ([`swing_point`](Self::swing_point)) plus the start's
     /// offset from it and a lift of [`REBREAK_LIFT`] along the old hold's normal, both faded
     /// out over the swing (the lift phased in first over its own time).
     fn path_point(&self, t: f64, from: crate::math::Vec3) -> crate::math::Vec3 {
@@ -743,8 +743,9 @@ impl StepController<'_> {
     /// The step in the environment `env`: its retries out of the nearest obstacle's surface
     /// (off the wall the hold is on, rather than toward the chassis), to either side, and
     /// into it, and only those whose line is clear of every obstacle from
-    /// [`top`](Self::top) above the believed hold down to its surface: not into the wall.
-    /// A hold on an obstacle's surface is aimed at [`CLEARANCE`] out of it, and pressed on
+    /// the top of the move's final straight line (at least the search's length) above the
+    /// believed hold down to its surface: not into the wall. A hold on an obstacle's surface
+    /// is aimed at `CLEARANCE` (2 mm) out of it, and pressed on
     /// and searched for along its inward normal less the part into the obstacle.
     pub fn with_environment(mut self, env: &crate::collision::Environment) -> Self {
         let (at, n) = self.hold;
