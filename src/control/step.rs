@@ -610,15 +610,20 @@ impl<'m> StepController<'m> {
         u * u * (3.0 - 2.0 * u)
     }
 
-    /// Whether the limb, its joints in `q_search`, can follow the path of a swing started over
-    /// from `from` ([`path_point`](Self::path_point)) with the chassis at `base`: the path
-    /// resolved by damped least squares at [`PATH_CHECKS`] points along it, each reached
-    /// within [`PATH_TOLERANCE`] and with every joint inside its position limits. Leaves
-    /// `q_search` as it was (`q_land`, not yet in use, holds it meanwhile). Does not allocate.
-    fn path_reachable(&mut self, base: &crate::math::Iso3, from: crate::math::Vec3) -> bool {
+    /// Whether the limb, from joints `q`, can follow the path of a swing started over from
+    /// `from` ([`path_point`](Self::path_point)) with the chassis at `base`: the path resolved
+    /// by damped least squares at [`PATH_CHECKS`] points along it, each reached within
+    /// [`PATH_TOLERANCE`] and with every joint inside its position limits. Leaves `q_search`
+    /// at `q`, where the swing's targets start. Does not allocate.
+    fn path_reachable(
+        &mut self,
+        base: &crate::math::Iso3,
+        q: &[f64],
+        from: crate::math::Vec3,
+    ) -> bool {
         let m = self.model;
         let e = self.limb_move.end_effector.idx();
-        self.q_land.copy_from_slice(&self.q_search);
+        self.q_search.copy_from_slice(q);
         let mut reachable = true;
         'path: for k in 1..=PATH_CHECKS {
             let point = self.path_point(self.timing.swing * k as f64 / PATH_CHECKS as f64, from);
@@ -639,7 +644,7 @@ impl<'m> StepController<'m> {
                 break 'path;
             }
         }
-        self.q_search.copy_from_slice(&self.q_land);
+        self.q_search.copy_from_slice(q);
         reachable
     }
 
@@ -648,8 +653,7 @@ impl<'m> StepController<'m> {
     /// offset from it and a lift of [`REBREAK_LIFT`] along the old hold's normal, both faded
     /// out over the swing (the lift phased in first over its own time).
     fn path_point(&self, t: f64, from: crate::math::Vec3) -> crate::math::Vec3 {
-        let u = (t / self.timing.swing).clamp(0.0, 1.0);
-        let fade = 1.0 - u * u * (3.0 - 2.0 * u);
+        let fade = 1.0 - self.clear_share(t);
         let r = (t / REBREAK_LIFT.1).clamp(0.0, 1.0);
         let lift = r * r * (3.0 - 2.0 * r) * REBREAK_LIFT.0;
         self.swing_point(t) + (from + self.from_normal * lift) * fade
@@ -1153,10 +1157,9 @@ impl Controller for StepController<'_> {
                 // in another branch of its inverse kinematics than the plan's may not.)
                 self.path_from = None;
                 if self.rebreaks > 0 {
-                    self.q_search.copy_from_slice(&state.q);
                     self.v_search.fill(0.0);
                     let from = self.data.contact_positions[e] - self.swing_point(0.0);
-                    if self.path_reachable(&state.base, from) {
+                    if self.path_reachable(&state.base, &state.q, from) {
                         self.path_from = Some(from);
                     }
                 }
@@ -1458,9 +1461,8 @@ mod tests {
         assert!((step.path_point(tm.swing, from) - step.swing_point(tm.swing)).norm() < 1e-12);
         // From the plan's joints that path is followed within the limits, and the check leaves
         // the joints it started from as they were.
-        step.q_search.copy_from_slice(&q0);
-        assert!(step.path_reachable(&base, crate::math::Vec3::zeros()));
-        assert!(step.path_reachable(&base, from));
+        assert!(step.path_reachable(&base, &q0, crate::math::Vec3::zeros()));
+        assert!(step.path_reachable(&base, &q0, from));
         assert_eq!(step.q_search, q0);
         // Led along it by damped least squares a tick at a time (200 Hz, as the controller
         // is), the contact point stays within 0.5 mm of it.
@@ -1476,14 +1478,13 @@ mod tests {
         assert!(worst < 5e-4, "{worst} m");
         // A path that starts 20 cm out of the limb's reach is not followed (refused by its
         // points), nor one from a joint past its limit (refused by its joints).
-        step.q_search.copy_from_slice(&q0);
-        assert!(!step.path_reachable(&base, n * 0.2));
+        assert!(!step.path_reachable(&base, &q0, n * 0.2));
         let j = step.joints[1];
         let (lo, _) = model.coordinate_limits(j, 0.0);
-        step.q_search[j] = lo - 0.05;
-        let q = step.q_search.clone();
+        let mut q = q0.clone();
+        q[j] = lo - 0.05;
         let p = at(&mut step, &q);
         let past = p - step.swing_point(0.0);
-        assert!(!step.path_reachable(&base, past));
+        assert!(!step.path_reachable(&base, &q, past));
     }
 }
