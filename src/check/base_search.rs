@@ -1,11 +1,12 @@
 //! `--base auto`: a base pose for a stance from its holds alone. Candidates come from the
-//! rigid fit (Kabsch) of the end effectors' positions at the stance's joint angles (0 where
-//! not given) to their holds, turned about the holds' mean normal by quarter turns, flipped,
+//! rigid fit (Kabsch) of the end effectors' positions at the stance's joint angles (a joint
+//! not given at 0, or at its limit nearest 0) to their holds, turned about the holds' mean normal by quarter turns, flipped,
 //! and set back from the holds along that normal by up to the longest limb's length; the best
 //! is refined by Nelder–Mead over the six pose coordinates. Each candidate is scored by a
 //! full check: feasible and collision-free by its largest usage (torque or friction; lower is
 //! better: the largest common margin), then colliding, then infeasible by its min-max torque
-//! ratio, then out of reach by the residual.
+//! ratio, then held by no forces by the pull each hold would need, then out of reach by the
+//! residual.
 
 use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion};
 
@@ -84,6 +85,18 @@ pub fn find_base(
         Err(Error::Unreachable { .. }) => {
             let mut q = model.q_from_named(spec.joints.iter().map(|(n, v)| (n.as_str(), *v)))?;
             q.truncate(model.nq());
+            // A joint not given at 0, or at the limit nearest 0 when 0 is outside its limits
+            // (a knee that cannot straighten: the limb's reach at 0 is none it has).
+            for (i, v) in q.iter_mut().enumerate() {
+                let named = spec
+                    .joints
+                    .iter()
+                    .any(|(n, _)| model.coordinate_name(i) == n);
+                let (lo, hi) = model.coordinate_limits(i, 0.0);
+                if !named && lo <= hi {
+                    *v = v.clamp(lo, hi);
+                }
+            }
             q
         }
         Err(e) => return Err(e),
@@ -329,7 +342,18 @@ fn score(
                 .map(|c| c.depth.max(0.0))
                 .sum::<f64>()
         }
-        _ => 3.0 + report.min_max_torque_ratio.unwrap_or(100.0).min(100.0),
+        _ => match report.min_max_torque_ratio {
+            Some(r) => 3.0 + r.min(100.0),
+            // No forces hold it: graded by the pull every hold would need, in the robot's
+            // weights, so that the search has a direction toward where friction holds it.
+            None => {
+                let weight = (model.mass * holds.gravity.norm()).max(1e-9);
+                103.0
+                    + report
+                        .adhesion_needed
+                        .map_or(10.0, |a| (a / weight).min(10.0))
+            }
+        },
     };
     Ok((s, Some((stance, report))))
 }

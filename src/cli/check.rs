@@ -340,33 +340,14 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     // collision-free solutions and the check reports what still collides.
     let collision = a.flags.collision(&model, &holds, &a.source)?;
     let stance = match &collision {
-        _ if auto_base => {
-            use std::io::IsTerminal;
-            let spinner = (!a.json && std::io::stderr().is_terminal()).then(|| {
-                let b = indicatif::ProgressBar::new_spinner();
-                b.set_message("--base auto: searching a base pose");
-                b.enable_steady_tick(std::time::Duration::from_millis(100));
-                b
-            });
-            let found = climb::check::find_base(
-                &model,
-                &holds,
-                &spec,
-                &settings,
-                collision.as_ref().map(|(c, e)| (c, e)),
-            );
-            if let Some(b) = spinner {
-                b.finish_and_clear();
-            }
-            let found = found?;
-            let p = climb::math::pose_from_iso(&found.stance.base);
-            super::warn(&format!(
-                "--base auto: base [{}] (x, y, z, roll, pitch, yaw) after {} candidate checks",
-                p.map(|v| format!("{v:.4}")).join(", "),
-                found.evaluations
-            ));
-            found.stance
-        }
+        _ if auto_base => super::auto_base(
+            &model,
+            &holds,
+            &spec,
+            &settings,
+            collision.as_ref().map(|(c, e)| (c, e)),
+            a.json,
+        )?,
         _ => climb::check::balanced_stance(
             &model,
             &holds,

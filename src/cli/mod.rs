@@ -69,6 +69,41 @@ fn warn(text: &str) {
     }
 }
 
+/// `--base auto`: a base pose for `spec` searched from its holds
+/// ([`climb::check::find_base`]), a spinner on a TTY meanwhile (none with `json`), and the
+/// pose found in a warning.
+fn auto_base(
+    model: &climb::Model,
+    holds: &climb::HoldSet,
+    spec: &climb::holds::StanceSpec,
+    settings: &climb::check::CheckSettings,
+    collision: Option<(
+        &climb::collision::CollisionModel,
+        &climb::collision::Environment,
+    )>,
+    json: bool,
+) -> anyhow::Result<climb::Stance> {
+    use std::io::IsTerminal;
+    let spinner = (!json && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_message("--base auto: searching a base pose");
+        b.enable_steady_tick(std::time::Duration::from_millis(100));
+        b
+    });
+    let found = climb::check::find_base(model, holds, spec, settings, collision);
+    if let Some(b) = spinner {
+        b.finish_and_clear();
+    }
+    let found = found?;
+    let p = climb::math::pose_from_iso(&found.stance.base);
+    warn(&format!(
+        "--base auto: base [{}] (x, y, z, roll, pitch, yaw) after {} candidate checks",
+        p.map(|v| format!("{v:.4}")).join(", "),
+        found.evaluations
+    ));
+    Ok(found.stance)
+}
+
 /// [`emit`] with a newline.
 fn emit_line(text: &str) -> anyhow::Result<()> {
     emit(&format!("{text}\n"))

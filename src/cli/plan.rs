@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::Args;
 
 use super::args::RobotSource;
@@ -166,12 +166,11 @@ pub fn run(a: PlanArgs) -> Result<i32> {
     let check = a.flags.settings()?;
     let (model, holds) = load(&a.source, &a.holds)?;
     let (spec, auto_base) = a.stance.spec(&holds)?;
-    if auto_base {
-        bail!("--base auto: give the start's base pose (climb check --base auto finds one)");
-    }
     let collision = a.flags.collision(&model, &holds, &a.source)?;
     let geometry = collision.as_ref().map(|(c, e)| (c, e));
     let start = match geometry {
+        // The start's base searched from its holds as `climb check --base auto` does.
+        _ if auto_base => super::auto_base(&model, &holds, &spec, &check, geometry, a.json)?,
         Some((cm, env)) => climb::check::collision_free_stance(
             &model,
             &holds,

@@ -16,13 +16,17 @@
 //!
 //! The chassis pose of a step keeps the start's orientation; its position is searched:
 //! shifts toward the centroid of the holds after the step and of the supporting holds, the
-//! best refined by Nelder–Mead on the worst of the three ratios; when the limb's path fails
-//! there, poses 3 cm away are tried. The search is weighted A* (cost: steps; heuristic, for
-//! a height: what every limb must still rise, relative to the chassis as at the start, over
-//! a limb's length; else the goal's remaining distance over what a step can make; times
-//! `weight`; ties to the larger margin) with lazy edges: a step's cheap part (the three
-//! stances) is checked when it is generated, its costly part (shift and limb path) when it
-//! is taken from the queue. Candidate steps keep the posture near the start's (each hold,
+//! best refined by Nelder–Mead on the worst of the three ratios (a stance no forces hold
+//! graded by how far its centre of mass is outside its support region); when the limb's path
+//! fails there, poses 3 cm away are tried. The search is weighted A* (cost: steps; heuristic,
+//! for the chassis's height: what every limb must still rise, relative to the chassis as at
+//! the start, over a limb's length; for a limb's height or holds, what every limb must still
+//! go along the goal's direction to be where it was relative to the chassis, plus the goal's
+//! own distance, over a limb's length; times `weight`; ties to the larger margin) with lazy
+//! edges: a step's cheap part (the three stances) is checked when it is generated, its
+//! costly part (shift and limb path) when it is taken from the queue. A candidate step brings
+//! the goal nearer or, for a goal other than the chassis's height, moves a limb along the
+//! goal's direction that still has some of it to go. Candidate steps keep the posture near the start's (each hold,
 //! relative to the chassis, within `posture_tolerance` of where it was along −gravity; in
 //! the second search, off the start's plane, across the wall too, and along −gravity
 //! relative to the holds' centroid as an alternative): a robot stretched between a limb left
@@ -551,8 +555,9 @@ pub fn plan_climb(
         .max(1e-3);
     // Steps still needed, estimated. For the chassis's height: every limb must still rise to
     // where it is, relative to the chassis, at the start, by at most `best_step` a step (a
-    // limb left behind costs its own steps: the search does not stretch the robot). Else:
-    // one limb of n moves by at most `best_step`, the holds' centroid by 1/n of it.
+    // limb left behind costs its own steps: the search does not stretch the robot). Else
+    // (below): every limb's distance still to go along the goal's direction, and the goal's
+    // own distance, at most `best_step` a step.
     let start_offset: Vec<(EndEffectorId, f64)> = start
         .contacts
         .iter()
@@ -561,10 +566,71 @@ pub fn plan_climb(
             (c.end_effector, z - up.dot(&start.base.translation.vector))
         })
         .collect();
-    let n = start.contacts.len() as f64;
     let posture = |e: EndEffectorId| {
         s.posture_tolerance
             .unwrap_or_else(|| POSTURE * limb_length(model, e))
+    };
+    // For a goal other than the chassis's height (a limb's height, holds to hold): the
+    // direction the robot must go, and how far along it each limb's hold must get to be where
+    // it was at the start relative to the chassis, the chassis placed so that the goal's
+    // limbs are on the goal (their mean). The limbs' distance still to go along it, summed,
+    // is the goal's progress: a step that makes some counts even when the goal's own
+    // distance does not shrink (the other limbs follow the one the goal names).
+    let toward: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = {
+        let base0 = start.base.translation.vector;
+        let offset = |e: EndEffectorId| {
+            start
+                .contacts
+                .iter()
+                .find(|c| c.end_effector == e)
+                .map(|c| holds.get(c.hold).position - base0)
+        };
+        let mean_offset = centroid(holds, &start.contacts) - base0;
+        let aim = match goal {
+            Goal::Height {
+                end_effector: None, ..
+            } => None,
+            Goal::Height {
+                end_effector: Some(e),
+                height,
+            } => Some((up, height - up.dot(&offset(*e).unwrap_or(mean_offset)))),
+            Goal::Holds(list) => {
+                let t = list
+                    .iter()
+                    .map(|(e, h)| {
+                        holds.get(*h).position - e.and_then(offset).unwrap_or(mean_offset)
+                    })
+                    .sum::<Vec3>()
+                    / list.len().max(1) as f64;
+                let d = t - base0;
+                let u = if d.norm() > 1e-6 { d.normalize() } else { up };
+                Some((u, u.dot(&t)))
+            }
+        };
+        aim.map(|(u, g)| {
+            let targets = start
+                .contacts
+                .iter()
+                .map(|c| {
+                    (
+                        c.end_effector,
+                        g + u.dot(&(holds.get(c.hold).position - base0)),
+                    )
+                })
+                .collect();
+            (u, targets)
+        })
+    };
+    let progress = |contacts: &[Contact]| -> f64 {
+        toward.as_ref().map_or(0.0, |(u, targets)| {
+            contacts
+                .iter()
+                .map(|c| {
+                    (offset_of(targets, c.end_effector) - u.dot(&holds.get(c.hold).position))
+                        .max(0.0)
+                })
+                .sum()
+        })
     };
     let heuristic = |contacts: &[Contact], remaining: f64| -> f64 {
         let steps = match goal {
@@ -581,7 +647,9 @@ pub fn plan_climb(
                     .sum::<f64>()
                     / best_step
             }
-            _ => remaining * n / best_step,
+            // Every limb's distance still to go along the goal's direction, and the goal's
+            // own.
+            _ => (progress(contacts) + remaining) / best_step,
         };
         s.weight * steps
     };
@@ -605,6 +673,7 @@ pub fn plan_climb(
                     &start_offset,
                     &posture,
                     &reach,
+                    &progress,
                     &up,
                     clock,
                 )?;
@@ -672,6 +741,7 @@ fn search_pass(
     start_offset: &[(EndEffectorId, f64)],
     posture: &dyn Fn(EndEffectorId) -> f64,
     reach: &dyn Fn(EndEffectorId) -> f64,
+    progress: &dyn Fn(&[Contact]) -> f64,
     up: &Vec3,
     clock: &Instant,
 ) -> Result<(std::result::Result<ClimbPlan, NoPlan>, bool)> {
@@ -831,8 +901,12 @@ fn search_pass(
                 if p.solve(&after, &moved, &node.q)?.is_err_and(|d| d > 0.05) {
                     continue;
                 }
+                // Toward the goal: nearer it, or (a goal other than the chassis's height) a
+                // limb following the one it names.
                 let remaining = goal.remaining(holds, &up, &after, &moved);
-                if remaining >= node.remaining - 1e-9 {
+                if remaining >= node.remaining - 1e-9
+                    && progress(&after) >= progress(&node.contacts) - 1e-9
+                {
                     continue;
                 }
                 // The posture stays near the start's: the limb's hold, relative to the
@@ -1172,6 +1246,20 @@ fn cached<'c>(
 /// climbing robot's reach, so a region cut there is as good as unbounded.
 const REGION_REACH: f64 = 20.0;
 
+/// How a stance that no forces hold scores in the chassis search, from its support margin
+/// `m` (m, negative outside): between 9 (its centre of mass inside its friction-only support
+/// region: held by friction, not by the torques) and 9.99 (no region, or 99 cm or more
+/// outside), above every finite ratio the search tells apart (capped at 9) and below a hold
+/// out of reach (10 and more). Graded, not a flat 9: a chassis search started where no
+/// forces hold a stance, a leg lifted whose three others' support the centre of mass is
+/// outside of, then has a direction toward where they do.
+fn infeasible_grade(m: f64) -> f64 {
+    if m.is_nan() {
+        return 9.99;
+    }
+    9.0 + (-m).clamp(0.0, 0.99)
+}
+
 /// The planner's support regions: refined to 1 % of their area (the margin is the inner
 /// polygon's, a lower bound).
 const REGION_SETTINGS: crate::region::RegionSettings = crate::region::RegionSettings {
@@ -1355,8 +1443,8 @@ impl Planner<'_> {
     }
 
     /// The worst ratio of the three stances of a step at `base` (10 + the distance left when
-    /// one is out of reach), or the worse support margin's score when the ratios pass, and
-    /// their joints.
+    /// one is out of reach; [`infeasible_grade`] of its support margin when no forces hold
+    /// one), or the worse support margin's score when the ratios pass, and their joints.
     fn score(&mut self, sets: &[Vec<Contact>; 3], base: &Iso3, warm: &[f64]) -> Result<Scored> {
         let mut qs: Vec<Vec<f64>> = Vec::with_capacity(3);
         let mut ratios = [f64::INFINITY; 3];
@@ -1371,7 +1459,15 @@ impl Planner<'_> {
                 Err(distance) => return Ok((10.0 + distance, ratios, None, margins)),
             };
             ratios[k] = self.ratio(contacts, base, &q)?;
-            worst = worst.max(ratios[k].min(9.0));
+            let grade = if ratios[k].is_finite() {
+                ratios[k].min(9.0)
+            } else {
+                // No forces hold it: graded by how far its centre of mass is outside its
+                // friction-only support region, so that the search has a direction.
+                margins[k] = self.margin(contacts, base, &q)?;
+                infeasible_grade(margins[k])
+            };
+            worst = worst.max(grade);
             qs.push(q);
         }
         let threshold = 1.0 - self.settings.torque_margin;

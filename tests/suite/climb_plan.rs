@@ -83,12 +83,68 @@ fn off_holds(
     contacts: &[climb::contact::Contact],
 ) -> f64 {
     let mut d = Data::new(m);
+    // (A foot with a shape touches where it meets its hold's plane.)
+    d.set_contact_normals(
+        contacts
+            .iter()
+            .map(|c| (c.end_effector, h.get(c.hold).normal)),
+    );
     climb::forward_kinematics(m, &mut d, base, q).unwrap();
     climb::kinematics::contact_positions(m, &mut d);
     contacts
         .iter()
         .map(|c| (d.contact_positions[c.end_effector.idx()] - h.get(c.hold).position).norm())
         .fold(0.0, f64::max)
+}
+
+#[test]
+fn goals_for_one_limb_or_holds_beyond_its_reach_are_planned_with_the_others_following() {
+    // On the bundled wall, goals a limb cannot reach in one move: the other limbs must move
+    // up after it although their steps do not bring the goal itself nearer. A candidate step
+    // had to (each search below ended after one or two moves, "every step from the nodes
+    // reached was tried"); now a step also counts that moves a limb along the goal's
+    // direction which still has some of it to go.
+    let m = Model::from_urdf_file(repo("robots/lemur.urdf")).unwrap();
+    let h = HoldSet::from_file(repo("holds/lemur_climb_wall.yaml")).unwrap();
+    let s = Stance::from_spec(&m, &h, h.stance("start").unwrap(), &Default::default()).unwrap();
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let set = settings();
+    let hold_of = |plan: &climb::plan::ClimbPlan, limb: &str| {
+        let e = m.end_effector(limb).unwrap();
+        let last = plan.steps.last().unwrap().contacts_after();
+        let c = last.iter().find(|c| c.end_effector == e).unwrap();
+        h.get(c.hold).clone()
+    };
+    for text in [
+        "holds=fl_finger:l10",
+        "height=1.0@rr_finger",
+        "holds=l11,r11",
+    ] {
+        let goal = Goal::parse(&m, &h, text).unwrap();
+        let plan = plan_climb(&m, &h, &s, &goal, &set, Some((&geo.0, &geo.1)))
+            .unwrap()
+            .unwrap_or_else(|n| panic!("{text}: no plan: {} {:?}", n.stopped, n.blocked));
+        // Every limb moved: the others followed the one the goal names.
+        for limb in ["fl_finger", "fr_finger", "rl_finger", "rr_finger"] {
+            let e = m.end_effector(limb).unwrap();
+            assert!(
+                plan.steps.iter().any(|st| st.limb_move.end_effector == e),
+                "{text}: {limb} never moved"
+            );
+        }
+        let last = plan.steps.last().unwrap().contacts_after();
+        let held = |id: &str| last.iter().any(|c| h.get(c.hold).id == id);
+        match text {
+            "holds=fl_finger:l10" => assert_eq!(hold_of(&plan, "fl_finger").id, "l10"),
+            "height=1.0@rr_finger" => {
+                let z = hold_of(&plan, "rr_finger").position.z;
+                assert!(z >= 1.0, "rr_finger ends at {z} m");
+            }
+            _ => assert!(held("l11") && held("r11"), "{text}: {last:?}"),
+        }
+    }
 }
 
 #[test]
@@ -330,7 +386,8 @@ fn an_unreachable_goal_is_a_result_with_the_furthest_node_and_why() {
     let n = plan_climb(&m, &h2, &s2, &goal, &lax, None)
         .unwrap()
         .unwrap_err();
-    assert_eq!(n.furthest_steps, 0);
+    // (A limb may move up toward it first: the others follow a goal's limbs.)
+    assert!(n.furthest_steps <= 1, "{n:?}");
     assert!(n.stopped.contains("every step"), "{}", n.stopped);
     assert!(n.blocked[0].contains("no free hold"), "{:?}", n.blocked);
 }
@@ -1194,8 +1251,27 @@ fn monte_carlo_never_displaces_a_hold_into_its_wall() {
 /// the hind feet on the lowest rung and the front ones two rungs up. `None` (saying so)
 /// without the fetched robots.
 fn go1_ladder() -> Option<(Model, HoldSet, Stance, std::path::PathBuf)> {
+    let (m, h, urdf) = ladder("go1_description/urdf/go1.urdf", QUADRUPED_FEET)?;
+    let s = ladder_start(&m, &h);
+    Some((m, h, s, urdf))
+}
+
+/// The ladder's stance `start`, its base as written.
+fn ladder_start(m: &Model, h: &HoldSet) -> Stance {
+    Stance::from_spec(m, h, h.stance("start").unwrap(), &Default::default()).unwrap()
+}
+
+/// The feet of Unitree's quadrupeds in example-robot-data: front left, front right, rear
+/// left, rear right.
+const QUADRUPED_FEET: [&str; 4] = ["FL_foot", "FR_foot", "RL_foot", "RR_foot"];
+
+/// [`go1_ladder`]'s ladder, with its stance `start` for another robot of example-robot-data
+/// (`robot`: its URDF's path under `robots/`; `feet`: front left, front right, rear left,
+/// rear right), and the URDF's path.
+fn ladder(robot: &str, feet: [&str; 4]) -> Option<(Model, HoldSet, std::path::PathBuf)> {
     let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("target/example-robot-data/6.0.0/robots/go1_description/urdf/go1.urdf");
+        .join("target/example-robot-data/6.0.0/robots")
+        .join(robot);
     if !urdf.is_file() {
         eprintln!(
             "{} not found: run scripts/fetch-example-robot-data (the README's test command, \
@@ -1222,13 +1298,115 @@ fn go1_ladder() -> Option<(Model, HoldSet, Stance, std::path::PathBuf)> {
     let b = along * 0.19 + up * 0.27;
     text.push_str(&format!(
         "stances:\n  - name: start\n    base: [{}, 0.0, {}, 0.0, {}, 0.0]\n    contacts: \
-         {{FL_foot: l2, FR_foot: r2, RL_foot: l0, RR_foot: r0}}\n",
-        b.x, b.z, -th
+         {{{}: l2, {}: r2, {}: l0, {}: r0}}\n",
+        b.x, b.z, -th, feet[0], feet[1], feet[2], feet[3]
     ));
     let m = Model::from_urdf_file(&urdf).unwrap();
     let h = HoldSet::from_yaml(&text, &repo("holds/test_ladder.yaml")).unwrap();
-    let s = Stance::from_spec(&m, &h, h.stance("start").unwrap(), &Default::default()).unwrap();
-    Some((m, h, s, urdf))
+    Some((m, h, urdf))
+}
+
+#[test]
+fn another_quadruped_climbs_the_ladder_where_no_forces_hold_its_first_chassis_poses() {
+    // A1 (example-robot-data) on Go1's ladder. To lift a hind foot the chassis must go
+    // sideways and up over the other three; at the poses the placement tries first no forces
+    // hold that stance at all, its centre of mass outside their support. Graded by how far
+    // outside, the chassis search finds where they do; graded flat (as it was), it had no
+    // direction there, and the search tried every step it reached and ended 0.20 m up.
+    let Some((m, h, _)) = ladder("a1_description/urdf/a1.urdf", QUADRUPED_FEET) else {
+        return;
+    };
+    let s = ladder_start(&m, &h);
+    let geo = climb::collision::geometry(&m, &h, &Default::default())
+        .unwrap()
+        .unwrap();
+    let goal = Goal::parse(&m, &h, &format!("height={}", s.base.translation.z + 0.3)).unwrap();
+    let set = PlanSettings::default();
+    let plan = plan_climb(&m, &h, &s, &goal, &set, Some((&geo.0, &geo.1)))
+        .unwrap()
+        .unwrap_or_else(|n| panic!("no plan: {} {:?} {:?}", n.stopped, n.furthest, n.blocked));
+    assert!(plan.steps.len() >= 8, "{} steps", plan.steps.len());
+    for foot in ["FL_foot", "FR_foot", "RL_foot", "RR_foot"] {
+        let e = m.end_effector(foot).unwrap();
+        let lifts = plan
+            .steps
+            .iter()
+            .filter(|st| st.limb_move.end_effector == e)
+            .count();
+        assert!(lifts >= 2, "{foot} moved {lifts} times");
+    }
+    reverify(&m, &h, &s, &plan, &set, &geo);
+}
+
+#[test]
+fn base_auto_places_quadrupeds_on_the_ladder_and_climb_plan_starts_there() {
+    // `--base auto` for A1 and ANYmal C on the ladder's four lowest holds, from the holds
+    // alone. A1's knees cannot straighten (limits -2.697 to -0.916), so its legs fitted at
+    // 0 reached no hold at any stand-off (it ended 1.5 cm short); ANYmal's best pose had its
+    // centre of mass behind the hind feet, every candidate graded the same when no forces
+    // held it. Now the legs are fitted at the limit nearest 0 and such a candidate is graded
+    // by the pull its holds would need: both found poses hold, collision-free, the chassis
+    // on the free side of the ladder.
+    let up = Vec3::new(-30f64.to_radians().sin(), 0.0, 30f64.to_radians().cos());
+    for (robot, feet) in [
+        ("a1_description/urdf/a1.urdf", QUADRUPED_FEET),
+        (
+            "anymal_c_simple_description/urdf/anymal.urdf",
+            ["LF_FOOT", "RF_FOOT", "LH_FOOT", "RH_FOOT"],
+        ),
+    ] {
+        let Some((m, h, _)) = ladder(robot, feet) else {
+            return;
+        };
+        let spec = climb::holds::StanceSpec {
+            base: None,
+            ..h.stance("start").unwrap().clone()
+        };
+        let geo = climb::collision::geometry(&m, &h, &Default::default())
+            .unwrap()
+            .unwrap();
+        let found = climb::check::find_base(
+            &m,
+            &h,
+            &spec,
+            &CheckSettings::default(),
+            Some((&geo.0, &geo.1)),
+        )
+        .unwrap();
+        assert!(
+            found.report.feasible(),
+            "{robot}: {:?}",
+            found.report.verdict
+        );
+        assert!(found.report.collisions.is_empty(), "{robot}");
+        assert!(found.score < 1.0, "{robot}: {}", found.score);
+        assert!(found.stance.residuals.iter().all(|r| *r < 1e-4), "{robot}");
+        let above = up.dot(&found.stance.base.translation.vector);
+        assert!(above > 0.1, "{robot}: the chassis {above} m off the ladder");
+    }
+    // The CLI's plan starts from the searched pose (it refused `--base auto` before).
+    if ladder("a1_description/urdf/a1.urdf", QUADRUPED_FEET).is_none() {
+        return;
+    }
+    let urdf = repo("target/example-robot-data/6.0.0/robots/a1_description/urdf/a1.urdf");
+    let o = crate::common::climb(&[
+        "plan",
+        urdf.to_str().unwrap(),
+        "holds/go1_ladder.yaml",
+        "--contacts",
+        "FL_foot=l02,FR_foot=r02,RL_foot=l00,RR_foot=r00",
+        "--base",
+        "auto",
+        "--goal",
+        "holds=FL_foot:l04",
+        "--json",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{err}");
+    assert!(err.contains("--base auto: base ["), "{err}");
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["found"], true);
+    assert!(!doc["steps"].as_array().unwrap().is_empty());
 }
 
 #[test]
