@@ -748,11 +748,11 @@ fn search_pass(
     let (model, holds, s) = (p.model, p.holds, p.settings);
     let up = *up;
     let mut truncated = false;
-    // In the second search (off the plane), across the wall (the plane's direction normal to
-    // −gravity) and each limb's hold along it relative to the chassis at the start.
-    let across: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = p
+    // Across the wall (the plane's direction normal to −gravity), each limb's hold relative
+    // to the chassis at the start (the second search keeps it within the posture tolerance)
+    // and relative to the holds' centroid (each search keeps its side of it).
+    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = p
         .normal
-        .filter(|_| p.off_plane > 0.0)
         .map(|n| n.cross(&up))
         .filter(|a| a.norm() > 1e-6)
         .map(|a| {
@@ -767,6 +767,22 @@ fn search_pass(
                 .collect();
             (a, offsets)
         });
+    let across = sides.as_ref().filter(|_| p.off_plane > 0.0);
+    let c_start = centroid(holds, &start.contacts);
+    let sides = sides.as_ref().map(|(a, _)| {
+        let a = *a;
+        let offsets: Vec<(EndEffectorId, f64)> = start
+            .contacts
+            .iter()
+            .map(|c| {
+                (
+                    c.end_effector,
+                    a.dot(&(holds.get(c.hold).position - c_start)),
+                )
+            })
+            .collect();
+        (a, offsets)
+    });
     // In the second search each limb's hold along −gravity relative to the holds' centroid
     // at the start: a step keeps the posture relative to its holds' centroid too.
     let centred: Option<Vec<(EndEffectorId, f64)>> = (p.off_plane > 0.0).then(|| {
@@ -916,9 +932,8 @@ fn search_pass(
                 let off = offset_of(start_offset, c.end_effector);
                 // (In the second search, across the wall too: a limb that crosses under the
                 // chassis leaves the others stretched.)
-                let across = across
-                    .as_ref()
-                    .map(|(axis, offsets)| (axis, offset_of(offsets, c.end_effector)));
+                let across =
+                    across.map(|(axis, offsets)| (axis, offset_of(offsets, c.end_effector)));
                 // (And in the second search, along −gravity relative to the holds' centroid as
                 // an alternative: a chassis placed below its holds' centroid leaves the lower
                 // limbs no rise within the tolerance relative to it.)
@@ -928,6 +943,18 @@ fn search_pass(
                 let d = h.position - moved.translation.vector;
                 if !keeps_posture(&d, off, &up, across, centred, posture(c.end_effector)) {
                     continue;
+                }
+                // A limb that started well to one side of its holds' centroid stays on that
+                // side (across the wall): legs crossed under the chassis leave no room for
+                // their next moves.
+                if let Some((axis, offsets)) = &sides {
+                    let was = offset_of(offsets, c.end_effector);
+                    let widest = offsets.iter().fold(0.0f64, |a, o| a.max(o.1.abs()));
+                    if was.abs() > SIDE * widest
+                        && was.signum() * axis.dot(&(h.position - c_after)) <= 0.0
+                    {
+                        continue;
+                    }
                 }
                 // Short moves first: a limb at full stretch has no room for its path.
                 candidates.push(((h.position - from).norm(), c.end_effector, to));
@@ -1118,6 +1145,11 @@ fn keeps_posture(
         || centred.is_some_and(|(dc, was)| (up.dot(&dc) - was).abs() <= tolerance);
     along && across.is_none_or(|(axis, was)| (axis.dot(d) - was).abs() <= tolerance)
 }
+
+/// A limb whose hold started farther across the wall from the holds' centroid than this share
+/// of the farthest start hold keeps its hold on that side of the centroid ([`plan_climb`]'s
+/// candidates).
+const SIDE: f64 = 0.5;
 
 /// A limb's entry in a table of per-limb offsets (0 when it has none).
 fn offset_of(table: &[(EndEffectorId, f64)], e: EndEffectorId) -> f64 {

@@ -1308,8 +1308,8 @@ fn ladder(robot: &str, feet: [&str; 4]) -> Option<(Model, HoldSet, std::path::Pa
 
 #[test]
 fn another_quadruped_climbs_the_ladder_where_no_forces_hold_its_first_chassis_poses() {
-    // A1 (example-robot-data) on Go1's ladder. To lift a hind foot the chassis must go
-    // sideways and up over the other three; at the poses the placement tries first no forces
+    // A1 (example-robot-data) on Go1's ladder, its own limits. To lift a hind foot the
+    // chassis must go sideways and up over the other three; at the poses the placement tries first no forces
     // hold that stance at all, its centre of mass outside their support. Graded by how far
     // outside, the chassis search finds where they do; graded flat (as it was), it had no
     // direction there, and the search tried every step it reached and ended 0.20 m up.
@@ -1334,6 +1334,13 @@ fn another_quadruped_climbs_the_ladder_where_no_forces_hold_its_first_chassis_po
             .filter(|st| st.limb_move.end_effector == e)
             .count();
         assert!(lifts >= 2, "{foot} moved {lifts} times");
+    }
+    // Each foot on its own side of the ladder: a limb keeps its side of its holds' centroid
+    // (without that rule a hind foot went over to the other side's rungs, and back).
+    for (k, st) in plan.steps.iter().enumerate() {
+        let to = &h.get(st.limb_move.to).id;
+        let left = m.end_effector_name(st.limb_move.end_effector).contains('L');
+        assert_eq!(to.starts_with('l'), left, "step {k} to {to}");
     }
     reverify(&m, &h, &s, &plan, &set, &geo);
 }
@@ -1477,8 +1484,9 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
             );
         }
     }
-    // Unchecked, the same search lifts a foot with the centre of mass almost on the edge
-    // of the other three's support (in the simulator that foot then lets go: a slip).
+    // Unchecked, the same search lifts a foot with the centre of mass nearer the edge of
+    // the other three's support than the margin (before each limb kept its side, 5 mm or
+    // less; in the simulator that foot then let go: a slip).
     let unchecked = PlanSettings {
         support_margin: 0.0,
         ..PlanSettings::default()
@@ -1492,7 +1500,10 @@ fn a_quadruped_climbs_a_ladder_its_centre_of_mass_kept_inside_every_support_regi
         .iter()
         .map(|st| margin(&st.supporting(), &st.limb_move.q[1], &st.base))
         .fold(f64::INFINITY, f64::min);
-    assert!(least < 0.005, "the unchecked plan's least margin {least}");
+    assert!(
+        least < settings.support_margin - 1e-3,
+        "the unchecked plan's least margin {least}"
+    );
     // Run by CFC (the robot's own torque limits) and by joint-angle control of the plan.
     let dir = std::env::temp_dir().join(format!("climb_go1_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
