@@ -108,6 +108,21 @@ impl Goal {
                 if out.is_empty() {
                     return Err(bad(format!("'{text}' names no hold")));
                 }
+                // A hold or a limb named twice asks the impossible.
+                for (k, (e, h)) in out.iter().enumerate() {
+                    if out[..k].iter().any(|(_, o)| o == h) {
+                        return Err(bad(format!(
+                            "'{text}' names hold '{}' twice",
+                            holds.get(*h).id
+                        )));
+                    }
+                    if let Some(e) = e.filter(|e| out[..k].iter().any(|(o, _)| *o == Some(*e))) {
+                        return Err(bad(format!(
+                            "'{text}' puts {} on two holds",
+                            model.end_effector_name(e)
+                        )));
+                    }
+                }
                 Ok(Goal::Holds(out))
             }
             "stance" => {
@@ -490,6 +505,19 @@ pub fn plan_climb(
                 start.name
             ),
         ));
+    }
+    if let Goal::Holds(list) = goal {
+        if list.len() > start.contacts.len() {
+            return Err(Error::invalid(
+                "--goal",
+                format!(
+                    "{} holds to hold with the {} contact limbs of stance '{}'",
+                    list.len(),
+                    start.contacts.len(),
+                    start.name
+                ),
+            ));
+        }
     }
     let clock = Instant::now();
     let up = {

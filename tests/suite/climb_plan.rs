@@ -527,6 +527,11 @@ fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
         ("holds=nope", "nope"),
         ("holds=", "names no hold"),
         ("holds=no_finger:l1", "no_finger"),
+        ("holds=l5,fl_finger:l5", "names hold 'l5' twice"),
+        (
+            "holds=fl_finger:l5,fl_finger:l7",
+            "puts fl_finger on two holds",
+        ),
         ("stance=none", "none"),
         ("altitude=1", "unknown goal"),
         ("1.2", "expected"),
@@ -584,6 +589,15 @@ fn bad_goals_and_a_start_that_does_not_hold_are_refused() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not a contact limb"), "{e}");
+    // More holds than contact limbs.
+    let goal = Goal::parse(&m, &h, "holds=l1,l2,l3,l4,l5").unwrap();
+    let e = plan_climb(&m, &h, &s, &goal, &settings(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("5 holds to hold with the 4 contact limbs"),
+        "{e}"
+    );
 }
 
 #[test]
