@@ -336,7 +336,7 @@ def collide(
 def plan(
     model: Model,
     holds: HoldSet,
-    stance: str,
+    stance: Optional[str],
     goal: str,
     torque_limit: Optional[float] = None,
     torque_margin: float = 0.2,
@@ -354,8 +354,14 @@ def plan(
     limit_margin: float = 0.0,
     singularity_margin: float = 0.0,
     off_plane: float = 0.05,
+    *,
+    contacts: Optional[Mapping[str, str]] = None,
+    base: Optional[Union[_Pose, str]] = None,
+    q: Optional[Mapping[str, float]] = None,
 ) -> Dict[str, Any]:
-    """A climb's plan from a named stance to `goal`, as `climb plan --json`; `out` writes the
+    """A climb's plan from a named stance (or, `stance` None, `contacts` {end-effector link:
+    hold id}; `base` and `q` override the stance's as in `check`, `base="auto"` searched from
+    the holds as `climb plan --base auto`) to `goal`, as `climb plan --json`; `out` writes the
     plan file (naming `robot_file` and `holds_file`, relative to its folder); `lift`,
     `descent` and `support_margin` as `climb plan --lift/--descent/--support-margin` (m);
     `branching`, `weight`, `max_time`, `limit_margin`, `singularity_margin` and `off_plane`

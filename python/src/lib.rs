@@ -1335,21 +1335,23 @@ impl CfcController {
 
 /// A climb's plan over the stance graph, as `climb plan --json` (a dict: `found`, the steps
 /// with their chassis poses, shifts and limb paths, or the furthest node and what blocked
-/// it): from the named `stance` of `holds` to `goal` (`height=H`, `height=H@LINK`,
-/// `holds=…`, `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
+/// it): from the named `stance` of `holds` (or, `stance` None, `contacts` `{end-effector
+/// link: hold id}`; `base` and `q` override the stance's as in `check`, `base="auto"`
+/// searched from the holds) to `goal` (`height=H`, `height=H@LINK`, `holds=…`,
+/// `stance=NAME`). `out` also writes the plan file `climb sim` runs, naming
 /// `robot` and `holds` as given (paths relative to `out`'s folder). `lift`, `descent` and
 /// `support_margin` are `climb plan`'s `--lift`, `--descent` and `--support-margin` (m);
 /// `branching`, `weight`, `max_time`, `limit_margin`, `singularity_margin` and `off_plane`
 /// its `--branching`, `--weight`, `--max-time`, `--limit-margin`, `--singularity-margin` and
 /// `--off-plane`. The GIL is released.
 #[pyfunction]
-#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0, limit_margin=0.0, singularity_margin=0.0, off_plane=0.05))]
+#[pyo3(signature = (model, holds, stance, goal, torque_limit=None, torque_margin=0.2, friction_scale=0.8, max_nodes=500, out=None, robot_file=None, holds_file=None, lift=0.02, descent=0.015, support_margin=0.01, branching=4, weight=8.0, max_time=180.0, limit_margin=0.0, singularity_margin=0.0, off_plane=0.05, *, contacts=None, base=None, q=None))]
 #[allow(clippy::too_many_arguments)]
 fn plan<'py>(
     py: Python<'py>,
     model: &Model,
     holds: &HoldSet,
-    stance: &str,
+    stance: Option<&str>,
     goal: &str,
     torque_limit: Option<f64>,
     torque_margin: f64,
@@ -1367,11 +1369,15 @@ fn plan<'py>(
     limit_margin: f64,
     singularity_margin: f64,
     off_plane: f64,
+    contacts: Option<std::collections::BTreeMap<String, String>>,
+    base: Option<&Bound<'_, PyAny>>,
+    q: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (m, h) = (&model.inner, &holds.inner);
     let package_paths = model.package_paths.clone();
+    let (spec, auto_base) = stance_spec(h, stance, contacts, base, q)?;
     let run = || -> climb::Result<serde_json::Value> {
-        let spec = h.stance(stance)?;
+        let spec = &spec;
         let geometry = climb::collision::geometry(
             m,
             h,
@@ -1381,6 +1387,18 @@ fn plan<'py>(
             },
         )?;
         let start = match &geometry {
+            // The start's base searched from its holds, as `climb plan --base auto`.
+            _ if auto_base => {
+                let settings = climb::check::CheckSettings {
+                    program: climb::statics::ProgramSettings {
+                        torque_limit,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                let g = geometry.as_ref().map(|(c, e)| (c, e));
+                climb::check::find_base(m, h, spec, &settings, g)?.stance
+            }
             Some((cm, env)) => {
                 climb::check::collision_free_stance(m, h, spec, &Default::default(), cm, env, 16)?
             }

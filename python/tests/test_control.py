@@ -229,6 +229,21 @@ def test_plan_equals_the_cli_and_its_file_runs_as_a_climb(tmp_path):
         climb.plan(model, holds, "start", "up=1")
     with pytest.raises(climb.InvalidInputError, match="weight"):
         climb.plan(model, holds, "start", "height=0.6", weight=0.5)
+    # From contacts alone, the base searched from the holds: as `climb plan --base auto`.
+    contacts = {f"{k}_finger": f"{k}_start" for k in ("fl", "fr", "rl", "rr")}
+    auto = climb.plan(model, holds, None, "height=0.7", torque_limit=3.0,
+                      contacts=contacts, base="auto")
+    cli = subprocess.run(
+        [exe, "plan", "robots/lemur.urdf", "holds/lemur_climb_wall.yaml", "--contacts",
+         ",".join(f"{k}={v}" for k, v in contacts.items()), "--base", "auto",
+         "--goal", "height=0.7", "--torque-limit", "3", "--json"],
+        cwd=ROOT, capture_output=True, text=True, check=True,
+    )
+    cli_auto = json.loads(cli.stdout)
+    assert auto["found"] is True and auto["start"]["base"] == cli_auto["start"]["base"]
+    assert [(s["limb"], s["to"]) for s in auto["steps"]] == [(s["limb"], s["to"]) for s in cli_auto["steps"]]
+    with pytest.raises(ValueError, match="not both"):
+        climb.plan(model, holds, "start", "height=0.6", contacts=contacts)
 
 
 def test_a_scenarios_controller_steps_on_any_state_and_refuses_bad_input():
