@@ -1,8 +1,9 @@
 //! `--base auto`: a base pose for a stance from its holds alone. Candidates come from the
 //! rigid fit (Kabsch) of the end effectors' positions at the stance's joint angles (a joint
-//! not given at 0, or at its limit nearest 0) to their holds, turned about the holds' mean normal by quarter turns, flipped,
-//! and set back from the holds along that normal by up to the longest limb's length; the best
-//! is refined by Nelder–Mead over the six pose coordinates. Each candidate is scored by a
+//! not given at 0, or at its limit nearest 0) to their holds, turned about the holds' mean
+//! normal by quarter turns, flipped, and set back from the holds along that normal by up to
+//! the longest limb's length; the best is refined by Nelder–Mead over the six pose
+//! coordinates. Each candidate is scored by a
 //! full check: feasible and collision-free by its largest usage (torque or friction; lower is
 //! better: the largest common margin), then colliding, then infeasible by its min-max torque
 //! ratio, then held by no forces by the pull each hold would need, then out of reach by the

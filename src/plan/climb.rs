@@ -26,11 +26,12 @@
 //! edges: a step's cheap part (the three stances) is checked when it is generated, its
 //! costly part (shift and limb path) when it is taken from the queue. A candidate step brings
 //! the goal nearer or, for a goal other than the chassis's height, moves a limb along the
-//! goal's direction that still has some of it to go. Candidate steps keep the posture near the start's (each hold,
-//! relative to the chassis, within `posture_tolerance` of where it was along −gravity; in
-//! the second search, off the start's plane, across the wall too, and along −gravity
-//! relative to the holds' centroid as an alternative): a robot stretched between a limb left
-//! behind and the others runs out of moves. Written here: no planning crate searches stance
+//! goal's direction that still has some of it to go. Candidate steps keep the posture near
+//! the start's (each hold, relative to the chassis, within `posture_tolerance` of where it
+//! was along −gravity; in the second search, off the start's plane, across the wall too, and
+//! along −gravity relative to the holds' centroid as an alternative): a robot stretched
+//! between a limb left behind and the others runs out of moves. A limb that started well to
+//! one side of its holds' centroid, across the wall, keeps its new holds on that side. Written here: no planning crate searches stance
 //! graphs over a force program.
 
 use std::collections::{BinaryHeap, HashMap, HashSet};
