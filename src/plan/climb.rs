@@ -1836,8 +1836,11 @@ impl Planner<'_> {
                 };
                 let jump = crate::math::max_abs_difference(&q, &warm);
                 if jump > self.settings.limb_move.max_joint_step {
+                    let joint = (0..q.len())
+                        .max_by(|&i, &j| (q[i] - warm[i]).abs().total_cmp(&(q[j] - warm[j]).abs()))
+                        .map_or("a joint", |i| self.model.coordinate_name(i));
                     why = format!(
-                        "the shift needs a joint to jump by {jump:.3} at [{:.3}, {:.3}, {:.3}]",
+                        "the shift needs {joint} to jump by {jump:.3} at [{:.3}, {:.3}, {:.3}]",
                         t.x, t.y, t.z
                     );
                     h *= 0.5;
