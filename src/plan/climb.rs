@@ -780,38 +780,28 @@ fn search_pass(
     // Across the wall (the plane's direction normal to −gravity), each limb's hold relative
     // to the chassis at the start (the second search keeps it within the posture tolerance)
     // and relative to the holds' centroid (each search keeps its side of it).
-    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = p
+    let axis: Option<Vec3> = p
         .normal
         .map(|n| n.cross(&up))
         .filter(|a| a.norm() > 1e-6)
-        .map(|a| {
-            let a = a.normalize();
-            let offsets = start
-                .contacts
-                .iter()
-                .map(|c| {
-                    let d = holds.get(c.hold).position - start.base.translation.vector;
-                    (c.end_effector, a.dot(&d))
-                })
-                .collect();
-            (a, offsets)
-        });
-    let across = sides.as_ref().filter(|_| p.off_plane > 0.0);
-    let c_start = centroid(holds, &start.contacts);
-    let sides = sides.as_ref().map(|(a, _)| {
-        let a = *a;
-        let offsets: Vec<(EndEffectorId, f64)> = start
+        .map(|a| a.normalize());
+    let offsets_from = |a: Vec3, origin: Vec3| -> Vec<(EndEffectorId, f64)> {
+        start
             .contacts
             .iter()
             .map(|c| {
                 (
                     c.end_effector,
-                    a.dot(&(holds.get(c.hold).position - c_start)),
+                    a.dot(&(holds.get(c.hold).position - origin)),
                 )
             })
-            .collect();
-        (a, offsets)
-    });
+            .collect()
+    };
+    let across: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = axis
+        .filter(|_| p.off_plane > 0.0)
+        .map(|a| (a, offsets_from(a, start.base.translation.vector)));
+    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>)> =
+        axis.map(|a| (a, offsets_from(a, centroid(holds, &start.contacts))));
     // In the second search each limb's hold along −gravity relative to the holds' centroid
     // at the start: a step keeps the posture relative to its holds' centroid too.
     let centred: Option<Vec<(EndEffectorId, f64)>> = (p.off_plane > 0.0).then(|| {
@@ -961,8 +951,9 @@ fn search_pass(
                 let off = offset_of(start_offset, c.end_effector);
                 // (In the second search, across the wall too: a limb that crosses under the
                 // chassis leaves the others stretched.)
-                let across =
-                    across.map(|(axis, offsets)| (axis, offset_of(offsets, c.end_effector)));
+                let across = across
+                    .as_ref()
+                    .map(|(axis, offsets)| (axis, offset_of(offsets, c.end_effector)));
                 // (And in the second search, along −gravity relative to the holds' centroid as
                 // an alternative: a chassis placed below its holds' centroid leaves the lower
                 // limbs no rise within the tolerance relative to it.)
