@@ -800,8 +800,12 @@ fn search_pass(
     let across: Option<(Vec3, Vec<(EndEffectorId, f64)>)> = axis
         .filter(|_| p.off_plane > 0.0)
         .map(|a| (a, offsets_from(a, start.base.translation.vector)));
-    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>)> =
-        axis.map(|a| (a, offsets_from(a, centroid(holds, &start.contacts))));
+    // (With the offset past which a limb keeps its side: `SIDE` of the farthest.)
+    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>, f64)> = axis.map(|a| {
+        let offsets = offsets_from(a, centroid(holds, &start.contacts));
+        let widest = offsets.iter().fold(0.0f64, |m, o| m.max(o.1.abs()));
+        (a, offsets, SIDE * widest)
+    });
     // In the second search each limb's hold along −gravity relative to the holds' centroid
     // at the start: a step keeps the posture relative to its holds' centroid too.
     let centred: Option<Vec<(EndEffectorId, f64)>> = (p.off_plane > 0.0).then(|| {
@@ -909,6 +913,7 @@ fn search_pass(
         // Candidate steps: a contact limb to a free hold within its reach that brings the goal
         // nearer, the shortest moves first.
         let node = nodes[i].clone();
+        let node_progress = progress(&node.contacts);
         let mut candidates = Vec::new();
         for c in &node.contacts {
             let from = holds.get(c.hold).position;
@@ -939,9 +944,7 @@ fn search_pass(
                 // Toward the goal: nearer it, or (a goal other than the chassis's height) a
                 // limb following the one it names.
                 let remaining = goal.remaining(holds, &up, &after, &moved);
-                if remaining >= node.remaining - 1e-9
-                    && progress(&after) >= progress(&node.contacts) - 1e-9
-                {
+                if remaining >= node.remaining - 1e-9 && progress(&after) >= node_progress - 1e-9 {
                     continue;
                 }
                 // The posture stays near the start's: the limb's hold, relative to the
@@ -967,11 +970,9 @@ fn search_pass(
                 // A limb that started well to one side of its holds' centroid stays on that
                 // side (across the wall): legs crossed under the chassis leave no room for
                 // their next moves.
-                if let Some((axis, offsets)) = &sides {
+                if let Some((axis, offsets, keeps)) = &sides {
                     let was = offset_of(offsets, c.end_effector);
-                    let widest = offsets.iter().fold(0.0f64, |a, o| a.max(o.1.abs()));
-                    if was.abs() > SIDE * widest
-                        && was.signum() * axis.dot(&(h.position - c_after)) <= 0.0
+                    if was.abs() > *keeps && was.signum() * axis.dot(&(h.position - c_after)) <= 0.0
                     {
                         continue;
                     }
