@@ -801,7 +801,7 @@ fn search_pass(
         .filter(|_| p.off_plane > 0.0)
         .map(|a| (a, offsets_from(a, start.base.translation.vector)));
     // (With the offset past which a limb keeps its side: `SIDE` of the farthest.)
-    let sides: Option<(Vec3, Vec<(EndEffectorId, f64)>, f64)> = axis.map(|a| {
+    let sides = axis.map(|a| {
         let offsets = offsets_from(a, centroid(holds, &start.contacts));
         let widest = offsets.iter().fold(0.0f64, |m, o| m.max(o.1.abs()));
         (a, offsets, SIDE * widest)
