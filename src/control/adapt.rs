@@ -10,7 +10,12 @@
 //! pose on those positions (the new hold still where it is believed); when the worst is past
 //! [`ADAPT_ABOVE`], a compass search in the plan's chassis plane, at most [`ADAPT_REACH`]
 //! from the plan's pose, looks for one where the worst is smaller, and the shift goes there
-//! instead (the limb's swing then ends where it reaches its hold from there).
+//! instead (the limb's swing then ends where it reaches its hold from there). The search
+//! looks first among poses from which the moving limb reaches both its new hold and the top
+//! of its move's final straight line onto it (from one where it reaches the hold alone, near
+//! full stretch, it comes in from the side, under a hold higher than believed, and misses
+//! it), and only when none there holds the stances within [`ADAPT_TARGET`], on the stances
+//! alone.
 //!
 //! Every evaluation is allocation-free and bounded: the limbs placed by damped least squares
 //! on their own joints (the joints of no other end effector's chain; `LIMIT_MARGIN` inside
@@ -97,6 +102,10 @@ struct StepPrograms {
     /// The plan's chassis pose for the step, its move's last point and joints.
     base: Iso3,
     end: Vec3,
+    /// Where the move's final straight line onto the new hold starts (its descent's top):
+    /// the limb must reach it from an adapted pose too, or it cannot come down onto a hold
+    /// that is higher than believed.
+    top: Vec3,
     q_end: Vec<f64>,
 }
 
@@ -201,6 +210,11 @@ impl<'m> Adapter<'m> {
                 points,
                 base: s.base,
                 end: s.limb_move.points[s.limb_move.points.len() - 1],
+                top: match super::step::descent_timing(&s.limb_move.points, 1.0).0 {
+                    // (A move without a final straight line: its end alone.)
+                    0 => s.limb_move.points[s.limb_move.points.len() - 1],
+                    kv => s.limb_move.points[kv],
+                },
                 q_end: s.limb_move.q[s.limb_move.q.len() - 1].clone(),
             });
         }
@@ -230,10 +244,14 @@ impl<'m> Adapter<'m> {
         if !step.points || q.len() != m.nq() {
             return None;
         }
-        let (planned, end) = (step.base, step.end);
         // (Taken out for the search and put back: no allocation.)
         let q_end = std::mem::take(&mut step.q_end);
-        let found = self.search(k, base, q, &planned, end, &q_end);
+        // First where the moving limb reaches its descent's top too; else, as no such pose
+        // holds the stances within ADAPT_TARGET, on the stances alone.
+        let found = self
+            .search(k, base, q, &q_end, true)
+            .filter(|(_, (_, w))| *w <= ADAPT_TARGET)
+            .or_else(|| self.search(k, base, q, &q_end, false));
         self.steps[k].q_end = q_end;
         let (offset, worst) = found?;
         let a = Adaptation {
@@ -305,18 +323,19 @@ impl<'m> Adapter<'m> {
     }
 
     /// [`adapt`](Self::adapt)'s search: the offset and the worst ratios at the plan's pose and
-    /// there.
+    /// there; with `top`, among poses from which the moving limb reaches its descent's top
+    /// (the plan's own pose judged without: its swing's samples go there).
     fn search(
         &mut self,
         k: usize,
         base: &Iso3,
         q: &[f64],
-        planned: &Iso3,
-        end: Vec3,
         q_end: &[f64],
+        top: bool,
     ) -> Option<(Vec3, (f64, f64))> {
         let m = self.model;
         let step = &self.steps[k];
+        let (planned, end) = (step.base, step.end);
         // Where the limbs are: the holds as found.
         let normals = &self.hold_normals;
         if !measure(
@@ -332,7 +351,7 @@ impl<'m> Adapter<'m> {
         }
         let at =
             |d: Vec3| Iso3::from_parts((planned.translation.vector + d).into(), planned.rotation);
-        let w0 = self.evaluate(k, &at(Vec3::zeros()), q, end, q_end);
+        let w0 = self.evaluate(k, &at(Vec3::zeros()), q, end, q_end, None);
         if w0 <= ADAPT_ABOVE {
             return None;
         }
@@ -352,7 +371,7 @@ impl<'m> Adapter<'m> {
                     continue;
                 }
                 evaluations += 1;
-                let w = self.evaluate(k, &at(d), q, end, q_end);
+                let w = self.evaluate(k, &at(d), q, end, q_end, top.then_some(wbest));
                 if w < wbest - 1e-9 {
                     (best, wbest) = (d, w);
                     self.q_best.copy_from_slice(&self.q_after);
@@ -371,9 +390,19 @@ impl<'m> Adapter<'m> {
 
     /// The worst min-max torque ratio of step `k`'s stances with the chassis at `base`: the
     /// limbs led from `q` onto the holds as found, then the moving limb from `q_end` onto the
-    /// move's `end` (into `q_after`); where a limb does not get there, [`UNREACHED`] and the
+    /// move's `end` (into `q_after`) and, with `top`, from there onto its final straight
+    /// line's top (not tried when the stances' worst is no better than `top`'s bound: the
+    /// pose is not kept then either); where a limb does not get there, [`UNREACHED`] and the
     /// distance left.
-    fn evaluate(&mut self, k: usize, base: &Iso3, q: &[f64], end: Vec3, q_end: &[f64]) -> f64 {
+    fn evaluate(
+        &mut self,
+        k: usize,
+        base: &Iso3,
+        q: &[f64],
+        end: Vec3,
+        q_end: &[f64],
+        top: Option<f64>,
+    ) -> f64 {
         let m = self.model;
         let step = &mut self.steps[k];
         self.q.copy_from_slice(q);
@@ -425,7 +454,7 @@ impl<'m> Adapter<'m> {
             return UNREACHED + left;
         }
         let after = &mut step.programs[2];
-        worst.max(ratio(
+        worst = worst.max(ratio(
             m,
             &mut self.data,
             after,
@@ -433,7 +462,27 @@ impl<'m> Adapter<'m> {
             &self.q_after,
             &self.gravity,
             &mut self.tau,
-        ))
+        ));
+        if top.is_none_or(|bound| worst >= bound) {
+            return worst;
+        }
+        // And the top of its descent onto it, from there (its own joints only; scratch `q`).
+        self.q.copy_from_slice(&self.q_after);
+        let target = std::iter::once((e, step.top));
+        let left = place(
+            m,
+            &mut self.data,
+            base,
+            &mut self.q,
+            q,
+            target,
+            &self.joints,
+        );
+        if left > REACHED {
+            UNREACHED + left
+        } else {
+            worst
+        }
     }
 }
 
@@ -694,5 +743,109 @@ mod tests {
             &joints,
         );
         assert!(left < 1e-4, "{left}");
+    }
+
+    #[test]
+    fn an_adapted_chassis_keeps_the_top_of_the_moving_limbs_descent_within_reach() {
+        // `scripts/generate-wall 10`'s plan (tests/fixtures: its first five steps), the 7th
+        // displaced draw of `--trials 8 --seed 5`: fr_start 1.9 cm lower than believed, so at
+        // every step's planned pose a supporting limb is out of reach of its hold, and l09,
+        // where step 4 takes fl_finger, 0.9 cm higher and 1.6 cm aside. The state is what
+        // the controller measured at that step's adaptation (the climb's 28.575 s). Adapted
+        // by the stances alone (as it still is where no pose reaching the top holds them
+        // within ADAPT_TARGET), the chassis went 2 cm down, where the finger reached l09 as
+        // believed but not the top of its straight descent, 1.5 cm above it: it came in from
+        // the side, under the hold's surface, and missed it (the climb stopped there,
+        // measured). The adaptation now also asks the limb to reach that top: its pose (2 cm
+        // aside and down) holds the stances (worst min-max ratio 0.70), and the stance's own
+        // inverse kinematics (no other branch, the joints LIMIT_MARGIN inside their limits)
+        // reaches the top from there; from the old pose it stays 4.8 mm short.
+        let model = Model::from_urdf_file("robots/lemur.urdf").unwrap();
+        let holds = HoldSet::from_file("tests/fixtures/generated_wall_10.yaml").unwrap();
+        let plan = crate::plan::read_plan(
+            std::path::Path::new("tests/fixtures/generated_wall_10.plan.yaml"),
+            &model,
+            &holds,
+        )
+        .unwrap()
+        .plan;
+        let settings = ProgramSettings {
+            torque_limit: Some(3.0),
+            ..Default::default()
+        };
+        let mut adapter = Adapter::new(&model, &holds, &plan, 0.8, &settings).unwrap();
+        let base = crate::math::iso_from_pose(&[
+            0.0603372259791045,
+            0.007418130247007412,
+            0.5992885978279735,
+            1.5666375436142843,
+            0.00045966539377147506,
+            1.5678952600170375,
+        ]);
+        let q = [
+            -0.38024657325698713,
+            1.4708244799167671,
+            1.0047859856791086,
+            -0.23913617982578758,
+            -0.2909086045101697,
+            0.753852330466539,
+            1.0066756081790011,
+            -2.0242394995083957,
+            0.8531780617119974,
+            -0.8815325744584399,
+            1.971016355331533,
+            0.7177441512068744,
+        ];
+        let (a, q_end) = adapter.adapt(4, &base, &q).expect("the step is adapted");
+        let q_end = q_end.to_vec();
+        assert!(a.worst.0 > UNREACHED && a.worst.1 <= ADAPT_TARGET, "{a:?}");
+        assert!(a.offset.norm() <= ADAPT_REACH + 1e-12, "{a:?}");
+        let step = &plan.steps[4];
+        let points = &step.limb_move.points;
+        let top = points[super::super::step::descent_timing(points, 1.0).0];
+        let end = points[points.len() - 1];
+        assert!((top - end).norm() > 0.01, "{top} {end}");
+        // How far the stance's inverse kinematics leaves the finger from the top, the chassis
+        // `offset` from the plan's pose (a hold there, facing as l09).
+        let left = |offset: Vec3| -> f64 {
+            let mut at = holds.clone();
+            at.hold_mut(step.limb_move.to).position = top;
+            let pose = Iso3::from_parts(
+                (step.base.translation.vector + offset).into(),
+                step.base.rotation,
+            );
+            match crate::stance::Stance::builder(&model, &at)
+                .base(pose)
+                .contact("fl_finger", "l09")
+                .warm_start(&q_end)
+                .ik(crate::stance::IkSettings {
+                    restarts: 0,
+                    limit_margin: LIMIT_MARGIN,
+                    ..Default::default()
+                })
+                .build()
+            {
+                Ok(s) => s.residuals[0],
+                Err(crate::Error::Unreachable { distance, .. }) => distance,
+                Err(e) => panic!("{e}"),
+            }
+        };
+        let there = left(a.offset);
+        assert!(there < REACHED, "{there}");
+        let old = Vec3::new(0.0, 0.0, -0.02);
+        let before = left(old);
+        assert!(before > 2.0 * REACHED, "{before}");
+        // The stances alone lead to that old pose; and with a top no pose reaches (20 cm up),
+        // the adaptation is theirs.
+        let last = step.limb_move.q[step.limb_move.q.len() - 1].clone();
+        let alone = adapter.search(4, &base, &q, &last, false);
+        let (offset, (w0, w)) = alone.expect("the stances alone adapt it");
+        assert!(
+            (offset - old).norm() < 1e-12 && w <= ADAPT_TARGET,
+            "{offset} {w0} {w}"
+        );
+        adapter.steps[4].top = end + holds.get(step.limb_move.to).normal * 0.2;
+        let (far, _) = adapter.adapt(4, &base, &q).expect("adapted");
+        assert!((far.offset - old).norm() < 1e-12, "{far:?}");
     }
 }

@@ -1368,7 +1368,7 @@ pub const CORNER: f64 = 0.005;
 /// time on it in proportion to the paths' lengths, the line's [`DESCENT_SLOWDOWN`] times
 /// slower, and a [`DESCENT_DWELL`] between. A move that is one straight line (or has no
 /// length) has no dwell.
-fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (usize, f64, f64) {
+pub(crate) fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (usize, f64, f64) {
     let n = points.len() - 1;
     let end = points[n];
     let Some(dir) = (points[n - 1] - end).try_normalize(1e-12) else {
