@@ -802,9 +802,10 @@ mod tests {
         assert!(a.offset.norm() <= ADAPT_REACH + 1e-12, "{a:?}");
         let step = &plan.steps[4];
         let points = &step.limb_move.points;
-        let top = points[super::super::step::descent_timing(points, 1.0).0];
-        let end = points[points.len() - 1];
-        assert!((top - end).norm() > 0.01, "{top} {end}");
+        // (The top: where the plan's approach turns straight down l09's normal, 1.5 cm up.)
+        let (top, end) = (adapter.steps[4].top, points[points.len() - 1]);
+        let n = holds.get(step.limb_move.to).normal;
+        assert!((top - (end + n * 0.015)).norm() < 1e-9, "{top} {end}");
         // How far the stance's inverse kinematics leaves the finger from the top, the chassis
         // `offset` from the plan's pose (a hold there, facing as l09).
         let left = |offset: Vec3| -> f64 {
@@ -844,7 +845,7 @@ mod tests {
             (offset - old).norm() < 1e-12 && w <= ADAPT_TARGET,
             "{offset} {w0} {w}"
         );
-        adapter.steps[4].top = end + holds.get(step.limb_move.to).normal * 0.2;
+        adapter.steps[4].top = end + n * 0.2;
         let (far, _) = adapter.adapt(4, &base, &q).expect("adapted");
         assert!((far.offset - old).norm() < 1e-12, "{far:?}");
     }
