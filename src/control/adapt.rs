@@ -249,9 +249,13 @@ impl<'m> Adapter<'m> {
         // First where the moving limb reaches its descent's top too; else, as no such pose
         // holds the stances within ADAPT_TARGET, on the stances alone.
         let found = self
-            .search(k, base, q, &q_end, true)
-            .filter(|(_, (_, w))| *w <= ADAPT_TARGET)
-            .or_else(|| self.search(k, base, q, &q_end, false));
+            .at_plan(k, base, q, &q_end)
+            .filter(|&w0| w0 > ADAPT_ABOVE)
+            .and_then(|w0| {
+                self.search(k, q, &q_end, w0, true)
+                    .filter(|(_, (_, w))| *w <= ADAPT_TARGET)
+                    .or_else(|| self.search(k, q, &q_end, w0, false))
+            });
         self.steps[k].q_end = q_end;
         let (offset, worst) = found?;
         let a = Adaptation {
@@ -322,41 +326,44 @@ impl<'m> Adapter<'m> {
         offset
     }
 
-    /// [`adapt`](Self::adapt)'s search: the offset and the worst ratios at the plan's pose and
-    /// there; with `top`, among poses from which the moving limb reaches its descent's top
-    /// (the plan's own pose judged without: its swing's samples go there).
-    fn search(
-        &mut self,
-        k: usize,
-        base: &Iso3,
-        q: &[f64],
-        q_end: &[f64],
-        top: bool,
-    ) -> Option<(Vec3, (f64, f64))> {
-        let m = self.model;
+    /// The worst ratio of step `k`'s stances at the plan's pose on the holds where the
+    /// measured `base` and joints `q` have the limbs (measured into `found`; `None` when the
+    /// kinematics fail): what [`search`](Self::search) starts from.
+    fn at_plan(&mut self, k: usize, base: &Iso3, q: &[f64], q_end: &[f64]) -> Option<f64> {
         let step = &self.steps[k];
-        let (planned, end) = (step.base, step.end);
-        // Where the limbs are: the holds as found.
-        let normals = &self.hold_normals;
         if !measure(
-            m,
+            self.model,
             &mut self.data,
             &step.before,
-            normals,
+            &self.hold_normals,
             base,
             q,
             &mut self.found,
         ) {
             return None;
         }
+        let (planned, end) = (step.base, step.end);
+        Some(self.evaluate(k, &planned, q, end, q_end, None))
+    }
+
+    /// [`adapt`](Self::adapt)'s compass search from the plan's pose, whose worst ratio is
+    /// `w0` ([`at_plan`](Self::at_plan), which measured the holds as found): the offset and
+    /// the worst ratios at the plan's pose and there; with `top`, among poses from which the
+    /// moving limb reaches its descent's top (the plan's own pose judged without: its
+    /// swing's samples go there).
+    fn search(
+        &mut self,
+        k: usize,
+        q: &[f64],
+        q_end: &[f64],
+        w0: f64,
+        top: bool,
+    ) -> Option<(Vec3, (f64, f64))> {
+        let step = &self.steps[k];
+        let (planned, end) = (step.base, step.end);
         let at =
             |d: Vec3| Iso3::from_parts((planned.translation.vector + d).into(), planned.rotation);
-        let w0 = self.evaluate(k, &at(Vec3::zeros()), q, end, q_end, None);
-        if w0 <= ADAPT_ABOVE {
-            return None;
-        }
         let (mut best, mut wbest) = (Vec3::zeros(), w0);
-        self.q_best.copy_from_slice(&self.q_after);
         let mut h = ADAPT_STEP;
         let mut evaluations = 1;
         'search: while h >= ADAPT_STEP_MIN - 1e-12 {
@@ -839,7 +846,8 @@ mod tests {
         // The stances alone lead to that old pose; and with a top no pose reaches (20 cm up),
         // the adaptation is theirs.
         let last = step.limb_move.q[step.limb_move.q.len() - 1].clone();
-        let alone = adapter.search(4, &base, &q, &last, false);
+        let w0 = adapter.at_plan(4, &base, &q, &last).expect("measured");
+        let alone = adapter.search(4, &q, &last, w0, false);
         let (offset, (w0, w)) = alone.expect("the stances alone adapt it");
         assert!(
             (offset - old).norm() < 1e-12 && w <= ADAPT_TARGET,
