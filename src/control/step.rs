@@ -13,7 +13,12 @@
 //! - **swing**: the limb's joints led along its [`LimbMove`] to the hold by a PD about the
 //!   force program's own torques (which carry the limb's weight; the limb carries no force):
 //!   to the start of the move's final straight line (its approach down the hold's normal), a
-//!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower. Sensing
+//!   [`DESCENT_DWELL`] there and down the line [`DESCENT_SLOWDOWN`] times slower. The
+//!   impulse that stops the limb where it meets its hold (`G⁻¹·v`, `G` the contact point's
+//!   mobility: uneven through a light wrist) decides whether it sticks, not its speed: a hold
+//!   in a corner with an obstacle is aimed at as far out of the obstacle (up to [`AIM_MAX`])
+//!   as brings that impulse within [`TOUCH_CONE`] of the cone, and another is come down on
+//!   along a line turned toward `G·n` ([`touch_direction`]). Sensing
 //!   its force, a limb that feels the hold it left early in its swing (lagging, it fell back
 //!   onto it) breaks away again, up to [`REBREAKS`] times, and its swing starts over from
 //!   where it is: led along the move's contact points in space, lifted [`REBREAK_LIFT`] off
@@ -131,6 +136,13 @@ pub const TOUCH_FORCE: f64 = 0.2;
 /// The force a limb is pressed on its hold with, along the hold's inward normal, as it lands
 /// (N), handed over to the force program while it loads.
 pub const PRESS_FORCE: f64 = 1.0;
+
+/// How much of its hold's friction cone (a share of `μ`) the impulse that stops a limb coming
+/// down onto it may use: a limb whose mobility would turn that impulse further off the normal
+/// aims further out of the obstacle the hold is in a corner with, or comes down along a line
+/// turned toward `G·n` ([`touch_direction`]). (`G` is the limb's own mobility, with the
+/// chassis held; the simulator's chassis gives a little: the rest of the cone.)
+pub const TOUCH_CONE: f64 = 0.8;
 
 /// The time over which a search reaches its speed (s).
 pub const SEARCH_RAMP: f64 = 0.1;
@@ -301,12 +313,26 @@ pub struct StepController<'m> {
     /// inward normal, less its part into an obstacle the hold is on
     /// ([`with_environment`](Self::with_environment)).
     inward: crate::math::Vec3,
+    /// The direction it comes down its final straight line, searches and retries along (its
+    /// component along `inward` 1; [`touch_direction`], worked out as the swing starts:
+    /// `inward` until then, and for a hold in a corner), the offset of that line's top from
+    /// the move's (world: zero at the hold, growing with the height above it), and the joint
+    /// offset that moves the limb there at the move's last sample.
+    descend: crate::math::Vec3,
+    tilt: crate::math::Vec3,
+    q_tilt: Vec<f64>,
     /// How far off the obstacle a hold in a corner with it is aimed at (world; zero for
     /// other holds): [`CLEARANCE`] out of its surface. And the joint offset that moves the
     /// limb there on the move's last sample (worked out as the swing starts), phased in over
     /// the swing.
     clear: crate::math::Vec3,
     q_clear: Vec<f64>,
+    /// The clearance of the hold's corner alone (`clear` is aimed further out where coming
+    /// straight down at it would slip: [`touch_offset`](Self::touch_offset)).
+    clear_base: crate::math::Vec3,
+    /// The normal of the obstacle a hold in a corner is on, and the hold's height over its
+    /// surface (m).
+    corner_wall: Option<(crate::math::Vec3, f64)>,
     /// The chassis's offset from the plan's pose through the step (world;
     /// [`set_chassis_offset`](Self::set_chassis_offset)), and the joint offset on the move's
     /// last sample that brings the limb to its hold from there, phased in over the swing as
@@ -511,7 +537,12 @@ impl<'m> StepController<'m> {
             target: data.clone(),
             data,
             inward: -hold.1,
+            descend: -hold.1,
+            tilt: crate::math::Vec3::zeros(),
+            q_tilt: vec![0.0; model.nq()],
             clear: crate::math::Vec3::zeros(),
+            clear_base: crate::math::Vec3::zeros(),
+            corner_wall: None,
             q_clear: vec![0.0; model.nq()],
             chassis_offset: crate::math::Vec3::zeros(),
             q_shift: vec![0.0; model.nq()],
@@ -601,6 +632,7 @@ impl<'m> StepController<'m> {
         p[k] + (p[k + 1] - p[k]) * (s - k as f64)
             + self.clear * share
             + self.chassis_offset * (1.0 - share)
+            + self.tilt * self.tilt_share(t)
     }
 
     /// How much of the [clearance](CLEARANCE) the swing has taken on at `t` (s from its
@@ -702,6 +734,164 @@ impl<'m> StepController<'m> {
         }
     }
 
+    /// How the limb comes down onto its hold, worked out as its swing starts with the chassis
+    /// at `base` (a velocity `v` of its contact point is stopped there by an impulse
+    /// `−G⁻¹·v`, `G` its [mobility](limb_mobility) in its posture: that impulse, not the
+    /// speed, decides whether it sticks as it touches):
+    /// - a hold in a corner with an obstacle is aimed at the least distance out of the
+    ///   obstacle, from [`CLEARANCE`] to [`AIM_MAX`] by millimetres, at which the impulse of
+    ///   coming straight down `inward` is within [`TOUCH_CONE`] of the hold's cone (the posture
+    ///   there by damped least squares from the move's last sample), or at the one where it is
+    ///   least off the normal; into `clear`;
+    /// - another is come down on along [`touch_direction`] at the move's last sample, into
+    ///   `descend`, with its final straight line's top offset by `tilt` (in joints `q_tilt`).
+    ///
+    /// Of unknown friction, a hold is aimed at as [`with_environment`](Self::with_environment)
+    /// set and come down on along `inward`. Does not allocate.
+    fn touch_offset(&mut self, base: &crate::math::Iso3) {
+        use crate::math::Vec3;
+        self.clear = self.clear_base;
+        self.descend = self.inward;
+        self.tilt = Vec3::zeros();
+        self.q_tilt.fill(0.0);
+        let Some(mu) = self.to_friction else {
+            return;
+        };
+        let m = self.model;
+        let e = self.limb_move.end_effector.idx();
+        let last = self.limb_move.q.len() - 1;
+        let end = self.limb_move.points[last];
+        let n = self.hold.1;
+        let inward = self.inward;
+        // How far off the hold's normal the impulse of coming straight down `inward` is, in
+        // the posture of `self.target` (rad).
+        let off_normal = |s: &mut Self| -> Option<f64> {
+            crate::kinematics::contact_jacobians(m, &mut s.target);
+            crate::dynamics::mass_matrix(m, &mut s.target);
+            let g = limb_mobility(
+                m,
+                &s.target,
+                &s.joints,
+                e,
+                &mut s.limb_inertia,
+                &mut s.limb_jac,
+            )?;
+            let f = -(g.try_inverse()? * inward);
+            let fnrm = n.dot(&f);
+            let angle = (f - n * fnrm).norm().atan2(fnrm);
+            angle.is_finite().then_some(angle)
+        };
+        if let Some((wall, height)) = self.corner_wall {
+            let within = (TOUCH_CONE * mu).atan();
+            let mut best: Option<(f64, Vec3)> = None;
+            let steps = ((AIM_MAX - CLEARANCE) / 1e-3).round() as usize;
+            for k in 0..=steps {
+                let clear = wall * (CLEARANCE + k as f64 * 1e-3 - height).max(0.0);
+                // (The posture there: damped-least-squares steps from the move's last sample,
+                // in `q_search`, which the swing sets before it uses. Aimed further out than
+                // CLEARANCE only where the limb reaches, with its joints AIM_LIMIT_MARGIN inside
+                // their limits, both that point and the top of its retries above it: a limb
+                // near the end of its reach, aimed out, could not rise above a hold higher than
+                // believed again.)
+                self.q_search.copy_from_slice(&self.limb_move.q[last]);
+                let top_reached = k == 0 || self.aim_reaches(base, end + clear + n * self.top);
+                let reached = self.aim_reaches(base, end + clear);
+                if k > 0 && !(top_reached && reached) {
+                    continue;
+                }
+                let Some(angle) = off_normal(self) else {
+                    continue;
+                };
+                if best.is_none_or(|(a, _)| angle < a) {
+                    best = Some((angle, clear));
+                }
+                if angle <= within {
+                    best = Some((angle, clear));
+                    break;
+                }
+            }
+            self.v_search.fill(0.0);
+            if let Some((_, clear)) = best {
+                self.clear = clear;
+            }
+            return;
+        }
+        let q = &self.limb_move.q[last];
+        if crate::kinematics::forward_kinematics(m, &mut self.target, base, q).is_err() {
+            return;
+        }
+        crate::kinematics::contact_jacobians(m, &mut self.target);
+        crate::dynamics::mass_matrix(m, &mut self.target);
+        let Some(g) = limb_mobility(
+            m,
+            &self.target,
+            &self.joints,
+            e,
+            &mut self.limb_inertia,
+            &mut self.limb_jac,
+        ) else {
+            return;
+        };
+        let d = touch_direction(&g, inward, n, mu);
+        if !d.iter().all(|x| x.is_finite()) {
+            return;
+        }
+        self.descend = d;
+        let kv = self.descent.0;
+        if kv == 0 {
+            return;
+        }
+        let points = &self.limb_move.points;
+        let length = (points[last] - points[kv]).norm();
+        self.tilt = (inward - d) * length;
+        let Some(inv) = self.damped_inverse(&self.target) else {
+            return;
+        };
+        let y = inv * self.tilt;
+        for &j in &self.joints {
+            self.q_tilt[j] = self.column(&self.target, j).dot(&y);
+        }
+    }
+
+    /// Whether the limb reaches `point` from the joints in `q_search` (left where it gets):
+    /// within [`PATH_TOLERANCE`] after [`AIM_STEPS`] damped-least-squares steps, its joints
+    /// [`AIM_LIMIT_MARGIN`] inside their limits. Leaves `target` placed there. Does not
+    /// allocate.
+    fn aim_reaches(&mut self, base: &crate::math::Iso3, point: crate::math::Vec3) -> bool {
+        let m = self.model;
+        let e = self.limb_move.end_effector.idx();
+        for _ in 0..AIM_STEPS {
+            self.search_targets(base, point, crate::math::Vec3::zeros());
+        }
+        let inside = self.joints.iter().all(|&j| {
+            let (lo, hi) = m.coordinate_limits(j, AIM_LIMIT_MARGIN);
+            (lo..=hi).contains(&self.q_search[j])
+        });
+        let placed =
+            crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search)
+                .is_ok();
+        crate::kinematics::contact_positions(m, &mut self.target);
+        inside && placed && (self.target.contact_positions[e] - point).norm() <= PATH_TOLERANCE
+    }
+
+    /// How much of the [tilt](Self::touch_offset) of its final straight line the swing has
+    /// taken on at `t` (s from its start): growing with the move's samples to the line's top,
+    /// all of it through the dwell there, and down the line in proportion to the height left.
+    fn tilt_share(&self, t: f64) -> f64 {
+        let (kv, _, _) = self.descent;
+        let last = (self.limb_move.q.len() - 1) as f64;
+        if kv == 0 || last <= kv as f64 {
+            return 0.0;
+        }
+        let s = self.swing_index(t);
+        let kv = kv as f64;
+        if s <= kv {
+            s / kv
+        } else {
+            (last - s) / (last - kv)
+        }
+    }
+
     /// The joint coordinate `out_index` the swing leads the limb through at `t` (s from the
     /// swing's start): the move's samples at even spacing, timed by
     /// [`swing_index`](Self::swing_index).
@@ -713,6 +903,7 @@ impl<'m> StepController<'m> {
         q[k][out_index]
             + (q[k + 1][out_index] - q[k][out_index]) * f
             + (self.q_clear[out_index] + self.q_shift[out_index]) * self.clear_share(t)
+            + self.q_tilt[out_index] * self.tilt_share(t)
     }
 }
 
@@ -777,7 +968,8 @@ impl StepController<'_> {
             }
         }
         self.retry_count = kept;
-        (self.inward, self.clear) = corner(env, at, n);
+        (self.inward, self.clear, self.corner_wall) = corner(env, at, n);
+        self.clear_base = self.clear;
         self.from_corner =
             corner(env, self.from_position, self.from_normal).1 != crate::math::Vec3::zeros();
         self
@@ -791,7 +983,7 @@ impl StepController<'_> {
     fn search_point(&self, tau: f64) -> (crate::math::Vec3, crate::math::Vec3, bool) {
         use crate::math::Vec3;
         let tm = &self.timing;
-        let d = self.inward;
+        let d = self.descend;
         let end = self.limb_move.points[self.limb_move.points.len() - 1] + self.clear;
         let first = (tm.reach - tm.load).max(SEARCH_RAMP);
         if tau < first {
@@ -827,7 +1019,10 @@ impl StepController<'_> {
             k => self.retry_offsets[k - 1],
         };
         let (o0, o1) = (offset(k - 1), offset(k));
-        let (down, up) = (self.inward * tm.search, n * self.top);
+        // (Down along the direction it comes down onto the hold, and back up the same line:
+        // along the normal when that is not turned.)
+        let down = self.descend * tm.search;
+        let up = (n - (self.descend - self.inward)) * self.top;
         [
             (end + o0 + down, end + o0 + up, RETRY_SPEED),
             (end + o0 + up, end + o1 + up, RETRY_SPEED),
@@ -907,31 +1102,15 @@ impl StepController<'_> {
     fn pull_direction(&mut self) -> crate::math::Vec3 {
         let n = self.from_normal;
         let e = self.limb_move.end_effector.idx();
-        let k = self.joints.len();
-        let off = self.model.joint_offset();
-        crate::dynamics::joint_block(self.model, &self.data, &self.joints, &mut self.limb_inertia);
-        let jac = &self.data.contact_jacobians[e];
-        // G's column i is J·x for M·x = (row i of J)ᵀ.
-        let mut g = crate::math::Mat3::zeros();
-        let (work, x) = self.limb_jac.split_at_mut(k * k);
-        for i in 0..3 {
-            for (c, &jc) in self.joints.iter().enumerate() {
-                x[c] = jac[(i, off + jc)];
-            }
-            work.copy_from_slice(&self.limb_inertia);
-            if !crate::math::cholesky_solve_in_place(work, k, x) {
-                return n;
-            }
-            for l in 0..3 {
-                g[(l, i)] = self
-                    .joints
-                    .iter()
-                    .zip(x.iter())
-                    .map(|(&jc, xc)| jac[(l, off + jc)] * xc)
-                    .sum();
-            }
-        }
-        match g.try_inverse() {
+        let g = limb_mobility(
+            self.model,
+            &self.data,
+            &self.joints,
+            e,
+            &mut self.limb_inertia,
+            &mut self.limb_jac,
+        );
+        match g.and_then(|g| g.try_inverse()) {
             Some(gi) => {
                 let d = gi * n;
                 let along = n.dot(&d);
@@ -1040,6 +1219,7 @@ impl Controller for StepController<'_> {
                 && (self.from_normal.dot(&(p - p0)) >= BREAK_DISTANCE || t - tb >= BREAK_TIME)
             {
                 self.swing_start = Some(t);
+                self.touch_offset(&state.base);
                 self.clearance_offset(&state.base);
             }
             // Back on the hold it left, early in the swing (a lagging limb fallen back onto it,
@@ -1335,13 +1515,20 @@ fn held_by(f: &crate::math::Vec3, n: &crate::math::Vec3, mu: Option<f64>) -> boo
 /// And where such a hold is aimed at: [`CLEARANCE`] out of the obstacle's surface (zero
 /// elsewhere). A limb led exactly along the surface to a hold on it meets the surface first,
 /// slides down it, and reaches the hold moving along the hold with nothing to stop it but
-/// the hold's friction.
+/// the hold's friction. (The swing aims further out when coming straight down there would
+/// slip: [`StepController`]'s touch-down.) And the obstacle's normal there and the hold's
+/// height over its surface, for a hold in a corner.
+#[allow(clippy::type_complexity)]
 fn corner(
     env: &crate::collision::Environment,
     at: crate::math::Vec3,
     n: crate::math::Vec3,
-) -> (crate::math::Vec3, crate::math::Vec3) {
-    let none = (-n, crate::math::Vec3::zeros());
+) -> (
+    crate::math::Vec3,
+    crate::math::Vec3,
+    Option<(crate::math::Vec3, f64)>,
+) {
+    let none = (-n, crate::math::Vec3::zeros(), None);
     let Some((_, d, _, nw)) = env.surface(&at) else {
         return none;
     };
@@ -1351,9 +1538,13 @@ fn corner(
     let clear = nw * (CLEARANCE - d).max(0.0);
     let into = -n.dot(&nw);
     if into >= 0.0 {
-        return (-n, clear);
+        return (-n, clear, Some((nw, d)));
     }
-    ((-n - nw * into).try_normalize(1e-9).unwrap_or(-n), clear)
+    (
+        (-n - nw * into).try_normalize(1e-9).unwrap_or(-n),
+        clear,
+        Some((nw, d)),
+    )
 }
 
 /// How far out of an obstacle's surface a limb aims at a hold in a corner with it (m).
@@ -1392,6 +1583,143 @@ pub(crate) fn descent_timing(points: &[crate::math::Vec3], duration: f64) -> (us
     let f1 = (1.0 - dwell) * before / (before + DESCENT_SLOWDOWN * on);
     (kv, f1, f1 + dwell)
 }
+
+/// The mobility `G = J·M⁻¹·Jᵀ` of end effector `e`'s contact point through the joints
+/// `joints` alone (the chassis and every other joint held), from `data`'s mass matrix and
+/// contact Jacobians: through those joints a force `f` at the point accelerates it by `G·f`,
+/// and a velocity `v` there is stopped by an impulse `−G⁻¹·v`. `inertia` needs `k²` entries
+/// and `work` `k² + k` (`k` the joints' count). `None` when the joints' block does not
+/// factor. Does not allocate.
+fn limb_mobility(
+    model: &Model,
+    data: &crate::data::Data,
+    joints: &[usize],
+    e: usize,
+    inertia: &mut [f64],
+    work: &mut [f64],
+) -> Option<crate::math::Mat3> {
+    let k = joints.len();
+    let off = model.joint_offset();
+    crate::dynamics::joint_block(model, data, joints, inertia);
+    let jac = &data.contact_jacobians[e];
+    // G's column i is J·x for M·x = (row i of J)ᵀ.
+    let mut g = crate::math::Mat3::zeros();
+    let (factor, x) = work.split_at_mut(k * k);
+    for i in 0..3 {
+        for (c, &jc) in joints.iter().enumerate() {
+            x[c] = jac[(i, off + jc)];
+        }
+        factor.copy_from_slice(&inertia[..k * k]);
+        if !crate::math::cholesky_solve_in_place(factor, k, x) {
+            return None;
+        }
+        for l in 0..3 {
+            g[(l, i)] = joints
+                .iter()
+                .zip(x.iter())
+                .map(|(&jc, xc)| jac[(l, off + jc)] * xc)
+                .sum();
+        }
+    }
+    Some(g)
+}
+
+/// The direction a limb comes down onto a hold along, per unit of the inward direction
+/// `inward` (`inward + t`, `t ⟂ inward`): a velocity `v` of its contact point is stopped on
+/// the hold by an impulse `−G⁻¹·v` (`G` the point's [mobility](limb_mobility)), and the
+/// swing's joint PD, its gains times the limb's inertia, presses it on by `G⁻¹·ω²·e` for an
+/// error `e` along its line: both along `−G⁻¹·d`. Straight down `inward` they can leave the
+/// hold's cone (Lemur's light wrist turns them 40–60° off the normal), and a finger slips
+/// the instant it touches; along `G·inward` they are along `inward` exactly. The direction
+/// is the least turn `t` that brings `−G⁻¹·d` within [`TOUCH_CONE`] of the cone of friction
+/// `mu` about the hold's normal `n` (the nearest to it when none does), `|t|` at most
+/// [`TILT_MAX`]; `inward` itself when it is within already. Found on a grid refined four
+/// times (a few thousand 3×3 products, once a swing). Does not allocate.
+fn touch_direction(
+    g: &crate::math::Mat3,
+    inward: crate::math::Vec3,
+    n: crate::math::Vec3,
+    mu: f64,
+) -> crate::math::Vec3 {
+    use crate::math::Vec3;
+    let Some(lambda) = g.try_inverse() else {
+        return inward;
+    };
+    if !(mu > 0.0 && lambda.iter().all(|x| x.is_finite())) {
+        return inward;
+    }
+    let k = TOUCH_CONE * mu;
+    // How far outside the shrunk cone the impulse of a motion along `d` is (a share of its
+    // size; ≤ 0 inside).
+    let over = |d: Vec3| {
+        let f = -(lambda * d);
+        let fnrm = n.dot(&f);
+        let ft = (f - n * fnrm).norm();
+        let size = f.norm();
+        if size > 0.0 {
+            (ft - k * fnrm) / size
+        } else {
+            f64::INFINITY
+        }
+    };
+    if over(inward) <= 0.0 {
+        return inward;
+    }
+    let Some(e1) = inward
+        .cross(&Vec3::x())
+        .try_normalize(1e-6)
+        .or_else(|| inward.cross(&Vec3::y()).try_normalize(1e-6))
+    else {
+        return inward;
+    };
+    let e2 = inward.cross(&e1);
+    let cost = |t1: f64, t2: f64| {
+        let t = e1 * t1 + e2 * t2;
+        let o = over(inward + t);
+        if !o.is_finite() || t.norm() > TILT_MAX {
+            return f64::INFINITY;
+        }
+        1e3 * o.max(0.0) + t.norm_squared()
+    };
+    const STEPS: usize = 40;
+    let (mut c1, mut c2, mut h) = (0.0, 0.0, TILT_MAX);
+    let mut best = (cost(0.0, 0.0), 0.0, 0.0);
+    for _ in 0..4 {
+        for a in 0..=STEPS {
+            let t1 = c1 - h + 2.0 * h * a as f64 / STEPS as f64;
+            for b in 0..=STEPS {
+                let t2 = c2 - h + 2.0 * h * b as f64 / STEPS as f64;
+                let c = cost(t1, t2);
+                if c < best.0 {
+                    best = (c, t1, t2);
+                }
+            }
+        }
+        (c1, c2) = (best.1, best.2);
+        h *= 4.0 / STEPS as f64;
+    }
+    inward + e1 * best.1 + e2 * best.2
+}
+
+/// The most a limb's line onto its hold is turned from the inward direction
+/// ([`touch_direction`]; a tangent of the turn: 45°).
+pub const TILT_MAX: f64 = 1.0;
+
+/// The furthest out of an obstacle a limb aims at a hold in a corner with it (m;
+/// [`StepController`]'s touch-down): [`CLEARANCE`] and a [`RETRY_OFFSET`], the distance
+/// its retries come down beside the believed place.
+pub const AIM_MAX: f64 = CLEARANCE + RETRY_OFFSET;
+
+/// How far inside its joints' limits a limb must be where it aims at a hold further out of
+/// an obstacle than [`CLEARANCE`] (rad or m): it holds on there while the chassis moves on,
+/// and a joint aimed near its limit then meets it. (At 0.05 rad the 16 generated walls'
+/// nominal climbs met a joint's stop 27 times, against 5 aimed at `CLEARANCE`, and one of
+/// the bundled climb's 50 displaced draws of seed 2 stopped; at 0.3, 10 times, and every
+/// draw completes.)
+pub const AIM_LIMIT_MARGIN: f64 = 0.3;
+
+/// How many damped-least-squares steps find a limb's posture at a point it may aim at.
+const AIM_STEPS: usize = 4;
 
 /// Where the retries come down beside a hold of normal `n`, in turn, [`RETRY_OFFSET`] from it
 /// in its surface: along `first` (made tangent), to either side of it, and against it; `None`
@@ -1486,5 +1814,54 @@ mod tests {
         let p = at(&mut step, &q);
         let past = p - step.swing_point(0.0);
         assert!(!step.path_reachable(&base, &q, past));
+    }
+
+    #[test]
+    fn a_limb_comes_down_where_the_impulse_that_stops_it_is_inside_the_cone() {
+        use crate::math::{Mat3, Vec3};
+        let n = Vec3::new(0.0, 0.0, 1.0);
+        let inward = -n;
+        let (mu, k) = (0.9, TOUCH_CONE * 0.9);
+        // How far off the normal the impulse stopping a motion along `d` is (its tangent).
+        let tangent = |g: &Mat3, d: Vec3| {
+            let f = -(g.try_inverse().unwrap() * d);
+            (f - n * n.dot(&f)).norm() / n.dot(&f)
+        };
+        // An even mobility: straight down already.
+        let even = Mat3::identity() * 3.0;
+        assert_eq!(touch_direction(&even, inward, n, mu), inward);
+        // A light wrist: easy along (1, 0, 1), as Lemur's fingers near a wall (mobilities of
+        // 21 and 26 /kg along x and z, 2 /kg across).
+        let a = Vec3::new(1.0, 0.0, 1.0).normalize();
+        let uneven = Mat3::identity() * 2.0 + a * a.transpose() * 40.0;
+        assert!(
+            tangent(&uneven, inward) > 0.9,
+            "{}",
+            tangent(&uneven, inward)
+        );
+        let d = touch_direction(&uneven, inward, n, mu);
+        assert!((d.dot(&inward) - 1.0).abs() < 1e-12, "{d}");
+        assert!(tangent(&uneven, d) <= k + 1e-3, "{}", tangent(&uneven, d));
+        // The least turn that does it, against a search of its own over turns in polar
+        // steps of 0.001 by 0.2°.
+        let lambda = uneven.try_inverse().unwrap();
+        let mut least = f64::INFINITY;
+        'search: for r in 0..1000 {
+            let r = r as f64 * 1e-3;
+            for a in 0..1800 {
+                let phi = (a as f64 / 5.0).to_radians();
+                let f = -(lambda * (inward + Vec3::new(phi.cos(), phi.sin(), 0.0) * r));
+                if (f - n * n.dot(&f)).norm() <= k * n.dot(&f) {
+                    least = r;
+                    break 'search;
+                }
+            }
+        }
+        let turn = (d - inward).norm();
+        assert!((turn - least).abs() < 2e-3, "{turn} against {least}");
+        // Along `G·inward` the impulse is along the normal: the most a turn need be.
+        let gn = uneven * inward;
+        assert!(tangent(&uneven, gn / gn.dot(&inward)) < 1e-12);
+        assert!(turn < (gn / gn.dot(&inward) - inward).norm());
     }
 }

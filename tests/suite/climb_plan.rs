@@ -2028,3 +2028,66 @@ fn a_feet_search_for_a_rung_lower_than_believed_starts_on_the_rung_not_above_it(
     let r = climb::sim::simulate(&tr, ctl.as_mut(), &mut climb::sim::NoObserver).unwrap();
     assert!(r.completed && !r.fell, "{:?} {:?}", r.missed, r.stopped);
 }
+
+#[test]
+fn displaced_holds_are_touched_down_on_inside_their_cones_with_the_wall_and_without() {
+    // The bundled displaced climb (holds up to 2 cm from where the plan has them). A finger
+    // that comes down straight onto a hold is stopped there by an impulse `G⁻¹·v` (`G` its
+    // mobility, uneven through Lemur's light wrist) 0.75–1.0 rad off the normal, outside the
+    // cone (μ 0.9: 0.73 rad), and it slips the instant it touches. With the wall, its jugs
+    // and ledges in a corner with it, the finger is aimed as far out of the wall (2–12 mm)
+    // as brings that impulse inside the cone; without it, it comes down along a line turned
+    // toward `G·n`. Straight down, aimed 2 mm out of the wall: 24 records with the wall,
+    // 27 without (measured); now 11 and 11.
+    let dir = std::env::temp_dir().join(format!(
+        "climb_touchdown_{}_{:?}",
+        std::process::id(),
+        std::thread::current().id()
+    ));
+    std::fs::create_dir_all(&dir).unwrap();
+    let holds = std::fs::read_to_string(repo("holds/lemur_climb_wall.yaml")).unwrap();
+    let bare = holds.split("\nenvironment:").next().unwrap();
+    assert!(
+        bare.len() < holds.len(),
+        "the wall's holds have an environment"
+    );
+    std::fs::write(dir.join("bare.yaml"), bare).unwrap();
+    let plan = std::fs::read_to_string(repo("scenarios/lemur_climb.plan.yaml")).unwrap();
+    let robot = repo("robots/lemur.urdf").display().to_string();
+    let plan: String = plan
+        .lines()
+        .map(|l| match l {
+            l if l.starts_with("robot:") => format!("robot: {robot:?}"),
+            l if l.starts_with("holds:") => "holds: \"bare.yaml\"".to_string(),
+            l => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(dir.join("bare.plan.yaml"), plan).unwrap();
+    let displaced = std::fs::read_to_string(repo("scenarios/lemur_climb_displaced.yaml")).unwrap();
+    std::fs::write(
+        dir.join("bare_displaced.yaml"),
+        displaced.replace("plan: lemur_climb.plan.yaml", "plan: bare.plan.yaml"),
+    )
+    .unwrap();
+    for (path, wall) in [
+        (repo("scenarios/lemur_climb_displaced.yaml"), true),
+        (dir.join("bare_displaced.yaml"), false),
+    ] {
+        let sc = climb::sim::Scenario::from_file(&path).unwrap();
+        assert_eq!(sc.environment.obstacles.is_empty(), !wall);
+        let r =
+            climb::sim::simulate_named(&sc, climb::sim::ControllerKind::Cfc, &mut |_| {}).unwrap();
+        assert!(
+            r.completed && !r.fell && r.missed.is_none(),
+            "wall {wall}: {:?}",
+            r.missed
+        );
+        assert!(
+            r.slips.len() <= 14,
+            "wall {wall}: {} slip records",
+            r.slips.len()
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1445,19 +1445,13 @@ fn lemur_steps_its_rr_finger_to_a_new_ledge_under_cfc_in_the_simulator() {
             .iter()
             .filter(|(_, e)| matches!(e, climb::sim::Event::Slip { .. }))
             .collect();
-        // Without force sensing, nothing slips. Sensing force, the finger lands at the swing's
-        // end pressed on by a force that is ramped in while its joint PD, lagging, brings it
-        // the last millimetre: pressed through the limb's uneven joint stiffnesses (the wrist
-        // is a hundredth as stiff as the shoulder) it moves 2 mm sideways as it closes that
-        // millimetre, and on this ledge (its normal 37° above the horizontal) it slides for
-        // 4.5 ms as it meets it (9 slip records, and 2 of the other fingers at the jolt,
-        // measured), then sticks. (3 before the swing came down its final line slowly, when
-        // the PD's larger lag closed the gap before the press grew.)
-        if sensed {
-            assert!(slips.len() <= 11, "{slips:?}");
-        } else {
-            assert!(slips.is_empty(), "{slips:?}");
-        }
+        // Nothing slips, sensing force or not. The ledge is in no corner (the step has no
+        // environment), and the finger comes down its final line turned toward its mobility
+        // `G·n` (`control::step::touch_direction`), so that the impulse that stops it as it
+        // touches is inside the ledge's cone: straight down the normal it slid for 4.5 ms as
+        // it met the ledge (its normal 37° above the horizontal), 9 slip records (and 2 of the
+        // other fingers at the jolt).
+        assert!(slips.is_empty(), "sensed {sensed}: {slips:?}");
         let at = |e: climb::sim::Event| r.events.iter().find(|(_, x)| *x == e).map(|(t, _)| *t);
         let released = at(climb::sim::Event::Release { contact: 3 }).expect("never let go");
         let touched = at(climb::sim::Event::Touch { contact: r.new.0 }).expect("never touched");
