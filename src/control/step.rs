@@ -322,16 +322,15 @@ pub struct StepController<'m> {
     tilt: crate::math::Vec3,
     q_tilt: Vec<f64>,
     /// How far off the obstacle a hold in a corner with it is aimed at (world; zero for
-    /// other holds): [`CLEARANCE`] out of its surface. And the joint offset that moves the
+    /// other holds): [`CLEARANCE`] out of its surface, or further out from the swing's start
+    /// ([`touch_offset`](Self::touch_offset)). And the joint offset that moves the
     /// limb there on the move's last sample (worked out as the swing starts), phased in over
     /// the swing.
     clear: crate::math::Vec3,
     q_clear: Vec<f64>,
-    /// The clearance of the hold's corner alone (`clear` is aimed further out where coming
-    /// straight down at it would slip: [`touch_offset`](Self::touch_offset)).
-    clear_base: crate::math::Vec3,
     /// The normal of the obstacle a hold in a corner is on, and the hold's height over its
-    /// surface (m).
+    /// surface (m): its clearance is [`CLEARANCE`] out of that surface, and further out where
+    /// coming straight down there would slip ([`touch_offset`](Self::touch_offset)).
     corner_wall: Option<(crate::math::Vec3, f64)>,
     /// The chassis's offset from the plan's pose through the step (world;
     /// [`set_chassis_offset`](Self::set_chassis_offset)), and the joint offset on the move's
@@ -541,7 +540,6 @@ impl<'m> StepController<'m> {
             tilt: crate::math::Vec3::zeros(),
             q_tilt: vec![0.0; model.nq()],
             clear: crate::math::Vec3::zeros(),
-            clear_base: crate::math::Vec3::zeros(),
             corner_wall: None,
             q_clear: vec![0.0; model.nq()],
             chassis_offset: crate::math::Vec3::zeros(),
@@ -750,7 +748,9 @@ impl<'m> StepController<'m> {
     /// set and come down on along `inward`. Does not allocate.
     fn touch_offset(&mut self, base: &crate::math::Iso3) {
         use crate::math::Vec3;
-        self.clear = self.clear_base;
+        self.clear = self.corner_wall.map_or(Vec3::zeros(), |(wall, height)| {
+            wall * (CLEARANCE - height).max(0.0)
+        });
         self.descend = self.inward;
         self.tilt = Vec3::zeros();
         self.q_tilt.fill(0.0);
@@ -969,7 +969,6 @@ impl StepController<'_> {
         }
         self.retry_count = kept;
         (self.inward, self.clear, self.corner_wall) = corner(env, at, n);
-        self.clear_base = self.clear;
         self.from_corner =
             corner(env, self.from_position, self.from_normal).1 != crate::math::Vec3::zeros();
         self
