@@ -651,29 +651,11 @@ impl<'m> StepController<'m> {
         q: &[f64],
         from: crate::math::Vec3,
     ) -> bool {
-        let m = self.model;
-        let e = self.limb_move.end_effector.idx();
         self.q_search.copy_from_slice(q);
-        let mut reachable = true;
-        'path: for k in 1..=PATH_CHECKS {
+        let reachable = (1..=PATH_CHECKS).all(|k| {
             let point = self.path_point(self.timing.swing * k as f64 / PATH_CHECKS as f64, from);
-            for _ in 0..3 {
-                self.search_targets(base, point, crate::math::Vec3::zeros());
-            }
-            let inside = self.joints.iter().all(|&j| {
-                let (lo, hi) = m.coordinate_limits(j, 0.0);
-                (lo..=hi).contains(&self.q_search[j])
-            });
-            let placed =
-                crate::kinematics::forward_kinematics(m, &mut self.target, base, &self.q_search);
-            crate::kinematics::contact_positions(m, &mut self.target);
-            let near = placed.is_ok()
-                && (self.target.contact_positions[e] - point).norm() <= PATH_TOLERANCE;
-            if !(inside && near) {
-                reachable = false;
-                break 'path;
-            }
-        }
+            self.reaches(base, point, 3, 0.0)
+        });
         self.q_search.copy_from_slice(q);
         reachable
     }
@@ -794,8 +776,14 @@ impl<'m> StepController<'m> {
                 // near the end of its reach, aimed out, could not rise above a hold higher than
                 // believed again.)
                 self.q_search.copy_from_slice(&self.limb_move.q[last]);
-                let top_reached = k == 0 || self.aim_reaches(base, end + clear + n * self.top);
-                let reached = self.aim_reaches(base, end + clear);
+                let top_reached = k == 0
+                    || self.reaches(
+                        base,
+                        end + clear + n * self.top,
+                        AIM_STEPS,
+                        AIM_LIMIT_MARGIN,
+                    );
+                let reached = self.reaches(base, end + clear, AIM_STEPS, AIM_LIMIT_MARGIN);
                 if k > 0 && !(top_reached && reached) {
                     continue;
                 }
@@ -854,17 +842,23 @@ impl<'m> StepController<'m> {
     }
 
     /// Whether the limb reaches `point` from the joints in `q_search` (left where it gets):
-    /// within [`PATH_TOLERANCE`] after [`AIM_STEPS`] damped-least-squares steps, its joints
-    /// [`AIM_LIMIT_MARGIN`] inside their limits. Leaves `target` placed there. Does not
-    /// allocate.
-    fn aim_reaches(&mut self, base: &crate::math::Iso3, point: crate::math::Vec3) -> bool {
+    /// within [`PATH_TOLERANCE`] after `steps` damped-least-squares steps
+    /// ([`search_targets`](Self::search_targets)), its joints `margin` inside their limits.
+    /// Leaves `target` placed there. Does not allocate.
+    fn reaches(
+        &mut self,
+        base: &crate::math::Iso3,
+        point: crate::math::Vec3,
+        steps: usize,
+        margin: f64,
+    ) -> bool {
         let m = self.model;
         let e = self.limb_move.end_effector.idx();
-        for _ in 0..AIM_STEPS {
+        for _ in 0..steps {
             self.search_targets(base, point, crate::math::Vec3::zeros());
         }
         let inside = self.joints.iter().all(|&j| {
-            let (lo, hi) = m.coordinate_limits(j, AIM_LIMIT_MARGIN);
+            let (lo, hi) = m.coordinate_limits(j, margin);
             (lo..=hi).contains(&self.q_search[j])
         });
         let placed =
