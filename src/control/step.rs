@@ -740,7 +740,6 @@ impl<'m> StepController<'m> {
             return;
         };
         let m = self.model;
-        let e = self.limb_move.end_effector.idx();
         let last = self.limb_move.q.len() - 1;
         let end = self.limb_move.points[last];
         let n = self.hold.1;
@@ -748,17 +747,7 @@ impl<'m> StepController<'m> {
         // How far off the hold's normal the impulse of coming straight down `inward` is, in
         // the posture of `self.target` (rad).
         let off_normal = |s: &mut Self| -> Option<f64> {
-            crate::kinematics::contact_jacobians(m, &mut s.target);
-            crate::dynamics::mass_matrix(m, &mut s.target);
-            let g = limb_mobility(
-                m,
-                &s.target,
-                &s.joints,
-                e,
-                &mut s.limb_inertia,
-                &mut s.limb_jac,
-            )?;
-            let f = -(g.try_inverse()? * inward);
+            let f = -(s.target_mobility()?.try_inverse()? * inward);
             let fnrm = n.dot(&f);
             let angle = (f - n * fnrm).norm().atan2(fnrm);
             angle.is_finite().then_some(angle)
@@ -808,16 +797,7 @@ impl<'m> StepController<'m> {
         if crate::kinematics::forward_kinematics(m, &mut self.target, base, q).is_err() {
             return;
         }
-        crate::kinematics::contact_jacobians(m, &mut self.target);
-        crate::dynamics::mass_matrix(m, &mut self.target);
-        let Some(g) = limb_mobility(
-            m,
-            &self.target,
-            &self.joints,
-            e,
-            &mut self.limb_inertia,
-            &mut self.limb_jac,
-        ) else {
+        let Some(g) = self.target_mobility() else {
             return;
         };
         let d = touch_direction(&g, inward, n, mu);
@@ -839,6 +819,22 @@ impl<'m> StepController<'m> {
         for &j in &self.joints {
             self.q_tilt[j] = self.column(&self.target, j).dot(&y);
         }
+    }
+
+    /// The [mobility](limb_mobility) of the limb's contact point in the posture `target` is
+    /// placed in (its contact Jacobians and mass matrix worked out here). Does not allocate.
+    fn target_mobility(&mut self) -> Option<crate::math::Mat3> {
+        let m = self.model;
+        crate::kinematics::contact_jacobians(m, &mut self.target);
+        crate::dynamics::mass_matrix(m, &mut self.target);
+        limb_mobility(
+            m,
+            &self.target,
+            &self.joints,
+            self.limb_move.end_effector.idx(),
+            &mut self.limb_inertia,
+            &mut self.limb_jac,
+        )
     }
 
     /// Whether the limb reaches `point` from the joints in `q_search` (left where it gets):
