@@ -113,6 +113,42 @@ pub fn climb_trajectory(plan: &ClimbPlan, windows: &[StepWindow]) -> Trajectory 
     Trajectory::Waypoints { start, points }
 }
 
+/// What a climb is doing at a tick ([`Command::activity`](super::Command::activity)): which
+/// step, its limb, and where in it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Activity {
+    /// The step (0-based).
+    pub step: usize,
+    /// Its limb (the one that moves).
+    pub end_effector: crate::model::EndEffectorId,
+    /// Where the step is.
+    pub phase: ClimbPhase,
+}
+
+/// Where a climb's step is: the chassis shifting before it, or one of the step's own phases.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ClimbPhase {
+    /// The chassis moving to the step's pose on the stance before it.
+    Shift,
+    /// The step itself.
+    Step(StepPhase),
+}
+
+impl ClimbPhase {
+    /// Its name in the JSON of `climb sim`: `shift`, `unload`, `swing`, `load`, `hold`,
+    /// `missed`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ClimbPhase::Shift => "shift",
+            ClimbPhase::Step(StepPhase::Unload) => "unload",
+            ClimbPhase::Step(StepPhase::Swing) => "swing",
+            ClimbPhase::Step(StepPhase::Load) => "load",
+            ClimbPhase::Step(StepPhase::Hold) => "hold",
+            ClimbPhase::Step(StepPhase::Missed) => "missed",
+        }
+    }
+}
+
 /// Where a climb stopped: the step whose limb did not get onto its new hold.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MissedHold {
@@ -300,6 +336,18 @@ impl Controller for ClimbController<'_> {
         cmd.missed = None;
         self.tick(state, cmd);
         cmd.schedule = Some(self.clock);
+        // (The step the tick ran: the one the climb stopped at, or the current one, in its
+        // shift before its window's step time.)
+        let k = self.stopped.unwrap_or(self.current);
+        cmd.activity = self.steps.get(k).map(|s| Activity {
+            step: k,
+            end_effector: s.limb_move().end_effector,
+            phase: if self.stopped.is_none() && self.clock < self.windows[k].step {
+                ClimbPhase::Shift
+            } else {
+                ClimbPhase::Step(s.phase())
+            },
+        });
     }
 
     fn finished(&self) -> bool {

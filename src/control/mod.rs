@@ -15,8 +15,8 @@ pub use adapt::{
 };
 pub use cfc::{CfcController, CfcGains};
 pub use climb::{
-    climb_slack, climb_trajectory, schedule, ClimbController, MissedHold, StepWindow, HANG, SETTLE,
-    STEP_SLACK,
+    climb_slack, climb_trajectory, schedule, Activity, ClimbController, ClimbPhase, MissedHold,
+    StepWindow, HANG, SETTLE, STEP_SLACK,
 };
 pub use joint::{plan_joint_path, JointController, JointGains};
 pub use step::{
@@ -80,6 +80,9 @@ pub struct Command {
     /// The step a climb stopped at this tick, its limb not on its new hold
     /// ([`ClimbController`]), if it did.
     pub missed: Option<MissedHold>,
+    /// What a climb is doing at this tick: its step, the step's limb and phase
+    /// ([`ClimbController`]; `None` for other controllers).
+    pub activity: Option<Activity>,
 }
 
 impl Command {
@@ -93,6 +96,7 @@ impl Command {
             schedule: None,
             adapted: None,
             missed: None,
+            activity: None,
         }
     }
 }

@@ -18,13 +18,27 @@ fn run_json(r: &SimResult) -> Value {
         "rms_tracking_error": r.rms_tracking_error,
         "peak_torque_ratio": r.peak_torque_ratio,
         "peak_demand_ratio": r.peak_demand_ratio,
-        "slips": r.slips.iter().map(|s| json!({"time": s.time, "link": s.link, "hold": s.hold, "angle": s.angle})).collect::<Vec<_>>(),
+        "slips": r.slips.iter().map(slip_json).collect::<Vec<_>>(),
         "penetrations": r.penetrations.iter().map(|p| json!({"time": p.time, "link": p.link, "obstacle": p.obstacle, "depth": p.depth})).collect::<Vec<_>>(),
         "limit_violations": r.limit_violations.iter().map(|l| json!({"time": l.time, "joint": l.joint, "depth": l.depth})).collect::<Vec<_>>(),
         "stopped": r.stopped,
         "degraded_ticks": r.degraded_ticks,
         "missed": r.missed.as_ref().map(|m| json!({"time": m.time, "step": m.step, "limb": m.limb, "hold": m.hold, "given_up": m.given_up, "distance": m.distance})),
         "adaptations": r.adaptations.iter().map(|(t, a)| json!({"time": t, "step": a.step, "offset": [a.offset.x, a.offset.y, a.offset.z], "worst_planned": a.worst.0, "worst_adapted": a.worst.1})).collect::<Vec<_>>(),
+    })
+}
+
+/// One slip record: when, which contact, its force's angle and normal force, and for a
+/// climb where it was (`during`: the step, its moving limb and the step's phase; null for
+/// other runs).
+fn slip_json(s: &crate::sim::SlipRecord) -> Value {
+    json!({
+        "time": s.time,
+        "link": s.link,
+        "hold": s.hold,
+        "angle": s.angle,
+        "normal_force": s.normal_force,
+        "during": s.during.as_ref().map(|d| json!({"step": d.step, "limb": d.limb, "phase": d.phase})),
     })
 }
 
@@ -108,6 +122,33 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
                 "    chassis adapted to the holds as found at {} steps (up to {:.1} cm off the plan)",
                 r.adaptations.len(),
                 1e2 * far
+            );
+        }
+        const LISTED: usize = 10;
+        for l in r.slips.iter().take(LISTED) {
+            let _ = writeln!(
+                s,
+                "    {} slipped on '{}' at {:.2} s ({:.2} rad off the normal, {:.2} N normal){}",
+                l.link,
+                l.hold,
+                l.time,
+                l.angle,
+                l.normal_force,
+                l.during.as_ref().map_or_else(String::new, |d| {
+                    let whose = if d.limb == l.link {
+                        "its own".to_string()
+                    } else {
+                        format!("{}'s", d.limb)
+                    };
+                    format!(": step {}, {whose} {}", d.step, d.phase)
+                })
+            );
+        }
+        if r.slips.len() > LISTED {
+            let _ = writeln!(
+                s,
+                "    … and {} more slips (--json lists them)",
+                r.slips.len() - LISTED
             );
         }
         for l in &r.limit_violations {

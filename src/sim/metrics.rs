@@ -19,6 +19,24 @@ pub struct SlipRecord {
     pub hold: String,
     /// Angle of the force from the hold normal when it left the cone (rad).
     pub angle: f64,
+    /// Its normal force then (N): a finger that skids as it lands carries almost none, a
+    /// supporting one that gives way its share of the robot's weight.
+    pub normal_force: f64,
+    /// Where the climb was (a climb's run; `None` for other runs).
+    pub during: Option<SlipDuring>,
+}
+
+/// Where a climb was when a contact slipped: the step, the limb it moves and the step's phase.
+/// The slipping link is that limb's (its release, swing or touch-down) or a supporting one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SlipDuring {
+    /// The step (0-based).
+    pub step: usize,
+    /// Its moving limb (end-effector link).
+    pub limb: String,
+    /// The phase ([`ClimbPhase::name`](crate::control::ClimbPhase::name)): `shift`, `unload`,
+    /// `swing`, `load`, `hold` or `missed`.
+    pub phase: &'static str,
 }
 
 /// How far (m) an end effector may be inside an obstacle before a run records it: beyond
@@ -173,6 +191,9 @@ pub struct Recorder {
     /// Per joint coordinate, its position limits and open violation record.
     limits: Vec<(f64, f64)>,
     past: Vec<Option<usize>>,
+    /// What the controller said it was doing at the last tick, and the end effectors' names.
+    activity: Option<crate::control::Activity>,
+    names: Vec<String>,
 }
 
 impl Recorder {
@@ -203,6 +224,13 @@ impl Recorder {
             ],
             limits: (0..m.nq()).map(|i| m.coordinate_limits(i, 0.0)).collect(),
             past: vec![None; m.nq()],
+            activity: None,
+            names: (0..m.end_effectors().len())
+                .map(|e| {
+                    m.end_effector_name(crate::model::EndEffectorId(e as u32))
+                        .to_string()
+                })
+                .collect(),
             res: SimResult {
                 controller: controller.to_string(),
                 completed: false,
@@ -255,6 +283,7 @@ impl Observer for Recorder {
         if cmd.degraded {
             r.degraded_ticks += 1;
         }
+        self.activity = cmd.activity;
         if let Some(a) = cmd.adapted {
             r.adaptations.push((phys.time, a));
         }
@@ -368,18 +397,34 @@ impl Observer for Recorder {
     }
 
     fn event(&mut self, time: f64, e: &Event) {
-        if let Event::Slip { contact, angle } = *e {
+        if let Event::Slip {
+            contact,
+            angle,
+            normal_force,
+        } = *e
+        {
             // One record per slip episode: re-slips of the same contact within 50 ms of its
             // last are the same episode.
             let same = self.last_slip[contact].is_some_and(|t| time - t < 0.05);
             self.last_slip[contact] = Some(time);
             if !same {
                 let (link, hold) = self.res.contacts[contact].clone();
+                let during = self.activity.map(|a| SlipDuring {
+                    step: a.step,
+                    limb: self
+                        .names
+                        .get(a.end_effector.idx())
+                        .cloned()
+                        .unwrap_or_default(),
+                    phase: a.phase.name(),
+                });
                 self.res.slips.push(SlipRecord {
                     time,
                     link,
                     hold,
                     angle,
+                    normal_force,
+                    during,
                 });
             }
         }

@@ -16,8 +16,8 @@ pub use controllers::{
     cfc_controller, controller, joint_controller, simulate_named, ControllerKind, Progress,
 };
 pub use metrics::{
-    progress, LimitViolation, MissedRecord, Penetration, Recorder, SimResult, SlipRecord, Tick,
-    LIMIT_TOLERANCE, PENETRATION,
+    progress, LimitViolation, MissedRecord, Penetration, Recorder, SimResult, SlipDuring,
+    SlipRecord, Tick, LIMIT_TOLERANCE, PENETRATION,
 };
 pub use physics::{ContactMode, Event, Physics, SimContact, OBSTACLE_CATCH, RETOUCH};
 pub use run::{simulate, NoObserver, Observer, RunEnd, Simulation, TickView};

@@ -110,6 +110,8 @@ pub enum Event {
         contact: usize,
         /// Angle of the force from the hold normal (rad).
         angle: f64,
+        /// The force's component along the hold normal then (N).
+        normal_force: f64,
     },
     /// Contact `i` let go (it would have had to pull, or it slid off its hold's edge).
     Release {
@@ -295,8 +297,9 @@ struct Work {
     point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
-    /// Per contact, the angle from its normal at which it slipped in this step's passes.
-    slipped: Vec<Option<f64>>,
+    /// Per contact, the angle from its normal at which it slipped in this step's passes, and
+    /// its normal force then.
+    slipped: Vec<Option<(f64, f64)>>,
     /// Per end effector, the normal and last force of the hold it holds (this step), and
     /// whether it sticks there.
     held: Vec<Option<(Vec3, Vec3)>>,
@@ -1001,7 +1004,7 @@ impl<'m> Physics<'m> {
                             };
                             // (Its event once the step's passes are done: a contact that
                             // lets go in a later pass has let go, not slipped.)
-                            w.slipped[i] = Some(angle);
+                            w.slipped[i] = Some((angle, fnrm));
                             changed = true;
                         }
                     }
@@ -1021,8 +1024,14 @@ impl<'m> Physics<'m> {
             }
         }
         for (i, c) in self.contacts[..self.holds].iter().enumerate() {
-            if let (Some(angle), false) = (w.slipped[i], c.mode == ContactMode::Free) {
-                w.events.push(Event::Slip { contact: i, angle });
+            if let (Some((angle, normal_force)), false) =
+                (w.slipped[i], c.mode == ContactMode::Free)
+            {
+                w.events.push(Event::Slip {
+                    contact: i,
+                    angle,
+                    normal_force,
+                });
             }
         }
         // Integrate (semi-implicit Euler).

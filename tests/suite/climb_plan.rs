@@ -2076,8 +2076,9 @@ fn displaced_holds_are_touched_down_on_inside_their_cones_with_the_wall_and_with
     ] {
         let sc = climb::sim::Scenario::from_file(&path).unwrap();
         assert_eq!(sc.environment.obstacles.is_empty(), !wall);
-        let r =
-            climb::sim::simulate_named(&sc, climb::sim::ControllerKind::Cfc, &mut |_| {}).unwrap();
+        let mut c = climb::sim::controller(&sc, climb::sim::ControllerKind::Cfc).unwrap();
+        let mut held = HeldAt::default();
+        let r = climb::sim::simulate(&sc, c.as_mut(), &mut held).unwrap();
         assert!(
             r.completed && !r.fell && r.missed.is_none(),
             "wall {wall}: {:?}",
@@ -2088,6 +2089,86 @@ fn displaced_holds_are_touched_down_on_inside_their_cones_with_the_wall_and_with
             "wall {wall}: {} slip records",
             r.slips.len()
         );
+        assert_slips_located(&sc, &r, &held);
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Per controller tick, the time and the (end effector, hold) pairs in contact, from the
+/// simulator's own contacts: what a slip record's phase is checked against.
+#[derive(Default)]
+struct HeldAt(Vec<(f64, Vec<(u32, u32)>)>);
+
+impl climb::sim::Observer for HeldAt {
+    fn tick(&mut self, t: &climb::sim::TickView<'_, '_>) {
+        let made = t
+            .physics
+            .hold_contacts()
+            .iter()
+            .filter(|c| c.mode != climb::sim::ContactMode::Free)
+            .map(|c| (c.end_effector.0, c.hold_id.0))
+            .collect();
+        self.0.push((t.physics.time, made));
+    }
+}
+
+/// Every slip record of climb `r` of `sc` says where the climb was, consistently with the
+/// plan file and the simulator's contacts (not with the controller's own state, `held`): its
+/// step started by then (by the schedule, which a climb may run behind but never ahead of),
+/// the moving limb is that step's, a supporting link slipped on the hold the plan has it on
+/// during the step, and the moving limb's own link on its old hold while it unloads, on its
+/// new one while it loads or holds (swinging, on any); at the tick before, the moving limb
+/// was on its old hold in the shift and the unloading, on its new one in the loading and
+/// after; and a normal force, finite and not pulling.
+fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, held: &HeldAt) {
+    let climb = sc.climb.as_ref().expect("a climb");
+    let (m, h) = (&sc.model, &sc.holds);
+    let id = |k: climb::holds::HoldId| h.get(k).id.clone();
+    for s in &r.slips {
+        let d = s
+            .during
+            .as_ref()
+            .unwrap_or_else(|| panic!("{s:?}: no step"));
+        let step = &climb.plan.steps[d.step];
+        let w = climb.windows[d.step];
+        assert!(
+            s.time >= w.shift - 1e-9,
+            "{s:?}: before its step's window {w:?}"
+        );
+        let e = step.limb_move.end_effector;
+        assert_eq!(d.limb, m.end_effector_name(e), "{s:?}");
+        let hold = if s.link != d.limb {
+            let c = step
+                .contacts
+                .iter()
+                .find(|c| m.end_effector_name(c.end_effector) == s.link)
+                .unwrap_or_else(|| panic!("{s:?}: not in the step's stance"));
+            id(c.hold)
+        } else {
+            match d.phase {
+                "shift" | "unload" => id(step.limb_move.from),
+                "load" | "hold" => id(step.limb_move.to),
+                // (In the air it may brush any hold.)
+                "swing" => s.hold.clone(),
+                other => panic!("{s:?}: the moving limb slipped in phase {other}"),
+            }
+        };
+        assert_eq!(s.hold, hold, "{s:?}");
+        let before = held
+            .0
+            .iter()
+            .rev()
+            .find(|(t, _)| *t <= s.time)
+            .unwrap_or_else(|| panic!("{s:?}: no tick before"));
+        let on = |k: climb::holds::HoldId| before.1.contains(&(e.0, k.0));
+        match d.phase {
+            "shift" | "unload" => assert!(on(step.limb_move.from), "{s:?}: {before:?}"),
+            "load" | "hold" => assert!(on(step.limb_move.to), "{s:?}: {before:?}"),
+            _ => {}
+        }
+        assert!(
+            s.normal_force.is_finite() && s.normal_force >= -1e-9,
+            "{s:?}"
+        );
+    }
 }

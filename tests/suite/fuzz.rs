@@ -482,11 +482,13 @@ fn null_allowed(verb: &str, path: &str) -> bool {
         // Unbounded joint limits.
         "robot" => matches!(last, "lower" | "upper" | "velocity" | "effort"),
         "collide" => matches!(last, "min_distance" | "closest" | "stance"),
-        // (A run that did not diverge, a climb that did not stop, a limb not yet measured.)
+        // (A run that did not diverge, a climb that did not stop, a limb not yet measured, a
+        // slip in a run that is not a climb.)
         "sim" => {
             last == "stopped"
                 || last == "missed"
                 || (last == "distance" && parent.ends_with("missed"))
+                || (last == "during" && parent.ends_with("slips[]"))
         }
         _ => false,
     }

@@ -72,6 +72,20 @@ fn chimney_joint_control_slips_cfc_does_not() {
         "joint-angle control slips in the chimney"
     );
     assert!(!joint.completed);
+    // Not a climb: no step to name; each with its normal force when it left the cone, the
+    // tangential force then `tan(angle)` times it, past μ.
+    for s in &joint.slips {
+        assert!(s.during.is_none(), "{s:?}");
+        let mu = sc
+            .holds
+            .get(sc.holds.hold(&s.hold).unwrap())
+            .friction
+            .unwrap();
+        assert!(
+            s.normal_force > 0.0 && s.angle.tan() > mu * (1.0 - 1e-9),
+            "{s:?} (μ {mu})"
+        );
+    }
 }
 
 #[test]
