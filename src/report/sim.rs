@@ -38,6 +38,7 @@ fn slip_json(s: &crate::sim::SlipRecord) -> Value {
         "hold": s.hold,
         "angle": s.angle,
         "normal_force": s.normal_force,
+        "slid": s.slid,
         "during": s.during.as_ref().map(|d| json!({"step": d.step, "limb": d.limb, "phase": d.phase})),
     })
 }
@@ -128,12 +129,13 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
         for l in r.slips.iter().take(LISTED) {
             let _ = writeln!(
                 s,
-                "    {} slipped on '{}' at {:.2} s ({:.2} rad off the normal, {:.2} N normal){}",
+                "    {} slipped on '{}' at {:.2} s ({:.2} rad off the normal, {:.2} N normal, slid {:.2} mm){}",
                 l.link,
                 l.hold,
                 l.time,
                 l.angle,
                 l.normal_force,
+                1e3 * l.slid,
                 l.during.as_ref().map_or_else(String::new, |d| {
                     let whose = if d.limb == l.link {
                         "its own".to_string()

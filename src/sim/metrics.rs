@@ -22,6 +22,10 @@ pub struct SlipRecord {
     /// Its normal force then (N): a finger that skids as it lands carries almost none, a
     /// supporting one that gives way its share of the robot's weight.
     pub normal_force: f64,
+    /// How far the contact point moved from where it was stuck over the episode, while it
+    /// touched (m; measured at the controller's ticks): a finger that skids as it lands moves
+    /// a fraction of a millimetre, a foot that gives way centimetres.
+    pub slid: f64,
     /// Where the climb was (a climb's run; `None` for other runs).
     pub during: Option<SlipDuring>,
 }
@@ -183,6 +187,8 @@ pub struct Recorder {
     res: SimResult,
     sq: f64,
     last_slip: Vec<Option<f64>>,
+    /// Per contact, its open slip episode: the record's index and where it was stuck.
+    sliding: Vec<Option<(usize, Vec3)>>,
     /// The hold set's obstacles, and per end effector its open penetration record.
     environment: Option<std::sync::Arc<crate::collision::Environment>>,
     inside: Vec<Option<usize>>,
@@ -213,6 +219,7 @@ impl Recorder {
         Recorder {
             sq: 0.0,
             last_slip: vec![None; contacts.len()],
+            sliding: vec![None; contacts.len()],
             environment: Some(sc.environment.clone()).filter(|e| !e.obstacles.is_empty()),
             inside: vec![None; m.end_effectors().len()],
             links_inside: vec![
@@ -284,6 +291,27 @@ impl Observer for Recorder {
             r.degraded_ticks += 1;
         }
         self.activity = cmd.activity;
+        // Open slip episodes: how far each contact point has moved from where it was stuck,
+        // until it sticks again past the episode's 50 ms or lets go.
+        for (i, c) in phys.hold_contacts().iter().enumerate() {
+            let Some((k, at)) = self.sliding.get(i).copied().flatten() else {
+                continue;
+            };
+            if c.mode == ContactMode::Free {
+                self.sliding[i] = None;
+                continue;
+            }
+            if let Some(p) = phys.end_effector_points().get(c.end_effector.idx()) {
+                let d = (p - at).norm();
+                if d.is_finite() {
+                    r.slips[k].slid = r.slips[k].slid.max(d);
+                }
+            }
+            let over = self.last_slip[i].is_none_or(|t| phys.time - t >= 0.05);
+            if over && c.mode == ContactMode::Stick {
+                self.sliding[i] = None;
+            }
+        }
         if let Some(a) = cmd.adapted {
             r.adaptations.push((phys.time, a));
         }
@@ -401,6 +429,7 @@ impl Observer for Recorder {
             contact,
             angle,
             normal_force,
+            at,
         } = *e
         {
             // One record per slip episode: re-slips of the same contact within 50 ms of its
@@ -418,12 +447,14 @@ impl Observer for Recorder {
                         .unwrap_or_default(),
                     phase: a.phase.name(),
                 });
+                self.sliding[contact] = Some((self.res.slips.len(), at));
                 self.res.slips.push(SlipRecord {
                     time,
                     link,
                     hold,
                     angle,
                     normal_force,
+                    slid: 0.0,
                     during,
                 });
             }

@@ -112,6 +112,8 @@ pub enum Event {
         angle: f64,
         /// The force's component along the hold normal then (N).
         normal_force: f64,
+        /// Where the contact point was stuck (world, m).
+        at: Vec3,
     },
     /// Contact `i` let go (it would have had to pull, or it slid off its hold's edge).
     Release {
@@ -297,9 +299,9 @@ struct Work {
     point_v: Vec<Vec3>,
     /// Events of the step.
     events: Vec<Event>,
-    /// Per contact, the angle from its normal at which it slipped in this step's passes, and
-    /// its normal force then.
-    slipped: Vec<Option<(f64, f64)>>,
+    /// Per contact, the angle from its normal at which it slipped in this step's passes, its
+    /// normal force then and where it was stuck.
+    slipped: Vec<Option<(f64, f64, Vec3)>>,
     /// Per end effector, the normal and last force of the hold it holds (this step), and
     /// whether it sticks there.
     held: Vec<Option<(Vec3, Vec3)>>,
@@ -1004,7 +1006,7 @@ impl<'m> Physics<'m> {
                             };
                             // (Its event once the step's passes are done: a contact that
                             // lets go in a later pass has let go, not slipped.)
-                            w.slipped[i] = Some((angle, fnrm));
+                            w.slipped[i] = Some((angle, fnrm, c.anchor));
                             changed = true;
                         }
                     }
@@ -1024,13 +1026,14 @@ impl<'m> Physics<'m> {
             }
         }
         for (i, c) in self.contacts[..self.holds].iter().enumerate() {
-            if let (Some((angle, normal_force)), false) =
+            if let (Some((angle, normal_force, at)), false) =
                 (w.slipped[i], c.mode == ContactMode::Free)
             {
                 w.events.push(Event::Slip {
                     contact: i,
                     angle,
                     normal_force,
+                    at,
                 });
             }
         }

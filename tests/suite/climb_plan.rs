@@ -2096,8 +2096,12 @@ fn displaced_holds_are_touched_down_on_inside_their_cones_with_the_wall_and_with
 
 /// Per controller tick, the time and the (end effector, hold) pairs in contact, from the
 /// simulator's own contacts: what a slip record's phase is checked against.
+/// And the end effectors' contact points.
 #[derive(Default)]
-struct HeldAt(Vec<(f64, Vec<(u32, u32)>)>);
+struct HeldAt(Vec<Held>);
+
+/// One tick of [`HeldAt`]: time, (end effector, hold) pairs in contact, contact points.
+type Held = (f64, Vec<(u32, u32)>, Vec<Vec3>);
 
 impl climb::sim::Observer for HeldAt {
     fn tick(&mut self, t: &climb::sim::TickView<'_, '_>) {
@@ -2108,7 +2112,8 @@ impl climb::sim::Observer for HeldAt {
             .filter(|c| c.mode != climb::sim::ContactMode::Free)
             .map(|c| (c.end_effector.0, c.hold_id.0))
             .collect();
-        self.0.push((t.physics.time, made));
+        let points = t.physics.end_effector_points().to_vec();
+        self.0.push((t.physics.time, made, points));
     }
 }
 
@@ -2119,7 +2124,9 @@ impl climb::sim::Observer for HeldAt {
 /// during the step, and the moving limb's own link on its old hold while it unloads, on its
 /// new one while it loads or holds (swinging, on any); at the tick before, the moving limb
 /// was on its old hold in the shift and the unloading, on its new one in the loading and
-/// after; and a normal force, finite and not pulling.
+/// after; a normal force, finite and not pulling; and how far it slid no further than its
+/// point went from where it was at the tick before while it touched that hold (1 mm for
+/// its motion within that tick).
 fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, held: &HeldAt) {
     let climb = sc.climb.as_ref().expect("a climb");
     let (m, h) = (&sc.model, &sc.holds);
@@ -2158,9 +2165,26 @@ fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, he
             .0
             .iter()
             .rev()
-            .find(|(t, _)| *t <= s.time)
+            .find(|(t, _, _)| *t <= s.time)
             .unwrap_or_else(|| panic!("{s:?}: no tick before"));
         let on = |k: climb::holds::HoldId| before.1.contains(&(e.0, k.0));
+        let link = (0..m.end_effectors().len() as u32)
+            .find(|&k| m.end_effector_name(climb::model::EndEffectorId(k)) == s.link)
+            .unwrap();
+        let hold_k = h.hold(&s.hold).unwrap().0;
+        let p0 = before.2[link as usize];
+        let went = held
+            .0
+            .iter()
+            .filter(|(t, _, _)| *t > s.time)
+            .take_while(|(_, made, _)| made.contains(&(link, hold_k)))
+            .map(|(_, _, p)| (p[link as usize] - p0).norm())
+            .fold(0.0f64, f64::max);
+        assert!(
+            s.slid >= 0.0 && s.slid <= went + 1e-3,
+            "{s:?}: slid {} m, went {went} m",
+            s.slid
+        );
         match d.phase {
             "shift" | "unload" => assert!(on(step.limb_move.from), "{s:?}: {before:?}"),
             "load" | "hold" => assert!(on(step.limb_move.to), "{s:?}: {before:?}"),
@@ -2171,4 +2195,6 @@ fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, he
             "{s:?}"
         );
     }
+    // (Measured, not left at zero: a slip moves its point.)
+    assert!(r.slips.is_empty() || r.slips.iter().any(|s| s.slid > 1e-5));
 }
