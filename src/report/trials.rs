@@ -9,8 +9,8 @@ use crate::sim::{succeeded, ControllerStats, Scenario, TrialResult, TrialSummary
 /// The JSON line of one trial: `{"trial", "disturbances": {"hold_offsets": {id: [x,y,z]},
 /// "friction_scale", "sensor_noise": {"q", "base"}, "push": {"time", "duration", "force"} |
 /// null}, "started", "start_error"?, "runs": {controller: {"success", "completed", "fell",
-/// "max_tracking_error", "rms_tracking_error", "peak_torque_ratio", "slips",
-/// "degraded_ticks", "missed": {"step", "limb", "hold", "given_up"} | null}}}`.
+/// "max_tracking_error", "rms_tracking_error", "peak_torque_ratio", "slips", "slid": [m, one
+/// per slip], "degraded_ticks", "missed": {"step", "limb", "hold", "given_up"} | null}}}`.
 pub fn trial_json(r: &TrialResult) -> Value {
     let d = &r.disturbances;
     let mut offsets = Map::new();
@@ -30,6 +30,7 @@ pub fn trial_json(r: &TrialResult) -> Value {
                 "rms_tracking_error": num(run.rms_tracking_error),
                 "peak_torque_ratio": num(run.peak_torque_ratio),
                 "slips": run.slips.len(),
+                "slid": run.slips.iter().map(|s| num(s.slid)).collect::<Vec<_>>(),
                 "degraded_ticks": run.degraded_ticks,
                 "missed": run.missed.as_ref().map(|m| json!({"step": m.step, "limb": m.limb, "hold": m.hold, "given_up": m.given_up})),
             }),
@@ -62,6 +63,8 @@ fn stats_json(s: &ControllerStats) -> Value {
         "fell": s.fell,
         "trials_with_slips": s.with_slips,
         "slips": s.slips,
+        "slips_over_1mm": s.slips_over[0],
+        "slips_over_5mm": s.slips_over[1],
         "max_tracking_error": {
             "median": num(s.error_quantile(0.5)),
             "p90": num(s.error_quantile(0.9)),
@@ -72,7 +75,8 @@ fn stats_json(s: &ControllerStats) -> Value {
 
 /// The summary as one JSON document: `{"trials", "not_started", "seed", "first", "end",
 /// "controllers": {name: {"trials", "successes", "success_rate", "success_rate_95": [lo,
-/// hi] (Wilson), "fell", "trials_with_slips", "slips", "max_tracking_error": {"median",
+/// hi] (Wilson), "fell", "trials_with_slips", "slips", "slips_over_1mm", "slips_over_5mm",
+/// "max_tracking_error": {"median",
 /// "p90", "max"}}}, "seconds"}`; the quantiles are `null` when no trial ran.
 pub fn trials_summary_json(s: &TrialSummary, seed: u64, range: &std::ops::Range<usize>) -> Value {
     let mut c = Map::new();
@@ -111,12 +115,13 @@ pub fn trials_summary_text(sc: &Scenario, s: &TrialSummary, seed: u64) -> String
     );
     let _ = writeln!(
         t,
-        "  {:<10} {:>9} {:>17} {:>6} {:>12} {:>15} {:>12}",
+        "  {:<10} {:>9} {:>17} {:>6} {:>12} {:>18} {:>15} {:>12}",
         "controller",
         "success",
         "95 % interval",
         "fell",
         "with slips",
+        "slips (> 1, 5 mm)",
         "median err mm",
         "p90 err mm"
     );
@@ -124,13 +129,14 @@ pub fn trials_summary_text(sc: &Scenario, s: &TrialSummary, seed: u64) -> String
         let (lo, hi) = st.interval();
         let _ = writeln!(
             t,
-            "  {:<10} {:>8.1}% {:>7.1}% – {:>5.1}% {:>6} {:>12} {:>15.2} {:>12.2}",
+            "  {:<10} {:>8.1}% {:>7.1}% – {:>5.1}% {:>6} {:>12} {:>18} {:>15.2} {:>12.2}",
             st.controller,
             100.0 * st.rate(),
             100.0 * lo,
             100.0 * hi,
             st.fell,
             st.with_slips,
+            format!("{} ({}, {})", st.slips, st.slips_over[0], st.slips_over[1]),
             1e3 * st.error_quantile(0.5),
             1e3 * st.error_quantile(0.9)
         );

@@ -48,6 +48,9 @@ pub struct ControllerStats {
     pub with_slips: usize,
     /// Slips over all trials.
     pub slips: usize,
+    /// Of which slid more than 1 mm and more than 5 mm ([`SlipRecord::slid`](super::SlipRecord);
+    /// 5 mm is the rule the MuJoCo comparison counts by).
+    pub slips_over: [usize; 2],
     /// Max tracking error of each trial, sorted (m).
     pub max_errors: Vec<f64>,
 }
@@ -163,6 +166,7 @@ pub fn run_trials(
                 fell: 0,
                 with_slips: 0,
                 slips: 0,
+                slips_over: [0, 0],
                 max_errors: Vec::new(),
             })
             .collect(),
@@ -187,6 +191,9 @@ pub fn run_trials(
                 st.fell += usize::from(run.fell);
                 st.with_slips += usize::from(!run.slips.is_empty());
                 st.slips += run.slips.len();
+                for (n, mm) in st.slips_over.iter_mut().zip([1e-3, 5e-3]) {
+                    *n += run.slips.iter().filter(|s| s.slid > mm).count();
+                }
                 st.max_errors.push(run.max_tracking_error);
             }
             sink(r)?;

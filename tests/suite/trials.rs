@@ -136,6 +136,28 @@ fn cli_summary_is_rederived_from_the_lines() {
             cs["max_tracking_error"]["median"].as_f64().unwrap(),
             errs[4]
         );
+        // Each line's slips with how far each slid; the summary's counts past 1 and 5 mm
+        // from them.
+        let mut slid = Vec::new();
+        for l in &lines {
+            let r = &l["runs"][c];
+            let d = r["slid"].as_array().unwrap();
+            assert_eq!(d.len() as u64, r["slips"].as_u64().unwrap());
+            slid.extend(d.iter().map(|x| x.as_f64().unwrap()));
+        }
+        assert!(slid.iter().all(|d| d.is_finite() && *d >= 0.0));
+        assert_eq!(cs["slips"], slid.len());
+        for (key, mm) in [("slips_over_1mm", 1e-3), ("slips_over_5mm", 5e-3)] {
+            assert_eq!(
+                cs[key],
+                slid.iter().filter(|d| **d > mm).count(),
+                "{c} {key}"
+            );
+        }
+        if c == "joint" {
+            // (Joint control slides off the chimney's walls: some of it by centimetres.)
+            assert!(slid.iter().any(|d| *d > 5e-3), "{slid:?}");
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
