@@ -39,7 +39,7 @@ fn slip_json(s: &crate::sim::SlipRecord) -> Value {
         "angle": s.angle,
         "normal_force": s.normal_force,
         "slid": s.slid,
-        "during": s.during.as_ref().map(|d| json!({"step": d.step, "limb": d.limb, "phase": d.phase})),
+        "during": s.during.as_ref().map(|d| json!({"step": d.step, "limb": d.limb, "phase": d.phase.name()})),
     })
 }
 
@@ -142,7 +142,7 @@ pub fn sim_text(sc: &Scenario, results: &[SimResult]) -> String {
                     } else {
                         format!("{}'s", d.limb)
                     };
-                    format!(": step {}, {whose} {}", d.step, d.phase)
+                    format!(": step {}, {whose} {}", d.step, d.phase.name())
                 })
             );
         }

@@ -38,9 +38,8 @@ pub struct SlipDuring {
     pub step: usize,
     /// Its moving limb (end-effector link).
     pub limb: String,
-    /// The phase ([`ClimbPhase::name`](crate::control::ClimbPhase::name)): `shift`, `unload`,
-    /// `swing`, `load`, `hold` or `missed`.
-    pub phase: &'static str,
+    /// The step's phase (in JSON by [`ClimbPhase::name`](crate::control::ClimbPhase::name)).
+    pub phase: crate::control::ClimbPhase,
 }
 
 /// How far (m) an end effector may be inside an obstacle before a run records it: beyond
@@ -445,7 +444,7 @@ impl Observer for Recorder {
                         .get(a.end_effector.idx())
                         .cloned()
                         .unwrap_or_default(),
-                    phase: a.phase.name(),
+                    phase: a.phase,
                 });
                 self.sliding[contact] = Some((self.res.slips.len(), at));
                 self.res.slips.push(SlipRecord {

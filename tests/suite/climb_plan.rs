@@ -2152,7 +2152,7 @@ fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, he
                 .unwrap_or_else(|| panic!("{s:?}: not in the step's stance"));
             id(c.hold)
         } else {
-            match d.phase {
+            match d.phase.name() {
                 "shift" | "unload" => id(step.limb_move.from),
                 "load" | "hold" => id(step.limb_move.to),
                 // (In the air it may brush any hold.)
@@ -2185,7 +2185,7 @@ fn assert_slips_located(sc: &climb::sim::Scenario, r: &climb::sim::SimResult, he
             "{s:?}: slid {} m, went {went} m",
             s.slid
         );
-        match d.phase {
+        match d.phase.name() {
             "shift" | "unload" => assert!(on(step.limb_move.from), "{s:?}: {before:?}"),
             "load" | "hold" => assert!(on(step.limb_move.to), "{s:?}: {before:?}"),
             _ => {}
